@@ -1,0 +1,292 @@
+"""The ``stylekit`` command: argument parsing and error reporting only.
+
+Library errors (:class:`~stylekit.errors.StylekitError`) become one ``stylekit: error:``
+line on stderr and the exit code of :class:`~stylekit.errors.ExitCode`; ``--debug``
+shows the traceback instead.  Modules are imported lazily so that start-up stays short.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from .errors import ExitCode, OutputError, StylekitError, UsageError
+
+
+def _vector(text: str) -> tuple:
+    try:
+        parts = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected x,y,z numbers, got '{text}'") from None
+    if len(parts) != 3 or not all(p == p and abs(p) != float("inf") for p in parts):
+        raise argparse.ArgumentTypeError(f"expected three finite numbers x,y,z, got '{text}'")
+    return tuple(parts)
+
+
+def _size(text: str) -> tuple:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, got '{text}'") \
+            from None
+    if not (1 <= w <= 100000 and 1 <= h <= 100000):
+        raise argparse.ArgumentTypeError(f"image size must be 1..100000 px, got '{text}'")
+    return w, h
+
+
+def _fov(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected degrees, got '{text}'") from None
+    if not 0 < v < 180:
+        raise argparse.ArgumentTypeError(f"fov must be in (0, 180) degrees, got {text}")
+    return v
+
+
+def _join_negative_vectors(argv: list) -> list:
+    """Let ``--eye -1,2,3`` work: argparse would read ``-1,2,3`` as an option."""
+    out, i = [], 0
+    vec_opts = {"--eye", "--target", "--up", "--light"}
+    while i < len(argv):
+        a = argv[i]
+        if a in vec_opts and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="stylekit", description="Stylized SVG line art from "
+                                "3D triangle meshes.")
+    p.add_argument("--version", action="version", version=_version())
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", help="show tracebacks")
+    common.add_argument("--plugin", action="append", default=[], metavar="MODULE",
+                        help="load a local plugin (module name or .py file); repeatable")
+    common.add_argument("--no-plugin", action="append", default=[], metavar="NAME",
+                        help="do not load this plugin or entry point; repeatable")
+
+    r = sub.add_parser("render", parents=[common], help="render meshes (or --demo) to SVG",
+                       description="Render one scene made of the given mesh files.")
+    r.add_argument("meshes", nargs="*", metavar="MESH", help="OBJ, PLY, STL, OFF, GLB or glTF")
+    r.add_argument("--demo", action="store_true", help="render the embedded demo scene")
+    r.add_argument("-o", "--output", metavar="FILE.svg",
+                   help="output file (default: FIRST_MESH_NAME.svg, or demo.svg; - = stdout)")
+    r.add_argument("--eye", type=_vector, metavar="X,Y,Z")
+    r.add_argument("--target", type=_vector, metavar="X,Y,Z")
+    r.add_argument("--up", type=_vector, metavar="X,Y,Z",
+                   help="world up (default 0,1,0, or 0,0,1 for the demo)")
+    r.add_argument("--fov", type=_fov, default=None, metavar="DEG",
+                   help="vertical field of view, degrees (default 35)")
+    r.add_argument("--size", type=_size, default=(1024, 768), metavar="WxH",
+                   help="image size in pixels (default 1024x768)")
+    r.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
+                   help="directional light, pointing towards the light; repeatable")
+    r.add_argument("--no-weld", action="store_true",
+                   help="keep the file's vertices (do not merge bit-identical ones)")
+    r.add_argument("--no-repair", action="store_true",
+                   help="fail on inconsistent winding instead of re-orienting faces")
+    r.add_argument("--profile", action="store_true", help="print per-stage timings to stderr")
+    r.add_argument("--dump", metavar="FILE.json", help="write every stage's curves as JSON")
+    r.add_argument("-q", "--quiet", action="store_true", help="no warnings")
+
+    pl = sub.add_parser("plugins", parents=[common], help="list stages, algorithms, plugins")
+    pl.add_argument("stage", nargs="?", help="only this stage")
+    pl.add_argument("--json", action="store_true", help="machine-readable output")
+    return p
+
+
+def _version() -> str:
+    from . import __version__
+    return f"stylekit {__version__}"
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``stylekit`` console script; returns the exit code."""
+    argv = _join_negative_vectors(list(sys.argv[1:] if argv is None else argv))
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return ExitCode.USAGE_ERROR
+    try:
+        if args.command == "render":
+            return cmd_render(args)
+        return cmd_plugins(args)
+    except StylekitError as exc:
+        if args.debug:
+            raise
+        print(f"stylekit: error: {exc}", file=sys.stderr)
+        return int(exc.exit_code)
+    except KeyboardInterrupt:
+        return ExitCode.RENDER_FAILED
+    except Exception as exc:  # a bug, not bad input: say so, keep the traceback behind --debug
+        if args.debug:
+            raise
+        print(f"stylekit: internal error: {type(exc).__name__}: {exc} (run with --debug for "
+              f"the traceback)", file=sys.stderr)
+        return int(ExitCode.RENDER_FAILED)
+
+
+def _manager(args, extra=()):
+    from .manager import load_manager
+    mgr = load_manager(plugins=args.plugin, blocked=args.no_plugin, extra_objects=extra)
+    for b in mgr.broken:
+        print(f"stylekit: warning: plugin {b.line()}", file=sys.stderr)
+    return mgr
+
+
+def write_atomic(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename,
+    so a failed or interrupted run never leaves a partial file."""
+    target = Path(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise OutputError(f"{path}: folder {folder} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual permissions
+        os.replace(tmp, target)
+    except OSError as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
+
+
+def load_scene(args):
+    """Build the Scene from the render arguments (meshes or the demo, camera, lights)."""
+    from .camera import DEFAULT_FOV, Camera, frame_sphere
+    from .meshio import load_mesh
+    from .scene import Light, Scene
+
+    warnings, meshes = [], []
+    if args.demo:
+        from .demo import demo_lights, demo_meshes
+        meshes = demo_meshes()
+    for path in args.meshes:
+        loaded = load_mesh(path, weld=not args.no_weld, repair=not args.no_repair)
+        warnings += loaded.warnings
+        meshes += loaded.meshes
+    names = {}
+    for i, m in enumerate(meshes):  # names are unique within a scene
+        if m.name in names:
+            names[m.name] += 1
+            m = replace(m, name=f"{m.name}.{names[m.name]}")
+        names.setdefault(m.name, 0)
+        meshes[i] = m
+    up = args.up or ((0.0, 0.0, 1.0) if args.demo and not args.meshes else (0.0, 1.0, 0.0))
+    fov = args.fov or DEFAULT_FOV
+    scene = Scene(meshes, camera=None)
+    if args.eye is None:
+        center, radius = scene.bounding_sphere()
+        cam = frame_sphere(center, radius, up=up, fov=fov, size=args.size)
+        if args.target is not None:
+            cam = Camera(cam.eye, args.target, up, fov, *args.size)
+    else:
+        target = args.target if args.target is not None else tuple(scene.bounding_sphere()[0])
+        cam = Camera(args.eye, target, up, fov, *args.size)
+    scene.camera = cam
+    lights = [Light(v) for v in args.light]
+    if not lights and args.demo:
+        from .demo import demo_lights
+        lights = demo_lights()
+    scene.lights = lights
+    return scene, warnings
+
+
+def cmd_render(args) -> int:
+    if not args.meshes and not args.demo:
+        raise UsageError("render needs MESH files or --demo")
+    t0 = time.perf_counter()
+    scene, warnings = load_scene(args)
+    t_load = time.perf_counter() - t0
+    observers = []
+    profiler = dumper = None
+    if args.profile or args.dump:
+        from .plugins.observers import Dumper, Profiler
+        if args.profile:
+            profiler = Profiler()
+            observers.append(profiler)
+        if args.dump:
+            dumper = Dumper()
+            observers.append(dumper)
+    mgr = _manager(args, observers)
+    from .pipeline import render_frame
+    from .style import check_style, default_style
+
+    style = check_style(default_style(), mgr.registry)
+    result = render_frame(scene, style, mgr)
+    warnings += result.warnings
+    t1 = time.perf_counter()
+    out = args.output or (f"{Path(args.meshes[0]).stem}.svg" if args.meshes else "demo.svg")
+    if out == "-":
+        sys.stdout.write(result.text)
+    else:
+        write_atomic(out, result.text)
+    if dumper is not None:
+        write_atomic(args.dump, dumper.document(scene.camera))
+    t_write = time.perf_counter() - t1
+    if not args.quiet:
+        for w in warnings:
+            print(f"stylekit: {w}", file=sys.stderr)
+    if profiler is not None:
+        print(profiler.table([("load", t_load), ("write", t_write)]), file=sys.stderr)
+    return int(ExitCode.OK)
+
+
+def cmd_plugins(args) -> int:
+    import json
+
+    from .registry import STAGES
+    mgr = _manager(args)
+    stages = [args.stage] if args.stage else list(STAGES)
+    if args.stage and args.stage not in STAGES:
+        raise UsageError(f"unknown stage '{args.stage}' (stages: {', '.join(STAGES)})")
+    if args.json:
+        doc = {"stages": {s: [{"name": a.name, "source": a.source, "doc": a.doc,
+                               "adds": list(a.adds),
+                               "params": [p.describe() for p in a.params]}
+                              for a in mgr.registry.stage(s).values()] for s in stages},
+               "broken": [b.line() for b in mgr.broken]}
+        print(json.dumps(doc, indent=2, sort_keys=True))
+        return int(ExitCode.OK)
+    for s in stages:
+        print(f"{s}:")
+        algos = mgr.registry.stage(s)
+        if not algos:
+            print("  (none yet)")
+        for name in sorted(algos):
+            a = algos[name]
+            print(f"  {name:<14} {a.source}")
+            print(f"      {a.doc}")
+            for p in a.params:
+                rng = "" if p.min is None and p.max is None else \
+                    f" in [{'' if p.min is None else f'{p.min:g}'}, " \
+                    f"{'' if p.max is None else f'{p.max:g}'}]"
+                print(f"      {p.name} = {p.default}{p.unit} ({p.type}{rng}): {p.doc}")
+    for b in mgr.broken:
+        print(f"\N{DAGGER} {b.line()}")
+        if args.debug:
+            import traceback
+            traceback.print_exception(b.error)
+    return int(ExitCode.OK)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

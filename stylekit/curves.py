@@ -1,0 +1,191 @@
+"""Struct-of-arrays polylines with per-point and per-curve attributes.
+
+A :class:`Curves` holds C polylines with N points in total.  Curve ``i`` is the point
+range ``offsets[i]:offsets[i+1]`` (CSR layout).  ``points`` are world positions; every
+other per-point quantity lives in ``attrs`` (first dimension N), every per-curve one in
+``curve_attrs`` (first dimension C).  Stages read attributes and add attributes; the
+README's attribute table lists each one with its unit.
+
+Point attributes written by the built-in stages:
+
+=============  =============  =======  ==================================================
+name           shape, dtype   unit     meaning
+=============  =============  =======  ==================================================
+screen         (N, 2) f8      px       projected position (x right, y down)
+depth          (N,) f8        world    camera depth zc (> 0 in front)
+face           (N,) i8        -        global face the point lies on (-1: none)
+face2          (N,) i8        -        the other face of the mesh edge (-1: none)
+edge           (N,) i8        -        global mesh edge (EdgeTable row), -1 if none
+t              (N,) f8        0..1     position along ``edge``, 0 at its first vertex
+vertex         (N,) i8        -        global mesh vertex when the point is one, else -1
+bary           (N, 3) f8      -        barycentric coordinates inside ``face``
+visibility     (N,) f8        0..1     probability that the point is visible
+=============  =============  =======  ==================================================
+
+Curve attributes: ``kind`` (C,) int8 index into :data:`KINDS` (the curve's primary kind),
+``nature`` (C,) int32 bitmask of every kind the curve's mesh edges have (bit i = KINDS[i]),
+``mesh`` (C,) int32 mesh index, and ``closed`` (C,) bool.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Every curve kind, in DESIGN.md's SVG tagging vocabulary.  The order is also the
+#: priority when one mesh edge has several natures (a cube edge is a silhouette and a
+#: crease: it is drawn once, tagged with the first kind the layer selects).
+KINDS = (
+    "silhouette", "border", "crease", "intersection", "material", "isophote",
+    "shadow-boundary", "cast-shadow", "suggestive", "ribbon-inside", "ribbon-outside",
+)
+KIND_CODE = {k: i for i, k in enumerate(KINDS)}
+
+
+def kind_bit(kind: str) -> int:
+    """The ``nature`` bit of a kind name."""
+    return 1 << KIND_CODE[kind]
+
+
+@dataclass
+class Curves:
+    """C polylines, N points, CSR offsets (see the module docstring for attributes).
+
+    :param points: (N, 3) float64 world positions.
+    :param offsets: (C + 1,) int64, ``offsets[0] == 0`` and ``offsets[-1] == N``.
+    :param attrs: per-point arrays, first dimension N.
+    :param curve_attrs: per-curve arrays, first dimension C.
+    """
+
+    points: np.ndarray
+    offsets: np.ndarray
+    attrs: dict = field(default_factory=dict)
+    curve_attrs: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)
+        self.offsets = np.asarray(self.offsets, dtype=np.int64)
+
+    # -- sizes -----------------------------------------------------------------------------
+    @property
+    def n_points(self) -> int:
+        return len(self.points)
+
+    @property
+    def n_curves(self) -> int:
+        return len(self.offsets) - 1
+
+    def __len__(self) -> int:
+        return self.n_curves
+
+    def sizes(self) -> np.ndarray:
+        """(C,) number of points of each curve."""
+        return np.diff(self.offsets)
+
+    def curve_of_point(self) -> np.ndarray:
+        """(N,) index of the curve each point belongs to."""
+        return np.repeat(np.arange(self.n_curves), self.sizes())
+
+    def kinds(self) -> list:
+        """Kind name of each curve."""
+        return [KINDS[k] for k in self.curve_attrs.get("kind", np.zeros(0, np.int8))]
+
+    # -- construction ----------------------------------------------------------------------
+    @classmethod
+    def empty(cls) -> "Curves":
+        """No curves."""
+        return cls(np.zeros((0, 3)), np.zeros(1, np.int64))
+
+    @classmethod
+    def from_segments(cls, a: np.ndarray, b: np.ndarray, attrs_a: dict, attrs_b: dict,
+                      curve_attrs: dict) -> "Curves":
+        """Two-point curves a[i] -> b[i], with per-end attributes and per-curve attributes."""
+        n = len(a)
+        pts = np.empty((2 * n, 3))
+        pts[0::2], pts[1::2] = a, b
+        attrs = {}
+        for k in attrs_a:
+            va, vb = np.asarray(attrs_a[k]), np.asarray(attrs_b[k])
+            out = np.empty((2 * n,) + va.shape[1:], dtype=np.result_type(va, vb))
+            out[0::2], out[1::2] = va, vb
+            attrs[k] = out
+        return cls(pts, np.arange(0, 2 * n + 1, 2, dtype=np.int64), attrs, dict(curve_attrs))
+
+    @staticmethod
+    def concat(parts: list) -> "Curves":
+        """Concatenate curve sets; attributes missing from a part are filled (-1 / 0 / nan)."""
+        parts = [p for p in parts if p.n_curves]
+        if not parts:
+            return Curves.empty()
+        if len(parts) == 1:
+            return parts[0]
+
+        def merged(getter, sizer):
+            names = []
+            for p in parts:
+                names += [k for k in getter(p) if k not in names]
+            out = {}
+            for k in names:
+                ref = next(getter(p)[k] for p in parts if k in getter(p))
+                chunks = []
+                for p in parts:
+                    if k in getter(p):
+                        chunks.append(getter(p)[k])
+                    else:
+                        chunks.append(np.full((sizer(p),) + ref.shape[1:], _fill(ref.dtype),
+                                              dtype=ref.dtype))
+                out[k] = np.concatenate(chunks)
+            return out
+
+        offs = [np.zeros(1, np.int64)]
+        base = 0
+        for p in parts:
+            offs.append(p.offsets[1:] + base)
+            base += p.n_points
+        return Curves(np.concatenate([p.points for p in parts]), np.concatenate(offs),
+                      merged(lambda p: p.attrs, lambda p: p.n_points),
+                      merged(lambda p: p.curve_attrs, lambda p: p.n_curves))
+
+    def select_curves(self, keep: np.ndarray) -> "Curves":
+        """The curves where ``keep`` (C,) is True (or the given curve indices), in order."""
+        idx = np.flatnonzero(keep) if np.asarray(keep).dtype == bool else np.asarray(keep)
+        sizes = self.sizes()[idx]
+        starts = self.offsets[idx]
+        point_idx = _ranges(starts, sizes)
+        return Curves(self.points[point_idx], np.r_[0, np.cumsum(sizes)].astype(np.int64),
+                      {k: v[point_idx] for k, v in self.attrs.items()},
+                      {k: v[idx] for k, v in self.curve_attrs.items()})
+
+    def gather(self, point_idx: np.ndarray, sizes: np.ndarray, curve_idx: np.ndarray) -> "Curves":
+        """New curves made of ``points[point_idx]`` split into runs of ``sizes``; curve
+        attributes are taken from ``curve_idx`` (C',)."""
+        return Curves(self.points[point_idx], np.r_[0, np.cumsum(sizes)].astype(np.int64),
+                      {k: v[point_idx] for k, v in self.attrs.items()},
+                      {k: v[curve_idx] for k, v in self.curve_attrs.items()})
+
+    def screen_lengths(self) -> np.ndarray:
+        """(C,) projected length of each curve, px (needs the ``screen`` attribute)."""
+        s = self.attrs["screen"]
+        seg = np.linalg.norm(np.diff(s, axis=0), axis=1)
+        cid = self.curve_of_point()
+        inside = cid[1:] == cid[:-1]
+        return np.bincount(cid[1:][inside], weights=seg[inside], minlength=self.n_curves)
+
+
+def _fill(dtype):
+    if np.issubdtype(dtype, np.floating):
+        return np.nan
+    if dtype == bool:
+        return False
+    return -1
+
+
+def _ranges(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Concatenation of ``arange(s, s + n)`` for each start s and size n, vectorised."""
+    sizes = np.asarray(sizes, dtype=np.int64)
+    total = int(sizes.sum())
+    if total == 0:
+        return np.zeros(0, np.int64)
+    ends = np.cumsum(sizes)
+    shift = np.repeat(np.asarray(starts, np.int64) - (ends - sizes), sizes)
+    return np.arange(total, dtype=np.int64) + shift

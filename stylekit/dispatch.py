@@ -1,0 +1,88 @@
+"""The core dispatcher: implements every stage hook by calling the selected algorithms.
+
+Registered as a plugin like any other (``trylast``, so a plugin that implements a stage
+hook itself wins).  Stages the style leaves empty pass their input through.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import hookimpl
+from .curves import Curves
+
+
+def _call(ctx, stage, data, choice):
+    algo = ctx.registry.get(stage, choice.name)
+    return algo.fn(ctx, data, **choice.params)
+
+
+def _single(stage):
+    def run(ctx, curves, choices):
+        if not choices:
+            return curves
+        return _call(ctx, stage, curves, choices[0])
+    run.__name__ = f"stylekit_run_{stage}"
+    return hookimpl(trylast=True)(run)
+
+
+@hookimpl(trylast=True)
+def stylekit_run_contours(ctx, choices):
+    parts = [_call(ctx, "contours", None, c) for c in choices]
+    curves = merge_shared_edges(Curves.concat(parts))
+    screen, depth = ctx.scene.camera.project(curves.points)
+    curves.attrs["screen"] = screen
+    curves.attrs["depth"] = depth
+    return curves
+
+
+stylekit_run_visibility = _single("visibility")
+stylekit_run_cleanup = _single("cleanup")
+stylekit_run_chaining = _single("chaining")
+stylekit_run_orientation = _single("orientation")
+stylekit_run_trimming = _single("trimming")
+
+
+@hookimpl(trylast=True)
+def stylekit_run_regions(ctx, curves, choices):
+    if not choices:
+        return None
+    return _call(ctx, "regions", curves, choices[0])
+
+
+@hookimpl(trylast=True)
+def stylekit_run_stylize(ctx, curves, regions, choices):
+    algo = ctx.registry.get("stylize", choices[0].name)
+    return algo.fn(ctx, curves, regions=regions, **choices[0].params)
+
+
+@hookimpl(trylast=True)
+def stylekit_run_emit(ctx, drawing, choices):
+    return _call(ctx, "emit", drawing, choices[0])
+
+
+def merge_shared_edges(curves: Curves) -> Curves:
+    """Keep each mesh edge once when several generators found it.
+
+    Two-point curves lying on the same mesh ``edge`` collapse into the one whose kind comes
+    first in :data:`~stylekit.curves.KINDS`; its ``nature`` becomes the OR of all of them.
+    Other curves are kept as they are.
+    """
+    if curves.n_curves == 0 or "edge" not in curves.attrs:
+        return curves
+    start = curves.offsets[:-1]
+    edge = curves.attrs["edge"][start]
+    on_edge = (curves.sizes() == 2) & (edge >= 0) & (curves.attrs["edge"][start + 1] == edge)
+    idx = np.flatnonzero(on_edge)
+    if len(idx) == 0:
+        return curves
+    kind = curves.curve_attrs["kind"]
+    order = idx[np.lexsort((kind[idx], edge[idx]))]
+    e_sorted = edge[order]
+    first = np.r_[True, e_sorted[1:] != e_sorted[:-1]]
+    starts = np.flatnonzero(first)
+    nature = curves.curve_attrs["nature"].copy()
+    nature[order[starts]] = np.bitwise_or.reduceat(nature[order], starts)
+    keep = ~on_edge
+    keep[order[starts]] = True
+    curves.curve_attrs["nature"] = nature
+    return curves.select_curves(keep)

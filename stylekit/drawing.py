@@ -1,0 +1,44 @@
+"""Drawing primitives produced by the stylize stage and serialised by the emit stage.
+
+Coordinates are screen pixels (x right, y down, origin top-left).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Path:
+    """A polyline stroke.
+
+    :param points: (n, 2) float px.  :param closed: join the last point to the first.
+    :param kind: the ``data-kind`` tag.  :param paint: SVG presentation attributes.
+    :param data: extra ``data-*`` attributes (name without the prefix -> str).
+    """
+
+    points: np.ndarray
+    closed: bool
+    kind: str
+    paint: dict
+    data: dict = field(default_factory=dict)
+
+
+@dataclass
+class DrawingLayer:
+    """One ``<g id="layer-NAME">``: a name, shared paint, primitives in drawing order."""
+
+    name: str
+    paint: dict
+    items: list = field(default_factory=list)
+
+
+@dataclass
+class Drawing:
+    """What stylize hands to emit: the canvas size in px and the layers, bottom first."""
+
+    width: int
+    height: int
+    layers: list = field(default_factory=list)
+    title: str = ""

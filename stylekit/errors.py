@@ -1,0 +1,68 @@
+"""One exception hierarchy and one exit-code table for the whole of stylekit.
+
+The library raises these; only :mod:`stylekit.cli` turns them into a one-line message
+and an exit code. Nothing in the library prints or calls ``sys.exit``.
+"""
+from __future__ import annotations
+
+from enum import IntEnum
+
+
+class ExitCode(IntEnum):
+    """Process exit codes of the ``stylekit`` command (documented in the README)."""
+
+    OK = 0
+    RENDER_FAILED = 1  #: a stage failed on valid input
+    USAGE_ERROR = 2  #: bad command-line arguments (argparse uses 2 as well)
+    INPUT_ERROR = 3  #: a mesh file is missing, unreadable or invalid
+    STYLE_ERROR = 4  #: the style names an unknown algorithm or a bad parameter
+    PLUGIN_ERROR = 5  #: a plugin failed to load and the style needs it
+    PARTIAL_BATCH = 6  #: a batch finished, but some models failed
+    OUTPUT_ERROR = 7  #: the output file could not be written
+
+
+class StylekitError(Exception):
+    """Base of every error stylekit reports to a user."""
+
+    exit_code = ExitCode.RENDER_FAILED
+
+
+class UsageError(StylekitError):
+    """A command-line value is malformed (a vector, a size, a camera)."""
+
+    exit_code = ExitCode.USAGE_ERROR
+
+
+class MeshError(StylekitError):
+    """A mesh file cannot be used; the message names the file and the problem."""
+
+    exit_code = ExitCode.INPUT_ERROR
+
+    def __init__(self, path, problem: str):
+        self.path = str(path)
+        self.problem = problem
+        super().__init__(f"{self.path}: {problem}")
+
+
+class StyleError(StylekitError):
+    """A style names something that does not exist or gives a parameter a bad value."""
+
+    exit_code = ExitCode.STYLE_ERROR
+
+
+class PluginError(StylekitError):
+    """A plugin could not be loaded or registered something invalid."""
+
+    exit_code = ExitCode.PLUGIN_ERROR
+
+
+class BackendUnavailable(StylekitError):
+    """An optional backend (for example embree) is not installed."""
+
+    exit_code = ExitCode.RENDER_FAILED
+
+
+class OutputError(StylekitError):
+    """An output file could not be written."""
+
+    exit_code = ExitCode.OUTPUT_ERROR

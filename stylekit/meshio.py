@@ -1,0 +1,458 @@
+"""Mesh loading and validation: OBJ, PLY, STL, OFF (readers here) and GLB/glTF (trimesh).
+
+The four simple formats are read with numpy directly: ``import trimesh`` alone takes about
+1.1 s on the reference machine, more than the whole render of a 75K-face model, and the
+command's wall time is a product target.  glTF/GLB scene graphs are flattened with
+trimesh (imported only then); ``tests/test_meshio.py`` checks every reader against
+trimesh on the same files.
+
+What loading does to a mesh, in order (the README documents it too):
+
+1. polygons are fan-triangulated (0, i, i+1);
+2. with ``weld=True`` (the default) vertices with bit-identical coordinates are merged,
+   since STL stores three unshared corners per triangle and many OBJ/PLY exporters split
+   vertices along UV or normal seams; nothing else is merged (no distance tolerance);
+3. faces that repeat a vertex or have zero area, and exact duplicate faces, are removed
+   with a warning (their normals are undefined and they would create false contours);
+4. inconsistent winding (two faces crossing an edge in the same direction) is repaired
+   with ``trimesh.repair.fix_winding``, with a warning; ``repair=False`` makes it an error.
+
+Errors are :class:`~stylekit.errors.MeshError` naming the file and the problem.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .constants import TOL
+from .errors import MeshError
+from .scene import Mesh
+
+FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+
+
+@dataclass
+class Loaded:
+    """Meshes read from one file, and the warnings loading produced."""
+
+    meshes: list
+    warnings: list = field(default_factory=list)
+
+
+@dataclass
+class _Raw:
+    name: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    face_material: np.ndarray | None = None
+    materials: tuple = ("default",)
+
+
+# -- public ---------------------------------------------------------------------------------
+
+def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
+    """Read and validate a mesh file.
+
+    :param path: file path; the format comes from the extension (:data:`FORMATS`).
+    :param weld: merge bit-identical vertices (see the module docstring).
+    :param repair: fix inconsistent winding instead of failing.
+    :returns: :class:`Loaded` with one :class:`~stylekit.scene.Mesh` per object.
+    :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise MeshError(path, "no such file")
+    if p.is_dir():
+        raise MeshError(path, "is a directory, not a mesh file")
+    ext = p.suffix.lower()
+    if ext not in FORMATS:
+        raise MeshError(path, f"unknown mesh format '{ext or p.name}' (supported: "
+                              f"{', '.join(FORMATS)})")
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise MeshError(path, f"cannot read: {exc.strerror or exc}") from exc
+    if not data.strip():
+        raise MeshError(path, "is empty")
+    reader = {".obj": _read_obj, ".ply": _read_ply, ".stl": _read_stl, ".off": _read_off,
+              ".glb": _read_gltf, ".gltf": _read_gltf}[ext]
+    try:
+        raws = reader(p, data)
+    except MeshError:
+        raise
+    except (ValueError, IndexError, KeyError, TypeError, OverflowError, UnicodeDecodeError,
+            EOFError) as exc:
+        raise MeshError(path, f"not a valid {ext[1:].upper()} file ({_short(exc)})") from exc
+    out = Loaded([])
+    if not raws or all(len(r.vertices) == 0 for r in raws):
+        raise MeshError(path, "empty mesh: no vertices")
+    if all(len(r.faces) == 0 for r in raws):
+        raise MeshError(path, "has no faces (a point cloud or an empty mesh)")
+    for raw in raws:
+        if len(raw.faces) == 0:
+            out.warnings.append(f"{path}: warning: object '{raw.name}' has no faces; skipped")
+            continue
+        out.meshes.append(_validate(path, raw, weld, repair, out.warnings))
+    return out
+
+
+def _short(exc) -> str:
+    text = str(exc).strip().splitlines()
+    return (text[0][:120] if text else type(exc).__name__)
+
+
+# -- validation and repair -----------------------------------------------------------------
+
+def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh:
+    v = np.asarray(raw.vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.asarray(raw.faces, dtype=np.int64).reshape(-1, 3)
+    mat = (np.zeros(len(f), np.int32) if raw.face_material is None
+           else np.asarray(raw.face_material, np.int32))
+    label = f"object '{raw.name}': " if raw.name and raw.name != Path(path).stem else ""
+    bad = ~np.all(np.isfinite(v), axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise MeshError(path, f"{label}vertex {i} has a non-finite coordinate "
+                              f"({', '.join(f'{x:g}' for x in v[i])}); "
+                              f"{int(bad.sum())} such vertices")
+    if f.min() < 0 or f.max() >= len(v):
+        i = int(np.flatnonzero((f < 0).any(axis=1) | (f >= len(v)).any(axis=1))[0])
+        raise MeshError(path, f"{label}face {i} refers to vertex {f[i].tolist()} but there "
+                              f"are only {len(v)} vertices")
+    if weld:
+        key = np.ascontiguousarray(v + 0.0)  # + 0.0 turns -0.0 into 0.0
+        key = key.view(np.dtype((np.void, 24))).ravel()
+        _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+        if len(first) < len(v):
+            order = np.argsort(first)  # keep vertices in file order of first appearance
+            remap = np.empty(len(first), np.int64)
+            remap[order] = np.arange(len(first))
+            v = v[first[order]]
+            f = remap[inv.ravel()][f]
+    # Degenerate faces.
+    diag2 = float(np.sum((v.max(axis=0) - v.min(axis=0)) ** 2)) or 1.0
+    rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
+    cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    area2 = np.einsum("ij,ij->i", cross, cross)
+    degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
+    srt = np.sort(f, axis=1)
+    _, first_f = np.unique(srt, axis=0, return_index=True)
+    dup = np.ones(len(f), bool)
+    dup[first_f] = False
+    dup &= ~degenerate
+    drop = degenerate | dup
+    if drop.all():
+        raise MeshError(path, f"{label}all {len(f)} faces are degenerate (zero area or a "
+                              f"repeated vertex)")
+    if degenerate.any():
+        warnings.append(f"{path}: warning: {label}removed {int(degenerate.sum())} degenerate "
+                        f"faces (zero area or a repeated vertex)")
+    if dup.any():
+        warnings.append(f"{path}: warning: {label}removed {int(dup.sum())} duplicate faces")
+    if drop.any():
+        f, mat = f[~drop], mat[~drop]
+    f = _check_winding(path, label, v, f, repair, warnings)
+    return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path))
+
+
+def _check_winding(path, label, v, f, repair, warnings):
+    from .topology import edge_table
+
+    bad = int(edge_table(f).same_direction.sum())
+    if bad == 0:
+        return f
+    if not repair:
+        raise MeshError(path, f"{label}inconsistent winding: {bad} edges are crossed in the "
+                              f"same direction by both their faces")
+    import trimesh  # only here: importing it costs ~1 s
+
+    tm = trimesh.Trimesh(v, f, process=False, validate=False)
+    trimesh.repair.fix_winding(tm)
+    f2 = np.asarray(tm.faces, dtype=np.int64)
+    left = int(edge_table(f2).same_direction.sum())
+    note = "" if left == 0 else f"; {left} edges stay inconsistent (non-orientable surface?)"
+    warnings.append(f"{path}: warning: {label}inconsistent winding on {bad} edges; faces "
+                    f"re-oriented consistently (trimesh.repair.fix_winding){note}")
+    return f2
+
+
+# -- readers --------------------------------------------------------------------------------
+
+def _fan(polys: list) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles of polygons (lists of vertex ids) by fans; (T, 3) and (T,) source polygon."""
+    tris, src = [], []
+    for i, poly in enumerate(polys):
+        if len(poly) < 3:
+            raise ValueError(f"face {i} has {len(poly)} vertices")
+        for k in range(1, len(poly) - 1):
+            tris.append((poly[0], poly[k], poly[k + 1]))
+            src.append(i)
+    return np.asarray(tris, np.int64).reshape(-1, 3), np.asarray(src, np.int64)
+
+
+def _read_off(path, data: bytes) -> list:
+    lines = []
+    for line in data.decode("utf-8", errors="strict").splitlines():
+        line = line.split("#", 1)[0].strip()
+        if line:
+            lines.append(line)
+    if not lines:
+        raise ValueError("no header")
+    head = lines[0].split()
+    if not re.fullmatch(r"(ST)?C?N?4?n?OFF", head[0]):
+        raise ValueError(f"first keyword is '{head[0][:20]}', expected OFF")
+    if head[0] != "OFF" and head[0] not in ("COFF", "NOFF", "CNOFF"):
+        raise ValueError(f"OFF variant '{head[0]}' is not supported")
+    counts = head[1:] if len(head) > 1 else lines[1].split()
+    body = lines[1:] if len(head) > 1 else lines[2:]
+    nv, nf = int(counts[0]), int(counts[1])
+    if nv < 0 or nf < 0 or len(body) < nv + nf:
+        raise ValueError(f"header promises {nv} vertices and {nf} faces, file has "
+                         f"{len(body)} data lines")
+    v = _uniform_block(body[:nv], float)
+    v = v[:, :3] if v is not None else np.array([ln.split()[:3] for ln in body[:nv]], float)
+    if v.shape[1] != 3:
+        raise ValueError("vertex lines need 3 coordinates")
+    fb = _uniform_block(body[nv:nv + nf], float)
+    if fb is not None and fb.shape[1] >= 4 and np.all(fb[:, 0] == 3):
+        faces = fb[:, 1:4].astype(np.int64)
+    else:
+        polys = []
+        for ln in body[nv:nv + nf]:
+            tok = ln.split()
+            k = int(tok[0])
+            polys.append([int(x) for x in tok[1:1 + k]])
+        faces, _ = _fan(polys)
+    return [_Raw(Path(path).stem, v, faces)]
+
+
+def _uniform_block(lines: list, dtype):
+    """(n, k) array when every line has the same token count k, else None."""
+    if not lines:
+        return np.zeros((0, 3))
+    k = len(lines[0].split())
+    flat = " ".join(lines).split()
+    if k == 0 or len(flat) != k * len(lines):
+        return None
+    return np.array(flat, dtype=dtype).reshape(len(lines), k)
+
+
+def _read_obj(path, data: bytes) -> list:
+    verts, objects = [], []
+    name, mats, mat_id = Path(path).stem, ["default"], 0
+    polys, poly_mat = [], []
+
+    def close_object():
+        if polys:
+            objects.append((name, list(polys), list(poly_mat), list(mats)))
+
+    for lineno, raw in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
+        tok = raw.split()
+        if not tok or tok[0].startswith("#"):
+            continue
+        head = tok[0]
+        if head == "v":
+            if len(tok) < 4:
+                raise ValueError(f"line {lineno}: vertex needs 3 coordinates")
+            verts.append((float(tok[1]), float(tok[2]), float(tok[3])))
+        elif head == "f":
+            n = len(verts)
+            idx = []
+            for t in tok[1:]:
+                i = int(t.split("/", 1)[0])
+                idx.append(i - 1 if i > 0 else n + i)
+                if i == 0:
+                    raise ValueError(f"line {lineno}: vertex index 0")
+            polys.append(idx)
+            poly_mat.append(mat_id)
+        elif head == "o":
+            close_object()
+            name = " ".join(tok[1:]) or f"object{len(objects)}"
+            polys, poly_mat, mats, mat_id = [], [], ["default"], 0
+        elif head == "usemtl":
+            m = " ".join(tok[1:]) or "default"
+            if m not in mats:
+                mats.append(m)
+            mat_id = mats.index(m)
+    close_object()
+    v = np.asarray(verts, np.float64).reshape(-1, 3)
+    out = []
+    for oname, opolys, omat, omats in objects:
+        tris, src = _fan(opolys)
+        used, local = np.unique(tris, return_inverse=True)
+        if len(used) and (used[0] < 0 or used[-1] >= len(v)):
+            raise MeshError(path, f"object '{oname}' refers to vertex {int(used[-1]) + 1} but "
+                                  f"there are only {len(v)} vertices")
+        # Used materials only, in first-use order.
+        mat = np.asarray(omat, np.int32)[src]
+        out.append(_Raw(oname, v[used], local.reshape(-1, 3), mat, tuple(omats)))
+    if not objects:
+        out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
+    if len(out) > 1:
+        _unique_names(out)
+    return out
+
+
+def _unique_names(raws):
+    seen = {}
+    for r in raws:
+        if r.name in seen:
+            seen[r.name] += 1
+            r.name = f"{r.name}.{seen[r.name]}"
+        else:
+            seen[r.name] = 0
+
+
+_PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
+              "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
+              "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4", "double": "f8",
+              "float64": "f8"}
+
+
+def _read_ply(path, data: bytes) -> list:
+    end = data.find(b"end_header")
+    if not data.startswith(b"ply") or end < 0:
+        raise ValueError("missing 'ply' magic or 'end_header'")
+    nl = data.find(b"\n", end)
+    header = data[:end].decode("ascii", errors="replace").splitlines()
+    body = data[nl + 1:] if nl >= 0 else b""
+    fmt, elements = None, []
+    for line in header[1:]:
+        tok = line.split()
+        if not tok or tok[0] in ("comment", "obj_info"):
+            continue
+        if tok[0] == "format":
+            fmt = tok[1]
+        elif tok[0] == "element":
+            elements.append((tok[1], int(tok[2]), []))
+        elif tok[0] == "property":
+            if not elements:
+                raise ValueError("property before any element")
+            if tok[1] == "list":
+                elements[-1][2].append((tok[4], "list", _PLY_TYPES[tok[2]], _PLY_TYPES[tok[3]]))
+            else:
+                elements[-1][2].append((tok[2], _PLY_TYPES[tok[1]], None, None))
+    if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
+        raise ValueError(f"unknown format '{fmt}'")
+    values = _ply_ascii(body, elements) if fmt == "ascii" else \
+        _ply_binary(body, elements, "<" if fmt == "binary_little_endian" else ">")
+    vert = values.get("vertex")
+    if vert is None:
+        raise ValueError("no vertex element")
+    v = np.stack([np.asarray(vert[c], np.float64) for c in ("x", "y", "z")], axis=1)
+    face = values.get("face", {})
+    lists = face.get("vertex_indices", face.get("vertex_index"))
+    if lists is None:
+        faces = np.zeros((0, 3), np.int64)
+    elif isinstance(lists, np.ndarray):
+        faces = lists.astype(np.int64)
+    else:
+        faces, _ = _fan(lists)
+    return [_Raw(Path(path).stem, v, faces)]
+
+
+def _ply_binary(body: bytes, elements, order) -> dict:
+    out, pos = {}, 0
+    for name, count, props in elements:
+        has_list = any(p[1] == "list" for p in props)
+        if not has_list:
+            dt = np.dtype([(p[0], order + p[1]) for p in props])
+            arr = np.frombuffer(body, dt, count, pos)
+            pos += dt.itemsize * count
+            out[name] = {p[0]: arr[p[0]] for p in props}
+            continue
+        # Fast path: every list has 3 entries (a triangle mesh).
+        fields = []
+        for p in props:
+            if p[1] == "list":
+                fields += [(p[0] + "#n", order + p[2]), (p[0], order + p[3], (3,))]
+            else:
+                fields.append((p[0], order + p[1]))
+        dt = np.dtype(fields)
+        if pos + dt.itemsize * count <= len(body):
+            arr = np.frombuffer(body, dt, count, pos)
+            if all(np.all(arr[p[0] + "#n"] == 3) for p in props if p[1] == "list"):
+                pos += dt.itemsize * count
+                out[name] = {p[0]: arr[p[0]] for p in props}
+                continue
+        rows = {p[0]: [] for p in props}
+        for _ in range(count):
+            for p in props:
+                if p[1] == "list":
+                    ct = np.dtype(order + p[2])
+                    k = int(np.frombuffer(body, ct, 1, pos)[0])
+                    pos += ct.itemsize
+                    it = np.dtype(order + p[3])
+                    rows[p[0]].append(np.frombuffer(body, it, k, pos).tolist())
+                    pos += it.itemsize * k
+                else:
+                    t = np.dtype(order + p[1])
+                    rows[p[0]].append(np.frombuffer(body, t, 1, pos)[0])
+                    pos += t.itemsize
+        out[name] = rows
+    return out
+
+
+def _ply_ascii(body: bytes, elements) -> dict:
+    lines = body.decode("ascii", errors="replace").splitlines()
+    out, li = {}, 0
+    for name, count, props in elements:
+        rows = {p[0]: [] for p in props}
+        for _ in range(count):
+            while li < len(lines) and not lines[li].strip():
+                li += 1
+            tok = lines[li].split()
+            li += 1
+            k = 0
+            for p in props:
+                if p[1] == "list":
+                    n = int(tok[k])
+                    rows[p[0]].append([int(x) for x in tok[k + 1:k + 1 + n]])
+                    k += 1 + n
+                else:
+                    rows[p[0]].append(float(tok[k]))
+                    k += 1
+        out[name] = rows
+    return out
+
+
+def _read_stl(path, data: bytes) -> list:
+    if len(data) >= 84:
+        n = int(np.frombuffer(data, "<u4", 1, 80)[0])
+        if len(data) == 84 + 50 * n:
+            dt = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
+            tri = np.frombuffer(data, dt, n, 84)["v"].astype(np.float64)
+            return [_Raw(Path(path).stem, tri.reshape(-1, 3),
+                         np.arange(3 * n, dtype=np.int64).reshape(-1, 3))]
+    text = data.decode("ascii", errors="replace")
+    if not text.lstrip().startswith("solid"):
+        raise ValueError("neither binary STL (size mismatch) nor ASCII STL ('solid')")
+    nums = re.findall(r"vertex\s+(\S+)\s+(\S+)\s+(\S+)", text)
+    v = np.asarray(nums, dtype=np.float64).reshape(-1, 3)
+    if len(v) % 3:
+        raise ValueError("ASCII STL facet without 3 vertices")
+    return [_Raw(Path(path).stem, v, np.arange(len(v), dtype=np.int64).reshape(-1, 3))]
+
+
+def _read_gltf(path, data: bytes) -> list:
+    import trimesh  # only for glTF: scene graphs, buffers, transforms
+
+    try:
+        scene = trimesh.load(str(path), force="scene", process=False)
+    except Exception as exc:
+        raise MeshError(path, f"not a valid glTF file ({_short(exc)})") from exc
+    out = []
+    for node in sorted(scene.graph.nodes_geometry):
+        transform, geom_name = scene.graph[node]
+        geom = scene.geometry.get(geom_name)
+        if not isinstance(geom, trimesh.Trimesh):
+            continue
+        v = trimesh.transformations.transform_points(np.asarray(geom.vertices), transform)
+        mat = getattr(getattr(geom, "visual", None), "material", None)
+        mat_name = getattr(mat, "name", None) or "default"
+        out.append(_Raw(str(node), v, np.asarray(geom.faces, np.int64), None, (mat_name,)))
+    _unique_names(out)
+    return out

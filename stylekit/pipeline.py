@@ -1,0 +1,69 @@
+"""Runs the stages of one frame in order: the only place that knows the order.
+
+Each stage goes through its hook (:mod:`stylekit.hookspecs`), so wrappers (profiling,
+dumps) see every stage; the core dispatcher (:mod:`stylekit.dispatch`) calls the
+algorithms the checked style selected.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .constants import TOL, Tolerances
+
+
+@dataclass
+class FrameContext:
+    """What every stage may read: the scene, the checked style, the registry.
+
+    ``previous`` is the previous frame's :class:`FrameResult` in a sequence (else None);
+    ``warnings`` collects one-line messages for the user.
+    """
+
+    scene: object
+    style: object
+    registry: object
+    tol: Tolerances = TOL
+    previous: object = None
+    warnings: list = field(default_factory=list)
+
+    def rng(self, *identity) -> np.random.Generator:
+        """A generator seeded from the style's seed and a stable identity (a curve or region
+        id, a layer name), so random looks are reproducible and stable across frames."""
+        h = hashlib.blake2b(repr((self.style.seed,) + identity).encode(), digest_size=8)
+        return np.random.default_rng(int.from_bytes(h.digest(), "little"))
+
+    def warn(self, message: str) -> None:
+        self.warnings.append(message)
+
+
+@dataclass
+class FrameResult:
+    """One rendered frame: the document text and the last stage outputs."""
+
+    text: str
+    curves: object
+    regions: object
+    drawing: object
+    warnings: list
+
+
+def render_frame(scene, style, manager, previous=None) -> FrameResult:
+    """Render one frame of ``scene`` with a checked ``style``.
+
+    :param manager: a :class:`stylekit.manager.Manager` (plugin manager + registry).
+    :returns: :class:`FrameResult`; ``text`` is the SVG document.
+    """
+    ctx = FrameContext(scene, style, manager.registry, previous=previous)
+    hook = manager.pm.hook
+    curves = hook.stylekit_run_contours(ctx=ctx, choices=style.choices("contours"))
+    for stage in ("visibility", "cleanup", "chaining", "orientation", "trimming"):
+        run = getattr(hook, f"stylekit_run_{stage}")
+        curves = run(ctx=ctx, curves=curves, choices=style.choices(stage))
+    regions = hook.stylekit_run_regions(ctx=ctx, curves=curves, choices=style.choices("regions"))
+    drawing = hook.stylekit_run_stylize(ctx=ctx, curves=curves, regions=regions,
+                                       choices=style.choices("stylize"))
+    text = hook.stylekit_run_emit(ctx=ctx, drawing=drawing, choices=style.choices("emit"))
+    return FrameResult(text, curves, regions, drawing, ctx.warnings)

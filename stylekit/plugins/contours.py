@@ -1,0 +1,123 @@
+"""Contour generators (stage 1): curves that lie on mesh edges.
+
+A generator is ``fn(ctx, None, **params) -> Curves``.  Each curve here is one mesh edge
+(two points, the edge's vertices), tagged with its kind; chaining joins them later.  The
+point attributes ``face``/``face2`` (the edge's faces), ``edge``, ``t`` (0 and 1),
+``vertex`` and ``bary`` let later stages go back to the mesh.
+
+This module is also the template for a third-party generator: register an
+:class:`~stylekit.registry.Algorithm` with stage "contours" and return Curves.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from stylekit import hookimpl
+from stylekit.curves import KIND_CODE, Curves, kind_bit
+from stylekit.registry import Algorithm, Param
+from stylekit.topology import edges, face_normals, vertex_barycentric
+
+
+def edge_curves(scene, edge_ids: np.ndarray, kind: str, face: np.ndarray | None = None,
+                face2: np.ndarray | None = None) -> Curves:
+    """Two-point curves along the given mesh edges (global EdgeTable rows).
+
+    :param face: (E,) the face each curve is said to lie on (default: the edge's first
+        face); ``face2`` the other one (default: its second face, -1 on a border).
+    """
+    et = edges(scene)
+    edge_ids = np.asarray(edge_ids, dtype=np.int64)
+    ev = et.vertices[edge_ids]
+    f0 = et.face0[edge_ids] if face is None else face
+    f1 = et.face1[edge_ids] if face2 is None else face2
+    verts = scene.vertices
+    n = len(edge_ids)
+    ends = []
+    for j, t in ((0, 0.0), (1, 1.0)):
+        ends.append({
+            "face": f0, "face2": f1, "edge": edge_ids, "t": np.full(n, t),
+            "vertex": ev[:, j], "bary": vertex_barycentric(scene.faces, f0, ev[:, j]),
+        })
+    curve_attrs = {
+        "kind": np.full(n, KIND_CODE[kind], np.int8),
+        "nature": np.full(n, kind_bit(kind), np.int32),
+        "mesh": scene.face_mesh[f0].astype(np.int32),
+        "closed": np.zeros(n, bool),
+    }
+    return Curves.from_segments(verts[ev[:, 0]], verts[ev[:, 1]], ends[0], ends[1], curve_attrs)
+
+
+def _facing(scene) -> np.ndarray:
+    """(F,) +1 front-facing, -1 back-facing, 0 edge-on, for a perspective camera."""
+    n = face_normals(scene)
+    p = scene.vertices[scene.faces[:, 0]]
+    return np.sign(scene.camera.facing(p, n))
+
+
+def silhouette(ctx, _data):
+    """Face-normal visual contour: edges between a front- and a back-facing face."""
+    scene = ctx.scene
+    et = edges(scene)
+    if len(et.face_count) == 0:
+        return Curves.empty()
+    facing = _facing(scene)
+    inc = facing[et.incidence_faces]
+    starts = et.incidence_offsets[:-1]
+    any_front = np.maximum.reduceat(inc, starts) > 0
+    any_back = np.minimum.reduceat(inc, starts) < 0
+    sel = np.flatnonzero((et.face_count >= 2) & any_front & any_back)
+    # Say the curve lies on its front face: that is the face a viewer sees it on.
+    f0, f1 = et.face0[sel], et.face1[sel]
+    swap = facing[f0] < 0
+    face = np.where(swap, f1, f0)
+    face2 = np.where(swap, f0, f1)
+    return edge_curves(scene, sel, "silhouette", face, face2)
+
+
+def crease(ctx, _data, angle: float, which: str):
+    """Edges whose dihedral angle is below ``angle`` (180 = flat): face normals more than
+    180 - angle degrees apart.  Blender's default crease angle is 134 degrees."""
+    scene = ctx.scene
+    et = edges(scene)
+    man = np.flatnonzero(et.face_count == 2)
+    if len(man) == 0:
+        return Curves.empty()
+    n = face_normals(scene)
+    n0, n1 = n[et.face0[man]], n[et.face1[man]]
+    cos = np.clip(np.einsum("ij,ij->i", n0, n1), -1.0, 1.0)
+    sharp = cos < np.cos(np.radians(180.0 - angle))
+    if which != "both":
+        # Concave where face1's far corner lies in front of face0's plane.
+        f1 = scene.faces[et.face1[man]]
+        ev = et.vertices[man]
+        far = np.where((f1 != ev[:, :1]) & (f1 != ev[:, 1:]), f1, -1).max(axis=1)
+        side = np.einsum("ij,ij->i", scene.vertices[far] - scene.vertices[ev[:, 0]], n0)
+        sharp &= (side > 0) if which == "concave" else (side <= 0)
+    return edge_curves(scene, man[sharp], "crease")
+
+
+def border(ctx, _data):
+    """Open boundary edges: edges used by exactly one face."""
+    et = edges(ctx.scene)
+    return edge_curves(ctx.scene, np.flatnonzero(et.face_count == 1), "border")
+
+
+_EDGE_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh")
+
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [
+        Algorithm("contours", "silhouette", silhouette, (),
+                  "Face-normal visual contour (Eisemann et al. 3.1): mesh edges between a "
+                  "front- and a back-facing face. Exact for the polyhedral mesh and closes "
+                  "regions; jagged on coarse meshes.", _EDGE_ATTRS),
+        Algorithm("contours", "crease", crease, (
+            Param("angle", "float", 134.0, "deg", 0.0, 180.0,
+                  "an edge is a crease when its dihedral angle is below this (180 = flat)"),
+            Param("which", "choice", "both", "", doc="convex, concave or both creases",
+                  choices=("both", "convex", "concave")),
+        ), "Sharp mesh edges by dihedral angle, as Blender's crease angle.", _EDGE_ATTRS),
+        Algorithm("contours", "border", border, (),
+                  "Open boundary edges (used by one face).", _EDGE_ATTRS),
+    ]

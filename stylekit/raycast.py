@@ -1,0 +1,62 @@
+"""First-hit ray casting against a scene's combined mesh with Embree (embreex).
+
+The BVH is built once per geometry and cached on the scene.  Embree works in float32, so
+vertices are shifted to the scene's bounding-box centre first: that keeps the relative
+precision of a hit near 1e-7 of the scene size wherever the model sits in world space.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import BackendUnavailable
+
+try:  # trimesh-style wrapper: the original ImportError surfaces when a ray is needed
+    from embreex import mesh_construction as _mc
+    from embreex import rtcore_scene as _rtcs
+    _EMBREE_ERROR = None
+except Exception as exc:  # pragma: no cover - depends on the installation
+    _EMBREE_ERROR = exc
+
+has_embree = _EMBREE_ERROR is None
+
+
+class RayCaster:
+    """Cast rays against the triangles of one scene (vertices (V, 3), faces (F, 3))."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        if _EMBREE_ERROR is not None:
+            raise BackendUnavailable(f"ray casting needs embreex, which failed to import: "
+                                     f"{_EMBREE_ERROR}")
+        lo = vertices.min(axis=0) if len(vertices) else np.zeros(3)
+        hi = vertices.max(axis=0) if len(vertices) else np.zeros(3)
+        self.origin = (lo + hi) / 2.0
+        self.n_faces = len(faces)
+        self._scene = _rtcs.EmbreeScene()
+        if len(faces):
+            _mc.TriangleMesh(self._scene, (vertices - self.origin).astype(np.float32),
+                             faces.astype(np.int32))
+
+    def first_hit(self, origin: np.ndarray, targets: np.ndarray, tmax: float = 1.0):
+        """Cast one ray from ``origin`` (3,) towards each of ``targets`` (N, 3), world.
+
+        The direction is ``target - origin`` unnormalised, so the ray parameter is 1 at the
+        target and the hit depth is ``t * depth(target)`` for a camera ray.
+
+        :returns: ``face`` (N,) int64 global face id (-1: no hit before ``tmax``) and ``t``
+            (N,) float64 ray parameter of the hit (``tmax`` where none).
+        """
+        n = len(targets)
+        if n == 0 or self.n_faces == 0:
+            return np.full(n, -1, np.int64), np.full(n, float(tmax))
+        o = np.broadcast_to((np.asarray(origin) - self.origin).astype(np.float32), (n, 3))
+        d = (np.asarray(targets) - np.asarray(origin)).astype(np.float32)
+        res = self._scene.run(np.ascontiguousarray(o), np.ascontiguousarray(d),
+                              dists=np.full(n, tmax, np.float32), output=1)
+        face = res["primID"].astype(np.int64)
+        t = np.where(face >= 0, res["tfar"].astype(np.float64), float(tmax))
+        return face, t
+
+
+def caster(scene) -> RayCaster:
+    """The scene's cached :class:`RayCaster`."""
+    return scene.cached("raycaster", lambda: RayCaster(scene.vertices, scene.faces))

@@ -1,0 +1,169 @@
+"""Named algorithms with typed parameter declarations, and the registry that holds them.
+
+A plugin returns :class:`Algorithm` records from ``stylekit_register_algorithms``; the
+registry indexes them by stage and name.  The style checker, ``stylekit plugins`` and the
+README's algorithm table all read the same :class:`Param` declarations.
+"""
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from .errors import PluginError, StyleError
+
+#: Stages in pipeline order (``stylize`` and ``emit`` together are DESIGN.md's stage 8).
+STAGES = ("contours", "visibility", "cleanup", "chaining", "orientation", "trimming",
+          "regions", "stylize", "emit")
+#: Stages where a style may select several algorithms that all run (their outputs join).
+MULTI_STAGES = frozenset({"contours"})
+PARAM_TYPES = ("float", "int", "bool", "str", "choice")
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared algorithm parameter.
+
+    :param name: identifier used in styles.
+    :param type: one of :data:`PARAM_TYPES`.
+    :param default: value used when the style gives none (in ``unit``).
+    :param unit: "px", "deg", "world", "count", "fraction" or "" (dimensionless).
+    :param min: inclusive lower bound, or None.  :param max: inclusive upper bound, or None.
+    :param doc: one sentence for listings.
+    :param choices: allowed values for ``type == "choice"``.
+    """
+
+    name: str
+    type: str
+    default: Any
+    unit: str = ""
+    min: float | None = None
+    max: float | None = None
+    doc: str = ""
+    choices: tuple = ()
+
+    def convert(self, value, where: str):
+        """Check ``value`` against the declaration; return it converted, or raise StyleError."""
+        t = self.type
+        if t == "bool":
+            if isinstance(value, bool):
+                return value
+            raise StyleError(f"{where}: parameter '{self.name}' takes on/off, got {value!r}")
+        if t in ("float", "int"):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise StyleError(f"{where}: parameter '{self.name}' takes a number"
+                                 f"{' in ' + self.unit if self.unit else ''}, got {value!r}")
+            if t == "int" and float(value) != int(value):
+                raise StyleError(f"{where}: parameter '{self.name}' takes a whole number, "
+                                 f"got {value!r}")
+            v = int(value) if t == "int" else float(value)
+            if v != v:
+                raise StyleError(f"{where}: parameter '{self.name}' is not a number")
+            lo = self.min if self.min is not None else float("-inf")
+            hi = self.max if self.max is not None else float("inf")
+            if not lo <= v <= hi:
+                raise StyleError(f"{where}: parameter '{self.name}' = {v:g}{self.unit} is out "
+                                 f"of range [{lo:g}, {hi:g}]{self.unit}")
+            return v
+        if t == "choice":
+            if value not in self.choices:
+                raise StyleError(f"{where}: parameter '{self.name}' must be one of "
+                                 f"{', '.join(map(str, self.choices))}; got {value!r}"
+                                 + _hint(str(value), self.choices))
+            return value
+        if not isinstance(value, str):
+            raise StyleError(f"{where}: parameter '{self.name}' takes a string, got {value!r}")
+        return value
+
+    def describe(self) -> dict:
+        d = {"name": self.name, "type": self.type, "unit": self.unit, "default": self.default,
+             "min": self.min, "max": self.max, "doc": self.doc}
+        if self.choices:
+            d["choices"] = list(self.choices)
+        return d
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """A named algorithm for one stage.
+
+    :param stage: one of :data:`STAGES`.
+    :param name: the name styles use.
+    :param fn: ``fn(ctx, data, **params)``; ``data`` is the stage input (None for contours).
+    :param params: the parameter declarations.
+    :param doc: what it does and when to use it.
+    :param adds: per-point or per-curve attributes it writes (documented in the README).
+    :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
+    """
+
+    stage: str
+    name: str
+    fn: Callable
+    params: tuple = ()
+    doc: str = ""
+    adds: tuple = ()
+    source: str = field(default="", compare=False)
+
+    def resolve(self, given: dict, where: str) -> dict:
+        """Defaults filled in and every given value checked (StyleError on a bad one)."""
+        decl = {p.name: p for p in self.params}
+        for k in given:
+            if k not in decl:
+                raise StyleError(f"{where}: {self.stage} algorithm '{self.name}' has no "
+                                 f"parameter '{k}'" + _hint(k, decl))
+        return {p.name: p.convert(given[p.name], where) if p.name in given else p.default
+                for p in self.params}
+
+
+def _hint(name: str, options) -> str:
+    close = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+class Registry:
+    """``registry[stage][name] -> Algorithm``, built from every plugin's registrations."""
+
+    def __init__(self):
+        self._by_stage: dict[str, dict[str, Algorithm]] = {s: {} for s in STAGES}
+        #: one line per plugin that failed to load ("NAME (DIST): ERROR"); an unknown
+        #: algorithm's error mentions them, since the broken plugin may be what provides it
+        self.broken: list[str] = []
+
+    def add(self, algo: Algorithm, source: str) -> None:
+        if not isinstance(algo, Algorithm):
+            raise PluginError(f"{source}: registered {algo!r}, which is not a stylekit Algorithm")
+        if algo.stage not in self._by_stage:
+            raise PluginError(f"{source}: algorithm '{algo.name}' names unknown stage "
+                              f"'{algo.stage}'" + _hint(algo.stage, STAGES))
+        for p in algo.params:
+            if p.type not in PARAM_TYPES:
+                raise PluginError(f"{source}: parameter '{p.name}' of '{algo.name}' has "
+                                  f"unknown type '{p.type}'")
+        have = self._by_stage[algo.stage].get(algo.name)
+        if have is not None:
+            raise PluginError(f"{algo.stage} algorithm '{algo.name}' is registered twice: by "
+                              f"{have.source} and by {source}")
+        object.__setattr__(algo, "source", source)
+        self._by_stage[algo.stage][algo.name] = algo
+
+    def get(self, stage: str, name: str, where: str = "style") -> Algorithm:
+        """The algorithm, or StyleError naming the nearest valid name."""
+        if stage not in self._by_stage:
+            raise StyleError(f"{where}: unknown stage '{stage}'" + _hint(stage, STAGES))
+        algo = self._by_stage[stage].get(name)
+        if algo is None:
+            names = sorted(self._by_stage[stage])
+            msg = (f"{where}: unknown {stage} algorithm '{name}'"
+                   + (_hint(name, names) or f" (known: {', '.join(names) or 'none'})"))
+            if self.broken:
+                msg += (f"; it may come from a plugin that failed to load: "
+                        f"{'; '.join(self.broken)} (see `stylekit plugins --debug`)")
+            raise StyleError(msg)
+        return algo
+
+    def stage(self, stage: str) -> dict:
+        return dict(self._by_stage[stage])
+
+    def all(self) -> list:
+        """Every algorithm, in stage order then name order."""
+        return [self._by_stage[s][n] for s in STAGES for n in sorted(self._by_stage[s])]

@@ -1,0 +1,136 @@
+"""Styles as checked in-memory specs.
+
+A :class:`Style` names the algorithm (and parameters) for each stage and lists the layers
+to draw.  :func:`check_style` resolves every choice against the registry: unknown names
+get a "did you mean" hint, parameters are type- and range-checked and defaults filled in.
+The ``.style`` language (a later step) parses into exactly these objects.
+"""
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass, field, replace
+
+from .curves import KINDS
+from .errors import StyleError
+from .registry import MULTI_STAGES, STAGES
+
+_COLOR = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
+
+
+@dataclass(frozen=True)
+class Choice:
+    """One algorithm selected for a stage, with its parameters (resolved by the checker)."""
+
+    name: str
+    params: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """Constant stroke paint.
+
+    :param color: ``#rgb``, ``#rrggbb`` or ``#rrggbbaa``.  :param width: px (> 0).
+    :param opacity: 0..1.  :param linecap: butt|round|square.
+    :param linejoin: miter|round|bevel.
+    """
+
+    color: str = "#000000"
+    width: float = 1.5
+    opacity: float = 1.0
+    linecap: str = "round"
+    linejoin: str = "round"
+
+
+@dataclass(frozen=True)
+class Layer:
+    """A named layer: the curves it selects and how it strokes them.
+
+    :param kinds: curve kinds drawn (a curve is selected when any of its natures is one).
+    :param min_length: curves shorter than this on screen are skipped, px.
+    """
+
+    name: str
+    kinds: tuple = ("silhouette", "crease", "border")
+    stroke: Stroke = Stroke()
+    min_length: float = 0.0
+
+
+@dataclass(frozen=True)
+class Style:
+    """A whole style: name, description, per-stage choices, layers, random seed."""
+
+    name: str
+    description: str = ""
+    pipeline: dict = field(default_factory=dict)
+    layers: tuple = ()
+    seed: int = 0
+
+    def choices(self, stage: str) -> tuple:
+        return tuple(self.pipeline.get(stage, ()))
+
+
+def default_style() -> Style:
+    """Visible silhouettes, creases (Blender's 134 degree crease angle) and borders, drawn
+    in black at 1.5 px."""
+    return Style(
+        name="default",
+        description="visible silhouettes, creases and borders in black, 1.5 px",
+        pipeline={
+            "contours": (Choice("silhouette"), Choice("crease"), Choice("border")),
+            "visibility": (Choice("ray"),),
+            "chaining": (Choice("chain"),),
+            "stylize": (Choice("layers"),),
+            "emit": (Choice("svg"),),
+        },
+        layers=(Layer("ink", ("silhouette", "crease", "border"), Stroke("#000000", 1.5)),),
+    )
+
+
+def check_style(style: Style, registry) -> Style:
+    """Resolve and validate ``style`` against ``registry``; return the checked copy."""
+    where = f"style '{style.name}'"
+    resolved = {}
+    for stage, choices in style.pipeline.items():
+        if stage not in STAGES:
+            close = difflib.get_close_matches(stage, STAGES, n=1)
+            raise StyleError(f"{where}: unknown stage '{stage}'"
+                             + (f"; did you mean '{close[0]}'?" if close else ""))
+        choices = tuple(choices)
+        if len(choices) > 1 and stage not in MULTI_STAGES:
+            raise StyleError(f"{where}: stage '{stage}' takes one algorithm, got "
+                             f"{', '.join(c.name for c in choices)}")
+        out = []
+        for c in choices:
+            algo = registry.get(stage, c.name, where)
+            out.append(Choice(c.name, algo.resolve(dict(c.params), f"{where}, {stage} "
+                                                                    f"'{c.name}'")))
+        resolved[stage] = tuple(out)
+    for stage in ("stylize", "emit"):
+        if not resolved.get(stage):
+            raise StyleError(f"{where}: no {stage} algorithm selected")
+    names = set()
+    for layer in style.layers:
+        if layer.name in names:
+            raise StyleError(f"{where}: layer '{layer.name}' is defined twice")
+        names.add(layer.name)
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", layer.name):
+            raise StyleError(f"{where}: layer name '{layer.name}' must be an identifier")
+        for k in layer.kinds:
+            if k not in KINDS:
+                close = difflib.get_close_matches(k, KINDS, n=1)
+                raise StyleError(f"{where}, layer '{layer.name}': unknown kind '{k}'"
+                                 + (f"; did you mean '{close[0]}'?" if close else ""))
+        s = layer.stroke
+        if not _COLOR.match(s.color):
+            raise StyleError(f"{where}, layer '{layer.name}': bad colour {s.color!r}")
+        if not (s.width > 0 and s.width < 1e4):
+            raise StyleError(f"{where}, layer '{layer.name}': stroke width must be in (0, "
+                             f"10000) px, got {s.width}")
+        if not 0 <= s.opacity <= 1:
+            raise StyleError(f"{where}, layer '{layer.name}': opacity must be in [0, 1]")
+        if s.linecap not in ("butt", "round", "square"):
+            raise StyleError(f"{where}, layer '{layer.name}': bad linecap {s.linecap!r}")
+        if s.linejoin not in ("miter", "round", "bevel"):
+            raise StyleError(f"{where}, layer '{layer.name}': bad linejoin {s.linejoin!r}")
+    return replace(style, pipeline=resolved)

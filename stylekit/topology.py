@@ -1,0 +1,94 @@
+"""Derived mesh data over a scene's combined mesh, vectorised and cached per geometry.
+
+Everything here is a pure function of (vertices, faces); :func:`edges` and
+:func:`face_normals` cache their result on the :class:`~stylekit.scene.Scene`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def face_normals_raw(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unnormalised (F, 3) face normals (cross product; length = 2 x area, world^2)."""
+    if len(faces) == 0:
+        return np.zeros((0, 3))
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    return np.cross(b - a, c - a)
+
+
+def face_normals(scene) -> np.ndarray:
+    """(F, 3) unit face normals of the combined mesh (zero rows for degenerate faces)."""
+    def build():
+        n = face_normals_raw(scene.vertices, scene.faces)
+        length = np.linalg.norm(n, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = np.where(length > 0, n / length, 0.0)
+        return out
+    return scene.cached("face_normals", build)
+
+
+@dataclass(frozen=True)
+class EdgeTable:
+    """Unique undirected edges and their faces.
+
+    :param vertices: (E, 2) int64 global vertex ids, ``v0 < v1``.
+    :param face_count: (E,) int number of faces using the edge (1 border, 2 manifold).
+    :param face0: (E,) int64 first face using the edge.
+    :param face1: (E,) int64 second face, -1 for a border edge.
+    :param incidence_faces: (M,) int64 faces of every edge, grouped by edge (CSR).
+    :param incidence_offsets: (E + 1,) int64 offsets into ``incidence_faces``.
+    :param same_direction: (E,) bool, True where two faces traverse a manifold edge in the
+        same direction (their winding is inconsistent).
+    """
+
+    vertices: np.ndarray
+    face_count: np.ndarray
+    face0: np.ndarray
+    face1: np.ndarray
+    incidence_faces: np.ndarray
+    incidence_offsets: np.ndarray
+    same_direction: np.ndarray
+
+
+def edge_table(faces: np.ndarray) -> EdgeTable:
+    """Build the :class:`EdgeTable` of an (F, 3) face array (no caching)."""
+    nf = len(faces)
+    directed = np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1)
+    directed = directed.reshape(-1, 2)
+    face_of = np.repeat(np.arange(nf, dtype=np.int64), 3)
+    lo = directed.min(axis=1)
+    hi = directed.max(axis=1)
+    forward = directed[:, 0] < directed[:, 1]
+    # Sort by a single int64 key: lexicographic (lo, hi) without np.unique(axis=0)'s cost.
+    n_vert = int(faces.max()) + 1 if nf else 1
+    key = lo * n_vert + hi
+    order = np.argsort(key, kind="stable")
+    key_s = key[order]
+    start = np.flatnonzero(np.r_[True, key_s[1:] != key_s[:-1]])
+    offsets = np.r_[start, len(key_s)].astype(np.int64)
+    count = np.diff(offsets)
+    first = order[start]
+    verts = np.stack([lo[first], hi[first]], axis=1)
+    inc_faces = face_of[order]
+    face0 = inc_faces[start]
+    face1 = np.where(count >= 2, inc_faces[np.minimum(start + 1, len(order) - 1)], -1)
+    fwd_s = forward[order]
+    same_dir = (count == 2) & (fwd_s[start] == fwd_s[np.minimum(start + 1, len(order) - 1)])
+    return EdgeTable(verts, count, face0, face1, inc_faces, offsets, same_dir)
+
+
+def edges(scene) -> EdgeTable:
+    """The cached :class:`EdgeTable` of the scene's combined mesh."""
+    return scene.cached("edges", lambda: edge_table(scene.faces))
+
+
+def vertex_barycentric(faces: np.ndarray, face: np.ndarray, vertex: np.ndarray) -> np.ndarray:
+    """(N, 3) barycentric coordinates of mesh vertex ``vertex[i]`` inside face ``face[i]``.
+
+    One-hot at the corner of ``face`` that is ``vertex``; a zero row when the vertex is not
+    a corner of the face.
+    """
+    corners = faces[face]
+    return (corners == vertex[:, None]).astype(np.float64)
