@@ -16,8 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.curves import Curves, kind_bit
 from stylekit.raycast import caster
+from stylekit.topology import face_normals
 from stylekit.registry import Algorithm, Param
 
 #: Samples per segment are capped (a segment that crosses the whole image at 0.5 px
@@ -43,8 +44,48 @@ def _test(ctx, points, own0, own1, tolerance, margin):
     return vis
 
 
+def _depth_gap(ctx, points, front, away, probe, gap):
+    """(M,) bool: does the surface step back by more than ``gap`` pixel footprints just
+    beyond these silhouette points?
+
+    A ray is cast through the screen point ``probe`` px beyond each point (direction
+    ``away`` (M, 2), away from the front face).  As in the oracle's depth-discontinuity
+    rule, the step counts when the surface hit shares no vertex with the front face and the
+    depth difference and both plane-extrapolation errors (each surface's plane met by the
+    other ray) exceed the threshold: where the surface behind is the same sheet folding
+    away (the end of a contour at a cusp), nothing steps.
+    """
+    cam = ctx.scene.camera
+    scene = ctx.scene
+    screen, z = cam.project(points)
+    q = screen + probe * away
+    f, r, u, F = cam.forward, cam.right, cam.true_up, cam.focal
+    dq = f + np.outer((q[:, 0] - cam.width / 2) / F, r) + np.outer((cam.height / 2 - q[:, 1]) / F, u)
+    eye = cam.eye_array
+    hit, t = caster(scene).first_hit(eye, eye + dq, tmax=1e30)
+    step = hit < 0
+    h = np.flatnonzero(~step)
+    if len(h):
+        n = face_normals(scene)
+        tau = gap * z[h] / F
+        zb = t[h]  # depth of the probe hit (d . f == 1)
+        nb, vb = n[hit[h]], scene.vertices[scene.faces[hit[h], 0]]
+        na, va = n[front[h]], scene.vertices[scene.faces[front[h], 0]]
+        da = points[h] - eye
+        with np.errstate(divide="ignore", invalid="ignore"):
+            za_on_b = z[h] * np.einsum("ij,ij->i", nb, vb - eye) / np.einsum("ij,ij->i", nb, da)
+            zb_on_a = np.einsum("ij,ij->i", na, va - eye) / np.einsum("ij,ij->i", na, dq[h])
+        e = np.minimum(np.abs(z[h] - za_on_b), np.abs(zb - zb_on_a))
+        e = np.where(np.isfinite(e), e, np.inf)
+        # A face that shares a vertex with the front face is the same sheet turning away.
+        fb, fa = scene.faces[hit[h]], scene.faces[front[h]]
+        touching = (fb[:, :, None] == fa[:, None, :]).any(axis=(1, 2))
+        step[h] = (np.abs(zb - z[h]) > tau) & (e > tau) & ~touching
+    return step
+
+
 def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
-        margin: float) -> Curves:
+        margin: float, gap: float, probe: float) -> Curves:
     """One ray per sample, bisection at visibility changes (see the module docstring)."""
     if curves.n_points == 0:
         return curves
@@ -64,9 +105,28 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     face2 = curves.attrs.get("face2", np.full(curves.n_points, -1))
     own0, own1 = face[a], face2[a]
 
+    # Pure silhouette segments (not also a crease or border) must also be a depth step;
+    # ``away`` points off the front face.
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    is_sil = (nature[cid[a]] == kind_bit("silhouette")) if gap > 0 else np.zeros(len(a), bool)
+    away = np.zeros((len(a), 2))
+    if is_sil.any():
+        scene = ctx.scene
+        tangent = S[b] - S[a]
+        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+        centre, _ = scene.camera.project(scene.vertices[scene.faces[np.maximum(own0, 0)]]
+                                         .mean(axis=1))
+        flip = np.einsum("ij,ij->i", normal, centre - S[a]) > 0
+        away = np.where(flip[:, None], -normal, normal)
+
     def test(segs, ts):
         pts = P[a[segs]] + ts[:, None] * (P[b[segs]] - P[a[segs]])
-        return _test(ctx, pts, own0[segs], own1[segs], tolerance, margin)
+        vis = _test(ctx, pts, own0[segs], own1[segs], tolerance, margin)
+        sil = np.flatnonzero(vis & is_sil[segs])
+        if len(sil):
+            vis[sil] = _depth_gap(ctx, pts[sil], own0[segs[sil]], away[segs[sil]], probe, gap)
+        return vis
 
     vis = test(seg, t)
     # Transitions between sample i and i + 1 of the same segment: bisect along t.
@@ -137,6 +197,11 @@ def stylekit_register_algorithms():
                   "do not hide it"),
             Param("margin", "float", 16.0, "px", 0.0, 1e6,
                   "curves further than this outside the image are dropped"),
+            Param("gap", "float", 1.0, "px", 0.0, 100.0,
+                  "a visible silhouette is drawn only where the surface behind it is more "
+                  "than this many pixel footprints further away (0: always)"),
+            Param("probe", "float", 0.35, "px", 0.01, 10.0,
+                  "how far beyond the silhouette the surface behind is probed"),
         ), "One Embree ray per sample (the baseline); visibility changes located by "
            "bisection to a few hundredths of a pixel.", ("visibility",)),
     ]
