@@ -133,10 +133,14 @@ class Scene:
     # -- bounds --------------------------------------------------------------------------
     def bounds(self) -> np.ndarray:
         """(2, 3) axis-aligned bounding box of all vertices that faces use, world units."""
-        used = self.vertices[np.unique(self.faces)] if len(self.faces) else self.vertices
-        if len(used) == 0:
-            return np.zeros((2, 3))
-        return np.stack([used.min(axis=0), used.max(axis=0)])
+        def build():
+            if len(self.faces) == 0:
+                return np.zeros((2, 3))
+            used = np.zeros(len(self.vertices), bool)
+            used[self.faces.ravel()] = True
+            v = self.vertices[used]
+            return np.stack([v.min(axis=0), v.max(axis=0)])
+        return self.cached("bounds", build)
 
     def bounding_sphere(self) -> tuple[np.ndarray, float]:
         """Centre and radius of the bounding box's circumsphere (as autocam.py frames it)."""

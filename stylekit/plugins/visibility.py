@@ -200,7 +200,7 @@ def stylekit_register_algorithms():
             Param("gap", "float", 1.0, "px", 0.0, 100.0,
                   "a visible silhouette is drawn only where the surface behind it is more "
                   "than this many pixel footprints further away (0: always)"),
-            Param("probe", "float", 0.35, "px", 0.01, 10.0,
+            Param("probe", "float", 0.05, "px", 0.01, 10.0,
                   "how far beyond the silhouette the surface behind is probed"),
         ), "One Embree ray per sample (the baseline); visibility changes located by "
            "bisection to a few hundredths of a pixel.", ("visibility",)),
