@@ -401,10 +401,15 @@ def _ply_ascii(body: bytes, elements) -> dict:
     out, li = {}, 0
     for name, count, props in elements:
         rows = {p[0]: [] for p in props}
-        for _ in range(count):
+        for row in range(count):
             while li < len(lines) and not lines[li].strip():
                 li += 1
+            if li >= len(lines):
+                raise ValueError(f"file ends before {name} {row} of {count}")
             tok = lines[li].split()
+            need = sum(1 for p in props if p[1] != "list")
+            if len(tok) < need:
+                raise ValueError(f"{name} {row} has {len(tok)} values, expected {need}")
             li += 1
             k = 0
             for p in props:

@@ -85,7 +85,7 @@ def _depth_gap(ctx, points, front, away, probe, gap):
 
 
 def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
-        margin: float, gap: float, probe: float) -> Curves:
+        margin: float, gap: float, probe: float, min_piece: float) -> Curves:
     """One ray per sample, bisection at visibility changes (see the module docstring)."""
     if curves.n_points == 0:
         return curves
@@ -153,6 +153,11 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     t0 = np.where(seg_first[run_start], 0.0, t_change[np.maximum(run_start - 1, 0)])
     t1 = np.where(seg_last[run_end], 1.0, t_change[run_end])
     s = seg[run_start]
+    # A sliver that ends at a visibility change is the depth tolerance showing, not a
+    # line: a hidden edge stays "visible" for a fraction of a pixel next to a visible corner.
+    partial = (t0 > 0.0) | (t1 < 1.0)
+    keep = ~partial | ((t1 - t0) * length[s] >= min_piece)
+    s, t0, t1 = s[keep], t0[keep], t1[keep]
     return _pieces(ctx, curves, a[s], b[s], cid[a[s]], t0, t1)
 
 
@@ -202,6 +207,9 @@ def stylekit_register_algorithms():
                   "than this many pixel footprints further away (0: always)"),
             Param("probe", "float", 0.05, "px", 0.01, 10.0,
                   "how far beyond the silhouette the surface behind is probed"),
+            Param("min_piece", "float", 0.5, "px", 0.0, 100.0,
+                  "visible pieces that end at a visibility change and are shorter than "
+                  "this are dropped"),
         ), "One Embree ray per sample (the baseline); visibility changes located by "
            "bisection to a few hundredths of a pixel.", ("visibility",)),
     ]
