@@ -44,43 +44,58 @@ def _test(ctx, points, own0, own1, tolerance, margin):
     return vis
 
 
-def _depth_gap(ctx, points, front, away, probe, gap):
-    """(M,) bool: does the surface step back by more than ``gap`` pixel footprints just
-    beyond these silhouette points?
-
-    A ray is cast through the screen point ``probe`` px beyond each point (direction
-    ``away`` (M, 2), away from the front face).  As in the oracle's depth-discontinuity
-    rule, the step counts when the surface hit shares no vertex with the front face and the
-    depth difference and both plane-extrapolation errors (each surface's plane met by the
-    other ray) exceed the threshold: where the surface behind is the same sheet folding
-    away (the end of a contour at a cusp), nothing steps.
-    """
+def _probe(ctx, screen):
+    """Camera rays through (M, 2) screen points: hit face (-1: none), depth, direction."""
     cam = ctx.scene.camera
-    scene = ctx.scene
-    screen, z = cam.project(points)
-    q = screen + probe * away
     f, r, u, F = cam.forward, cam.right, cam.true_up, cam.focal
-    dq = f + np.outer((q[:, 0] - cam.width / 2) / F, r) + np.outer((cam.height / 2 - q[:, 1]) / F, u)
+    d = (f + np.outer((screen[:, 0] - cam.width / 2) / F, r)
+         + np.outer((cam.height / 2 - screen[:, 1]) / F, u))  # d . f == 1: t is the depth
     eye = cam.eye_array
-    hit, t = caster(scene).first_hit(eye, eye + dq, tmax=1e30)
-    step = hit < 0
-    h = np.flatnonzero(~step)
-    if len(h):
+    hit, t = caster(ctx.scene).first_hit(eye, eye + d, tmax=1e30)
+    return hit, np.where(hit >= 0, t, np.inf), d
+
+
+def _depth_gap(ctx, points, normal, probe, gap):
+    """(M,) bool: is there a depth step of more than ``gap`` pixel footprints across these
+    silhouette points?
+
+    Two rays are cast through the screen points ``probe`` px to either side (``normal``
+    (M, 2) is the curve's screen normal).  As in the oracle's depth-discontinuity rule,
+    with A the nearer hit and B the farther one, the step counts when B is background, or
+    when A and B share no vertex and both the depth difference and the plane-extrapolation
+    errors (each face's plane met by the other ray) exceed the threshold.  Where the
+    surface behind is the same sheet folding away (a contour ending at a cusp), nothing
+    steps.  A face seen edge-on gives no usable plane, so its error is not used.
+    """
+    scene, cam = ctx.scene, ctx.scene.camera
+    screen, z = cam.project(points)
+    h1, z1, d1 = _probe(ctx, screen + probe * normal)
+    h2, z2, d2 = _probe(ctx, screen - probe * normal)
+    swap = z2 < z1
+    ha, za, da = np.where(swap, h2, h1), np.where(swap, z2, z1), np.where(swap[:, None], d2, d1)
+    hb, zb, db = np.where(swap, h1, h2), np.where(swap, z1, z2), np.where(swap[:, None], d1, d2)
+    step = (hb < 0) & (ha >= 0)
+    both = np.flatnonzero((ha >= 0) & (hb >= 0))
+    if len(both):
         n = face_normals(scene)
-        tau = gap * z[h] / F
-        zb = t[h]  # depth of the probe hit (d . f == 1)
-        nb, vb = n[hit[h]], scene.vertices[scene.faces[hit[h], 0]]
-        na, va = n[front[h]], scene.vertices[scene.faces[front[h], 0]]
-        da = points[h] - eye
-        with np.errstate(divide="ignore", invalid="ignore"):
-            za_on_b = z[h] * np.einsum("ij,ij->i", nb, vb - eye) / np.einsum("ij,ij->i", nb, da)
-            zb_on_a = np.einsum("ij,ij->i", na, va - eye) / np.einsum("ij,ij->i", na, dq[h])
-        e = np.minimum(np.abs(z[h] - za_on_b), np.abs(zb - zb_on_a))
-        e = np.where(np.isfinite(e), e, np.inf)
-        # A face that shares a vertex with the front face is the same sheet turning away.
-        fb, fa = scene.faces[hit[h]], scene.faces[front[h]]
-        touching = (fb[:, :, None] == fa[:, None, :]).any(axis=(1, 2))
-        step[h] = (np.abs(zb - z[h]) > tau) & (e > tau) & ~touching
+        eye = cam.eye_array
+        tau = gap * z[both] / cam.focal
+        fa, fb = ha[both], hb[both]
+        na, nb = n[fa], n[fb]
+        va, vb = scene.vertices[scene.faces[fa, 0]], scene.vertices[scene.faces[fb, 0]]
+        dA, dB = da[both], db[both]
+
+        def plane_error(n_p, v_p, d_ray, z_ray):
+            # |depth of the ray's hit - depth where the ray meets the plane (n_p, v_p)|
+            den = np.einsum("ij,ij->i", n_p, d_ray)
+            grazing = np.abs(den) < 0.05 * np.linalg.norm(d_ray, axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                zp = np.einsum("ij,ij->i", n_p, v_p - eye) / den
+            return np.where(grazing | ~np.isfinite(zp), np.inf, np.abs(z_ray - zp))
+
+        e = np.minimum(plane_error(na, va, dB, zb[both]), plane_error(nb, vb, dA, za[both]))
+        touching = (scene.faces[fa][:, :, None] == scene.faces[fb][:, None, :]).any(axis=(1, 2))
+        step[both] = (np.abs(zb[both] - za[both]) > tau) & (e > tau) & ~touching
     return step
 
 
@@ -105,27 +120,19 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     face2 = curves.attrs.get("face2", np.full(curves.n_points, -1))
     own0, own1 = face[a], face2[a]
 
-    # Pure silhouette segments (not also a crease or border) must also be a depth step;
-    # ``away`` points off the front face.
+    # Pure silhouette segments (not also a crease or border) must also be a depth step.
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     is_sil = (nature[cid[a]] == kind_bit("silhouette")) if gap > 0 else np.zeros(len(a), bool)
-    away = np.zeros((len(a), 2))
-    if is_sil.any():
-        scene = ctx.scene
-        tangent = S[b] - S[a]
-        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
-        centre, _ = scene.camera.project(scene.vertices[scene.faces[np.maximum(own0, 0)]]
-                                         .mean(axis=1))
-        flip = np.einsum("ij,ij->i", normal, centre - S[a]) > 0
-        away = np.where(flip[:, None], -normal, normal)
+    tangent = S[b] - S[a]
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
 
     def test(segs, ts):
         pts = P[a[segs]] + ts[:, None] * (P[b[segs]] - P[a[segs]])
         vis = _test(ctx, pts, own0[segs], own1[segs], tolerance, margin)
         sil = np.flatnonzero(vis & is_sil[segs])
         if len(sil):
-            vis[sil] = _depth_gap(ctx, pts[sil], own0[segs[sil]], away[segs[sil]], probe, gap)
+            vis[sil] = _depth_gap(ctx, pts[sil], normal[segs[sil]], probe, gap)
         return vis
 
     vis = test(seg, t)
@@ -205,8 +212,8 @@ def stylekit_register_algorithms():
             Param("gap", "float", 1.0, "px", 0.0, 100.0,
                   "a visible silhouette is drawn only where the surface behind it is more "
                   "than this many pixel footprints further away (0: always)"),
-            Param("probe", "float", 0.05, "px", 0.01, 10.0,
-                  "how far beyond the silhouette the surface behind is probed"),
+            Param("probe", "float", 0.02, "px", 0.005, 10.0,
+                  "how far to either side of a silhouette the depth step is probed"),
             Param("min_piece", "float", 0.5, "px", 0.0, 100.0,
                   "visible pieces that end at a visibility change and are shorter than "
                   "this are dropped"),
