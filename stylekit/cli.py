@@ -279,7 +279,7 @@ def cmd_plugins(args) -> int:
                 rng = "" if p.min is None and p.max is None else \
                     f" in [{'' if p.min is None else f'{p.min:g}'}, " \
                     f"{'' if p.max is None else f'{p.max:g}'}]"
-                print(f"      {p.name} = {p.default}{p.unit} ({p.type}{rng}): {p.doc}")
+                print(f"      {p.name} = {p.default_text()} ({p.type}{rng}): {p.doc}")
     for b in mgr.broken:
         print(f"\N{DAGGER} {b.line()}")
         if args.debug:

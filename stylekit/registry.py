@@ -75,6 +75,13 @@ class Param:
             raise StyleError(f"{where}: parameter '{self.name}' takes a string, got {value!r}")
         return value
 
+    def default_text(self) -> str:
+        """The default with its unit, for listings: ``134 deg``, ``0.5 px``, ``6``."""
+        v = self.default
+        text = f"{v:g}" if isinstance(v, float) else str(v).lower() if isinstance(v, bool) \
+            else str(v)
+        return text if self.unit in ("", "count") else f"{text} {self.unit}"
+
     def describe(self) -> dict:
         d = {"name": self.name, "type": self.type, "unit": self.unit, "default": self.default,
              "min": self.min, "max": self.max, "doc": self.doc}

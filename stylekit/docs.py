@@ -1,0 +1,52 @@
+"""Generated reference text for the README (kept in sync by tests/test_docs.py).
+
+``python -m stylekit.docs`` prints the algorithm reference; the README holds it between
+``<!-- algorithms:start -->`` and ``<!-- algorithms:end -->``.
+"""
+from __future__ import annotations
+
+
+def algorithm_table(registry) -> str:
+    """Markdown: one row per algorithm parameter, grouped by stage and algorithm."""
+    lines = ["| stage | algorithm | parameter | type | default | range | meaning |",
+             "|---|---|---|---|---|---|---|"]
+    for a in registry.all():
+        first = f"| {a.stage} | `{a.name}` "
+        if not a.params:
+            lines.append(f"{first}| — | | | | {a.doc} |")
+            continue
+        lines.append(f"{first}| | | | | {a.doc} |")
+        for p in a.params:
+            lo = "" if p.min is None else f"{p.min:g}"
+            hi = "" if p.max is None else f"{p.max:g}"
+            rng = f"{lo}..{hi}" if (lo or hi) else (", ".join(p.choices) if p.choices else "")
+            lines.append(f"| | | `{p.name}` | {p.type} | {p.default_text()} | {rng} | {p.doc} |")
+    return "\n".join(lines)
+
+
+def replace_block(text: str, name: str, body: str) -> str:
+    """``text`` with the lines between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->``
+    replaced by ``body``."""
+    start, end = f"<!-- {name}:start -->", f"<!-- {name}:end -->"
+    a, b = text.index(start) + len(start), text.index(end)
+    return text[:a] + "\n" + body.strip() + "\n" + text[b:]
+
+
+def main(argv=None) -> None:
+    import argparse
+    from pathlib import Path
+
+    from .manager import load_manager
+    ap = argparse.ArgumentParser(prog="python -m stylekit.docs")
+    ap.add_argument("--write", metavar="README.md", help="update the file's algorithm table")
+    a = ap.parse_args(argv)
+    table = algorithm_table(load_manager(autoload=False).registry)
+    if a.write:
+        p = Path(a.write)
+        p.write_text(replace_block(p.read_text(), "algorithms", table))
+    else:
+        print(table)
+
+
+if __name__ == "__main__":
+    main()
