@@ -23,10 +23,11 @@ def _autocam(mesh, up):
 
 @pytest.mark.oracle
 @pytest.mark.parametrize("model,up", [("fandisk.off", "z"), ("elephant.off", "x"),
-                                      ("cow.obj", "y")])
+                                      ("cow.obj", "y"), ("knot2.off", "y"),
+                                      ("bunny00.off", "y")])
 def test_default_style_lines_match_the_oracle(tmp_path, model, up):
     assert ORACLE.is_dir(), f"the oracle is expected at {ORACLE}"
-    mesh = DATA / model
+    mesh = DATA / model if (DATA / model).exists() else SHARED / "models" / model
     cam = _autocam(mesh, up)
     svg = tmp_path / "out.svg"
     r = run_cli("render", mesh, *cam, "--size", "1024x768", "-o", svg)

@@ -173,9 +173,10 @@ def chain(ctx, curves: Curves, split_angle: float) -> Curves:
     idx, sizes, first, closed = _assemble(curves, chains)
     out = curves.gather(idx, np.asarray(sizes), np.asarray(first))
     if "nature" in curves.curve_attrs:  # a stroke has every nature of its pieces
-        nat = curves.curve_attrs["nature"]
-        out.curve_attrs["nature"] = np.asarray(
-            [np.bitwise_or.reduce(nat[[e for e, _ in seq]]) for seq, _ in chains], np.int32)
+        members = np.fromiter((e for seq, _ in chains for e, _ in seq), np.int64)
+        starts = np.r_[0, np.cumsum([len(seq) for seq, _ in chains])[:-1]].astype(np.int64)
+        out.curve_attrs["nature"] = np.bitwise_or.reduceat(
+            curves.curve_attrs["nature"][members], starts).astype(np.int32)
     out.curve_attrs["closed"] = np.asarray(closed, bool)
     if split_angle > 0:
         out = _split_sharp(out, split_angle)
