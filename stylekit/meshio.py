@@ -22,6 +22,7 @@ Errors are :class:`~stylekit.errors.MeshError` naming the file and the problem.
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -139,7 +140,11 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     area2 = np.einsum("ij,ij->i", cross, cross)
     degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
     srt = np.sort(f, axis=1)
-    _, first_f = np.unique(srt, axis=0, return_index=True)
+    if len(v) < 2_000_000:  # one int64 key per face (nv**3 < 2**63): far faster than axis=0
+        key = (srt[:, 0] * len(v) + srt[:, 1]) * len(v) + srt[:, 2]
+        _, first_f = np.unique(key, return_index=True)
+    else:
+        _, first_f = np.unique(srt, axis=0, return_index=True)
     dup = np.ones(len(f), bool)
     dup[first_f] = False
     dup &= ~degenerate
@@ -194,17 +199,18 @@ def _fan(polys: list) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _read_off(path, data: bytes) -> list:
-    lines = []
-    for line in data.decode("utf-8", errors="strict").splitlines():
-        line = line.split("#", 1)[0].strip()
-        if line:
-            lines.append(line)
+    text = data.decode("utf-8", errors="strict")
+    if "#" in text:  # comments may end any line: strip them line by line
+        lines = [ln.split("#", 1)[0].strip() for ln in text.splitlines()]
+    else:
+        lines = text.splitlines()
+    lines = [ln for ln in lines if ln and not ln.isspace()]
     if not lines:
         raise ValueError("no header")
     head = lines[0].split()
     if not re.fullmatch(r"(ST)?C?N?4?n?OFF", head[0]):
         raise ValueError(f"first keyword is '{head[0][:20]}', expected OFF")
-    if head[0] != "OFF" and head[0] not in ("COFF", "NOFF", "CNOFF"):
+    if head[0] not in ("OFF", "COFF", "NOFF", "CNOFF"):
         raise ValueError(f"OFF variant '{head[0]}' is not supported")
     counts = head[1:] if len(head) > 1 else lines[1].split()
     body = lines[1:] if len(head) > 1 else lines[2:]
@@ -212,11 +218,11 @@ def _read_off(path, data: bytes) -> list:
     if nv < 0 or nf < 0 or len(body) < nv + nf:
         raise ValueError(f"header promises {nv} vertices and {nf} faces, file has "
                          f"{len(body)} data lines")
-    v = _uniform_block(body[:nv], float)
+    v = _uniform_block(body[:nv])
     v = v[:, :3] if v is not None else np.array([ln.split()[:3] for ln in body[:nv]], float)
     if v.shape[1] != 3:
         raise ValueError("vertex lines need 3 coordinates")
-    fb = _uniform_block(body[nv:nv + nf], float)
+    fb = _uniform_block(body[nv:nv + nf])
     if fb is not None and fb.shape[1] >= 4 and np.all(fb[:, 0] == 3):
         faces = fb[:, 1:4].astype(np.int64)
     else:
@@ -229,15 +235,17 @@ def _read_off(path, data: bytes) -> list:
     return [_Raw(Path(path).stem, v, faces)]
 
 
-def _uniform_block(lines: list, dtype):
-    """(n, k) array when every line has the same token count k, else None."""
+def _uniform_block(lines: list):
+    """(n, k) float array when every line has the same number k of numbers, else None."""
     if not lines:
         return np.zeros((0, 3))
     k = len(lines[0].split())
-    flat = " ".join(lines).split()
-    if k == 0 or len(flat) != k * len(lines):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # "could not be read to its end"
+        flat = np.fromstring(" ".join(lines), sep=" ")  # C parser; text mode is supported
+    if k == 0 or flat.size != k * len(lines):
         return None
-    return np.array(flat, dtype=dtype).reshape(len(lines), k)
+    return flat.reshape(len(lines), k)
 
 
 def _read_obj(path, data: bytes) -> list:
