@@ -12,8 +12,9 @@ class Tolerances:
     #: degenerate: their normal is noise, so they would create false silhouettes.
     degenerate_area: float = 1e-14
     #: Occluders closer than this many pixel footprints (depth / focal length) in front of a
-    #: curve point do not hide it: the same rule as the oracle's ``vis_tau`` and a pixel is
-    #: the finest thing a drawing can show.
+    #: curve point do not hide it, and a silhouette is a depth step only when the surfaces
+    #: either side differ by more: the same rule as the oracle's ``vis_tau``/``depth_tau``,
+    #: and a pixel is the finest thing a drawing can show.
     visibility_depth_px: float = 1.0
     #: Near plane as a fraction of the distance to the scene: points in front of it are not
     #: drawn (their projection is unstable).

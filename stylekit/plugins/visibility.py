@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
+from stylekit.constants import TOL
 from stylekit.curves import Curves, kind_bit
 from stylekit.raycast import caster
 from stylekit.topology import face_normals
@@ -204,12 +205,12 @@ def stylekit_register_algorithms():
                   "screen distance between ray samples along a curve"),
             Param("refine", "int", 6, "count", 0, 20,
                   "bisection steps that locate a visibility change between two samples"),
-            Param("tolerance", "float", 1.0, "px", 0.0, 100.0,
+            Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
                   "occluders closer than this many pixel footprints in front of a point "
                   "do not hide it"),
             Param("margin", "float", 16.0, "px", 0.0, 1e6,
                   "curves further than this outside the image are dropped"),
-            Param("gap", "float", 1.0, "px", 0.0, 100.0,
+            Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
                   "a visible silhouette is drawn only where the surface behind it is more "
                   "than this many pixel footprints further away (0: always)"),
             Param("probe", "float", 0.02, "px", 0.005, 10.0,
