@@ -173,3 +173,19 @@ def test_existing_output_survives_a_failed_render(tmp_path):
     out.write_text("old")
     assert main(["render", str(tmp_path / "missing.off"), "-o", str(out)]) == 3
     assert out.read_text() == "old"
+
+
+def test_binary_ply_with_quads_and_extra_properties(tmp_path):
+    import struct
+    header = (b"ply\nformat binary_little_endian 1.0\ncomment quads\nelement vertex 4\n"
+              b"property float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+              b"element face 1\nproperty list uchar int vertex_indices\nproperty float q\n"
+              b"end_header\n")
+    verts = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+    body = b"".join(struct.pack("<fffB", *v, 200) for v in verts)
+    body += struct.pack("<B4if", 4, 0, 1, 2, 3, 0.5)
+    p = tmp_path / "quad.ply"
+    p.write_bytes(header + body)
+    m = load_mesh(p).meshes[0]
+    assert m.faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+    assert np.allclose(m.vertices, verts)
