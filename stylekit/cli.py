@@ -99,6 +99,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--profile", action="store_true", help="print per-stage timings to stderr")
     r.add_argument("--dump", metavar="FILE.json", help="write every stage's curves as JSON")
     r.add_argument("-q", "--quiet", action="store_true", help="no warnings")
+    r.add_argument("--style", metavar="NAME_OR_PATH",
+                   help="a .style file or a built-in style (see `stylekit styles`)")
+    r.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a style parameter, e.g. --set width=2px; repeatable")
+
+    ck = sub.add_parser("check", parents=[common], help="validate .style files")
+    ck.add_argument("files", nargs="+", metavar="FILE.style")
+
+    sub.add_parser("styles", parents=[common], help="list the built-in styles")
 
     pl = sub.add_parser("plugins", parents=[common], help="list stages, algorithms, plugins")
     pl.add_argument("stage", nargs="?", help="only this stage")
@@ -122,6 +131,10 @@ def main(argv=None) -> int:
     try:
         if args.command == "render":
             return cmd_render(args)
+        if args.command == "check":
+            return cmd_check(args)
+        if args.command == "styles":
+            return cmd_styles(args)
         return cmd_plugins(args)
     except StylekitError as exc:
         if args.debug:
@@ -230,7 +243,14 @@ def cmd_render(args) -> int:
     from .pipeline import render_frame
     from .style import check_style, default_style
 
-    style = check_style(default_style(), mgr.registry)
+    if args.style:
+        from .dsl.load import load_style
+        style = load_style(args.style, mgr.registry, _overrides(args.set))
+    elif args.set:
+        raise UsageError("--set needs --style (the built-in default has no parameters)")
+    else:
+        style = default_style()
+    style = check_style(style, mgr.registry)
     result = render_frame(scene, style, mgr)
     warnings += result.warnings
     t1 = time.perf_counter()
@@ -248,6 +268,57 @@ def cmd_render(args) -> int:
     if profiler is not None:
         print(profiler.table([("load", t_load), ("write", t_write)]), file=sys.stderr)
     return int(ExitCode.OK)
+
+
+def _overrides(pairs) -> dict:
+    out = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not name.strip():
+            raise UsageError(f"--set takes NAME=VALUE, got '{pair}'")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def cmd_check(args) -> int:
+    """Check every file; print each error; exit 4 when any failed."""
+    from .dsl.load import load_style
+    from .errors import StyleError
+    mgr = _manager(args)
+    failed = 0
+    for f in args.files:
+        if not Path(f).is_file():
+            print(f"stylekit: error: {f}: no such style file", file=sys.stderr)
+            failed += 1
+            continue
+        try:
+            load_style(f, mgr.registry)
+            print(f"{f}: ok")
+        except StyleError as exc:
+            if args.debug:
+                raise
+            print(str(exc), file=sys.stderr)
+            failed += 1
+    return int(ExitCode.STYLE_ERROR if failed else ExitCode.OK)
+
+
+def cmd_styles(args) -> int:
+    """Built-in styles with their description and parameters."""
+    from .dsl.load import builtin_styles, load_style
+    mgr = _manager(args)
+    for name, path in builtin_styles().items():
+        st = load_style(str(path), mgr.registry)
+        print(f"{name:<16} {st.description}")
+        from .dsl.parser import parse
+        tree = parse(path.read_text(), str(path))
+        for p in tree.params:
+            print(f"    --set {p.name}=...  (default: {_source_text(path, p.default.loc)})")
+    return int(ExitCode.OK)
+
+
+def _source_text(path, loc) -> str:
+    line = path.read_text().splitlines()[loc.line - 1]
+    return line[loc.col - 1:loc.end_col - 1] if loc.end_line == loc.line else line.strip()
 
 
 def cmd_plugins(args) -> int:

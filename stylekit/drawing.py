@@ -26,6 +26,21 @@ class Path:
 
 
 @dataclass
+class Polygon:
+    """A filled outline (variable-width strokes are drawn as these).
+
+    :param points: (n, 2) float px, closed implicitly.  :param kind: the ``data-kind`` tag.
+    :param paint: SVG presentation attributes (fill, opacity).
+    """
+
+    points: np.ndarray
+    kind: str
+    paint: dict
+    data: dict = field(default_factory=dict)
+    closed: bool = True
+
+
+@dataclass
 class DrawingLayer:
     """One ``<g id="layer-NAME">``: a name, shared paint, primitives in drawing order."""
 

@@ -45,9 +45,43 @@ class MeshError(StylekitError):
 
 
 class StyleError(StylekitError):
-    """A style names something that does not exist or gives a parameter a bad value."""
+    """A style names something that does not exist or gives a parameter a bad value.
+
+    With a ``loc`` (a :class:`stylekit.dsl.ast.Loc`) the message reads
+    ``FILE:LINE:COL: error: MESSAGE``, then the whole source line, a caret under the span,
+    and an optional ``hint:`` line.
+    """
 
     exit_code = ExitCode.STYLE_ERROR
+
+    def __init__(self, message: str, loc=None, hint: str | None = None, source: str | None = None):
+        self.message, self.loc, self.hint, self.source = message, loc, hint, source
+        super().__init__(message)
+
+    def with_source(self, sources: dict) -> "StyleError":
+        """Attach the text of the file the location points into (for the caret line)."""
+        if self.loc is not None and self.source is None:
+            self.source = sources.get(self.loc.file)
+        return self
+
+    def __str__(self) -> str:
+        if self.loc is None:
+            return self.message
+        loc = self.loc
+        out = f"{loc.file}:{loc.line}:{loc.col}: error: {self.message}"
+        lines = (self.source or "").splitlines()
+        if 1 <= loc.line <= len(lines):
+            src = lines[loc.line - 1].expandtabs(1)
+            end = loc.end_col if loc.end_line == loc.line and loc.end_col > loc.col \
+                else loc.col + 1
+            out += f"\n    {src}\n    {' ' * (loc.col - 1)}{'^' * max(1, end - loc.col)}"
+        if self.hint:
+            out += f"\n  hint: {self.hint}"
+        return out
+
+
+class StyleSyntaxError(StyleError):
+    """The style text does not parse."""
 
 
 class PluginError(StylekitError):

@@ -54,6 +54,9 @@ class Layer:
     kinds: tuple = ("silhouette", "crease", "border")
     stroke: Stroke = Stroke()
     min_length: float = 0.0
+    #: a checked :class:`stylekit.dsl.check.LayerProgram` (expressions from a .style file);
+    #: when set it replaces ``kinds``, ``stroke`` and ``min_length``
+    program: object = None
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,8 @@ class Style:
     pipeline: dict = field(default_factory=dict)
     layers: tuple = ()
     seed: int = 0
+    params: dict = field(default_factory=dict)  # resolved .style params, name -> value
+    source: str = ""  # the .style file, "" for in-memory styles
 
     def choices(self, stage: str) -> tuple:
         return tuple(self.pipeline.get(stage, ()))
@@ -116,6 +121,8 @@ def check_style(style: Style, registry) -> Style:
         names.add(layer.name)
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", layer.name):
             raise StyleError(f"{where}: layer name '{layer.name}' must be an identifier")
+        if layer.program is not None:
+            continue  # checked by stylekit.dsl at its source location
         for k in layer.kinds:
             if k not in KINDS:
                 close = difflib.get_close_matches(k, KINDS, n=1)

@@ -223,8 +223,8 @@ def test_registry_rejects_malformed_registrations():
 def test_every_module_imports_cleanly():
     import subprocess
     import sys
-    mods = ["stylekit." + p.stem if p.parent.name == "stylekit" else f"stylekit.plugins.{p.stem}"
-            for p in (ROOT / "stylekit").rglob("*.py") if p.stem != "__init__"]
+    mods = [".".join(p.relative_to(ROOT).with_suffix("").parts)
+            for p in sorted((ROOT / "stylekit").rglob("*.py")) if p.stem != "__init__"]
     code = "import importlib\n" + "".join(f"importlib.import_module({m!r})\n" for m in mods)
     r = subprocess.run([sys.executable, "-W", "error", "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

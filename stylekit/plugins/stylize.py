@@ -10,7 +10,8 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import KINDS, kind_bit
-from stylekit.drawing import Drawing, DrawingLayer, Path
+from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
+from stylekit.errors import StyleError
 from stylekit.registry import Algorithm
 
 
@@ -29,6 +30,9 @@ def layers(ctx, curves, regions=None) -> Drawing:
     lengths = curves.screen_lengths() if curves.n_curves else np.zeros(0)
     off = curves.offsets
     for layer in ctx.style.layers:
+        if layer.program is not None:
+            drawing.layers.append(program_layer(ctx, curves, layer))
+            continue
         bits = 0
         for k in layer.kinds:
             bits |= kind_bit(k)
@@ -50,6 +54,166 @@ def layers(ctx, curves, regions=None) -> Drawing:
             out.items.append(Path(pts, bool(closed[ci]), KINDS[kc], {}))
         drawing.layers.append(out)
     return drawing
+
+
+def _point_attrs(ctx, curves):
+    """Lazily computed per-point attributes for style expressions (see dsl.names)."""
+    cam = ctx.scene.camera
+    screen = curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    seg = np.r_[0.0, np.linalg.norm(np.diff(screen, axis=0), axis=1)]
+    seg[curves.offsets[:-1]] = 0.0  # no length across curve boundaries
+
+    def s():
+        c = np.cumsum(seg)
+        return c - c[curves.offsets[:-1]][cid]
+
+    def length():
+        return np.bincount(cid, weights=seg, minlength=curves.n_curves)[cid]
+
+    def u():
+        L = length()
+        return np.where(L > 0, s() / np.where(L > 0, L, 1), 0.0)
+
+    def curvature():
+        d = np.diff(screen, axis=0)
+        ang = np.arctan2(d[:, 1], d[:, 0])
+        turn = np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi)
+        k = np.zeros(curves.n_points)
+        mid = np.maximum((seg[1:-1] + seg[2:]) / 2, 1e-9)
+        k[1:-1] = turn / mid
+        first, last = curves.offsets[:-1], curves.offsets[1:] - 1
+        k[first] = 0.0
+        k[last] = 0.0
+        return k
+
+    n = curves.n_points
+    frame = float(ctx.scene.frame)
+    return {
+        "u": u, "s": s, "length": length,
+        "depth": lambda: curves.attrs["depth"],
+        "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
+        "curvature": curvature,
+        "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
+        "frame": lambda: np.full(n, frame), "time": lambda: np.full(n, frame / 24.0),
+        "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
+    }
+
+
+def _curve_identity(curves) -> np.ndarray:
+    """(C,) stable id per curve: its mesh and smallest mesh edge, so noise stays put."""
+    edge = curves.attrs.get("edge", np.full(curves.n_points, -1))
+    first = curves.offsets[:-1]
+    low = np.minimum.reduceat(np.where(edge >= 0, edge, 2 ** 40), first) if len(first) else \
+        np.zeros(0, np.int64)
+    mesh = curves.curve_attrs.get("mesh", np.zeros(curves.n_curves, np.int32)).astype(np.int64)
+    return mesh * (2 ** 41) + low
+
+
+def program_layer(ctx, curves, layer) -> DrawingLayer:
+    """A .style layer: select per point, then width / colour / opacity per point."""
+    from stylekit.dsl.evaluate import Env, evaluate
+
+    prog = layer.program
+    if prog.ribbons or prog.offset is not None:
+        raise StyleError(f"layer '{layer.name}': ribbons and offsets need 2D normals from the "
+                         f"orientation stage, which no loaded plugin provides yet", prog.loc)
+    out = DrawingLayer(layer.name, {})
+    if curves.n_curves == 0 or not prog.stroke:
+        return out
+    cid = curves.curve_of_point()
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    env = Env(_point_attrs(ctx, curves), ctx.style.params, _curve_identity(curves)[cid],
+              ctx.style.seed, nature[cid])
+    n = curves.n_points
+    keep = np.ones(n, bool) if prog.select is None else \
+        np.broadcast_to(np.asarray(evaluate(prog.select, env), bool), (n,)).copy()
+
+    def per_point(name, default, shape=()):
+        node = prog.stroke.get(name)
+        if node is None:
+            return np.broadcast_to(np.asarray(default, float), (n,) + shape)
+        v = np.broadcast_to(np.asarray(evaluate(node, env), float), (n,) + shape)
+        bad = ~np.all(np.isfinite(v.reshape(n, -1)), axis=1) & keep
+        if bad.any():
+            ctx.warn(f"layer '{layer.name}': {name} is not a number at {int(bad.sum())} points "
+                     f"(line {node.loc.line}); those points are not drawn")
+            keep[bad] = False
+        return v
+
+    width = per_point("width", 1.5)
+    color = per_point("color", (0.0, 0.0, 0.0, 1.0), (4,))
+    opacity = per_point("opacity", 1.0)
+    cap = getattr(prog.stroke.get("cap"), "id", "round")
+    join = getattr(prog.stroke.get("join"), "id", "round")
+    dash = prog.stroke.get("dash")
+    dash_px = float(evaluate(dash, env)) if dash is not None else None
+    width = np.clip(width, 0.0, 1e4)
+    opacity = np.clip(opacity, 0.0, 1.0)
+    color = np.clip(color, 0.0, 1.0)
+    screen = curves.attrs["screen"]
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    kinds = _lowest_bit_index(nature)
+    # Runs of consecutive selected points within one curve become strokes.
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
+    run_id = np.cumsum(brk) - 1
+    for r in np.unique(run_id[keep]):
+        idx = np.flatnonzero((run_id == r) & keep)
+        if len(idx) < 2:
+            continue
+        ci = int(cid[idx[0]])
+        whole = len(idx) == curves.sizes()[ci]
+        pts = screen[idx]
+        w, col, op = width[idx], color[idx], opacity[idx] * color[idx, 3]
+        kind = KINDS[kinds[ci]]
+        if np.ptp(w) < 1e-6 and np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6:
+            if w[0] <= 0:
+                continue
+            paint = {"fill": "none", "stroke": _hex(col[0]), "stroke-width": round(float(w[0]), 4),
+                     "stroke-linecap": cap, "stroke-linejoin": join}
+            if op[0] < 1:
+                paint["stroke-opacity"] = round(float(op[0]), 4)
+            if dash_px:
+                paint["stroke-dasharray"] = f"{dash_px:g} {dash_px:g}"
+            out.items.append(Path(pts, bool(closed[ci]) and whole, kind, paint))
+        else:
+            out.items.extend(_variable_stroke(pts, w, col, op, kind))
+    return out
+
+
+def _hex(rgba) -> str:
+    r, g, b = (int(round(float(c) * 255)) for c in rgba[:3])
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def _variable_stroke(pts, w, col, op, kind) -> list:
+    """A variable-width stroke as filled quads between consecutive points (one polygon when
+    colour and opacity are constant), so every SVG renderer draws the same thing."""
+    d = np.diff(pts, axis=0)
+    length = np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    seg_n = np.stack([-d[:, 1], d[:, 0]], axis=1) / length
+    # vertex normals: average of the adjacent segment normals
+    vn = np.vstack([seg_n[:1], seg_n[:-1] + seg_n[1:], seg_n[-1:]])
+    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
+    left = pts + vn * (w[:, None] / 2)
+    right = pts - vn * (w[:, None] / 2)
+    same_paint = np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6
+    if same_paint:
+        poly = np.vstack([left, right[::-1]])
+        return [Polygon(poly, kind, _fill(col[0], op[0]))]
+    out = []
+    for i in range(len(pts) - 1):
+        quad = np.array([left[i], left[i + 1], right[i + 1], right[i]])
+        c = (col[i] + col[i + 1]) / 2
+        out.append(Polygon(quad, kind, _fill(c, (op[i] + op[i + 1]) / 2)))
+    return out
+
+
+def _fill(rgba, opacity) -> dict:
+    paint = {"fill": _hex(rgba), "stroke": "none"}
+    if opacity < 1:
+        paint["fill-opacity"] = round(float(opacity), 4)
+    return paint
 
 
 @hookimpl

@@ -1,0 +1,163 @@
+"""Frozen AST nodes; every node carries the source location it came from."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Loc:
+    """A source span: file, 1-based line and column of the start, end line and column."""
+
+    file: str
+    line: int
+    col: int
+    end_line: int
+    end_col: int
+
+
+@dataclass(frozen=True)
+class Node:
+    loc: Loc = field(compare=False, repr=False)
+
+
+# -- expressions ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Num(Node):
+    value: float = 0.0
+    unit: str = ""  # "", "px", "deg", "wu" ("%" is turned into a fraction by the parser)
+
+
+@dataclass(frozen=True)
+class Color(Node):
+    rgba: tuple = (0.0, 0.0, 0.0, 1.0)  # 0..1 each
+
+
+@dataclass(frozen=True)
+class Str(Node):
+    value: str = ""
+
+
+@dataclass(frozen=True)
+class Bool(Node):
+    value: bool = False
+
+
+@dataclass(frozen=True)
+class Name(Node):
+    id: str = ""
+
+
+@dataclass(frozen=True)
+class TagSet(Node):
+    items: tuple = ()
+    item_locs: tuple = field(default=(), compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Unary(Node):
+    op: str = "-"  # "-" or "not"
+    operand: Node = None
+
+
+@dataclass(frozen=True)
+class Binary(Node):
+    op: str = "+"  # + - * / ^ < <= > >= == != and or in
+    left: Node = None
+    right: Node = None
+
+
+@dataclass(frozen=True)
+class Cond(Node):
+    test: Node = None
+    then: Node = None
+    other: Node = None
+
+
+@dataclass(frozen=True)
+class Call(Node):
+    fn: str = ""
+    args: tuple = ()
+    fn_loc: Loc = field(default=None, compare=False, repr=False)
+
+
+# -- statements -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Arg(Node):
+    name: str = ""
+    value: Node = None
+
+
+@dataclass(frozen=True)
+class AlgoCall(Node):
+    name: str = ""
+    args: tuple = ()
+
+
+@dataclass(frozen=True)
+class StageDecl(Node):
+    stage: str = ""
+    algos: tuple = ()
+
+
+@dataclass(frozen=True)
+class ParamDecl(Node):
+    name: str = ""
+    default: Node = None
+    lo: Node = None
+    hi: Node = None
+
+
+@dataclass(frozen=True)
+class Prop(Node):
+    name: str = ""
+    value: Node = None
+
+
+@dataclass(frozen=True)
+class StrokeOp(Node):
+    props: tuple = ()
+
+
+@dataclass(frozen=True)
+class RibbonOp(Node):
+    side: str = "outside"
+    props: tuple = ()
+
+
+@dataclass(frozen=True)
+class OffsetOp(Node):
+    amount: Node = None
+
+
+@dataclass(frozen=True)
+class LayerDecl(Node):
+    name: str = ""
+    select: Node = None
+    ops: tuple = ()
+
+
+@dataclass(frozen=True)
+class FillDecl(Node):
+    region_class: str = ""
+    color: Node = None
+    pattern: AlgoCall = None
+    props: tuple = ()
+
+
+@dataclass(frozen=True)
+class RegionsDecl(Node):
+    bands: tuple = ()
+    fills: tuple = ()
+
+
+@dataclass(frozen=True)
+class StyleFile(Node):
+    name: Str = None
+    description: Str = None
+    extends: tuple = ()  # Str nodes
+    uses: tuple = ()
+    seed: Num = None
+    params: tuple = ()
+    stages: tuple = ()
+    layers: tuple = ()
+    regions: RegionsDecl = None

@@ -1,0 +1,215 @@
+"""The checker: AST -> checked :class:`stylekit.style.Style`, every error at its location.
+
+It resolves ``extends``/``use`` (relative to the file, then the built-in styles), checks
+algorithm and parameter names against the registry and their values against each
+:class:`~stylekit.registry.Param`, types and units of every expression, attribute and
+function names, and applies ``--set`` overrides.
+"""
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..curves import KINDS
+from ..errors import StyleError
+from ..registry import MULTI_STAGES, STAGES
+from . import ast as A
+from .names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, PARAM_UNITS, PROPS, type_name
+
+MAX_INCLUDE_DEPTH = 16
+MAX_LAYERS = 256
+BUILTIN_STYLES = Path(__file__).resolve().parents[1] / "styles"
+REGION_CLASSES = ("lit", "shaded", "shadow", "specular", "background")
+
+
+def _hint(name, options) -> str | None:
+    close = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
+    return f"did you mean '{close[0]}'?" if close else None
+
+
+@dataclass(frozen=True)
+class LayerProgram:
+    """A checked layer: the select predicate and per-operation property expressions."""
+
+    select: object = None
+    stroke: dict = field(default_factory=dict)  # prop name -> AST
+    ribbons: tuple = ()  # (side, {prop: AST})
+    offset: object = None
+    loc: object = None
+
+
+class Checker:
+    """Type-checks expressions against attributes, functions and declared params."""
+
+    def __init__(self, params: dict):
+        self.params = params  # name -> (type, value)
+
+    def err(self, msg, node, hint=None):
+        return StyleError(msg, getattr(node, "loc", node), hint)
+
+    def type_of(self, n, allow_attrs=True):
+        if isinstance(n, A.Num):
+            return (NUM, n.unit)
+        if isinstance(n, A.Color):
+            return ("color", "")
+        if isinstance(n, A.Bool):
+            return ("bool", "")
+        if isinstance(n, A.Str):
+            return ("str", "")
+        if isinstance(n, A.TagSet):
+            return ("tags", "")
+        if isinstance(n, A.Name):
+            if n.id in self.params:
+                return self.params[n.id][0]
+            if allow_attrs and n.id in ATTRIBUTES:
+                return ATTRIBUTES[n.id][0]
+            if n.id in COLOR_NAMES:
+                return ("color", "")
+            names = list(self.params) + (list(ATTRIBUTES) if allow_attrs else []) + \
+                list(COLOR_NAMES)
+            what = "name" if allow_attrs else "name (only params and constants here)"
+            raise self.err(f"unknown {what} '{n.id}'", n, _hint(n.id, names))
+        if isinstance(n, A.Unary):
+            t = self.type_of(n.operand, allow_attrs)
+            if n.op == "not":
+                self.expect(t, ("bool", ""), n.operand, "'not' takes")
+                return t
+            if t[0] != NUM:
+                raise self.err(f"'-' takes a number, not {type_name(t)}", n.operand)
+            return t
+        if isinstance(n, A.Binary):
+            return self._binary(n, allow_attrs)
+        if isinstance(n, A.Cond):
+            self.expect(self.type_of(n.test, allow_attrs), ("bool", ""), n.test, "'if' needs")
+            a, b = self.type_of(n.then, allow_attrs), self.type_of(n.other, allow_attrs)
+            if a != b:
+                raise self.err(f"'then' gives {type_name(a)} but 'else' gives {type_name(b)}",
+                               n.other)
+            return a
+        if isinstance(n, A.Call):
+            return self._call(n, allow_attrs)
+        raise self.err("unsupported expression", n)
+
+    def expect(self, got, want, node, what):
+        if got != want:
+            raise self.err(f"{what} {type_name(want)}, got {type_name(got)}", node)
+
+    def _binary(self, n, allow_attrs):
+        op = n.op
+        if op == "in":
+            lt = self.type_of(n.left, allow_attrs)
+            if lt[0] != "kind":
+                raise self.err("'in {...}' tests the curve's kind: write `kind in {...}`",
+                               n.left)
+            for tag, loc in zip(n.right.items, n.right.item_locs):
+                if tag not in KINDS:
+                    raise StyleError(f"unknown kind '{tag}'", loc, _hint(tag, KINDS))
+            return ("bool", "")
+        a, b = self.type_of(n.left, allow_attrs), self.type_of(n.right, allow_attrs)
+        if op in ("and", "or"):
+            self.expect(a, ("bool", ""), n.left, f"'{op}' needs")
+            self.expect(b, ("bool", ""), n.right, f"'{op}' needs")
+            return a
+        if a[0] != NUM or b[0] != NUM:
+            bad = n.left if a[0] != NUM else n.right
+            raise self.err(f"'{op}' works on numbers, not {type_name(a if a[0] != NUM else b)}",
+                           bad)
+        ua, ub = a[1], b[1]
+        if op in ("+", "-", "<", "<=", ">", ">=", "==", "!="):
+            if ua != ub:
+                raise self.err(f"'{op}' needs the same unit on both sides: {ua or 'none'} "
+                               f"and {ub or 'none'}", n)
+            return ("bool", "") if op not in ("+", "-") else a
+        if op == "*":
+            if ua and ub:
+                raise self.err(f"cannot multiply {ua} by {ub}", n)
+            return (NUM, ua or ub)
+        if op == "/":
+            if ub and ub != ua:
+                raise self.err(f"cannot divide {ua or 'a plain number'} by {ub}", n)
+            return (NUM, "" if ub else ua)
+        if op == "^":
+            if ua or ub:
+                raise self.err("'^' takes plain numbers", n)
+            return a
+        raise self.err(f"unknown operator '{op}'", n)
+
+    def _call(self, n, allow_attrs):
+        if n.fn not in FUNCTIONS:
+            raise StyleError(f"unknown function '{n.fn}'", n.fn_loc, _hint(n.fn, FUNCTIONS))
+        lo, hi, doc = FUNCTIONS[n.fn]
+        if not lo <= len(n.args) <= hi:
+            raise self.err(f"{n.fn}() takes {lo}{'' if lo == hi else f' to {hi}'} arguments, "
+                           f"got {len(n.args)}", n, doc)
+        ts = [self.type_of(a, allow_attrs) for a in n.args]
+        for a, t in zip(n.args, ts):
+            if n.fn != "mix" and t[0] != NUM:
+                raise self.err(f"{n.fn}() takes numbers, not {type_name(t)}", a)
+        f = n.fn
+        if f in ("sin", "cos"):
+            if ts[0][1] not in ("", "deg"):
+                raise self.err(f"{f}() takes deg or a plain number (radians), not {ts[0][1]}",
+                               n.args[0])
+            return (NUM, "")
+        if f in ("taper", "pow", "sqrt"):
+            for a, t in zip(n.args, ts):
+                if t[1]:
+                    raise self.err(f"{f}() takes plain numbers, not {t[1]}", a)
+            return (NUM, "")
+        if f in ("abs",):
+            return ts[0]
+        if f in ("min", "max", "clamp"):
+            for a, t in zip(n.args[1:], ts[1:]):
+                if t != ts[0]:
+                    raise self.err(f"{f}() needs one unit: {ts[0][1] or 'none'} and "
+                                   f"{t[1] or 'none'}", a)
+            return ts[0]
+        if f == "smoothstep":
+            if not ts[0] == ts[1] == ts[2]:
+                raise self.err("smoothstep() needs one unit for all three arguments", n)
+            return (NUM, "")
+        if f == "mix":
+            if ts[0] != ts[1] or ts[0][0] not in (NUM, "color"):
+                raise self.err(f"mix() blends two numbers of one unit or two colours, got "
+                               f"{type_name(ts[0])} and {type_name(ts[1])}", n.args[1])
+            if ts[2] != (NUM, ""):
+                raise self.err(f"mix()'s t is a plain number, got {type_name(ts[2])}",
+                               n.args[2])
+            return ts[0]
+        if f == "noise":
+            return (NUM, "")
+        raise self.err(f"unknown function '{f}'", n)
+
+
+# -- whole files -----------------------------------------------------------------------
+
+def resolve_include(name: str, base: Path) -> Path | None:
+    """A style named by extends/use: relative to the including file, then built-in."""
+    cands = [name] if name.endswith(".style") else [name, name + ".style"]
+    for folder in (base, BUILTIN_STYLES):
+        for c in cands:
+            p = (folder / c).resolve()
+            if p.is_file():
+                return p
+    return None
+
+
+def merge(files: list) -> dict:
+    """Merge StyleFiles, base first: later files override params, stages, same-named layers,
+    regions, name, description and seed."""
+    out = {"name": None, "description": None, "seed": None, "params": {}, "stages": {},
+           "layers": {}, "regions": None}
+    for f, only_mixins in files:
+        for p in f.params:
+            out["params"][p.name] = p
+        for lay in f.layers:
+            out["layers"][lay.name] = lay
+        if only_mixins:
+            continue
+        for s in f.stages:
+            out["stages"][s.stage] = s
+        for k in ("name", "description", "seed", "regions"):
+            if getattr(f, k) is not None:
+                out[k] = getattr(f, k)
+    return out

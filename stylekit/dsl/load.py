@@ -1,0 +1,251 @@
+"""Load a ``.style`` file (or a built-in style by name) into a checked Style."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import StyleError
+from ..registry import MULTI_STAGES, STAGES
+from ..style import Choice, Layer, Style, Stroke, default_style
+from . import ast as A
+from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
+                    LayerProgram, _hint, merge, resolve_include)
+from .evaluate import Env, evaluate
+from .names import NUM, PARAM_UNITS, PROPS, type_name
+from .parser import MAX_FILE_BYTES, parse
+
+
+def builtin_styles() -> dict:
+    """name -> path of every built-in style."""
+    return {p.stem: p for p in sorted(BUILTIN_STYLES.glob("*.style"))}
+
+
+def find_style(spec: str) -> Path:
+    """A style given as a path or a built-in name."""
+    p = Path(spec)
+    if p.is_file():
+        return p
+    if spec in builtin_styles():
+        return builtin_styles()[spec]
+    hint = _hint(spec, builtin_styles())
+    raise StyleError(f"{spec}: no such style file or built-in style"
+                     + (f"; {hint}" if hint else f" (built-in: {', '.join(builtin_styles())})"))
+
+
+def _read(path: Path) -> str:
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise StyleError(f"{path}: cannot read: {exc.strerror or exc}") from exc
+    if len(data) > MAX_FILE_BYTES:
+        raise StyleError(f"{path}: style file is larger than {MAX_FILE_BYTES // 1024} KiB")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise StyleError(f"{path}: not UTF-8 text (byte {exc.start})") from exc
+
+
+def _collect(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
+    """Parse ``path`` and its includes depth first (base before child)."""
+    if len(stack) > MAX_INCLUDE_DEPTH:
+        raise StyleError(f"{path}: includes nest deeper than {MAX_INCLUDE_DEPTH}")
+    key = str(path)
+    text = _read(path)
+    sources[key] = text
+    tree = parse(text, key)
+    for inc, is_mixin in [(s, False) for s in tree.extends] + [(s, True) for s in tree.uses]:
+        target = resolve_include(inc.value, path.parent)
+        if target is None:
+            raise StyleError(f"cannot find style '{inc.value}' (looked beside {path.name} "
+                             f"and in the built-in styles)", inc.loc)
+        if str(target) in stack + (key,):
+            chain = " -> ".join(Path(s).name for s in stack + (key, str(target)))
+            raise StyleError(f"include cycle: {chain}", inc.loc)
+        _collect(target, sources, stack + (key,), mixin or is_mixin, out)
+    out.append((tree, mixin))
+
+
+def load_style(spec: str, registry, overrides: dict | None = None) -> Style:
+    """Load, check and resolve a style.
+
+    :param spec: a ``.style`` path or a built-in style name.
+    :param overrides: ``--set`` values: param name -> value text (e.g. ``"2.5px"``).
+    :raises StyleError: with file, line, column, the source line and a caret.
+    """
+    sources: dict = {}
+    try:
+        return _load(find_style(spec), registry, overrides or {}, sources)
+    except StyleError as e:
+        raise e.with_source(sources)
+
+
+def _load(path, registry, overrides, sources) -> Style:
+    files: list = []
+    _collect(Path(path).resolve() if not str(path).startswith("<") else path, sources, (),
+             False, files)
+    m = merge(files)
+    params: dict = {}
+    checker = Checker(params)
+    for name, p in m["params"].items():
+        t = checker.type_of(p.default, allow_attrs=False)
+        value = evaluate(p.default, Env(params={k: v[1] for k, v in params.items()}))
+        if p.lo is not None:
+            for bound in (p.lo, p.hi):
+                bt = checker.type_of(bound, allow_attrs=False)
+                if bt != t:
+                    raise StyleError(f"range of '{name}' is {type_name(bt)} but the value is "
+                                     f"{type_name(t)}", bound.loc)
+        params[name] = (t, value, p)
+    for name, text in overrides.items():
+        if name not in params:
+            raise StyleError(f"--set {name}={text}: the style has no parameter '{name}'"
+                             + (f"; {_hint(name, params)}" if _hint(name, params) else
+                                f" (parameters: {', '.join(params) or 'none'})"))
+        try:
+            node = parse(f"param x = {text}", "--set").params[0].default
+        except StyleError as e:
+            raise StyleError(f"--set {name}={text}: not a value ({e.message})") from None
+        t = checker.type_of(node, allow_attrs=False)
+        if t != params[name][0]:
+            raise StyleError(f"--set {name}={text}: '{name}' takes {type_name(params[name][0])}"
+                             f", got {type_name(t)}")
+        params[name] = (t, evaluate(node, Env(params={k: v[1] for k, v in params.items()})),
+                        params[name][2])
+    env = Env(params={k: v[1] for k, v in params.items()})
+    for name, (t, value, p) in params.items():
+        if p.lo is not None and t[0] == NUM:
+            lo, hi = evaluate(p.lo, env), evaluate(p.hi, env)
+            if not lo <= value <= hi:
+                shown = np.degrees(value) if t[1] == "deg" else value
+                raise StyleError(f"parameter '{name}' = {shown:g}{t[1]} is outside its range",
+                                 p.default.loc if name not in overrides else None)
+    checker.params = {k: (v[0], v[1]) for k, v in params.items()}
+
+    pipeline = dict(default_style().pipeline)
+    for stage_name, decl in m["stages"].items():
+        if stage_name not in STAGES:
+            raise StyleError(f"unknown stage '{stage_name}'", decl.loc, _hint(stage_name, STAGES))
+        if len(decl.algos) > 1 and stage_name not in MULTI_STAGES:
+            raise StyleError(f"stage '{stage_name}' takes one algorithm", decl.algos[1].loc)
+        choices = []
+        for call in decl.algos:
+            choices.append(_choice(stage_name, call, registry, checker, env))
+        pipeline[stage_name] = tuple(choices)
+
+    if len(m["layers"]) > MAX_LAYERS:
+        raise StyleError(f"{path}: more than {MAX_LAYERS} layers")
+    layers = tuple(_layer(lay, checker) for lay in m["layers"].values())
+    if m["regions"] is not None:
+        _check_regions(m["regions"], checker)
+    name = m["name"].value if m["name"] is not None else Path(str(path)).stem
+    seed = int(m["seed"].value) if m["seed"] is not None else 0
+    return Style(name, m["description"].value if m["description"] else "", pipeline, layers,
+                 seed, params={k: v[1] for k, v in params.items()}, source=str(path))
+
+
+def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
+    try:
+        algo = registry.get(stage, call.name)
+    except StyleError as e:
+        names = registry.stage(stage)
+        raise StyleError(f"unknown {stage} algorithm '{call.name}'", call.loc,
+                         (_hint(call.name, names) or f"known: {', '.join(sorted(names))}")
+                         + f" (see `stylekit plugins {stage}`)") from e
+    decl = {p.name: p for p in algo.params}
+    given = {}
+    for arg in call.args:
+        p = decl.get(arg.name)
+        if p is None:
+            raise StyleError(f"{stage} algorithm '{call.name}' has no parameter '{arg.name}'",
+                             arg.loc, _hint(arg.name, decl) or
+                             f"parameters: {', '.join(decl) or 'none'}")
+        given[arg.name] = _arg_value(p, arg, checker, env)
+    try:
+        return Choice(call.name, algo.resolve(given, f"{stage} '{call.name}'"))
+    except StyleError as e:
+        bad = next((a for a in call.args if f"'{a.name}'" in e.message), call)
+        raise StyleError(e.message.split(": ", 1)[-1], bad.loc) from None
+
+
+def _arg_value(p, arg, checker, env):
+    node = arg.value
+    if p.type == "choice" and isinstance(node, A.Name) and node.id not in checker.params:
+        return node.id
+    t = checker.type_of(node, allow_attrs=False)
+    v = evaluate(node, env)
+    if p.type == "bool":
+        if t != ("bool", ""):
+            raise StyleError(f"'{p.name}' takes on/off, got {type_name(t)}", node.loc)
+        return bool(v)
+    if p.type in ("float", "int"):
+        want = PARAM_UNITS.get(t[1]) if t[0] == NUM else None
+        if t[0] != NUM or (want or "") != (p.unit if p.unit in ("px", "deg", "world") else ""):
+            unit = {"world": "wu"}.get(p.unit, p.unit)
+            need = f"a number in {unit}" if unit not in ("", "count", "fraction") else \
+                "a plain number"
+            raise StyleError(f"'{p.name}' takes {need}, got {type_name(t)}", node.loc)
+        return float(np.degrees(v)) if t[1] == "deg" else float(v)
+    if p.type == "str":
+        if t != ("str", ""):
+            raise StyleError(f"'{p.name}' takes a string, got {type_name(t)}", node.loc)
+        return v
+    return v
+
+
+def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
+    if lay.select is not None:
+        t = checker.type_of(lay.select)
+        if t != ("bool", ""):
+            raise StyleError(f"select needs a condition (true/false), got {type_name(t)}",
+                             lay.select.loc)
+    stroke, ribbons, offset = {}, [], None
+    for op in lay.ops:
+        if isinstance(op, A.OffsetOp):
+            t = checker.type_of(op.amount)
+            if t != (NUM, "px"):
+                raise StyleError(f"offset takes a number in px, got {type_name(t)}",
+                                 op.amount.loc)
+            offset = op.amount
+            continue
+        props = {}
+        for pr in op.props:
+            want = PROPS[pr.name]
+            if pr.name in props:
+                raise StyleError(f"'{pr.name}' is given twice", pr.loc)
+            if want[0] == "enum":
+                if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
+                    got = getattr(pr.value, "id", "this")
+                    raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
+                                     pr.value.loc, _hint(str(got), want[1]))
+            else:
+                t = checker.type_of(pr.value)
+                if t != want:
+                    raise StyleError(f"{pr.name} takes {type_name(want)}, got {type_name(t)}",
+                                     pr.value.loc)
+            props[pr.name] = pr.value
+        if isinstance(op, A.StrokeOp):
+            if stroke:
+                raise StyleError("a layer has one stroke statement", op.loc)
+            stroke = props
+        else:
+            ribbons.append((op.side, props))
+    prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc)
+    return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
+
+
+def _check_regions(reg: A.RegionsDecl, checker: Checker):
+    for b in reg.bands:
+        t = checker.type_of(b, allow_attrs=False)
+        if t != (NUM, ""):
+            raise StyleError(f"bands are plain numbers (N.L thresholds), got {type_name(t)}",
+                             b.loc)
+    for f in reg.fills:
+        base = f.region_class.split("-")[0]
+        if base not in REGION_CLASSES:
+            raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
+                             _hint(base, REGION_CLASSES))
+        if f.color is not None:
+            t = checker.type_of(f.color, allow_attrs=False)
+            if t != ("color", ""):
+                raise StyleError(f"fill takes a colour, got {type_name(t)}", f.color.loc)

@@ -1,0 +1,63 @@
+"""What style expressions may name: per-point attributes and functions, with units.
+
+Types are ``("num", UNIT)`` with UNIT one of "", "px", "deg", "wu", or "color", "bool",
+"tags".  The README's language reference lists the same tables.
+"""
+from __future__ import annotations
+
+NUM = "num"
+
+#: attribute -> (type, description with unit)
+ATTRIBUTES = {
+    "u": ((NUM, ""), "arc-length parameter along the curve, 0 at its start, 1 at its end"),
+    "s": ((NUM, "px"), "arc length from the curve's start, px"),
+    "length": ((NUM, "px"), "the curve's projected length, px"),
+    "depth": ((NUM, "wu"), "camera depth of the point, world units"),
+    "distance": ((NUM, "wu"), "distance from the eye to the point, world units"),
+    "curvature": ((NUM, ""), "screen-space turning per pixel at the point, radians per px"),
+    "visibility": ((NUM, ""), "probability that the point is visible, 0..1"),
+    "frame": ((NUM, ""), "frame number (0 for a still)"),
+    "time": ((NUM, ""), "time in seconds (frame / 24)"),
+    "speed": ((NUM, "px"), "screen speed of the point, px per frame (0 for a still)"),
+    "kind": (("kind", ""), "the curve's kinds; test with `kind in {silhouette, crease}`"),
+}
+
+#: function -> (minimum args, maximum args, description)
+FUNCTIONS = {
+    "taper": (2, 3, "taper(u, a[, b]): 0 at both ends rising linearly to 1 over the first "
+                    "a and the last b (default a) of u"),
+    "sin": (1, 1, "sin(x): x in deg, or radians when unitless"),
+    "cos": (1, 1, "cos(x): x in deg, or radians when unitless"),
+    "abs": (1, 1, "abs(x): keeps the unit"),
+    "min": (2, 8, "min(a, b, ...): same units"),
+    "max": (2, 8, "max(a, b, ...): same units"),
+    "clamp": (3, 3, "clamp(x, lo, hi): same units"),
+    "mix": (3, 3, "mix(a, b, t): a + (b - a) t for numbers of one unit or colours; t unitless"),
+    "smoothstep": (3, 3, "smoothstep(e0, e1, x): 0 below e0, 1 above e1, smooth between"),
+    "pow": (2, 2, "pow(x, y): unitless"),
+    "sqrt": (1, 1, "sqrt(x): unitless; negative x gives 0 with a warning"),
+    "noise": (1, 2, "noise(x[, seed]): smooth value noise in -1..1, seeded by the style "
+                    "seed and the curve's identity, so it is stable across frames"),
+}
+
+#: stroke / ribbon property -> expected type
+PROPS = {"color": ("color", ""), "width": (NUM, "px"), "opacity": (NUM, ""),
+         "cap": ("enum", ("butt", "round", "square")),
+         "join": ("enum", ("miter", "round", "bevel")), "dash": (NUM, "px")}
+
+#: colour names accepted where a colour is expected
+COLOR_NAMES = {
+    "black": "#000000", "white": "#ffffff", "red": "#ff0000", "green": "#008000",
+    "blue": "#0000ff", "gray": "#808080", "grey": "#808080", "orange": "#ffa500",
+    "yellow": "#ffff00", "purple": "#800080", "brown": "#a52a2a", "transparent": "#00000000",
+}
+
+#: style-language unit -> registry Param unit
+PARAM_UNITS = {"px": "px", "deg": "deg", "wu": "world", "": ""}
+
+
+def type_name(t) -> str:
+    if t[0] == NUM:
+        return f"a number in {t[1]}" if t[1] else "a plain number"
+    return {"color": "a colour", "bool": "a boolean", "tags": "a set of names",
+            "kind": "kind", "str": "a string"}.get(t[0], t[0])

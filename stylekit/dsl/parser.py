@@ -1,0 +1,360 @@
+"""``.style`` text -> :class:`~stylekit.dsl.ast.StyleFile`, with readable syntax errors.
+
+The grammar (``style.lark`` beside this file, also ``grammar/style.lark`` in the repo) is
+built once per process with ``parser="lalr"`` and positions kept.  A syntax error is a
+:class:`~stylekit.errors.StyleSyntaxError` whose label comes from
+:data:`SYNTAX_EXAMPLES` (lark's ``match_examples``), else from the tokens lark expected.
+"""
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, VisitError
+
+from ..errors import StyleSyntaxError
+from . import ast as A
+
+GRAMMAR = Path(__file__).with_name("style.lark")
+#: Hostile-input limits (a style is small text; these stop pathological files early).
+MAX_FILE_BYTES = 256 * 1024
+MAX_EXPR_DEPTH = 64
+
+#: (label, snippets that produce it).  Each snippet is tested to give its label
+#: (tests/dsl/test_errors.py), so a missing comma here cannot merge two examples.
+SYNTAX_EXAMPLES = [
+    ("missing '{' after a layer name", ["layer ink stroke width 1px }", "layer ink select"]),
+    ("unclosed block: missing '}'", ["layer ink { stroke width 1px", "pipeline { contours: ray",
+                                     "regions { bands 0.5"]),
+    ("stage needs ':' before its algorithms", ["pipeline { contours silhouette }"]),
+    ("parameter needs '=' and a value", ["param width 3px", "param width ="]),
+    ("a layer statement must start with select, stroke, ribbon or offset",
+     ["layer ink { width 2px }", "layer ink { colour #000 }",
+      "layer a { stroke width 1px colour #000 }"]),
+    ("ribbon needs a side: inside, outside or both", ["layer a { ribbon width 2px }"]),
+    ("stroke needs at least one property: color, width, opacity, cap, join or dash",
+     ["layer a { stroke }", "layer a { stroke 2px }"]),
+    ("expression is incomplete", ["layer a { stroke width 2px * }", "layer a { select u < }",
+                                  "layer a { stroke width (1px + 2px }"]),
+    ("two values without an operator between them", ["layer a { stroke width 2px 3px }"]),
+    ("algorithm arguments are name = value", ["pipeline { contours: crease(40deg) }"]),
+    ("unexpected text at the top level: expected style, description, extends, use, seed, "
+     "param, pipeline, layer or regions", ["stroke width 1px", "layers ink { }"]),
+    ("strings need double quotes", ["style 'ink'", "style ink"]),
+]
+
+
+@functools.lru_cache(maxsize=1)
+def get_parser() -> Lark:
+    """The LALR parser, built once."""
+    return Lark(GRAMMAR.read_text(), parser="lalr", propagate_positions=True,
+                maybe_placeholders=True)
+
+
+def _loc(file, meta_or_tok) -> A.Loc:
+    m = meta_or_tok
+    if isinstance(m, Token):
+        return A.Loc(file, m.line, m.column, m.end_line, m.end_column)
+    if getattr(m, "empty", False):
+        return A.Loc(file, 1, 1, 1, 1)
+    return A.Loc(file, m.line, m.column, m.end_line, m.end_column)
+
+
+def _unquote(tok: str) -> str:
+    body = tok[1:-1]
+    return body.encode("utf-8").decode("unicode_escape") if "\\" in body else body
+
+
+def parse_color(text: str):
+    """``#rgb``, ``#rgba``, ``#rrggbb`` or ``#rrggbbaa`` -> (r, g, b, a) in 0..1, or None."""
+    h = text[1:]
+    if len(h) in (3, 4):
+        h = "".join(c * 2 for c in h)
+    if len(h) not in (6, 8):
+        return None
+    try:
+        vals = [int(h[i:i + 2], 16) / 255.0 for i in range(0, len(h), 2)]
+    except ValueError:
+        return None
+    return tuple(vals + [1.0] * (4 - len(vals)))
+
+
+@v_args(meta=True, inline=True)
+class _ToAst(Transformer):
+    """Rule methods named after the grammar's rules and aliases."""
+
+    def __init__(self, file):
+        super().__init__()
+        self.file = file
+
+    def L(self, meta):
+        return _loc(self.file, meta)
+
+    # expressions
+    def number(self, meta, num, unit=None):
+        v, u = float(num), str(unit) if unit is not None else ""
+        if u == "%":
+            v, u = v / 100.0, ""
+        return A.Num(self.L(meta), v, u)
+
+    def color(self, meta, tok):
+        rgba = parse_color(str(tok))
+        if rgba is None:
+            raise StyleSyntaxError(f"bad colour '{tok}' (use #rgb, #rgba, #rrggbb or "
+                                   f"#rrggbbaa)", _loc(self.file, tok))
+        return A.Color(self.L(meta), rgba)
+
+    def string(self, meta, tok):
+        return A.Str(self.L(meta), _unquote(str(tok)))
+
+    def true(self, meta):
+        return A.Bool(self.L(meta), True)
+
+    def false(self, meta):
+        return A.Bool(self.L(meta), False)
+
+    def name(self, meta, tok):
+        return A.Name(self.L(meta), str(tok))
+
+    def call(self, meta, fn, *args):
+        return A.Call(self.L(meta), str(fn), tuple(a for a in args if a is not None),
+                      _loc(self.file, fn))
+
+    def set(self, meta, *items):
+        items = [i for i in items if i is not None]
+        return A.TagSet(self.L(meta), tuple(str(i) for i in items),
+                        tuple(_loc(self.file, i) for i in items))
+
+    def neg(self, meta, x):
+        return A.Unary(self.L(meta), "-", x)
+
+    def not_(self, meta, x):
+        return A.Unary(self.L(meta), "not", x)
+
+    def binary(self, meta, a, op, b):
+        return A.Binary(self.L(meta), str(op), a, b)
+
+    def pow(self, meta, a, b):
+        return A.Binary(self.L(meta), "^", a, b)
+
+    def compare(self, meta, a, op, b):
+        return A.Binary(self.L(meta), str(op), a, b)
+
+    def member(self, meta, a, s):
+        return A.Binary(self.L(meta), "in", a, s)
+
+    def and_(self, meta, a, b):
+        return A.Binary(self.L(meta), "and", a, b)
+
+    def or_(self, meta, a, b):
+        return A.Binary(self.L(meta), "or", a, b)
+
+    def cond(self, meta, test, then, other):
+        return A.Cond(self.L(meta), test, then, other)
+
+    # statements
+    def arg(self, meta, name, value):
+        return A.Arg(self.L(meta), str(name), value)
+
+    def algo_call(self, meta, name, *args):
+        return A.AlgoCall(self.L(meta), str(name), tuple(a for a in args if a is not None))
+
+    def stage_decl(self, meta, stage, *algos):
+        return A.StageDecl(self.L(meta), str(stage), algos)
+
+    def param_decl(self, meta, name, default, _range=None, lo=None, _to=None, hi=None):
+        return A.ParamDecl(self.L(meta), str(name), default, lo, hi)
+
+    def prop(self, meta, name, value):
+        return A.Prop(self.L(meta), str(name), value)
+
+    def select_stmt(self, meta, e):
+        return ("select", e)
+
+    def stroke_stmt(self, meta, *props):
+        return A.StrokeOp(self.L(meta), props)
+
+    def ribbon_stmt(self, meta, side, *props):
+        return A.RibbonOp(self.L(meta), str(side), props)
+
+    def offset_stmt(self, meta, e):
+        return A.OffsetOp(self.L(meta), e)
+
+    def layer_block(self, meta, name, *stmts):
+        select = None
+        ops = []
+        for s in stmts:
+            if isinstance(s, tuple):
+                if select is not None:
+                    raise StyleSyntaxError(f"layer '{name}' has two select statements; join "
+                                           f"them with 'and'", s[1].loc)
+                select = s[1]
+            else:
+                ops.append(s)
+        return A.LayerDecl(self.L(meta), str(name), select, tuple(ops))
+
+    def pattern(self, meta, call):
+        return ("pattern", call)
+
+    def fill_stmt(self, meta, cls, color, *items):
+        pattern, props = None, []
+        for it in items:
+            if isinstance(it, tuple):
+                pattern = it[1]
+            else:
+                props.append(it)
+        return A.FillDecl(self.L(meta), str(cls), color, pattern, tuple(props))
+
+    def bands_stmt(self, meta, *values):
+        return ("bands", values)
+
+    def regions_block(self, meta, *stmts):
+        bands = tuple(v for s in stmts if isinstance(s, tuple) for v in s[1])
+        fills = tuple(s for s in stmts if isinstance(s, A.FillDecl))
+        return A.RegionsDecl(self.L(meta), bands, fills)
+
+    def pipeline_block(self, meta, *stages):
+        return ("pipeline", stages)
+
+    def style_decl(self, meta, s):
+        return ("style", A.Str(_loc(self.file, s), _unquote(str(s))))
+
+    def desc_decl(self, meta, s):
+        return ("description", A.Str(_loc(self.file, s), _unquote(str(s))))
+
+    def extends_decl(self, meta, s):
+        return ("extends", A.Str(_loc(self.file, s), _unquote(str(s))))
+
+    def use_decl(self, meta, s):
+        return ("use", A.Str(_loc(self.file, s), _unquote(str(s))))
+
+    def seed_decl(self, meta, n):
+        return ("seed", A.Num(_loc(self.file, n), float(n), ""))
+
+    def start(self, meta, *items):
+        kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": []}
+        seen = {}
+        for it in items:
+            if isinstance(it, A.ParamDecl):
+                kw["params"].append(it)
+            elif isinstance(it, A.LayerDecl):
+                kw["layers"].append(it)
+            elif isinstance(it, A.RegionsDecl):
+                if "regions" in seen:
+                    raise StyleSyntaxError("a style has one regions block", it.loc)
+                kw["regions"] = seen["regions"] = it
+            else:
+                key, val = it
+                if key == "pipeline":
+                    kw["stages"].extend(val)
+                elif key in ("extends", "use"):
+                    kw["extends" if key == "extends" else "uses"].append(val)
+                else:
+                    if key in seen:
+                        raise StyleSyntaxError(f"'{key}' is given twice", val.loc)
+                    kw["name" if key == "style" else key] = seen[key] = val
+        for k in ("extends", "uses", "params", "stages", "layers"):
+            kw[k] = tuple(kw[k])
+        return A.StyleFile(self.L(meta), **kw)
+
+
+def _depth_ok(tree, limit) -> bool:
+    stack = [(tree, 0)]
+    while stack:
+        node, d = stack.pop()
+        if d > limit:
+            return False
+        for c in getattr(node, "children", ()):
+            stack.append((c, d + 1))
+    return True
+
+
+def parse(text: str, file: str = "<style>") -> A.StyleFile:
+    """Parse style text into the AST; raise StyleSyntaxError with a location on error."""
+    if len(text.encode("utf-8", errors="replace")) > MAX_FILE_BYTES:
+        raise StyleSyntaxError(f"style file is larger than {MAX_FILE_BYTES // 1024} KiB",
+                               A.Loc(file, 1, 1, 1, 1))
+    parser = get_parser()
+    try:
+        tree = parser.parse(text)
+    except UnexpectedInput as e:
+        raise _syntax_error(e, text, file) from None
+    if not _depth_ok(tree, MAX_EXPR_DEPTH * 2 + 16):
+        raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
+                               A.Loc(file, 1, 1, 1, 1))
+    try:
+        return _ToAst(file).transform(tree)
+    except VisitError as e:  # never show "Error trying to process rule"
+        if isinstance(e.orig_exc, StyleSyntaxError):
+            raise e.orig_exc from None
+        raise
+
+
+def _signature(e: UnexpectedInput):
+    """(parser state, token type) of an error.  Unlike lark's ``match_examples`` this
+    ignores the depth of the parser stack, so a snippet's label also matches the same
+    mistake after other statements."""
+    state = getattr(getattr(e, "state", None), "position", None)
+    tok = getattr(getattr(e, "token", None), "type", None)
+    return state, (tok if tok is not None else type(e).__name__)
+
+
+@functools.lru_cache(maxsize=1)
+def _example_signatures() -> tuple:
+    out = []
+    for label, snippets in SYNTAX_EXAMPLES:
+        for snippet in snippets:
+            try:
+                get_parser().parse(snippet)
+            except UnexpectedInput as ex:
+                out.append((_signature(ex), label))
+    return tuple(out)
+
+
+def match_label(e: UnexpectedInput) -> str | None:
+    """The SYNTAX_EXAMPLES label of the example that failed the same way, or None."""
+    sig = _signature(e)
+    exact = [label for s, label in _example_signatures() if s == sig]
+    if exact:
+        return exact[0]
+    same_state = [label for s, label in _example_signatures() if s[0] == sig[0]]
+    return same_state[0] if same_state else None
+
+
+def _syntax_error(e: UnexpectedInput, text: str, file: str) -> StyleSyntaxError:
+    label = match_label(e)
+    line = getattr(e, "line", None) or 1
+    col = getattr(e, "column", None) or 1
+    width = 1
+    if isinstance(e, UnexpectedEOF) or getattr(e, "token", None) is not None and \
+            getattr(e.token, "type", "") == "$END":
+        lines = text.splitlines() or [""]
+        line, col = len(lines), len(lines[-1]) + 1
+        found = "the end of the file"
+    elif isinstance(e, UnexpectedCharacters):
+        found = f"character {text[e.pos_in_stream]!r}"
+    else:
+        tok = e.token
+        width = max(1, len(str(tok)))
+        found = f"'{tok}'"
+    expected = sorted(getattr(e, "accepts", None) or getattr(e, "expected", None) or [])
+    shown = [_terminal_repr(t) for t in expected][:12]
+    detail = f"unexpected {found}" + (f"; expected {', '.join(shown)}" if shown else "")
+    msg = f"{label}: {detail}" if label else detail
+    return StyleSyntaxError(msg, A.Loc(file, line, col, line, col + width))
+
+
+_TERMINALS = {"LBRACE": "'{'", "RBRACE": "'}'", "LPAR": "'('", "RPAR": "')'", "COLON": "':'",
+              "COMMA": "','", "EQUAL": "'='", "NAME": "a name", "TAG": "a name",
+              "NUMBER": "a number", "STRING": "a \"string\"", "COLOR": "a #colour",
+              "PROP": "a property (color, width, opacity, cap, join, dash)",
+              "SIDE": "inside/outside/both", "UNIT": "a unit", "COMP": "a comparison",
+              "ADD": "'+'/'-'", "MUL": "'*'/'/'", "MINUS": "'-'", "CIRCUMFLEX": "'^'",
+              "$END": "the end of the file"}
+
+
+def _terminal_repr(name: str) -> str:
+    if name in _TERMINALS:
+        return _TERMINALS[name]
+    return f"'{name.lower()}'"
