@@ -179,6 +179,14 @@ class Checker:
             return ts[0]
         if f == "noise":
             return (NUM, "")
+        if f in ("rgb", "hsl"):
+            for i, (a, t) in enumerate(zip(n.args, ts)):
+                ok = t[1] == ("deg" if f == "hsl" and i == 0 else "")
+                if f == "hsl" and i == 0 and t[1] == "":
+                    ok = True  # a plain hue counts as degrees
+                if not ok:
+                    raise self.err(f"{f}() argument {i + 1} cannot be in {t[1]}", a)
+            return ("color", "")
         raise self.err(f"unknown function '{f}'", n)
 
 

@@ -40,7 +40,7 @@ class Env:
 
 
 def evaluate(n, env: Env):
-    """Value of the checked expression ``n`` in ``env``."""
+    """Value of the checked expression ``n`` in ``env``; angles (deg) become radians."""
     if isinstance(n, A.Num):
         return np.radians(n.value) if n.unit == "deg" else n.value
     if isinstance(n, A.Color):
@@ -132,6 +132,26 @@ def _call(n, args, env):
             return np.power(np.asarray(args[0], float), args[1])
         if f == "sqrt":
             return np.sqrt(np.maximum(np.asarray(args[0], float), 0.0))
+        if f == "rgb":
+            r, g, b = (np.asarray(v, float) / 255.0 for v in args[:3])
+            a = np.asarray(args[3], float) if len(args) > 3 else np.ones_like(r)
+            return np.clip(np.stack(np.broadcast_arrays(r, g, b, a), axis=-1), 0.0, 1.0)
+        if f == "hsl":
+            h = np.asarray(args[0], float)
+            h = h if n.args[0].__class__ is not A.Num or n.args[0].unit == "deg" \
+                else np.radians(h)  # a plain hue literal is in degrees
+            h = (np.degrees(h) % 360.0) / 360.0
+            s_, l_ = np.asarray(args[1], float), np.asarray(args[2], float)
+            a = np.asarray(args[3], float) if len(args) > 3 else np.ones_like(l_)
+            q = np.where(l_ < 0.5, l_ * (1 + s_), l_ + s_ - l_ * s_)
+            p = 2 * l_ - q
+
+            def chan(t):
+                t = t % 1.0
+                return np.where(t < 1 / 6, p + (q - p) * 6 * t, np.where(
+                    t < 0.5, q, np.where(t < 2 / 3, p + (q - p) * (2 / 3 - t) * 6, p)))
+            rgb = [chan(h + 1 / 3), chan(h), chan(h - 1 / 3)]
+            return np.clip(np.stack(np.broadcast_arrays(*rgb, a), axis=-1), 0.0, 1.0)
         if f == "noise":
             extra = int(np.asarray(args[1]).ravel()[0]) if len(args) > 1 else 0
             return value_noise(np.asarray(args[0], float), env.curve_id, env.seed + extra)

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..errors import StyleError
 from ..registry import MULTI_STAGES, STAGES
-from ..style import Choice, Layer, Style, Stroke, default_style
+from ..style import Choice, Layer, Style, Stroke, check_style, default_style
 from . import ast as A
 from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
                     LayerProgram, _hint, merge, resolve_include)
@@ -33,6 +33,17 @@ def find_style(spec: str) -> Path:
                      + (f"; {hint}" if hint else f" (built-in: {', '.join(builtin_styles())})"))
 
 
+def load_style_text(text: str, registry, file: str = "<style>",
+                    overrides: dict | None = None) -> Style:
+    """Like :func:`load_style` for text that is not in a file (includes resolve against
+    the current folder and the built-in styles)."""
+    sources = {file: text}
+    try:
+        return _load(file, registry, overrides or {}, sources)
+    except StyleError as e:
+        raise e.with_source(sources)
+
+
 def _read(path: Path) -> str:
     try:
         data = path.read_bytes()
@@ -51,13 +62,14 @@ def _collect(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
     if len(stack) > MAX_INCLUDE_DEPTH:
         raise StyleError(f"{path}: includes nest deeper than {MAX_INCLUDE_DEPTH}")
     key = str(path)
-    text = _read(path)
+    text = sources[key] if key in sources else _read(path)
     sources[key] = text
     tree = parse(text, key)
     for inc, is_mixin in [(s, False) for s in tree.extends] + [(s, True) for s in tree.uses]:
-        target = resolve_include(inc.value, path.parent)
+        base = Path(key).parent if Path(key).parent.is_dir() else Path.cwd()
+        target = resolve_include(inc.value, base)
         if target is None:
-            raise StyleError(f"cannot find style '{inc.value}' (looked beside {path.name} "
+            raise StyleError(f"cannot find style '{inc.value}' (looked beside {Path(key).name} "
                              f"and in the built-in styles)", inc.loc)
         if str(target) in stack + (key,):
             chain = " -> ".join(Path(s).name for s in stack + (key, str(target)))
@@ -82,8 +94,7 @@ def load_style(spec: str, registry, overrides: dict | None = None) -> Style:
 
 def _load(path, registry, overrides, sources) -> Style:
     files: list = []
-    _collect(Path(path).resolve() if not str(path).startswith("<") else path, sources, (),
-             False, files)
+    _collect(path if str(path) in sources else Path(path).resolve(), sources, (), False, files)
     m = merge(files)
     params: dict = {}
     checker = Checker(params)
@@ -140,8 +151,9 @@ def _load(path, registry, overrides, sources) -> Style:
         _check_regions(m["regions"], checker)
     name = m["name"].value if m["name"] is not None else Path(str(path)).stem
     seed = int(m["seed"].value) if m["seed"] is not None else 0
-    return Style(name, m["description"].value if m["description"] else "", pipeline, layers,
-                 seed, params={k: v[1] for k, v in params.items()}, source=str(path))
+    style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
+                  seed, params={k: v[1] for k, v in params.items()}, source=str(path))
+    return check_style(style, registry)  # fills the defaults of stages the file leaves out
 
 
 def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:

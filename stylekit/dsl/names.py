@@ -36,6 +36,9 @@ FUNCTIONS = {
     "smoothstep": (3, 3, "smoothstep(e0, e1, x): 0 below e0, 1 above e1, smooth between"),
     "pow": (2, 2, "pow(x, y): unitless"),
     "sqrt": (1, 1, "sqrt(x): unitless; negative x gives 0 with a warning"),
+    "rgb": (3, 4, "rgb(r, g, b[, a]): a colour from 0..255 channels (alpha 0..1)"),
+    "hsl": (3, 4, "hsl(h, s, l[, a]): a colour from hue (deg), saturation and lightness "
+                  "(0..1 or %), alpha 0..1"),
     "noise": (1, 2, "noise(x[, seed]): smooth value noise in -1..1, seeded by the style "
                     "seed and the curve's identity, so it is stable across frames"),
 }

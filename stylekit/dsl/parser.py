@@ -157,11 +157,13 @@ class _ToAst(Transformer):
     def arg(self, meta, name, value):
         return A.Arg(self.L(meta), str(name), value)
 
+    # name-led statements are located at their name: that is what an error points at
     def algo_call(self, meta, name, *args):
-        return A.AlgoCall(self.L(meta), str(name), tuple(a for a in args if a is not None))
+        return A.AlgoCall(_loc(self.file, name), str(name),
+                          tuple(a for a in args if a is not None))
 
     def stage_decl(self, meta, stage, *algos):
-        return A.StageDecl(self.L(meta), str(stage), algos)
+        return A.StageDecl(_loc(self.file, stage), str(stage), algos)
 
     def param_decl(self, meta, name, default, _range=None, lo=None, _to=None, hi=None):
         return A.ParamDecl(self.L(meta), str(name), default, lo, hi)
@@ -270,11 +272,42 @@ def _depth_ok(tree, limit) -> bool:
     return True
 
 
+def _check_nesting(text: str, file: str) -> None:
+    """Refuse parentheses nested deeper than MAX_EXPR_DEPTH (before lark recurses)."""
+    depth, line, col, in_str = 0, 1, 0, False
+    i, n = 0, len(text)
+    while i < n:
+        ch = text[i]
+        col += 1
+        if ch == "\n":
+            line, col = line + 1, 0
+        elif in_str:
+            if ch == "\\":
+                i += 1
+            elif ch == '"':
+                in_str = False
+        elif ch == '"':
+            in_str = True
+        elif ch == "/" and text.startswith("//", i):
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        elif ch == "(":
+            depth += 1
+            if depth > MAX_EXPR_DEPTH:
+                raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
+                                       A.Loc(file, line, col, line, col + 1))
+        elif ch == ")":
+            depth = max(0, depth - 1)
+        i += 1
+
+
 def parse(text: str, file: str = "<style>") -> A.StyleFile:
     """Parse style text into the AST; raise StyleSyntaxError with a location on error."""
     if len(text.encode("utf-8", errors="replace")) > MAX_FILE_BYTES:
         raise StyleSyntaxError(f"style file is larger than {MAX_FILE_BYTES // 1024} KiB",
                                A.Loc(file, 1, 1, 1, 1))
+    _check_nesting(text, file)
     parser = get_parser()
     try:
         tree = parser.parse(text)

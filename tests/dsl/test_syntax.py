@@ -1,0 +1,70 @@
+"""Syntax: the grammar is LALR-clean, every error example gives its label and location."""
+from __future__ import annotations
+
+import pytest
+from lark import Lark
+
+from stylekit.dsl.parser import GRAMMAR, SYNTAX_EXAMPLES, parse
+from stylekit.errors import StyleSyntaxError
+
+
+def test_grammar_has_no_collisions():
+    Lark(GRAMMAR.read_text(), parser="lalr", strict=True)  # needs interegular
+
+
+CASES = [(label, s) for label, snippets in SYNTAX_EXAMPLES for s in snippets]
+
+
+@pytest.mark.parametrize("label,snippet", CASES, ids=[s for _, s in CASES])
+def test_each_example_snippet_gives_its_label(label, snippet):
+    with pytest.raises(StyleSyntaxError) as e:
+        parse(snippet, "x.style")
+    assert e.value.message.startswith(label + ":")
+
+
+def test_error_names_file_line_column_with_the_source_line_and_a_caret():
+    src = 'style "demo"\n\nlayer ink {  stroke width 2px 3px }\n'
+    with pytest.raises(StyleSyntaxError) as e:
+        parse(src, "styles/demo.style")
+    e.value.source = src
+    lines = str(e.value).splitlines()
+    assert lines[0].startswith("styles/demo.style:3:31: error: two values without an "
+                               "operator between them: unexpected '3'; expected ")
+    assert lines[1] == "    layer ink {  stroke width 2px 3px }"
+    assert lines[2] == "    " + " " * 30 + "^"
+
+
+def test_labels_hold_after_other_statements():
+    src = 'style "a"\nparam w = 1px\npipeline { contours: silhouette }\nlayer a { width 2px }'
+    with pytest.raises(StyleSyntaxError) as e:
+        parse(src, "a.style")
+    assert e.value.message.startswith("a layer statement must start with select, stroke")
+    assert (e.value.loc.line, e.value.loc.col) == (4, 11)
+
+
+def test_end_of_file_points_after_the_last_character():
+    with pytest.raises(StyleSyntaxError) as e:
+        parse("layer ink {\n  stroke width 1px\n", "a.style")
+    assert e.value.message.startswith("unclosed block")
+    assert (e.value.loc.line, e.value.loc.col) == (2, 19)
+
+
+def test_values_and_comments():
+    f = parse('// header\nstyle "a\\"b" // trailing\nparam c = #abc\nparam d = 50%\n'
+              'param e = -1.5e1px\nlayer x { select kind in {shadow-boundary, crease} and '
+              'not (u < 0.5 or s >= 3px) }', "a.style")
+    assert f.name.value == 'a"b'
+    assert f.params[0].default.rgba == (0xaa / 255, 0xbb / 255, 0xcc / 255, 1.0)
+    assert f.params[1].default.value == 0.5 and f.params[1].default.unit == ""
+    assert f.params[2].default.operand.value == 15.0
+    assert f.layers[0].select.left.right.items == ("shadow-boundary", "crease")
+
+
+def test_hostile_limits():
+    with pytest.raises(StyleSyntaxError, match="larger than 256 KiB"):
+        parse("// " + "x" * 300_000, "big.style")
+    deep = "layer a { stroke width " + "(" * 200 + "1px" + ")" * 200 + " }"
+    with pytest.raises(StyleSyntaxError, match="nests deeper than 64"):
+        parse(deep, "deep.style")
+    with pytest.raises(StyleSyntaxError, match="bad colour '#12345'"):
+        parse("param c = #12345", "c.style")
