@@ -163,6 +163,48 @@ class Curves:
                       {k: v[point_idx] for k, v in self.attrs.items()},
                       {k: v[curve_idx] for k, v in self.curve_attrs.items()})
 
+    def resample(self, step: float, camera) -> "Curves":
+        """Insert points so no segment is longer than ``step`` px on screen.
+
+        New points are interpolated in world space (a straight 3D segment projects to a
+        straight 2D one), float attributes linearly, others copied from the segment start;
+        ``screen`` and ``depth`` are projected again.
+        """
+        s = self.attrs["screen"]
+        cid = self.curve_of_point()
+        seg_len = np.linalg.norm(np.diff(s, axis=0), axis=1)
+        inside = cid[1:] == cid[:-1]
+        extra = np.where(inside & np.isfinite(seg_len),
+                         np.maximum(np.ceil(seg_len / step) - 1, 0), 0).astype(np.int64)
+        extra = np.minimum(extra, 4096)
+        if not extra.any():
+            return self
+        reps = np.r_[extra + 1, 1]  # point i is followed by extra[i] new points
+        src = np.repeat(np.arange(self.n_points), reps)
+        first = np.r_[0, np.cumsum(reps)[:-1]]
+        k = np.arange(len(src)) - np.repeat(first, reps)
+        frac = k / np.repeat(np.r_[extra, 0] + 1, reps)
+        nxt = np.minimum(src + 1, self.n_points - 1)
+        attrs = {}
+        for name, v in self.attrs.items():
+            if name in ("screen", "depth"):
+                continue
+            if np.issubdtype(v.dtype, np.floating):
+                w = frac.reshape((-1,) + (1,) * (v.ndim - 1))
+                attrs[name] = v[src] + w * (v[nxt] - v[src])
+            elif name == "vertex":
+                attrs[name] = np.where(k == 0, v[src], -1)
+            else:
+                attrs[name] = v[src]
+        pts = self.points[src] + frac[:, None] * (self.points[nxt] - self.points[src])
+        attrs["inserted"] = k != 0 if "inserted" not in self.attrs else \
+            (self.attrs["inserted"][src] | (k != 0))
+        sizes = np.bincount(np.repeat(cid, reps), minlength=self.n_curves)
+        out = Curves(pts, np.r_[0, np.cumsum(sizes)].astype(np.int64), attrs,
+                     dict(self.curve_attrs))
+        out.attrs["screen"], out.attrs["depth"] = camera.project(pts)
+        return out
+
     def screen_lengths(self) -> np.ndarray:
         """(C,) projected length of each curve, px (needs the ``screen`` attribute)."""
         s = self.attrs["screen"]

@@ -211,7 +211,12 @@ def merge(files: list) -> dict:
     for f, only_mixins in files:
         for p in f.params:
             out["params"][p.name] = p
+        seen = set()
         for lay in f.layers:
+            if lay.name in seen:
+                raise StyleError(f"layer '{lay.name}' is defined twice in this file", lay.loc,
+                                 "a layer of the same name in an extending file replaces it")
+            seen.add(lay.name)
             out["layers"][lay.name] = lay
         if only_mixins:
             continue

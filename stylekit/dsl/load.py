@@ -145,7 +145,8 @@ def _load(path, registry, overrides, sources) -> Style:
         pipeline[stage_name] = tuple(choices)
 
     if len(m["layers"]) > MAX_LAYERS:
-        raise StyleError(f"{path}: more than {MAX_LAYERS} layers")
+        extra = list(m["layers"].values())[MAX_LAYERS]
+        raise StyleError(f"more than {MAX_LAYERS} layers", extra.loc)
     layers = tuple(_layer(lay, checker) for lay in m["layers"].values())
     if m["regions"] is not None:
         _check_regions(m["regions"], checker)

@@ -8,6 +8,7 @@ built once per process with ``parser="lalr"`` and positions kept.  A syntax erro
 from __future__ import annotations
 
 import functools
+import re
 from pathlib import Path
 
 from lark import Lark, Token, Transformer, v_args
@@ -61,9 +62,12 @@ def _loc(file, meta_or_tok) -> A.Loc:
     return A.Loc(file, m.line, m.column, m.end_line, m.end_column)
 
 
+_ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
+
+
 def _unquote(tok: str) -> str:
-    body = tok[1:-1]
-    return body.encode("utf-8").decode("unicode_escape") if "\\" in body else body
+    """A STRING token's text: \\n, \\t, \\" and \\\\ are escapes; any other backslash stays."""
+    return re.sub(r'\\(.)', lambda m: _ESCAPES.get(m.group(1), m.group(0)), tok[1:-1])
 
 
 def parse_color(text: str):

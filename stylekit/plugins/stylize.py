@@ -12,7 +12,7 @@ from stylekit import hookimpl
 from stylekit.curves import KINDS, kind_bit
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
-from stylekit.registry import Algorithm
+from stylekit.registry import Algorithm, Param
 
 
 def _lowest_bit_index(mask: np.ndarray) -> np.ndarray:
@@ -20,7 +20,7 @@ def _lowest_bit_index(mask: np.ndarray) -> np.ndarray:
     return np.log2(np.maximum(low, 1)).astype(np.int64)
 
 
-def layers(ctx, curves, regions=None) -> Drawing:
+def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
     """One DrawingLayer per style layer; one Path per selected curve (screen px)."""
     cam = ctx.scene.camera
     drawing = Drawing(cam.width, cam.height, title=ctx.style.name)
@@ -29,9 +29,12 @@ def layers(ctx, curves, regions=None) -> Drawing:
     screen = curves.attrs.get("screen", np.zeros((0, 2)))
     lengths = curves.screen_lengths() if curves.n_curves else np.zeros(0)
     off = curves.offsets
+    dense = None
     for layer in ctx.style.layers:
         if layer.program is not None:
-            drawing.layers.append(program_layer(ctx, curves, layer))
+            if dense is None:  # expressions vary along curves: sample them densely
+                dense = curves.resample(sample, cam) if curves.n_curves else curves
+            drawing.layers.append(program_layer(ctx, dense, layer))
             continue
         bits = 0
         for k in layer.kinds:
@@ -169,6 +172,10 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
         if np.ptp(w) < 1e-6 and np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6:
             if w[0] <= 0:
                 continue
+            if "inserted" in curves.attrs:  # constant paint: the sampled points add nothing
+                ins = curves.attrs["inserted"][idx]
+                ins[0] = ins[-1] = False
+                pts = pts[~ins]
             paint = {"fill": "none", "stroke": _hex(col[0]), "stroke-width": round(float(w[0]), 4),
                      "stroke-linecap": cap, "stroke-linejoin": join}
             if op[0] < 1:
@@ -218,5 +225,9 @@ def _fill(rgba, opacity) -> dict:
 
 @hookimpl
 def stylekit_register_algorithms():
-    return [Algorithm("stylize", "layers", layers, (),
-                      "Draw each style layer's selected curves as constant-paint polylines.")]
+    return [Algorithm("stylize", "layers", layers, (
+        Param("sample", "float", 2.0, "px", 0.1, 100.0,
+              "curves are resampled to this spacing before a .style layer's expressions "
+              "are evaluated per point"),
+    ), "Draw each style layer's selected curves: constant paint as stroked paths, varying "
+       "width as filled outlines, varying colour as per-segment quads.")]

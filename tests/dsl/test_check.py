@@ -49,7 +49,7 @@ def test_unknown_names_suggest_the_nearest(manager, text, message, hint, col):
     ("param w = u", "unknown name (only params and constants here) 'u'"),
     ("regions { fill lite #fff }", "unknown region class 'lite'"),
     ("regions { bands 0.5px }", "bands are plain numbers"),
-    ("layer a { stroke width 1px }\nlayer a { stroke width 1px } layer a { offset along normal "
+    ("layer a { stroke width 1px }\nlayer b { stroke width 1px } layer c { offset along normal "
      "by 1deg }", "offset takes a number in px"),
 ])
 def test_wrong_types_and_units(manager, text, message):

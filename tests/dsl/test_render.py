@@ -1,0 +1,161 @@
+"""Style expressions evaluated over real curves, and what they draw."""
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+import trimesh
+from conftest import DATA, make_scene, run_cli, svg_paths
+
+from stylekit.dsl import ast as A
+from stylekit.dsl.evaluate import Env, evaluate, value_noise
+from stylekit.dsl.load import builtin_styles, load_style, load_style_text
+from stylekit.dsl.parser import parse
+from stylekit.pipeline import render_frame
+
+NS = "{http://www.w3.org/2000/svg}"
+
+
+def expr(text):
+    return parse(f"param x = {text}", "e.style").params[0].default
+
+
+def ev(text, **attrs):
+    return evaluate(expr(text), Env(attrs=attrs, curve_id=np.zeros(len(next(iter(
+        attrs.values()), [0])), np.int64)))
+
+
+def test_functions():
+    u = np.linspace(0, 1, 11)
+    assert np.allclose(evaluate(parse("layer a { stroke width taper(u, 0.2) * 1px }", "t")
+                                .layers[0].ops[0].props[0].value, Env({"u": u})),
+                       [0, .5, 1, 1, 1, 1, 1, 1, 1, .5, 0])
+    assert ev("sin(90deg)") == pytest.approx(1.0)
+    assert ev("cos(0)") == pytest.approx(1.0)
+    assert ev("clamp(5px, 0px, 2px)") == 2.0
+    assert ev("max(1, 4, 2)") == 4.0 and ev("min(3px, 1px)") == 1.0
+    assert ev("smoothstep(0, 1, 0.5)") == pytest.approx(0.5)
+    assert ev("sqrt(-4)") == 0.0 and ev("pow(2, 10)") == 1024.0 and ev("2 ^ 3") == 8.0
+    assert np.allclose(ev("mix(#000000, #ffffff, 0.25)"), [0.25, 0.25, 0.25, 1.0])
+    assert np.allclose(ev("rgb(255, 0, 51)"), [1, 0, 0.2, 1])
+    assert np.allclose(ev("hsl(120deg, 1, 0.5)"), [0, 1, 0, 1])
+    assert ev("if 1px < 2px then 3 else 4") == 3.0
+    assert np.allclose(ev("30%"), 0.3)
+
+
+def test_noise_is_seeded_smooth_and_per_curve():
+    x = np.linspace(0, 20, 2001)
+    a = value_noise(x, np.zeros_like(x, np.int64), 7)
+    assert np.all(np.abs(a) <= 1) and a.std() > 0.2
+    assert np.array_equal(a, value_noise(x, np.zeros_like(x, np.int64), 7))
+    assert np.abs(np.diff(a)).max() < 0.05  # continuous
+    b = value_noise(x, np.ones_like(x, np.int64), 7)
+    c = value_noise(x, np.zeros_like(x, np.int64), 8)
+    assert not np.allclose(a, b) and not np.allclose(a, c)
+
+
+def _cube_render(manager, style_text):
+    st = load_style_text(style_text, manager.registry, "t.style")
+    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
+    return render_frame(scene, st, manager)
+
+
+def test_variable_width_is_a_filled_outline(manager):
+    res = _cube_render(manager, 'layer ink { stroke color #204060 width 4px * taper(u, 0.3) }')
+    root = ET.fromstring(res.text)
+    paths = list(root.iter(f"{NS}path"))
+    assert paths and all(p.get("fill") == "#204060" and p.get("stroke") == "none"
+                         for p in paths)
+    assert all(p.get("data-kind") in ("silhouette", "crease") for p in paths)
+    assert all(p.get("d").endswith("Z") for p in paths)
+
+
+def test_varying_colour_is_drawn_as_segments(manager):
+    res = _cube_render(manager, 'layer ink { stroke color mix(#ff0000, #0000ff, u) width 2px }')
+    fills = {p.get("fill") for p in ET.fromstring(res.text).iter(f"{NS}path")}
+    assert len(fills) > 50  # one averaged colour per short segment
+
+
+def test_constant_paint_is_a_plain_stroke_with_opacity_dash_cap(manager):
+    res = _cube_render(manager, 'layer ink { stroke color #ff8800 width 2px opacity 50% '
+                                'dash 3px cap butt join bevel }')
+    p = next(ET.fromstring(res.text).iter(f"{NS}path"))
+    assert (p.get("stroke"), p.get("stroke-width"), p.get("stroke-opacity")) == \
+        ("#ff8800", "2", "0.5")
+    assert p.get("stroke-dasharray") == "3 3" and p.get("stroke-linecap") == "butt"
+    assert p.get("stroke-linejoin") == "bevel" and p.get("fill") == "none"
+
+
+def test_select_by_kind_and_per_point(manager):
+    only = _cube_render(manager, 'layer a { select kind in {silhouette} stroke width 1px }')
+    full = _cube_render(manager, 'layer a { stroke width 1px }')
+    assert {k for k, _, _ in svg_paths(only.text)} == {"silhouette"}
+    assert sum(len(p) - 1 for _, p, _ in svg_paths(only.text)) == 6
+    assert sum(len(p) - 1 for _, p, _ in svg_paths(full.text)) == 9
+    half = _cube_render(manager, 'layer a { select u < 0.5 stroke width 1px }')
+    length = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+                 for _, p, _ in svg_paths(half.text))
+    full_len = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
+                   for _, p, _ in svg_paths(full.text))
+    assert 0.45 * full_len < length < 0.55 * full_len
+
+
+def test_division_by_zero_is_skipped_with_a_warning(manager):
+    res = _cube_render(manager, 'layer bad { stroke width 1px / (u - u) }')
+    assert "<path" not in res.text and "nan" not in res.text.lower()
+    assert len(res.warnings) == 1 and re.fullmatch(
+        r"layer 'bad': width is not a number at \d+ points \(line 1\); those points are "
+        r"not drawn", res.warnings[0])
+
+
+def test_ribbons_say_they_need_orientation(manager):
+    from stylekit.errors import StyleError
+    with pytest.raises(StyleError, match="ribbons and offsets need 2D normals"):
+        _cube_render(manager, 'layer r { ribbon outside width 3px }')
+
+
+def test_every_builtin_style_checks_documents_itself_and_renders(tmp_path):
+    files = sorted(builtin_styles().values())
+    r = run_cli("check", *files)
+    assert r.returncode == 0, r.stderr
+    for f in files:
+        head = f.read_text().splitlines()[0]
+        assert re.match(rf"// {f.stem} — ", head), head
+        out = tmp_path / f"{f.stem}.svg"
+        r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
+        assert r.returncode == 0, r.stderr
+        assert out.read_text().count("<path") > 10
+
+
+def test_check_reports_errors_and_exit_code(tmp_path):
+    bad = tmp_path / "bad.style"
+    bad.write_text('style "bad"\n\nlayer ink {\n  stroke width 40deg\n}\n')
+    r = run_cli("check", bad, DATA.parent.parent / "styles" / "ink.style")
+    assert r.returncode == 4
+    assert r.stderr.splitlines()[:3] == [
+        f"{bad}:4:16: error: width takes a number in px, got a number in deg",
+        "      stroke width 40deg", "                   ^^^^^"]
+    assert "ink.style: ok" in r.stdout
+
+
+def test_render_style_and_set_from_the_cli(tmp_path):
+    out = tmp_path / "t.svg"
+    r = run_cli("render", DATA / "cow.obj", "--style", "ink", "--set", "width=3px",
+                "--set", "ink=#ff0000", "-o", out)
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert 'stroke="#ff0000"' in text and 'stroke-width="3"' in text
+    r = run_cli("render", DATA / "cow.obj", "--style", "ink", "--set", "width=3deg", "-o", out)
+    assert r.returncode == 4 and "'width' takes a number in px" in r.stderr
+    r = run_cli("styles")
+    assert "tapered-ink" in r.stdout and "--set max_width=...  (default: 2.5px)" in r.stdout
+
+
+def test_default_style_equals_builtin_ink(manager):
+    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
+    from stylekit.style import check_style, default_style
+    a = render_frame(scene, check_style(default_style(), manager.registry), manager).text
+    b = render_frame(scene, load_style("ink", manager.registry), manager).text
+    assert [p[1].tolist() for p in svg_paths(a)] == [p[1].tolist() for p in svg_paths(b)]
