@@ -24,6 +24,23 @@ def algorithm_table(registry) -> str:
     return "\n".join(lines)
 
 
+def language_tables() -> str:
+    """Markdown: the style language's attributes, functions and stroke properties."""
+    from .dsl.names import ATTRIBUTES, FUNCTIONS, PROPS, type_name
+    lines = ["| attribute | value | meaning |", "|---|---|---|"]
+    for name, (t, doc) in ATTRIBUTES.items():
+        lines.append(f"| `{name}` | {type_name(t) if t[0] != 'kind' else 'kinds'} | {doc} |")
+    lines += ["", "| function | arguments | meaning |", "|---|---|---|"]
+    for name, (lo, hi, doc) in FUNCTIONS.items():
+        n = str(lo) if lo == hi else f"{lo}–{hi}"
+        lines.append(f"| `{name}` | {n} | {doc} |")
+    lines += ["", "| property | takes |", "|---|---|"]
+    for name, t in PROPS.items():
+        takes = ", ".join(t[1]) if t[0] == "enum" else type_name(t)
+        lines.append(f"| `{name}` | {takes} |")
+    return "\n".join(lines)
+
+
 def replace_block(text: str, name: str, body: str) -> str:
     """``text`` with the lines between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->``
     replaced by ``body``."""
@@ -43,7 +60,8 @@ def main(argv=None) -> None:
     table = algorithm_table(load_manager(autoload=False).registry)
     if a.write:
         p = Path(a.write)
-        p.write_text(replace_block(p.read_text(), "algorithms", table))
+        text = replace_block(p.read_text(), "algorithms", table)
+        p.write_text(replace_block(text, "language", language_tables()))
     else:
         print(table)
 

@@ -17,6 +17,12 @@ def test_algorithm_table_is_in_sync(manager):
         "run: python -m stylekit.docs --write README.md"
 
 
+def test_language_tables_are_in_sync():
+    from stylekit.docs import language_tables
+    assert replace_block(README, "language", language_tables()) == README, \
+        "run: python -m stylekit.docs --write README.md"
+
+
 def test_quick_start_has_exactly_two_commands():
     section = README.split("## Quick start", 1)[1].split("\n## ", 1)[0]
     blocks = re.findall(r"```\n(.*?)```", section, re.S)
