@@ -1,22 +1,42 @@
-"""Regenerate the README's pictures: ``python docs/make_images.py`` (needs CairoSVG)."""
+"""Regenerate the README's pictures: ``python docs/make_images.py`` (needs CairoSVG).
+
+``docs/demo.png`` is the default render of the demo scene; ``docs/styles/NAME.png`` is
+every built-in style on the demo scene, cropped to the drawing.
+"""
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import cairosvg
+from PIL import Image
 
 HERE = Path(__file__).parent
 
 
-def main():
+def render_png(args, out: Path, crop: bool):
     with tempfile.TemporaryDirectory() as tmp:
-        svg = Path(tmp) / "demo.svg"
-        subprocess.run([sys.executable, "-m", "stylekit.cli", "render", "--demo", "-o", str(svg)],
-                       check=True)
-        cairosvg.svg2png(url=str(svg), write_to=str(HERE / "demo.png"), background_color="white")
+        svg = Path(tmp) / "x.svg"
+        subprocess.run([sys.executable, "-m", "stylekit.cli", "render", "--demo", *args, "-o",
+                        str(svg)], check=True)
+        png = cairosvg.svg2png(url=str(svg), background_color="white")
+    im = Image.open(io.BytesIO(png)).convert("RGB")
+    if crop:
+        box = Image.eval(im, lambda v: 255 - v).getbbox()
+        im = im.crop((box[0] - 12, box[1] - 12, box[2] + 12, box[3] + 12))
+        im.thumbnail((360, 360), Image.LANCZOS)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    im.save(out, optimize=True)
+
+
+def main():
+    render_png([], HERE / "demo.png", crop=False)
+    from stylekit.dsl.load import builtin_styles
+    for name in builtin_styles():
+        render_png(["--style", name], HERE / "styles" / f"{name}.png", crop=True)
 
 
 if __name__ == "__main__":

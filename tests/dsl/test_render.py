@@ -120,7 +120,11 @@ def test_every_builtin_style_checks_documents_itself_and_renders(tmp_path):
     files = sorted(builtin_styles().values())
     r = run_cli("check", *files)
     assert r.returncode == 0, r.stderr
+    root = DATA.parent.parent
+    readme = (root / "README.md").read_text()
     for f in files:
+        assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
+        assert f"docs/styles/{f.stem}.png" in readme, f.stem
         head = f.read_text().splitlines()[0]
         assert re.match(rf"// {f.stem} — ", head), head
         out = tmp_path / f"{f.stem}.svg"
