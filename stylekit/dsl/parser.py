@@ -49,17 +49,30 @@ SYNTAX_EXAMPLES = [
 @functools.lru_cache(maxsize=1)
 def get_parser() -> Lark:
     """The LALR parser, built once."""
-    return Lark(GRAMMAR.read_text(), parser="lalr", propagate_positions=True,
-                maybe_placeholders=True)
+    return Lark(GRAMMAR.read_text(), parser="lalr", maybe_placeholders=True)
 
 
-def _loc(file, meta_or_tok) -> A.Loc:
-    m = meta_or_tok
-    if isinstance(m, Token):
-        return A.Loc(file, m.line, m.column, m.end_line, m.end_column)
-    if getattr(m, "empty", False):
+def _loc(file, tok) -> A.Loc:
+    return A.Loc(file, tok.line, tok.column, tok.end_line, tok.end_column)
+
+
+def _span(file, *items) -> A.Loc:
+    """The source span from the first to the last located item (tokens or nodes).
+
+    Locations come from tokens rather than lark's ``propagate_positions``: that halves
+    parse time, and the parser is the cost of checking a style."""
+    locs = []
+    for it in items:
+        if isinstance(it, Token):
+            locs.append(_loc(file, it))
+        elif isinstance(it, A.Node) and it.loc is not None:
+            locs.append(it.loc)
+        elif isinstance(it, tuple) and len(it) == 2 and isinstance(it[1], A.Node):
+            locs.append(it[1].loc)
+    if not locs:
         return A.Loc(file, 1, 1, 1, 1)
-    return A.Loc(file, m.line, m.column, m.end_line, m.end_column)
+    a, b = locs[0], locs[-1]
+    return A.Loc(file, a.line, a.col, b.end_line, b.end_col)
 
 
 _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
@@ -84,7 +97,7 @@ def parse_color(text: str):
     return tuple(vals + [1.0] * (4 - len(vals)))
 
 
-@v_args(meta=True, inline=True)
+@v_args(inline=True)
 class _ToAst(Transformer):
     """Rule methods named after the grammar's rules and aliases."""
 
@@ -92,102 +105,102 @@ class _ToAst(Transformer):
         super().__init__()
         self.file = file
 
-    def L(self, meta):
-        return _loc(self.file, meta)
+    def L(self, *items):
+        return _span(self.file, *items)
 
     # expressions
-    def number(self, meta, num, unit=None):
+    def number(self, num, unit=None):
         v, u = float(num), str(unit) if unit is not None else ""
         if u == "%":
             v, u = v / 100.0, ""
-        return A.Num(self.L(meta), v, u)
+        return A.Num(self.L(num, unit), v, u)
 
-    def color(self, meta, tok):
+    def color(self, tok):
         rgba = parse_color(str(tok))
         if rgba is None:
             raise StyleSyntaxError(f"bad colour '{tok}' (use #rgb, #rgba, #rrggbb or "
                                    f"#rrggbbaa)", _loc(self.file, tok))
-        return A.Color(self.L(meta), rgba)
+        return A.Color(self.L(tok), rgba)
 
-    def string(self, meta, tok):
-        return A.Str(self.L(meta), _unquote(str(tok)))
+    def string(self, tok):
+        return A.Str(self.L(tok), _unquote(str(tok)))
 
-    def true(self, meta):
-        return A.Bool(self.L(meta), True)
+    def true(self, tok):
+        return A.Bool(self.L(tok), True)
 
-    def false(self, meta):
-        return A.Bool(self.L(meta), False)
+    def false(self, tok):
+        return A.Bool(self.L(tok), False)
 
-    def name(self, meta, tok):
-        return A.Name(self.L(meta), str(tok))
+    def name(self, tok):
+        return A.Name(self.L(tok), str(tok))
 
-    def call(self, meta, fn, *args):
-        return A.Call(self.L(meta), str(fn), tuple(a for a in args if a is not None),
+    def call(self, fn, *args):
+        return A.Call(self.L(fn, *args), str(fn), tuple(a for a in args if a is not None),
                       _loc(self.file, fn))
 
-    def set(self, meta, *items):
+    def set(self, *items):
         items = [i for i in items if i is not None]
-        return A.TagSet(self.L(meta), tuple(str(i) for i in items),
+        return A.TagSet(self.L(*items), tuple(str(i) for i in items),
                         tuple(_loc(self.file, i) for i in items))
 
-    def neg(self, meta, x):
-        return A.Unary(self.L(meta), "-", x)
+    def neg(self, x):
+        return A.Unary(self.L(x), "-", x)
 
-    def not_(self, meta, x):
-        return A.Unary(self.L(meta), "not", x)
+    def not_(self, x):
+        return A.Unary(self.L(x), "not", x)
 
-    def binary(self, meta, a, op, b):
-        return A.Binary(self.L(meta), str(op), a, b)
+    def binary(self, a, op, b):
+        return A.Binary(self.L(a, b), str(op), a, b)
 
-    def pow(self, meta, a, b):
-        return A.Binary(self.L(meta), "^", a, b)
+    def pow(self, a, b):
+        return A.Binary(self.L(a, b), "^", a, b)
 
-    def compare(self, meta, a, op, b):
-        return A.Binary(self.L(meta), str(op), a, b)
+    def compare(self, a, op, b):
+        return A.Binary(self.L(a, b), str(op), a, b)
 
-    def member(self, meta, a, s):
-        return A.Binary(self.L(meta), "in", a, s)
+    def member(self, a, s):
+        return A.Binary(self.L(a, s), "in", a, s)
 
-    def and_(self, meta, a, b):
-        return A.Binary(self.L(meta), "and", a, b)
+    def and_(self, a, b):
+        return A.Binary(self.L(a, b), "and", a, b)
 
-    def or_(self, meta, a, b):
-        return A.Binary(self.L(meta), "or", a, b)
+    def or_(self, a, b):
+        return A.Binary(self.L(a, b), "or", a, b)
 
-    def cond(self, meta, test, then, other):
-        return A.Cond(self.L(meta), test, then, other)
+    def cond(self, test, then, other):
+        return A.Cond(self.L(test, other), test, then, other)
 
     # statements
-    def arg(self, meta, name, value):
-        return A.Arg(self.L(meta), str(name), value)
+    def arg(self, name, value):
+        return A.Arg(self.L(name, value), str(name), value)
 
     # name-led statements are located at their name: that is what an error points at
-    def algo_call(self, meta, name, *args):
+    def algo_call(self, name, *args):
         return A.AlgoCall(_loc(self.file, name), str(name),
                           tuple(a for a in args if a is not None))
 
-    def stage_decl(self, meta, stage, *algos):
+    def stage_decl(self, stage, *algos):
         return A.StageDecl(_loc(self.file, stage), str(stage), algos)
 
-    def param_decl(self, meta, name, default, _range=None, lo=None, _to=None, hi=None):
-        return A.ParamDecl(self.L(meta), str(name), default, lo, hi)
+    def param_decl(self, name, default, _range=None, lo=None, _to=None, hi=None):
+        return A.ParamDecl(self.L(name, default), str(name), default, lo, hi)
 
-    def prop(self, meta, name, value):
-        return A.Prop(self.L(meta), str(name), value)
+    def prop(self, name, value):
+        return A.Prop(self.L(name, value), str(name), value)
 
-    def select_stmt(self, meta, e):
+    def select_stmt(self, e):
         return ("select", e)
 
-    def stroke_stmt(self, meta, *props):
-        return A.StrokeOp(self.L(meta), props)
+    def stroke_stmt(self, *props):
+        return A.StrokeOp(self.L(*props), props)
 
-    def ribbon_stmt(self, meta, side, *props):
-        return A.RibbonOp(self.L(meta), str(side), props)
+    def ribbon_stmt(self, side, *props):
+        return A.RibbonOp(self.L(side, *props), str(side), props)
 
-    def offset_stmt(self, meta, e):
-        return A.OffsetOp(self.L(meta), e)
+    def offset_stmt(self, e):
+        return A.OffsetOp(self.L(e), e)
 
-    def layer_block(self, meta, name, *stmts):
+    def layer_block(self, name, *stmts):
         select = None
         ops = []
         for s in stmts:
@@ -198,47 +211,47 @@ class _ToAst(Transformer):
                 select = s[1]
             else:
                 ops.append(s)
-        return A.LayerDecl(self.L(meta), str(name), select, tuple(ops))
+        return A.LayerDecl(self.L(name), str(name), select, tuple(ops))
 
-    def pattern(self, meta, call):
+    def pattern(self, call):
         return ("pattern", call)
 
-    def fill_stmt(self, meta, cls, color, *items):
+    def fill_stmt(self, cls, color, *items):
         pattern, props = None, []
         for it in items:
             if isinstance(it, tuple):
                 pattern = it[1]
             else:
                 props.append(it)
-        return A.FillDecl(self.L(meta), str(cls), color, pattern, tuple(props))
+        return A.FillDecl(self.L(cls), str(cls), color, pattern, tuple(props))
 
-    def bands_stmt(self, meta, *values):
+    def bands_stmt(self, *values):
         return ("bands", values)
 
-    def regions_block(self, meta, *stmts):
+    def regions_block(self, *stmts):
         bands = tuple(v for s in stmts if isinstance(s, tuple) for v in s[1])
         fills = tuple(s for s in stmts if isinstance(s, A.FillDecl))
-        return A.RegionsDecl(self.L(meta), bands, fills)
+        return A.RegionsDecl(self.L(*bands, *fills), bands, fills)
 
-    def pipeline_block(self, meta, *stages):
+    def pipeline_block(self, *stages):
         return ("pipeline", stages)
 
-    def style_decl(self, meta, s):
+    def style_decl(self, s):
         return ("style", A.Str(_loc(self.file, s), _unquote(str(s))))
 
-    def desc_decl(self, meta, s):
+    def desc_decl(self, s):
         return ("description", A.Str(_loc(self.file, s), _unquote(str(s))))
 
-    def extends_decl(self, meta, s):
+    def extends_decl(self, s):
         return ("extends", A.Str(_loc(self.file, s), _unquote(str(s))))
 
-    def use_decl(self, meta, s):
+    def use_decl(self, s):
         return ("use", A.Str(_loc(self.file, s), _unquote(str(s))))
 
-    def seed_decl(self, meta, n):
+    def seed_decl(self, n):
         return ("seed", A.Num(_loc(self.file, n), float(n), ""))
 
-    def start(self, meta, *items):
+    def start(self, *items):
         kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": []}
         seen = {}
         for it in items:
@@ -262,7 +275,7 @@ class _ToAst(Transformer):
                     kw["name" if key == "style" else key] = seen[key] = val
         for k in ("extends", "uses", "params", "stages", "layers"):
             kw[k] = tuple(kw[k])
-        return A.StyleFile(self.L(meta), **kw)
+        return A.StyleFile(A.Loc(self.file, 1, 1, 1, 1), **kw)
 
 
 def _depth_ok(tree, limit) -> bool:
