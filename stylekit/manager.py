@@ -26,6 +26,7 @@ from .registry import Registry
 BUILTIN_PLUGINS = (
     "stylekit.dispatch",
     "stylekit.plugins.contours",
+    "stylekit.plugins.intersections",
     "stylekit.plugins.visibility",
     "stylekit.plugins.chaining",
     "stylekit.plugins.stylize",
