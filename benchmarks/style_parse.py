@@ -22,8 +22,9 @@ def make_style(lines: int = 200) -> str:
         out += [f"layer l{i} {{",
                 f"  select kind in {{silhouette, crease}} and length > {i % 7 + 1}px "
                 f"and u < 0.{i % 9 + 1}",
-                f"  stroke color mix(#102030, hsl({i * 7 % 360}deg, 0.5, 0.5), smoothstep(0, 1, u))",
-                f"    width clamp(base * taper(u, k) + sin(s / 10px) * 0.5px, 0.1px, 4px)",
+                f"  stroke color mix(#102030, hsl({i * 7 % 360}deg, 0.5, 0.5), "
+                "smoothstep(0, 1, u))",
+                "    width clamp(base * taper(u, k) + sin(s / 10px) * 0.5px, 0.1px, 4px)",
                 "    opacity if depth < 3wu then 1 else 0.5 cap round join round",
                 "}"]
         i += 1
@@ -46,7 +47,8 @@ def main():
         load_style_text(text, registry, "bench.style")
         times.append(time.perf_counter() - t0)
     times.sort()
-    print(f"{len(text.splitlines())}-line style: parse + check median {times[len(times) // 2] * 1e3:.1f} ms "
+    median = times[len(times) // 2] * 1e3
+    print(f"{len(text.splitlines())}-line style: parse + check median {median:.1f} ms "
           f"(min {times[0] * 1e3:.1f}, max {times[-1] * 1e3:.1f}; {a.repeat} runs); "
           f"building the parser once per process: {build * 1e3:.0f} ms")
 

@@ -217,7 +217,7 @@ class Curves:
 def _fill(dtype):
     if np.issubdtype(dtype, np.floating):
         return np.nan
-    if dtype == bool:
+    if np.issubdtype(dtype, np.bool_):
         return False
     return -1
 

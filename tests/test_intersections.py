@@ -66,3 +66,18 @@ def test_no_intersections_on_a_clean_mesh(manager):
     ctx = FrameContext(scene, _style(manager, "intersection"), manager.registry)
     c = manager.registry.get("contours", "intersection").fn(ctx, None)
     assert c.n_curves == 0
+
+
+def test_material_boundaries(manager, tmp_path):
+    from stylekit.meshio import load_mesh
+    p = tmp_path / "m.obj"
+    # a 2x1 grid of quads: left one red, right one blue; the middle edge is the boundary
+    p.write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\n"
+                 "usemtl red\nf 1 2 5 4\nusemtl blue\nf 2 3 6 5\n")
+    from stylekit.camera import Camera
+    from stylekit.scene import Scene
+    scene = Scene(load_mesh(p).meshes, Camera((1, 0.5, 3), (1, 0.5, 0), (0, 1, 0), 40, 400, 300))
+    ctx = FrameContext(scene, _style(manager, "material"), manager.registry)
+    c = manager.registry.get("contours", "material").fn(ctx, None)
+    assert c.n_curves == 1
+    assert sorted(map(tuple, c.points.round(6).tolist())) == [(1, 0, 0), (1, 1, 0)]

@@ -58,8 +58,9 @@ def test_glb_scene_graph_is_flattened_with_transforms(tmp_path):
     a = trimesh.creation.box()
     b = trimesh.creation.box()
     scene = trimesh.Scene()
-    scene.add_geometry(a, node_name="left", transform=trimesh.transformations.translation_matrix((-2, 0, 0)))
-    scene.add_geometry(b, node_name="right", transform=trimesh.transformations.translation_matrix((2, 0, 0)))
+    move = trimesh.transformations.translation_matrix
+    scene.add_geometry(a, node_name="left", transform=move((-2, 0, 0)))
+    scene.add_geometry(b, node_name="right", transform=move((2, 0, 0)))
     p = tmp_path / "s.glb"
     p.write_bytes(scene.export(file_type="glb"))
     meshes = load_mesh(p).meshes

@@ -13,9 +13,8 @@ from pathlib import Path
 
 from ..curves import KINDS
 from ..errors import StyleError
-from ..registry import MULTI_STAGES, STAGES
 from . import ast as A
-from .names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, PARAM_UNITS, PROPS, type_name
+from .names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, type_name
 
 MAX_INCLUDE_DEPTH = 16
 MAX_LAYERS = 256

@@ -41,7 +41,8 @@ def load_style_text(text: str, registry, file: str = "<style>",
     try:
         return _load(file, registry, overrides or {}, sources)
     except StyleError as e:
-        raise e.with_source(sources)
+        e.with_source(sources)
+        raise
 
 
 def _read(path: Path) -> str:
@@ -89,7 +90,8 @@ def load_style(spec: str, registry, overrides: dict | None = None) -> Style:
     try:
         return _load(find_style(spec), registry, overrides or {}, sources)
     except StyleError as e:
-        raise e.with_source(sources)
+        e.with_source(sources)
+        raise
 
 
 def _load(path, registry, overrides, sources) -> Style:

@@ -111,7 +111,6 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
     """Split curves where the screen-space interior angle is below ``split_angle`` deg."""
     s = curves.attrs["screen"]
     n = curves.n_points
-    cid = curves.curve_of_point()
     closed = curves.curve_attrs["closed"]
     prev = np.arange(n) - 1
     nxt = np.arange(n) + 1

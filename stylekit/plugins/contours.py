@@ -102,6 +102,16 @@ def border(ctx, _data):
     return edge_curves(ctx.scene, np.flatnonzero(et.face_count == 1), "border")
 
 
+def material(ctx, _data):
+    """Edges between faces of different materials (or different objects sharing an edge)."""
+    scene = ctx.scene
+    et = edges(scene)
+    man = np.flatnonzero(et.face_count == 2)
+    mat = scene.face_material
+    differ = mat[et.face0[man]] != mat[et.face1[man]]
+    return edge_curves(scene, man[differ], "material")
+
+
 _EDGE_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh")
 
 
@@ -120,4 +130,7 @@ def stylekit_register_algorithms():
         ), "Sharp mesh edges by dihedral angle, as Blender's crease angle.", _EDGE_ATTRS),
         Algorithm("contours", "border", border, (),
                   "Open boundary edges (used by one face).", _EDGE_ATTRS),
+        Algorithm("contours", "material", material, (),
+                  "Edges where the material changes between the two faces (OBJ usemtl, "
+                  "glTF materials; objects are materials of their own).", _EDGE_ATTRS),
     ]

@@ -86,6 +86,13 @@ def _cut(V, F, face, other_n, other_p):
     return pts, valid
 
 
+def _exact_end(cands, tv, bound):
+    """The cut point whose line parameter is the overlap ``bound``: an exact edge crossing,
+    so the neighbouring pair that shares it produces the same bits."""
+    k = np.argmin(np.abs(tv - bound[:, None]), axis=1)
+    return cands[np.arange(len(k)), k]
+
+
 def intersection(ctx, _data):
     """Curves where surfaces cross (see the module docstring)."""
     scene = ctx.scene
@@ -114,16 +121,10 @@ def intersection(ctx, _data):
         hi = np.minimum(ta.max(axis=1), tb.max(axis=1))
         ok &= hi > lo
         idx = np.flatnonzero(ok)
-
-        def endpoint(which):
-            # the cut end that defines the overlap bound, as that cut's exact point
-            target = lo[idx] if which == 0 else hi[idx]
-            cands = np.concatenate([pa[idx], pb[idx]], axis=1)  # (k, 4, 3)
-            tv = np.concatenate([ta[idx], tb[idx]], axis=1)
-            k = np.argmin(np.abs(tv - target[:, None]), axis=1)
-            return cands[np.arange(len(idx)), k]
-        parts_a.append(endpoint(0))
-        parts_b.append(endpoint(1))
+        cands = np.concatenate([pa[idx], pb[idx]], axis=1)  # (k, 4, 3) cut points
+        tv = np.concatenate([ta[idx], tb[idx]], axis=1)
+        parts_a.append(_exact_end(cands, tv, lo[idx]))
+        parts_b.append(_exact_end(cands, tv, hi[idx]))
         faces_a.append(a[idx])
         faces_b.append(b[idx])
     pa, pb = np.concatenate(parts_a), np.concatenate(parts_b)

@@ -9,7 +9,6 @@ import pytest
 import trimesh
 from conftest import DATA, make_scene, run_cli, svg_paths
 
-from stylekit.dsl import ast as A
 from stylekit.dsl.evaluate import Env, evaluate, value_noise
 from stylekit.dsl.load import builtin_styles, load_style, load_style_text
 from stylekit.dsl.parser import parse
