@@ -167,8 +167,10 @@ class Curves:
         """Insert points so no segment is longer than ``step`` px on screen.
 
         New points are interpolated in world space (a straight 3D segment projects to a
-        straight 2D one), float attributes linearly, others copied from the segment start;
-        ``screen`` and ``depth`` are projected again.
+        straight 2D one), float attributes linearly, others copied from the segment's end
+        point: in a chained curve the end point belongs to the piece the segment is part
+        of, while the start point may be the previous piece's last point.  ``screen`` and
+        ``depth`` are projected again.
         """
         s = self.attrs["screen"]
         cid = self.curve_of_point()
@@ -195,7 +197,8 @@ class Curves:
             elif name == "vertex":
                 attrs[name] = np.where(k == 0, v[src], -1)
             else:
-                attrs[name] = v[src]
+                attrs[name] = np.where((k == 0).reshape((-1,) + (1,) * (v.ndim - 1)),
+                                       v[src], v[nxt])
         pts = self.points[src] + frac[:, None] * (self.points[nxt] - self.points[src])
         attrs["inserted"] = k != 0 if "inserted" not in self.attrs else \
             (self.attrs["inserted"][src] | (k != 0))

@@ -27,7 +27,7 @@ from stylekit.registry import Algorithm, Param
 MAX_SAMPLES_PER_SEGMENT = 8192
 
 
-def _test(ctx, points, own0, own1, tolerance, margin):
+def visible_points(ctx, points, own0, own1, tolerance, margin):
     """(M,) bool: are the world points visible (see the module docstring)?"""
     cam = ctx.scene.camera
     screen, depth = cam.project(points)
@@ -56,7 +56,7 @@ def _probe(ctx, screen):
     return hit, np.where(hit >= 0, t, np.inf), d
 
 
-def _depth_gap(ctx, points, normal, probe, gap):
+def depth_step(ctx, points, normal, probe, gap):
     """(M,) bool: is there a depth step of more than ``gap`` pixel footprints across these
     silhouette points?
 
@@ -130,10 +130,10 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
 
     def test(segs, ts):
         pts = P[a[segs]] + ts[:, None] * (P[b[segs]] - P[a[segs]])
-        vis = _test(ctx, pts, own0[segs], own1[segs], tolerance, margin)
+        vis = visible_points(ctx, pts, own0[segs], own1[segs], tolerance, margin)
         sil = np.flatnonzero(vis & is_sil[segs])
         if len(sil):
-            vis[sil] = _depth_gap(ctx, pts[sil], normal[segs[sil]], probe, gap)
+            vis[sil] = depth_step(ctx, pts[sil], normal[segs[sil]], probe, gap)
         return vis
 
     vis = test(seg, t)

@@ -1,0 +1,191 @@
+"""Visibility by voting (stage 2; ribbons paper section 3.1).
+
+The candidate pieces are joined into curves and sampled every ``spacing`` px.  Around
+each curve point, ``samples`` points are scattered in two cylinders of radius ``radius``
+px in camera-frustum space (screen x, screen y, depth scaled by the pixel footprint), each
+running halfway along one of the point's two curve edges, and each sample gets one ray.
+The likelihood is the visible fraction; the probability is ``min(1, likelihood + 0.5)``
+where the likelihood is above zero, else 0.  Curves are split into sections at sharp
+angles; a point is kept when its probability exceeds ``cutoff``, or when the mean over
+its whole section does.  Pure silhouettes must also be a depth step, as in ``ray``.
+
+The sample pattern is one fixed low-discrepancy set, the same for every point and frame,
+so results are deterministic and temporally stable.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from stylekit import hookimpl
+from stylekit.constants import TOL
+from stylekit.curves import Curves, kind_bit
+from stylekit.plugins.chaining import chain
+from stylekit.plugins.visibility import depth_step, visible_points
+from stylekit.registry import Algorithm, Param
+
+
+def _pattern(n: int) -> np.ndarray:
+    """(n, 3) fixed samples: (along 0..0.5, disk u, disk v), half per half-edge side."""
+    k = np.arange(n)
+    golden = (np.sqrt(5) - 1) / 2
+    along = ((k * golden) % 1.0) * 0.5
+    r = np.sqrt((k + 0.5) / n)
+    th = k * 2.399963229728653  # golden angle
+    side = np.where(k % 2 == 0, 1.0, -1.0)  # which half-edge
+    return np.stack([along * side, r * np.cos(th), r * np.sin(th)], axis=1)
+
+
+def _crossings(curves: Curves) -> np.ndarray:
+    """(N,) bool: the point ends a segment that crosses another curve's segment in 2D."""
+    import shapely
+
+    s = curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    a = np.flatnonzero(cid[1:] == cid[:-1])
+    out = np.zeros(curves.n_points, bool)
+    if len(a) < 2:
+        return out
+    segs = shapely.linestrings(np.stack([s[a], s[a + 1]], axis=1))
+    i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
+    # segments of the same curve that share an end point always touch: not a crossing
+    near = (cid[a[i]] == cid[a[j]]) & (np.abs(a[i] - a[j]) <= 1)
+    hit = np.unique(a[i[~near & (i != j)]])
+    out[hit + 1] = True
+    return out
+
+
+def _sections(curves: Curves, split_angle: float) -> np.ndarray:
+    """(N,) section id per point: curves split where the interior angle < split_angle and
+    where another curve crosses them on screen (ribbons paper section 3.1)."""
+    s = curves.attrs["screen"]
+    n = curves.n_points
+    cid = curves.curve_of_point()
+    first = np.zeros(n, bool)
+    first[curves.offsets[:-1]] = True
+    last = np.zeros(n, bool)
+    last[curves.offsets[1:] - 1] = True
+    d0 = np.zeros((n, 2))
+    d1 = np.zeros((n, 2))
+    d0[1:] = s[:-1] - s[1:]
+    d1[:-1] = s[1:] - s[:-1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", d0, d1) / (np.linalg.norm(d0, axis=1) *
+                                               np.linalg.norm(d1, axis=1))
+    sharp = ~first & ~last & (np.nan_to_num(cos, nan=-1.0) > np.cos(np.radians(split_angle)))
+    brk = first | np.r_[False, sharp[:-1]] | (_crossings(curves) & ~first)
+    return np.cumsum(brk) - 1 + 0 * cid
+
+
+def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
+           split_angle: float, spacing: float, tolerance: float, margin: float, gap: float,
+           probe: float) -> Curves:
+    """Visibility probabilities from sample votes (see the module docstring)."""
+    if curves.n_points == 0:
+        return curves
+    cam = ctx.scene.camera
+    # pieces keep their own kinds per point: a chain may join pure silhouettes with edges
+    # that are also creases, and only pure silhouettes take the depth-step test
+    pieces = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
+    nature_in = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    pieces.attrs["piece_nature"] = nature_in[curves.curve_of_point()]
+    joined = chain(ctx, pieces, split_angle=0.0)
+    # a closed curve is opened with its first point repeated, so its closing edge is
+    # sampled like the others
+    closed_in = joined.curve_attrs["closed"]
+    idx = [np.r_[np.arange(a, b), a] if c else np.arange(a, b)
+           for a, b, c in zip(joined.offsets[:-1], joined.offsets[1:], closed_in)]
+    joined = joined.gather(np.concatenate(idx), np.array([len(i) for i in idx]),
+                           np.arange(joined.n_curves))
+    joined.curve_attrs["closed"] = np.zeros(joined.n_curves, bool)
+    dense = joined.resample(spacing, cam)
+    P, S, Z = dense.points, dense.attrs["screen"], dense.attrs["depth"]
+    n = dense.n_points
+    cid = dense.curve_of_point()
+    # neighbours within the curve (a curve end uses itself: its half-edge is empty)
+    prev = np.arange(n) - 1
+    nxt = np.arange(n) + 1
+    starts, ends = dense.offsets[:-1], dense.offsets[1:] - 1
+    prev[starts] = starts
+    nxt[ends] = ends
+    closed = dense.curve_attrs.get("closed", np.zeros(dense.n_curves, bool))
+    prev[starts[closed]] = ends[closed]
+    nxt[ends[closed]] = starts[closed]
+    pat = _pattern(samples)
+    # camera-frustum coordinates (sx, sy, depth in pixel footprints)
+    F = cam.focal
+    tangent = S[nxt] - S[prev]
+    tn = np.linalg.norm(tangent, axis=1, keepdims=True)
+    perp = np.where(tn > 0, np.stack([-tangent[:, 1], tangent[:, 0]], axis=1) /
+                    np.maximum(tn, 1e-12), [1.0, 0.0])
+    votes = np.zeros(n)
+    face = dense.attrs.get("face", np.full(n, -1))
+    face2 = dense.attrs.get("face2", np.full(n, -1))
+    for along, du, dv in pat:
+        nb = nxt if along >= 0 else prev
+        # a segment's own faces are those of its later point (see Curves.resample)
+        seg_end = nb if along >= 0 else np.arange(n)
+        a = abs(along)
+        s = S + a * (S[nb] - S) + radius * du * perp
+        z = Z + a * (Z[nb] - Z) + radius * dv * Z / F
+        # unproject (sx, sy, depth) to world
+        x = (s[:, 0] - cam.width / 2) / F * z
+        y = (cam.height / 2 - s[:, 1]) / F * z
+        world = (cam.eye_array + np.outer(x, cam.right) + np.outer(y, cam.true_up) +
+                 np.outer(z, cam.forward))
+        votes += visible_points(ctx, world, face[seg_end], face2[seg_end], tolerance, margin)
+    likelihood = votes / len(pat)
+    prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
+    pure = (dense.attrs["piece_nature"] == kind_bit("silhouette")) & (prob > 0)
+    if gap > 0 and pure.any():
+        idx = np.flatnonzero(pure)
+        step = depth_step(ctx, P[idx], perp[idx], probe, gap)
+        prob[idx[~step]] = 0.0
+    sec = _sections(dense, split_angle)
+    mean = np.bincount(sec, weights=prob) / np.maximum(np.bincount(sec), 1)
+    keep = (prob > cutoff) | (mean[sec] > cutoff)
+    dense.attrs["visibility"] = prob
+    # runs of kept points within a curve become output curves
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
+    run = np.cumsum(brk) - 1
+    run_k = run[keep]
+    idx = np.flatnonzero(keep)
+    if len(idx) == 0:
+        return Curves.empty()
+    _, start, sizes = np.unique(run_k, return_index=True, return_counts=True)
+    ok = sizes >= 2
+    sel = np.concatenate([idx[start[i]:start[i] + sizes[i]] for i in np.flatnonzero(ok)]) \
+        if ok.any() else np.zeros(0, np.int64)
+    out = dense.gather(sel, sizes[ok], cid[idx[start[ok]]])
+    out.curve_attrs["closed"] = np.zeros(out.n_curves, bool)
+    whole = (sizes[ok] == dense.sizes()[cid[idx[start[ok]]]]) & closed[cid[idx[start[ok]]]]
+    out.curve_attrs["closed"] = whole
+    out.attrs.pop("inserted", None)
+    out.attrs.pop("piece_nature", None)
+    return out
+
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [
+        Algorithm("visibility", "voting", voting, (
+            Param("samples", "int", 20, "count", 2, 256, "ray samples per curve point"),
+            Param("radius", "float", 0.3, "px", 0.0, 10.0,
+                  "radius of the sampling cylinders around the curve"),
+            Param("cutoff", "float", 0.8, "", 0.0, 1.0,
+                  "a point, or a whole section by its mean, is kept above this probability"),
+            Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
+                  "sections split where the curve's interior angle is below this"),
+            Param("spacing", "float", 1.0, "px", 0.1, 16.0, "curve sampling resolution"),
+            Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
+                  "occluders closer than this many pixel footprints do not hide a sample"),
+            Param("margin", "float", 16.0, "px", 0.0, 1e6,
+                  "samples further than this outside the image count as hidden"),
+            Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
+                  "pure silhouettes are kept only where they are a depth step of more than "
+                  "this many pixel footprints (0: always)"),
+            Param("probe", "float", 0.02, "px", 0.005, 10.0,
+                  "how far to either side of a silhouette the depth step is probed"),
+        ), "Pixar's cylinder voting: per-point visibility probability from samples around "
+           "the curve, kept by point or by whole section; smoother, less fragmented lines "
+           "than one ray per point.", ("visibility",)),
+    ]

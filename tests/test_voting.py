@@ -1,0 +1,78 @@
+"""Voting visibility: probabilities, and parity with the ray test on unambiguous points."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import trimesh
+from conftest import DATA, densify, make_scene, seg_dist, svg_paths
+
+from stylekit.meshio import load_mesh
+from stylekit.pipeline import FrameContext, render_frame
+from stylekit.scene import Scene
+from stylekit.style import Choice, check_style, default_style
+
+
+def _style(manager, vis):
+    st = default_style()
+    return check_style(replace(st, pipeline=dict(st.pipeline, visibility=(Choice(vis),))),
+                       manager.registry)
+
+
+def test_hook_visibility_voting_draws_the_cube_like_the_ray_test(manager):
+    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
+    ray = svg_paths(render_frame(scene, _style(manager, "ray"), manager).text)
+    vote = svg_paths(render_frame(scene, _style(manager, "voting"), manager).text)
+    def segments(paths):
+        out = []
+        for _, p, closed in paths:
+            q = np.vstack([p, p[:1]]) if closed else p
+            out += [(q[i], q[i + 1]) for i in range(len(q) - 1)]
+        return out
+
+    for x, y in ((ray, vote), (vote, ray)):  # each drawing lies on the other, within 0.5 px
+        pts = np.concatenate([densify(np.vstack([a, b])) for a, b in segments(x)])
+        d = np.min([seg_dist(pts, a, b) for a, b in segments(y)], axis=0)
+        assert d.max() < 0.5
+
+
+def test_voting_and_ray_agree_on_unambiguous_points(manager):
+    # Parity: with the cylinders shrunk to the curve itself (radius 0) every vote is the
+    # ray test of that point, so on points more than 3 px from any visibility change (and
+    # not kept only by their section's mean) both algorithms say the same.  With the
+    # default 0.3 px radius voting also keeps grazing points a ray calls hidden: that is
+    # the point of voting, not a disagreement on an unambiguous point.
+    mesh = load_mesh(DATA / "elephant.off").meshes
+    from stylekit.camera import Camera
+    cam = Camera((0.979634, 1.22454, -1.95927), (0, 0, 0), (1, 0, 0), 35, 1024, 768)
+    scene = Scene(mesh, cam)
+    hook = manager.pm.hook
+    ctx = FrameContext(scene, _style(manager, "ray"), manager.registry)
+    cand = hook.stylekit_run_contours(ctx=ctx, choices=ctx.style.choices("contours"))
+    ray = hook.stylekit_run_visibility(ctx=ctx, curves=cand, choices=(
+        Choice("ray", manager.registry.get("visibility", "ray").resolve({}, "t")),))
+    vote = hook.stylekit_run_visibility(ctx=ctx, curves=cand, choices=(
+        Choice("voting", manager.registry.get("visibility", "voting").resolve(
+            {"radius": 0.0}, "t")),))
+    v = vote.attrs["visibility"]
+    assert np.all((v >= 0) & (v <= 1)) and np.mean(v > 0.8) > 0.99
+    rs, vs = ray.attrs["screen"], vote.attrs["screen"]
+    # ends of ray pieces inside a mesh edge are where visibility changes
+    t = ray.attrs["t"]
+    ends = rs[(t > 0) & (t < 1)]
+    from scipy.spatial import cKDTree
+    far = cKDTree(ends).query(vs)[0]
+    # voted points: each lies on a ray-visible piece (within 0.5 px) unless it is near an end
+    pieces = [(rs[i], rs[i + 1]) for i in range(0, len(rs), 2)]
+    tree = cKDTree((rs[0::2] + rs[1::2]) / 2)
+    ok = 0
+    total = 0
+    # unambiguous: every sample visible (probability 1), and 3 px from any change
+    for p, dist_end, prob in zip(vs, far, v):
+        if dist_end < 3 or prob < 1.0:
+            continue
+        total += 1
+        cand_idx = tree.query_ball_point(p, 8)
+        if any(seg_dist(p[None], *pieces[k])[0] < 0.5 for k in cand_idx):
+            ok += 1
+    assert total > 1000 and ok / total > 0.995
