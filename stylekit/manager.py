@@ -29,6 +29,7 @@ BUILTIN_PLUGINS = (
     "stylekit.plugins.intersections",
     "stylekit.plugins.visibility",
     "stylekit.plugins.voting",
+    "stylekit.plugins.cleanup",
     "stylekit.plugins.chaining",
     "stylekit.plugins.stylize",
     "stylekit.plugins.svg",

@@ -1,0 +1,192 @@
+"""Clean-up (stage 3; ribbons paper section 3.1, Table 1 defaults).
+
+``pixar`` simplifies the visible curves so that offsets and ribbons built on them do not
+clutter: the pieces are joined into curves and sampled 1 px apart, then
+
+1. points within ``merge_distance`` px on screen and ``merge_depth`` world units of camera
+   depth of another curve's edge move to that edge's midpoint (near curves become one);
+2. collinear switchbacks — an interior angle below ``switchback_angle`` — are removed:
+   the end segment when the sharp turn is at a curve's end, else the apex point;
+3. closed loops smaller than ``loop_area`` of the image area are deleted, unless they are
+   near-straight (longer than twice the side of a square of that area);
+4. points closer than ``min_edge`` px to their predecessor are dropped (curve ends are
+   kept), and curves shorter than ``min_edge`` px are deleted;
+
+and the result is chained again, which reconnects curves that were broken at their
+crossings.  Every step is vectorised over all curves.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from stylekit import hookimpl
+from stylekit.curves import Curves
+from stylekit.plugins.chaining import chain
+from stylekit.registry import Algorithm, Param
+
+
+def merge_near(curves: Curves, distance: float, depth: float, camera) -> Curves:
+    """Step 1: snap points lying near another curve's edge to that edge's midpoint."""
+    from scipy.spatial import cKDTree
+
+    s, z = curves.attrs["screen"], curves.attrs["depth"]
+    cid = curves.curve_of_point()
+    a = np.flatnonzero(cid[1:] == cid[:-1])
+    if len(a) == 0:
+        return curves
+    mid = (s[a] + s[a + 1]) / 2
+    half = np.linalg.norm(s[a + 1] - s[a], axis=1).max() / 2
+    tree = cKDTree(mid)
+    hits = tree.query_ball_point(s, half + distance)
+    pts = curves.points.copy()
+    moved = np.zeros(curves.n_points, bool)
+    for i, cand in enumerate(hits):  # candidates are few per point: near edges only
+        if not cand:
+            continue
+        c = np.asarray(cand)
+        c = c[cid[a[c]] != cid[i]]  # another curve's edge
+        if len(c) == 0:
+            continue
+        p0, p1 = s[a[c]], s[a[c] + 1]
+        d = p1 - p0
+        t = np.clip(np.einsum("ij,ij->i", s[i] - p0, d) / np.maximum((d * d).sum(1), 1e-12),
+                    0, 1)
+        dist = np.linalg.norm(p0 + t[:, None] * d - s[i], axis=1)
+        ok = (dist <= distance) & (np.abs((z[a[c]] + z[a[c] + 1]) / 2 - z[i]) <= depth)
+        if ok.any() and cid[a[c[ok][0]]] < cid[i]:  # the later curve moves onto the earlier
+            k = c[ok][np.argmin(dist[ok])]
+            pts[i] = (curves.points[a[k]] + curves.points[a[k] + 1]) / 2
+            moved[i] = True
+    if not moved.any():
+        return curves
+    out = Curves(pts, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
+    out.attrs["screen"], out.attrs["depth"] = camera.project(pts)
+    out.attrs["vertex"] = np.where(moved, -1, curves.attrs.get("vertex", -1))
+    return out
+
+
+def _interior_angle(s, prev, nxt):
+    here = s[prev + 1]
+    d0, d1 = s[prev] - here, s[nxt] - here
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", d0, d1) / (np.linalg.norm(d0, axis=1) *
+                                               np.linalg.norm(d1, axis=1))
+    return np.degrees(np.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))
+
+
+def remove_switchbacks(curves: Curves, angle: float, passes: int = 4) -> Curves:
+    """Step 2: drop the end segment or the apex point of turns sharper than ``angle``."""
+    for _ in range(passes):
+        n = curves.n_points
+        if n < 3:
+            return curves
+        s = curves.attrs["screen"]
+        first = np.zeros(n, bool)
+        first[curves.offsets[:-1]] = True
+        last = np.zeros(n, bool)
+        last[curves.offsets[1:] - 1] = True
+        interior = ~first & ~last
+        ang = np.full(n, 180.0)
+        ii = np.flatnonzero(interior)
+        ang[ii] = _interior_angle(s, ii - 1, ii + 1)
+        sharp = interior & (ang < angle)
+        if not sharp.any():
+            return curves
+        drop = np.zeros(n, bool)
+        at_start = sharp & np.r_[False, first[:-1]]  # the turn's first segment is an end
+        at_end = sharp & np.r_[last[1:], False]
+        drop[np.flatnonzero(at_start) - 1] = True
+        drop[np.flatnonzero(at_end) + 1] = True
+        drop |= sharp & ~at_start & ~at_end
+        # never drop two neighbours at once: the earlier one wins
+        drop &= ~np.r_[False, drop[:-1]]
+        curves = _keep_points(curves, ~drop)
+    return curves
+
+
+def _keep_points(curves: Curves, keep: np.ndarray) -> Curves:
+    cid = curves.curve_of_point()
+    idx = np.flatnonzero(keep)
+    sizes = np.bincount(cid[idx], minlength=curves.n_curves)
+    good = sizes >= 2
+    idx = idx[good[cid[idx]]]
+    return curves.gather(idx, sizes[good], np.flatnonzero(good))
+
+
+def delete_small_loops(curves: Curves, fraction: float, width: int, height: int) -> Curves:
+    """Step 3: delete closed loops smaller than ``fraction`` of the image area."""
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    if not closed.any():
+        return curves
+    s = curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    nxt = np.arange(curves.n_points) + 1
+    last = curves.offsets[1:] - 1
+    nxt[last] = curves.offsets[:-1]
+    cross = s[:, 0] * s[nxt, 1] - s[nxt, 0] * s[:, 1]
+    area = np.abs(np.bincount(cid, weights=cross, minlength=curves.n_curves)) / 2
+    limit = fraction * width * height
+    lo = np.full((curves.n_curves, 2), np.inf)
+    hi = np.full((curves.n_curves, 2), -np.inf)
+    np.minimum.at(lo, cid, s)
+    np.maximum.at(hi, cid, s)
+    extent = np.linalg.norm(hi - lo, axis=1)
+    small = closed & (area < limit) & (extent < 2 * np.sqrt(limit))
+    return curves.select_curves(~small)
+
+
+def drop_short_edges(curves: Curves, min_edge: float) -> Curves:
+    """Step 4: no edge shorter than ``min_edge`` px; curves shorter than it go."""
+    lengths = curves.screen_lengths()
+    curves = curves.select_curves(lengths >= min_edge)
+    if curves.n_points == 0:
+        return curves
+    s = curves.attrs["screen"]
+    keep = np.ones(curves.n_points, bool)
+    off = curves.offsets.tolist()
+    for c in range(curves.n_curves):  # a greedy walk per curve; points are few after 1-3
+        a, b = off[c], off[c + 1]
+        anchor = a
+        for i in range(a + 1, b - 1):
+            if np.hypot(*(s[i] - s[anchor])) < min_edge:
+                keep[i] = False
+            else:
+                anchor = i
+        if b - a > 2 and np.hypot(*(s[b - 1] - s[anchor])) < min_edge and anchor != a:
+            keep[anchor] = False  # the end point stays; its too-close predecessor goes
+    return _keep_points(curves, keep)
+
+
+def pixar(ctx, curves: Curves, merge_distance: float, merge_depth: float,
+          switchback_angle: float, loop_area: float, min_edge: float) -> Curves:
+    """All four clean-up steps, then re-chaining (see the module docstring)."""
+    if curves.n_curves == 0:
+        return curves
+    cam = ctx.scene.camera
+    c = chain(ctx, curves, split_angle=0.0)
+    # the paper's thresholds assume curves sampled about 1 px apart (an edge's midpoint
+    # is then near any point on it)
+    c = c.resample(1.0, cam)
+    c.attrs.pop("inserted", None)
+    c = merge_near(c, merge_distance, merge_depth, cam)
+    c = remove_switchbacks(c, switchback_angle)
+    c = delete_small_loops(c, loop_area / 100.0, cam.width, cam.height)
+    c = drop_short_edges(c, min_edge)
+    return chain(ctx, c, split_angle=0.0) if c.n_curves else c
+
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [Algorithm("cleanup", "pixar", pixar, (
+        Param("merge_distance", "float", 0.15, "px", 0.0, 10.0,
+              "points this close to another curve's edge merge onto it"),
+        Param("merge_depth", "float", 0.15, "world", 0.0, 1e6,
+              "... if their camera depths differ by less than this"),
+        Param("switchback_angle", "float", 30.0, "deg", 0.0, 90.0,
+              "turns with an interior angle below this are removed"),
+        Param("loop_area", "float", 0.4, "", 0.0, 100.0,
+              "closed loops smaller than this percentage of the image area are deleted"),
+        Param("min_edge", "float", 2.0, "px", 0.0, 100.0,
+              "no edge shorter than this remains"),
+    ), "Ribbons-paper clean-up: merge near curves, remove switchbacks, small loops and "
+       "short edges, then reconnect.", ())]
