@@ -27,6 +27,7 @@ BUILTIN_PLUGINS = (
     "stylekit.dispatch",
     "stylekit.plugins.contours",
     "stylekit.plugins.intersections",
+    "stylekit.plugins.levelsets",
     "stylekit.plugins.visibility",
     "stylekit.plugins.voting",
     "stylekit.plugins.cleanup",

@@ -92,3 +92,28 @@ def vertex_barycentric(faces: np.ndarray, face: np.ndarray, vertex: np.ndarray) 
     """
     corners = faces[face]
     return (corners == vertex[:, None]).astype(np.float64)
+
+
+def face_edges(scene) -> np.ndarray:
+    """(F, 3) EdgeTable row of each face's edges (v0v1, v1v2, v2v0), cached."""
+    def build():
+        f = scene.faces
+        et = edges(scene)
+        n = int(f.max()) + 1 if len(f) else 1
+        key_table = et.vertices[:, 0] * n + et.vertices[:, 1]
+        pairs = np.stack([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]], axis=1)
+        key = pairs.min(axis=2) * n + pairs.max(axis=2)
+        return np.searchsorted(key_table, key)
+    return scene.cached("face_edges", build)
+
+
+def vertex_normals(scene) -> np.ndarray:
+    """(V, 3) unit vertex normals: area-weighted sums of the adjacent face normals."""
+    def build():
+        fn = face_normals_raw(scene.vertices, scene.faces)  # length = 2 x area
+        vn = np.zeros_like(scene.vertices)
+        for k in range(3):
+            np.add.at(vn, scene.faces[:, k], fn)
+        length = np.linalg.norm(vn, axis=1, keepdims=True)
+        return np.where(length > 0, vn / np.maximum(length, 1e-300), 0.0)
+    return scene.cached("vertex_normals", build)

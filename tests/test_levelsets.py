@@ -1,0 +1,70 @@
+"""Level-set contours: smooth silhouettes, isophotes, the adjusted shadow boundary."""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import trimesh
+from conftest import make_scene
+
+from stylekit.errors import StyleError
+from stylekit.pipeline import FrameContext, render_frame
+from stylekit.style import Choice, check_style, default_style
+from stylekit.topology import face_normals
+
+
+def _run(manager, scene, name, **params):
+    ctx = FrameContext(scene, default_style(), manager.registry)
+    algo = manager.registry.get("contours", name)
+    return algo.fn(ctx, None, **algo.resolve(params, "test"))
+
+
+def test_shadow_boundary_of_a_side_lit_sphere_is_the_terminator(manager):
+    sphere = trimesh.creation.icosphere(subdivisions=5)
+    scene = make_scene([("s", sphere)], (0, -4, 0), (0, 0, 0), lights=[(1, 0, 0)])
+    c = _run(manager, scene, "shadow_boundary")
+    x = c.points[:, 0]
+    # on the terminator x = 0, moved at most one face towards the light (adjusted normals)
+    assert c.n_curves > 100 and x.min() > -1e-9 and x.max() < 0.06
+    assert np.allclose(np.linalg.norm(c.points, axis=1), 1.0, atol=2e-3)
+
+
+def test_shadow_boundary_encloses_the_jagged_shadow_on_a_coarse_sphere(manager):
+    # Eisemann Fig. 6: every boundary point lies on a face that faces the light, so all
+    # faces turned away from it (the real, jagged self-shadow) are on the dark side.
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    light = np.array([0.8, 0.3, 0.5])
+    scene = make_scene([("s", sphere)], (0, -4, 0), (0, 0, 0), lights=[tuple(light)])
+    c = _run(manager, scene, "shadow_boundary")
+    nl = face_normals(scene)[c.attrs["face"]] @ (light / np.linalg.norm(light))
+    assert c.n_curves > 5 and np.all(nl >= -1e-12)
+
+
+def test_isophote_follows_the_shading_value(manager):
+    sphere = trimesh.creation.icosphere(subdivisions=5)
+    scene = make_scene([("s", sphere)], (0, -4, 1), (0, 0, 0), lights=[(0, 0, 1)])
+    c = _run(manager, scene, "isophote", value=0.5)
+    assert c.n_curves > 100 and np.abs(c.points[:, 2] - 0.5).max() < 0.01
+
+
+def test_smooth_silhouette_of_a_sphere_is_the_circle(manager):
+    sphere = trimesh.creation.icosphere(subdivisions=5)
+    d, fov, w, h = 4.0, 40.0, 640, 480
+    scene = make_scene([("s", sphere)], (0, -d, 0), (0, 0, 0), fov=fov, size=(w, h))
+    st = default_style()
+    st = check_style(replace(st, pipeline=dict(st.pipeline, contours=(
+        Choice("smooth_silhouette"),))), manager.registry)
+    res = render_frame(scene, st, manager)
+    s = res.curves.attrs["screen"]
+    F = (h / 2) / math.tan(math.radians(fov / 2))
+    r = np.linalg.norm(s - (w / 2, h / 2), axis=1)
+    assert len(s) > 100 and np.abs(r - F * math.tan(math.asin(1 / d))).max() < 0.5
+
+
+def test_lit_contours_need_a_light(manager):
+    scene = make_scene([("s", trimesh.creation.icosphere(subdivisions=2))], (0, -4, 0),
+                       (0, 0, 0))
+    with pytest.raises(StyleError, match="needs a light"):
+        _run(manager, scene, "isophote")
