@@ -36,6 +36,18 @@ class RayCaster:
             _mc.TriangleMesh(self._scene, (vertices - self.origin).astype(np.float32),
                              faces.astype(np.int32))
 
+    def first_hit_from(self, origins: np.ndarray, targets: np.ndarray, tmax: float = 1.0):
+        """Like :meth:`first_hit` with one origin per ray: (N, 3) origins, (N, 3) targets."""
+        n = len(targets)
+        if n == 0 or self.n_faces == 0:
+            return np.full(n, -1, np.int64), np.full(n, float(tmax))
+        o = (np.asarray(origins) - self.origin).astype(np.float32)
+        d = (np.asarray(targets) - np.asarray(origins)).astype(np.float32)
+        res = self._scene.run(np.ascontiguousarray(o), np.ascontiguousarray(d),
+                              dists=np.full(n, tmax, np.float32), output=1)
+        face = res["primID"].astype(np.int64)
+        return face, np.where(face >= 0, res["tfar"].astype(np.float64), float(tmax))
+
     def first_hit(self, origin: np.ndarray, targets: np.ndarray, tmax: float = 1.0):
         """Cast one ray from ``origin`` (3,) towards each of ``targets`` (N, 3), world.
 

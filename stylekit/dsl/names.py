@@ -16,6 +16,8 @@ ATTRIBUTES = {
     "distance": ((NUM, "wu"), "distance from the eye to the point, world units"),
     "curvature": ((NUM, ""), "screen-space turning per pixel at the point, radians per px"),
     "visibility": ((NUM, ""), "probability that the point is visible, 0..1"),
+    "qi": ((NUM, ""), "quantitative invisibility: surfaces in front of the point (0 = "
+                      "visible; hidden lines need `visibility: ray(hidden = on)`)"),
     "frame": ((NUM, ""), "frame number (0 for a still)"),
     "time": ((NUM, ""), "time in seconds (frame / 24)"),
     "speed": ((NUM, "px"), "screen speed of the point, px per frame (0 for a still)"),

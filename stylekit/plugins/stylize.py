@@ -98,6 +98,7 @@ def _point_attrs(ctx, curves):
         "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
         "curvature": curvature,
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
+        "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
         "frame": lambda: np.full(n, frame), "time": lambda: np.full(n, frame / 24.0),
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
     }

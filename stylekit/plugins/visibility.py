@@ -45,6 +45,38 @@ def visible_points(ctx, points, own0, own1, tolerance, margin):
     return vis
 
 
+def occluder_count(ctx, points, own0, own1, tolerance, margin, max_qi):
+    """(M,) int quantitative invisibility: surfaces between the eye and each point (more
+    than ``tolerance`` pixel footprints in front of it, not its own faces), up to
+    ``max_qi``; -1 for points behind the near plane or outside the margin."""
+    cam = ctx.scene.camera
+    screen, depth = cam.project(points)
+    near = ctx.tol.near_fraction * max(ctx.scene.bounding_sphere()[1], 1e-12)
+    ok = (depth > near) & np.all(np.isfinite(screen), axis=1)
+    ok &= (screen[:, 0] > -margin) & (screen[:, 0] < cam.width + margin)
+    ok &= (screen[:, 1] > -margin) & (screen[:, 1] < cam.height + margin)
+    qi = np.where(ok, 0, -1)
+    rc = caster(ctx.scene)
+    active = np.flatnonzero(ok)
+    origins = np.broadcast_to(cam.eye_array, (len(points), 3)).copy()
+    for _ in range(max_qi):
+        if len(active) == 0:
+            break
+        # remaining depth to the point, as a fraction of this ray; stop a footprint short
+        span = np.linalg.norm(points[active] - origins[active], axis=1)
+        stop = 1.0 - tolerance * depth[active] / cam.focal / np.maximum(span, 1e-300)
+        face, t = rc.first_hit_from(origins[active], points[active], tmax=1.0)
+        blocked = (face >= 0) & (t < stop) & (face != own0[active]) & (face != own1[active])
+        hit = active[blocked]
+        qi[hit] += 1
+        # continue just beyond the hit surface
+        tb = t[blocked]
+        o, p = origins[hit], points[hit]
+        origins[hit] = o + (tb + 1e-6)[:, None] * (p - o)
+        active = hit
+    return qi
+
+
 def _probe(ctx, screen):
     """Camera rays through (M, 2) screen points: hit face (-1: none), depth, direction."""
     cam = ctx.scene.camera
@@ -101,7 +133,8 @@ def depth_step(ctx, points, normal, probe, gap):
 
 
 def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
-        margin: float, gap: float, probe: float, min_piece: float) -> Curves:
+        margin: float, gap: float, probe: float, min_piece: float, hidden: bool,
+        max_qi: int) -> Curves:
     """One ray per sample, bisection at visibility changes (see the module docstring)."""
     if curves.n_points == 0:
         return curves
@@ -129,35 +162,45 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
 
     def test(segs, ts):
+        """Label per sample: its quantitative invisibility (0 = visible), or -1 where
+        nothing is drawn (outside the image, or a silhouette that is no depth step)."""
         pts = P[a[segs]] + ts[:, None] * (P[b[segs]] - P[a[segs]])
-        vis = visible_points(ctx, pts, own0[segs], own1[segs], tolerance, margin)
-        sil = np.flatnonzero(vis & is_sil[segs])
+        if hidden:
+            lab = occluder_count(ctx, pts, own0[segs], own1[segs], tolerance, margin, max_qi)
+        else:
+            lab = np.where(visible_points(ctx, pts, own0[segs], own1[segs], tolerance,
+                                          margin), 0, -1)
+        sil = np.flatnonzero((lab >= 0) & is_sil[segs])
         if len(sil):
-            vis[sil] = depth_step(ctx, pts[sil], normal[segs[sil]], probe, gap)
-        return vis
+            # a silhouette is a line only where it is a depth step; hidden ones are judged
+            # as if the occluders were not there, which the step test cannot see: keep them
+            step = depth_step(ctx, pts[sil], normal[segs[sil]], probe, gap)
+            lab[sil[~step & (lab[sil] == 0)]] = -1
+        return lab
 
-    vis = test(seg, t)
+    lab = test(seg, t)
     # Transitions between sample i and i + 1 of the same segment: bisect along t.
     same = seg[1:] == seg[:-1]
-    tr = np.flatnonzero(same & (vis[1:] != vis[:-1]))
+    tr = np.flatnonzero(same & (lab[1:] != lab[:-1]))
     lo, hi = t[tr].copy(), t[tr + 1].copy()
-    lo_vis = vis[tr]
+    lo_lab = lab[tr]
     for _ in range(refine):
         mid = 0.5 * (lo + hi)
-        mv = test(seg[tr], mid)
-        move_lo = mv == lo_vis
+        ml = test(seg[tr], mid)
+        move_lo = ml == lo_lab
         lo = np.where(move_lo, mid, lo)
         hi = np.where(move_lo, hi, mid)
     t_change = np.zeros(len(seg))
     t_change[tr] = 0.5 * (lo + hi)
 
-    # Visible runs of samples -> pieces [start_t, end_t] of their segment.
+    # Runs of samples with one drawable label -> pieces [start_t, end_t] of their segment.
     seg_first = np.r_[True, ~same]
     seg_last = np.r_[~same, True]
-    prev_vis = np.r_[False, vis[:-1]]
-    next_vis = np.r_[vis[1:], False]
-    run_start = np.flatnonzero(vis & (seg_first | ~prev_vis))
-    run_end = np.flatnonzero(vis & (seg_last | ~next_vis))
+    draw = lab >= 0
+    new_run = seg_first | np.r_[True, lab[1:] != lab[:-1]]
+    end_run = seg_last | np.r_[lab[1:] != lab[:-1], True]
+    run_start = np.flatnonzero(draw & new_run)
+    run_end = np.flatnonzero(draw & end_run)
     t0 = np.where(seg_first[run_start], 0.0, t_change[np.maximum(run_start - 1, 0)])
     t1 = np.where(seg_last[run_end], 1.0, t_change[run_end])
     s = seg[run_start]
@@ -165,8 +208,11 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     # line: a hidden edge stays "visible" for a fraction of a pixel next to a visible corner.
     partial = (t0 > 0.0) | (t1 < 1.0)
     keep = ~partial | ((t1 - t0) * length[s] >= min_piece)
-    s, t0, t1 = s[keep], t0[keep], t1[keep]
-    return _pieces(ctx, curves, a[s], b[s], cid[a[s]], t0, t1)
+    s, t0, t1, qi = s[keep], t0[keep], t1[keep], lab[run_start][keep]
+    out = _pieces(ctx, curves, a[s], b[s], cid[a[s]], t0, t1)
+    out.attrs["qi"] = np.repeat(qi, 2).astype(np.int32)
+    out.attrs["visibility"] = (out.attrs["qi"] == 0).astype(np.float64)
+    return out
 
 
 def _pieces(ctx, curves, a, b, curve_idx, t0, t1) -> Curves:
@@ -218,6 +264,11 @@ def stylekit_register_algorithms():
             Param("min_piece", "float", 0.5, "px", 0.0, 100.0,
                   "visible pieces that end at a visibility change and are shorter than "
                   "this are dropped"),
+            Param("hidden", "bool", False, "", doc="also keep hidden pieces, each with its "
+                  "quantitative invisibility qi (select them with `qi > 0`)"),
+            Param("max_qi", "int", 8, "count", 1, 64,
+                  "occluding surfaces counted at most, with hidden on"),
         ), "One Embree ray per sample (the baseline); visibility changes located by "
-           "bisection to a few hundredths of a pixel.", ("visibility",)),
+           "bisection to a few hundredths of a pixel; optionally hidden lines with their "
+           "quantitative invisibility.", ("visibility", "qi")),
     ]
