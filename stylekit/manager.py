@@ -30,6 +30,7 @@ BUILTIN_PLUGINS = (
     "stylekit.plugins.levelsets",
     "stylekit.plugins.visibility",
     "stylekit.plugins.voting",
+    "stylekit.plugins.exact",
     "stylekit.plugins.cleanup",
     "stylekit.plugins.chaining",
     "stylekit.plugins.stylize",

@@ -209,13 +209,13 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     partial = (t0 > 0.0) | (t1 < 1.0)
     keep = ~partial | ((t1 - t0) * length[s] >= min_piece)
     s, t0, t1, qi = s[keep], t0[keep], t1[keep], lab[run_start][keep]
-    out = _pieces(ctx, curves, a[s], b[s], cid[a[s]], t0, t1)
+    out = pieces_along(ctx, curves, a[s], b[s], cid[a[s]], t0, t1)
     out.attrs["qi"] = np.repeat(qi, 2).astype(np.int32)
     out.attrs["visibility"] = (out.attrs["qi"] == 0).astype(np.float64)
     return out
 
 
-def _pieces(ctx, curves, a, b, curve_idx, t0, t1) -> Curves:
+def pieces_along(ctx, curves, a, b, curve_idx, t0, t1) -> Curves:
     """Two-point curves along segments a -> b between parameters t0 and t1."""
     P = curves.points
     ends = []

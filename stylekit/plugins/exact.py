@@ -1,0 +1,129 @@
+"""Exact visibility (stage 2): constant visibility per piece after mutual splitting.
+
+Visibility along a contour can only change where it passes behind another contour on
+screen (or at a cusp or an intersection curve, which are contours too).  ``exact`` splits
+every candidate segment at all its image-space crossings with the others (shapely
+STRtree, exact segment-segment parameters), then tests each piece once, at its middle,
+with the same ray rule as ``ray``; where the piece's quarter points disagree with its
+middle (near cusps, grazing occluders) that piece is handed to ``ray``'s dense sampling
+and bisection instead.  Pieces share their split points exactly, so region boundaries
+built from them close.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from stylekit import hookimpl
+from stylekit.constants import TOL
+from stylekit.curves import Curves, kind_bit
+from stylekit.plugins.visibility import pieces_along, depth_step, ray, visible_points
+from stylekit.registry import Algorithm, Param
+
+
+def crossing_params(screen: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Screen-space fractions in (0, 1) where segments a -> a + 1 cross others on screen.
+
+    :returns: (K,) segment index (into ``a``) and (K,) parameter t along it.
+    """
+    import shapely
+
+    if len(a) < 2:
+        return np.zeros(0, np.int64), np.zeros(0)
+    p0, p1 = screen[a], screen[a + 1]
+    ok = np.all(np.isfinite(p0), axis=1) & np.all(np.isfinite(p1), axis=1)
+    segs = shapely.linestrings(np.stack([np.where(ok[:, None], p0, 0), np.where(
+        ok[:, None], p1, 0)], axis=1))
+    i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
+    keep = (i != j) & ok[i] & ok[j]
+    i, j = i[keep], j[keep]
+    d1, d2 = p1[i] - p0[i], p1[j] - p0[j]
+    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    w = p0[j] - p0[i]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / den
+        u = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / den
+    inner = (np.abs(den) > 1e-12) & (t > 1e-9) & (t < 1 - 1e-9) & (u >= 0) & (u <= 1)
+    return i[inner], t[inner]
+
+
+def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, probe: float,
+          spacing: float, refine: int, min_piece: float) -> Curves:
+    """Split at crossings, one ray per piece, dense fallback where ambiguous."""
+    if curves.n_points == 0:
+        return curves
+    P, S = curves.points, curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    a = np.flatnonzero(cid[1:] == cid[:-1])
+    seg, s_par = crossing_params(S, a)
+    # a screen-space fraction s is not the world-space one under perspective:
+    # t = s z0 / (s z0 + (1 - s) z1) for a segment with end depths z0, z1
+    Z = curves.attrs["depth"]
+    z0, z1 = Z[a[seg]], Z[a[seg] + 1]
+    t = s_par * z0 / (s_par * z0 + (1 - s_par) * z1)
+    # every segment's cut parameters, sorted: 0, crossings..., 1
+    cuts_seg = np.r_[np.arange(len(a)), np.arange(len(a)), seg]
+    cuts_t = np.r_[np.zeros(len(a)), np.ones(len(a)), t]
+    order = np.lexsort((cuts_t, cuts_seg))
+    cuts_seg, cuts_t = cuts_seg[order], cuts_t[order]
+    same = cuts_seg[1:] == cuts_seg[:-1]
+    piece_seg = cuts_seg[:-1][same]
+    t0, t1 = cuts_t[:-1][same], cuts_t[1:][same]
+    good = t1 - t0 > 1e-12
+    piece_seg, t0, t1 = piece_seg[good], t0[good], t1[good]
+    face = curves.attrs.get("face", np.full(curves.n_points, -1))
+    face2 = curves.attrs.get("face2", np.full(curves.n_points, -1))
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    pure = nature[cid[a]] == kind_bit("silhouette")
+    tangent = S[a + 1] - S[a]
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+
+    def label(frac):
+        tt = t0 + frac * (t1 - t0)
+        sa = a[piece_seg]
+        pts = P[sa] + tt[:, None] * (P[sa + 1] - P[sa])
+        vis = visible_points(ctx, pts, face[sa], face2[sa], tolerance, margin)
+        sil = np.flatnonzero(vis & pure[piece_seg])
+        if gap > 0 and len(sil):
+            vis[sil] = depth_step(ctx, pts[sil], normal[piece_seg[sil]], probe, gap)
+        return vis
+
+    mid, q1, q3 = label(0.5), label(0.25), label(0.75)
+    sure = (mid == q1) & (mid == q3)
+    vis_pieces = np.flatnonzero(sure & mid)
+    out = [pieces_along(ctx, curves, a[piece_seg[vis_pieces]], a[piece_seg[vis_pieces]] + 1,
+                   cid[a[piece_seg[vis_pieces]]], t0[vis_pieces], t1[vis_pieces])]
+    unsure = np.flatnonzero(~sure)
+    if len(unsure):  # dense sampling and bisection on the ambiguous pieces only
+        sa = a[piece_seg[unsure]]
+        sub = pieces_along(ctx, curves, sa, sa + 1, cid[sa], t0[unsure], t1[unsure])
+        sub.curve_attrs = {k: v for k, v in sub.curve_attrs.items()}
+        out.append(ray(ctx, sub, spacing=spacing, refine=refine, tolerance=tolerance,
+                       margin=margin, gap=gap, probe=probe, min_piece=min_piece,
+                       hidden=False, max_qi=1))
+    res = Curves.concat(out)
+    res.attrs.pop("qi", None)
+    res.attrs["qi"] = np.zeros(res.n_points, np.int32)
+    res.attrs["visibility"] = np.ones(res.n_points)
+    return res
+
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [Algorithm("visibility", "exact", exact, (
+        Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
+              "occluders closer than this many pixel footprints in front do not hide"),
+        Param("margin", "float", 16.0, "px", 0.0, 1e6,
+              "curves further than this outside the image are dropped"),
+        Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
+              "pure silhouettes are kept only where they are a depth step (0: always)"),
+        Param("probe", "float", 0.02, "px", 0.005, 10.0,
+              "how far to either side of a silhouette the depth step is probed"),
+        Param("spacing", "float", 0.5, "px", 0.05, 64.0,
+              "sample spacing of the dense fallback on ambiguous pieces"),
+        Param("refine", "int", 6, "count", 0, 20, "bisection steps of the fallback"),
+        Param("min_piece", "float", 0.5, "px", 0.0, 100.0,
+              "fallback slivers shorter than this at a visibility change are dropped"),
+    ), "Split every candidate at its image-space crossings so visibility is constant per "
+       "piece, one ray per piece (dense fallback where ambiguous): closed region "
+       "boundaries.", ("visibility", "qi"))]

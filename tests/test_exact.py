@@ -1,0 +1,51 @@
+"""Exact visibility: one test per piece after mutual splitting; pieces meet exactly."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import trimesh
+from conftest import make_scene, seg_dist
+
+from stylekit.pipeline import render_frame
+from stylekit.style import Choice, check_style, default_style
+
+
+def _style(manager, vis):
+    st = default_style()
+    return check_style(replace(st, pipeline=dict(st.pipeline, visibility=(Choice(vis),))),
+                       manager.registry)
+
+
+def _segments(curves):
+    s = curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    a = np.flatnonzero(cid[1:] == cid[:-1])
+    return s[a], s[a + 1]
+
+
+def test_hook_visibility_exact_matches_ray_on_a_cube(manager):
+    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
+    r = render_frame(scene, _style(manager, "ray"), manager).curves
+    e = render_frame(scene, _style(manager, "exact"), manager).curves
+    assert np.isclose(r.screen_lengths().sum(), e.screen_lengths().sum(), rtol=1e-6)
+
+
+def test_a_partly_hidden_edge_ends_exactly_on_the_occluders_outline(manager):
+    wall = trimesh.creation.box(extents=(3, 0.5, 1))
+    post = trimesh.creation.box(extents=(0.3, 0.3, 3))
+    post.apply_translation((0, -1.5, 0))
+    scene = make_scene([("wall", wall), ("post", post)], (0.4, -6, 0.3), (0, 0, 0))
+    res = render_frame(scene, _style(manager, "exact"), manager)
+    c = res.curves
+    cam = scene.camera
+    (a, b), _ = cam.project(np.array([[-1.5, -0.25, 0.5], [1.5, -0.25, 0.5]]))
+    ends = np.r_[c.offsets[:-1], c.offsets[1:] - 1]
+    s = c.attrs["screen"][ends]  # stroke ends: where visibility changed
+    on_top = s[seg_dist(s, a, b) < 1e-6]
+    inner = on_top[np.abs(on_top[:, 0] - cam.width / 2) < 60]
+    # the post's outline segments, as drawn
+    post_faces = scene.face_mesh[c.attrs["face"]] == 1
+    p0, p1 = _segments(c.select_curves(post_faces[c.offsets[:-1]]))
+    d = np.min([seg_dist(inner, x, y) for x, y in zip(p0, p1)], axis=0)
+    assert len(inner) == 2 and d.max() < 1e-6
