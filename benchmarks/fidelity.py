@@ -1,0 +1,99 @@
+"""Line fidelity of every visibility algorithm on every shared model, two cameras each,
+next to Blender Freestyle on the same cameras (the table of issue 4).
+
+Cameras: autocam.py's default view and ``--dir -1,1.6,0.8`` (``--fov 35``, 1024x768, up
+axis from the MANIFEST).  stylekit draws silhouettes, creases, borders and intersection
+curves with ``ray``, ``voting`` or ``exact``; Freestyle its defaults.  Scores from
+``../shared/oracle`` at 1.5 px and on the fine grid at 0.5 px; per-class recall; and the
+number of strokes (fragmentation).  Needs Blender; writes ``benchmarks/out/fidelity.json``.
+
+    python benchmarks/fidelity.py [--models a.off,b.obj] [--no-freestyle]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from common import MODELS, ROOT, UP, autocam, table  # noqa: E402
+from vs_freestyle import HARNESS, ORACLE, SIZE, run, score  # noqa: E402
+
+ALGOS = ("ray", "voting", "exact")
+DIRS = (None, "-1,1.6,0.8")
+STYLE = ('style "fidelity-{algo}"\npipeline {{\n  contours: silhouette, crease, border, '
+         'intersection\n  visibility: {algo}\n}}\nlayer ink {{ stroke width 1.5px }}\n')
+
+
+def measure(ref, svg, tag):
+    a = score(ref, svg, f"{tag}.json")
+    h = score(ref, svg, f"{tag}_hires.json", "--hires")
+    pc = a["per_class"]
+    return {"P": a["precision"], "R": a["recall"], "F1": a["f1"],
+            "hires_F1_0.5": h["tolerance_sweep"]["0.5"]["f1"],
+            "recall": {k: pc[k].get("recall") for k in ("occluding", "crease", "intersection")
+                       if pc.get(k, {}).get("reference_px")},
+            "paths": Path(svg).read_text().count("<path")}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--models", default=",".join(UP))
+    ap.add_argument("--no-freestyle", action="store_true")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out"))
+    a = ap.parse_args()
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
+    styles = {}
+    tmp = Path(tempfile.mkdtemp())
+    for algo in ALGOS:
+        styles[algo] = tmp / f"{algo}.style"
+        styles[algo].write_text(STYLE.format(algo=algo))
+    results = {}
+    for model in a.models.split(","):
+        for d in DIRS:
+            path = MODELS / model
+            name = path.stem + ("" if d is None else "_b")
+            cam = autocam(path, UP[model], d)
+            base = out / f"fid_{name}"
+            ref = out / f"fidref_{name}"
+            run([sys.executable, str(ORACLE / "reference.py"), str(path), *cam, "--size",
+                 SIZE, "--out", str(ref)])
+            row = {}
+            for algo in ALGOS:
+                svg = f"{base}.{algo}.svg"
+                run(["stylekit", "render", str(path), *cam, "--size", SIZE, "--style",
+                     str(styles[algo]), "-o", svg, "-q"], env=env)
+                row[algo] = measure(ref, svg, f"{base}.{algo}")
+            if not a.no_freestyle:
+                run(["bash", str(HARNESS), str(path), f"{base}.freestyle", *cam, "--size", SIZE])
+                row["freestyle"] = measure(ref, f"{base}.freestyle.svg", f"{base}.fs")
+            results[name] = row
+            print(name, json.dumps(row), file=sys.stderr)
+    (out / "fidelity.json").write_text(json.dumps(results, indent=2, sort_keys=True))
+    cols = list(ALGOS) + ([] if a.no_freestyle else ["freestyle"])
+    rows = []
+    for name, row in results.items():
+        cells = [name]
+        for c in cols:
+            r = row[c]
+            inter = r["recall"].get("intersection")
+            cells.append(f"{r['F1']:.4f} / {r['hires_F1_0.5']:.4f} / {r['paths']}"
+                         + ("" if inter is None else f" / {inter:.3f}"))
+        rows.append(cells)
+    print("Cells: F1 @1.5 px / hires F1 @0.5 px / strokes [/ intersection recall]; camera "
+          "'_b' is --dir -1,1.6,0.8:\n")
+    print(table(["model"] + cols, rows))
+    for c in cols:
+        f1 = [results[n][c]["F1"] for n in results]
+        hi = [results[n][c]["hires_F1_0.5"] for n in results]
+        print(f"\nmean {c}: F1 @1.5 px {sum(f1) / len(f1):.4f}, hires @0.5 px "
+              f"{sum(hi) / len(hi):.4f}")
+
+
+if __name__ == "__main__":
+    main()
