@@ -35,8 +35,17 @@ def render_png(args, out: Path, crop: bool):
 def main():
     render_png([], HERE / "demo.png", crop=False)
     from stylekit.dsl.load import builtin_styles
-    for name in builtin_styles():
+    for name, path in builtin_styles().items():
+        if needs(path):  # its stages do not exist yet: nothing honest to show
+            continue
         render_png(["--style", name], HERE / "styles" / f"{name}.png", crop=True)
+
+
+def needs(path) -> list:
+    """Stages a built-in style says it needs (its header's ``// needs:`` line)."""
+    import re
+    m = re.search(r"^// needs: (.*)$", Path(path).read_text(), re.M)
+    return re.findall(r"\b(orientation|trimming|regions)\b", m.group(1)) if m else []
 
 
 if __name__ == "__main__":

@@ -69,6 +69,7 @@ class Style:
     layers: tuple = ()
     seed: int = 0
     params: dict = field(default_factory=dict)  # resolved .style params, name -> value
+    regions: object = None  # the checked regions block of a .style file (AST), if any
     source: str = ""  # the .style file, "" for in-memory styles
 
     def choices(self, stage: str) -> tuple:

@@ -155,7 +155,8 @@ def _load(path, registry, overrides, sources) -> Style:
     name = m["name"].value if m["name"] is not None else Path(str(path)).stem
     seed = int(m["seed"].value) if m["seed"] is not None else 0
     style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
-                  seed, params={k: v[1] for k, v in params.items()}, source=str(path))
+                  seed, params={k: v[1] for k, v in params.items()}, source=str(path),
+                  regions=m["regions"])
     return check_style(style, registry)  # fills the defaults of stages the file leaves out
 
 

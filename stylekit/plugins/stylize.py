@@ -24,6 +24,9 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
     """One DrawingLayer per style layer; one Path per selected curve (screen px)."""
     cam = ctx.scene.camera
     drawing = Drawing(cam.width, cam.height, title=ctx.style.name)
+    if ctx.style.regions is not None and regions is None:
+        ctx.warn(f"style '{ctx.style.name}': its regions block is not drawn: no regions "
+                 f"algorithm is installed yet")
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
     screen = curves.attrs.get("screen", np.zeros((0, 2)))

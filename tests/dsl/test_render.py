@@ -115,21 +115,37 @@ def test_ribbons_say_they_need_orientation(manager):
         _cube_render(manager, 'layer r { ribbon outside width 3px }')
 
 
-def test_every_builtin_style_checks_documents_itself_and_renders(tmp_path):
+def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_path):
+    import sys
+    sys.path.insert(0, str(DATA.parent.parent / "docs"))
+    from make_images import needs
     files = sorted(builtin_styles().values())
+    assert len(files) >= 12
     r = run_cli("check", *files)
     assert r.returncode == 0, r.stderr
     root = DATA.parent.parent
     readme = (root / "README.md").read_text()
     for f in files:
-        assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
-        assert f"docs/styles/{f.stem}.png" in readme, f.stem
         head = f.read_text().splitlines()[0]
         assert re.match(rf"// {f.stem} — ", head), head
+        assert f"`{f.stem}`" in readme, f.stem
+        missing = needs(f)
         out = tmp_path / f"{f.stem}.svg"
         r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
-        assert r.returncode == 0, r.stderr
-        assert out.read_text().count("<path") > 10
+        if not missing:
+            assert r.returncode == 0, r.stderr
+            assert out.read_text().count("<path") > 10
+            assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
+            assert f"docs/styles/{f.stem}.png" in readme, f.stem
+            continue
+        # a style waiting for a stage: that stage really has no algorithm yet, and the
+        # render says what is missing instead of drawing something else
+        for stage in missing:
+            assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
+        if "orientation" in missing:
+            assert r.returncode == 4 and "orientation stage" in r.stderr, r.stderr
+        else:
+            assert r.returncode == 0 and "regions block is not drawn" in r.stderr
 
 
 def test_check_reports_errors_and_exit_code(tmp_path):
