@@ -17,6 +17,10 @@ What loading does to a mesh, in order (the README documents it too):
 4. inconsistent winding (two faces crossing an edge in the same direction) is repaired
    with ``trimesh.repair.fix_winding``, with a warning; ``repair=False`` makes it an error.
 
+Line masks come along: faces of OBJ groups named ``mask...`` (``g mask_eyes``), and the red
+channel of vertex colours (PLY ``red``, OBJ ``v x y z r g b``) as a 0..1 value; a style
+reads them as the ``mask`` attribute (``select mask < 0.5``).
+
 Errors are :class:`~stylekit.errors.MeshError` naming the file and the problem.
 """
 from __future__ import annotations
@@ -50,6 +54,8 @@ class _Raw:
     faces: np.ndarray
     face_material: np.ndarray | None = None
     materials: tuple = ("default",)
+    face_mask: np.ndarray | None = None  # (F,) bool: face in a group named mask*
+    vertex_mask: np.ndarray | None = None  # (V,) 0..1: the vertex colour's red channel
 
 
 # -- public ---------------------------------------------------------------------------------
@@ -133,6 +139,8 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
             remap[order] = np.arange(len(first))
             v = v[first[order]]
             f = remap[inv.ravel()][f]
+            if raw.vertex_mask is not None:
+                raw.vertex_mask = np.asarray(raw.vertex_mask, float)[first[order]]
     # Degenerate faces.
     diag2 = float(np.sum((v.max(axis=0) - v.min(axis=0)) ** 2)) or 1.0
     rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
@@ -157,10 +165,13 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
                         f"faces (zero area or a repeated vertex)")
     if dup.any():
         warnings.append(f"{path}: warning: {label}removed {int(dup.sum())} duplicate faces")
+    fmask = None if raw.face_mask is None else np.asarray(raw.face_mask, bool)
     if drop.any():
         f, mat = f[~drop], mat[~drop]
+        fmask = None if fmask is None else fmask[~drop]
     f = _check_winding(path, label, v, f, repair, warnings)
-    return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path))
+    return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path), fmask,
+                None if raw.vertex_mask is None else np.asarray(raw.vertex_mask, float))
 
 
 def _check_winding(path, label, v, f, repair, warnings):
@@ -253,9 +264,12 @@ def _read_obj(path, data: bytes) -> list:
     name, mats, mat_id = Path(path).stem, ["default"], 0
     polys, poly_mat = [], []
 
+    colors = []
+    masked, poly_mask = False, []
+
     def close_object():
         if polys:
-            objects.append((name, list(polys), list(poly_mat), list(mats)))
+            objects.append((name, list(polys), list(poly_mat), list(mats), list(poly_mask)))
 
     for lineno, raw in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
         tok = raw.split()
@@ -266,6 +280,8 @@ def _read_obj(path, data: bytes) -> list:
             if len(tok) < 4:
                 raise ValueError(f"line {lineno}: vertex needs 3 coordinates")
             verts.append((float(tok[1]), float(tok[2]), float(tok[3])))
+            if len(tok) >= 7:  # the common "v x y z r g b" extension: keep red as a mask
+                colors.append(float(tok[4]))
         elif head == "f":
             n = len(verts)
             idx = []
@@ -276,10 +292,13 @@ def _read_obj(path, data: bytes) -> list:
                     raise ValueError(f"line {lineno}: vertex index 0")
             polys.append(idx)
             poly_mat.append(mat_id)
+            poly_mask.append(masked)
         elif head == "o":
             close_object()
             name = " ".join(tok[1:]) or f"object{len(objects)}"
-            polys, poly_mat, mats, mat_id = [], [], ["default"], 0
+            polys, poly_mat, mats, mat_id, poly_mask = [], [], ["default"], 0, []
+        elif head == "g":
+            masked = any(g.lower().startswith("mask") for g in tok[1:])
         elif head == "usemtl":
             m = " ".join(tok[1:]) or "default"
             if m not in mats:
@@ -287,8 +306,12 @@ def _read_obj(path, data: bytes) -> list:
             mat_id = mats.index(m)
     close_object()
     v = np.asarray(verts, np.float64).reshape(-1, 3)
+    vmask = None
+    if colors and len(colors) == len(verts):
+        vmask = np.asarray(colors, float)
+        vmask = vmask / 255.0 if vmask.max(initial=0) > 1 else vmask
     out = []
-    for oname, opolys, omat, omats in objects:
+    for oname, opolys, omat, omats, omask in objects:
         tris, src = _fan(opolys)
         used, local = np.unique(tris, return_inverse=True)
         if len(used) and (used[0] < 0 or used[-1] >= len(v)):
@@ -296,7 +319,9 @@ def _read_obj(path, data: bytes) -> list:
                                   f"there are only {len(v)} vertices")
         # Used materials only, in first-use order.
         mat = np.asarray(omat, np.int32)[src]
-        out.append(_Raw(oname, v[used], local.reshape(-1, 3), mat, tuple(omats)))
+        fmask = np.asarray(omask, bool)[src] if any(omask) else None
+        out.append(_Raw(oname, v[used], local.reshape(-1, 3), mat, tuple(omats), fmask,
+                        None if vmask is None else vmask[used]))
     if not objects:
         out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
     if len(out) > 1:
@@ -351,6 +376,11 @@ def _read_ply(path, data: bytes) -> list:
     if vert is None:
         raise ValueError("no vertex element")
     v = np.stack([np.asarray(vert[c], np.float64) for c in ("x", "y", "z")], axis=1)
+    vmask = None
+    if "red" in vert:  # vertex colours: the red channel is the line mask
+        red = np.asarray(vert["red"], np.float64)
+        vmask = red / 255.0 if red.max(initial=0) > 1 or np.asarray(vert["red"]).dtype.kind \
+            in "iu" else red
     face = values.get("face", {})
     lists = face.get("vertex_indices", face.get("vertex_index"))
     if lists is None:
@@ -359,7 +389,7 @@ def _read_ply(path, data: bytes) -> list:
         faces = lists.astype(np.int64)
     else:
         faces, _ = _fan(lists)
-    return [_Raw(Path(path).stem, v, faces)]
+    return [_Raw(Path(path).stem, v, faces, vertex_mask=vmask)]
 
 
 def _ply_binary(body: bytes, elements, order) -> dict:

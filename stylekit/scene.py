@@ -27,6 +27,8 @@ class Mesh:
     :param face_material: (F,) int32 index into ``materials``.
     :param materials: material names.
     :param source: the file it came from ("" for meshes made in code).
+    :param face_mask: (F,) bool, faces whose curves a style may mask out, or None.
+    :param vertex_mask: (V,) float 0..1 painted line mask per vertex, or None.
     """
 
     name: str
@@ -35,6 +37,8 @@ class Mesh:
     face_material: np.ndarray | None = None
     materials: tuple = ("default",)
     source: str = ""
+    face_mask: np.ndarray | None = None
+    vertex_mask: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "vertices", np.ascontiguousarray(self.vertices, dtype=np.float64))
@@ -89,6 +93,18 @@ class Scene:
     def material_names(self) -> list:
         """Global material names, ``"mesh/material"``."""
         return [f"{m.name}/{mat}" for m in self.meshes for mat in m.materials]
+
+    @property
+    def line_mask(self) -> tuple[np.ndarray, np.ndarray]:
+        """(F,) float face mask and (V,) float vertex mask of the combined mesh (0 = none)."""
+        def build():
+            fm = [np.zeros(len(m.faces)) if m.face_mask is None else
+                  np.asarray(m.face_mask, float) for m in self.meshes]
+            vm = [np.zeros(len(m.vertices)) if m.vertex_mask is None else
+                  np.asarray(m.vertex_mask, float) for m in self.meshes]
+            return (np.concatenate(fm) if fm else np.zeros(0),
+                    np.concatenate(vm) if vm else np.zeros(0))
+        return self.cached("line_mask", build)
 
     def _combined(self):
         hit = self._cache.get("combined")

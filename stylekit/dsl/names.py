@@ -18,6 +18,8 @@ ATTRIBUTES = {
     "visibility": ((NUM, ""), "probability that the point is visible, 0..1"),
     "qi": ((NUM, ""), "quantitative invisibility: surfaces in front of the point (0 = "
                       "visible; hidden lines need `visibility: ray(hidden = on)`)"),
+    "mask": ((NUM, ""), "painted line mask, 0..1: 1 on faces of an OBJ group named mask..., "
+                        "else the vertex colours' red channel (select mask < 0.5)"),
     "frame": ((NUM, ""), "frame number (0 for a still)"),
     "time": ((NUM, ""), "time in seconds (frame / 24)"),
     "speed": ((NUM, "px"), "screen speed of the point, px per frame (0 for a still)"),

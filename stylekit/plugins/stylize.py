@@ -95,6 +95,21 @@ def _point_attrs(ctx, curves):
 
     n = curves.n_points
     frame = float(ctx.scene.frame)
+
+    def mask():
+        fmask, vmask = ctx.scene.line_mask
+        face = curves.attrs.get("face", np.full(n, -1))
+        ok = face >= 0
+        out = np.zeros(n)
+        if ok.any() and len(fmask):
+            f = face[ok]
+            bary = curves.attrs.get("bary", np.full((n, 3), 1 / 3))[ok]
+            painted = np.einsum("ij,ij->i", np.nan_to_num(bary), vmask[ctx.scene.faces[f]])
+            out[ok] = np.maximum(fmask[f], np.clip(painted, 0, 1))
+            # a curve on the border of a masked group (an edge of a masked face) is masked
+            f2 = curves.attrs.get("face2", np.full(n, -1))[ok]
+            out[ok] = np.maximum(out[ok], np.where(f2 >= 0, fmask[np.maximum(f2, 0)], 0))
+        return out
     return {
         "u": u, "s": s, "length": length,
         "depth": lambda: curves.attrs["depth"],
@@ -104,6 +119,7 @@ def _point_attrs(ctx, curves):
         "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
         "frame": lambda: np.full(n, frame), "time": lambda: np.full(n, frame / 24.0),
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
+        "mask": mask,
     }
 
 
