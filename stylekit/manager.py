@@ -28,6 +28,7 @@ BUILTIN_PLUGINS = (
     "stylekit.plugins.contours",
     "stylekit.plugins.intersections",
     "stylekit.plugins.levelsets",
+    "stylekit.plugins.shadows",
     "stylekit.plugins.visibility",
     "stylekit.plugins.voting",
     "stylekit.plugins.exact",

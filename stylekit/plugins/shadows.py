@@ -1,0 +1,88 @@
+"""Cast-shadow contours (stage 1): the outline of shadows cast on other surfaces.
+
+The shadow boundary as seen from a directional light is the set of mesh edges between a
+face turned towards the light and one turned away (face normals).  Each such edge is
+sampled about every ``spacing`` px on screen and every sample casts a ray away from the
+light; where it lands on another surface is a point of the cast-shadow contour.
+Consecutive samples of one edge that land close together (within ``join`` px on screen)
+are joined; a landing point knows the face it lies on.  Samples whose ray stays on the
+edge's own faces, or escapes, cast nothing.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from stylekit import hookimpl
+from stylekit.curves import KIND_CODE, Curves, kind_bit
+from stylekit.plugins.levelsets import _light
+from stylekit.raycast import caster
+from stylekit.registry import Algorithm, Param
+from stylekit.topology import edges, face_normals
+
+
+def cast_shadow(ctx, _data, spacing: float, join: float):
+    """Cast-shadow contours from the first light (see the module docstring)."""
+    scene, cam = ctx.scene, ctx.scene.camera
+    light = _light(ctx, "cast_shadow")
+    et = edges(scene)
+    man = np.flatnonzero(et.face_count == 2)
+    nl = face_normals(scene) @ light
+    f0, f1 = et.face0[man], et.face1[man]
+    sel = man[(nl[f0] > 0) != (nl[f1] > 0)]
+    if len(sel) == 0:
+        return Curves.empty()
+    V = scene.vertices
+    a, b = V[et.vertices[sel, 0]], V[et.vertices[sel, 1]]
+    sa, _ = cam.project(a)
+    sb, _ = cam.project(b)
+    length = np.nan_to_num(np.linalg.norm(sb - sa, axis=1), nan=0.0, posinf=0.0)
+    n = np.clip(np.ceil(length / spacing), 1, 4096).astype(np.int64) + 1
+    seg = np.repeat(np.arange(len(sel)), n)
+    start = np.r_[0, np.cumsum(n)[:-1]]
+    k = np.arange(len(seg)) - np.repeat(start, n)
+    t = k / (n[seg] - 1)
+    pts = a[seg] + t[:, None] * (b[seg] - a[seg])
+    radius = max(scene.bounding_sphere()[1], 1e-12)
+    eps = 1e-6 * radius
+    origin = pts - eps * light  # start just off the surface, on the shadow side
+    target = origin - 4.0 * radius * light
+    hit, tt = caster(scene).first_hit_from(origin, target, tmax=1.0)
+    own = (hit == et.face0[sel][seg]) | (hit == et.face1[sel][seg])
+    ok = (hit >= 0) & ~own
+    q = origin + tt[:, None] * (target - origin)
+    sq, _ = cam.project(q)
+    # join consecutive landing points of the same edge that stay close on screen
+    same = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1]
+    same &= np.linalg.norm(sq[1:] - sq[:-1], axis=1) <= join
+    i = np.flatnonzero(same)
+    if len(i) == 0:
+        return Curves.empty()
+    m = len(i)
+    ends = []
+    for j in (i, i + 1):
+        corners = scene.faces[hit[j]]
+        tri = V[corners]
+        e0, e1, p = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], q[j] - tri[:, 0]
+        d00, d01, d11 = (np.einsum("ij,ij->i", x, y) for x, y in ((e0, e0), (e0, e1), (e1, e1)))
+        d20, d21 = np.einsum("ij,ij->i", p, e0), np.einsum("ij,ij->i", p, e1)
+        den = np.where(d00 * d11 - d01 * d01 != 0, d00 * d11 - d01 * d01, 1.0)
+        w1, w2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
+        ends.append({"face": hit[j], "face2": np.full(m, -1), "edge": np.full(m, -1),
+                     "t": np.full(m, np.nan), "vertex": np.full(m, -1),
+                     "bary": np.stack([1 - w1 - w2, w1, w2], axis=1)})
+    curve_attrs = {"kind": np.full(m, KIND_CODE["cast-shadow"], np.int8),
+                   "nature": np.full(m, kind_bit("cast-shadow"), np.int32),
+                   "mesh": scene.face_mesh[hit[i]].astype(np.int32), "closed": np.zeros(m, bool)}
+    return Curves.from_segments(q[i], q[i + 1], ends[0], ends[1], curve_attrs)
+
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [Algorithm("contours", "cast_shadow", cast_shadow, (
+        Param("spacing", "float", 1.0, "px", 0.1, 32.0,
+              "screen spacing of the samples along the light's silhouette edges"),
+        Param("join", "float", 4.0, "px", 0.1, 100.0,
+              "consecutive landing points further apart than this are not joined"),
+    ), "Outline of the shadows cast on other surfaces by a directional light (needs "
+       "--light): the light's silhouette edges projected along the light.",
+        ("face", "bary", "kind", "nature", "mesh"))]
