@@ -68,3 +68,20 @@ def test_lit_contours_need_a_light(manager):
                        (0, 0, 0))
     with pytest.raises(StyleError, match="needs a light"):
         _run(manager, scene, "isophote")
+
+
+def test_suggestive_contours(manager):
+    from stylekit.plugins.levelsets import principal_curvatures
+    sphere = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))], (0, -3, 2.2),
+                        (0, 0, 0))
+    assert _run(manager, sphere, "suggestive").n_curves == 0  # radial curvature > 0
+    torus = make_scene([("t", trimesh.creation.torus(1, 0.35, 96, 48))], (0, -3, 1.2),
+                       (0, 0, 0))
+    k1, k2, d1, _ = principal_curvatures(torus)
+    # the principal pair is matched: the tube's circle direction carries 1 / 0.35
+    assert np.median(k1) == pytest.approx(1 / 0.35, rel=0.02)
+    c = _run(manager, torus, "suggestive")
+    assert c.n_curves > 50 and set(c.kinds()) == {"suggestive"}
+    # on front-facing faces only
+    n = face_normals(torus)[c.attrs["face"]]
+    assert np.all(np.einsum("ij,ij->i", n, torus.camera.eye_array - c.points) > 0)

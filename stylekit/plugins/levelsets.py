@@ -114,7 +114,103 @@ def stylekit_register_algorithms():
             Param("value", "float", 0.5, "", -1.0, 1.0, "the N.L value the curve follows"),
         ), "Lambertian isophote N.L = value with interpolated normals (needs --light).",
             _ATTRS),
+        Algorithm("contours", "suggestive", suggestive, (
+            Param("min_derivative", "float", 0.0, "", 0.0, 1e6,
+                  "keep zero crossings whose radial-curvature derivative along the view "
+                  "exceeds this (per world unit, scaled by distance); raise it to thin out"),
+        ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
+           "positive derivative along the view, on front-facing surface; principal "
+           "curvatures from pymeshlab.", _ATTRS),
         Algorithm("contours", "shadow_boundary", shadow_boundary, (),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
                   "mesh's real jagged self-shadow (needs --light).", _ATTRS),
     ]
+
+
+def principal_curvatures(scene):
+    """(V,) k1, (V,) k2 and (V, 3) directions d1, d2 per vertex, from pymeshlab (cached)."""
+    def build():
+        import pymeshlab  # imported only for suggestive contours
+
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=scene.vertices,
+                                   face_matrix=scene.faces.astype(np.int32)))
+        out = {}
+        for name in ("Max Curvature", "Min Curvature"):
+            ms.compute_curvature_principal_directions_per_vertex(curvcolormethod=name)
+            out[name] = ms.current_mesh().vertex_scalar_array().copy()
+        m = ms.current_mesh()
+        ka, kb = out["Max Curvature"], out["Min Curvature"]
+        d1 = m.vertex_curvature_principal_dir1_matrix().copy()
+        d2 = m.vertex_curvature_principal_dir2_matrix().copy()
+        # Which value belongs to d1 is not documented: measure the normal curvature along
+        # d1 from the one-ring (2 n.(pj - pi) / |pj - pi|^2, weighted by alignment) and
+        # give d1 the closer of the two values.
+        kd1 = _curvature_along(scene, d1)
+        swap = np.abs(kd1 - kb) < np.abs(kd1 - ka)
+        return np.where(swap, kb, ka), np.where(swap, ka, kb), d1, d2
+    return scene.cached("principal_curvatures", build)
+
+
+def _curvature_along(scene, direction: np.ndarray) -> np.ndarray:
+    """(V,) normal curvature estimated along a tangent direction per vertex."""
+    et = edges(scene)
+    V, n = scene.vertices, vertex_normals(scene)
+    num = np.zeros(len(V))
+    den = np.zeros(len(V))
+    dl = np.maximum(np.linalg.norm(direction, axis=1), 1e-300)
+    for i, j in ((et.vertices[:, 0], et.vertices[:, 1]), (et.vertices[:, 1], et.vertices[:, 0])):
+        d = V[j] - V[i]
+        dd = np.einsum("ij,ij->i", d, d)
+        kappa = -2.0 * np.einsum("ij,ij->i", n[i], d) / np.maximum(dd, 1e-300)
+        t = d - np.einsum("ij,ij->i", d, n[i])[:, None] * n[i]
+        cos = np.einsum("ij,ij->i", t, direction[i]) / (
+            np.maximum(np.linalg.norm(t, axis=1), 1e-300) * dl[i])
+        w = cos ** 4
+        np.add.at(num, i, w * kappa)
+        np.add.at(den, i, w)
+    return num / np.maximum(den, 1e-300)
+
+
+def radial_curvature(scene) -> np.ndarray:
+    """(V,) curvature of the surface along the view direction projected into the tangent
+    plane (DeCarlo et al.): k1 cos^2(phi) + k2 sin^2(phi)."""
+    k1, k2, d1, _ = principal_curvatures(scene)
+    n = vertex_normals(scene)
+    v = scene.camera.eye_array - scene.vertices
+    w = v - np.einsum("ij,ij->i", v, n)[:, None] * n
+    wl = np.linalg.norm(w, axis=1)
+    d1l = np.linalg.norm(d1, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c = np.einsum("ij,ij->i", w, d1) / (wl * d1l)
+    c2 = np.nan_to_num(c, nan=1.0) ** 2
+    return k1 * c2 + k2 * (1 - c2)
+
+
+def suggestive(ctx, _data, min_derivative: float):
+    """Suggestive contours: zero crossings of radial curvature where its derivative along
+    the projected view direction is positive, on front-facing surface."""
+    scene = ctx.scene
+    kr = radial_curvature(scene)
+    c = level_set(scene, kr, "suggestive")
+    if c.n_curves == 0:
+        return c
+    face = c.attrs["face"][0::2]
+    F, V = scene.faces[face], scene.vertices
+    tri = V[F]
+    # gradient of the linear kr on each face, and the view direction projected on it
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    nrm = np.cross(e1, e2)
+    area2 = np.einsum("ij,ij->i", nrm, nrm)
+    k = kr[F]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        grad = (np.cross(nrm, e2) * (k[:, 1] - k[:, 0])[:, None] +
+                np.cross(e1, nrm) * (k[:, 2] - k[:, 0])[:, None]) / area2[:, None]
+    nhat = nrm / np.sqrt(np.maximum(area2, 1e-300))[:, None]
+    view = scene.camera.eye_array - tri.mean(axis=1)
+    w = view - np.einsum("ij,ij->i", view, nhat)[:, None] * nhat
+    dist = np.linalg.norm(view, axis=1)
+    deriv = np.einsum("ij,ij->i", np.nan_to_num(grad), w) / np.maximum(dist, 1e-300)
+    front = np.einsum("ij,ij->i", nhat, view) > 0
+    keep = front & (deriv > min_derivative)
+    return c.select_curves(keep)
