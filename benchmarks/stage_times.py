@@ -26,7 +26,7 @@ from stylekit.meshio import load_mesh  # noqa: E402
 from stylekit.pipeline import render_frame  # noqa: E402
 from stylekit.plugins.observers import Profiler  # noqa: E402
 from stylekit.registry import STAGES  # noqa: E402
-from stylekit.scene import Mesh, Scene  # noqa: E402
+from stylekit.scene import Light, Mesh, Scene  # noqa: E402
 from stylekit.style import check_style, default_style  # noqa: E402
 
 
@@ -40,14 +40,18 @@ def icospheres(levels):
     return out
 
 
-def measure(name, meshes, camera, repeat, load_s=None):
+def measure(name, meshes, camera, repeat, load_s=None, style_spec=None, lights=()):
     prof = Profiler()
     mgr = load_manager(extra_objects=[prof])
-    style = check_style(default_style(), mgr.registry)
+    if style_spec:
+        from stylekit.dsl.load import load_style
+        style = load_style(style_spec, mgr.registry)
+    else:
+        style = check_style(default_style(), mgr.registry)
     totals = []
     for _ in range(repeat):
         prof.rows.clear()
-        scene = Scene(meshes, camera)
+        scene = Scene(meshes, camera, list(lights))
         t0 = time.perf_counter()
         render_frame(scene, style, mgr)
         totals.append(time.perf_counter() - t0)
@@ -68,6 +72,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--no-models", action="store_true", help="icospheres only")
     ap.add_argument("--only", help="only this scene/model name")
+    ap.add_argument("--style", help="time this style (name or path) instead of the default")
     a = ap.parse_args()
     rows = []
     for name, levels in (("icospheres 10K", (4, 4)), ("icospheres 100K", (6, 5)),
@@ -77,7 +82,7 @@ def main():
         meshes = icospheres(levels)
         c, r = Scene(meshes, None).bounding_sphere()
         rows.append(measure(name, meshes, frame_sphere(c, r, up=(0, 0, 1), size=(1024, 1024)),
-                            a.repeat))
+                            a.repeat, style_spec=a.style, lights=[Light((0.4, -0.6, 1.0))]))
         print(rows[-1], file=sys.stderr)
     if not a.no_models:
         from stylekit.cli import build_parser, load_scene
@@ -91,10 +96,11 @@ def main():
             args = build_parser().parse_args(["render", str(path), *autocam(path, up),
                                               "--size", "1024x1024"])
             scene, _ = load_scene(args)
-            rows.append(measure(model, scene.meshes, scene.camera, a.repeat, load_s))
+            rows.append(measure(model, scene.meshes, scene.camera, a.repeat, load_s,
+                                style_spec=a.style, lights=[Light((0.4, -0.6, 1.0))]))
             print(rows[-1], file=sys.stderr)
-    print(f"Per-stage medians of {a.repeat} runs, seconds, 1024x1024, default style "
-          f"(numpy {np.__version__}):\n")
+    print(f"Per-stage medians of {a.repeat} runs, seconds, 1024x1024, "
+          f"{a.style or 'default'} style (numpy {np.__version__}):\n")
     print(table(["scene", "faces", "load", "contours", "visibility", "chaining", "stylize",
                  "emit", "contours→SVG"], rows))
 
