@@ -117,3 +117,16 @@ def vertex_normals(scene) -> np.ndarray:
         length = np.linalg.norm(vn, axis=1, keepdims=True)
         return np.where(length > 0, vn / np.maximum(length, 1e-300), 0.0)
     return scene.cached("vertex_normals", build)
+
+
+def point_barycentric(vertices: np.ndarray, faces: np.ndarray, face: np.ndarray,
+                      points: np.ndarray) -> np.ndarray:
+    """(N, 3) barycentric coordinates of points (N, 3) in triangles ``faces[face]``."""
+    tri = vertices[faces[face]]
+    e0, e1, p = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], points - tri[:, 0]
+    d00, d01, d11 = (np.einsum("ij,ij->i", x, y) for x, y in ((e0, e0), (e0, e1), (e1, e1)))
+    d20, d21 = np.einsum("ij,ij->i", p, e0), np.einsum("ij,ij->i", p, e1)
+    den = d00 * d11 - d01 * d01
+    den = np.where(den != 0, den, 1.0)
+    w1, w2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
+    return np.stack([1 - w1 - w2, w1, w2], axis=1)

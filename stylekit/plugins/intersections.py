@@ -16,7 +16,7 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import KIND_CODE, Curves, kind_bit
 from stylekit.registry import Algorithm
-from stylekit.topology import face_normals_raw
+from stylekit.topology import face_normals_raw, point_barycentric
 
 #: Pairs are tested in chunks of this many, to bound memory on large candidate sets.
 CHUNK = 200_000
@@ -133,19 +133,9 @@ def intersection(ctx, _data):
     pa, pb, fa, fb = pa[keep], pb[keep], fa[keep], fb[keep]
     m = len(fa)
 
-    def bary(points, face):
-        tri = V[F[face]]
-        v0, v1 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-        v2 = points - tri[:, 0]
-        d00, d01, d11 = (np.einsum("ij,ij->i", x, y) for x, y in ((v0, v0), (v0, v1), (v1, v1)))
-        d20, d21 = np.einsum("ij,ij->i", v2, v0), np.einsum("ij,ij->i", v2, v1)
-        den = np.where(d00 * d11 - d01 * d01 != 0, d00 * d11 - d01 * d01, 1.0)
-        w1 = (d11 * d20 - d01 * d21) / den
-        w2 = (d00 * d21 - d01 * d20) / den
-        return np.stack([1 - w1 - w2, w1, w2], axis=1)
-
     ends = [{"face": fa, "face2": fb, "edge": np.full(m, -1), "t": np.full(m, np.nan),
-             "vertex": np.full(m, -1), "bary": bary(p, fa)} for p in (pa, pb)]
+             "vertex": np.full(m, -1), "bary": point_barycentric(V, F, fa, p)}
+            for p in (pa, pb)]
     curve_attrs = {"kind": np.full(m, KIND_CODE["intersection"], np.int8),
                    "nature": np.full(m, kind_bit("intersection"), np.int32),
                    "mesh": scene.face_mesh[fa].astype(np.int32), "closed": np.zeros(m, bool)}

@@ -17,7 +17,7 @@ from stylekit.curves import KIND_CODE, Curves, kind_bit
 from stylekit.plugins.levelsets import _light
 from stylekit.raycast import caster
 from stylekit.registry import Algorithm, Param
-from stylekit.topology import edges, face_normals
+from stylekit.topology import edges, face_normals, point_barycentric
 
 
 def cast_shadow(ctx, _data, spacing: float, join: float):
@@ -60,16 +60,9 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     m = len(i)
     ends = []
     for j in (i, i + 1):
-        corners = scene.faces[hit[j]]
-        tri = V[corners]
-        e0, e1, p = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0], q[j] - tri[:, 0]
-        d00, d01, d11 = (np.einsum("ij,ij->i", x, y) for x, y in ((e0, e0), (e0, e1), (e1, e1)))
-        d20, d21 = np.einsum("ij,ij->i", p, e0), np.einsum("ij,ij->i", p, e1)
-        den = np.where(d00 * d11 - d01 * d01 != 0, d00 * d11 - d01 * d01, 1.0)
-        w1, w2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
         ends.append({"face": hit[j], "face2": np.full(m, -1), "edge": np.full(m, -1),
                      "t": np.full(m, np.nan), "vertex": np.full(m, -1),
-                     "bary": np.stack([1 - w1 - w2, w1, w2], axis=1)})
+                     "bary": point_barycentric(V, scene.faces, hit[j], q[j])})
     curve_attrs = {"kind": np.full(m, KIND_CODE["cast-shadow"], np.int8),
                    "nature": np.full(m, kind_bit("cast-shadow"), np.int32),
                    "mesh": scene.face_mesh[hit[i]].astype(np.int32), "closed": np.zeros(m, bool)}

@@ -27,14 +27,22 @@ from stylekit.registry import Algorithm, Param
 MAX_SAMPLES_PER_SEGMENT = 8192
 
 
-def visible_points(ctx, points, own0, own1, tolerance, margin):
-    """(M,) bool: are the world points visible (see the module docstring)?"""
+def drawable(ctx, points, margin):
+    """(M,) bool: in front of the near plane and within ``margin`` px of the image;
+    also returns the points' depth (M,)."""
     cam = ctx.scene.camera
     screen, depth = cam.project(points)
     near = ctx.tol.near_fraction * max(ctx.scene.bounding_sphere()[1], 1e-12)
     ok = (depth > near) & np.all(np.isfinite(screen), axis=1)
     ok &= (screen[:, 0] > -margin) & (screen[:, 0] < cam.width + margin)
     ok &= (screen[:, 1] > -margin) & (screen[:, 1] < cam.height + margin)
+    return ok, depth
+
+
+def visible_points(ctx, points, own0, own1, tolerance, margin):
+    """(M,) bool: are the world points visible (see the module docstring)?"""
+    cam = ctx.scene.camera
+    ok, _ = drawable(ctx, points, margin)
     vis = np.zeros(len(points), bool)
     idx = np.flatnonzero(ok)
     if len(idx):
@@ -50,11 +58,7 @@ def occluder_count(ctx, points, own0, own1, tolerance, margin, max_qi):
     than ``tolerance`` pixel footprints in front of it, not its own faces), up to
     ``max_qi``; -1 for points behind the near plane or outside the margin."""
     cam = ctx.scene.camera
-    screen, depth = cam.project(points)
-    near = ctx.tol.near_fraction * max(ctx.scene.bounding_sphere()[1], 1e-12)
-    ok = (depth > near) & np.all(np.isfinite(screen), axis=1)
-    ok &= (screen[:, 0] > -margin) & (screen[:, 0] < cam.width + margin)
-    ok &= (screen[:, 1] > -margin) & (screen[:, 1] < cam.height + margin)
+    ok, depth = drawable(ctx, points, margin)
     qi = np.where(ok, 0, -1)
     rc = caster(ctx.scene)
     active = np.flatnonzero(ok)
