@@ -85,3 +85,12 @@ def test_suggestive_contours(manager):
     # on front-facing faces only
     n = face_normals(torus)[c.attrs["face"]]
     assert np.all(np.einsum("ij,ij->i", n, torus.camera.eye_array - c.points) > 0)
+
+
+def test_suggestive_with_unreferenced_vertices(manager):
+    # pymeshlab drops unused vertices; the results must still map to ours
+    t = trimesh.creation.torus(1, 0.35, 48, 24)
+    v = np.vstack([t.vertices, [[9.0, 9.0, 9.0]]])
+    mesh = trimesh.Trimesh(v, t.faces, process=False)
+    scene = make_scene([("t", mesh)], (0, -3, 1.2), (0, 0, 0))
+    assert _run(manager, scene, "suggestive").n_curves > 10

@@ -132,17 +132,25 @@ def principal_curvatures(scene):
     def build():
         import pymeshlab  # imported only for suggestive contours
 
+        # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
+        used, local = np.unique(scene.faces, return_inverse=True)
         ms = pymeshlab.MeshSet()
-        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=scene.vertices,
-                                   face_matrix=scene.faces.astype(np.int32)))
+        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=scene.vertices[used],
+                                   face_matrix=local.reshape(-1, 3).astype(np.int32)))
         out = {}
         for name in ("Max Curvature", "Min Curvature"):
             ms.compute_curvature_principal_directions_per_vertex(curvcolormethod=name)
             out[name] = ms.current_mesh().vertex_scalar_array().copy()
         m = ms.current_mesh()
-        ka, kb = out["Max Curvature"], out["Min Curvature"]
-        d1 = m.vertex_curvature_principal_dir1_matrix().copy()
-        d2 = m.vertex_curvature_principal_dir2_matrix().copy()
+        nv = len(scene.vertices)
+
+        def full(values, shape=()):
+            arr = np.zeros((nv,) + shape)
+            arr[used] = values
+            return arr
+        ka, kb = full(out["Max Curvature"]), full(out["Min Curvature"])
+        d1 = full(m.vertex_curvature_principal_dir1_matrix(), (3,))
+        d2 = full(m.vertex_curvature_principal_dir2_matrix(), (3,))
         # Which value belongs to d1 is not documented: measure the normal curvature along
         # d1 from the one-ring (2 n.(pj - pi) / |pj - pi|^2, weighted by alignment) and
         # give d1 the closer of the two values.
