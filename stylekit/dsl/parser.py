@@ -49,7 +49,7 @@ SYNTAX_EXAMPLES = [
 @functools.lru_cache(maxsize=1)
 def get_parser() -> Lark:
     """The LALR parser, built once."""
-    return Lark(GRAMMAR.read_text(), parser="lalr", maybe_placeholders=True)
+    return Lark(GRAMMAR.read_text(), parser="lalr")  # lark >= 1: [optional] gives None
 
 
 def _loc(file, tok) -> A.Loc:
