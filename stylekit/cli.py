@@ -143,6 +143,9 @@ def main(argv=None) -> int:
         return int(exc.exit_code)
     except KeyboardInterrupt:
         return ExitCode.RENDER_FAILED
+    except BrokenPipeError:  # `stylekit plugins | head`: the reader left, which is fine
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return int(ExitCode.OK)
     except Exception as exc:  # a bug, not bad input: say so, keep the traceback behind --debug
         if args.debug:
             raise
