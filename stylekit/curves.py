@@ -47,6 +47,15 @@ def kind_bit(kind: str) -> int:
     return 1 << KIND_CODE[kind]
 
 
+def kind_curve_attrs(kind: str, mesh: np.ndarray) -> dict:
+    """Per-curve ``kind``, ``nature``, ``mesh`` and ``closed`` for generator output: C
+    open curves of one kind, on the given (C,) meshes."""
+    n = len(mesh)
+    return {"kind": np.full(n, KIND_CODE[kind], np.int8),
+            "nature": np.full(n, kind_bit(kind), np.int32),
+            "mesh": np.asarray(mesh, np.int32), "closed": np.zeros(n, bool)}
+
+
 @dataclass
 class Curves:
     """C polylines, N points, CSR offsets (see the module docstring for attributes).

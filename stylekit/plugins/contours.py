@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KIND_CODE, Curves, kind_bit
+from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.registry import Algorithm, Param
 from stylekit.topology import edges, face_normals, vertex_barycentric
 
@@ -38,12 +38,7 @@ def edge_curves(scene, edge_ids: np.ndarray, kind: str, face: np.ndarray | None 
             "face": f0, "face2": f1, "edge": edge_ids, "t": np.full(n, t),
             "vertex": ev[:, j], "bary": vertex_barycentric(scene.faces, f0, ev[:, j]),
         })
-    curve_attrs = {
-        "kind": np.full(n, KIND_CODE[kind], np.int8),
-        "nature": np.full(n, kind_bit(kind), np.int32),
-        "mesh": scene.face_mesh[f0].astype(np.int32),
-        "closed": np.zeros(n, bool),
-    }
+    curve_attrs = kind_curve_attrs(kind, scene.face_mesh[f0])
     return Curves.from_segments(verts[ev[:, 0]], verts[ev[:, 1]], ends[0], ends[1], curve_attrs)
 
 

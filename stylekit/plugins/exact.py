@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.constants import TOL
 from stylekit.curves import Curves, kind_bit
-from stylekit.plugins.visibility import pieces_along, depth_step, ray, visible_points
+from stylekit.plugins.visibility import (RAY_RULE_PARAMS, depth_step, pieces_along, ray,
+                                         visible_points)
 from stylekit.registry import Algorithm, Param
 
 
@@ -111,14 +111,7 @@ def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, prob
 @hookimpl
 def stylekit_register_algorithms():
     return [Algorithm("visibility", "exact", exact, (
-        Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
-              "occluders closer than this many pixel footprints in front do not hide"),
-        Param("margin", "float", 16.0, "px", 0.0, 1e6,
-              "curves further than this outside the image are dropped"),
-        Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
-              "pure silhouettes are kept only where they are a depth step (0: always)"),
-        Param("probe", "float", 0.02, "px", 0.005, 10.0,
-              "how far to either side of a silhouette the depth step is probed"),
+        *RAY_RULE_PARAMS,
         Param("spacing", "float", 0.5, "px", 0.05, 64.0,
               "sample spacing of the dense fallback on ambiguous pieces"),
         Param("refine", "int", 6, "count", 0, 20, "bisection steps of the fallback"),

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KIND_CODE, Curves, kind_bit
+from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.registry import Algorithm
 from stylekit.topology import face_normals_raw, point_barycentric
 
@@ -136,9 +136,7 @@ def intersection(ctx, _data):
     ends = [{"face": fa, "face2": fb, "edge": np.full(m, -1), "t": np.full(m, np.nan),
              "vertex": np.full(m, -1), "bary": point_barycentric(V, F, fa, p)}
             for p in (pa, pb)]
-    curve_attrs = {"kind": np.full(m, KIND_CODE["intersection"], np.int8),
-                   "nature": np.full(m, kind_bit("intersection"), np.int32),
-                   "mesh": scene.face_mesh[fa].astype(np.int32), "closed": np.zeros(m, bool)}
+    curve_attrs = kind_curve_attrs("intersection", scene.face_mesh[fa])
     return Curves.from_segments(pa, pb, ends[0], ends[1], curve_attrs)
 
 

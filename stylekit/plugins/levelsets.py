@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KIND_CODE, Curves, kind_bit
+from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
 from stylekit.registry import Algorithm, Param
 from stylekit.topology import edges, face_edges, face_normals, vertex_normals
@@ -54,11 +54,7 @@ def level_set(scene, f: np.ndarray, kind: str) -> Curves:
         bary = (corners == a[:, None]) * (1 - t)[:, None] + (corners == b[:, None]) * t[:, None]
         ends.append((p, {"face": faces, "face2": other, "edge": e, "t": t,
                          "vertex": np.full(len(faces), -1), "bary": bary}))
-    n = len(faces)
-    curve_attrs = {"kind": np.full(n, KIND_CODE[kind], np.int8),
-                   "nature": np.full(n, kind_bit(kind), np.int32),
-                   "mesh": scene.face_mesh[faces].astype(np.int32),
-                   "closed": np.zeros(n, bool)}
+    curve_attrs = kind_curve_attrs(kind, scene.face_mesh[faces])
     keep = np.any(ends[0][0] != ends[1][0], axis=1)
     out = Curves.from_segments(ends[0][0], ends[1][0], ends[0][1], ends[1][1], curve_attrs)
     return out.select_curves(keep)

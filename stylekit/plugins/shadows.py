@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KIND_CODE, Curves, kind_bit
+from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.plugins.levelsets import _light
 from stylekit.raycast import caster
 from stylekit.registry import Algorithm, Param
@@ -63,9 +63,7 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
         ends.append({"face": hit[j], "face2": np.full(m, -1), "edge": np.full(m, -1),
                      "t": np.full(m, np.nan), "vertex": np.full(m, -1),
                      "bary": point_barycentric(V, scene.faces, hit[j], q[j])})
-    curve_attrs = {"kind": np.full(m, KIND_CODE["cast-shadow"], np.int8),
-                   "nature": np.full(m, kind_bit("cast-shadow"), np.int32),
-                   "mesh": scene.face_mesh[hit[i]].astype(np.int32), "closed": np.zeros(m, bool)}
+    curve_attrs = kind_curve_attrs("cast-shadow", scene.face_mesh[hit[i]])
     return Curves.from_segments(q[i], q[i + 1], ends[0], ends[1], curve_attrs)
 
 

@@ -247,6 +247,21 @@ def pieces_along(ctx, curves, a, b, curve_idx, t0, t1) -> Curves:
     return out
 
 
+#: Parameters every visibility algorithm built on the ray rule shares (ray, voting, exact).
+RAY_RULE_PARAMS = (
+    Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
+          "occluders closer than this many pixel footprints in front of a point "
+          "do not hide it"),
+    Param("margin", "float", 16.0, "px", 0.0, 1e6,
+          "curves further than this outside the image are dropped"),
+    Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
+          "a visible silhouette is drawn only where the surface behind it is more "
+          "than this many pixel footprints further away (0: always)"),
+    Param("probe", "float", 0.02, "px", 0.005, 10.0,
+          "how far to either side of a silhouette the depth step is probed"),
+)
+
+
 @hookimpl
 def stylekit_register_algorithms():
     return [
@@ -255,16 +270,7 @@ def stylekit_register_algorithms():
                   "screen distance between ray samples along a curve"),
             Param("refine", "int", 6, "count", 0, 20,
                   "bisection steps that locate a visibility change between two samples"),
-            Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
-                  "occluders closer than this many pixel footprints in front of a point "
-                  "do not hide it"),
-            Param("margin", "float", 16.0, "px", 0.0, 1e6,
-                  "curves further than this outside the image are dropped"),
-            Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
-                  "a visible silhouette is drawn only where the surface behind it is more "
-                  "than this many pixel footprints further away (0: always)"),
-            Param("probe", "float", 0.02, "px", 0.005, 10.0,
-                  "how far to either side of a silhouette the depth step is probed"),
+            *RAY_RULE_PARAMS,
             Param("min_piece", "float", 0.5, "px", 0.0, 100.0,
                   "visible pieces that end at a visibility change and are shorter than "
                   "this are dropped"),

@@ -17,10 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.constants import TOL
 from stylekit.curves import Curves, kind_bit
 from stylekit.plugins.chaining import chain
-from stylekit.plugins.visibility import depth_step, visible_points
+from stylekit.plugins.visibility import RAY_RULE_PARAMS, depth_step, visible_points
 from stylekit.registry import Algorithm, Param
 
 
@@ -176,15 +175,7 @@ def stylekit_register_algorithms():
             Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
                   "sections split where the curve's interior angle is below this"),
             Param("spacing", "float", 1.0, "px", 0.1, 16.0, "curve sampling resolution"),
-            Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
-                  "occluders closer than this many pixel footprints do not hide a sample"),
-            Param("margin", "float", 16.0, "px", 0.0, 1e6,
-                  "samples further than this outside the image count as hidden"),
-            Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
-                  "pure silhouettes are kept only where they are a depth step of more than "
-                  "this many pixel footprints (0: always)"),
-            Param("probe", "float", 0.02, "px", 0.005, 10.0,
-                  "how far to either side of a silhouette the depth step is probed"),
+            *RAY_RULE_PARAMS,
         ), "Pixar's cylinder voting: per-point visibility probability from samples around "
            "the curve, kept by point or by whole section; smoother, less fragmented lines "
            "than one ray per point.", ("visibility",)),
