@@ -2,11 +2,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 
-@dataclass(frozen=True)
-class Loc:
-    """A source span: file, 1-based line and column of the start, end line and column."""
+class Loc(NamedTuple):
+    """A source span: file, 1-based line and column of the start, end line and column.
+
+    A named tuple rather than a dataclass: one is made per token, and tuples are built
+    several times faster (parse time is the cost of checking a style)."""
 
     file: str
     line: int
@@ -15,65 +18,65 @@ class Loc:
     end_col: int
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Node:
     loc: Loc = field(compare=False, repr=False)
 
 
 # -- expressions ------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Num(Node):
     value: float = 0.0
     unit: str = ""  # "", "px", "deg", "wu" ("%" is turned into a fraction by the parser)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Color(Node):
     rgba: tuple = (0.0, 0.0, 0.0, 1.0)  # 0..1 each
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Str(Node):
     value: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bool(Node):
     value: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Name(Node):
     id: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TagSet(Node):
     items: tuple = ()
     item_locs: tuple = field(default=(), compare=False, repr=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Unary(Node):
     op: str = "-"  # "-" or "not"
     operand: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Binary(Node):
     op: str = "+"  # + - * / ^ < <= > >= == != and or in
     left: Node = None
     right: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Cond(Node):
     test: Node = None
     then: Node = None
     other: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Call(Node):
     fn: str = ""
     args: tuple = ()
@@ -81,25 +84,25 @@ class Call(Node):
 
 
 # -- statements -------------------------------------------------------------------------
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Arg(Node):
     name: str = ""
     value: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class AlgoCall(Node):
     name: str = ""
     args: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class StageDecl(Node):
     stage: str = ""
     algos: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ParamDecl(Node):
     name: str = ""
     default: Node = None
@@ -107,36 +110,36 @@ class ParamDecl(Node):
     hi: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Prop(Node):
     name: str = ""
     value: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class StrokeOp(Node):
     props: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class RibbonOp(Node):
     side: str = "outside"
     props: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class OffsetOp(Node):
     amount: Node = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class LayerDecl(Node):
     name: str = ""
     select: Node = None
     ops: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class FillDecl(Node):
     region_class: str = ""
     color: Node = None
@@ -144,13 +147,13 @@ class FillDecl(Node):
     props: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class RegionsDecl(Node):
     bands: tuple = ()
     fills: tuple = ()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class StyleFile(Node):
     name: Str = None
     description: Str = None

@@ -13,7 +13,7 @@ from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSE
                     LayerProgram, _hint, merge, resolve_include)
 from .evaluate import Env, evaluate
 from .names import NUM, PARAM_UNITS, PROPS, type_name
-from .parser import MAX_FILE_BYTES, parse
+from .parser import MAX_FILE_BYTES, gc_paused, parse
 
 
 def builtin_styles() -> dict:
@@ -39,7 +39,8 @@ def load_style_text(text: str, registry, file: str = "<style>",
     the current folder and the built-in styles)."""
     sources = {file: text}
     try:
-        return _load(file, registry, overrides or {}, sources)
+        with gc_paused():
+            return _load(file, registry, overrides or {}, sources)
     except StyleError as e:
         e.with_source(sources)
         raise
@@ -88,7 +89,8 @@ def load_style(spec: str, registry, overrides: dict | None = None) -> Style:
     """
     sources: dict = {}
     try:
-        return _load(find_style(spec), registry, overrides or {}, sources)
+        with gc_paused():
+            return _load(find_style(spec), registry, overrides or {}, sources)
     except StyleError as e:
         e.with_source(sources)
         raise

@@ -1,18 +1,30 @@
 """``.style`` text -> :class:`~stylekit.dsl.ast.StyleFile`, with readable syntax errors.
 
 The grammar (``style.lark`` beside this file, also ``grammar/style.lark`` in the repo) is
-built once per process with ``parser="lalr"`` and positions kept.  A syntax error is a
+built once per process with ``parser="lalr"``; the AST is built by the parser itself
+(lark's inline ``transformer=``, no intermediate tree), with locations taken from tokens.
+When lark-cython is installed (a declared dependency) it runs the LALR loop in C; pure
+lark gives the same AST, only slower.  A syntax error is a
 :class:`~stylekit.errors.StyleSyntaxError` whose label comes from
-:data:`SYNTAX_EXAMPLES` (lark's ``match_examples``), else from the tokens lark expected.
+:data:`SYNTAX_EXAMPLES` (matched by parser state), else from the tokens lark expected.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 import re
+import threading
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, VisitError
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
+from lark.grammar import Rule
+
+try:  # the C LALR loop; optional at import so a broken wheel only costs speed
+    import lark_cython
+except ImportError:  # pragma: no cover - lark_cython is a declared dependency
+    lark_cython = None
 
 from ..errors import StyleSyntaxError
 from . import ast as A
@@ -46,10 +58,66 @@ SYNTAX_EXAMPLES = [
 ]
 
 
+#: Token classes the parser may hand out (lark's, and lark-cython's, which is no str).
+TOKEN_TYPES = (Token,) + ((lark_cython.Token,) if lark_cython is not None else ())
+_LOCK = threading.Lock()  # the inline transformer holds the current file name
+
+
 @functools.lru_cache(maxsize=1)
 def get_parser() -> Lark:
-    """The LALR parser, built once."""
-    return Lark(GRAMMAR.read_text(), parser="lalr")  # lark >= 1: [optional] gives None
+    """The LALR parser with the AST builder inline, built once."""
+    return build_parser(use_cython=lark_cython is not None)
+
+
+@functools.lru_cache(maxsize=1)
+def error_parser() -> Lark:
+    """The pure-lark parser that explains syntax errors (built on the first error)."""
+    return build_parser(use_cython=False) if lark_cython is not None else get_parser()
+
+
+def build_parser(use_cython: bool) -> Lark:
+    """A new LALR parser with the AST builder inline; ``use_cython`` picks lark-cython's
+    parse loop (same grammar, same AST; tests check that the two agree)."""
+    plugins = {"_plugins": lark_cython.plugins} if use_cython else {}
+    # lark >= 1: [optional] gives None
+    parser = Lark(GRAMMAR.read_text(), parser="lalr", transformer=_BUILDER, **plugins)
+    _tune(parser)
+    return parser
+
+
+class _FastRule(Rule):
+    """A grammar rule compared by identity, in C.  The parse loop checks every reduction
+    with ``rule != end_state`` and looks rules up in its callback table; lark's Rule does
+    both in Python, a quarter of the parse time.  Within one built parser every rule is
+    one object, so identity is equality."""
+
+    __slots__ = ()
+    __eq__ = object.__eq__
+    __ne__ = object.__ne__
+    __hash__ = object.__hash__
+
+
+def _tune(parser: Lark) -> None:
+    """Speed up the built parser's inner loop without changing what it accepts: rules
+    become :class:`_FastRule`, rule names plain ``str`` (the goto table is keyed by str;
+    lark's Token is a str subclass whose ``__eq__`` is Python).  If lark's internals are
+    not what this expects, nothing is touched."""
+    inner = getattr(getattr(parser, "parser", None), "parser", None)
+    table = getattr(inner, "_parse_table", None) or getattr(inner, "parse_table", None)
+    callbacks = getattr(getattr(inner, "parser_conf", None), "callbacks", None)
+    if not isinstance(getattr(table, "states", None), dict) or not isinstance(callbacks, dict):
+        return
+    rules = {id(a[1]): a[1] for acts in table.states.values() for a in acts.values()
+             if isinstance(a[1], Rule)}
+    if not all(type(r) is Rule for r in rules.values()) or \
+            not all(isinstance(k, (Rule, str)) for k in callbacks):
+        return
+    entries = list(callbacks.items())
+    for r in rules.values():
+        r.origin.name = str(r.origin.name)
+        r.__class__ = _FastRule
+    callbacks.clear()  # re-key: the hash changed; the inner parser holds this same dict
+    callbacks.update(entries)
 
 
 def _loc(file, tok) -> A.Loc:
@@ -61,18 +129,30 @@ def _span(file, *items) -> A.Loc:
 
     Locations come from tokens rather than lark's ``propagate_positions``: that halves
     parse time, and the parser is the cost of checking a style."""
-    locs = []
+    first = last = None
     for it in items:
-        if isinstance(it, Token):
-            locs.append(_loc(file, it))
-        elif isinstance(it, A.Node) and it.loc is not None:
-            locs.append(it.loc)
-        elif isinstance(it, tuple) and len(it) == 2 and isinstance(it[1], A.Node):
-            locs.append(it[1].loc)
-    if not locs:
+        loc = _item_loc(file, it)
+        if loc is not None:
+            first = loc
+            break
+    for it in reversed(items):
+        loc = _item_loc(file, it)
+        if loc is not None:
+            last = loc
+            break
+    if first is None:
         return A.Loc(file, 1, 1, 1, 1)
-    a, b = locs[0], locs[-1]
-    return A.Loc(file, a.line, a.col, b.end_line, b.end_col)
+    return A.Loc(file, first.line, first.col, last.end_line, last.end_col)
+
+
+def _item_loc(file, it):
+    if isinstance(it, A.Node):
+        return it.loc
+    if isinstance(it, TOKEN_TYPES):
+        return A.Loc(file, it.line, it.column, it.end_line, it.end_column)
+    if isinstance(it, tuple) and len(it) == 2 and isinstance(it[1], A.Node):
+        return it[1].loc
+    return None
 
 
 _ESCAPES = {"n": "\n", "t": "\t", '"': '"', "\\": "\\"}
@@ -97,33 +177,60 @@ def parse_color(text: str):
     return tuple(vals + [1.0] * (4 - len(vals)))
 
 
-@v_args(inline=True)
+def _inline(cls):
+    """Give every rule method its children as arguments, once at class creation: lark's
+    ``v_args(inline=True)`` builds a wrapper on every call, a third of the parse time."""
+    for name, fn in list(vars(cls).items()):
+        if callable(fn) and not name.startswith("_") and not name.isupper():  # L, J, D: helpers
+            setattr(cls, name, (lambda f: lambda self, children: f(self, *children))(fn))
+    return cls
+
+
+@_inline
 class _ToAst(Transformer):
     """Rule methods named after the grammar's rules and aliases."""
 
     def __init__(self, file):
         super().__init__()
         self.file = file
+        self.depth = {}  # id(expression node) -> nesting depth, for MAX_EXPR_DEPTH
 
     def L(self, *items):
         return _span(self.file, *items)
 
+    def J(self, a, b) -> A.Loc:
+        """From the start of ``a`` to the end of ``b`` (nodes or tokens): the hot path."""
+        a = a.loc if isinstance(a, A.Node) else _loc(self.file, a)
+        b = b.loc if isinstance(b, A.Node) else _loc(self.file, b)
+        return A.Loc(self.file, a.line, a.col, b.end_line, b.end_col)
+
+    def D(self, node, *kids):
+        """Record ``node``'s expression depth; refuse nesting past MAX_EXPR_DEPTH here,
+        since the checker and evaluator recurse over expressions."""
+        depth = self.depth
+        d = 1 + max([depth.get(id(k), 0) for k in kids], default=0)
+        if d > MAX_EXPR_DEPTH:
+            raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
+                                   node.loc)
+        depth[id(node)] = d
+        return node
+
     # expressions
     def number(self, num, unit=None):
-        v, u = float(num), str(unit) if unit is not None else ""
+        v, u = float(num.value), unit.value if unit is not None else ""
         if u == "%":
             v, u = v / 100.0, ""
-        return A.Num(self.L(num, unit), v, u)
+        return A.Num(_loc(self.file, num) if unit is None else self.J(num, unit), v, u)
 
     def color(self, tok):
-        rgba = parse_color(str(tok))
+        rgba = parse_color(tok.value)
         if rgba is None:
-            raise StyleSyntaxError(f"bad colour '{tok}' (use #rgb, #rgba, #rrggbb or "
+            raise StyleSyntaxError(f"bad colour '{tok.value}' (use #rgb, #rgba, #rrggbb or "
                                    f"#rrggbbaa)", _loc(self.file, tok))
         return A.Color(self.L(tok), rgba)
 
     def string(self, tok):
-        return A.Str(self.L(tok), _unquote(str(tok)))
+        return A.Str(self.L(tok), _unquote(tok.value))
 
     def true(self, tok):
         return A.Bool(self.L(tok), True)
@@ -132,61 +239,61 @@ class _ToAst(Transformer):
         return A.Bool(self.L(tok), False)
 
     def name(self, tok):
-        return A.Name(self.L(tok), str(tok))
+        return A.Name(_loc(self.file, tok), tok.value)
 
     def call(self, fn, *args):
-        return A.Call(self.L(fn, *args), str(fn), tuple(a for a in args if a is not None),
-                      _loc(self.file, fn))
+        args = tuple(a for a in args if a is not None)
+        return self.D(A.Call(self.L(fn, *args), fn.value, args, _loc(self.file, fn)), *args)
 
     def set(self, *items):
         items = [i for i in items if i is not None]
-        return A.TagSet(self.L(*items), tuple(str(i) for i in items),
+        return A.TagSet(self.L(*items), tuple(i.value for i in items),
                         tuple(_loc(self.file, i) for i in items))
 
     def neg(self, x):
-        return A.Unary(self.L(x), "-", x)
+        return self.D(A.Unary(self.L(x), "-", x), x)
 
     def not_(self, x):
-        return A.Unary(self.L(x), "not", x)
+        return self.D(A.Unary(self.L(x), "not", x), x)
 
     def binary(self, a, op, b):
-        return A.Binary(self.L(a, b), str(op), a, b)
+        return self.D(A.Binary(self.J(a, b), op.value, a, b), a, b)
 
     def pow(self, a, b):
-        return A.Binary(self.L(a, b), "^", a, b)
+        return self.D(A.Binary(self.J(a, b), "^", a, b), a, b)
 
     def compare(self, a, op, b):
-        return A.Binary(self.L(a, b), str(op), a, b)
+        return self.D(A.Binary(self.J(a, b), op.value, a, b), a, b)
 
     def member(self, a, s):
-        return A.Binary(self.L(a, s), "in", a, s)
+        return self.D(A.Binary(self.L(a, s), "in", a, s), a)
 
     def and_(self, a, b):
-        return A.Binary(self.L(a, b), "and", a, b)
+        return self.D(A.Binary(self.J(a, b), "and", a, b), a, b)
 
     def or_(self, a, b):
-        return A.Binary(self.L(a, b), "or", a, b)
+        return self.D(A.Binary(self.J(a, b), "or", a, b), a, b)
 
     def cond(self, test, then, other):
-        return A.Cond(self.L(test, other), test, then, other)
+        return self.D(A.Cond(self.L(test, other), test, then, other), test, then, other)
 
     # statements
     def arg(self, name, value):
-        return A.Arg(self.L(name, value), str(name), value)
+        return A.Arg(self.J(name, value), name.value, value)
 
     # name-led statements are located at their name: that is what an error points at
     def algo_call(self, name, *args):
-        return A.AlgoCall(_loc(self.file, name), str(name),
+        return A.AlgoCall(_loc(self.file, name), name.value,
                           tuple(a for a in args if a is not None))
 
     def stage_decl(self, stage, *algos):
-        return A.StageDecl(_loc(self.file, stage), str(stage), algos)
+        return A.StageDecl(_loc(self.file, stage), stage.value, algos)
 
     def param_decl(self, name, default, _range=None, lo=None, _to=None, hi=None):
-        return A.ParamDecl(self.L(name, default), str(name), default, lo, hi)
+        return A.ParamDecl(self.L(name, default), name.value, default, lo, hi)
 
     def prop(self, name, value):
-        return A.Prop(self.L(name, value), str(name), value)
+        return A.Prop(self.J(name, value), name.value, value)
 
     def select_stmt(self, e):
         return ("select", e)
@@ -195,7 +302,7 @@ class _ToAst(Transformer):
         return A.StrokeOp(self.L(*props), props)
 
     def ribbon_stmt(self, side, *props):
-        return A.RibbonOp(self.L(side, *props), str(side), props)
+        return A.RibbonOp(self.L(side, *props), side.value, props)
 
     def offset_stmt(self, e):
         return A.OffsetOp(self.L(e), e)
@@ -206,12 +313,12 @@ class _ToAst(Transformer):
         for s in stmts:
             if isinstance(s, tuple):
                 if select is not None:
-                    raise StyleSyntaxError(f"layer '{name}' has two select statements; join "
+                    raise StyleSyntaxError(f"layer '{name.value}' has two select statements; join "
                                            f"them with 'and'", s[1].loc)
                 select = s[1]
             else:
                 ops.append(s)
-        return A.LayerDecl(self.L(name), str(name), select, tuple(ops))
+        return A.LayerDecl(self.L(name), name.value, select, tuple(ops))
 
     def pattern(self, call):
         return ("pattern", call)
@@ -223,7 +330,7 @@ class _ToAst(Transformer):
                 pattern = it[1]
             else:
                 props.append(it)
-        return A.FillDecl(self.L(cls), str(cls), color, pattern, tuple(props))
+        return A.FillDecl(self.L(cls), cls.value, color, pattern, tuple(props))
 
     def bands_stmt(self, *values):
         return ("bands", values)
@@ -237,19 +344,19 @@ class _ToAst(Transformer):
         return ("pipeline", stages)
 
     def style_decl(self, s):
-        return ("style", A.Str(_loc(self.file, s), _unquote(str(s))))
+        return ("style", A.Str(_loc(self.file, s), _unquote(s.value)))
 
     def desc_decl(self, s):
-        return ("description", A.Str(_loc(self.file, s), _unquote(str(s))))
+        return ("description", A.Str(_loc(self.file, s), _unquote(s.value)))
 
     def extends_decl(self, s):
-        return ("extends", A.Str(_loc(self.file, s), _unquote(str(s))))
+        return ("extends", A.Str(_loc(self.file, s), _unquote(s.value)))
 
     def use_decl(self, s):
-        return ("use", A.Str(_loc(self.file, s), _unquote(str(s))))
+        return ("use", A.Str(_loc(self.file, s), _unquote(s.value)))
 
     def seed_decl(self, n):
-        return ("seed", A.Num(_loc(self.file, n), float(n), ""))
+        return ("seed", A.Num(_loc(self.file, n), float(n.value), ""))
 
     def start(self, *items):
         kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": []}
@@ -278,67 +385,69 @@ class _ToAst(Transformer):
         return A.StyleFile(A.Loc(self.file, 1, 1, 1, 1), **kw)
 
 
-def _depth_ok(tree, limit) -> bool:
-    stack = [(tree, 0)]
-    while stack:
-        node, d = stack.pop()
-        if d > limit:
-            return False
-        for c in getattr(node, "children", ()):
-            stack.append((c, d + 1))
-    return True
+_BUILDER = _ToAst("<style>")
+
+
+@contextlib.contextmanager
+def gc_paused():
+    """Pause the cycle collector while a style is parsed and checked.  The AST and the
+    checker's tables are acyclic, so it has nothing to find, and its passes over the
+    growing object count were 10-20 % of the time.  Nests; restores the previous state."""
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
+#: What the nesting pre-check looks at: strings and comments (skipped whole) and parens.
+_NESTING = re.compile(r'"(?:[^"\\\n]|\\.)*"?|//[^\n]*|[()]')
 
 
 def _check_nesting(text: str, file: str) -> None:
-    """Refuse parentheses nested deeper than MAX_EXPR_DEPTH (before lark recurses)."""
-    depth, line, col, in_str = 0, 1, 0, False
-    i, n = 0, len(text)
-    while i < n:
-        ch = text[i]
-        col += 1
-        if ch == "\n":
-            line, col = line + 1, 0
-        elif in_str:
-            if ch == "\\":
-                i += 1
-            elif ch == '"':
-                in_str = False
-        elif ch == '"':
-            in_str = True
-        elif ch == "/" and text.startswith("//", i):
-            j = text.find("\n", i)
-            i = n if j < 0 else j
-            continue
-        elif ch == "(":
+    """Refuse parentheses nested deeper than MAX_EXPR_DEPTH, before parsing (one regex
+    scan: a character loop in Python costs more than the rest of checking)."""
+    depth = 0
+    for m in _NESTING.finditer(text):
+        ch = m.group()
+        if ch == "(":
             depth += 1
             if depth > MAX_EXPR_DEPTH:
+                pos = m.start()
+                line = text.count("\n", 0, pos) + 1
+                col = pos - (text.rfind("\n", 0, pos) + 1) + 1
                 raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
                                        A.Loc(file, line, col, line, col + 1))
         elif ch == ")":
             depth = max(0, depth - 1)
-        i += 1
 
 
-def parse(text: str, file: str = "<style>") -> A.StyleFile:
-    """Parse style text into the AST; raise StyleSyntaxError with a location on error."""
+def parse(text: str, file: str = "<style>", parser: Lark | None = None) -> A.StyleFile:
+    """Parse style text into the AST; raise StyleSyntaxError with a location on error.
+
+    :param parser: a parser from :func:`build_parser` (default: the shared one)."""
     if len(text.encode("utf-8", errors="replace")) > MAX_FILE_BYTES:
         raise StyleSyntaxError(f"style file is larger than {MAX_FILE_BYTES // 1024} KiB",
                                A.Loc(file, 1, 1, 1, 1))
     _check_nesting(text, file)
-    parser = get_parser()
-    try:
-        tree = parser.parse(text)
-    except UnexpectedInput as e:
-        raise _syntax_error(e, text, file) from None
-    if not _depth_ok(tree, MAX_EXPR_DEPTH * 2 + 16):
-        raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
-                               A.Loc(file, 1, 1, 1, 1))
-    try:
-        return _ToAst(file).transform(tree)
-    except VisitError as e:  # never show "Error trying to process rule"
-        if isinstance(e.orig_exc, StyleSyntaxError):
-            raise e.orig_exc from None
-        raise
+    parser = parser or get_parser()
+    with _LOCK, gc_paused():  # one builder, so one parse at a time
+        _BUILDER.file, _BUILDER.depth = file, {}
+        try:
+            return parser.parse(text)
+        except UnexpectedInput as e:
+            if parser is not error_parser():
+                # lark-cython's errors lack the parser-state "accepts" set: ask pure lark
+                # (same grammar, same tables) for the precise error
+                try:
+                    error_parser().parse(text)
+                except UnexpectedInput as precise:
+                    e = precise
+            raise _syntax_error(e, text, file) from None
+        finally:
+            _BUILDER.depth = {}
 
 
 def _signature(e: UnexpectedInput):
@@ -356,7 +465,7 @@ def _example_signatures() -> tuple:
     for label, snippets in SYNTAX_EXAMPLES:
         for snippet in snippets:
             try:
-                get_parser().parse(snippet)
+                error_parser().parse(snippet)
             except UnexpectedInput as ex:
                 out.append((_signature(ex), label))
     return tuple(out)

@@ -68,3 +68,41 @@ def test_hostile_limits():
         parse(deep, "deep.style")
     with pytest.raises(StyleSyntaxError, match="bad colour '#12345'"):
         parse("param c = #12345", "c.style")
+
+
+def test_operator_chains_are_limited_at_their_location():
+    # no parentheses: the depth comes from the chain itself; the error points into it
+    chain = "layer a { stroke width " + " + ".join(["1px"] * 100) + " }"
+    with pytest.raises(StyleSyntaxError, match="nests deeper than 64") as e:
+        parse(chain, "chain.style")
+    assert e.value.loc.line == 1 and e.value.loc.col == len("layer a { stroke width ") + 1
+    with pytest.raises(StyleSyntaxError, match="nests deeper than 64"):
+        parse("param x = " + "- " * 100 + "1", "neg.style")
+    parse("param x = " + "- " * 60 + "1", "neg.style")  # within the limit
+
+
+def test_cython_and_pure_lark_parsers_agree():
+    """lark-cython runs the parse loop in C; the pure-lark fallback must give the same
+    AST and the same errors."""
+    pytest.importorskip("lark_cython")
+    import sys
+    from pathlib import Path
+
+    from stylekit.dsl.parser import build_parser
+    sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
+    from style_parse import make_style
+
+    fast, pure = build_parser(use_cython=True), build_parser(use_cython=False)
+    texts = [p.read_text() for p in sorted(Path(GRAMMAR).parent.parent.glob("styles/*.style"))]
+    texts.append(make_style())
+    for text in texts:
+        a, b = parse(text, "s.style", fast), parse(text, "s.style", pure)
+        assert a == b and repr(a) == repr(b)
+        assert [lay.loc for lay in a.layers] == [lay.loc for lay in b.layers]
+    for _, snippet in CASES + [("", "layer a { stroke width 1px @ }")]:
+        msgs = []
+        for p in (fast, pure):
+            with pytest.raises(StyleSyntaxError) as e:
+                parse(snippet, "e.style", p)
+            msgs.append(str(e.value))
+        assert msgs[0] == msgs[1]
