@@ -437,7 +437,7 @@ def parse(text: str, file: str = "<style>", parser: Lark | None = None) -> A.Sty
         _BUILDER.file, _BUILDER.depth = file, {}
         try:
             return parser.parse(text)
-        except UnexpectedInput as e:
+        except UnexpectedInput:
             if parser is not error_parser():
                 # lark-cython's errors lack the parser-state "accepts" set: ask pure lark
                 # (same grammar, same tables) for the precise error
