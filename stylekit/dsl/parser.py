@@ -437,17 +437,22 @@ def parse(text: str, file: str = "<style>", parser: Lark | None = None) -> A.Sty
         _BUILDER.file, _BUILDER.depth = file, {}
         try:
             return parser.parse(text)
-        except UnexpectedInput:
-            if parser is not error_parser():
-                # lark-cython's errors lack the parser-state "accepts" set: ask pure lark
-                # (same grammar, same tables) for the precise error
-                try:
-                    error_parser().parse(text)
-                except UnexpectedInput as precise:
-                    e = precise
-            raise _syntax_error(e, text, file) from None
+        except UnexpectedInput as err:
+            raise _syntax_error(_precise(err, parser, text), text, file) from None
         finally:
             _BUILDER.depth = {}
+
+
+def _precise(err: UnexpectedInput, parser: Lark, text: str) -> UnexpectedInput:
+    """lark-cython's errors lack the parser-state "accepts" set: ask pure lark (same
+    grammar, same tables) for the precise error."""
+    if parser is error_parser():
+        return err
+    try:
+        error_parser().parse(text)
+    except UnexpectedInput as precise:
+        return precise
+    return err
 
 
 def _signature(e: UnexpectedInput):
