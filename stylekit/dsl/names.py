@@ -12,6 +12,12 @@ ATTRIBUTES = {
     "u": ((NUM, ""), "arc-length parameter along the curve, 0 at its start, 1 at its end"),
     "s": ((NUM, "px"), "arc length from the curve's start, px"),
     "length": ((NUM, "px"), "the curve's projected length, px"),
+    "normal": ((NUM, "deg"), "direction of the curve's 2D normal, deg (0 = right, 90 = up "
+                             "in the picture), on the side the surface leans to: a "
+                             "silhouette's normal points away from the object; "
+                             "`cos(normal - 45deg)` is 1 where it faces the upper right"),
+    "area": ((NUM, ""), "area enclosed by the curve (closed curves; 0 when open) as a "
+                        "fraction of the image: `area < 0.4%` picks small loops"),
     "depth": ((NUM, "wu"), "camera depth of the point, world units"),
     "distance": ((NUM, "wu"), "distance from the eye to the point, world units"),
     "curvature": ((NUM, ""), "screen-space turning per pixel at the point, radians per px"),

@@ -110,8 +110,14 @@ def _point_attrs(ctx, curves):
             f2 = curves.attrs.get("face2", np.full(n, -1))[ok]
             out[ok] = np.maximum(out[ok], np.where(f2 >= 0, fmask[np.maximum(f2, 0)], 0))
         return out
+    def normal():
+        return _normal_angle(ctx, curves, screen, cid)
+
+    def area():
+        return _enclosed_area(ctx, curves, screen)[cid]
+
     return {
-        "u": u, "s": s, "length": length,
+        "u": u, "s": s, "length": length, "normal": normal, "area": area,
         "depth": lambda: curves.attrs["depth"],
         "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
         "curvature": curvature,
@@ -121,6 +127,43 @@ def _point_attrs(ctx, curves):
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
         "mask": mask,
     }
+
+
+def _normal_angle(ctx, curves, screen, cid) -> np.ndarray:
+    """(N,) direction of the curve's 2D normal, radians (0 = right, pi/2 = up in the
+    picture), turned to the side the surface's normal leans towards on screen, so that a
+    silhouette's normal points away from the object."""
+    n = curves.n_points
+    nxt = np.minimum(np.arange(n) + 1, curves.offsets[1:][cid] - 1)
+    prv = np.maximum(np.arange(n) - 1, curves.offsets[:-1][cid])
+    t = screen[nxt] - screen[prv]  # central difference, one-sided at the ends
+    perp = np.stack([-t[:, 1], t[:, 0]], axis=1)
+    face = curves.attrs.get("face", np.full(n, -1))
+    ok = (face >= 0) & np.all(np.isfinite(curves.points), axis=1)
+    if ok.any():
+        from stylekit.topology import face_normals
+        p = curves.points[ok]
+        step = 1e-3 * np.linalg.norm(p - ctx.scene.camera.eye_array, axis=1)[:, None]
+        tip, _ = ctx.scene.camera.project(p + step * face_normals(ctx.scene)[face[ok]])
+        lean = tip - screen[ok]
+        flip = np.einsum("ij,ij->i", perp[ok], lean) < 0
+        perp[np.flatnonzero(ok)[flip]] *= -1
+    return np.arctan2(-perp[:, 1], perp[:, 0])  # screen y points down
+
+
+def _enclosed_area(ctx, curves, screen) -> np.ndarray:
+    """(C,) area enclosed by each closed curve as a fraction of the image (0 if open)."""
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    x, y = screen[:, 0], screen[:, 1]
+    first = curves.offsets[:-1]
+    nxt = np.arange(curves.n_points) + 1
+    ends = curves.offsets[1:] - 1
+    nxt[ends] = first  # close every polygon; open ones are zeroed below
+    cross = x * y[nxt] - x[nxt] * y
+    cross = np.nan_to_num(cross, nan=0.0, posinf=0.0, neginf=0.0)
+    twice = np.add.reduceat(cross, first) if len(first) else np.zeros(0)
+    cam = ctx.scene.camera
+    return np.where(closed, np.abs(twice) / 2.0 / (cam.width * cam.height), 0.0)
 
 
 def _curve_identity(curves) -> np.ndarray:

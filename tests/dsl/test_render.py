@@ -178,3 +178,43 @@ def test_default_style_equals_builtin_ink(manager):
     a = render_frame(scene, check_style(default_style(), manager.registry), manager).text
     b = render_frame(scene, load_style("ink", manager.registry), manager).text
     assert [p[1].tolist() for p in svg_paths(a)] == [p[1].tolist() for p in svg_paths(b)]
+
+
+def _sphere_render(manager, style_text):
+    st = load_style_text(style_text, manager.registry, "t.style")
+    scene = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))],
+                       (0, -5, 0), (0, 0, 0), size=(400, 400))
+    return render_frame(scene, st, manager).text
+
+
+def test_normal_points_away_from_the_object(manager):
+    # red where the silhouette's normal points right, blue where it points up
+    text = _sphere_render(manager, 'layer a { stroke width 2px color '
+                          'rgb(255 * max(0, cos(normal)), 0, 255 * max(0, sin(normal))) }')
+    root = ET.fromstring(text)
+    right = up = 0
+    for p in root.iter(f"{NS}path"):
+        rgb = p.get("fill")
+        nums = np.array([float(x) for x in re.findall(r"-?\d+(?:\.\d+)?", p.get("d"))])
+        x, y = nums.reshape(-1, 2).mean(axis=0)
+        r, b = int(rgb[1:3], 16), int(rgb[5:7], 16)
+        if r > 200:
+            assert x > 200, (rgb, x)
+            right += 1
+        if b > 200:
+            assert y < 200, (rgb, y)  # up in the picture is smaller y
+            up += 1
+    assert right > 5 and up > 5
+
+
+def test_area_is_the_enclosed_fraction_of_the_image(manager):
+    plain = svg_paths(_sphere_render(manager, 'layer a { stroke width 1px }'))
+    assert len(plain) == 1 and plain[0][2]  # one closed silhouette loop
+    pts = plain[0][1]
+    radius = np.linalg.norm(pts - pts.mean(axis=0), axis=1).mean()
+    frac = np.pi * radius ** 2 / (400 * 400)
+    hit = _sphere_render(manager, f'layer a {{ select area > {frac * 0.97} and '
+                                  f'area < {frac * 1.03} stroke width 1px }}')
+    assert len(svg_paths(hit)) == 1
+    miss = _sphere_render(manager, f'layer a {{ select area > {frac * 1.03} stroke width 1px }}')
+    assert len(svg_paths(miss)) == 0
