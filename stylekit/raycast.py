@@ -6,6 +6,9 @@ precision of a hit near 1e-7 of the scene size wherever the model sits in world 
 """
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 from .errors import BackendUnavailable
@@ -18,6 +21,14 @@ except Exception as exc:  # pragma: no cover - depends on the installation
     _EMBREE_ERROR = exc
 
 has_embree = _EMBREE_ERROR is None
+
+#: Batches of at least this many rays are split over the CPU's cores: Embree releases the
+#: GIL while it traces, so threads scale (2 cores: 1.9x on 1M rays).  The split changes
+#: nothing in the answer, ray by ray.
+PARALLEL_MIN_RAYS = 40_000
+_WORKERS = max(1, min(8, os.cpu_count() or 1))
+_POOL = ThreadPoolExecutor(_WORKERS, thread_name_prefix="stylekit-rays") if _WORKERS > 1 \
+    else None
 
 
 class RayCaster:
@@ -43,10 +54,24 @@ class RayCaster:
             return np.full(n, -1, np.int64), np.full(n, float(tmax))
         o = (np.asarray(origins) - self.origin).astype(np.float32)
         d = (np.asarray(targets) - np.asarray(origins)).astype(np.float32)
-        res = self._scene.run(np.ascontiguousarray(o), np.ascontiguousarray(d),
-                              dists=np.full(n, tmax, np.float32), output=1)
-        face = res["primID"].astype(np.int64)
-        return face, np.where(face >= 0, res["tfar"].astype(np.float64), float(tmax))
+        face, tfar = self._run(o, d, tmax)
+        return face, np.where(face >= 0, tfar, float(tmax))
+
+    def _run(self, o: np.ndarray, d: np.ndarray, tmax: float):
+        """(N,) primID and tfar for float32 origins and directions (relative to origin),
+        over all cores for big batches."""
+        n = len(d)
+
+        def trace(lo, hi):
+            res = self._scene.run(np.ascontiguousarray(o[lo:hi]),
+                                  np.ascontiguousarray(d[lo:hi]),
+                                  dists=np.full(hi - lo, tmax, np.float32), output=1)
+            return res["primID"].astype(np.int64), res["tfar"].astype(np.float64)
+        if _POOL is None or n < PARALLEL_MIN_RAYS:
+            return trace(0, n)
+        cuts = np.linspace(0, n, _WORKERS + 1).astype(int)
+        parts = list(_POOL.map(trace, cuts[:-1], cuts[1:]))
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def first_hit(self, origin: np.ndarray, targets: np.ndarray, tmax: float = 1.0):
         """Cast one ray from ``origin`` (3,) towards each of ``targets`` (N, 3), world.
@@ -62,11 +87,8 @@ class RayCaster:
             return np.full(n, -1, np.int64), np.full(n, float(tmax))
         o = np.broadcast_to((np.asarray(origin) - self.origin).astype(np.float32), (n, 3))
         d = (np.asarray(targets) - np.asarray(origin)).astype(np.float32)
-        res = self._scene.run(np.ascontiguousarray(o), np.ascontiguousarray(d),
-                              dists=np.full(n, tmax, np.float32), output=1)
-        face = res["primID"].astype(np.int64)
-        t = np.where(face >= 0, res["tfar"].astype(np.float64), float(tmax))
-        return face, t
+        face, tfar = self._run(o, d, tmax)
+        return face, np.where(face >= 0, tfar, float(tmax))
 
 
 def caster(scene) -> RayCaster:

@@ -76,3 +76,29 @@ def test_voting_and_ray_agree_on_unambiguous_points(manager):
         if any(seg_dist(p[None], *pieces[k])[0] < 0.5 for k in cand_idx):
             ok += 1
     assert total > 1000 and ok / total > 0.995
+
+
+def test_crossings_match_shapely_on_random_curves():
+    """The vectorised segment test marks the same crossings as shapely's predicate,
+    touching points and zero-length segments included."""
+    import shapely
+
+    from stylekit.curves import Curves
+    from stylekit.plugins.voting import _crossings
+    rng = np.random.default_rng(1)
+    for trial in range(6):
+        sizes = rng.integers(2, 30, 40)
+        pts = np.cumsum(rng.normal(0, 3, (sizes.sum(), 2)), axis=0) % 100
+        if trial % 2:
+            pts = np.round(pts)  # shared points, collinear runs, repeated points
+        c = Curves(np.c_[pts, np.zeros(len(pts))], np.r_[0, np.cumsum(sizes)],
+                   {"screen": pts}, {})
+        cid = c.curve_of_point()
+        a = np.flatnonzero(cid[1:] == cid[:-1])
+        segs = shapely.linestrings(np.stack([pts[a], pts[a + 1]], axis=1))
+        i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
+        near = (cid[a[i]] == cid[a[j]]) & (np.abs(a[i] - a[j]) <= 1)
+        want = np.zeros(len(pts), bool)
+        want[np.unique(a[i[~near & (i != j)]]) + 1] = True
+        assert want.sum() > 100
+        np.testing.assert_array_equal(_crossings(c), want)

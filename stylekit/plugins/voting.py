@@ -45,10 +45,26 @@ def _crossings(curves: Curves) -> np.ndarray:
     if len(a) < 2:
         return out
     segs = shapely.linestrings(np.stack([s[a], s[a + 1]], axis=1))
-    i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
-    # segments of the same curve that share an end point always touch: not a crossing
-    near = (cid[a[i]] == cid[a[j]]) & (np.abs(a[i] - a[j]) <= 1)
-    hit = np.unique(a[i[~near & (i != j)]])
+    # box candidates from shapely's tree; neighbours along a curve always touch and are
+    # dropped before the exact test, which is done here for all pairs at once (shapely's
+    # per-pair predicate was 80 % of the time)
+    i, j = shapely.STRtree(segs).query(segs)
+    keep = (i < j) & ~((cid[a[i]] == cid[a[j]]) & (np.abs(a[i] - a[j]) <= 1))
+    i, j = i[keep], j[keep]
+    p0, p1, q0, q1 = s[a[i]], s[a[i] + 1], s[a[j]], s[a[j] + 1]
+
+    def orient(u, v, w):
+        return np.sign((v[:, 0] - u[:, 0]) * (w[:, 1] - u[:, 1]) -
+                       (v[:, 1] - u[:, 1]) * (w[:, 0] - u[:, 0]))
+    o1, o2, o3, o4 = orient(p0, p1, q0), orient(p0, p1, q1), orient(q0, q1, p0), \
+        orient(q0, q1, p1)
+    def within(u, v, w):  # w inside the box of u..v (w collinear with them)
+        return np.all((np.minimum(u, v) <= w) & (w <= np.maximum(u, v)), axis=1)
+    # the textbook segment test, touching and collinear overlaps included
+    proper = ((o1 * o2 < 0) & (o3 * o4 < 0)) | ((o1 == 0) & within(p0, p1, q0)) | \
+        ((o2 == 0) & within(p0, p1, q1)) | ((o3 == 0) & within(q0, q1, p0)) | \
+        ((o4 == 0) & within(q0, q1, p1))
+    hit = np.unique(np.r_[a[i[proper]], a[j[proper]]])
     out[hit + 1] = True
     return out
 
@@ -116,9 +132,9 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     tn = np.linalg.norm(tangent, axis=1, keepdims=True)
     perp = np.where(tn > 0, np.stack([-tangent[:, 1], tangent[:, 0]], axis=1) /
                     np.maximum(tn, 1e-12), [1.0, 0.0])
-    votes = np.zeros(n)
     face = dense.attrs.get("face", np.full(n, -1))
     face2 = dense.attrs.get("face2", np.full(n, -1))
+    worlds, own0, own1 = [], [], []
     for along, du, dv in pat:
         nb = nxt if along >= 0 else prev
         # a segment's own faces are those of its later point (see Curves.resample)
@@ -131,7 +147,13 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
         y = (cam.height / 2 - s[:, 1]) / F * z
         world = (cam.eye_array + np.outer(x, cam.right) + np.outer(y, cam.true_up) +
                  np.outer(z, cam.forward))
-        votes += visible_points(ctx, world, face[seg_end], face2[seg_end], tolerance, margin)
+        worlds.append(world)
+        own0.append(face[seg_end])
+        own1.append(face2[seg_end])
+    # one batch of samples x points rays, so the ray caster can use every core
+    vis = visible_points(ctx, np.concatenate(worlds), np.concatenate(own0),
+                         np.concatenate(own1), tolerance, margin)
+    votes = vis.reshape(len(pat), n).sum(axis=0)
     likelihood = votes / len(pat)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
     pure = (dense.attrs["piece_nature"] == kind_bit("silhouette")) & (prob > 0)
