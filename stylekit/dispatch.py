@@ -5,10 +5,14 @@ hook itself wins).  Stages the style leaves empty pass their input through.
 """
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
+
 import numpy as np
 
 from . import hookimpl
 from .curves import Curves
+from .parallel import workers
 
 
 def _call(ctx, stage, data, choice):
@@ -25,9 +29,39 @@ def _single(stage):
     return hookimpl(trylast=True)(run)
 
 
+def _generate(ctx, choices) -> list:
+    """Every chosen contour generator's curves, in the style's order.
+
+    Generators that declare ``concurrent`` run in threads (their time is in Embree and
+    numpy, which release the GIL); the others run first, one by one, with no other
+    thread alive -- pymeshlab corrupts the heap when Python code runs beside it.  Each
+    thread gets its own warnings list, merged in order, so output and messages do not
+    depend on timing."""
+    algos = [ctx.registry.get("contours", c.name) for c in choices]
+    parts: list = [None] * len(choices)
+    together = [i for i, a in enumerate(algos) if a.concurrent]
+    if min(len(together), workers()) < 2:
+        together = []
+    for i, (a, c) in enumerate(zip(algos, choices)):
+        if i not in together:
+            parts[i] = a.fn(ctx, None, **c.params)
+    if together:
+        ctx.scene.geometry_key()  # the combined mesh, built before the threads share it
+        subs = {i: replace(ctx, warnings=[]) for i in together}
+        with ThreadPoolExecutor(min(len(together), workers()),
+                                thread_name_prefix="stylekit-contours") as pool:
+            futures = {i: pool.submit(algos[i].fn, subs[i], None, **choices[i].params)
+                       for i in together}
+            for i in together:
+                parts[i] = futures[i].result()
+        for i in together:
+            ctx.warnings.extend(subs[i].warnings)
+    return parts
+
+
 @hookimpl(trylast=True)
 def stylekit_run_contours(ctx, choices):
-    parts = [_call(ctx, "contours", None, c) for c in choices]
+    parts = _generate(ctx, choices)
     curves = merge_shared_edges(Curves.concat(parts))
     screen, depth = ctx.scene.camera.project(curves.points)
     curves.attrs["screen"] = screen

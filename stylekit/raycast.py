@@ -6,12 +6,12 @@ precision of a hit near 1e-7 of the scene size wherever the model sits in world 
 """
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from .errors import BackendUnavailable
+from .parallel import workers
 
 try:  # trimesh-style wrapper: the original ImportError surfaces when a ray is needed
     from embreex import mesh_construction as _mc
@@ -26,9 +26,13 @@ has_embree = _EMBREE_ERROR is None
 #: GIL while it traces, so threads scale (2 cores: 1.9x on 1M rays).  The split changes
 #: nothing in the answer, ray by ray.
 PARALLEL_MIN_RAYS = 40_000
-_WORKERS = max(1, min(8, os.cpu_count() or 1))
-_POOL = ThreadPoolExecutor(_WORKERS, thread_name_prefix="stylekit-rays") if _WORKERS > 1 \
-    else None
+_POOLS: dict = {}  # thread count -> executor, made on first use
+
+
+def _pool(n: int) -> ThreadPoolExecutor:
+    if n not in _POOLS:
+        _POOLS[n] = ThreadPoolExecutor(n, thread_name_prefix="stylekit-rays")
+    return _POOLS[n]
 
 
 class RayCaster:
@@ -67,10 +71,11 @@ class RayCaster:
                                   np.ascontiguousarray(d[lo:hi]),
                                   dists=np.full(hi - lo, tmax, np.float32), output=1)
             return res["primID"].astype(np.int64), res["tfar"].astype(np.float64)
-        if _POOL is None or n < PARALLEL_MIN_RAYS:
+        k = workers()
+        if k < 2 or n < PARALLEL_MIN_RAYS:
             return trace(0, n)
-        cuts = np.linspace(0, n, _WORKERS + 1).astype(int)
-        parts = list(_POOL.map(trace, cuts[:-1], cuts[1:]))
+        cuts = np.linspace(0, n, k + 1).astype(int)
+        parts = list(_pool(k).map(trace, cuts[:-1], cuts[1:]))
         return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def first_hit(self, origin: np.ndarray, targets: np.ndarray, tmax: float = 1.0):

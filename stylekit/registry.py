@@ -100,6 +100,9 @@ class Algorithm:
     :param params: the parameter declarations.
     :param doc: what it does and when to use it.
     :param adds: per-point or per-curve attributes it writes (documented in the README).
+    :param concurrent: a contour generator that may run in a thread beside the others
+        (it only reads the scene and uses ``scene.cached`` for shared data).  Off unless
+        declared, so a third-party generator is never run concurrently by surprise.
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     """
 
@@ -109,6 +112,7 @@ class Algorithm:
     params: tuple = ()
     doc: str = ""
     adds: tuple = ()
+    concurrent: bool = field(default=False, compare=False)
     source: str = field(default="", compare=False)
 
     def resolve(self, given: dict, where: str) -> dict:

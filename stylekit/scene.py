@@ -10,6 +10,7 @@ new vertex positions never reuse stale data.
 from __future__ import annotations
 
 import hashlib
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -67,6 +68,11 @@ class Scene:
     lights: list = field(default_factory=list)
     frame: int = 0
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    # contour generators run side by side and share these caches: one lock per entry,
+    # so each is built once
+    _locks: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _guard: object = field(default_factory=threading.Lock, init=False, repr=False,
+                           compare=False)
 
     # -- the combined mesh -------------------------------------------------------------
     @property
@@ -142,8 +148,14 @@ class Scene:
     def cached(self, name: str, build):
         """Return ``build()`` cached under ``name`` for this geometry (see module doc)."""
         key = (name, self.geometry_key())
-        if key not in self._cache:
-            self._cache[key] = build()
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        with self._guard:
+            lock = self._locks.setdefault(key, threading.RLock())
+        with lock:
+            if key not in self._cache:
+                self._cache[key] = build()
         return self._cache[key]
 
     # -- bounds --------------------------------------------------------------------------

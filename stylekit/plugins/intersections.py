@@ -146,4 +146,4 @@ def stylekit_register_algorithms():
                       "Curves where surfaces cross, between objects and within one mesh "
                       "(self-intersections); each point knows both faces. Uses pymeshlab's "
                       "self-intersection test to find candidate faces.",
-                      ("face", "face2", "bary", "kind", "nature", "mesh"))]
+                      ("face", "face2", "bary", "kind", "nature", "mesh"))]  # pymeshlab: serial

@@ -105,21 +105,22 @@ def stylekit_register_algorithms():
     return [
         Algorithm("contours", "smooth_silhouette", smooth_silhouette, (),
                   "Zero set of interpolated n.v (Hertzmann-Zorin): smooth contours that cross "
-                  "faces; for looks, since it does not bound the projected mesh.", _ATTRS),
+                  "faces; for looks, since it does not bound the projected mesh.", _ATTRS,
+                  concurrent=True),
         Algorithm("contours", "isophote", isophote, (
             Param("value", "float", 0.5, "", -1.0, 1.0, "the N.L value the curve follows"),
         ), "Lambertian isophote N.L = value with interpolated normals (needs --light).",
-            _ATTRS),
+            _ATTRS, concurrent=True),
         Algorithm("contours", "suggestive", suggestive, (
             Param("min_derivative", "float", 0.0, "", 0.0, 1e6,
                   "keep zero crossings whose radial-curvature derivative along the view "
                   "exceeds this (per world unit, scaled by distance); raise it to thin out"),
         ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
            "positive derivative along the view, on front-facing surface; principal "
-           "curvatures from pymeshlab.", _ATTRS),
+           "curvatures from pymeshlab.", _ATTRS),  # pymeshlab: never beside threads
         Algorithm("contours", "shadow_boundary", shadow_boundary, (),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
-                  "mesh's real jagged self-shadow (needs --light).", _ATTRS),
+                  "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True),
     ]
 
 
@@ -130,14 +131,21 @@ def principal_curvatures(scene):
 
         # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
         used, local = np.unique(scene.faces, return_inverse=True)
-        ms = pymeshlab.MeshSet()
-        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=scene.vertices[used],
-                                   face_matrix=local.reshape(-1, 3).astype(np.int32)))
-        out = {}
-        for name in ("Max Curvature", "Min Curvature"):
+        verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
+
+        def fit(name):
+            ms = pymeshlab.MeshSet()
+            ms.add_mesh(pymeshlab.Mesh(vertex_matrix=verts, face_matrix=tris))
             ms.compute_curvature_principal_directions_per_vertex(curvcolormethod=name)
-            out[name] = ms.current_mesh().vertex_scalar_array().copy()
-        m = ms.current_mesh()
+            m = ms.current_mesh()
+            return (m.vertex_scalar_array().copy(),
+                    m.vertex_curvature_principal_dir1_matrix().copy(),
+                    m.vertex_curvature_principal_dir2_matrix().copy())
+        # one value per call; not two calls in threads: pymeshlab is not safe beside
+        # other threads (see dispatch._generate)
+        k_max, dir1, dir2 = fit("Max Curvature")
+        k_min = fit("Min Curvature")[0]
+        out = {"Max Curvature": k_max, "Min Curvature": k_min}
         nv = len(scene.vertices)
 
         def full(values, shape=()):
@@ -145,8 +153,7 @@ def principal_curvatures(scene):
             arr[used] = values
             return arr
         ka, kb = full(out["Max Curvature"]), full(out["Min Curvature"])
-        d1 = full(m.vertex_curvature_principal_dir1_matrix(), (3,))
-        d2 = full(m.vertex_curvature_principal_dir2_matrix(), (3,))
+        d1, d2 = full(dir1, (3,)), full(dir2, (3,))
         # Which value belongs to d1 is not documented: measure the normal curvature along
         # d1 from the one-ring (2 n.(pj - pi) / |pj - pi|^2, weighted by alignment) and
         # give d1 the closer of the two values.

@@ -76,4 +76,4 @@ def stylekit_register_algorithms():
               "consecutive landing points further apart than this are not joined"),
     ), "Outline of the shadows cast on other surfaces by a directional light (needs "
        "--light): the light's silhouette edges projected along the light.",
-        ("face", "bary", "kind", "nature", "mesh"))]
+        ("face", "bary", "kind", "nature", "mesh"), concurrent=True)]
