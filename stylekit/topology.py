@@ -111,9 +111,10 @@ def vertex_normals(scene) -> np.ndarray:
     """(V, 3) unit vertex normals: area-weighted sums of the adjacent face normals."""
     def build():
         fn = face_normals_raw(scene.vertices, scene.faces)  # length = 2 x area
-        vn = np.zeros_like(scene.vertices)
-        for k in range(3):
-            np.add.at(vn, scene.faces[:, k], fn)
+        nv, idx = len(scene.vertices), scene.faces.T.ravel()
+        # bincount, not np.add.at: ~10x faster, and the same sums in the same order
+        vn = np.stack([np.bincount(idx, weights=np.tile(fn[:, c], 3), minlength=nv)
+                       for c in range(3)], axis=1)
         length = np.linalg.norm(vn, axis=1, keepdims=True)
         return np.where(length > 0, vn / np.maximum(length, 1e-300), 0.0)
     return scene.cached("vertex_normals", build)

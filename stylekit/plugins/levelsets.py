@@ -178,8 +178,8 @@ def _curvature_along(scene, direction: np.ndarray) -> np.ndarray:
         cos = np.einsum("ij,ij->i", t, direction[i]) / (
             np.maximum(np.linalg.norm(t, axis=1), 1e-300) * dl[i])
         w = cos ** 4
-        np.add.at(num, i, w * kappa)
-        np.add.at(den, i, w)
+        num += np.bincount(i, weights=w * kappa, minlength=len(V))
+        den += np.bincount(i, weights=w, minlength=len(V))
     return num / np.maximum(den, 1e-300)
 
 

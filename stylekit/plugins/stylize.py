@@ -223,20 +223,34 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     # Runs of consecutive selected points within one curve become strokes.
     brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
     run_id = np.cumsum(brk) - 1
-    for r in np.unique(run_id[keep]):
-        idx = np.flatnonzero((run_id == r) & keep)
-        if len(idx) < 2:
+    kidx = np.flatnonzero(keep)
+    if len(kidx) == 0:
+        return out
+    starts = np.r_[0, np.flatnonzero(np.diff(run_id[kidx])) + 1]
+    ends = np.r_[starts[1:], len(kidx)]
+    eff_op = opacity * color[:, 3]
+
+    def spread(v):  # per run: max - min (all columns)
+        v = v[kidx]
+        d = np.maximum.reduceat(v, starts) - np.minimum.reduceat(v, starts)
+        return d.reshape(len(starts), -1).max(axis=1)
+    constant = (spread(width) < 1e-6) & (spread(color) < 1e-6) & (spread(eff_op) < 1e-6)
+    sizes = curves.sizes()
+    inserted = curves.attrs.get("inserted")
+    for a, b, const in zip(starts.tolist(), ends.tolist(), constant.tolist()):
+        if b - a < 2:
             continue
+        idx = kidx[a:b]
         ci = int(cid[idx[0]])
-        whole = len(idx) == curves.sizes()[ci]
+        whole = b - a == sizes[ci]
         pts = screen[idx]
-        w, col, op = width[idx], color[idx], opacity[idx] * color[idx, 3]
+        w, col, op = width[idx], color[idx], eff_op[idx]
         kind = KINDS[kinds[ci]]
-        if np.ptp(w) < 1e-6 and np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6:
+        if const:
             if w[0] <= 0:
                 continue
-            if "inserted" in curves.attrs:  # constant paint: the sampled points add nothing
-                ins = curves.attrs["inserted"][idx]
+            if inserted is not None:  # constant paint: the sampled points add nothing
+                ins = inserted[idx]
                 ins[0] = ins[-1] = False
                 pts = pts[~ins]
             paint = {"fill": "none", "stroke": _hex(col[0]), "stroke-width": round(float(w[0]), 4),
