@@ -45,5 +45,5 @@ def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
         return real(*a, **k)
     monkeypatch.setattr(pymeshlab, "MeshSet", guarded)
     _render(manager, monkeypatch, 2)
-    assert len(seen) >= 3  # intersection candidates, two curvature fits
+    assert len(seen) >= 2  # the two curvature fits of suggestive contours
     assert all(main and not workers for main, workers in seen)

@@ -1,10 +1,10 @@
 """Surface-intersection contours (stage 1): curves where surfaces cross.
 
 Covers crossings between objects and self-intersections within one mesh.  Candidate
-faces come from pymeshlab's ``compute_selection_by_self_intersections_per_face`` (a
-spatial grid, run on the combined mesh so objects see each other); candidate pairs are
-AABB-overlapping faces among them that share no vertex; each pair's exact segment is the
-overlap of the two triangles' cuts by each other's plane (coplanar pairs are skipped).
+pairs come from casting every edge of the combined mesh as an Embree ray: a face pairs
+with every face its edges pass through (and that face's edge neighbours, for crossings
+at a border), when the two share no vertex.  Each pair's exact segment is the overlap of
+the two triangles' cuts by each other's plane (coplanar pairs are skipped).
 Every point knows both faces (``face``, ``face2``).  Where a triangle edge crosses the
 other triangle's plane the crossing is computed from the edge's vertices in a fixed
 order, so neighbouring pairs produce bit-identical end points and chaining joins them.
@@ -16,43 +16,69 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.registry import Algorithm
-from stylekit.topology import face_normals_raw, point_barycentric
+from stylekit.raycast import caster
+from stylekit.topology import (edges, face_edges, face_normals, face_normals_raw,
+                               point_barycentric)
 
 #: Pairs are tested in chunks of this many, to bound memory on large candidate sets.
 CHUNK = 200_000
+#: Edge rays are lifted off their own faces by this fraction of the scene radius.
+LIFT = 1e-5
+#: An edge that pierces more triangles than this is followed no further.
+MAX_PIERCED = 16
 
 
-def _candidate_faces(scene) -> np.ndarray:
-    import pymeshlab  # imported only when intersections are asked for (~0.2 s)
+def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
+    """Face pairs (i < j, sharing no vertex) where an edge of one passes through the
+    other, found by casting every mesh edge as a ray with Embree.
 
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=scene.vertices,
-                               face_matrix=scene.faces.astype(np.int32)))
-    ms.compute_selection_by_self_intersections_per_face()
-    return np.flatnonzero(ms.current_mesh().face_selection_array())
-
-
-def _pairs(scene, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """AABB-overlapping candidate pairs (i < j) that share no vertex."""
-    tri = scene.vertices[scene.faces[cand]]
-    lo, hi = tri.min(axis=1), tri.max(axis=1)
-    order = np.argsort(lo[:, 0], kind="stable")  # sweep and prune along x
-    lo, hi, cand = lo[order], hi[order], cand[order]
-    n = len(cand)
-    ii, jj = [], []
-    # for each box, the later boxes whose x-start is before its x-end
-    ends = np.searchsorted(lo[:, 0], hi[:, 0], side="right")
-    counts = ends - np.arange(n) - 1
-    a = np.repeat(np.arange(n), np.maximum(counts, 0))
-    b = np.arange(len(a)) - np.repeat(np.cumsum(np.r_[0, counts[:-1]]), np.maximum(counts, 0))
-    b = b + a + 1
-    ok = np.all((lo[a] <= hi[b]) & (lo[b] <= hi[a]), axis=1)
-    a, b = a[ok], b[ok]
-    fa, fb = scene.faces[cand[a]], scene.faces[cand[b]]
-    share = (fa[:, :, None] == fb[:, None, :]).any(axis=(1, 2))
-    ii.append(cand[a][~share])
-    jj.append(cand[b][~share])
-    return np.concatenate(ii), np.concatenate(jj)
+    Where two triangles cross properly, each end of their common segment is where an
+    edge of one meets the other, so every crossing pair is found.  The ray runs along the
+    edge, lifted by LIFT x the scene radius along its faces' mean normal, so it does not
+    graze the faces it bounds; hits are followed past each other until none is left."""
+    et = edges(scene)
+    V = scene.vertices
+    fn = face_normals(scene)
+    lift_n = fn[et.face0] + np.where(et.face1[:, None] >= 0, fn[np.maximum(et.face1, 0)], 0.0)
+    ln = np.linalg.norm(lift_n, axis=1, keepdims=True)
+    lift_n = np.where(ln > 1e-12, lift_n / np.maximum(ln, 1e-300), fn[et.face0])
+    lift = LIFT * max(scene.bounding_sphere()[1], 1e-12) * lift_n
+    orig = V[et.vertices[:, 0]] + lift
+    goal = V[et.vertices[:, 1]] + lift
+    rc = caster(scene)
+    active = np.arange(len(orig))
+    hit_edge, hit_face = [], []
+    for _ in range(MAX_PIERCED):
+        if len(active) == 0:
+            break
+        face, t = rc.first_hit_from(orig[active], goal[active], tmax=1.0)
+        hit = face >= 0
+        active, face, t = active[hit], face[hit], t[hit]
+        hit_edge.append(active)
+        hit_face.append(face)
+        # go on from just past this hit, towards the same end
+        orig[active] += np.minimum(t + 1e-6, 1.0)[:, None] * (goal[active] - orig[active])
+    e = np.concatenate(hit_edge) if hit_edge else np.zeros(0, np.int64)
+    h = np.concatenate(hit_face) if hit_face else np.zeros(0, np.int64)
+    if len(e) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    # a pierce close to the hit face's border may belong to the face across it (two
+    # edges passing near each other): the hit face's edge neighbours are candidates too
+    fe = face_edges(scene)[h]  # (k, 3) edges of each hit face
+    across = np.where(et.face0[fe] == h[:, None], et.face1[fe], et.face0[fe])
+    e = np.repeat(e, 4)
+    h = np.concatenate([h[:, None], across], axis=1).ravel()
+    e, h = e[h >= 0], h[h >= 0]
+    # every face that owns the edge pairs with the face it pierces
+    cnt = np.diff(et.incidence_offsets)[e]
+    own = et.incidence_faces[np.repeat(et.incidence_offsets[e], cnt) +
+                             np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)]
+    other = np.repeat(h, cnt)
+    a, b = np.minimum(own, other), np.maximum(own, other)
+    F = scene.faces
+    share = (F[a][:, :, None] == F[b][:, None, :]).any(axis=(1, 2))
+    pairs = np.unique(np.stack([a[~share], b[~share]], axis=1), axis=0)
+    return pairs[:, 0], pairs[:, 1]
 
 
 def _cut(V, F, face, other_n, other_p):
@@ -98,10 +124,9 @@ def intersection(ctx, _data):
     scene = ctx.scene
     if len(scene.faces) == 0:
         return Curves.empty()
-    cand = _candidate_faces(scene)
-    if len(cand) < 2:
+    fi, fj = _pierced_pairs(scene)
+    if len(fi) == 0:
         return Curves.empty()
-    fi, fj = _pairs(scene, cand)
     V, F = scene.vertices, scene.faces
     n = face_normals_raw(V, F)
     parts_a, parts_b, faces_a, faces_b = [], [], [], []
@@ -144,6 +169,6 @@ def intersection(ctx, _data):
 def stylekit_register_algorithms():
     return [Algorithm("contours", "intersection", intersection, (),
                       "Curves where surfaces cross, between objects and within one mesh "
-                      "(self-intersections); each point knows both faces. Uses pymeshlab's "
-                      "self-intersection test to find candidate faces.",
-                      ("face", "face2", "bary", "kind", "nature", "mesh"))]  # pymeshlab: serial
+                      "(self-intersections); each point knows both faces. Candidate pairs "
+                      "from Embree rays along every mesh edge.",
+                      ("face", "face2", "bary", "kind", "nature", "mesh"), concurrent=True)]
