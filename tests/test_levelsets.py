@@ -94,3 +94,23 @@ def test_suggestive_with_unreferenced_vertices(manager):
     mesh = trimesh.Trimesh(v, t.faces, process=False)
     scene = make_scene([("t", mesh)], (0, -3, 1.2), (0, 0, 0))
     assert _run(manager, scene, "suggestive").n_curves > 10
+
+
+def test_curvature_on_part_of_the_mesh_is_exact_there():
+    """Fitting only around the wanted vertices (suggestive contours want the front half)
+    gives bit-identical values on them, so the lines do not depend on the view's cut."""
+    from conftest import DATA
+
+    from stylekit.meshio import load_mesh
+    from stylekit.plugins.levelsets import principal_curvatures
+    from stylekit.scene import Scene
+    m = load_mesh(DATA / "elephant.off").meshes[0]
+    scene = Scene([m], None)
+    whole = principal_curvatures(scene)
+    rng = np.random.default_rng(3)
+    wanted = np.zeros(len(m.vertices), bool)
+    wanted[m.faces[rng.random(len(m.faces)) < 0.3]] = True  # scattered patches
+    part = principal_curvatures(scene, wanted)
+    for a, b in zip(whole, part):
+        np.testing.assert_array_equal(a[wanted], b[wanted])
+        assert np.isnan(b[~wanted]).all()

@@ -16,13 +16,15 @@ them.  The generators here differ only in the field:
 """
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
 from stylekit.registry import Algorithm, Param
-from stylekit.topology import edges, face_edges, face_normals, vertex_normals
+from stylekit.topology import edges, face_edges, face_normals, face_normals_raw, vertex_normals
 
 
 def level_set(scene, f: np.ndarray, kind: str) -> Curves:
@@ -124,13 +126,36 @@ def stylekit_register_algorithms():
     ]
 
 
-def principal_curvatures(scene):
-    """(V,) k1, (V,) k2 and (V, 3) directions d1, d2 per vertex, from pymeshlab (cached)."""
+#: pymeshlab's quadric fit at a vertex reads its 1-ring; with this many rings of margin
+#: around the wanted vertices, their values are bit-identical to a whole-mesh fit
+#: (measured: 2 rings suffice; tests/test_levelsets.py checks it).
+CURVATURE_MARGIN_RINGS = 3
+
+
+def principal_curvatures(scene, wanted: np.ndarray | None = None):
+    """(V,) k1, (V,) k2 and (V, 3) directions d1, d2 per vertex, from pymeshlab (cached).
+
+    :param wanted: (V,) bool: only these vertices are needed (the fit runs on them plus
+        :data:`CURVATURE_MARGIN_RINGS` rings of faces); the others are NaN.  Default all.
+    """
+    faces = scene.faces
+    key = "principal_curvatures"
+    if wanted is not None and not wanted.all():
+        vm = np.asarray(wanted, bool).copy()
+        for _ in range(CURVATURE_MARGIN_RINGS):
+            fm = vm[faces].any(axis=1)
+            vm[faces[fm]] = True
+        faces = faces[vm[faces].all(axis=1)]
+        key += "-" + hashlib.blake2b(np.packbits(wanted).tobytes(), digest_size=8).hexdigest()
+
     def build():
         import pymeshlab  # imported only for suggestive contours
 
         # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
-        used, local = np.unique(scene.faces, return_inverse=True)
+        if len(faces) == 0:
+            nan = np.full(len(scene.vertices), np.nan)
+            return nan, nan, np.full((len(nan), 3), np.nan), np.full((len(nan), 3), np.nan)
+        used, local = np.unique(faces, return_inverse=True)
         verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
 
         def fit(name):
@@ -149,7 +174,7 @@ def principal_curvatures(scene):
         nv = len(scene.vertices)
 
         def full(values, shape=()):
-            arr = np.zeros((nv,) + shape)
+            arr = np.full((nv,) + shape, np.nan if wanted is not None else 0.0)
             arr[used] = values
             return arr
         ka, kb = full(out["Max Curvature"]), full(out["Min Curvature"])
@@ -159,8 +184,12 @@ def principal_curvatures(scene):
         # give d1 the closer of the two values.
         kd1 = _curvature_along(scene, d1)
         swap = np.abs(kd1 - kb) < np.abs(kd1 - ka)
-        return np.where(swap, kb, ka), np.where(swap, ka, kb), d1, d2
-    return scene.cached("principal_curvatures", build)
+        k1, k2 = np.where(swap, kb, ka), np.where(swap, ka, kb)
+        if wanted is not None:  # the margin's fits saw a cut neighbourhood: not exact
+            for arr in (k1, k2, d1, d2):
+                arr[~wanted] = np.nan
+        return k1, k2, d1, d2
+    return scene.cached(key, build)
 
 
 def _curvature_along(scene, direction: np.ndarray) -> np.ndarray:
@@ -183,10 +212,10 @@ def _curvature_along(scene, direction: np.ndarray) -> np.ndarray:
     return num / np.maximum(den, 1e-300)
 
 
-def radial_curvature(scene) -> np.ndarray:
+def radial_curvature(scene, wanted: np.ndarray | None = None) -> np.ndarray:
     """(V,) curvature of the surface along the view direction projected into the tangent
-    plane (DeCarlo et al.): k1 cos^2(phi) + k2 sin^2(phi)."""
-    k1, k2, d1, _ = principal_curvatures(scene)
+    plane (DeCarlo et al.): k1 cos^2(phi) + k2 sin^2(phi); NaN outside ``wanted``."""
+    k1, k2, d1, _ = principal_curvatures(scene, wanted)
     n = vertex_normals(scene)
     v = scene.camera.eye_array - scene.vertices
     w = v - np.einsum("ij,ij->i", v, n)[:, None] * n
@@ -202,8 +231,16 @@ def suggestive(ctx, _data, min_derivative: float):
     """Suggestive contours: zero crossings of radial curvature where its derivative along
     the projected view direction is positive, on front-facing surface."""
     scene = ctx.scene
-    kr = radial_curvature(scene)
-    c = level_set(scene, kr, "suggestive")
+    # curvature is fitted only where it can matter: the vertices of front-facing faces
+    # (the same test as the final one below), about half of a closed mesh
+    V, Fa = scene.vertices, scene.faces
+    nrm_all = face_normals_raw(V, Fa)
+    view_all = scene.camera.eye_array - V[Fa].mean(axis=1)
+    wanted = np.zeros(len(V), bool)
+    wanted[Fa[np.einsum("ij,ij->i", nrm_all, view_all) > 0]] = True
+    with np.errstate(invalid="ignore", divide="ignore"):  # NaN off the wanted part
+        kr = radial_curvature(scene, wanted)
+        c = level_set(scene, kr, "suggestive")
     if c.n_curves == 0:
         return c
     face = c.attrs["face"][0::2]
