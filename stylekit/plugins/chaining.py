@@ -89,22 +89,32 @@ def _walk(u: np.ndarray, v: np.ndarray) -> list:
 
 
 def _assemble(curves: Curves, chains: list) -> tuple[np.ndarray, list, list, list]:
-    off = curves.offsets.tolist()
-    idx, sizes, first_curve, closed = [], [], [], []
-    for seq, is_closed in chains:
-        pts = []
-        for e, rev in seq:
-            r = list(range(off[e], off[e + 1]))
-            if rev:
-                r.reverse()
-            pts.extend(r if not pts else r[1:])
-        if is_closed and len(pts) > 2:
-            pts.pop()  # the closing point repeats the first
-        idx.extend(pts)
-        sizes.append(len(pts))
-        first_curve.append(seq[0][0])
-        closed.append(is_closed and len(pts) > 2)
-    return np.asarray(idx, np.int64), sizes, first_curve, closed
+    """Point indices of every chain (consecutive pieces share their joining point, a closed
+    chain does not repeat its first point), chain sizes, first piece, closed flags."""
+    lens = np.fromiter((len(seq) for seq, _ in chains), np.int64, len(chains))
+    members = np.fromiter((e for seq, _ in chains for e, _ in seq), np.int64, lens.sum())
+    rev = np.fromiter((r for seq, _ in chains for _, r in seq), bool, lens.sum())
+    chain_of = np.repeat(np.arange(len(chains)), lens)
+    head = np.zeros(len(members), bool)
+    head[np.r_[0, np.cumsum(lens)[:-1]]] = True
+    n_pts = np.diff(curves.offsets)[members]
+    take = n_pts - (~head)  # later pieces skip the point they share with the one before
+    # position k (0-based, after the skipped point) of each output point in its piece
+    k = np.arange(take.sum()) - np.repeat(np.cumsum(take) - take, take) + \
+        np.repeat(~head, take)
+    start = np.repeat(curves.offsets[:-1][members], take)
+    last = np.repeat(curves.offsets[1:][members] - 1, take)
+    idx = np.where(np.repeat(rev, take), last - k, start + k)
+    sizes = np.bincount(np.repeat(chain_of, take), minlength=len(chains))
+    closed = np.fromiter((c for _, c in chains), bool, len(chains)) & (sizes > 2)
+    if closed.any():  # the closing point repeats the first: drop it
+        ends = np.cumsum(sizes) - 1
+        keep = np.ones(len(idx), bool)
+        keep[ends[closed]] = False
+        idx = idx[keep]
+        sizes = sizes - closed
+    first = members[head]
+    return idx.astype(np.int64), sizes.tolist(), first.tolist(), closed.tolist()
 
 
 def _split_sharp(curves: Curves, split_angle: float) -> Curves:
