@@ -77,19 +77,22 @@ class Style:
 
 
 def default_style() -> Style:
-    """Visible silhouettes, creases (Blender's 134 degree crease angle) and borders, drawn
-    in black at 1.5 px."""
+    """Visible silhouettes, creases (Blender's 134 degree crease angle), borders and
+    surface intersections, drawn in black at 1.5 px."""
     return Style(
         name="default",
-        description="visible silhouettes, creases and borders in black, 1.5 px",
+        description="visible silhouettes, creases, borders and intersections in black, "
+                    "1.5 px",
         pipeline={
-            "contours": (Choice("silhouette"), Choice("crease"), Choice("border")),
+            "contours": (Choice("silhouette"), Choice("crease"), Choice("border"),
+                         Choice("intersection")),
             "visibility": (Choice("ray"),),
             "chaining": (Choice("chain"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),
         },
-        layers=(Layer("ink", ("silhouette", "crease", "border"), Stroke("#000000", 1.5)),),
+        layers=(Layer("ink", ("silhouette", "crease", "border", "intersection"),
+                      Stroke("#000000", 1.5)),),
     )
 
 

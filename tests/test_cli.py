@@ -55,7 +55,7 @@ def test_dump_has_every_stage_with_pixel_and_world_coordinates(tmp_path):
     vis = next(s for s in doc["stages"] if s["stage"] == "visibility")["curves"]
     n = len(vis["points"])
     assert n and len(vis["attrs"]["screen"]) == n and len(vis["attrs"]["visibility"]) == n
-    assert set(vis["kinds"]) <= {"silhouette", "crease", "border"}
+    assert set(vis["kinds"]) <= {"silhouette", "crease", "border", "intersection"}
     final = next(s for s in doc["stages"] if s["stage"] == "trimming")["curves"]
     assert final["offsets"][-1] == len(final["points"])
     # the dump's final curves are what the SVG draws
