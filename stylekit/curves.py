@@ -47,6 +47,16 @@ def kind_bit(kind: str) -> int:
     return 1 << KIND_CODE[kind]
 
 
+def needs_depth_step(curves: "Curves") -> np.ndarray:
+    """(C,) bool: curves that visibility must also confirm as a depth step -- face-normal
+    silhouettes that are nothing else (not also a crease or border).  A smooth silhouette
+    (``smooth`` curve attribute) lies on the front surface inside the faces, not at the
+    depth step, so it is exempt."""
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    smooth = curves.curve_attrs.get("smooth", np.zeros(curves.n_curves, bool))
+    return (nature == kind_bit("silhouette")) & ~smooth
+
+
 def kind_curve_attrs(kind: str, mesh: np.ndarray) -> dict:
     """Per-curve ``kind``, ``nature``, ``mesh`` and ``closed`` for generator output: C
     open curves of one kind, on the given (C,) meshes."""

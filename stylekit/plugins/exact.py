@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, kind_bit
+from stylekit.curves import Curves, needs_depth_step
 from stylekit.plugins.visibility import (RAY_RULE_PARAMS, depth_step, pieces_along, ray,
                                          visible_points)
 from stylekit.registry import Algorithm, Param
@@ -72,8 +72,7 @@ def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, prob
     piece_seg, t0, t1 = piece_seg[good], t0[good], t1[good]
     face = curves.attrs.get("face", np.full(curves.n_points, -1))
     face2 = curves.attrs.get("face2", np.full(curves.n_points, -1))
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    pure = nature[cid[a]] == kind_bit("silhouette")
+    pure = needs_depth_step(curves)[cid[a]]
     tangent = S[a + 1] - S[a]
     normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)

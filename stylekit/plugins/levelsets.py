@@ -73,7 +73,9 @@ def smooth_silhouette(ctx, _data):
     """Zero set of interpolated n . (eye - p)."""
     scene = ctx.scene
     f = np.einsum("ij,ij->i", vertex_normals(scene), scene.camera.eye_array - scene.vertices)
-    return level_set(scene, f, "silhouette")
+    out = level_set(scene, f, "silhouette")
+    out.curve_attrs["smooth"] = np.ones(out.n_curves, bool)  # no depth-step test for it
+    return out
 
 
 def isophote(ctx, _data, value: float):

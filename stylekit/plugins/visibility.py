@@ -17,7 +17,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.constants import TOL
-from stylekit.curves import Curves, kind_bit
+from stylekit.curves import Curves, needs_depth_step
 from stylekit.raycast import caster
 from stylekit.topology import face_normals
 from stylekit.registry import Algorithm, Param
@@ -159,8 +159,7 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
     own0, own1 = face[a], face2[a]
 
     # Pure silhouette segments (not also a crease or border) must also be a depth step.
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    is_sil = (nature[cid[a]] == kind_bit("silhouette")) if gap > 0 else np.zeros(len(a), bool)
+    is_sil = needs_depth_step(curves)[cid[a]] if gap > 0 else np.zeros(len(a), bool)
     tangent = S[b] - S[a]
     normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)

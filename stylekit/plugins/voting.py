@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, kind_bit
+from stylekit.curves import Curves, needs_depth_step
 from stylekit.plugins.chaining import chain
 from stylekit.plugins.visibility import RAY_RULE_PARAMS, depth_step, visible_points
 from stylekit.registry import Algorithm, Param
@@ -101,8 +101,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     # pieces keep their own kinds per point: a chain may join pure silhouettes with edges
     # that are also creases, and only pure silhouettes take the depth-step test
     pieces = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
-    nature_in = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    pieces.attrs["piece_nature"] = nature_in[curves.curve_of_point()]
+    pieces.attrs["piece_step"] = needs_depth_step(curves)[curves.curve_of_point()]
     joined = chain(ctx, pieces, split_angle=0.0)
     # a closed curve is opened with its first point repeated, so its closing edge is
     # sampled like the others
@@ -156,7 +155,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     votes = vis.reshape(len(pat), n).sum(axis=0)
     likelihood = votes / len(pat)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
-    pure = (dense.attrs["piece_nature"] == kind_bit("silhouette")) & (prob > 0)
+    pure = dense.attrs["piece_step"] & (prob > 0)
     if gap > 0 and pure.any():
         idx = np.flatnonzero(pure)
         step = depth_step(ctx, P[idx], perp[idx], probe, gap)
@@ -181,7 +180,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     whole = (sizes[ok] == dense.sizes()[cid[idx[start[ok]]]]) & closed[cid[idx[start[ok]]]]
     out.curve_attrs["closed"] = whole
     out.attrs.pop("inserted", None)
-    out.attrs.pop("piece_nature", None)
+    out.attrs.pop("piece_step", None)
     return out
 
 
