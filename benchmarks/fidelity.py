@@ -7,7 +7,15 @@ curves with ``ray``, ``voting`` or ``exact``; Freestyle its defaults.  Scores fr
 ``../shared/oracle`` at 1.5 px and on the fine grid at 0.5 px; per-class recall; and the
 number of strokes (fragmentation).  Needs Blender; writes ``benchmarks/out/fidelity.json``.
 
-    python benchmarks/fidelity.py [--models a.off,b.obj] [--no-freestyle]
+``--fragmentation`` measures instead the ribbons paper's Fig. 3 e/f claim on the smooth
+models (elephant, bunny00, knot2; both cameras): visible pieces from ``ray`` and from
+``voting``, for face-normal silhouettes (plus creases, borders, intersections) and for
+smooth silhouettes (``smooth_silhouette``), chained without angle splits so the count is
+what visibility breaks; with F1 @1.5 px (against the oracle's face-normal reference, so
+for smooth silhouettes only the comparison between the two is meaningful).  Writes
+``benchmarks/out/fragmentation.json``.
+
+    python benchmarks/fidelity.py [--models a.off,b.obj] [--no-freestyle] [--fragmentation]
 """
 from __future__ import annotations
 
@@ -39,15 +47,61 @@ def measure(ref, svg, tag):
             "paths": Path(svg).read_text().count("<path")}
 
 
+FRAG_MODELS = ("elephant.off", "bunny00.off", "knot2.off")
+FRAG_STYLE = ('style "frag"\npipeline {{\n  contours: {contours}\n  visibility: {algo}\n'
+              '  chaining: chain(split_angle = 0deg)\n}}\nlayer ink {{ stroke width 1.5px }}\n')
+FRAG_CONTOURS = {"face-normal": "silhouette, crease, border, intersection",
+                 "smooth": "smooth_silhouette"}
+
+
+def fragmentation(out: Path, env: dict) -> None:
+    """Visible pieces of ray against voting (see the module docstring)."""
+    tmp = Path(tempfile.mkdtemp())
+    results, rows = {}, []
+    for model in FRAG_MODELS:
+        for d in DIRS:
+            path = MODELS / model
+            name = path.stem + ("" if d is None else "_b")
+            cam = autocam(path, UP[model], d)
+            ref = out / f"fidref_{name}"
+            run([sys.executable, str(ORACLE / "reference.py"), str(path), *cam, "--size",
+                 SIZE, "--out", str(ref)])
+            for label, contours in FRAG_CONTOURS.items():
+                cell = {}
+                for algo in ("ray", "voting"):
+                    st = tmp / f"{label}-{algo}.style"
+                    st.write_text(FRAG_STYLE.format(contours=contours, algo=algo))
+                    svg = out / f"frag_{name}.{label}.{algo}.svg"
+                    run(["stylekit", "render", str(path), *cam, "--size", SIZE, "--style",
+                         str(st), "-o", str(svg), "-q"], env=env)
+                    a = score(ref, svg, out / f"frag_{name}.{label}.{algo}.json")
+                    cell[algo] = {"pieces": svg.read_text().count("<path"), "F1": a["f1"]}
+                fewer = 1 - cell["voting"]["pieces"] / max(cell["ray"]["pieces"], 1)
+                results[f"{name}/{label}"] = dict(cell, fewer=fewer)
+                rows.append([name, label, cell["ray"]["pieces"], f"{cell['ray']['F1']:.4f}",
+                             cell["voting"]["pieces"], f"{cell['voting']['F1']:.4f}",
+                             f"{100 * fewer:.0f} %"])
+                print(name, label, json.dumps(results[f"{name}/{label}"]), file=sys.stderr)
+    (out / "fragmentation.json").write_text(json.dumps(results, indent=2, sort_keys=True))
+    print("Visible pieces (chained, no angle splits) and F1 @1.5 px; camera '_b' is "
+          "--dir -1,1.6,0.8:\n")
+    print(table(["model", "silhouettes", "ray pieces", "ray F1", "voting pieces",
+                 "voting F1", "voting fewer"], rows))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", default=",".join(UP))
     ap.add_argument("--no-freestyle", action="store_true")
+    ap.add_argument("--fragmentation", action="store_true",
+                    help="only the ray-vs-voting fragmentation table")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out"))
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
+    if a.fragmentation:
+        return fragmentation(out, env)
     styles = {}
     tmp = Path(tempfile.mkdtemp())
     for algo in ALGOS:

@@ -114,3 +114,29 @@ def test_curvature_on_part_of_the_mesh_is_exact_there():
     for a, b in zip(whole, part):
         np.testing.assert_array_equal(a[wanted], b[wanted])
         assert np.isnan(b[~wanted]).all()
+
+
+def _smooth_circle(manager, vis):
+    from conftest import svg_paths
+    sphere = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))], (0, -5, 0),
+                        (0, 0, 0), size=(400, 400))
+    st = default_style()
+    st = check_style(replace(st, pipeline=dict(st.pipeline, contours=(
+        Choice("smooth_silhouette"),), visibility=(Choice(vis),))), manager.registry)
+    paths = svg_paths(render_frame(sphere, st, manager).text)
+    pts = np.vstack([p for _, p, _ in paths])
+    radius = np.linalg.norm(pts - [200, 200], axis=1)
+    drawn = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for _, p, _ in paths)
+    return paths, drawn / (2 * math.pi * radius.mean()), radius.std()
+
+
+def test_smooth_silhouette_is_drawn_and_voting_keeps_it_whole(manager):
+    """The smooth silhouette lies on the front surface just inside the outline, so it is
+    not held to the depth-step test of face-normal silhouettes (it used to be dropped).
+    Near the outline the mesh itself covers parts of it from a single ray (Hertzmann and
+    Zorin's problem); voting's samples around the curve keep it whole -- the ribbons
+    paper's claim of fewer, longer pieces (Fig. 3 e/f)."""
+    ray_paths, ray_frac, _ = _smooth_circle(manager, "ray")
+    vote_paths, vote_frac, vote_std = _smooth_circle(manager, "voting")
+    assert vote_frac > 0.97 and len(vote_paths) <= 2 and vote_std < 0.5
+    assert 0.6 < ray_frac < vote_frac and len(ray_paths) > 3 * len(vote_paths)

@@ -56,8 +56,9 @@ def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
         active, face, t = active[hit], face[hit], t[hit]
         hit_edge.append(active)
         hit_face.append(face)
-        # go on from just past this hit, towards the same end
-        orig[active] += np.minimum(t + 1e-6, 1.0)[:, None] * (goal[active] - orig[active])
+        # go on from just past this hit (1e-4 of the rest of the edge: a ray grazing a
+        # neighbour would otherwise creep along it), towards the same end
+        orig[active] += np.minimum(t + 1e-4, 1.0)[:, None] * (goal[active] - orig[active])
     e = np.concatenate(hit_edge) if hit_edge else np.zeros(0, np.int64)
     h = np.concatenate(hit_face) if hit_face else np.zeros(0, np.int64)
     if len(e) == 0:
