@@ -250,6 +250,15 @@ class _ToAst(Transformer):
         return A.TagSet(self.L(*items), tuple(i.value for i in items),
                         tuple(_loc(self.file, i) for i in items))
 
+    def paren(self, e):
+        # parentheses add a level, so "((((x))))" is held to the same limit
+        depth = self.depth.get(id(e), 0) + 1
+        if depth > MAX_EXPR_DEPTH:
+            raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
+                                   e.loc)
+        self.depth[id(e)] = depth
+        return e
+
     def neg(self, x):
         return self.D(A.Unary(self.L(x), "-", x), x)
 
@@ -402,28 +411,6 @@ def gc_paused():
             gc.enable()
 
 
-#: What the nesting pre-check looks at: strings and comments (skipped whole) and parens.
-_NESTING = re.compile(r'"(?:[^"\\\n]|\\.)*"?|//[^\n]*|[()]')
-
-
-def _check_nesting(text: str, file: str) -> None:
-    """Refuse parentheses nested deeper than MAX_EXPR_DEPTH, before parsing (one regex
-    scan: a character loop in Python costs more than the rest of checking)."""
-    depth = 0
-    for m in _NESTING.finditer(text):
-        ch = m.group()
-        if ch == "(":
-            depth += 1
-            if depth > MAX_EXPR_DEPTH:
-                pos = m.start()
-                line = text.count("\n", 0, pos) + 1
-                col = pos - (text.rfind("\n", 0, pos) + 1) + 1
-                raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
-                                       A.Loc(file, line, col, line, col + 1))
-        elif ch == ")":
-            depth = max(0, depth - 1)
-
-
 def parse(text: str, file: str = "<style>", parser: Lark | None = None) -> A.StyleFile:
     """Parse style text into the AST; raise StyleSyntaxError with a location on error.
 
@@ -431,7 +418,6 @@ def parse(text: str, file: str = "<style>", parser: Lark | None = None) -> A.Sty
     if len(text.encode("utf-8", errors="replace")) > MAX_FILE_BYTES:
         raise StyleSyntaxError(f"style file is larger than {MAX_FILE_BYTES // 1024} KiB",
                                A.Loc(file, 1, 1, 1, 1))
-    _check_nesting(text, file)
     parser = parser or get_parser()
     with _LOCK, gc_paused():  # one builder, so one parse at a time
         _BUILDER.file, _BUILDER.depth = file, {}
