@@ -42,8 +42,9 @@ def _generate(ctx, choices) -> list:
     together = [i for i, a in enumerate(algos) if a.concurrent]
     if min(len(together), workers()) < 2:
         together = []
+    alone = set(range(len(algos))) - set(together)
     for i, (a, c) in enumerate(zip(algos, choices)):
-        if i not in together:
+        if i in alone:
             parts[i] = a.fn(ctx, None, **c.params)
     if together:
         ctx.scene.geometry_key()  # the combined mesh, built before the threads share it

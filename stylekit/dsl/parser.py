@@ -207,12 +207,14 @@ class _ToAst(Transformer):
     def D(self, node, *kids):
         """Record ``node``'s expression depth; refuse nesting past MAX_EXPR_DEPTH here,
         since the checker and evaluator recurse over expressions."""
-        depth = self.depth
-        d = 1 + max([depth.get(id(k), 0) for k in kids], default=0)
+        return self._at_depth(node, 1 + max([self.depth.get(id(k), 0) for k in kids],
+                                            default=0))
+
+    def _at_depth(self, node, d):
         if d > MAX_EXPR_DEPTH:
             raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
                                    node.loc)
-        depth[id(node)] = d
+        self.depth[id(node)] = d
         return node
 
     # expressions
@@ -252,12 +254,7 @@ class _ToAst(Transformer):
 
     def paren(self, e):
         # parentheses add a level, so "((((x))))" is held to the same limit
-        depth = self.depth.get(id(e), 0) + 1
-        if depth > MAX_EXPR_DEPTH:
-            raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} levels",
-                                   e.loc)
-        self.depth[id(e)] = depth
-        return e
+        return self._at_depth(e, self.depth.get(id(e), 0) + 1)
 
     def neg(self, x):
         return self.D(A.Unary(self.L(x), "-", x), x)

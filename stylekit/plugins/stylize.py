@@ -13,6 +13,7 @@ from stylekit.curves import KINDS, kind_bit
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.registry import Algorithm, Param
+from stylekit.topology import face_normals
 
 
 def _lowest_bit_index(mask: np.ndarray) -> np.ndarray:
@@ -141,7 +142,6 @@ def _normal_angle(ctx, curves, screen, cid) -> np.ndarray:
     face = curves.attrs.get("face", np.full(n, -1))
     ok = (face >= 0) & np.all(np.isfinite(curves.points), axis=1)
     if ok.any():
-        from stylekit.topology import face_normals
         p = curves.points[ok]
         step = 1e-3 * np.linalg.norm(p - ctx.scene.camera.eye_array, axis=1)[:, None]
         tip, _ = ctx.scene.camera.project(p + step * face_normals(ctx.scene)[face[ok]])
