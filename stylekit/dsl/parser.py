@@ -3,6 +3,9 @@
 The grammar (``style.lark`` beside this file, also ``grammar/style.lark`` in the repo) is
 built once per process with ``parser="lalr"``; the AST is built by the parser itself
 (lark's inline ``transformer=``, no intermediate tree), with locations taken from tokens.
+An expression is one flat run of operands and operators in the grammar; the builder
+groups it by precedence (:data:`INFIX`, :data:`PREFIX`), which saves the parser a chain
+of ten unit reductions per operand.
 When lark-cython is installed (a declared dependency) it runs the LALR loop in C; pure
 lark gives the same AST, only slower.  A syntax error is a
 :class:`~stylekit.errors.StyleSyntaxError` whose label comes from
@@ -13,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import gc
+import operator
 import re
 import threading
 from pathlib import Path
@@ -20,6 +24,8 @@ from pathlib import Path
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.grammar import Rule
+from lark.parse_tree_builder import (ChildFilterLALR, ChildFilterLALR_NoPlaceholders,
+                                     ExpandSingleChild)
 
 try:  # the C LALR loop; optional at import so a broken wheel only costs speed
     import lark_cython
@@ -57,6 +63,16 @@ SYNTAX_EXAMPLES = [
     ("strings need double quotes", ["style 'ink'", "style ink"]),
 ]
 
+
+#: Binding power of each infix operator token and of its right operand (tighter binds
+#: higher; a right operand bound one lower than its operator makes it right-associative).
+COMPARISON = 4
+INFIX = {"OR": (1, 1), "AND": (2, 2), "COMP": (COMPARISON, COMPARISON),
+         "IN": (COMPARISON, COMPARISON), "ADD": (5, 5), "MUL": (6, 6), "POW": (8, 7)}
+#: Prefix operators: the binding power of their operand.  ``not`` takes a comparison
+#: (``not a < b`` is ``not (a < b)``), unary minus only a power (``-a^2`` is ``-(a^2)``).
+#: A prefix cannot stand where a tighter operand is expected (``a < not b``).
+PREFIX = {"NOT": 3, "NEG": 7}
 
 #: Token classes the parser may hand out (lark's, and lark-cython's, which is no str).
 TOKEN_TYPES = (Token,) + ((lark_cython.Token,) if lark_cython is not None else ())
@@ -100,8 +116,9 @@ class _FastRule(Rule):
 def _tune(parser: Lark) -> None:
     """Speed up the built parser's inner loop without changing what it accepts: rules
     become :class:`_FastRule`, rule names plain ``str`` (the goto table is keyed by str;
-    lark's Token is a str subclass whose ``__eq__`` is Python).  If lark's internals are
-    not what this expects, nothing is touched."""
+    lark's Token is a str subclass whose ``__eq__`` is Python), and each rule's chain of
+    lark wrappers becomes one function (:func:`_fuse`).  If lark's internals are not what
+    this expects, nothing is touched."""
     inner = getattr(getattr(parser, "parser", None), "parser", None)
     table = getattr(inner, "_parse_table", None) or getattr(inner, "parse_table", None)
     callbacks = getattr(getattr(inner, "parser_conf", None), "callbacks", None)
@@ -112,7 +129,10 @@ def _tune(parser: Lark) -> None:
     if not all(type(r) is Rule for r in rules.values()) or \
             not all(isinstance(k, (Rule, str)) for k in callbacks):
         return
+    fused = {rule: _fuse(cb) for rule, cb in callbacks.items()}
     entries = list(callbacks.items())
+    if all(f is not None for f in fused.values()):
+        entries = list(fused.items())
     for r in rules.values():
         r.origin.name = str(r.origin.name)
         r.__class__ = _FastRule
@@ -120,8 +140,79 @@ def _tune(parser: Lark) -> None:
     callbacks.update(entries)
 
 
+class _Run(list):
+    """The children of an inlined helper rule (lark's ``x*`` and ``x+`` expansions): a
+    list, which a fused parent splices in directly, that also answers ``.children`` like
+    the Tree lark would have built."""
+
+    __slots__ = ()
+
+    @property
+    def children(self):
+        return self
+
+
+def _fuse(callback):
+    """One function doing what lark's wrappers around a rule's callback do (drop filtered
+    tokens, splice in helper rules, add ``None`` for missing ``[optional]`` parts, return a
+    lone child of a ``?rule``, then call the builder method), or None when the wrappers
+    are not the known ones.  Four Python calls per reduction become two."""
+    f, include, tail, expand1 = callback, None, 0, False
+    if type(f) is ChildFilterLALR:
+        include, tail, f = tuple(f.to_include), f.append_none, f.node_builder
+    elif type(f) is ChildFilterLALR_NoPlaceholders:
+        include, f = tuple((i, x, 0) for i, x in f.to_include), f.node_builder
+    if type(f) is ExpandSingleChild:
+        expand1, f = True, f.node_builder
+    if isinstance(f, functools.partial) and getattr(f.func, "__name__", "") == "default_callback":
+        if not str(f.args[0]).startswith("_"):
+            return callback if expand1 and include is None else None  # a ?rule: one child
+        target = _Run
+    elif getattr(f, "__self__", None) is _BUILDER and hasattr(f.__func__, "raw"):
+        target = functools.partial(f.__func__.raw, _BUILDER)
+    else:
+        return None
+    if include is None:
+        picks = None
+    elif not include and tail == 0:
+        picks = lambda ch: ()  # noqa: E731
+    elif tail == 0 and not any(x or n for _, x, n in include):
+        picks = operator.itemgetter(*[i for i, _, _ in include])
+        if len(include) == 1:
+            single = picks
+            picks = lambda ch: (single(ch),)  # noqa: E731
+    else:
+        picks = functools.partial(_filter, include, tail)
+
+    if target is _Run:
+        return _Run if picks is None else lambda ch: _Run(picks(ch))
+    if expand1:
+        def call(ch):
+            kids = ch if picks is None else picks(ch)
+            return kids[0] if len(kids) == 1 else target(*kids)
+        return call
+    return (lambda ch: target(*ch)) if picks is None else lambda ch: target(*picks(ch))
+
+
+def _filter(include, tail, children):
+    out = []
+    for i, expand, nones in include:
+        if nones:
+            out += [None] * nones
+        if expand:
+            out += children[i]
+        else:
+            out.append(children[i])
+    if tail:
+        out += [None] * tail
+    return out
+
+
+_new_tuple = tuple.__new__  # builds a Loc in C; the named tuple's __new__ is Python
+
+
 def _loc(file, tok) -> A.Loc:
-    return A.Loc(file, tok.line, tok.column, tok.end_line, tok.end_column)
+    return _new_tuple(A.Loc, (file, tok.line, tok.column, tok.end_line, tok.end_column))
 
 
 def _span(file, *items) -> A.Loc:
@@ -179,10 +270,13 @@ def parse_color(text: str):
 
 def _inline(cls):
     """Give every rule method its children as arguments, once at class creation: lark's
-    ``v_args(inline=True)`` builds a wrapper on every call, a third of the parse time."""
+    ``v_args(inline=True)`` builds a wrapper on every call, a third of the parse time.
+    The unwrapped method stays reachable as ``.raw`` for :func:`_fuse`."""
     for name, fn in list(vars(cls).items()):
         if callable(fn) and not name.startswith("_") and not name.isupper():  # L, J, D: helpers
-            setattr(cls, name, (lambda f: lambda self, children: f(self, *children))(fn))
+            wrapped = (lambda f: lambda self, children: f(self, *children))(fn)
+            wrapped.raw = fn
+            setattr(cls, name, wrapped)
     return cls
 
 
@@ -200,15 +294,28 @@ class _ToAst(Transformer):
 
     def J(self, a, b) -> A.Loc:
         """From the start of ``a`` to the end of ``b`` (nodes or tokens): the hot path."""
-        a = a.loc if isinstance(a, A.Node) else _loc(self.file, a)
-        b = b.loc if isinstance(b, A.Node) else _loc(self.file, b)
-        return A.Loc(self.file, a.line, a.col, b.end_line, b.end_col)
+        if isinstance(a, A.Node):
+            a = a.loc
+            line, col = a[1], a[2]
+        else:
+            line, col = a.line, a.column
+        if isinstance(b, A.Node):
+            b = b.loc
+            end_line, end_col = b[3], b[4]
+        else:
+            end_line, end_col = b.end_line, b.end_column
+        return _new_tuple(A.Loc, (self.file, line, col, end_line, end_col))
 
     def D(self, node, *kids):
         """Record ``node``'s expression depth; refuse nesting past MAX_EXPR_DEPTH here,
         since the checker and evaluator recurse over expressions."""
-        return self._at_depth(node, 1 + max([self.depth.get(id(k), 0) for k in kids],
-                                            default=0))
+        get = self.depth.get
+        d = 0
+        for k in kids:
+            dk = get(id(k), 0)
+            if dk > d:
+                d = dk
+        return self._at_depth(node, d + 1)
 
     def _at_depth(self, node, d):
         if d > MAX_EXPR_DEPTH:
@@ -245,7 +352,8 @@ class _ToAst(Transformer):
 
     def call(self, fn, *args):
         args = tuple(a for a in args if a is not None)
-        return self.D(A.Call(self.L(fn, *args), fn.value, args, _loc(self.file, fn)), *args)
+        return self.D(A.Call(self.J(fn, args[-1] if args else fn), fn.value, args,
+                             _loc(self.file, fn)), *args)
 
     def set(self, *items):
         items = [i for i in items if i is not None]
@@ -256,29 +364,47 @@ class _ToAst(Transformer):
         # parentheses add a level, so "((((x))))" is held to the same limit
         return self._at_depth(e, self.depth.get(id(e), 0) + 1)
 
-    def neg(self, x):
-        return self.D(A.Unary(self.L(x), "-", x), x)
+    def expr(self, *items):
+        """A flat run of operands and operator tokens -> one expression tree, grouped by
+        :data:`INFIX` and :data:`PREFIX` (precedence climbing)."""
+        pos = [0]
 
-    def not_(self, x):
-        return self.D(A.Unary(self.L(x), "not", x), x)
+        def operand(min_bp, level):
+            if level > MAX_EXPR_DEPTH:  # before Python's own recursion limit
+                raise StyleSyntaxError(f"expression nests deeper than {MAX_EXPR_DEPTH} "
+                                       f"levels", _item_loc(self.file, items[pos[0]]))
+            it = items[pos[0]]
+            pos[0] += 1
+            if isinstance(it, A.Node):
+                return it
+            bp = PREFIX[it.type]
+            if bp < min_bp:  # e.g. "a < not b": the grammar of old did not allow it
+                raise StyleSyntaxError(f"'{it}' cannot stand here; put the expression after "
+                                       f"it in parentheses", _loc(self.file, it))
+            x = climb(bp, level + 1)
+            return self.D(A.Unary(x.loc, it.value, x), x)
 
-    def binary(self, a, op, b):
-        return self.D(A.Binary(self.J(a, b), op.value, a, b), a, b)
+        def climb(min_bp, level):
+            left = operand(min_bp, level)
+            while pos[0] < len(items):
+                op = items[pos[0]]
+                bp, right_bp = INFIX[op.type]
+                if bp <= min_bp:
+                    break
+                pos[0] += 1
+                right = climb(right_bp, level + 1)
+                if op.type == "IN" and not isinstance(right, A.TagSet):
+                    raise StyleSyntaxError("'in' needs a set of names in braces, e.g. "
+                                           "kind in {silhouette, crease}", right.loc)
+                left = self.D(A.Binary(self.J(left, right), op.value, left, right),
+                              left, right)
+                if bp == COMPARISON and pos[0] < len(items) and \
+                        INFIX[items[pos[0]].type][0] == COMPARISON:
+                    raise StyleSyntaxError("comparisons do not chain; join them with 'and'",
+                                           _loc(self.file, items[pos[0]]))
+            return left
 
-    def pow(self, a, b):
-        return self.D(A.Binary(self.J(a, b), "^", a, b), a, b)
-
-    def compare(self, a, op, b):
-        return self.D(A.Binary(self.J(a, b), op.value, a, b), a, b)
-
-    def member(self, a, s):
-        return self.D(A.Binary(self.L(a, s), "in", a, s), a)
-
-    def and_(self, a, b):
-        return self.D(A.Binary(self.J(a, b), "and", a, b), a, b)
-
-    def or_(self, a, b):
-        return self.D(A.Binary(self.J(a, b), "or", a, b), a, b)
+        return climb(0, 0)
 
     def cond(self, test, then, other):
         return self.D(A.Cond(self.L(test, other), test, then, other), test, then, other)
@@ -497,7 +623,7 @@ _TERMINALS = {"LBRACE": "'{'", "RBRACE": "'}'", "LPAR": "'('", "RPAR": "')'", "C
               "NUMBER": "a number", "STRING": "a \"string\"", "COLOR": "a #colour",
               "PROP": "a property (color, width, opacity, cap, join, dash)",
               "SIDE": "inside/outside/both", "UNIT": "a unit", "COMP": "a comparison",
-              "ADD": "'+'/'-'", "MUL": "'*'/'/'", "MINUS": "'-'", "CIRCUMFLEX": "'^'",
+              "ADD": "'+'/'-'", "MUL": "'*'/'/'", "NEG": "'-'", "POW": "'^'",
               "$END": "the end of the file"}
 
 

@@ -106,3 +106,33 @@ def test_cython_and_pure_lark_parsers_agree():
                 parse(snippet, "e.style", p)
             msgs.append(str(e.value))
         assert msgs[0] == msgs[1]
+
+
+@pytest.mark.parametrize("text, value", [
+    ("2 ^ 3 ^ 2", 512.0), ("-2 ^ 2", -4.0), ("2 ^ -1", 0.5), ("1 - 2 - 3", -4.0),
+    ("8 / 4 / 2", 1.0), ("1 + 2 * 3 ^ 2", 19.0), ("(1 + 2) * 3", 9.0), ("- - 3", 3.0),
+    ("if 1 < 2 then 10 else 20 + 1", 10.0), ("if 1 > 2 then 10 else 20 + 1", 21.0),
+    ("not 1 < 2 or 3 > 2", 1.0), ("not (1 < 2 or 3 > 2)", 0.0), ("1 < 2 and not 2 < 1", 1.0),
+    ("1 + 2 < 2 * 2", 1.0), ("- 1 < 0", 1.0),
+])
+def test_operators_group_by_precedence(text, value):
+    """The flat operator run is grouped by precedence in the AST builder: the values
+    are what the README's precedence list says."""
+    import numpy as np
+
+    from stylekit.dsl.evaluate import Env, evaluate
+    expr = parse(f"param p = {text}", "p.style").params[0].default
+    assert float(np.asarray(evaluate(expr, Env()), float)) == value
+
+
+@pytest.mark.parametrize("text, message, at", [
+    ("0.2 < u < 0.8", "comparisons do not chain", "< 0.8"),
+    ("u < not v", "'not' cannot stand here", "not"),
+    ("u in 3", "'in' needs a set of names", "3"),
+    ("kind in {silhouette} + 1", "'in' needs a set of names", "silhouette"),
+])
+def test_operator_misuse_is_located(text, message, at):
+    head = "layer a { select "
+    with pytest.raises(StyleSyntaxError, match=message) as e:
+        parse(f"{head}{text} }}\n", "op.style")
+    assert (e.value.loc.line, e.value.loc.col) == (1, len(head) + text.index(at) + 1)
