@@ -33,7 +33,7 @@ from vs_freestyle import HARNESS, ORACLE, SIZE, run, score  # noqa: E402
 ALGOS = ("ray", "voting", "exact")
 DIRS = (None, "-1,1.6,0.8")
 STYLE = ('style "fidelity-{algo}"\npipeline {{\n  contours: silhouette, crease, border, '
-         'intersection\n  visibility: {algo}\n}}\nlayer ink {{ stroke width 1.5px }}\n')
+         'intersection\n  visibility: {algo}\n}}\nlayer ink {{ stroke width 1px }}\n')
 
 
 def measure(ref, svg, tag):
@@ -49,7 +49,7 @@ def measure(ref, svg, tag):
 
 FRAG_MODELS = ("elephant.off", "bunny00.off", "knot2.off")
 FRAG_STYLE = ('style "frag"\npipeline {{\n  contours: {contours}\n  visibility: {algo}\n'
-              '  chaining: chain(split_angle = 0deg)\n}}\nlayer ink {{ stroke width 1.5px }}\n')
+              '  chaining: chain(split_angle = 0deg)\n}}\nlayer ink {{ stroke width 1px }}\n')
 FRAG_CONTOURS = {"face-normal": "silhouette, crease, border, intersection",
                  "smooth": "smooth_silhouette"}
 

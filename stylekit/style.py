@@ -36,7 +36,7 @@ class Stroke:
     """
 
     color: str = "#000000"
-    width: float = 1.5
+    width: float = 1.0
     opacity: float = 1.0
     linecap: str = "round"
     linejoin: str = "round"
@@ -78,11 +78,11 @@ class Style:
 
 def default_style() -> Style:
     """Visible silhouettes, creases (Blender's 134 degree crease angle), borders and
-    surface intersections, drawn in black at 1.5 px."""
+    surface intersections, drawn in black at 1 px."""
     return Style(
         name="default",
         description="visible silhouettes, creases, borders and intersections in black, "
-                    "1.5 px",
+                    "1 px",
         pipeline={
             "contours": (Choice("silhouette"), Choice("crease"), Choice("border"),
                          Choice("intersection")),
@@ -92,7 +92,7 @@ def default_style() -> Style:
             "emit": (Choice("svg"),),
         },
         layers=(Layer("ink", ("silhouette", "crease", "border", "intersection"),
-                      Stroke("#000000", 1.5)),),
+                      Stroke("#000000", 1.0)),),
     )
 
 

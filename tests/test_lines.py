@@ -139,4 +139,4 @@ def test_svg_layers_and_tags(manager):
     assert '<g ' in text and 'id="layer-ink"' in text
     assert 'inkscape:groupmode="layer"' in text and 'inkscape:label="ink"' in text
     assert text.count("<path") == text.count("data-kind=")
-    assert "stroke-width=\"1.5\"" in text and "/tmp" not in text and "20" + "26" not in text
+    assert "stroke-width=\"1\"" in text and "/tmp" not in text and "20" + "26" not in text
