@@ -131,3 +131,39 @@ def point_barycentric(vertices: np.ndarray, faces: np.ndarray, face: np.ndarray,
     den = np.where(den != 0, den, 1.0)
     w1, w2 = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
     return np.stack([1 - w1 - w2, w1, w2], axis=1)
+
+
+def within_rings(scene, f: np.ndarray, h: np.ndarray, rings: int) -> np.ndarray:
+    """(M,) bool: is face ``h[i]`` within ``rings`` rings of face ``f[i]`` (ring 1: the
+    faces sharing a vertex with it; ring k+1: those sharing a vertex with ring k)?"""
+    out = f == h
+    if rings <= 0 or len(f) == 0:
+        return out
+    F = scene.faces
+    if rings == 1:
+        return out | (F[h][:, :, None] == F[f][:, None, :]).any(axis=(1, 2))
+    keys = _vertex_reach_keys(scene, rings - 1)
+    nv = len(scene.vertices)
+    for a in range(3):
+        for b in range(3):
+            k = F[h, a].astype(np.int64) * nv + F[f, b]
+            pos = np.minimum(np.searchsorted(keys, k), len(keys) - 1)
+            out |= keys[pos] == k
+    return out
+
+
+def _vertex_reach_keys(scene, hops: int) -> np.ndarray:
+    """Sorted u * V + w for vertex pairs at most ``hops`` edges apart (cached)."""
+    def build():
+        import scipy.sparse as sp
+        nv = len(scene.vertices)
+        e = edges(scene).vertices
+        adj = sp.coo_matrix((np.ones(2 * len(e) + nv, bool),
+                             (np.r_[e[:, 0], e[:, 1], np.arange(nv)],
+                              np.r_[e[:, 1], e[:, 0], np.arange(nv)])), shape=(nv, nv)).tocsr()
+        reach = adj
+        for _ in range(hops - 1):
+            reach = (reach @ adj).astype(bool)
+        reach = reach.tocoo()
+        return np.sort(reach.row.astype(np.int64) * nv + reach.col)
+    return scene.cached(f"vertex_reach_{hops}", build)

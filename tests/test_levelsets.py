@@ -140,3 +140,33 @@ def test_smooth_silhouette_is_drawn_and_voting_keeps_it_whole(manager):
     vote_paths, vote_frac, vote_std = _smooth_circle(manager, "voting")
     assert vote_frac > 0.97 and len(vote_paths) <= 2 and vote_std < 0.5
     assert 0.6 < ray_frac < vote_frac and len(ray_paths) > 3 * len(vote_paths)
+
+
+def _coarse_sphere_outline(manager, vis, blocker=False):
+    from conftest import svg_paths
+    meshes = [("s", trimesh.creation.icosphere(subdivisions=2))]
+    if blocker:  # a plate in front of the sphere's left half
+        plate = trimesh.creation.box((1.4, 0.05, 3.0))
+        plate.apply_translation((-0.8, -1.6, 0))
+        meshes.append(("plate", plate))
+    scene = make_scene(meshes, (0, -5, 0), (0, 0, 0), size=(400, 400))
+    st = default_style()
+    st = check_style(replace(st, pipeline=dict(st.pipeline, contours=(
+        Choice("smooth_silhouette"),), visibility=(Choice(*vis),))), manager.registry)
+    res = render_frame(scene, st, manager)
+    paths = [p for p in svg_paths(res.text)]
+    return scene, paths
+
+
+def test_voting_does_not_let_a_coarse_mesh_hide_its_own_smooth_silhouette(manager):
+    """On a coarse mesh the smooth silhouette runs over faces that the next facet in
+    front covers; voting counts samples hidden only by faces within ``smooth_rings``
+    rings of the curve's own face as seen (the facets, not an occluder), so the outline
+    is one piece.  A real occluder still hides it."""
+    _, plain = _coarse_sphere_outline(manager, ("voting", {"smooth_rings": 0}))
+    _, rings = _coarse_sphere_outline(manager, ("voting", {}))
+    assert len(plain) > 4 * len(rings) and len(rings) <= 2
+    scene, hidden = _coarse_sphere_outline(manager, ("voting", {}), blocker=True)
+    pts = np.vstack([p for _, p, _ in hidden])
+    plate_x = scene.camera.project(np.array([[-0.1, -1.6, 0.0]]))[0][0, 0]
+    assert len(pts) and pts[:, 0].min() > plate_x - 1.0  # nothing drawn behind the plate

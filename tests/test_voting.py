@@ -102,3 +102,19 @@ def test_crossings_match_shapely_on_random_curves():
         want[np.unique(a[i[~near & (i != j)]]) + 1] = True
         assert want.sum() > 100
         np.testing.assert_array_equal(_crossings(c), want)
+
+
+def test_within_rings_matches_a_breadth_first_search():
+    from stylekit.topology import within_rings
+    mesh = trimesh.creation.icosphere(subdivisions=2)
+    scene = make_scene([("s", mesh)], (0, -5, 0), (0, 0, 0))
+    F = scene.faces
+    rng = np.random.default_rng(1)
+    f = rng.integers(0, len(F), 400)
+    h = rng.integers(0, len(F), 400)
+    h[:200] = (f[:200] + rng.integers(0, 4, 200)) % len(F)  # some near pairs too
+    touch = (F[:, None, :, None] == F[None, :, None, :]).any(axis=(2, 3))  # share a vertex
+    ring = np.eye(len(F), dtype=bool)
+    for k in range(1, 4):
+        ring = ring | (ring.astype(int) @ touch.astype(int) > 0)
+        np.testing.assert_array_equal(within_rings(scene, f, h, k), ring[f, h])

@@ -23,6 +23,7 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
+from stylekit.parallel import can_fork, in_children
 from stylekit.registry import Algorithm, Param
 from stylekit.topology import edges, face_edges, face_normals, face_normals_raw, vertex_normals
 
@@ -121,7 +122,8 @@ def stylekit_register_algorithms():
                   "exceeds this (per world unit, scaled by distance); raise it to thin out"),
         ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
            "positive derivative along the view, on front-facing surface; principal "
-           "curvatures from pymeshlab.", _ATTRS),  # pymeshlab: never beside threads
+           "curvatures from pymeshlab.", _ATTRS,
+           concurrent=can_fork),  # else pymeshlab runs here, never beside threads
         Algorithm("contours", "shadow_boundary", shadow_boundary, (),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
                   "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True),
@@ -151,27 +153,17 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
         key += "-" + hashlib.blake2b(np.packbits(wanted).tobytes(), digest_size=8).hexdigest()
 
     def build():
-        import pymeshlab  # imported only for suggestive contours
-
         # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
         if len(faces) == 0:
             nan = np.full(len(scene.vertices), np.nan)
             return nan, nan, np.full((len(nan), 3), np.nan), np.full((len(nan), 3), np.nan)
         used, local = np.unique(faces, return_inverse=True)
         verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
-
-        def fit(name):
-            ms = pymeshlab.MeshSet()
-            ms.add_mesh(pymeshlab.Mesh(vertex_matrix=verts, face_matrix=tris))
-            ms.compute_curvature_principal_directions_per_vertex(curvcolormethod=name)
-            m = ms.current_mesh()
-            return (m.vertex_scalar_array().copy(),
-                    m.vertex_curvature_principal_dir1_matrix().copy(),
-                    m.vertex_curvature_principal_dir2_matrix().copy())
-        # one value per call; not two calls in threads: pymeshlab is not safe beside
-        # other threads (see dispatch._generate)
-        k_max, dir1, dir2 = fit("Max Curvature")
-        k_min = fit("Min Curvature")[0]
+        # one principal value per call, the two calls in two child processes: pymeshlab
+        # is not safe beside this process's threads (see parallel.in_children)
+        (k_max, dir1, dir2), (k_min, _, _) = in_children(
+            [(_fit_curvature, (verts, tris, "Max Curvature")),
+             (_fit_curvature, (verts, tris, "Min Curvature"))])
         out = {"Max Curvature": k_max, "Min Curvature": k_min}
         nv = len(scene.vertices)
 
@@ -184,7 +176,7 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
         # Which value belongs to d1 is not documented: measure the normal curvature along
         # d1 from the one-ring (2 n.(pj - pi) / |pj - pi|^2, weighted by alignment) and
         # give d1 the closer of the two values.
-        kd1 = _curvature_along(scene, d1)
+        kd1 = _curvature_along(scene, d1, wanted)
         swap = np.abs(kd1 - kb) < np.abs(kd1 - ka)
         k1, k2 = np.where(swap, kb, ka), np.where(swap, ka, kb)
         if wanted is not None:  # the margin's fits saw a cut neighbourhood: not exact
@@ -194,14 +186,31 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
     return scene.cached(key, build)
 
 
-def _curvature_along(scene, direction: np.ndarray) -> np.ndarray:
-    """(V,) normal curvature estimated along a tangent direction per vertex."""
+def _fit_curvature(verts, tris, value: str):
+    """pymeshlab's quadric-fitting principal curvature: (V,) the chosen ``value`` and
+    (V, 3) both principal directions (unit)."""
+    import pymeshlab  # imported only for suggestive contours, in the child process
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=verts, face_matrix=tris))
+    ms.compute_curvature_principal_directions_per_vertex(curvcolormethod=value)
+    m = ms.current_mesh()
+    return (m.vertex_scalar_array().copy(), m.vertex_curvature_principal_dir1_matrix().copy(),
+            m.vertex_curvature_principal_dir2_matrix().copy())
+
+
+def _curvature_along(scene, direction: np.ndarray, only: np.ndarray | None = None):
+    """(V,) normal curvature estimated along a tangent direction per vertex (1/world
+    unit); with ``only`` (V,) bool, just at those vertices (0 elsewhere)."""
     et = edges(scene)
     V, n = scene.vertices, vertex_normals(scene)
     num = np.zeros(len(V))
     den = np.zeros(len(V))
     dl = np.maximum(np.linalg.norm(direction, axis=1), 1e-300)
     for i, j in ((et.vertices[:, 0], et.vertices[:, 1]), (et.vertices[:, 1], et.vertices[:, 0])):
+        if only is not None:
+            keep = only[i]
+            i, j = i[keep], j[keep]
         d = V[j] - V[i]
         dd = np.einsum("ij,ij->i", d, d)
         kappa = -2.0 * np.einsum("ij,ij->i", n[i], d) / np.maximum(dd, 1e-300)

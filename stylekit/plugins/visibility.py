@@ -27,11 +27,11 @@ from stylekit.registry import Algorithm, Param
 MAX_SAMPLES_PER_SEGMENT = 8192
 
 
-def drawable(ctx, points, margin):
+def drawable(ctx, points, margin, projected=None):
     """(M,) bool: in front of the near plane and within ``margin`` px of the image;
-    also returns the points' depth (M,)."""
+    also returns the points' depth (M,).  ``projected``: their (screen, depth) if known."""
     cam = ctx.scene.camera
-    screen, depth = cam.project(points)
+    screen, depth = cam.project(points) if projected is None else projected
     near = ctx.tol.near_fraction * max(ctx.scene.bounding_sphere()[1], 1e-12)
     ok = (depth > near) & np.all(np.isfinite(screen), axis=1)
     ok &= (screen[:, 0] > -margin) & (screen[:, 0] < cam.width + margin)
@@ -39,10 +39,15 @@ def drawable(ctx, points, margin):
     return ok, depth
 
 
-def visible_points(ctx, points, own0, own1, tolerance, margin):
-    """(M,) bool: are the world points visible (see the module docstring)?"""
+def visible_points(ctx, points, own0, own1, tolerance, margin, near=None, rings=0,
+                   projected=None):
+    """(M,) bool: are the world points visible (see the module docstring)?
+
+    :param near: (M,) bool, optional: for these points a surface within ``rings`` face
+        rings of ``own0`` does not hide them.
+    :param projected: the points' (screen (M, 2) px, depth (M,)) if already known."""
     cam = ctx.scene.camera
-    ok, _ = drawable(ctx, points, margin)
+    ok, _ = drawable(ctx, points, margin, projected)
     vis = np.zeros(len(points), bool)
     idx = np.flatnonzero(ok)
     if len(idx):
@@ -50,6 +55,12 @@ def visible_points(ctx, points, own0, own1, tolerance, margin):
         face, _ = caster(ctx.scene).first_hit(cam.eye_array, points[idx],
                                               tmax=1.0 - tolerance / cam.focal)
         vis[idx] = (face < 0) | (face == own0[idx]) | (face == own1[idx])
+        if near is not None and rings > 0:
+            ask = np.flatnonzero(~vis[idx] & near[idx])
+            if len(ask):
+                from stylekit.topology import within_rings
+                j = idx[ask]
+                vis[j] = within_rings(ctx.scene, own0[j], face[ask], rings)
     return vis
 
 

@@ -8,6 +8,9 @@ The likelihood is the visible fraction; the probability is ``min(1, likelihood +
 where the likelihood is above zero, else 0.  Curves are split into sections at sharp
 angles; a point is kept when its probability exceeds ``cutoff``, or when the mean over
 its whole section does.  Pure silhouettes must also be a depth step, as in ``ray``.
+A smooth silhouette's sample hidden only by faces within ``smooth_rings`` rings of the
+curve's own face counts as seen: on a coarse mesh the facets next to an interpolated
+silhouette cover it (the paper's "topologically adjacent" samples), no real occluder.
 
 The sample pattern is one fixed low-discrepancy set, the same for every point and frame,
 so results are deterministic and temporally stable.
@@ -92,8 +95,8 @@ def _sections(curves: Curves, split_angle: float) -> np.ndarray:
 
 
 def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
-           split_angle: float, spacing: float, tolerance: float, margin: float, gap: float,
-           probe: float) -> Curves:
+           split_angle: float, spacing: float, smooth_rings: int, tolerance: float,
+           margin: float, gap: float, probe: float) -> Curves:
     """Visibility probabilities from sample votes (see the module docstring)."""
     if curves.n_points == 0:
         return curves
@@ -102,6 +105,8 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     # that are also creases, and only pure silhouettes take the depth-step test
     pieces = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
     pieces.attrs["piece_step"] = needs_depth_step(curves)[curves.curve_of_point()]
+    pieces.attrs["piece_smooth"] = curves.curve_attrs.get(
+        "smooth", np.zeros(curves.n_curves, bool))[curves.curve_of_point()]
     joined = chain(ctx, pieces, split_angle=0.0)
     # a closed curve is opened with its first point repeated, so its closing edge is
     # sampled like the others
@@ -133,7 +138,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
                     np.maximum(tn, 1e-12), [1.0, 0.0])
     face = dense.attrs.get("face", np.full(n, -1))
     face2 = dense.attrs.get("face2", np.full(n, -1))
-    worlds, own0, own1 = [], [], []
+    worlds, screens, depths, own0, own1, near = [], [], [], [], [], []
     for along, du, dv in pat:
         nb = nxt if along >= 0 else prev
         # a segment's own faces are those of its later point (see Curves.resample)
@@ -147,11 +152,15 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
         world = (cam.eye_array + np.outer(x, cam.right) + np.outer(y, cam.true_up) +
                  np.outer(z, cam.forward))
         worlds.append(world)
+        screens.append(s)
+        depths.append(z)
         own0.append(face[seg_end])
         own1.append(face2[seg_end])
+        near.append(dense.attrs["piece_smooth"][seg_end])
     # one batch of samples x points rays, so the ray caster can use every core
     vis = visible_points(ctx, np.concatenate(worlds), np.concatenate(own0),
-                         np.concatenate(own1), tolerance, margin)
+                         np.concatenate(own1), tolerance, margin, np.concatenate(near),
+                         smooth_rings, (np.concatenate(screens), np.concatenate(depths)))
     votes = vis.reshape(len(pat), n).sum(axis=0)
     likelihood = votes / len(pat)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
@@ -181,6 +190,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     out.curve_attrs["closed"] = whole
     out.attrs.pop("inserted", None)
     out.attrs.pop("piece_step", None)
+    out.attrs.pop("piece_smooth", None)
     return out
 
 
@@ -196,6 +206,9 @@ def stylekit_register_algorithms():
             Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
                   "sections split where the curve's interior angle is below this"),
             Param("spacing", "float", 1.0, "px", 0.1, 16.0, "curve sampling resolution"),
+            Param("smooth_rings", "int", 2, "count", 0, 8,
+                  "a smooth silhouette's sample is not hidden by the surface within this "
+                  "many face rings of its own face (the mesh's facets, not a real occluder)"),
             *RAY_RULE_PARAMS,
         ), "Pixar's cylinder voting: per-point visibility probability from samples around "
            "the curve, kept by point or by whole section; smoother, less fragmented lines "
