@@ -141,7 +141,11 @@ def within_rings(scene, f: np.ndarray, h: np.ndarray, rings: int) -> np.ndarray:
         return out
     F = scene.faces
     if rings == 1:
-        return out | (F[h][:, :, None] == F[f][:, None, :]).any(axis=(1, 2))
+        a, b = F[h], F[f]
+        for i in range(3):
+            for j in range(3):
+                out |= a[:, i] == b[:, j]
+        return out
     keys = _vertex_reach_keys(scene, rings - 1)
     nv = len(scene.vertices)
     for a in range(3):

@@ -55,7 +55,7 @@ def visible_points(ctx, points, own0, own1, tolerance, margin, near=None, rings=
         face, _ = caster(ctx.scene).first_hit(cam.eye_array, points[idx],
                                               tmax=1.0 - tolerance / cam.focal)
         vis[idx] = (face < 0) | (face == own0[idx]) | (face == own1[idx])
-        if near is not None and rings > 0:
+        if near is not None and rings > 0 and near.any():
             ask = np.flatnonzero(~vis[idx] & near[idx])
             if len(ask):
                 from stylekit.topology import within_rings

@@ -105,8 +105,8 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     # that are also creases, and only pure silhouettes take the depth-step test
     pieces = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
     pieces.attrs["piece_step"] = needs_depth_step(curves)[curves.curve_of_point()]
-    pieces.attrs["piece_smooth"] = curves.curve_attrs.get(
-        "smooth", np.zeros(curves.n_curves, bool))[curves.curve_of_point()]
+    smooth = curves.curve_attrs.get("smooth", np.zeros(curves.n_curves, bool))
+    pieces.attrs["piece_smooth"] = smooth[curves.curve_of_point()]
     joined = chain(ctx, pieces, split_angle=0.0)
     # a closed curve is opened with its first point repeated, so its closing edge is
     # sampled like the others
@@ -159,8 +159,9 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
         near.append(dense.attrs["piece_smooth"][seg_end])
     # one batch of samples x points rays, so the ray caster can use every core
     vis = visible_points(ctx, np.concatenate(worlds), np.concatenate(own0),
-                         np.concatenate(own1), tolerance, margin, np.concatenate(near),
-                         smooth_rings, (np.concatenate(screens), np.concatenate(depths)))
+                         np.concatenate(own1), tolerance, margin,
+                         np.concatenate(near) if smooth.any() else None, smooth_rings,
+                         (np.concatenate(screens), np.concatenate(depths)))
     votes = vis.reshape(len(pat), n).sum(axis=0)
     likelihood = votes / len(pat)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
