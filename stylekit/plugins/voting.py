@@ -207,7 +207,7 @@ def stylekit_register_algorithms():
             Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
                   "sections split where the curve's interior angle is below this"),
             Param("spacing", "float", 1.0, "px", 0.1, 16.0, "curve sampling resolution"),
-            Param("smooth_rings", "int", 2, "count", 0, 8,
+            Param("smooth_rings", "int", 1, "count", 0, 8,
                   "a smooth silhouette's sample is not hidden by the surface within this "
                   "many face rings of its own face (the mesh's facets, not a real occluder)"),
             *RAY_RULE_PARAMS,
