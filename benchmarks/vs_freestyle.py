@@ -5,7 +5,7 @@ up axis from shared/models/MANIFEST.md, 1024x768); stylekit (default style) and 
 Freestyle harness render it; the oracle's ``reference.py`` makes the ground truth and
 ``score.py`` scores both SVGs at 1.5 px and at 0.5 px on the fine grid
 (``--hires --tol 0.5``).  Scores are given for each tool's own default stroke width
-(stylekit 1.5 px, Freestyle 1 px) and at an equal width (``--stroke-width 1``), which
+(both 1 px now; stylekit's was 1.5 px) and rescored at ``--stroke-width 1``, which
 isolates line geometry from how wide strokes merge when the scorer thins them.
 
 Speed: wall time of the whole ``stylekit render`` process against the whole harness run
@@ -112,7 +112,7 @@ def main():
         fid.append([name, f(s["own"]["F1"]), f(fs["own"]["F1"]), f(s["own"]["hires_F1_0.5"]),
                     f(fs["own"]["hires_F1_0.5"]), f(s["w1"]["F1"]), f(s["w1"]["hires_F1_0.5"]),
                     f(fs["w1"]["hires_F1_0.5"])])
-    print("Line fidelity (oracle F1; stylekit default 1.5 px strokes, Freestyle default 1 px; "
+    print("Line fidelity (oracle F1; both at their default 1 px strokes; "
           "'1 px' columns rescore both at --stroke-width 1):\n")
     print(table(["model", "stylekit F1 @1.5px", "Freestyle F1 @1.5px", "stylekit hires F1 @0.5px",
                  "Freestyle hires F1 @0.5px", "stylekit 1 px F1 @1.5px",

@@ -47,23 +47,31 @@ def in_children(calls) -> list:
     if not can_fork():
         return [fn(*args) for fn, args in calls]
     started, results = [], []
+    collected = 0  # children handed to _collect, which always reaps its child
     try:
         for fn, args in calls:
             started.append(_fork(fn, args))
         for pid, r in started:
+            collected += 1
             results.append(_collect(pid, r))
         return results
     finally:
-        for pid, r in started[len(results) + 1:]:  # after an error: reap the others
+        for pid, r in started[collected:]:  # after an error: reap the others
             os.close(r)  # a child still writing gets EPIPE and exits
             os.waitpid(pid, 0)
 
 
 def _fork(fn, args):
     r, w = os.pipe()
-    with warnings.catch_warnings():  # Python >= 3.12 warns about forking with threads
-        warnings.simplefilter("ignore", DeprecationWarning)
-        pid = os.fork()
+    try:
+        with warnings.catch_warnings():  # Python >= 3.12 warns about forking with threads
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+    except OSError as e:  # e.g. no memory to copy the page tables of a huge process
+        os.close(r)
+        os.close(w)
+        raise ChildProcessError(f"cannot start a worker process ({e}); STYLEKIT_FORK=0 "
+                                f"computes in this process instead") from None
     if pid == 0:  # the child
         code = 0
         try:

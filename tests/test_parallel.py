@@ -72,4 +72,7 @@ def test_child_errors_are_reported():
         pytest.skip("no fork here")
     assert in_children([(divmod, (7, 2)), (max, ((1, 5, 3),))]) == [(3, 1), 5]
     with pytest.raises(ChildProcessError, match="ZeroDivisionError"):
-        in_children([(divmod, (1, 0))])
+        in_children([(divmod, (1, 0)), (max, ((1, 2),))])
+    import os
+    with pytest.raises(ChildProcessError):  # every child was reaped
+        os.waitpid(-1, os.WNOHANG)
