@@ -39,62 +39,101 @@ def _end_nodes(curves: Curves) -> tuple[np.ndarray, np.ndarray]:
     return node[:c].ravel(), node[c:].ravel()
 
 
-def _walk(u: np.ndarray, v: np.ndarray) -> list:
-    """Chains as lists of (curve, reversed) plus a closed flag, in a deterministic order."""
-    n_nodes = int(max(u.max(), v.max())) + 1
-    ends = np.r_[u, v]
+def _walk(u: np.ndarray, v: np.ndarray):
+    """Chains through degree-2 nodes, as arrays: ``members`` (M,) curve at each position,
+    ``rev`` (M,) traversed from its last point, ``lens`` (K,) pieces per chain, ``closed``
+    (K,).  Open chains come first, in the order of their first end by (node, end id),
+    then closed loops by their smallest curve id, each starting at that curve's start.
+
+    A walk state is a curve entered at one of its ends (end x < C: curve x's start,
+    else curve x - C's last point); each state has at most one successor (leave by the
+    other end; at a degree-2 node enter the one other curve there) and one predecessor,
+    so the states form simple paths and cycles, ranked here by pointer jumping (log C
+    numpy rounds instead of a Python loop over the pieces)."""
+    c = len(u)
+    ends = np.r_[u, v].astype(np.int64)
     order = np.argsort(ends, kind="stable")
-    counts = np.bincount(ends, minlength=n_nodes)
-    offs = np.r_[0, np.cumsum(counts)]
-    inc = order.tolist()  # curve-end ids: e < C is curve e's start, else curve e - C's end
-    offs_l, deg = offs.tolist(), counts.tolist()
-    ul, vl = u.tolist(), v.tolist()
-    c = len(ul)
-    used = [False] * c
-    chains = []
+    deg = np.bincount(ends)
+    pos = np.empty(2 * c, np.int64)
+    pos[order] = np.arange(2 * c)
+    first = np.r_[0, np.cumsum(deg)[:-1]]
+    two = np.flatnonzero(deg == 2)
+    partner = np.full(2 * c, -1, np.int64)
+    pa, pb = order[first[two]], order[first[two] + 1]
+    partner[pa], partner[pb] = pb, pa
+    opp = np.r_[np.arange(c, 2 * c), np.arange(c)]  # the same curve's other end
+    nxt = partner[opp]
+    pred = np.full(2 * c, -1, np.int64)
+    has = np.flatnonzero(nxt >= 0)
+    pred[nxt[has]] = has
+    rounds = int(np.ceil(np.log2(2 * c + 1))) + 1
+    top, dist, open_ = _rank(pred, rounds)
+    # open paths: one per pair of mirror paths, from the end met first
+    tails = np.flatnonzero(open_ & (nxt < 0))
+    heads = top[tails]
+    keep = pos[heads] < pos[opp[tails]]
+    heads, tails = heads[keep], tails[keep]
+    by_pos = np.argsort(pos[heads], kind="stable")
+    heads, tails = heads[by_pos], tails[by_pos]
+    # cycles: of the two orientations, the one through the smallest curve's start
+    cyc = np.flatnonzero(~open_)
+    starts = np.zeros(0, np.int64)
+    if len(cyc):
+        low, rep = cyc % c, cyc.copy()
+        lo_full = np.zeros(2 * c, np.int64)
+        rep_full = np.zeros(2 * c, np.int64)
+        step = nxt.copy()
+        for _ in range(rounds):
+            lo_full[cyc], rep_full[cyc] = low, rep
+            low = np.minimum(low, lo_full[step[cyc]])
+            rep = np.minimum(rep, rep_full[step[cyc]])
+            step[cyc] = step[step[cyc]]
+        lo_full[cyc], rep_full[cyc] = low, rep
+        mine = rep_full[cyc] == rep_full[lo_full[cyc]]
+        starts = np.unique(lo_full[cyc[mine]])
+        cut = pred.copy()
+        cut[starts] = -1
+        cut[cyc[~mine]] = -1  # the other orientation: unused
+        sub = np.zeros(2 * c, bool)
+        sub[cyc[mine]] = True
+        ctop, cdist, _ = _rank(np.where(sub, cut, -1), rounds)
+        top = np.where(sub, ctop, top)
+        dist = np.where(sub, cdist, dist)
+    chain_heads = np.r_[heads, starts]
+    chain_of = np.full(2 * c, -1, np.int64)
+    chain_of[chain_heads] = np.arange(len(chain_heads))
+    member_states = np.flatnonzero(chain_of[top] >= 0)
+    member_states = member_states[(open_[member_states]) | np.isin(top[member_states], starts)]
+    k = chain_of[top[member_states]]
+    member_states = member_states[np.lexsort((dist[member_states], k))]
+    lens = np.bincount(chain_of[top[member_states]], minlength=len(chain_heads))
+    closed = np.r_[np.zeros(len(heads), bool), np.ones(len(starts), bool)]
+    return member_states % c, member_states >= c, lens, closed
 
-    def follow(e, rev):
-        # Walk from curve e (entered at its start if not rev) through degree-2 nodes.
-        seq = [(e, rev)]
-        used[e] = True
-        start_node = vl[e] if rev else ul[e]
-        node = ul[e] if rev else vl[e]
-        while deg[node] == 2:
-            exit_end = seq[-1][0] if seq[-1][1] else seq[-1][0] + c
-            a, b = inc[offs_l[node]], inc[offs_l[node] + 1]
-            other = a if b == exit_end else b
-            ce = other % c
-            if used[ce]:
-                break
-            r = other >= c  # entered at its last point: traverse it reversed
-            seq.append((ce, r))
-            used[ce] = True
-            node = ul[ce] if r else vl[ce]
-        return seq, node == start_node
 
-    for node in range(n_nodes):
-        if deg[node] == 2:
-            continue
-        for j in range(offs_l[node], offs_l[node + 1]):
-            end = inc[j]
-            e = end % c
-            if not used[e]:
-                seq, _ = follow(e, end >= c)
-                chains.append((seq, False))
-    for e in range(c):  # what is left is made of closed loops
-        if not used[e]:
-            seq, closed = follow(e, False)
-            chains.append((seq, closed))
-    return chains
+def _rank(pred: np.ndarray, rounds: int):
+    """Pointer jumping along ``pred`` (-1: a head): each state's head, its distance from
+    it, and whether it reached a head at all (False on cycles)."""
+    n = len(pred)
+    top = np.where(pred >= 0, pred, np.arange(n))
+    dist = (pred >= 0).astype(np.int64)
+    jump = pred.copy()
+    for _ in range(rounds):
+        act = np.flatnonzero(jump >= 0)
+        if len(act) == 0:
+            break
+        j = jump[act]
+        dist[act] += dist[j]
+        top[act] = top[j]
+        jump[act] = jump[j]
+    return top, dist, jump < 0
 
 
-def _assemble(curves: Curves, chains: list) -> tuple[np.ndarray, list, list, list]:
+def _assemble(curves: Curves, members: np.ndarray, rev: np.ndarray, lens: np.ndarray,
+              closed: np.ndarray) -> tuple[np.ndarray, list, list, list]:
     """Point indices of every chain (consecutive pieces share their joining point, a closed
     chain does not repeat its first point), chain sizes, first piece, closed flags."""
-    lens = np.fromiter((len(seq) for seq, _ in chains), np.int64, len(chains))
-    members = np.fromiter((e for seq, _ in chains for e, _ in seq), np.int64, lens.sum())
-    rev = np.fromiter((r for seq, _ in chains for _, r in seq), bool, lens.sum())
-    chain_of = np.repeat(np.arange(len(chains)), lens)
+    chain_of = np.repeat(np.arange(len(lens)), lens)
     head = np.zeros(len(members), bool)
     head[np.r_[0, np.cumsum(lens)[:-1]]] = True
     n_pts = np.diff(curves.offsets)[members]
@@ -105,8 +144,8 @@ def _assemble(curves: Curves, chains: list) -> tuple[np.ndarray, list, list, lis
     start = np.repeat(curves.offsets[:-1][members], take)
     last = np.repeat(curves.offsets[1:][members] - 1, take)
     idx = np.where(np.repeat(rev, take), last - k, start + k)
-    sizes = np.bincount(np.repeat(chain_of, take), minlength=len(chains))
-    closed = np.fromiter((c for _, c in chains), bool, len(chains)) & (sizes > 2)
+    sizes = np.bincount(np.repeat(chain_of, take), minlength=len(lens))
+    closed = np.asarray(closed, bool) & (sizes > 2)
     if closed.any():  # the closing point repeats the first: drop it
         ends = np.cumsum(sizes) - 1
         keep = np.ones(len(idx), bool)
@@ -178,12 +217,11 @@ def chain(ctx, curves: Curves, split_angle: float) -> Curves:
     if curves.n_curves == 0:
         return curves
     u, v = _end_nodes(curves)
-    chains = _walk(u, v)
-    idx, sizes, first, closed = _assemble(curves, chains)
+    members, rev, lens, chain_closed = _walk(u, v)
+    idx, sizes, first, closed = _assemble(curves, members, rev, lens, chain_closed)
     out = curves.gather(idx, np.asarray(sizes), np.asarray(first))
     if "nature" in curves.curve_attrs:  # a stroke has every nature of its pieces
-        members = np.fromiter((e for seq, _ in chains for e, _ in seq), np.int64)
-        starts = np.r_[0, np.cumsum([len(seq) for seq, _ in chains])[:-1]].astype(np.int64)
+        starts = np.r_[0, np.cumsum(lens)[:-1]].astype(np.int64)
         out.curve_attrs["nature"] = np.bitwise_or.reduceat(
             curves.curve_attrs["nature"][members], starts).astype(np.int32)
     out.curve_attrs["closed"] = np.asarray(closed, bool)
