@@ -33,16 +33,13 @@ def _generate(ctx, choices) -> list:
     """Every chosen contour generator's curves, in the style's order.
 
     Generators that declare ``concurrent`` run in threads (their time is in Embree and
-    numpy, which release the GIL, or in child processes); the others run first, one by
-    one, with no other thread alive -- pymeshlab corrupts the heap when Python code runs
-    beside it, so suggestive contours run here only where their curvature fit cannot be
-    forked (see parallel.in_children).  Each
+    numpy, which release the GIL); the others run first, one by one, with no other
+    thread alive -- pymeshlab corrupts the heap when Python code runs beside it.  Each
     thread gets its own warnings list, merged in order, so output and messages do not
     depend on timing."""
     algos = [ctx.registry.get("contours", c.name) for c in choices]
     parts: list = [None] * len(choices)
-    together = [i for i, a in enumerate(algos)
-                if (a.concurrent() if callable(a.concurrent) else a.concurrent)]
+    together = [i for i, a in enumerate(algos) if a.concurrent]
     if min(len(together), workers()) < 2:
         together = []
     alone = set(range(len(algos))) - set(together)

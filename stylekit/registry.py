@@ -102,8 +102,7 @@ class Algorithm:
     :param adds: per-point or per-curve attributes it writes (documented in the README).
     :param concurrent: a contour generator that may run in a thread beside the others
         (it only reads the scene and uses ``scene.cached`` for shared data).  Off unless
-        declared, so a third-party generator is never run concurrently by surprise.  A
-        zero-argument callable is asked at each run (e.g. whether work can be forked).
+        declared, so a third-party generator is never run concurrently by surprise.
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     """
 
@@ -113,7 +112,7 @@ class Algorithm:
     params: tuple = ()
     doc: str = ""
     adds: tuple = ()
-    concurrent: bool | Callable = field(default=False, compare=False)
+    concurrent: bool = field(default=False, compare=False)
     source: str = field(default="", compare=False)
 
     def resolve(self, given: dict, where: str) -> dict:

@@ -1,6 +1,5 @@
 """Threads: contour generators and ray batches run side by side without changing a byte
-of the output, and pymeshlab (unsafe beside other threads) runs in child processes or
-alone."""
+of the output, and pymeshlab (unsafe beside other threads) only ever runs alone."""
 from __future__ import annotations
 
 import threading
@@ -33,46 +32,18 @@ def test_threads_change_nothing(manager, monkeypatch):
     assert one.text.count("<path") > 50
 
 
-def _guard_meshset(monkeypatch):
-    """Record, in this process, every pymeshlab.MeshSet made and which contour workers
-    were alive then (idle ray-pool threads sleep on a queue)."""
+def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
     pymeshlab = pytest.importorskip("pymeshlab")
     real = pymeshlab.MeshSet
     seen = []
 
     def guarded(*a, **k):
+        # no contour worker may be alive (idle ray-pool threads sleep on a queue)
         seen.append((threading.current_thread() is threading.main_thread(),
                      [t.name for t in threading.enumerate()
                       if t.name.startswith("stylekit-contours")]))
         return real(*a, **k)
     monkeypatch.setattr(pymeshlab, "MeshSet", guarded)
-    return seen
-
-
-def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
-    """Where it can fork, stylekit fits curvature in child processes (this process never
-    runs pymeshlab, and suggestive contours run beside the other generators); where it
-    cannot, pymeshlab runs here with no contour worker alive.  Same drawing either way."""
-    from stylekit.parallel import can_fork, in_children
-    seen = _guard_meshset(monkeypatch)
-    forked = _render(manager, monkeypatch, 2)
-    if can_fork():
-        assert seen == []  # every fit ran in a child
-    monkeypatch.setenv("STYLEKIT_FORK", "0")
-    assert not can_fork() and in_children([(pow, (2, 5))]) == [32]
-    here = _render(manager, monkeypatch, 2)
-    assert len(seen) >= 2  # the two curvature fits, now in this process
+    _render(manager, monkeypatch, 2)
+    assert len(seen) >= 2  # the two curvature fits of suggestive contours
     assert all(main and not workers for main, workers in seen)
-    assert here.text == forked.text
-
-
-def test_child_errors_are_reported():
-    from stylekit.parallel import can_fork, in_children
-    if not can_fork():
-        pytest.skip("no fork here")
-    assert in_children([(divmod, (7, 2)), (max, ((1, 5, 3),))]) == [(3, 1), 5]
-    with pytest.raises(ChildProcessError, match="ZeroDivisionError"):
-        in_children([(divmod, (1, 0)), (max, ((1, 2),))])
-    import os
-    with pytest.raises(ChildProcessError):  # every child was reaped
-        os.waitpid(-1, os.WNOHANG)

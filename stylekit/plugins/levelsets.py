@@ -23,7 +23,6 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
-from stylekit.parallel import can_fork, in_children
 from stylekit.registry import Algorithm, Param
 from stylekit.topology import edges, face_edges, face_normals, face_normals_raw, vertex_normals
 
@@ -122,8 +121,7 @@ def stylekit_register_algorithms():
                   "exceeds this (per world unit, scaled by distance); raise it to thin out"),
         ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
            "positive derivative along the view, on front-facing surface; principal "
-           "curvatures from pymeshlab.", _ATTRS,
-           concurrent=can_fork),  # else pymeshlab runs here, never beside threads
+           "curvatures from pymeshlab.", _ATTRS),  # pymeshlab: never beside threads
         Algorithm("contours", "shadow_boundary", shadow_boundary, (),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
                   "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True),
@@ -159,11 +157,10 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
             return nan, nan, np.full((len(nan), 3), np.nan), np.full((len(nan), 3), np.nan)
         used, local = np.unique(faces, return_inverse=True)
         verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
-        # one principal value per call, the two calls in two child processes: pymeshlab
-        # is not safe beside this process's threads (see parallel.in_children)
-        (k_max, dir1, dir2), (k_min, _, _) = in_children(
-            [(_fit_curvature, (verts, tris, "Max Curvature")),
-             (_fit_curvature, (verts, tris, "Min Curvature"))])
+        # one value per call; not two calls in threads: pymeshlab is not safe beside
+        # other threads (see dispatch._generate)
+        k_max, dir1, dir2 = _fit_curvature(verts, tris, "Max Curvature")
+        k_min = _fit_curvature(verts, tris, "Min Curvature")[0]
         out = {"Max Curvature": k_max, "Min Curvature": k_min}
         nv = len(scene.vertices)
 
@@ -189,7 +186,7 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
 def _fit_curvature(verts, tris, value: str):
     """pymeshlab's quadric-fitting principal curvature: (V,) the chosen ``value`` and
     (V, 3) both principal directions (unit)."""
-    import pymeshlab  # imported only for suggestive contours, in the child process
+    import pymeshlab  # imported only for suggestive contours
 
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=verts, face_matrix=tris))
