@@ -49,18 +49,21 @@ def visible_points(ctx, points, own0, own1, tolerance, margin, near=None, rings=
     cam = ctx.scene.camera
     ok, _ = drawable(ctx, points, margin, projected)
     vis = np.zeros(len(points), bool)
-    idx = np.flatnonzero(ok)
+    every = bool(ok.all())  # the usual case: no copies of millions of samples
+    idx = np.arange(len(points)) if every else np.flatnonzero(ok)
     if len(idx):
+        def sub(a):
+            return a if every else a[idx]
         # Hits beyond 1 - tolerance/F along the ray are within the tolerance of the point.
-        face, _ = caster(ctx.scene).first_hit(cam.eye_array, points[idx],
+        face, _ = caster(ctx.scene).first_hit(cam.eye_array, sub(points),
                                               tmax=1.0 - tolerance / cam.focal)
-        vis[idx] = (face < 0) | (face == own0[idx]) | (face == own1[idx])
+        seen = (face < 0) | (face == sub(own0)) | (face == sub(own1))
         if near is not None and rings > 0 and near.any():
-            ask = np.flatnonzero(~vis[idx] & near[idx])
+            ask = np.flatnonzero(~seen & sub(near))
             if len(ask):
                 from stylekit.topology import within_rings
-                j = idx[ask]
-                vis[j] = within_rings(ctx.scene, own0[j], face[ask], rings)
+                seen[ask] = within_rings(ctx.scene, own0[idx[ask]], face[ask], rings)
+        vis[idx] = seen
     return vis
 
 

@@ -138,30 +138,33 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
                     np.maximum(tn, 1e-12), [1.0, 0.0])
     face = dense.attrs.get("face", np.full(n, -1))
     face2 = dense.attrs.get("face2", np.full(n, -1))
-    worlds, screens, depths, own0, own1, near = [], [], [], [], [], []
-    for along, du, dv in pat:
+    # one batch of samples x points rays, so the ray caster can use every core; filled
+    # in place, sample by sample (no concatenation of millions of rows)
+    m = len(pat) * n
+    world = np.empty((m, 3))
+    screen = np.empty((m, 2))
+    depth = np.empty(m)
+    own0 = np.empty(m, face.dtype)
+    own1 = np.empty(m, face2.dtype)
+    near = np.empty(m, bool)
+    eye, right, up, fwd = cam.eye_array, cam.right, cam.true_up, cam.forward
+    for k, (along, du, dv) in enumerate(pat):
+        rows = slice(k * n, (k + 1) * n)
         nb = nxt if along >= 0 else prev
         # a segment's own faces are those of its later point (see Curves.resample)
         seg_end = nb if along >= 0 else np.arange(n)
         a = abs(along)
-        s = S + a * (S[nb] - S) + radius * du * perp
-        z = Z + a * (Z[nb] - Z) + radius * dv * Z / F
+        s = screen[rows] = S + a * (S[nb] - S) + radius * du * perp
+        z = depth[rows] = Z + a * (Z[nb] - Z) + radius * dv * Z / F
         # unproject (sx, sy, depth) to world
         x = (s[:, 0] - cam.width / 2) / F * z
         y = (cam.height / 2 - s[:, 1]) / F * z
-        world = (cam.eye_array + np.outer(x, cam.right) + np.outer(y, cam.true_up) +
-                 np.outer(z, cam.forward))
-        worlds.append(world)
-        screens.append(s)
-        depths.append(z)
-        own0.append(face[seg_end])
-        own1.append(face2[seg_end])
-        near.append(dense.attrs["piece_smooth"][seg_end])
-    # one batch of samples x points rays, so the ray caster can use every core
-    vis = visible_points(ctx, np.concatenate(worlds), np.concatenate(own0),
-                         np.concatenate(own1), tolerance, margin,
-                         np.concatenate(near) if smooth.any() else None, smooth_rings,
-                         (np.concatenate(screens), np.concatenate(depths)))
+        world[rows] = eye + np.outer(x, right) + np.outer(y, up) + np.outer(z, fwd)
+        own0[rows] = face[seg_end]
+        own1[rows] = face2[seg_end]
+        near[rows] = dense.attrs["piece_smooth"][seg_end]
+    vis = visible_points(ctx, world, own0, own1, tolerance, margin,
+                         near if smooth.any() else None, smooth_rings, (screen, depth))
     votes = vis.reshape(len(pat), n).sum(axis=0)
     likelihood = votes / len(pat)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
