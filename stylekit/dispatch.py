@@ -34,7 +34,9 @@ def _generate(ctx, choices) -> list:
 
     Generators that declare ``concurrent`` run in threads (their time is in Embree and
     numpy, which release the GIL); the others run first, one by one, with no other
-    thread alive -- pymeshlab corrupts the heap when Python code runs beside it.  Each
+    thread alive -- pymeshlab corrupts the heap when Python code runs beside it -- and
+    before them every generator's ``prepare`` (suggestive contours' pymeshlab fit, so
+    the rest of them can run in a thread).  Each
     thread gets its own warnings list, merged in order, so output and messages do not
     depend on timing."""
     algos = [ctx.registry.get("contours", c.name) for c in choices]
@@ -43,6 +45,9 @@ def _generate(ctx, choices) -> list:
     if min(len(together), workers()) < 2:
         together = []
     alone = set(range(len(algos))) - set(together)
+    for a, c in zip(algos, choices):  # the parts that must run alone, before any thread
+        if a.prepare is not None:
+            a.prepare(ctx, **c.params)
     for i, (a, c) in enumerate(zip(algos, choices)):
         if i in alone:
             parts[i] = a.fn(ctx, None, **c.params)
@@ -51,8 +56,11 @@ def _generate(ctx, choices) -> list:
         subs = {i: replace(ctx, warnings=[]) for i in together}
         with ThreadPoolExecutor(min(len(together), workers()),
                                 thread_name_prefix="stylekit-contours") as pool:
+            # generators with a prepared part first: theirs is the longest remaining work
+            # (only the start order changes, never the output)
+            start = sorted(together, key=lambda i: algos[i].prepare is None)
             futures = {i: pool.submit(algos[i].fn, subs[i], None, **choices[i].params)
-                       for i in together}
+                       for i in start}
             for i in together:
                 parts[i] = futures[i].result()
         for i in together:

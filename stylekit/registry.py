@@ -103,6 +103,9 @@ class Algorithm:
     :param concurrent: a contour generator that may run in a thread beside the others
         (it only reads the scene and uses ``scene.cached`` for shared data).  Off unless
         declared, so a third-party generator is never run concurrently by surprise.
+    :param prepare: ``prepare(ctx, **params)``, run before any generator of the stage and
+        with no other thread alive: the part of a concurrent generator that must run alone
+        (a native library unsafe beside threads), leaving its result in ``scene.cached``.
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     """
 
@@ -113,6 +116,7 @@ class Algorithm:
     doc: str = ""
     adds: tuple = ()
     concurrent: bool = field(default=False, compare=False)
+    prepare: Callable | None = field(default=None, compare=False)
     source: str = field(default="", compare=False)
 
     def resolve(self, given: dict, where: str) -> dict:

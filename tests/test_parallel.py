@@ -47,3 +47,23 @@ def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
     _render(manager, monkeypatch, 2)
     assert len(seen) >= 2  # the two curvature fits of suggestive contours
     assert all(main and not workers for main, workers in seen)
+
+
+def test_curvature_is_never_fitted_in_a_contour_worker():
+    """Suggestive contours run beside the other generators; their pymeshlab fit is
+    prepared before the workers start, and a worker that found it missing would refuse
+    to fit rather than run pymeshlab beside other threads."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import trimesh
+    from conftest import make_scene
+
+    from stylekit.plugins.levelsets import curvature_fits
+    scene = make_scene([("s", trimesh.creation.icosphere(subdivisions=2))], (0, -5, 0),
+                       (0, 0, 0))
+    with ThreadPoolExecutor(1, thread_name_prefix="stylekit-contours") as pool:
+        with pytest.raises(RuntimeError, match="beside other threads"):
+            pool.submit(curvature_fits, scene).result()
+    assert curvature_fits(scene) is not None  # in this (main) thread it fits
+    with ThreadPoolExecutor(1, thread_name_prefix="stylekit-contours") as pool:
+        assert pool.submit(curvature_fits, scene).result() is not None  # now cached

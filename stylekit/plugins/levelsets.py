@@ -17,6 +17,7 @@ them.  The generators here differ only in the field:
 from __future__ import annotations
 
 import hashlib
+import threading
 
 import numpy as np
 
@@ -121,7 +122,8 @@ def stylekit_register_algorithms():
                   "exceeds this (per world unit, scaled by distance); raise it to thin out"),
         ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
            "positive derivative along the view, on front-facing surface; principal "
-           "curvatures from pymeshlab.", _ATTRS),  # pymeshlab: never beside threads
+           "curvatures from pymeshlab.", _ATTRS,
+           concurrent=True, prepare=prepare_suggestive),  # pymeshlab: alone, first
         Algorithm("contours", "shadow_boundary", shadow_boundary, (),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
                   "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True),
@@ -140,35 +142,21 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
     :param wanted: (V,) bool: only these vertices are needed (the fit runs on them plus
         :data:`CURVATURE_MARGIN_RINGS` rings of faces); the others are NaN.  Default all.
     """
-    faces = scene.faces
-    key = "principal_curvatures"
-    if wanted is not None and not wanted.all():
-        vm = np.asarray(wanted, bool).copy()
-        for _ in range(CURVATURE_MARGIN_RINGS):
-            fm = vm[faces].any(axis=1)
-            vm[faces[fm]] = True
-        faces = faces[vm[faces].all(axis=1)]
-        key += "-" + hashlib.blake2b(np.packbits(wanted).tobytes(), digest_size=8).hexdigest()
+    key = "principal_curvatures" + _wanted_key(wanted)
 
     def build():
-        # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
-        if len(faces) == 0:
+        fits = curvature_fits(scene, wanted)
+        if fits is None:
             nan = np.full(len(scene.vertices), np.nan)
             return nan, nan, np.full((len(nan), 3), np.nan), np.full((len(nan), 3), np.nan)
-        used, local = np.unique(faces, return_inverse=True)
-        verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
-        # one value per call; not two calls in threads: pymeshlab is not safe beside
-        # other threads (see dispatch._generate)
-        k_max, dir1, dir2 = _fit_curvature(verts, tris, "Max Curvature")
-        k_min = _fit_curvature(verts, tris, "Min Curvature")[0]
-        out = {"Max Curvature": k_max, "Min Curvature": k_min}
+        used, k_max, dir1, dir2, k_min = fits
         nv = len(scene.vertices)
 
         def full(values, shape=()):
             arr = np.full((nv,) + shape, np.nan if wanted is not None else 0.0)
             arr[used] = values
             return arr
-        ka, kb = full(out["Max Curvature"]), full(out["Min Curvature"])
+        ka, kb = full(k_max), full(k_min)
         d1, d2 = full(dir1, (3,)), full(dir2, (3,))
         # Which value belongs to d1 is not documented: measure the normal curvature along
         # d1 from the one-ring (2 n.(pj - pi) / |pj - pi|^2, weighted by alignment) and
@@ -181,6 +169,58 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
                 arr[~wanted] = np.nan
         return k1, k2, d1, d2
     return scene.cached(key, build)
+
+
+def _wanted_key(wanted) -> str:
+    if wanted is None or wanted.all():
+        return ""
+    return "-" + hashlib.blake2b(np.packbits(wanted).tobytes(), digest_size=8).hexdigest()
+
+
+def curvature_fits(scene, wanted: np.ndarray | None = None):
+    """pymeshlab's two quadric fits around ``wanted`` (see :func:`principal_curvatures`),
+    cached: (used vertices, their max curvature, direction 1, direction 2, min
+    curvature), or None when there is nothing to fit.  pymeshlab is not safe beside
+    other threads, so this refuses to fit in a contour worker thread: dispatch runs
+    :func:`prepare_suggestive` first, alone, and the workers find the result cached."""
+    faces = scene.faces
+    if wanted is not None and not wanted.all():
+        vm = np.asarray(wanted, bool).copy()
+        for _ in range(CURVATURE_MARGIN_RINGS):
+            fm = vm[faces].any(axis=1)
+            vm[faces[fm]] = True
+        faces = faces[vm[faces].all(axis=1)]
+
+    def build():
+        if len(faces) == 0:
+            return None
+        if threading.current_thread().name.startswith("stylekit-contours"):
+            raise RuntimeError("internal: pymeshlab asked to run beside other threads; the "
+                               "curvature fit must be prepared before they start")
+        # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
+        used, local = np.unique(faces, return_inverse=True)
+        verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
+        # one value per call; not two calls in threads (see dispatch._generate)
+        k_max, dir1, dir2 = _fit_curvature(verts, tris, "Max Curvature")
+        k_min = _fit_curvature(verts, tris, "Min Curvature")[0]
+        return used, k_max, dir1, dir2, k_min
+    return scene.cached("curvature_fits" + _wanted_key(wanted), build)
+
+
+def _front_vertices(scene) -> np.ndarray:
+    """(V,) bool: vertices of front-facing faces, where suggestive contours can be."""
+    V, Fa = scene.vertices, scene.faces
+    nrm_all = face_normals_raw(V, Fa)
+    view_all = scene.camera.eye_array - V[Fa].mean(axis=1)
+    wanted = np.zeros(len(V), bool)
+    wanted[Fa[np.einsum("ij,ij->i", nrm_all, view_all) > 0]] = True
+    return wanted
+
+
+def prepare_suggestive(ctx, **_params):
+    """The pymeshlab part of :func:`suggestive`, run by dispatch before any contour
+    worker starts (the rest of suggestive then runs beside the other generators)."""
+    curvature_fits(ctx.scene, _front_vertices(ctx.scene))
 
 
 def _fit_curvature(verts, tris, value: str):
@@ -241,11 +281,7 @@ def suggestive(ctx, _data, min_derivative: float):
     scene = ctx.scene
     # curvature is fitted only where it can matter: the vertices of front-facing faces
     # (the same test as the final one below), about half of a closed mesh
-    V, Fa = scene.vertices, scene.faces
-    nrm_all = face_normals_raw(V, Fa)
-    view_all = scene.camera.eye_array - V[Fa].mean(axis=1)
-    wanted = np.zeros(len(V), bool)
-    wanted[Fa[np.einsum("ij,ij->i", nrm_all, view_all) > 0]] = True
+    wanted = _front_vertices(scene)
     with np.errstate(invalid="ignore", divide="ignore"):  # NaN off the wanted part
         kr = radial_curvature(scene, wanted)
         c = level_set(scene, kr, "suggestive")
