@@ -170,3 +170,29 @@ def test_voting_does_not_let_a_coarse_mesh_hide_its_own_smooth_silhouette(manage
     pts = np.vstack([p for _, p, _ in hidden])
     plate_x = scene.camera.project(np.array([[-0.1, -1.6, 0.0]]))[0][0, 0]
     assert len(pts) and pts[:, 0].min() > plate_x - 1.0  # nothing drawn behind the plate
+
+
+def test_parts_without_interior_vertices_are_not_given_to_pymeshlab():
+    from stylekit.plugins.levelsets import _with_interior_vertices
+
+    def grid(nx, ny, first=0):
+        i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+        a = (i * ny + j).ravel() + first
+        return np.r_[np.stack([a, a + ny, a + ny + 1], 1), np.stack([a, a + ny + 1, a + 1], 1)]
+    strip, sheet = grid(10, 2), grid(5, 5, first=20)  # two vertices wide: all border
+    kept = _with_interior_vertices(np.r_[strip, sheet])
+    assert {tuple(f) for f in kept} == {tuple(f) for f in sheet}
+
+
+def test_suggestive_contours_on_a_scene_with_an_open_tube(tmp_path):
+    """The demo scene's tube is open and one face tall; pymeshlab's fit used to abort
+    the whole process on it (double free).  Run in a subprocess, so a crash fails the
+    test instead of the test run."""
+    from conftest import run_cli
+    style = tmp_path / "s.style"
+    style.write_text('style "s" pipeline { contours: silhouette, suggestive } '
+                     'layer a { stroke width 1px }')
+    out = tmp_path / "o.svg"
+    res = run_cli("render", "--demo", "--style", str(style), "-o", str(out), "-q")
+    assert res.returncode == 0, res.stderr
+    assert 'data-kind="suggestive"' in out.read_text()

@@ -191,6 +191,8 @@ def curvature_fits(scene, wanted: np.ndarray | None = None):
             vm[faces[fm]] = True
         faces = faces[vm[faces].all(axis=1)]
 
+    faces = _with_interior_vertices(faces)
+
     def build():
         if len(faces) == 0:
             return None
@@ -205,6 +207,38 @@ def curvature_fits(scene, wanted: np.ndarray | None = None):
         k_min = _fit_curvature(verts, tris, "Min Curvature")[0]
         return used, k_max, dir1, dir2, k_min
     return scene.cached("curvature_fits" + _wanted_key(wanted), build)
+
+
+def _with_interior_vertices(faces: np.ndarray) -> np.ndarray:
+    """The faces of the connected parts that have at least one vertex off their border.
+    pymeshlab's curvature fit aborts the process (``double free or corruption``) on a
+    part made only of border vertices, such as a flat strip two vertices wide or an
+    open tube one face tall: such parts are left out (their curvature stays NaN)."""
+    if len(faces) == 0:
+        return faces
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    e = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    key, counts = np.unique(e[:, 0].astype(np.int64) * (faces.max() + 1) + e[:, 1],
+                            return_counts=True)
+    border = np.zeros(faces.max() + 1, bool)
+    once = key[counts == 1]
+    border[once // (faces.max() + 1)] = True
+    border[once % (faces.max() + 1)] = True
+    nf = len(faces)
+    graph = sp.coo_matrix((np.ones(3 * nf, bool), (np.repeat(np.arange(nf), 3),
+                                                    faces.ravel())),
+                          shape=(nf, faces.max() + 1)).tocsr()
+    # faces and vertices as one graph: a face joins its three vertices
+    n, label = connected_components(sp.bmat([[None, graph], [graph.T, None]]),
+                                    directed=False)
+    vlabel = label[nf:]
+    used = np.zeros(faces.max() + 1, bool)
+    used[faces.ravel()] = True
+    good = np.zeros(n, bool)
+    good[vlabel[used & ~border]] = True
+    return faces[good[label[:nf]]]
 
 
 def _front_vertices(scene) -> np.ndarray:

@@ -8,6 +8,7 @@ machine-dependent is written, so the same drawing always gives the same bytes.
 from __future__ import annotations
 
 import svgwrite
+from svgwrite.etree import etree
 from svgwrite.extensions import Inkscape
 
 from stylekit import hookimpl
@@ -37,13 +38,21 @@ def svg(ctx, drawing, decimals: int) -> str:
     for layer in drawing.layers:
         g = inkscape.layer(label=layer.name, id=f"layer-{layer.name}")
         g.attribs.update({k: _fmt(v) for k, v in layer.paint.items()})
+        dwg.add(g)
+    # svgwrite writes the document and its layers; the paths (thousands on big models)
+    # are added to its element tree directly, as svgwrite itself would write them
+    # (attributes sorted, empty ones left out) without an svgwrite object each
+    xml = dwg.get_xml()
+    groups = [el for el in xml if el.tag == "g"]
+    for layer, g in zip(drawing.layers, groups):
         for item in layer.items:
             attrs = {"data-kind": item.kind}
             attrs.update({f"data-{k}": str(v) for k, v in item.data.items()})
             attrs.update({k: _fmt(v) for k, v in item.paint.items()})
-            g.add(dwg.path(d=path_data(item.points, item.closed, decimals), **attrs))
-        dwg.add(g)
-    return '<?xml version="1.0" encoding="utf-8" ?>\n' + dwg.tostring() + "\n"
+            attrs["d"] = path_data(item.points, item.closed, decimals)
+            etree.SubElement(g, "path", {k: v for k, v in sorted(attrs.items()) if v})
+    text = etree.tostring(xml, encoding="utf-8").decode("utf-8")
+    return '<?xml version="1.0" encoding="utf-8" ?>\n' + text + "\n"
 
 
 def _fmt(v) -> str:
