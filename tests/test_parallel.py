@@ -32,21 +32,80 @@ def test_threads_change_nothing(manager, monkeypatch):
     assert one.text.count("<path") > 50
 
 
-def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
+def _guard_meshset(monkeypatch):
+    """Record, in this process, every pymeshlab.MeshSet made and which contour workers
+    were alive then (idle ray-pool threads sleep on a queue)."""
     pymeshlab = pytest.importorskip("pymeshlab")
     real = pymeshlab.MeshSet
     seen = []
 
     def guarded(*a, **k):
-        # no contour worker may be alive (idle ray-pool threads sleep on a queue)
         seen.append((threading.current_thread() is threading.main_thread(),
                      [t.name for t in threading.enumerate()
                       if t.name.startswith("stylekit-contours")]))
         return real(*a, **k)
     monkeypatch.setattr(pymeshlab, "MeshSet", guarded)
-    _render(manager, monkeypatch, 2)
-    assert len(seen) >= 2  # the two curvature fits of suggestive contours
+    return seen
+
+
+def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
+    """Where it can fork, stylekit fits curvature in child processes (this process never
+    runs pymeshlab); where it cannot, pymeshlab runs here.  Either way no contour worker
+    is alive then, and the drawing is the same."""
+    from stylekit.parallel import can_fork, in_children
+    seen = _guard_meshset(monkeypatch)
+    forked = _render(manager, monkeypatch, 2)
+    if can_fork():
+        assert seen == []  # every fit ran in a child (started with no worker alive)
+    monkeypatch.setenv("STYLEKIT_FORK", "0")
+    assert not can_fork() and in_children([(pow, (2, 5))]) == [32]
+    here = _render(manager, monkeypatch, 2)
+    assert len(seen) >= 2  # the two curvature fits, now in this process
     assert all(main and not workers for main, workers in seen)
+    assert here.text == forked.text
+
+
+def test_child_errors_are_reported():
+    from stylekit.parallel import can_fork, in_children
+    if not can_fork():
+        pytest.skip("no fork here")
+    assert in_children([(divmod, (7, 2)), (max, ((1, 5, 3),))]) == [(3, 1), 5]
+    with pytest.raises(ChildProcessError, match="ZeroDivisionError"):
+        in_children([(divmod, (1, 0)), (max, ((1, 2),))])
+    import os
+    with pytest.raises(ChildProcessError):  # every child was reaped
+        os.waitpid(-1, os.WNOHANG)
+
+
+def test_a_crash_in_pymeshlab_is_an_error_message(tmp_path):
+    """pymeshlab aborts the process on some meshes (a flat grid with holes: a double
+    free); the fit runs in child processes, so the render ends with a one-line error
+    naming the mesh and nothing written."""
+    from conftest import run_cli
+
+    from stylekit.parallel import can_fork
+    if not can_fork():
+        pytest.skip("no fork here: pymeshlab runs in this process")
+    import numpy as np
+    import trimesh
+    rng = np.random.default_rng(5)  # a 6 x 6 grid with these holes aborts pymeshlab
+    nx, ny = rng.integers(2, 8, 2)
+    xs, ys = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    verts = np.stack([xs.ravel(), ys.ravel(), np.zeros(nx * ny)], 1).astype(float)
+    i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+    a = (i * ny + j).ravel()
+    faces = np.r_[np.stack([a, a + ny, a + ny + 1], 1), np.stack([a, a + ny + 1, a + 1], 1)]
+    faces = faces[rng.random(len(faces)) > 0.3]
+    mesh = tmp_path / "holes.obj"
+    trimesh.Trimesh(verts, faces, process=False).export(mesh)
+    style = tmp_path / "s.style"
+    style.write_text('style "s" pipeline { contours: suggestive } layer a { stroke width 1px }')
+    out = tmp_path / "o.svg"
+    res = run_cli("render", str(mesh), "--style", str(style), "-o", str(out))
+    assert res.returncode == 3 and not out.exists()
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("stylekit:")]
+    assert len(lines) == 1 and "holes" in lines[0] and "pymeshlab could not fit" in lines[0]
+    assert "Traceback" not in res.stderr
 
 
 def test_curvature_is_never_fitted_in_a_contour_worker():

@@ -23,7 +23,8 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
-from stylekit.errors import StyleError
+from stylekit.errors import MeshError, StyleError
+from stylekit.parallel import in_children
 from stylekit.registry import Algorithm, Param
 from stylekit.topology import edges, face_edges, face_normals, face_normals_raw, vertex_normals
 
@@ -146,6 +147,10 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
 
     def build():
         fits = curvature_fits(scene, wanted)
+        if isinstance(fits, CurvatureFailed):
+            raise MeshError(", ".join(m.name for m in scene.meshes),
+                            f"suggestive contours need curvature, and pymeshlab could not "
+                            f"fit it here ({fits.why})")
         if fits is None:
             nan = np.full(len(scene.vertices), np.nan)
             return nan, nan, np.full((len(nan), 3), np.nan), np.full((len(nan), 3), np.nan)
@@ -202,11 +207,24 @@ def curvature_fits(scene, wanted: np.ndarray | None = None):
         # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
         used, local = np.unique(faces, return_inverse=True)
         verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
-        # one value per call; not two calls in threads (see dispatch._generate)
-        k_max, dir1, dir2 = _fit_curvature(verts, tris, "Max Curvature")
-        k_min = _fit_curvature(verts, tris, "Min Curvature")[0]
+        # one value per call, the two calls in two child processes: a crash in pymeshlab
+        # (it aborts on some meshes) ends the child, not the render
+        try:
+            (k_max, dir1, dir2), (k_min, _, _) = in_children(
+                [(_fit_curvature, (verts, tris, "Max Curvature")),
+                 (_fit_curvature, (verts, tris, "Min Curvature"))])
+        except Exception as e:  # noqa: BLE001 - pymeshlab's own errors, or the child's end
+            return CurvatureFailed(str(e).splitlines()[0] if str(e) else type(e).__name__)
         return used, k_max, dir1, dir2, k_min
     return scene.cached("curvature_fits" + _wanted_key(wanted), build)
+
+
+class CurvatureFailed(str):
+    """What :func:`curvature_fits` gives when pymeshlab failed (cached like a result)."""
+
+    @property
+    def why(self) -> str:
+        return str(self)
 
 
 def _with_interior_vertices(faces: np.ndarray) -> np.ndarray:
