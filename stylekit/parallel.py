@@ -8,6 +8,7 @@ an error message, not the end of the render.
 """
 from __future__ import annotations
 
+import faulthandler
 import os
 import pickle
 import signal
@@ -84,6 +85,7 @@ def _fork(fn, args):
         try:
             os.close(r)
             os.dup2(err.fileno(), 2)
+            faulthandler.disable()  # a native abort here is reported by the parent
             try:
                 data = pickle.dumps((True, fn(*args)), protocol=pickle.HIGHEST_PROTOCOL)
             except BaseException as e:  # noqa: BLE001 - reported to the parent

@@ -126,3 +126,53 @@ def test_curvature_is_never_fitted_in_a_contour_worker():
     assert curvature_fits(scene) is not None  # in this (main) thread it fits
     with ThreadPoolExecutor(1, thread_name_prefix="stylekit-contours") as pool:
         assert pool.submit(curvature_fits, scene).result() is not None  # now cached
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_curvature_fit_never_takes_the_process_down(seed):
+    """Small odd meshes (random soups, grids with holes, fans, single triangles): the
+    fit either gives finite-or-NaN values or a CurvatureFailed reason; this process
+    survives whatever pymeshlab does to its children."""
+    from stylekit.parallel import can_fork
+    if not can_fork():
+        pytest.skip("no fork here: pymeshlab runs in this process")
+    pytest.importorskip("pymeshlab")  # imported here once, so the children start fast
+    import numpy as np
+
+    from conftest import make_scene
+
+    from stylekit.plugins.levelsets import CurvatureFailed, curvature_fits
+    rng = np.random.default_rng(seed)
+    kind = seed % 4
+    if kind == 0:  # a random soup
+        verts = rng.random((30, 3))
+        faces = rng.integers(0, 30, (40, 3))
+    elif kind == 1:  # a grid with holes, flat or bumpy
+        nx, ny = rng.integers(2, 8, 2)
+        xs, ys = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+        verts = np.stack([xs.ravel(), ys.ravel(), rng.random(nx * ny) * (seed % 3 == 0)],
+                         1).astype(float)
+        i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+        a = (i * ny + j).ravel()
+        faces = np.r_[np.stack([a, a + ny, a + ny + 1], 1), np.stack([a, a + ny + 1, a + 1], 1)]
+        faces = faces[rng.random(len(faces)) > 0.3]
+    elif kind == 2:  # one or two lone triangles
+        verts = rng.random((6, 3))
+        faces = np.array([[0, 1, 2], [3, 4, 5]])[: 1 + seed % 2]
+    else:  # a fan, perhaps with a missing wedge
+        n = int(rng.integers(3, 9))
+        ang = np.linspace(0, 2 * np.pi, n, endpoint=False)
+        verts = np.r_[[[0, 0, rng.random()]], np.c_[np.cos(ang), np.sin(ang), np.zeros(n)]]
+        faces = np.array([[0, 1 + k, 1 + (k + 1) % n] for k in range(n)])[: n - seed % 2]
+    faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) &
+                  (faces[:, 0] != faces[:, 2])]
+    if len(faces) == 0:
+        pytest.skip("nothing left to fit")
+
+    class _M:  # a bare mesh for make_scene
+        pass
+    m = _M()
+    m.vertices, m.faces = verts, faces
+    scene = make_scene([("odd", m)], (0, -5, 2), (0.5, 0.5, 0))
+    fits = curvature_fits(scene)
+    assert fits is None or isinstance(fits, CurvatureFailed) or len(fits) == 5
