@@ -2,6 +2,7 @@
 of the output, and pymeshlab (unsafe beside other threads) only ever runs alone."""
 from __future__ import annotations
 
+import sys
 import threading
 
 import pytest
@@ -35,7 +36,7 @@ def test_threads_change_nothing(manager, monkeypatch):
 def _guard_meshset(monkeypatch):
     """Record, in this process, every pymeshlab.MeshSet made and which contour workers
     were alive then (idle ray-pool threads sleep on a queue)."""
-    pymeshlab = pytest.importorskip("pymeshlab")
+    import pymeshlab
     real = pymeshlab.MeshSet
     seen = []
 
@@ -65,10 +66,24 @@ def test_pymeshlab_never_runs_beside_other_threads(manager, monkeypatch):
     assert here.text == forked.text
 
 
+#: Process isolation is Linux only (macOS and Windows compute in this process).
+FORKS = pytest.mark.skipif(not sys.platform.startswith("linux"),
+                           reason="forked child processes are used on Linux only")
+
+
+def test_without_fork_the_work_runs_here(monkeypatch):
+    from stylekit.parallel import can_fork, in_children
+    monkeypatch.setenv("STYLEKIT_FORK", "0")
+    assert not can_fork()
+    assert in_children([(divmod, (7, 2)), (max, ((1, 5, 3),))]) == [(3, 1), 5]
+    with pytest.raises(ZeroDivisionError):  # the error itself, from this process
+        in_children([(divmod, (1, 0))])
+
+
+@FORKS
 def test_child_errors_are_reported():
     from stylekit.parallel import can_fork, in_children
-    if not can_fork():
-        pytest.skip("no fork here")
+    assert can_fork()
     assert in_children([(divmod, (7, 2)), (max, ((1, 5, 3),))]) == [(3, 1), 5]
     with pytest.raises(ChildProcessError, match="ZeroDivisionError"):
         in_children([(divmod, (1, 0)), (max, ((1, 2),))])
@@ -77,15 +92,13 @@ def test_child_errors_are_reported():
         os.waitpid(-1, os.WNOHANG)
 
 
+@FORKS
 def test_a_crash_in_pymeshlab_is_an_error_message(tmp_path):
     """pymeshlab aborts the process on some meshes (a flat grid with holes: a double
     free); the fit runs in child processes, so the render ends with a one-line error
     naming the mesh and nothing written."""
     from conftest import run_cli
 
-    from stylekit.parallel import can_fork
-    if not can_fork():
-        pytest.skip("no fork here: pymeshlab runs in this process")
     import numpy as np
     import trimesh
     rng = np.random.default_rng(5)  # a 6 x 6 grid with these holes aborts pymeshlab
@@ -128,16 +141,14 @@ def test_curvature_is_never_fitted_in_a_contour_worker():
         assert pool.submit(curvature_fits, scene).result() is not None  # now cached
 
 
+@FORKS
 @pytest.mark.parametrize("seed", range(24))
 def test_curvature_fit_never_takes_the_process_down(seed):
     """Small odd meshes (random soups, grids with holes, fans, single triangles): the
     fit either gives finite-or-NaN values or a CurvatureFailed reason; this process
     survives whatever pymeshlab does to its children."""
-    from stylekit.parallel import can_fork
-    if not can_fork():
-        pytest.skip("no fork here: pymeshlab runs in this process")
-    pytest.importorskip("pymeshlab")  # imported here once, so the children start fast
     import numpy as np
+    import pymeshlab  # noqa: F401  - imported here once, so the children start fast
 
     from conftest import make_scene
 
@@ -166,8 +177,7 @@ def test_curvature_fit_never_takes_the_process_down(seed):
         faces = np.array([[0, 1 + k, 1 + (k + 1) % n] for k in range(n)])[: n - seed % 2]
     faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) &
                   (faces[:, 0] != faces[:, 2])]
-    if len(faces) == 0:
-        pytest.skip("nothing left to fit")
+    assert len(faces)  # every generator above leaves real triangles
 
     class _M:  # a bare mesh for make_scene
         pass

@@ -107,7 +107,7 @@ def material(ctx, _data):
     return edge_curves(scene, man[differ], "material")
 
 
-_EDGE_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh")
+EDGE_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh")
 
 
 @hookimpl
@@ -116,18 +116,18 @@ def stylekit_register_algorithms():
         Algorithm("contours", "silhouette", silhouette, (),
                   "Face-normal visual contour (Eisemann et al. 3.1): mesh edges between a "
                   "front- and a back-facing face. Exact for the polyhedral mesh and closes "
-                  "regions; jagged on coarse meshes.", _EDGE_ATTRS, concurrent=True),
+                  "regions; jagged on coarse meshes.", EDGE_ATTRS, concurrent=True),
         Algorithm("contours", "crease", crease, (
             Param("angle", "float", 134.0, "deg", 0.0, 180.0,
                   "an edge is a crease when its dihedral angle is below this (180 = flat)"),
             Param("which", "choice", "both", "", doc="convex, concave or both creases",
                   choices=("both", "convex", "concave")),
-        ), "Sharp mesh edges by dihedral angle, as Blender's crease angle.", _EDGE_ATTRS,
+        ), "Sharp mesh edges by dihedral angle, as Blender's crease angle.", EDGE_ATTRS,
            concurrent=True),
         Algorithm("contours", "border", border, (),
-                  "Open boundary edges (used by one face).", _EDGE_ATTRS, concurrent=True),
+                  "Open boundary edges (used by one face).", EDGE_ATTRS, concurrent=True),
         Algorithm("contours", "material", material, (),
                   "Edges where the material changes between the two faces (OBJ usemtl, "
-                  "glTF materials; objects are materials of their own).", _EDGE_ATTRS,
+                  "glTF materials; objects are materials of their own).", EDGE_ATTRS,
                   concurrent=True),
     ]

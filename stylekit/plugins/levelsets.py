@@ -25,8 +25,10 @@ from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import MeshError, StyleError
 from stylekit.parallel import in_children
+from stylekit.plugins.contours import EDGE_ATTRS
 from stylekit.registry import Algorithm, Param
-from stylekit.topology import edges, face_edges, face_normals, face_normals_raw, vertex_normals
+from stylekit.topology import (edge_table, edges, face_edges, face_normals,
+                               vertex_normals)
 
 
 def level_set(scene, f: np.ndarray, kind: str) -> Curves:
@@ -103,7 +105,7 @@ def shadow_boundary(ctx, _data):
                      "shadow-boundary")
 
 
-_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh")
+_ATTRS = EDGE_ATTRS  # level-set points lie on mesh edges, like edge curves' points
 
 
 @hookimpl
@@ -150,7 +152,7 @@ def principal_curvatures(scene, wanted: np.ndarray | None = None):
         if isinstance(fits, CurvatureFailed):
             raise MeshError(", ".join(m.name for m in scene.meshes),
                             f"suggestive contours need curvature, and pymeshlab could not "
-                            f"fit it here ({fits.why})")
+                            f"fit it here ({fits})")
         if fits is None:
             nan = np.full(len(scene.vertices), np.nan)
             return nan, nan, np.full((len(nan), 3), np.nan), np.full((len(nan), 3), np.nan)
@@ -188,17 +190,15 @@ def curvature_fits(scene, wanted: np.ndarray | None = None):
     curvature), or None when there is nothing to fit.  pymeshlab is not safe beside
     other threads, so this refuses to fit in a contour worker thread: dispatch runs
     :func:`prepare_suggestive` first, alone, and the workers find the result cached."""
-    faces = scene.faces
-    if wanted is not None and not wanted.all():
-        vm = np.asarray(wanted, bool).copy()
-        for _ in range(CURVATURE_MARGIN_RINGS):
-            fm = vm[faces].any(axis=1)
-            vm[faces[fm]] = True
-        faces = faces[vm[faces].all(axis=1)]
-
-    faces = _with_interior_vertices(faces)
-
     def build():
+        faces = scene.faces
+        if wanted is not None and not wanted.all():
+            vm = np.asarray(wanted, bool).copy()
+            for _ in range(CURVATURE_MARGIN_RINGS):
+                fm = vm[faces].any(axis=1)
+                vm[faces[fm]] = True
+            faces = faces[vm[faces].all(axis=1)]
+        faces = _with_interior_vertices(faces)
         if len(faces) == 0:
             return None
         if threading.current_thread().name.startswith("stylekit-contours"):
@@ -220,11 +220,7 @@ def curvature_fits(scene, wanted: np.ndarray | None = None):
 
 
 class CurvatureFailed(str):
-    """What :func:`curvature_fits` gives when pymeshlab failed (cached like a result)."""
-
-    @property
-    def why(self) -> str:
-        return str(self)
+    """Why pymeshlab failed: what :func:`curvature_fits` gives then (cached like a result)."""
 
 
 def _with_interior_vertices(faces: np.ndarray) -> np.ndarray:
@@ -237,36 +233,34 @@ def _with_interior_vertices(faces: np.ndarray) -> np.ndarray:
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
 
-    e = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    key, counts = np.unique(e[:, 0].astype(np.int64) * (faces.max() + 1) + e[:, 1],
-                            return_counts=True)
-    border = np.zeros(faces.max() + 1, bool)
-    once = key[counts == 1]
-    border[once // (faces.max() + 1)] = True
-    border[once % (faces.max() + 1)] = True
-    nf = len(faces)
-    graph = sp.coo_matrix((np.ones(3 * nf, bool), (np.repeat(np.arange(nf), 3),
-                                                    faces.ravel())),
-                          shape=(nf, faces.max() + 1)).tocsr()
+    nv, nf = int(faces.max()) + 1, len(faces)
+    et = edge_table(faces)
+    border = np.zeros(nv, bool)
+    border[et.vertices[et.face_count == 1].ravel()] = True
+    used = np.zeros(nv, bool)
+    used[faces.ravel()] = True
     # faces and vertices as one graph: a face joins its three vertices
+    graph = sp.coo_matrix((np.ones(3 * nf, bool), (np.repeat(np.arange(nf), 3),
+                                                    faces.ravel())), shape=(nf, nv)).tocsr()
     n, label = connected_components(sp.bmat([[None, graph], [graph.T, None]]),
                                     directed=False)
-    vlabel = label[nf:]
-    used = np.zeros(faces.max() + 1, bool)
-    used[faces.ravel()] = True
     good = np.zeros(n, bool)
-    good[vlabel[used & ~border]] = True
+    good[label[nf:][used & ~border]] = True
     return faces[good[label[:nf]]]
 
 
 def _front_vertices(scene) -> np.ndarray:
-    """(V,) bool: vertices of front-facing faces, where suggestive contours can be."""
-    V, Fa = scene.vertices, scene.faces
-    nrm_all = face_normals_raw(V, Fa)
-    view_all = scene.camera.eye_array - V[Fa].mean(axis=1)
-    wanted = np.zeros(len(V), bool)
-    wanted[Fa[np.einsum("ij,ij->i", nrm_all, view_all) > 0]] = True
-    return wanted
+    """(V,) bool: vertices of front-facing faces, where suggestive contours can be
+    (cached per eye position: prepare and the generator both ask)."""
+    eye = scene.camera.eye_array
+
+    def build():
+        V, Fa = scene.vertices, scene.faces
+        view_all = eye - V[Fa].mean(axis=1)
+        wanted = np.zeros(len(V), bool)
+        wanted[Fa[np.einsum("ij,ij->i", face_normals(scene), view_all) > 0]] = True
+        return wanted
+    return scene.cached("front_vertices-" + eye.astype(float).tobytes().hex(), build)
 
 
 def prepare_suggestive(ctx, **_params):
