@@ -22,7 +22,7 @@ from common import MODELS, UP, autocam, median, table  # noqa: E402
 
 from stylekit.camera import frame_sphere  # noqa: E402
 from stylekit.manager import load_manager  # noqa: E402
-from stylekit.meshio import load_mesh  # noqa: E402
+from stylekit.io.meshes import load_mesh  # noqa: E402
 from stylekit.pipeline import render_frame  # noqa: E402
 from stylekit.plugins.observers import Profiler  # noqa: E402
 from stylekit.registry import STAGES  # noqa: E402

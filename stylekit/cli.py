@@ -188,7 +188,7 @@ def write_atomic(path: str, text: str) -> None:
 def load_scene(args):
     """Build the Scene from the render arguments (meshes or the demo, camera, lights)."""
     from .camera import DEFAULT_FOV, Camera, frame_sphere
-    from .meshio import load_mesh
+    from .io.meshes import load_mesh
     from .scene import Light, Scene
 
     warnings, meshes = [], []

@@ -25,17 +25,18 @@ from .registry import Registry
 #: Built-in plugins, one stage family per module, registered exactly like third-party ones.
 BUILTIN_PLUGINS = (
     "stylekit.dispatch",
-    "stylekit.plugins.contours",
-    "stylekit.plugins.intersections",
-    "stylekit.plugins.levelsets",
-    "stylekit.plugins.shadows",
-    "stylekit.plugins.visibility",
-    "stylekit.plugins.voting",
-    "stylekit.plugins.exact",
-    "stylekit.plugins.cleanup",
-    "stylekit.plugins.chaining",
-    "stylekit.plugins.stylize",
-    "stylekit.plugins.svg",
+    "stylekit.plugins.contours.edges",
+    "stylekit.plugins.contours.intersections",
+    "stylekit.plugins.contours.levelsets",
+    "stylekit.plugins.contours.suggestive",
+    "stylekit.plugins.contours.shadows",
+    "stylekit.plugins.visibility.ray",
+    "stylekit.plugins.visibility.voting",
+    "stylekit.plugins.visibility.exact",
+    "stylekit.plugins.cleanup.pixar",
+    "stylekit.plugins.chaining.chain",
+    "stylekit.plugins.stylize.layers",
+    "stylekit.plugins.emit.svg",
 )
 ENTRY_POINT_GROUP = "stylekit"
 

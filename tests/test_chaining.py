@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stylekit.plugins.chaining import _walk
+from stylekit.geometry.chains import _walk
 
 
 def _reference_walk(u, v):

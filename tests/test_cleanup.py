@@ -8,9 +8,9 @@ import trimesh
 from conftest import DATA, make_scene
 
 from stylekit.curves import KINDS, Curves, kind_bit
-from stylekit.meshio import load_mesh
+from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext
-from stylekit.plugins.cleanup import (delete_small_loops, drop_short_edges, merge_near,
+from stylekit.plugins.cleanup.pixar import (delete_small_loops, drop_short_edges, merge_near,
                                       remove_switchbacks)
 from stylekit.scene import Scene
 from stylekit.style import Choice, check_style, default_style

@@ -69,7 +69,7 @@ def test_no_intersections_on_a_clean_mesh(manager):
 
 
 def test_material_boundaries(manager, tmp_path):
-    from stylekit.meshio import load_mesh
+    from stylekit.io.meshes import load_mesh
     p = tmp_path / "m.obj"
     # a 2x1 grid of quads: left one red, right one blue; the middle edge is the boundary
     p.write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\n"

@@ -12,7 +12,7 @@ from conftest import make_scene
 from stylekit.errors import StyleError
 from stylekit.pipeline import FrameContext, render_frame
 from stylekit.style import Choice, check_style, default_style
-from stylekit.topology import face_normals
+from stylekit.geometry.topology import face_normals
 
 
 def _run(manager, scene, name, **params):
@@ -71,7 +71,7 @@ def test_lit_contours_need_a_light(manager):
 
 
 def test_suggestive_contours(manager):
-    from stylekit.plugins.levelsets import principal_curvatures
+    from stylekit.plugins.contours.suggestive import principal_curvatures
     sphere = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))], (0, -3, 2.2),
                         (0, 0, 0))
     assert _run(manager, sphere, "suggestive").n_curves == 0  # radial curvature > 0
@@ -101,8 +101,8 @@ def test_curvature_on_part_of_the_mesh_is_exact_there():
     gives bit-identical values on them, so the lines do not depend on the view's cut."""
     from conftest import DATA
 
-    from stylekit.meshio import load_mesh
-    from stylekit.plugins.levelsets import principal_curvatures
+    from stylekit.io.meshes import load_mesh
+    from stylekit.plugins.contours.suggestive import principal_curvatures
     from stylekit.scene import Scene
     m = load_mesh(DATA / "elephant.off").meshes[0]
     scene = Scene([m], None)
@@ -173,7 +173,7 @@ def test_voting_does_not_let_a_coarse_mesh_hide_its_own_smooth_silhouette(manage
 
 
 def test_parts_without_interior_vertices_are_not_given_to_pymeshlab():
-    from stylekit.plugins.levelsets import _with_interior_vertices
+    from stylekit.plugins.contours.suggestive import _with_interior_vertices
 
     def grid(nx, ny, first=0):
         i, j = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")

@@ -6,7 +6,7 @@ import trimesh
 
 from stylekit.camera import Camera
 from stylekit.dsl.load import load_style_text
-from stylekit.meshio import load_mesh
+from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import render_frame
 from stylekit.scene import Scene
 

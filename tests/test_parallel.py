@@ -25,7 +25,7 @@ def _render(manager, monkeypatch, threads):
 
 
 def test_threads_change_nothing(manager, monkeypatch):
-    import stylekit.raycast as rc
+    import stylekit.geometry.raycast as rc
     monkeypatch.setattr(rc, "PARALLEL_MIN_RAYS", 1000)  # split even this small scene's rays
     one = _render(manager, monkeypatch, 1)
     two = _render(manager, monkeypatch, 2)
@@ -130,7 +130,7 @@ def test_curvature_is_never_fitted_in_a_contour_worker():
     import trimesh
     from conftest import make_scene
 
-    from stylekit.plugins.levelsets import curvature_fits
+    from stylekit.plugins.contours.suggestive import curvature_fits
     scene = make_scene([("s", trimesh.creation.icosphere(subdivisions=2))], (0, -5, 0),
                        (0, 0, 0))
     with ThreadPoolExecutor(1, thread_name_prefix="stylekit-contours") as pool:
@@ -152,7 +152,7 @@ def test_curvature_fit_never_takes_the_process_down(seed):
 
     from conftest import make_scene
 
-    from stylekit.plugins.levelsets import CurvatureFailed, curvature_fits
+    from stylekit.plugins.contours.suggestive import CurvatureFailed, curvature_fits
     rng = np.random.default_rng(seed)
     kind = seed % 4
     if kind == 0:  # a random soup

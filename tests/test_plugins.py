@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GOOD = '''
 from stylekit import hookimpl
 from stylekit.registry import Algorithm, Param
-from stylekit.plugins.contours import border
+from stylekit.plugins.contours.edges import border
 
 def only_borders(ctx, data, scale):
     return border(ctx, data)
@@ -136,7 +136,7 @@ def test_duplicate_algorithm_names_both_sources(tmp_path):
     p = tmp_path / "dup.py"
     p.write_text(GOOD.replace('"only_borders", only_borders', '"border", only_borders'))
     with pytest.raises(PluginError, match="registered twice: by built-in "
-                                          "stylekit.plugins.contours and by local"):
+                                          "stylekit.plugins.contours.edges and by local"):
         load_manager(plugins=[str(p)])
 
 

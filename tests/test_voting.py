@@ -7,7 +7,7 @@ import numpy as np
 import trimesh
 from conftest import DATA, densify, make_scene, seg_dist, svg_paths
 
-from stylekit.meshio import load_mesh
+from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext, render_frame
 from stylekit.scene import Scene
 from stylekit.style import Choice, check_style, default_style
@@ -84,7 +84,7 @@ def test_crossings_match_shapely_on_random_curves():
     import shapely
 
     from stylekit.curves import Curves
-    from stylekit.plugins.voting import _crossings
+    from stylekit.plugins.visibility.voting import _crossings
     rng = np.random.default_rng(1)
     for trial in range(6):
         sizes = rng.integers(2, 30, 40)
@@ -105,7 +105,7 @@ def test_crossings_match_shapely_on_random_curves():
 
 
 def test_within_rings_matches_a_breadth_first_search():
-    from stylekit.topology import within_rings
+    from stylekit.geometry.topology import within_rings
     mesh = trimesh.creation.icosphere(subdivisions=2)
     scene = make_scene([("s", mesh)], (0, -5, 0), (0, 0, 0))
     F = scene.faces

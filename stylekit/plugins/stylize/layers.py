@@ -13,7 +13,7 @@ from stylekit.curves import KINDS, kind_bit
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.registry import Algorithm, Param
-from stylekit.topology import face_normals
+from stylekit.geometry.topology import face_normals
 
 
 def _lowest_bit_index(mask: np.ndarray) -> np.ndarray:

@@ -16,8 +16,8 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.registry import Algorithm
-from stylekit.raycast import caster
-from stylekit.topology import (edges, face_edges, face_normals, face_normals_raw,
+from stylekit.geometry.raycast import caster
+from stylekit.geometry.topology import (edges, face_edges, face_normals, face_normals_raw,
                                point_barycentric)
 
 #: Pairs are tested in chunks of this many, to bound memory on large candidate sets.

@@ -14,16 +14,16 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
-from stylekit.plugins.levelsets import _light
-from stylekit.raycast import caster
+from stylekit.plugins.contours.levelsets import light_direction
+from stylekit.geometry.raycast import caster
 from stylekit.registry import Algorithm, Param
-from stylekit.topology import edges, face_normals, point_barycentric
+from stylekit.geometry.topology import edges, face_normals, point_barycentric
 
 
 def cast_shadow(ctx, _data, spacing: float, join: float):
     """Cast-shadow contours from the first light (see the module docstring)."""
     scene, cam = ctx.scene, ctx.scene.camera
-    light = _light(ctx, "cast_shadow")
+    light = light_direction(ctx, "cast_shadow")
     et = edges(scene)
     man = np.flatnonzero(et.face_count == 2)
     nl = face_normals(scene) @ light

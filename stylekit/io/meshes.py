@@ -32,9 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .constants import TOL
-from .errors import MeshError
-from .scene import Mesh
+from ..constants import TOL
+from ..errors import MeshError
+from ..scene import Mesh
 
 FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 
@@ -175,7 +175,7 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
 
 
 def _check_winding(path, label, v, f, repair, warnings):
-    from .topology import edge_table
+    from ..geometry.topology import edge_table
 
     bad = int(edge_table(f).same_direction.sum())
     if bad == 0:

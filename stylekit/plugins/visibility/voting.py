@@ -21,8 +21,8 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, needs_depth_step
-from stylekit.plugins.chaining import chain
-from stylekit.plugins.visibility import RAY_RULE_PARAMS, depth_step, visible_points
+from stylekit.geometry.chains import join
+from stylekit.plugins.visibility.rayrule import RAY_RULE_PARAMS, depth_step, visible_points
 from stylekit.registry import Algorithm, Param
 
 
@@ -107,7 +107,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     pieces.attrs["piece_step"] = needs_depth_step(curves)[curves.curve_of_point()]
     smooth = curves.curve_attrs.get("smooth", np.zeros(curves.n_curves, bool))
     pieces.attrs["piece_smooth"] = smooth[curves.curve_of_point()]
-    joined = chain(ctx, pieces, split_angle=0.0)
+    joined = join(pieces)
     # a closed curve is opened with its first point repeated, so its closing edge is
     # sampled like the others
     closed_in = joined.curve_attrs["closed"]

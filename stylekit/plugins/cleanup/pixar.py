@@ -21,7 +21,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves
-from stylekit.plugins.chaining import chain
+from stylekit.geometry.chains import join
 from stylekit.registry import Algorithm, Param
 
 
@@ -163,7 +163,7 @@ def pixar(ctx, curves: Curves, merge_distance: float, merge_depth: float,
     if curves.n_curves == 0:
         return curves
     cam = ctx.scene.camera
-    c = chain(ctx, curves, split_angle=0.0)
+    c = join(curves)
     # the paper's thresholds assume curves sampled about 1 px apart (an edge's midpoint
     # is then near any point on it)
     c = c.resample(1.0, cam)
@@ -172,7 +172,7 @@ def pixar(ctx, curves: Curves, merge_distance: float, merge_depth: float,
     c = remove_switchbacks(c, switchback_angle)
     c = delete_small_loops(c, loop_area / 100.0, cam.width, cam.height)
     c = drop_short_edges(c, min_edge)
-    return chain(ctx, c, split_angle=0.0) if c.n_curves else c
+    return join(c) if c.n_curves else c
 
 
 @hookimpl

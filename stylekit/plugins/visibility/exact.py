@@ -15,8 +15,9 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, needs_depth_step
-from stylekit.plugins.visibility import (RAY_RULE_PARAMS, depth_step, pieces_along, ray,
-                                         visible_points)
+from stylekit.plugins.visibility.ray import ray
+from stylekit.plugins.visibility.rayrule import (RAY_RULE_PARAMS, depth_step, pieces_along,
+                                                 visible_points)
 from stylekit.registry import Algorithm, Param
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.registry import Algorithm, Param
-from stylekit.topology import edges, face_normals, vertex_barycentric
+from stylekit.geometry.topology import edges, face_normals, vertex_barycentric
 
 
 def edge_curves(scene, edge_ids: np.ndarray, kind: str, face: np.ndarray | None = None,

@@ -8,7 +8,7 @@ from conftest import DATA, run_cli
 
 from stylekit.cli import main
 from stylekit.errors import ExitCode, MeshError
-from stylekit.meshio import load_mesh
+from stylekit.io.meshes import load_mesh
 
 
 def _canon(vertices, faces):
@@ -154,7 +154,7 @@ def test_inconsistent_winding_is_repaired_or_refused(tmp_path, capsys):
     assert main(argv) == 0
     assert "inconsistent winding" in capsys.readouterr().err
     fixed = load_mesh(path).meshes[0]
-    from stylekit.topology import edge_table
+    from stylekit.geometry.topology import edge_table
     assert not edge_table(fixed.faces).same_direction.any()
     assert main(argv + ["--no-repair"]) == ExitCode.INPUT_ERROR
     assert "inconsistent winding" in capsys.readouterr().err

@@ -1,0 +1,1 @@
+"""Reading and writing files: mesh readers (:mod:`stylekit.io.meshes`), atomic output."""

@@ -1,0 +1,31 @@
+"""What a plugin author imports: the whole supported surface for third-party algorithms,
+in one module (pytest's ``pytest`` over ``_pytest`` is the model).  Internal modules may
+move between releases; the names here stay.
+
+- :data:`hookimpl`, :class:`Algorithm`, :class:`Param`, :data:`STAGES`: registering
+  algorithms (``@hookimpl def stylekit_register_algorithms(): return [Algorithm(...)]``);
+- :class:`Curves`, :data:`KINDS`, :func:`kind_bit`, :func:`kind_curve_attrs`,
+  :data:`ATTRIBUTES` (the attribute schema): the data every stage reads and writes;
+- :func:`edge_curves`: two-point curves along mesh edges, with every back-reference;
+- :func:`caster` / :class:`RayCaster`: first-hit rays against the scene (Embree);
+- :func:`edges`, :func:`face_normals`, :func:`vertex_normals`: cached mesh topology;
+- :class:`FrameContext`: what ``ctx`` holds (``scene``, ``style``, ``registry``, ``tol``,
+  ``previous``, ``stages``, ``rng(identity)``, ``warn(message)``);
+- :class:`Scene`, :class:`Mesh`, :class:`Light`, :class:`Camera`: the scene model;
+- the errors a plugin may raise for bad input: :class:`StyleError`, :class:`MeshError`.
+"""
+from stylekit import hookimpl
+from stylekit.camera import Camera
+from stylekit.curves import KINDS, Curves, kind_bit, kind_curve_attrs
+from stylekit.errors import MeshError, StyleError, StylekitError
+from stylekit.geometry.raycast import RayCaster, caster
+from stylekit.geometry.topology import edges, face_normals, vertex_normals
+from stylekit.pipeline import FrameContext
+from stylekit.plugins.contours.edges import edge_curves
+from stylekit.registry import STAGES, Algorithm, Param
+from stylekit.scene import Light, Mesh, Scene
+
+__all__ = ["KINDS", "STAGES", "Algorithm", "Camera",
+           "Curves", "FrameContext", "Light", "Mesh", "MeshError", "Param", "RayCaster",
+           "Scene", "StyleError", "StylekitError", "caster", "edge_curves", "edges",
+           "face_normals", "hookimpl", "kind_bit", "kind_curve_attrs", "vertex_normals"]

@@ -1,0 +1,93 @@
+"""Chaining (stage 4): join pieces into strokes, then split strokes at sharp angles.
+
+``chain`` joins the pieces into maximal strokes with :func:`stylekit.geometry.chains.join`
+(pieces sharing an end node and a kind; strokes stop at junctions and free ends, a path
+that returns to its start is a closed stroke), then splits strokes where the interior
+angle between consecutive segments, in screen space, is below ``split_angle`` (ribbons
+paper section 3.1: 100 degrees).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from stylekit import hookimpl
+from stylekit.curves import Curves
+from stylekit.geometry.chains import join
+from stylekit.registry import Algorithm, Param
+
+
+def _split_sharp(curves: Curves, split_angle: float) -> Curves:
+    """Split curves where the screen-space interior angle is below ``split_angle`` deg."""
+    s = curves.attrs["screen"]
+    n = curves.n_points
+    closed = curves.curve_attrs["closed"]
+    prev = np.arange(n) - 1
+    nxt = np.arange(n) + 1
+    first, last = curves.offsets[:-1], curves.offsets[1:] - 1
+    prev[first] = np.where(closed, last, -1)
+    nxt[last] = np.where(closed, first, -1)
+    interior = (prev >= 0) & (nxt >= 0)
+    d0 = s[np.maximum(prev, 0)] - s
+    d1 = s[np.maximum(nxt, 0)] - s
+    n0, n1 = np.linalg.norm(d0, axis=1), np.linalg.norm(d1, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", d0, d1) / (n0 * n1)
+    sharp = interior & (n0 > 0) & (n1 > 0) & (cos > np.cos(np.radians(split_angle)))
+    if not sharp.any():
+        return curves
+    # Rebuild point index runs: an open curve breaks at each sharp point (the point ends one
+    # piece and starts the next); a closed curve is first opened at its first sharp point.
+    idx, sizes, owner, closed_out = [], [], [], []
+    off = curves.offsets.tolist()
+    sharp_l = sharp.tolist()
+    for ci in range(curves.n_curves):
+        a, b = off[ci], off[ci + 1]
+        pts = list(range(a, b))
+        cuts = [i for i in pts if sharp_l[i]]
+        if not cuts:
+            idx.extend(pts)
+            sizes.append(len(pts))
+            owner.append(ci)
+            closed_out.append(bool(closed[ci]))
+            continue
+        if closed[ci]:
+            k = cuts[0] - a
+            pts = pts[k:] + pts[:k] + [pts[k]]
+        run = [pts[0]]
+        for p in pts[1:]:
+            run.append(p)
+            if sharp_l[p] and p != pts[-1]:
+                idx.extend(run)
+                sizes.append(len(run))
+                owner.append(ci)
+                closed_out.append(False)
+                run = [p]
+        if len(run) > 1:
+            idx.extend(run)
+            sizes.append(len(run))
+            owner.append(ci)
+            closed_out.append(False)
+    out = curves.gather(np.asarray(idx, np.int64), np.asarray(sizes), np.asarray(owner))
+    out.curve_attrs["closed"] = np.asarray(closed_out, bool)
+    return out
+
+
+def chain(ctx, curves: Curves, split_angle: float) -> Curves:
+    """Join pieces into maximal strokes and split them at sharp angles."""
+    if curves.n_curves == 0:
+        return curves
+    out = join(curves)
+    if split_angle > 0:
+        out = _split_sharp(out, split_angle)
+    return out
+
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [
+        Algorithm("chaining", "chain", chain, (
+            Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
+                  "split a stroke where its interior angle is below this (0: never)"),
+        ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
+           "split at sharp screen-space angles.", ("closed",)),
+    ]

@@ -1,0 +1,1 @@
+"""Stage 3, cleanup: simplification of the visible curves (``pixar``)."""

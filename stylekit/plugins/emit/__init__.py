@@ -1,0 +1,1 @@
+"""Stage 8b, emit: the drawing serialised (``svg``)."""

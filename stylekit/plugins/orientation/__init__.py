@@ -1,0 +1,1 @@
+"""Stage 5, orientation: a 2D normal per curve point (``projected``)."""

@@ -1,0 +1,1 @@
+"""Stage 8a, stylize: the style's layers evaluated into drawing primitives (``layers``)."""
