@@ -162,6 +162,107 @@ def test_inconsistent_winding_is_repaired_or_refused(tmp_path, capsys):
         load_mesh(path, repair=False)
 
 
+def _signed_volume(vertices, faces):
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    return float(np.einsum("ij,ij->", a, np.cross(b, c))) / 6
+
+
+def _write(path, vertices, faces):
+    """An OFF or OBJ file (by the suffix) with the given vertices and 0-based faces."""
+    if path.suffix == ".off":
+        text = f"OFF\n{len(vertices)} {len(faces)} 0\n"
+        text += "".join(f"{x!r} {y!r} {z!r}\n" for x, y, z in vertices.tolist())
+        text += "".join(f"3 {a} {b} {c}\n" for a, b, c in faces.tolist())
+    else:
+        text = "".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in vertices.tolist())
+        text += "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces.tolist())
+    path.write_text(text)
+
+
+@pytest.mark.parametrize("ext", ["off", "obj"])
+def test_mixed_winding_is_made_consistent_and_outward(tmp_path, capsys, ext):
+    from stylekit.geometry.topology import edge_table
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    v, f = np.asarray(sphere.vertices), np.asarray(sphere.faces)
+    flip = np.random.default_rng(7).random(len(f)) < 0.3
+    path, out, argv = _render(tmp_path, None, f"mixed.{ext}")
+    _write(path, v, np.where(flip[:, None], f[:, ::-1], f))
+    assert main(argv) == 0 and out.exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{path}: warning: inconsistent winding on " in err[0]
+    assert f"re-oriented consistently ({int(flip.sum())} of {len(f)} faces flipped)" in err[0]
+    assert "fix_winding" not in err[0] and "stay inconsistent" not in err[0]
+    m = load_mesh(path).meshes[0]
+    assert _canon(m.vertices, m.faces) == _canon(v, f)  # the same triangles, only re-wound
+    assert not edge_table(m.faces).same_direction.any()
+    assert _signed_volume(m.vertices, m.faces) > 0  # outward
+    assert main(argv + ["--no-repair"]) == ExitCode.INPUT_ERROR
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"stylekit: error: {path}: inconsistent winding")
+
+
+def test_open_mesh_keeps_the_orientation_most_faces_had(tmp_path):
+    from stylekit.geometry.topology import edge_table
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    v, f = np.asarray(sphere.vertices), np.asarray(sphere.faces)
+    cap = f[v[f].mean(axis=1)[:, 2] > 0.3]  # an open cap whose file normals point up (+z)
+    flip = np.random.default_rng(3).random(len(cap)) < 0.3
+    path = tmp_path / "cap.off"
+    _write(path, v, np.where(flip[:, None], cap[:, ::-1], cap))
+    loaded = load_mesh(path)
+    m = loaded.meshes[0]
+    assert len(loaded.warnings) == 1 and "re-oriented consistently" in loaded.warnings[0]
+    assert not edge_table(m.faces).same_direction.any()
+    a, b, c = (m.vertices[m.faces[:, i]] for i in range(3))
+    assert np.all(np.cross(b - a, c - a)[:, 2] > 0)
+
+
+def _moebius(segments=40, width=0.4):
+    """A Moebius strip: 2 x ``segments`` vertices, ``2 * segments`` triangles."""
+    u = 2 * np.pi * np.arange(segments) / segments
+    w = np.array([-width, width])
+    r = 1 + w[None, :] * np.cos(u / 2)[:, None]
+    v = np.stack([r * np.cos(u)[:, None], r * np.sin(u)[:, None],
+                  w[None, :] * np.sin(u / 2)[:, None]], axis=-1).reshape(-1, 3)
+    i = np.arange(segments)
+    p0, p1 = 2 * i, 2 * i + 1
+    q0, q1 = 2 * ((i + 1) % segments), 2 * ((i + 1) % segments) + 1
+    q0[-1], q1[-1] = 1, 0  # the half twist: the strip comes back with its sides swapped
+    return v, np.concatenate([np.stack([p0, q0, q1], 1), np.stack([p0, q1, p1], 1)])
+
+
+@pytest.mark.parametrize("flip_share", [0.0, 0.3])
+def test_moebius_strip_renders_with_a_warning(tmp_path, capsys, flip_share):
+    from stylekit.geometry.topology import edge_table
+    v, f = _moebius()
+    flip = np.random.default_rng(5).random(len(f)) < flip_share
+    path, out, argv = _render(tmp_path, None, "moebius.off")
+    _write(path, v, np.where(flip[:, None], f[:, ::-1], f))
+    assert main(argv) == 0 and out.exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"stylekit: {path}: warning: inconsistent")
+    assert "Traceback" not in err[0] and "fix_winding" not in err[0]
+    m = load_mesh(path).meshes[0]
+    left = int(edge_table(m.faces).same_direction.sum())
+    assert left >= 1  # no winding of a Moebius strip is consistent everywhere
+    assert f"; {left} edges stay inconsistent (non-orientable surface?)" in err[0]
+    if flip_share == 0:  # the file's winding is already the best: nothing is flipped
+        assert left == 1 and np.array_equal(m.faces, f)
+
+
+def test_winding_repair_does_not_import_trimesh(tmp_path):
+    import subprocess
+    import sys
+    v, f = np.asarray(trimesh.creation.box().vertices), np.asarray(trimesh.creation.box().faces)
+    path = tmp_path / "flipped.obj"
+    _write(path, v, np.r_[f[:1, ::-1], f[1:]])
+    code = ("import sys; from stylekit.io.meshes import load_mesh; "
+            f"w = load_mesh({str(path)!r}).warnings; "
+            "assert len(w) == 1 and 'trimesh' not in sys.modules, (w, 'trimesh' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+
+
 def test_unwritable_output_is_an_error_and_leaves_nothing(tmp_path, capsys):
     argv = ["render", str(DATA / "elephant.off"), "-o", str(tmp_path / "no" / "x.svg")]
     assert main(argv) == ExitCode.OUTPUT_ERROR

@@ -15,7 +15,10 @@ What loading does to a mesh, in order (the README documents it too):
 3. faces that repeat a vertex or have zero area, and exact duplicate faces, are removed
    with a warning (their normals are undefined and they would create false contours);
 4. inconsistent winding (two faces crossing an edge in the same direction) is repaired
-   with ``trimesh.repair.fix_winding``, with a warning; ``repair=False`` makes it an error.
+   by :func:`orient_faces`, with a warning; ``repair=False`` makes it an error.  A repaired
+   closed component ends up facing outward, an open one keeps the orientation most of its
+   faces had; a non-orientable one (Moebius strip) keeps the inconsistent edges no
+   orientation can remove, says how many, and still renders.
 
 Line masks come along: faces of OBJ groups named ``mask...`` (``g mask_eyes``), and the red
 channel of vertex colours (PLY ``red``, OBJ ``v x y z r g b``) as a 0..1 value; a style
@@ -177,22 +180,106 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
 def _check_winding(path, label, v, f, repair, warnings):
     from ..geometry.topology import edge_table
 
-    bad = int(edge_table(f).same_direction.sum())
+    et = edge_table(f)
+    bad = int(et.same_direction.sum())
     if bad == 0:
         return f
     if not repair:
         raise MeshError(path, f"{label}inconsistent winding: {bad} edges are crossed in the "
                               f"same direction by both their faces")
-    import trimesh  # only here: importing it costs ~1 s
-
-    tm = trimesh.Trimesh(v, f, process=False, validate=False)
-    trimesh.repair.fix_winding(tm)
-    f2 = np.asarray(tm.faces, dtype=np.int64)
-    left = int(edge_table(f2).same_direction.sum())
-    note = "" if left == 0 else f"; {left} edges stay inconsistent (non-orientable surface?)"
+    flip, left = orient_faces(v, f, et)
+    how, note = "", ""
+    if left:
+        how, note = " where possible", f"; {left} edges stay inconsistent (non-orientable surface?)"
     warnings.append(f"{path}: warning: {label}inconsistent winding on {bad} edges; faces "
-                    f"re-oriented consistently (trimesh.repair.fix_winding){note}")
-    return f2
+                    f"re-oriented consistently{how} ({int(flip.sum())} of {len(f)} faces "
+                    f"flipped){note}")
+    return np.where(flip[:, None], f[:, [0, 2, 1]], f)
+
+
+def orient_faces(vertices: np.ndarray, faces: np.ndarray, et=None) -> tuple[np.ndarray, int]:
+    """Which faces to flip so that every component is consistently wound.
+
+    Faces are connected across manifold edges (exactly two faces; as in trimesh, a
+    non-manifold edge links no pair).  In each connected component a breadth-first tree from
+    its lowest-index face fixes every face's orientation relative to that face; then a
+    component that had an inconsistent edge is turned as a whole: outward (signed volume
+    > 0) when it is closed and now consistent, otherwise to the orientation most of its
+    faces had in the file (the lowest-index face's on a tie).  A non-orientable component
+    keeps the file's winding unless the tree leaves fewer inconsistent edges.  Components
+    without an inconsistent edge are left as they are, even closed ones facing inward.
+    The result depends only on the input (no randomness, no hash order).
+
+    scipy.sparse.csgraph rather than ``trimesh.repair.fix_winding``: that needs networkx,
+    one more dependency, and ``import trimesh`` costs ~1.1 s, which the own readers exist
+    to avoid; this takes 0.07-0.1 s on 166K faces (face000.ply, 30% of them flipped), plus
+    ~0.2 s to import scipy.sparse.csgraph, paid only when a file needs the repair.
+
+    :param vertices: (V, 3) float positions (for the signed volume).
+    :param faces: (F, 3) int vertex ids.
+    :param et: the faces' :class:`~stylekit.geometry.topology.EdgeTable` if already built.
+    :returns: ``(flip, left)``: (F,) bool, True for faces whose winding must be reversed,
+        and the number of edges still crossed in the same direction by both their faces
+        after flipping (> 0 only for non-orientable components).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse import csgraph
+
+    from ..geometry.topology import edge_table
+
+    faces = np.asarray(faces, np.int64).reshape(-1, 3)
+    nf = len(faces)
+    if nf == 0:
+        return np.zeros(0, bool), 0
+    et = edge_table(faces) if et is None else et
+    man = et.face_count == 2
+    a, b, sd = et.face0[man], et.face1[man], et.same_direction[man]
+    adj = sp.coo_matrix((np.ones(len(a), np.int8), (a, b)), shape=(nf, nf))
+    ncomp, comp = csgraph.connected_components(adj, directed=False)
+    _, roots = np.unique(comp, return_index=True)
+    # One BFS for all components: a virtual node nf linked to every component's root face
+    # (a call per component would cost O(F) each on a soup of many pieces).
+    rows, cols = np.r_[a, np.full(ncomp, nf)], np.r_[b, roots]
+    graph = sp.csr_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(nf + 1, nf + 1))
+    _, pred = csgraph.breadth_first_order(graph, nf, directed=False, return_predecessors=True)
+    up = pred.astype(np.int64)
+    up[nf] = nf
+    # parity[i]: does face i disagree with its BFS parent across their shared edge?
+    key = a * nf + b  # face0 < face1: the edge table lists an edge's faces in file order
+    order = np.argsort(key)
+    tree = np.flatnonzero(up[:nf] != nf)
+    tkey = np.minimum(up[tree], tree) * nf + np.maximum(up[tree], tree)
+    parity = np.zeros(nf + 1, bool)
+    parity[tree] = sd[order[np.searchsorted(key[order], tkey)]]
+    # Pointer jumping: after k rounds parity[i] is the XOR over 2**k tree steps towards the
+    # root, so log2(depth) vectorised rounds replace a Python loop over the BFS order.
+    while np.any(up[:nf] != nf):
+        parity = parity ^ parity[up]
+        up = up[up]
+    flip = parity[:nf]
+    # A non-orientable component keeps inconsistent edges however it is flipped, and the
+    # tree may leave more than the file had (a Moebius strip's seam moves opposite the
+    # root): keep the file's winding where the tree does not reduce their number.
+    bad_in = np.bincount(comp[a[sd]], minlength=ncomp)
+    left_in = np.bincount(comp[a[sd ^ flip[a] ^ flip[b]]], minlength=ncomp)
+    flip = flip & (left_in < bad_in)[comp]
+    left_edges = sd ^ flip[a] ^ flip[b]
+    # Turn each repaired component as a whole (the turn keeps it consistent).
+    repaired = np.zeros(ncomp, bool)
+    repaired[comp[a[sd]]] = True
+    closed = np.ones(ncomp, bool)
+    on_open_edge = np.repeat(~man, et.face_count)  # per incidence: a border or non-manifold edge
+    closed[comp[et.incidence_faces[on_open_edge]]] = False
+    closed[comp[a[left_edges]]] = False
+    f1 = np.where(flip[:, None], faces[:, [0, 2, 1]], faces)
+    p = np.asarray(vertices, np.float64)
+    p = p - p.mean(axis=0)  # centred: the volume sum loses less to cancellation
+    six_vol = np.einsum("ij,ij->i", p[f1[:, 0]], np.cross(p[f1[:, 1]], p[f1[:, 2]]))
+    volume = np.bincount(comp, weights=six_vol, minlength=ncomp)
+    flipped = np.bincount(comp, weights=flip, minlength=ncomp)
+    size = np.bincount(comp, minlength=ncomp)
+    turn = repaired & np.where(closed, volume < 0, 2 * flipped > size)
+    return flip ^ turn[comp], int(left_edges.sum())
 
 
 # -- readers --------------------------------------------------------------------------------
