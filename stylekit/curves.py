@@ -6,31 +6,17 @@ other per-point quantity lives in ``attrs`` (first dimension N), every per-curve
 ``curve_attrs`` (first dimension C).  Stages read attributes and add attributes; the
 README's attribute table lists each one with its unit.
 
-Point attributes written by the built-in stages:
-
-=============  =============  =======  ==================================================
-name           shape, dtype   unit     meaning
-=============  =============  =======  ==================================================
-screen         (N, 2) f8      px       projected position (x right, y down)
-depth          (N,) f8        world    camera depth zc (> 0 in front)
-face           (N,) i8        -        global face the point lies on (-1: none)
-face2          (N,) i8        -        the other face of the mesh edge (-1: none)
-edge           (N,) i8        -        global mesh edge (EdgeTable row), -1 if none
-t              (N,) f8        0..1     position along ``edge``, 0 at its first vertex
-vertex         (N,) i8        -        global mesh vertex when the point is one, else -1
-bary           (N, 3) f8      -        barycentric coordinates inside ``face``
-visibility     (N,) f8        0..1     probability that the point is visible
-=============  =============  =======  ==================================================
-
-Curve attributes: ``kind`` (C,) int8 index into :data:`KINDS` (the curve's primary kind),
-``nature`` (C,) int32 bitmask of every kind the curve's mesh edges have (bit i = KINDS[i]),
-``mesh`` (C,) int32 mesh index, and ``closed`` (C,) bool.
+Every attribute is declared once in :mod:`stylekit.attributes` (shape, dtype, unit, how it
+interpolates along a curve and combines where curves join); every operation here follows
+those declarations.  The README's attribute table is generated from them.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from .attributes import interpolate, lookup
 
 #: Every curve kind, in DESIGN.md's SVG tagging vocabulary.  The order is also the
 #: priority when one mesh edge has several natures (a cube edge is a silhouette and a
@@ -151,8 +137,8 @@ class Curves:
                     if k in getter(p):
                         chunks.append(getter(p)[k])
                     else:
-                        chunks.append(np.full((sizer(p),) + ref.shape[1:], _fill(ref.dtype),
-                                              dtype=ref.dtype))
+                        chunks.append(np.full((sizer(p),) + ref.shape[1:],
+                                              lookup(k, ref).fill, dtype=ref.dtype))
                 out[k] = np.concatenate(chunks)
             return out
 
@@ -182,14 +168,15 @@ class Curves:
                       {k: v[point_idx] for k, v in self.attrs.items()},
                       {k: v[curve_idx] for k, v in self.curve_attrs.items()})
 
-    def resample(self, step: float, camera) -> "Curves":
+    def resample(self, step: float, scene) -> "Curves":
         """Insert points so no segment is longer than ``step`` px on screen.
 
         New points are interpolated in world space (a straight 3D segment projects to a
-        straight 2D one), float attributes linearly, others copied from the segment's end
-        point: in a chained curve the end point belongs to the piece the segment is part
-        of, while the start point may be the previous piece's last point.  ``screen`` and
-        ``depth`` are projected again.
+        straight 2D one) and get every attribute by its declared rule
+        (:func:`stylekit.attributes.interpolate`): ``screen`` and ``depth`` projected,
+        back-references located on the mesh, ``inserted`` True.
+
+        :param step: px (> 0).  :param scene: the Scene (camera and mesh).
         """
         s = self.attrs["screen"]
         cid = self.curve_of_point()
@@ -206,26 +193,13 @@ class Curves:
         k = np.arange(len(src)) - np.repeat(first, reps)
         frac = k / np.repeat(np.r_[extra, 0] + 1, reps)
         nxt = np.minimum(src + 1, self.n_points - 1)
-        attrs = {}
-        for name, v in self.attrs.items():
-            if name in ("screen", "depth"):
-                continue
-            if np.issubdtype(v.dtype, np.floating):
-                w = frac.reshape((-1,) + (1,) * (v.ndim - 1))
-                attrs[name] = v[src] + w * (v[nxt] - v[src])
-            elif name == "vertex":
-                attrs[name] = np.where(k == 0, v[src], -1)
-            else:
-                attrs[name] = np.where((k == 0).reshape((-1,) + (1,) * (v.ndim - 1)),
-                                       v[src], v[nxt])
-        pts = self.points[src] + frac[:, None] * (self.points[nxt] - self.points[src])
-        attrs["inserted"] = k != 0 if "inserted" not in self.attrs else \
-            (self.attrs["inserted"][src] | (k != 0))
+        attrs = dict(self.attrs)
+        attrs.setdefault("inserted", np.zeros(self.n_points, bool))
+        pts, attrs = interpolate(Curves(self.points, self.offsets, attrs), src, nxt, frac,
+                                 scene)
         sizes = np.bincount(np.repeat(cid, reps), minlength=self.n_curves)
-        out = Curves(pts, np.r_[0, np.cumsum(sizes)].astype(np.int64), attrs,
-                     dict(self.curve_attrs))
-        out.attrs["screen"], out.attrs["depth"] = camera.project(pts)
-        return out
+        return Curves(pts, np.r_[0, np.cumsum(sizes)].astype(np.int64), attrs,
+                      dict(self.curve_attrs))
 
     def screen_lengths(self) -> np.ndarray:
         """(C,) projected length of each curve, px (needs the ``screen`` attribute)."""
@@ -234,14 +208,6 @@ class Curves:
         cid = self.curve_of_point()
         inside = cid[1:] == cid[:-1]
         return np.bincount(cid[1:][inside], weights=seg[inside], minlength=self.n_curves)
-
-
-def _fill(dtype):
-    if np.issubdtype(dtype, np.floating):
-        return np.nan
-    if np.issubdtype(dtype, np.bool_):
-        return False
-    return -1
 
 
 def _ranges(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:

@@ -12,12 +12,52 @@ import numpy as np
 
 from . import hookimpl
 from .curves import Curves
+from .errors import PluginError
+from .geometry.chains import end_nodes
 from .parallel import workers
 
 
 def _call(ctx, stage, data, choice):
     algo = ctx.registry.get(stage, choice.name)
-    return algo.fn(ctx, data, **choice.params)
+    _check_reads(algo, data)
+    return _check_adds(algo, data, algo.fn(ctx, data, **choice.params))
+
+
+#: Attributes the dispatcher itself adds to the generators' curves.
+DISPATCH_ADDS = frozenset({"screen", "depth", "node"})
+
+
+def _names(curves) -> set:
+    return set(curves.attrs) | set(curves.curve_attrs)
+
+
+def _check_reads(algo, data) -> None:
+    """An algorithm's input must have what it reads (unless there is nothing to read)."""
+    if isinstance(data, Curves) and data.n_points and algo.reads:
+        missing = sorted(set(algo.reads) - _names(data))
+        if missing:
+            raise PluginError(f"{algo.stage} algorithm '{algo.name}' ({algo.source}) reads "
+                              f"{', '.join(missing)}, which no earlier stage wrote")
+
+
+def _check_adds(algo, data, out):
+    """The contract check: a Curves output has exactly its input's attributes plus the
+    algorithm's declared ``adds`` (an empty output may lack them)."""
+    if not isinstance(out, Curves):
+        return out
+    before = _names(data) if isinstance(data, Curves) else set()
+    after = _names(out)
+    extra = sorted(after - before - set(algo.adds) - DISPATCH_ADDS)
+    if extra:
+        raise PluginError(f"{algo.stage} algorithm '{algo.name}' ({algo.source}) wrote "
+                          f"undeclared attribute(s) {', '.join(extra)}: name them in its "
+                          f"Algorithm(adds=...)")
+    if out.n_points:
+        missing = sorted(set(algo.adds) - after)
+        if missing:
+            raise PluginError(f"{algo.stage} algorithm '{algo.name}' ({algo.source}) "
+                              f"declares {', '.join(missing)} in adds but did not write it")
+    return out
 
 
 def _single(stage):
@@ -50,7 +90,7 @@ def _generate(ctx, choices) -> list:
             a.prepare(ctx, **c.params)
     for i, (a, c) in enumerate(zip(algos, choices)):
         if i in alone:
-            parts[i] = a.fn(ctx, None, **c.params)
+            parts[i] = _check_adds(a, None, a.fn(ctx, None, **c.params))
     if together:
         ctx.scene.geometry_key()  # the combined mesh, built before the threads share it
         subs = {i: replace(ctx, warnings=[]) for i in together}
@@ -62,7 +102,7 @@ def _generate(ctx, choices) -> list:
             futures = {i: pool.submit(algos[i].fn, subs[i], None, **choices[i].params)
                        for i in start}
             for i in together:
-                parts[i] = futures[i].result()
+                parts[i] = _check_adds(algos[i], None, futures[i].result())
         for i in together:
             ctx.warnings.extend(subs[i].warnings)
     return parts
@@ -75,6 +115,13 @@ def stylekit_run_contours(ctx, choices):
     screen, depth = ctx.scene.camera.project(curves.points)
     curves.attrs["screen"] = screen
     curves.attrs["depth"] = depth
+    # every curve end is a node of the curve graph, from here to chaining: its mesh
+    # vertex, or (level sets, intersections, cast shadows) its exact position
+    node = end_nodes(curves)
+    inner = np.ones(curves.n_points, bool)
+    inner[curves.offsets[:-1]] = inner[curves.offsets[1:] - 1] = False
+    node[inner] = -1
+    curves.attrs["node"] = node
     return curves
 
 
@@ -95,6 +142,7 @@ def stylekit_run_regions(ctx, curves, choices):
 @hookimpl(trylast=True)
 def stylekit_run_stylize(ctx, curves, regions, choices):
     algo = ctx.registry.get("stylize", choices[0].name)
+    _check_reads(algo, curves)
     return algo.fn(ctx, curves, regions=regions, **choices[0].params)
 
 

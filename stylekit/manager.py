@@ -35,6 +35,7 @@ BUILTIN_PLUGINS = (
     "stylekit.plugins.visibility.exact",
     "stylekit.plugins.cleanup.pixar",
     "stylekit.plugins.chaining.chain",
+    "stylekit.plugins.orientation.projected",
     "stylekit.plugins.stylize.layers",
     "stylekit.plugins.emit.svg",
 )

@@ -19,7 +19,10 @@ class FrameContext:
     """What every stage may read: the scene, the checked style, the registry.
 
     ``previous`` is the previous frame's :class:`FrameResult` in a sequence (else None);
-    ``warnings`` collects one-line messages for the user.
+    ``stages`` holds every stage's output so far by stage name (``ctx.stages["visibility"]``
+    is the visible pieces before clean-up moved any point: what regions build on), filled
+    in by :func:`render_frame` as the stages run; ``warnings`` collects one-line messages
+    for the user.
     """
 
     scene: object
@@ -28,6 +31,7 @@ class FrameContext:
     tol: Tolerances = TOL
     previous: object = None
     warnings: list = field(default_factory=list)
+    stages: dict = field(default_factory=dict)
 
     def rng(self, *identity) -> np.random.Generator:
         """A generator seeded from the style's seed and a stable identity (a curve or region
@@ -41,13 +45,15 @@ class FrameContext:
 
 @dataclass
 class FrameResult:
-    """One rendered frame: the document text and the last stage outputs."""
+    """One rendered frame: the document text, the last stage outputs, and every stage's
+    output by stage name (``stages["contours"]``, ..., ``stages["emit"]``)."""
 
     text: str
     curves: object
     regions: object
     drawing: object
     warnings: list
+    stages: dict = field(default_factory=dict)
 
 
 def render_frame(scene, style, manager, previous=None) -> FrameResult:
@@ -58,12 +64,17 @@ def render_frame(scene, style, manager, previous=None) -> FrameResult:
     """
     ctx = FrameContext(scene, style, manager.registry, previous=previous)
     hook = manager.pm.hook
-    curves = hook.stylekit_run_contours(ctx=ctx, choices=style.choices("contours"))
+    out = ctx.stages
+    curves = out["contours"] = hook.stylekit_run_contours(ctx=ctx,
+                                                          choices=style.choices("contours"))
     for stage in ("visibility", "cleanup", "chaining", "orientation", "trimming"):
         run = getattr(hook, f"stylekit_run_{stage}")
-        curves = run(ctx=ctx, curves=curves, choices=style.choices(stage))
-    regions = hook.stylekit_run_regions(ctx=ctx, curves=curves, choices=style.choices("regions"))
-    drawing = hook.stylekit_run_stylize(ctx=ctx, curves=curves, regions=regions,
-                                       choices=style.choices("stylize"))
-    text = hook.stylekit_run_emit(ctx=ctx, drawing=drawing, choices=style.choices("emit"))
-    return FrameResult(text, curves, regions, drawing, ctx.warnings)
+        curves = out[stage] = run(ctx=ctx, curves=curves, choices=style.choices(stage))
+    regions = out["regions"] = hook.stylekit_run_regions(ctx=ctx, curves=curves,
+                                                         choices=style.choices("regions"))
+    drawing = out["stylize"] = hook.stylekit_run_stylize(ctx=ctx, curves=curves,
+                                                         regions=regions,
+                                                         choices=style.choices("stylize"))
+    text = out["emit"] = hook.stylekit_run_emit(ctx=ctx, drawing=drawing,
+                                                choices=style.choices("emit"))
+    return FrameResult(text, curves, regions, drawing, ctx.warnings, dict(out))

@@ -99,7 +99,13 @@ class Algorithm:
     :param fn: ``fn(ctx, data, **params)``; ``data`` is the stage input (None for contours).
     :param params: the parameter declarations.
     :param doc: what it does and when to use it.
-    :param adds: per-point or per-curve attributes it writes (documented in the README).
+    :param adds: the per-point and per-curve attributes it writes (every name declared in
+        :mod:`stylekit.attributes` or in ``attributes``): the dispatcher fails the
+        algorithm when its output has an attribute its input had not and ``adds`` does
+        not name, or lacks one that ``adds`` names (the contract check).
+    :param reads: attributes it needs in its input (an error names the missing ones).
+    :param attributes: :class:`stylekit.attributes.Attribute` declarations of new
+        attributes it adds (a plugin's own per-point data), merged into the schema.
     :param concurrent: a contour generator that may run in a thread beside the others
         (it only reads the scene and uses ``scene.cached`` for shared data).  Off unless
         declared, so a third-party generator is never run concurrently by surprise.
@@ -117,6 +123,8 @@ class Algorithm:
     adds: tuple = ()
     concurrent: bool = field(default=False, compare=False)
     prepare: Callable | None = field(default=None, compare=False)
+    reads: tuple = field(default=(), compare=False)
+    attributes: tuple = field(default=(), compare=False)
     source: str = field(default="", compare=False)
 
     def resolve(self, given: dict, where: str) -> dict:
@@ -154,6 +162,15 @@ class Registry:
             if p.type not in PARAM_TYPES:
                 raise PluginError(f"{source}: parameter '{p.name}' of '{algo.name}' has "
                                   f"unknown type '{p.type}'")
+        from .attributes import declare, declared
+        for attr in algo.attributes:
+            declare(attr, f"{source}: algorithm '{algo.name}'")
+        known = declared()
+        unknown = [n for n in tuple(algo.adds) + tuple(algo.reads) if n not in known]
+        if unknown:
+            raise PluginError(f"{source}: algorithm '{algo.name}' names undeclared "
+                              f"attribute(s) {', '.join(unknown)}: declare them with "
+                              f"Algorithm(attributes=(Attribute(...),))")
         have = self._by_stage[algo.stage].get(algo.name)
         if have is not None:
             raise PluginError(f"{algo.stage} algorithm '{algo.name}' is registered twice: by "

@@ -88,6 +88,7 @@ def default_style() -> Style:
                          Choice("intersection")),
             "visibility": (Choice("ray"),),
             "chaining": (Choice("chain"),),
+            "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),
         },

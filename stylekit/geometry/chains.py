@@ -32,26 +32,76 @@ def join(curves: Curves) -> Curves:
     return out
 
 
+#: Node ids made from positions are at or above this; vertex ids are below it.
+POSITION_NODES = 1 << 62
+
+
+def position_nodes(points: np.ndarray) -> np.ndarray:
+    """(M,) int64 node ids of points (M, 3) that are no mesh vertex: a hash of the exact
+    position bits (splitmix64), >= :data:`POSITION_NODES`.  Given once, when a point
+    becomes a curve end (a generator's end point, a visibility cut), and carried from
+    then on in the ``node`` attribute, so a later stage that moves the point keeps it."""
+    bits = np.ascontiguousarray(points, np.float64).reshape(-1, 3).view(np.uint64)
+    h = np.full(len(bits), 0x9E3779B97F4A7C15, np.uint64)
+    with np.errstate(over="ignore"):
+        for j in range(3):
+            h = h ^ (bits[:, j] + np.uint64(0x9E3779B97F4A7C15) + (h << np.uint64(6)) +
+                     (h >> np.uint64(2)))
+            h = (h ^ (h >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+            h = (h ^ (h >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+            h = h ^ (h >> np.uint64(31))
+    return (h >> np.uint64(2)).astype(np.int64) | np.int64(POSITION_NODES)
+
+
+def end_nodes(curves: Curves) -> np.ndarray:
+    """(N,) node id of every point: ``node`` where the curves carry one, else the mesh
+    ``vertex``, else a hash of the position (interior points get ids too; only curve
+    ends are used)."""
+    n = curves.n_points
+    node = curves.attrs.get("node")
+    vert = curves.attrs.get("vertex")
+    out = np.full(n, -1, np.int64) if node is None else node.astype(np.int64, copy=True)
+    if vert is not None:
+        out = np.where(out < 0, vert, out)
+    free = np.flatnonzero(out < 0)
+    if len(free):
+        out[free] = position_nodes(curves.points[free])
+    return out
+
+
 def _end_nodes(curves: Curves) -> tuple[np.ndarray, np.ndarray]:
-    """Node ids of each curve's first and last point (see the module docstring)."""
+    """Node labels of each curve's first and last point: ends are the same node when they
+    carry the same ``node`` (see :func:`end_nodes`) and the curves have the same kind.
+    Labels are ranks ordered as the chains come out: vertex nodes by vertex id, then the
+    others by their position's bytes (the order chaining has always produced), so the
+    output order does not depend on how node ids were made."""
     start = curves.offsets[:-1]
     last = curves.offsets[1:] - 1
     ends = np.r_[start, last]
+    ident = end_nodes(curves)[ends]
     vert = curves.attrs.get("vertex")
     vert = vert[ends] if vert is not None else np.full(len(ends), -1)
-    node = vert.astype(np.int64).copy()
-    free = np.flatnonzero(node < 0)
+    order = vert.astype(np.int64).copy()
+    free = np.flatnonzero(order < 0)
     if len(free):
         pos = np.ascontiguousarray(curves.points[ends[free]])
         key = pos.view(np.dtype((np.void, pos.dtype.itemsize * 3))).ravel()
         _, inv = np.unique(key, return_inverse=True)
         base = int(vert.max()) + 1 if len(vert) else 0
-        node[free] = base + 1 + inv.ravel()
+        order[free] = base + 1 + inv.ravel()
     kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8)).astype(np.int64)
-    node = node * 64 + np.r_[kind, kind]  # same point, different kind: different node
-    _, node = np.unique(node, return_inverse=True)
+    kind2 = np.r_[kind, kind]  # same node, different kind: different node
+    # one label per (identity, kind), ordered by the group's smallest order key
+    pair = np.stack([ident, kind2], axis=1)
+    _, group = np.unique(pair, axis=0, return_inverse=True)
+    group = group.ravel()
+    gkey = np.full(group.max() + 1, np.iinfo(np.int64).max, np.int64)
+    np.minimum.at(gkey, group, order * 64 + kind2)
+    rank = np.empty(len(gkey), np.int64)
+    rank[np.lexsort((np.arange(len(gkey)), gkey))] = np.arange(len(gkey))
+    node = rank[group]
     c = curves.n_curves
-    return node[:c].ravel(), node[c:].ravel()
+    return node[:c], node[c:]
 
 
 def _walk(u: np.ndarray, v: np.ndarray):

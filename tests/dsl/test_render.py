@@ -109,9 +109,9 @@ def test_division_by_zero_is_skipped_with_a_warning(manager):
         r"not drawn", res.warnings[0])
 
 
-def test_ribbons_say_they_need_orientation(manager):
+def test_ribbons_say_they_need_trimming(manager):
     from stylekit.errors import StyleError
-    with pytest.raises(StyleError, match="ribbons and offsets need 2D normals"):
+    with pytest.raises(StyleError, match="ribbons need the trimming stage"):
         _cube_render(manager, 'layer r { ribbon outside width 3px }')
 
 
@@ -142,8 +142,8 @@ def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_pa
         # render says what is missing instead of drawing something else
         for stage in missing:
             assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
-        if "orientation" in missing:
-            assert r.returncode == 4 and "orientation stage" in r.stderr, r.stderr
+        if "trimming" in missing:
+            assert r.returncode == 4 and "trimming stage" in r.stderr, r.stderr
         else:
             assert r.returncode == 0 and "regions block is not drawn" in r.stderr
 

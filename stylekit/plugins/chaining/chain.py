@@ -89,5 +89,5 @@ def stylekit_register_algorithms():
             Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
                   "split a stroke where its interior angle is below this (0: never)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
-           "split at sharp screen-space angles.", ("closed",)),
+           "split at sharp screen-space angles.", ("closed",), reads=("screen",)),
     ]

@@ -20,13 +20,18 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
+from stylekit.attributes import SURFACE, interpolate
 from stylekit.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.registry import Algorithm, Param
 
 
-def merge_near(curves: Curves, distance: float, depth: float, camera) -> Curves:
-    """Step 1: snap points lying near another curve's edge to that edge's midpoint."""
+def merge_near(curves: Curves, distance: float, depth: float, camera, scene=None) -> Curves:
+    """Step 1: snap points lying near another curve's edge to that edge's midpoint.
+
+    A moved point takes the back-references of the place it moved to (the midpoint of
+    that edge, located on the mesh when ``scene`` is given, else -1); its other
+    attributes, ``node`` included, stay its own."""
     from scipy.spatial import cKDTree
 
     s, z = curves.attrs["screen"], curves.attrs["depth"]
@@ -40,6 +45,7 @@ def merge_near(curves: Curves, distance: float, depth: float, camera) -> Curves:
     hits = tree.query_ball_point(s, half + distance)
     pts = curves.points.copy()
     moved = np.zeros(curves.n_points, bool)
+    target = np.zeros(curves.n_points, np.int64)
     for i, cand in enumerate(hits):  # candidates are few per point: near edges only
         if not cand:
             continue
@@ -57,11 +63,17 @@ def merge_near(curves: Curves, distance: float, depth: float, camera) -> Curves:
             k = c[ok][np.argmin(dist[ok])]
             pts[i] = (curves.points[a[k]] + curves.points[a[k] + 1]) / 2
             moved[i] = True
+            target[i] = a[k]
     if not moved.any():
         return curves
     out = Curves(pts, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
     out.attrs["screen"], out.attrs["depth"] = camera.project(pts)
-    out.attrs["vertex"] = np.where(moved, -1, curves.attrs.get("vertex", -1))
+    i = np.flatnonzero(moved)
+    _, where = interpolate(curves, target[i], target[i] + 1, np.full(len(i), 0.5), scene,
+                           only=SURFACE)
+    for name, v in where.items():
+        out.attrs[name] = v_new = out.attrs[name].copy()
+        v_new[i] = v
     return out
 
 
@@ -166,9 +178,9 @@ def pixar(ctx, curves: Curves, merge_distance: float, merge_depth: float,
     c = join(curves)
     # the paper's thresholds assume curves sampled about 1 px apart (an edge's midpoint
     # is then near any point on it)
-    c = c.resample(1.0, cam)
+    c = c.resample(1.0, ctx.scene)
     c.attrs.pop("inserted", None)
-    c = merge_near(c, merge_distance, merge_depth, cam)
+    c = merge_near(c, merge_distance, merge_depth, cam, ctx.scene)
     c = remove_switchbacks(c, switchback_angle)
     c = delete_small_loops(c, loop_area / 100.0, cam.width, cam.height)
     c = drop_short_edges(c, min_edge)
@@ -189,4 +201,4 @@ def stylekit_register_algorithms():
         Param("min_edge", "float", 2.0, "px", 0.0, 100.0,
               "no edge shorter than this remains"),
     ), "Ribbons-paper clean-up: merge near curves, remove switchbacks, small loops and "
-       "short edges, then reconnect.", ())]
+       "short edges, then reconnect.", (), reads=("screen", "depth"))]

@@ -107,7 +107,9 @@ def material(ctx, _data):
     return edge_curves(scene, man[differ], "material")
 
 
-EDGE_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh")
+#: What every built-in generator writes: the back-references and the curve attributes.
+EDGE_ATTRS = ("face", "face2", "edge", "t", "vertex", "bary", "kind", "nature", "mesh",
+              "closed")
 
 
 @hookimpl

@@ -15,6 +15,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
+from stylekit.plugins.contours.edges import EDGE_ATTRS
 from stylekit.registry import Algorithm
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import (edges, face_edges, face_normals, face_normals_raw,
@@ -172,4 +173,4 @@ def stylekit_register_algorithms():
                       "Curves where surfaces cross, between objects and within one mesh "
                       "(self-intersections); each point knows both faces. Candidate pairs "
                       "from Embree rays along every mesh edge.",
-                      ("face", "face2", "bary", "kind", "nature", "mesh"), concurrent=True)]
+                      EDGE_ATTRS, concurrent=True)]

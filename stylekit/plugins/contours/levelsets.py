@@ -108,7 +108,8 @@ def stylekit_register_algorithms():
     return [
         Algorithm("contours", "smooth_silhouette", smooth_silhouette, (),
                   "Zero set of interpolated n.v (Hertzmann-Zorin): smooth contours that cross "
-                  "faces; for looks, since it does not bound the projected mesh.", _ATTRS,
+                  "faces; for looks, since it does not bound the projected mesh.",
+                  _ATTRS + ("smooth",),
                   concurrent=True),
         Algorithm("contours", "isophote", isophote, (
             Param("value", "float", 0.5, "", -1.0, 1.0, "the N.L value the curve follows"),

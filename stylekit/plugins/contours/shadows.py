@@ -14,6 +14,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
+from stylekit.plugins.contours.edges import EDGE_ATTRS
 from stylekit.plugins.contours.levelsets import light_direction
 from stylekit.geometry.raycast import caster
 from stylekit.registry import Algorithm, Param
@@ -49,7 +50,7 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     hit, tt = caster(scene).first_hit_from(origin, target, tmax=1.0)
     own = (hit == et.face0[sel][seg]) | (hit == et.face1[sel][seg])
     ok = (hit >= 0) & ~own
-    q = origin + tt[:, None] * (target - origin)
+    q = _on_hit_face(scene, hit, origin, target, origin + tt[:, None] * (target - origin))
     sq, _ = cam.project(q)
     # join consecutive landing points of the same edge that stay close on screen
     same = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1]
@@ -58,13 +59,43 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     if len(i) == 0:
         return Curves.empty()
     m = len(i)
+    bary = np.zeros((len(q), 3))
+    used = np.unique(np.r_[i, i + 1])
+    bary[used] = point_barycentric(V, scene.faces, hit[used], q[used])
     ends = []
     for j in (i, i + 1):
         ends.append({"face": hit[j], "face2": np.full(m, -1), "edge": np.full(m, -1),
-                     "t": np.full(m, np.nan), "vertex": np.full(m, -1),
-                     "bary": point_barycentric(V, scene.faces, hit[j], q[j])})
+                     "t": np.full(m, np.nan), "vertex": np.full(m, -1), "bary": bary[j]})
     curve_attrs = kind_curve_attrs("cast-shadow", scene.face_mesh[hit[i]])
     return Curves.from_segments(q[i], q[i + 1], ends[0], ends[1], curve_attrs)
+
+
+def _on_hit_face(scene, hit, origin, target, q):
+    """The landing points exactly on their hit faces: Embree's hit distance is float32,
+    so the ray is met with the face's plane again in float64, and a point that falls a
+    float32 rounding outside the triangle is pulled onto its nearest side (back-references
+    must hold to 1e-9 of the scene size; the shift is ~1e-7 of it, far below a pixel)."""
+    idx = np.flatnonzero(hit >= 0)
+    if len(idx) == 0:
+        return q
+    V, F = scene.vertices, scene.faces
+    f = hit[idx]
+    n = face_normals(scene)[f]
+    d = target[idx] - origin[idx]
+    den = np.einsum("ij,ij->i", n, d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.einsum("ij,ij->i", n, V[F[f, 0]] - origin[idx]) / den
+    p = np.where(np.isfinite(s)[:, None] & (np.abs(den) > 0)[:, None],
+                 origin[idx] + s[:, None] * d, q[idx])
+    b = point_barycentric(V, F, f, p)
+    outside = np.flatnonzero(np.any(b < 0, axis=1))
+    if len(outside):
+        bo = np.clip(b[outside], 0.0, None)
+        bo /= np.maximum(bo.sum(axis=1, keepdims=True), 1e-300)
+        p[outside] = np.einsum("mk,mkj->mj", bo, V[F[f[outside]]])
+    out = q.copy()
+    out[idx] = p
+    return out
 
 
 @hookimpl
@@ -76,4 +107,4 @@ def stylekit_register_algorithms():
               "consecutive landing points further apart than this are not joined"),
     ), "Outline of the shadows cast on other surfaces by a directional light (needs "
        "--light): the light's silhouette edges projected along the light.",
-        ("face", "bary", "kind", "nature", "mesh"), concurrent=True)]
+        EDGE_ATTRS, concurrent=True)]

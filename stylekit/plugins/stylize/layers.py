@@ -13,7 +13,6 @@ from stylekit.curves import KINDS, kind_bit
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.registry import Algorithm, Param
-from stylekit.geometry.topology import face_normals
 
 
 def _lowest_bit_index(mask: np.ndarray) -> np.ndarray:
@@ -37,7 +36,7 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
     for layer in ctx.style.layers:
         if layer.program is not None:
             if dense is None:  # expressions vary along curves: sample them densely
-                dense = curves.resample(sample, cam) if curves.n_curves else curves
+                dense = curves.resample(sample, ctx.scene) if curves.n_curves else curves
             drawing.layers.append(program_layer(ctx, dense, layer))
             continue
         bits = 0
@@ -112,7 +111,13 @@ def _point_attrs(ctx, curves):
             out[ok] = np.maximum(out[ok], np.where(f2 >= 0, fmask[np.maximum(f2, 0)], 0))
         return out
     def normal():
-        return _normal_angle(ctx, curves, screen, cid)
+        # the orientation stage's 2D normal (y down) as an angle, 0 = right, pi/2 = up
+        nrm = curves.attrs.get("normal")
+        if nrm is None:
+            raise StyleError(f"style '{ctx.style.name}': a layer reads `normal`, but the "
+                             f"style's orientation stage is empty (use `orientation: "
+                             f"projected`)")
+        return np.arctan2(-nrm[:, 1], nrm[:, 0])
 
     def area():
         return _enclosed_area(ctx, curves, screen)[cid]
@@ -128,27 +133,6 @@ def _point_attrs(ctx, curves):
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
         "mask": mask,
     }
-
-
-def _normal_angle(ctx, curves, screen, cid) -> np.ndarray:
-    """(N,) direction of the curve's 2D normal, radians (0 = right, pi/2 = up in the
-    picture), turned to the side the surface's normal leans towards on screen, so that a
-    silhouette's normal points away from the object."""
-    n = curves.n_points
-    nxt = np.minimum(np.arange(n) + 1, curves.offsets[1:][cid] - 1)
-    prv = np.maximum(np.arange(n) - 1, curves.offsets[:-1][cid])
-    t = screen[nxt] - screen[prv]  # central difference, one-sided at the ends
-    perp = np.stack([-t[:, 1], t[:, 0]], axis=1)
-    face = curves.attrs.get("face", np.full(n, -1))
-    ok = (face >= 0) & np.all(np.isfinite(curves.points), axis=1)
-    if ok.any():
-        p = curves.points[ok]
-        step = 1e-3 * np.linalg.norm(p - ctx.scene.camera.eye_array, axis=1)[:, None]
-        tip, _ = ctx.scene.camera.project(p + step * face_normals(ctx.scene)[face[ok]])
-        lean = tip - screen[ok]
-        flip = np.einsum("ij,ij->i", perp[ok], lean) < 0
-        perp[np.flatnonzero(ok)[flip]] *= -1
-    return np.arctan2(-perp[:, 1], perp[:, 0])  # screen y points down
 
 
 def _enclosed_area(ctx, curves, screen) -> np.ndarray:
@@ -181,9 +165,9 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     from stylekit.dsl.evaluate import Env, evaluate
 
     prog = layer.program
-    if prog.ribbons or prog.offset is not None:
-        raise StyleError(f"layer '{layer.name}': ribbons and offsets need 2D normals from the "
-                         f"orientation stage, which no loaded plugin provides yet", prog.loc)
+    if prog.ribbons:
+        raise StyleError(f"layer '{layer.name}': ribbons need the trimming stage (medial axis, "
+                         f"depth, T-junctions), which no loaded plugin provides yet", prog.loc)
     out = DrawingLayer(layer.name, {})
     if curves.n_curves == 0 or not prog.stroke:
         return out
@@ -218,6 +202,14 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     opacity = np.clip(opacity, 0.0, 1.0)
     color = np.clip(color, 0.0, 1.0)
     screen = curves.attrs["screen"]
+    if prog.offset is not None:  # displaced along the orientation stage's 2D normal, px
+        if "normal" not in curves.attrs:
+            raise StyleError(f"layer '{layer.name}': offset needs 2D normals, but the style's "
+                             f"orientation stage is empty (use `orientation: projected`)",
+                             prog.offset.loc)
+        by = np.broadcast_to(np.asarray(evaluate(prog.offset, env), float), (n,))
+        by = np.where(np.isfinite(by), by, 0.0)
+        screen = screen + by[:, None] * curves.attrs["normal"]
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
     kinds = _lowest_bit_index(nature)
     # Runs of consecutive selected points within one curve become strokes.
@@ -307,4 +299,4 @@ def stylekit_register_algorithms():
               "curves are resampled to this spacing before a .style layer's expressions "
               "are evaluated per point"),
     ), "Draw each style layer's selected curves: constant paint as stroked paths, varying "
-       "width as filled outlines, varying colour as per-segment quads.")]
+       "width as filled outlines, varying colour as per-segment quads.", reads=("screen",))]

@@ -119,4 +119,5 @@ def stylekit_register_algorithms():
               "fallback slivers shorter than this at a visibility change are dropped"),
     ), "Split every candidate at its image-space crossings so visibility is constant per "
        "piece, one ray per piece (dense fallback where ambiguous): closed region "
-       "boundaries.", ("visibility", "qi"))]
+       "boundaries.", ("visibility", "qi"),
+       reads=("screen", "depth"))]

@@ -121,5 +121,6 @@ def stylekit_register_algorithms():
                   "occluding surfaces counted at most, with hidden on"),
         ), "One Embree ray per sample (the baseline); visibility changes located by "
            "bisection to a few hundredths of a pixel; optionally hidden lines with their "
-           "quantitative invisibility.", ("visibility", "qi")),
+           "quantitative invisibility.", ("visibility", "qi"),
+           reads=("screen", "depth")),
     ]

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit.constants import TOL
+from stylekit.attributes import interpolate
 from stylekit.curves import Curves
+from stylekit.geometry.chains import position_nodes
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import face_normals
 from stylekit.registry import Param
@@ -146,31 +148,22 @@ def depth_step(ctx, points, normal, probe, gap):
 
 
 def pieces_along(ctx, curves, a, b, curve_idx, t0, t1) -> Curves:
-    """Two-point curves along segments a -> b between parameters t0 and t1."""
-    P = curves.points
+    """Two-point curves along segments a -> b (point indices) between the fractions t0 and
+    t1 (M,), with ``visibility`` 1 and every other attribute interpolated by its declared
+    rule (:func:`stylekit.attributes.interpolate`: back-references located on the mesh).
+    Cut points inside a segment become curve-graph nodes of their own (from their
+    position), shared by the pieces of one segment that meet there."""
     ends = []
     for tt in (t0, t1):
-        attrs = {}
-        for name, v in curves.attrs.items():
-            if name in ("screen", "depth"):
-                continue
-            if name == "vertex":
-                at_a, at_b = tt == 0.0, tt == 1.0
-                attrs[name] = np.where(at_a, v[a], np.where(at_b, v[b], -1))
-            elif np.issubdtype(v.dtype, np.floating):
-                w = tt.reshape((-1,) + (1,) * (v.ndim - 1))
-                attrs[name] = v[a] + w * (v[b] - v[a])
-            else:
-                attrs[name] = v[a]
+        pts, attrs = interpolate(curves, a, b, tt, ctx.scene)
         attrs["visibility"] = np.ones(len(a))
-        ends.append(attrs)
-    pa = P[a] + t0[:, None] * (P[b] - P[a])
-    pb = P[a] + t1[:, None] * (P[b] - P[a])
-    out = Curves.from_segments(pa, pb, ends[0], ends[1],
-                               {k: v[curve_idx] for k, v in curves.curve_attrs.items()})
-    screen, depth = ctx.scene.camera.project(out.points)
-    out.attrs["screen"], out.attrs["depth"] = screen, depth
-    return out
+        ends.append((pts, attrs))
+    if "node" in curves.attrs:  # a cut inside a segment is a node of its own
+        for (pts, attrs), tt in zip(ends, (t0, t1)):
+            inner = (tt > 0) & (tt < 1)
+            attrs["node"][inner] = position_nodes(pts[inner])
+    return Curves.from_segments(ends[0][0], ends[1][0], ends[0][1], ends[1][1],
+                                {k: v[curve_idx] for k, v in curves.curve_attrs.items()})
 
 
 #: Parameters every visibility algorithm built on the ray rule shares (ray, voting, exact).

@@ -116,7 +116,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     joined = joined.gather(np.concatenate(idx), np.array([len(i) for i in idx]),
                            np.arange(joined.n_curves))
     joined.curve_attrs["closed"] = np.zeros(joined.n_curves, bool)
-    dense = joined.resample(spacing, cam)
+    dense = joined.resample(spacing, ctx.scene)
     P, S, Z = dense.points, dense.attrs["screen"], dense.attrs["depth"]
     n = dense.n_points
     cid = dense.curve_of_point()

@@ -1,0 +1,269 @@
+"""The attribute schema: one declaration per curve attribute, which every
+:class:`~stylekit.curves.Curves` operation follows.
+
+A per-point attribute says how a point *between* two others gets its value (a point
+inserted by resampling, a piece cut out of a segment, a point merged onto another
+curve), and how values combine where curves are joined; a per-curve attribute says how
+it combines when pieces are joined into one curve.  The README's attribute table is
+generated from :data:`ATTRIBUTES` (``python -m stylekit.docs --write README.md``; a test
+fails when they differ).
+
+Interpolation rules (``Attribute.interpolate``), for a new point at fraction w of the
+segment a -> b (w = 0 is a copy of point a, w = 1 of point b):
+
+``projected``
+    computed again from the new world position (``screen``, ``depth``).
+``surface``
+    the back-references ``face``, ``face2``, ``edge``, ``t``, ``vertex``, ``bary``, as
+    one group: the new point is located on the mesh (see :func:`interpolate`), so it
+    lies on ``face`` at ``bary``, on ``face2``, and on ``edge`` at ``t``, or says it
+    cannot (-1).
+``linear``
+    a + w (b - a).
+``unit``
+    linear, then normalised (2D directions).
+``owner``
+    the value of the point that owns the segment, its end point b: in a chained curve the
+    end point belongs to the piece the segment is part of, while the start point may be
+    the previous piece's last point.
+``end``
+    kept at w = 0 and w = 1, -1 in between (curve-graph nodes: only ends are nodes).
+``flag``
+    True for every new point (``inserted``).
+
+Combination rules (``Attribute.join``): where pieces are joined, the shared point is the
+first piece's (``first``); per-curve values are the first piece's (``first``), the OR
+of all pieces (``or``), or computed by the joining operation (``computed``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+POINT, CURVE = "point", "curve"
+INTERPOLATIONS = ("projected", "surface", "linear", "unit", "owner", "end", "flag")
+JOINS = ("first", "or", "computed")
+
+
+@dataclass(frozen=True)
+class Attribute:
+    """One declared attribute.
+
+    :param name: key in ``Curves.attrs`` (per point) or ``Curves.curve_attrs`` (per curve).
+    :param per: ``"point"`` (first dimension N) or ``"curve"`` (first dimension C).
+    :param shape: trailing shape: ``()``, ``(2,)``, ``(3,)``.
+    :param dtype: numpy dtype string (``"f8"``, ``"i8"``, ``"i4"``, ``"i1"``, ``"?"``).
+    :param unit: ``px``, ``world``, ``rad``, ``count``, ``bitmask``, ``0..1`` or ``""``.
+    :param interpolate: one of :data:`INTERPOLATIONS` (point attributes).
+    :param join: one of :data:`JOINS`.
+    :param doc: one sentence for the README.
+    """
+
+    name: str
+    per: str
+    shape: tuple
+    dtype: str
+    unit: str
+    interpolate: str
+    join: str
+    doc: str
+
+    @property
+    def fill(self):
+        """The value where a curve set lacks the attribute (NaN, -1 or False)."""
+        return _fill(np.dtype(self.dtype))
+
+    def shape_text(self) -> str:
+        n = "N" if self.per == POINT else "C"
+        return f"({n}, {', '.join(map(str, self.shape))})" if self.shape else f"({n},)"
+
+
+def _pt(name, shape, dtype, unit, interpolate, doc, join="first"):
+    return Attribute(name, POINT, shape, dtype, unit, interpolate, join, doc)
+
+
+def _cv(name, dtype, unit, join, doc):
+    return Attribute(name, CURVE, (), dtype, unit, "", join, doc)
+
+
+#: Every built-in attribute, per point then per curve, in the README's order.
+ATTRIBUTES: dict = {a.name: a for a in (
+    _pt("screen", (2,), "f8", "px", "projected", "projected position (x right, y down)"),
+    _pt("depth", (), "f8", "world", "projected", "camera depth zc (> 0 in front)"),
+    _pt("face", (), "i8", "", "surface",
+        "global face the point lies on, at `bary` (a silhouette's front face); -1 when it "
+        "lies on none (see below)"),
+    _pt("face2", (), "i8", "", "surface",
+        "a second face the point lies on: the other face of its mesh edge, or the other "
+        "surface of an intersection; -1: none"),
+    _pt("edge", (), "i8", "", "surface", "global mesh edge the point lies on, at `t`; -1: none"),
+    _pt("t", (), "f8", "0..1", "surface",
+        "position along `edge` from its lower vertex id (NaN without an edge)"),
+    _pt("vertex", (), "i8", "", "surface", "global mesh vertex when the point is one, else -1"),
+    _pt("bary", (3,), "f8", "", "surface", "barycentric coordinates in `face`"),
+    _pt("node", (), "i8", "", "end",
+        "curve-graph node at a piece's end (pieces meeting at one node are chained); "
+        "-1 elsewhere and at free ends"),
+    _pt("visibility", (), "f8", "0..1", "linear",
+        "probability the point is visible (`ray`: 1 on visible pieces)"),
+    _pt("qi", (), "i4", "count", "owner",
+        "quantitative invisibility: surfaces in front of the point (0 = visible); hidden "
+        "pieces only with `ray(hidden = on)`"),
+    _pt("normal", (2,), "f8", "", "unit",
+        "unit 2D normal in screen space (y down), from the orientation stage"),
+    _pt("normal_probability", (), "f8", "0..1", "linear",
+        "confidence of `normal`'s side"),
+    _pt("inserted", (), "?", "", "flag",
+        "the point was inserted by resampling (stylize drops such points from constant "
+        "strokes: they add nothing to a polyline)"),
+    _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.curves.KINDS`"),
+    _cv("nature", "i4", "bitmask", "or", "every kind of the curve's edges (bit i = `KINDS[i]`)"),
+    _cv("mesh", "i4", "", "first", "mesh index in the scene"),
+    _cv("closed", "?", "", "computed", "closed loop (the last point joins the first)"),
+    _cv("smooth", "?", "", "first",
+        "an interpolated silhouette (`smooth_silhouette`): it lies on the front surface, so "
+        "visibility does not ask it to be a depth step"),
+)}
+
+#: The back-reference group: located together for every new point.
+SURFACE = tuple(n for n, a in ATTRIBUTES.items() if a.interpolate == "surface")
+_EXTRA: dict = {}
+
+
+def declare(attr: Attribute, source: str = "") -> None:
+    """Add a plugin's attribute to the schema (an algorithm's ``attributes``).  Declaring a
+    built-in name, or one name twice differently, is an error."""
+    from .errors import PluginError
+    if attr.interpolate not in INTERPOLATIONS + ("",) or attr.join not in JOINS:
+        raise PluginError(f"{source}: attribute '{attr.name}' has an unknown interpolation "
+                          f"'{attr.interpolate}' or join '{attr.join}'")
+    have = ATTRIBUTES.get(attr.name) or _EXTRA.get(attr.name)
+    if have is not None and have != attr:
+        raise PluginError(f"{source}: attribute '{attr.name}' is already declared "
+                          f"differently")
+    if attr.name not in ATTRIBUTES:
+        _EXTRA[attr.name] = attr
+
+
+def lookup(name: str, values: np.ndarray | None = None, per: str = POINT) -> Attribute:
+    """The declaration of ``name``; an undeclared one (an algorithm's private scratch
+    attribute) is treated by its dtype: floats linear, everything else ``owner``."""
+    a = ATTRIBUTES.get(name) or _EXTRA.get(name)
+    if a is not None:
+        return a
+    dt = np.asarray(values).dtype if values is not None else np.dtype("f8")
+    interp = "linear" if np.issubdtype(dt, np.floating) else "owner"
+    return Attribute(name, per, np.shape(values)[1:] if values is not None else (), dt.str,
+                     "", interp, "first", "")
+
+
+def declared() -> dict:
+    """Built-in and plugin-declared attributes, name -> Attribute."""
+    return {**ATTRIBUTES, **_EXTRA}
+
+
+def _fill(dtype):
+    if np.issubdtype(dtype, np.floating):
+        return np.nan
+    if np.issubdtype(dtype, np.bool_):
+        return False
+    return -1
+
+
+# -- interpolation ---------------------------------------------------------------------------
+
+def interpolate(curves, a: np.ndarray, b: np.ndarray, w: np.ndarray, scene=None,
+                only=None) -> tuple[np.ndarray, dict]:
+    """World positions and attributes of new points at fraction ``w`` of segments a -> b.
+
+    :param curves: the :class:`~stylekit.curves.Curves` the segments belong to.
+    :param a: (M,) start point index.  :param b: (M,) end point index (the owner).
+    :param w: (M,) fraction in [0, 1]; 0 copies point a exactly, 1 copies point b.
+    :param scene: the :class:`~stylekit.scene.Scene` (mesh and camera): needed to locate
+        new points on the mesh and to project them; without it ``surface`` attributes of
+        new points are -1 / NaN and ``projected`` ones are interpolated.
+    :param only: attribute names to compute (default: all of ``curves.attrs``).
+    :returns: (M, 3) world points and a dict of (M, ...) attributes.
+
+    A new point lies on every face both segment ends lie on (a triangle is convex), so
+    its ``face`` is the first of the owner's ``face``, ``face2``, then point a's, on which
+    it lies within :data:`~stylekit.geometry.surface.ON_SURFACE` of the scene size, with
+    its barycentric coordinates there; ``face2`` the next such face; ``edge``/``t`` the
+    owner's or a's edge if it lies on it.  A point on none of them (a segment that
+    shortcuts the surface, after clean-up dropped points between) gets ``face = -1``.
+    """
+    a, b = np.asarray(a, np.int64), np.asarray(b, np.int64)
+    w = np.asarray(w, np.float64)
+    P = curves.points
+    pts = P[a] + w[:, None] * (P[b] - P[a])
+    start, end = w == 0.0, w == 1.0
+    new = ~(start | end)
+    names = list(curves.attrs) if only is None else [n for n in only if n in curves.attrs]
+    out = {}
+    surface_done = False
+    for name in names:
+        v = curves.attrs[name]
+        rule = lookup(name, v).interpolate
+        if rule == "projected" and scene is not None:
+            continue  # projected once below
+        if rule == "surface":
+            if not surface_done:
+                out.update(_surface(curves, a, b, w, pts, scene, start, end, new))
+                surface_done = True
+            continue
+        va, vb = v[a], v[b]
+        if rule in ("linear", "unit", "projected"):
+            ww = w.reshape((-1,) + (1,) * (v.ndim - 1))
+            r = va + ww * (vb - va)
+            if rule == "unit":
+                n = np.linalg.norm(r, axis=-1, keepdims=True)
+                r = np.where(n > 0, r / np.where(n > 0, n, 1.0), va)
+            out[name] = r
+        elif rule == "end":
+            out[name] = np.where(start, va, np.where(end, vb, -1))
+        elif rule == "flag":
+            out[name] = np.where(start, va, np.where(end, vb, True))
+        else:  # owner
+            out[name] = np.where(start.reshape((-1,) + (1,) * (v.ndim - 1)), va, vb)
+    if scene is not None and ("screen" in names or "depth" in names):
+        out["screen"], out["depth"] = scene.camera.project(pts)
+    return pts, {k: out[k] for k in names if k in out}
+
+
+def _surface(curves, a, b, w, pts, scene, start, end, new) -> dict:
+    """The back-reference group of new points (see :func:`interpolate`)."""
+    from .geometry.surface import locate_edge, locate_face
+    at = curves.attrs
+    m = len(a)
+    out = {}
+    pick = [np.where(start, a, b)]  # the copied point for w in {0, 1}
+
+    def copy(name, fill):
+        v = at.get(name)
+        if v is None:
+            return np.full((m,) + (3,) * (name == "bary"), fill)
+        return v[pick[0]].copy()
+    face, face2 = copy("face", -1), copy("face2", -1)
+    edge, t, vertex, bary = copy("edge", -1), copy("t", np.nan), copy("vertex", -1), \
+        copy("bary", np.nan)
+    idx = np.flatnonzero(new)
+    if len(idx):
+        vertex[idx] = -1
+        if scene is None or "face" not in at:
+            face[idx], face2[idx], edge[idx], t[idx], bary[idx] = -1, -1, -1, np.nan, np.nan
+        else:
+            ia, ib = a[idx], b[idx]
+            f2 = at.get("face2", np.full(curves.n_points, -1))
+            cands = np.stack([at["face"][ib], f2[ib], at["face"][ia], f2[ia]], axis=1)
+            face[idx], bary[idx], face2[idx] = locate_face(scene, pts[idx], cands)
+            if "edge" in at:
+                ecand = np.stack([at["edge"][ib], at["edge"][ia]], axis=1)
+                edge[idx], t[idx] = locate_edge(scene, pts[idx], ecand)
+            else:
+                edge[idx], t[idx] = -1, np.nan
+    for name, v in (("face", face), ("face2", face2), ("edge", edge), ("t", t),
+                    ("vertex", vertex), ("bary", bary)):
+        if name in at:
+            out[name] = v.astype(at[name].dtype, copy=False)
+    return out

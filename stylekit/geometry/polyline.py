@@ -1,0 +1,103 @@
+"""2D polyline geometry over all curves at once (screen space, px): segment normals,
+per-point normals and turning angles, and segment crossings.  Curves are CSR
+polylines: point ranges ``offsets[i]:offsets[i + 1]``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def perpendicular(d: np.ndarray) -> np.ndarray:
+    """(M, 2) unit left-hand perpendiculars (-dy, dx) of 2D vectors ``d`` (M, 2); a zero
+    vector gives a zero row.
+
+    >>> perpendicular(np.array([[2.0, 0.0]])).tolist()
+    [[-0.0, 1.0]]
+    """
+    p = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    return p / np.maximum(np.linalg.norm(p, axis=1, keepdims=True), 1e-300)
+
+
+def point_normals(screen: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """(N, 2) unit perpendiculars of each curve's tangent at its points: central
+    differences inside a curve, one-sided at its ends (units: none; y down as ``screen``).
+    """
+    n = len(screen)
+    cid = np.repeat(np.arange(len(offsets) - 1), np.diff(offsets))
+    nxt = np.minimum(np.arange(n) + 1, offsets[1:][cid] - 1)
+    prv = np.maximum(np.arange(n) - 1, offsets[:-1][cid])
+    return perpendicular(screen[nxt] - screen[prv])
+
+
+def interior_cosines(screen: np.ndarray, here: np.ndarray, prev: np.ndarray,
+                     nxt: np.ndarray) -> np.ndarray:
+    """(M,) cosine of the interior angle at points ``here`` between the directions to
+    ``prev`` and to ``nxt`` (point indices into ``screen`` (N, 2) px); NaN where a
+    neighbour coincides with the point.  -1 is straight on, 1 a full switchback."""
+    d0, d1 = screen[prev] - screen[here], screen[nxt] - screen[here]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.einsum("ij,ij->i", d0, d1) / (np.linalg.norm(d0, axis=1) *
+                                               np.linalg.norm(d1, axis=1))
+
+
+def crossing_params(screen: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where segments a -> a + 1 (point indices into ``screen`` (N, 2) px) cross the others.
+
+    :returns: (K,) segment index (into ``a``) and (K,) screen-space fraction t in (0, 1)
+        along it, one row per proper crossing with another segment (candidates from
+        shapely's STRtree, exact segment-segment parameters).
+    """
+    import shapely
+
+    if len(a) < 2:
+        return np.zeros(0, np.int64), np.zeros(0)
+    p0, p1 = screen[a], screen[a + 1]
+    ok = np.all(np.isfinite(p0), axis=1) & np.all(np.isfinite(p1), axis=1)
+    segs = shapely.linestrings(np.stack([np.where(ok[:, None], p0, 0), np.where(
+        ok[:, None], p1, 0)], axis=1))
+    i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
+    keep = (i != j) & ok[i] & ok[j]
+    i, j = i[keep], j[keep]
+    d1, d2 = p1[i] - p0[i], p1[j] - p0[j]
+    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    w = p0[j] - p0[i]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / den
+        u = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / den
+    inner = (np.abs(den) > 1e-12) & (t > 1e-9) & (t < 1 - 1e-9) & (u >= 0) & (u <= 1)
+    return i[inner], t[inner]
+
+
+def touching_segments(screen: np.ndarray, a: np.ndarray, cid: np.ndarray) -> np.ndarray:
+    """Segments a -> a + 1 that touch or cross another segment on screen (not the ones
+    next to them along their own curve): (K,) unique indices into ``a``.  The textbook
+    orientation test, with touching and collinear overlaps counted.
+
+    :param cid: (N,) curve of each point.
+    """
+    import shapely
+
+    if len(a) < 2:
+        return np.zeros(0, np.int64)
+    s = screen
+    segs = shapely.linestrings(np.stack([s[a], s[a + 1]], axis=1))
+    # box candidates from shapely's tree; neighbours along a curve always touch and are
+    # dropped before the exact test, which is done here for all pairs at once (shapely's
+    # per-pair predicate was 80 % of the time)
+    i, j = shapely.STRtree(segs).query(segs)
+    keep = (i < j) & ~((cid[a[i]] == cid[a[j]]) & (np.abs(a[i] - a[j]) <= 1))
+    i, j = i[keep], j[keep]
+    p0, p1, q0, q1 = s[a[i]], s[a[i] + 1], s[a[j]], s[a[j] + 1]
+
+    def orient(u, v, w):
+        return np.sign((v[:, 0] - u[:, 0]) * (w[:, 1] - u[:, 1]) -
+                       (v[:, 1] - u[:, 1]) * (w[:, 0] - u[:, 0]))
+
+    def within(u, v, w):  # w inside the box of u..v (w collinear with them)
+        return np.all((np.minimum(u, v) <= w) & (w <= np.maximum(u, v)), axis=1)
+    o1, o2, o3, o4 = orient(p0, p1, q0), orient(p0, p1, q1), orient(q0, q1, p0), \
+        orient(q0, q1, p1)
+    proper = ((o1 * o2 < 0) & (o3 * o4 < 0)) | ((o1 == 0) & within(p0, p1, q0)) | \
+        ((o2 == 0) & within(p0, p1, q1)) | ((o3 == 0) & within(q0, q1, p0)) | \
+        ((o4 == 0) & within(q0, q1, p1))
+    return np.unique(np.r_[i[proper], j[proper]])
