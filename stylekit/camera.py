@@ -72,6 +72,47 @@ class Camera:
         object.__setattr__(self, "height", int(self.height))
         object.__setattr__(self, "_basis", (f, r, u, focal))
 
+    @classmethod
+    def look_at(cls, eye, target, up=(0.0, 1.0, 0.0), fov: float = DEFAULT_FOV,
+                size=(1024, 768)) -> "Camera":
+        """A camera at ``eye`` (3,) looking at ``target`` (3,), world units; ``up`` (3,)
+        world up hint; ``fov`` full vertical field of view, degrees; ``size`` (width,
+        height) px.  The same as ``Camera(eye, target, up, fov, width, height)``.
+
+        :raises UsageError: eye == target, up parallel to the view, bad fov or size.
+        """
+        return cls(eye, target, up, fov, size[0], size[1])
+
+    @classmethod
+    def framing(cls, meshes_or_scene, up=(0.0, 1.0, 0.0), fov: float = DEFAULT_FOV,
+                size=(1024, 768), direction=DEFAULT_VIEW_DIR,
+                margin: float = DEFAULT_MARGIN) -> "Camera":
+        """The default camera (the CLI's without ``--eye``): :func:`frame_sphere` over the
+        bounding sphere of the meshes (centre and half-diagonal of the bounding box of
+        the vertices that faces use).
+
+        :param meshes_or_scene: a :class:`~stylekit.scene.Scene`, or what
+            :func:`stylekit.render` takes (mesh paths, Mesh or trimesh objects, a list).
+        :param up: (3,) world up.  :param fov: full vertical field of view, degrees.
+        :param size: (width, height) px.  :param direction: view direction (from the
+            target towards the eye) in the frame (e0, e1, up), see :func:`frame_sphere`.
+        :param margin: the sphere fills the view height divided by this.
+        """
+        if hasattr(meshes_or_scene, "bounding_sphere"):
+            scene = meshes_or_scene
+        else:
+            from .api import as_meshes  # api imports this module
+            from .scene import Scene
+            scene = Scene(as_meshes(meshes_or_scene), camera=None)
+        center, radius = scene.bounding_sphere()
+        return frame_sphere(center, radius, up=up, fov=fov, size=size, direction=direction,
+                            margin=margin)
+
+    @property
+    def size(self) -> tuple:
+        """(width, height) of the image, px."""
+        return (self.width, self.height)
+
     @property
     def forward(self) -> np.ndarray:
         """(3,) unit view direction f."""

@@ -1,4 +1,5 @@
-"""The ``stylekit`` command: argument parsing and error reporting only.
+"""The ``stylekit`` command: argument parsing, output and error reporting only; the work
+is :mod:`stylekit.api`'s (``stylekit render`` is :func:`stylekit.api.render_scene`).
 
 Library errors (:class:`~stylekit.errors.StylekitError`) become one ``stylekit: error:``
 line on stderr and the exit code of :class:`~stylekit.errors.ExitCode`; ``--debug``
@@ -9,12 +10,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
-from .errors import ExitCode, OutputError, StylekitError, UsageError
+from .errors import ExitCode, StylekitError, UsageError
+from .io.output import write_atomic
 
 
 def _vector(text: str) -> tuple:
@@ -162,71 +162,17 @@ def _manager(args, extra=()):
     return mgr
 
 
-def write_atomic(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename,
-    so a failed or interrupted run never leaves a partial file."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise OutputError(f"{path}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual permissions
-        os.replace(tmp, target)
-    except OSError as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
-
-
 def load_scene(args):
-    """Build the Scene from the render arguments (meshes or the demo, camera, lights)."""
-    from .camera import DEFAULT_FOV, Camera, frame_sphere
-    from .io.meshes import load_mesh
-    from .scene import Light, Scene
-
-    warnings, meshes = [], []
-    if args.demo:
-        from .demo import demo_lights, demo_meshes
-        meshes = demo_meshes()
-    for path in args.meshes:
-        loaded = load_mesh(path, weld=not args.no_weld, repair=not args.no_repair)
-        warnings += loaded.warnings
-        meshes += loaded.meshes
-    names = {}
-    for i, m in enumerate(meshes):  # names are unique within a scene
-        if m.name in names:
-            names[m.name] += 1
-            m = replace(m, name=f"{m.name}.{names[m.name]}")
-        names.setdefault(m.name, 0)
-        meshes[i] = m
-    up = args.up or ((0.0, 0.0, 1.0) if args.demo and not args.meshes else (0.0, 1.0, 0.0))
-    fov = args.fov or DEFAULT_FOV
-    scene = Scene(meshes, camera=None)
-    if args.eye is None:
-        center, radius = scene.bounding_sphere()
-        cam = frame_sphere(center, radius, up=up, fov=fov, size=args.size)
-        if args.target is not None:
-            cam = Camera(cam.eye, args.target, up, fov, *args.size)
-    else:
-        target = args.target if args.target is not None else tuple(scene.bounding_sphere()[0])
-        cam = Camera(args.eye, target, up, fov, *args.size)
-    scene.camera = cam
-    lights = [Light(v) for v in args.light]
-    if not lights and args.demo:
-        from .demo import demo_lights
-        lights = demo_lights()
-    scene.lights = lights
-    return scene, warnings
+    """The Scene and loading warnings for parsed ``render`` arguments (meshes or the demo,
+    camera, lights): :func:`stylekit.api.build_scene` with the options' values."""
+    from .api import build_scene
+    return build_scene(args.meshes, lights=args.light or None, weld=not args.no_weld,
+                       repair=not args.no_repair, size=args.size, up=args.up, fov=args.fov,
+                       eye=args.eye, target=args.target, demo=args.demo)
 
 
 def cmd_render(args) -> int:
+    """``stylekit render``: the library renders; this writes the files and reports."""
     if not args.meshes and not args.demo:
         raise UsageError("render needs MESH files or --demo")
     t0 = time.perf_counter()
@@ -243,30 +189,22 @@ def cmd_render(args) -> int:
             dumper = Dumper()
             observers.append(dumper)
     mgr = _manager(args, observers)
-    from .pipeline import render_frame
-    from .style import check_style, default_style
-
-    if args.style:
-        from .dsl.load import load_style
-        style = load_style(args.style, mgr.registry, _overrides(args.set))
-    elif args.set:
+    if args.set and not args.style:
         raise UsageError("--set needs --style (the built-in default has no parameters)")
-    else:
-        style = default_style()
-    style = check_style(style, mgr.registry)
-    result = render_frame(scene, style, mgr)
-    warnings += result.warnings
+    from .api import render_scene
+    result = render_scene(scene, args.style or None, _overrides(args.set), manager=mgr,
+                          warnings=warnings)
     t1 = time.perf_counter()
     out = args.output or (f"{Path(args.meshes[0]).stem}.svg" if args.meshes else "demo.svg")
     if out == "-":
-        sys.stdout.write(result.text)
+        sys.stdout.write(result.svg)
     else:
-        write_atomic(out, result.text)
+        write_atomic(out, result.svg)
     if dumper is not None:
         write_atomic(args.dump, dumper.document(scene.camera))
     t_write = time.perf_counter() - t1
     if not args.quiet:
-        for w in warnings:
+        for w in result.warnings:
             print(f"stylekit: {w}", file=sys.stderr)
     if profiler is not None:
         print(profiler.table([("load", t_load), ("write", t_write)]), file=sys.stderr)

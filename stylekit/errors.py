@@ -43,6 +43,11 @@ class MeshError(StylekitError):
         self.problem = problem
         super().__init__(f"{self.path}: {problem}")
 
+    def __reduce__(self):
+        # Exception pickling re-calls the class with self.args (the one message): give the
+        # constructor's own arguments, so errors cross process boundaries (render jobs)
+        return (type(self), (self.path, self.problem), self.__dict__)
+
 
 class StyleError(StylekitError):
     """A style names something that does not exist or gives a parameter a bad value.
@@ -57,6 +62,10 @@ class StyleError(StylekitError):
     def __init__(self, message: str, loc=None, hint: str | None = None, source: str | None = None):
         self.message, self.loc, self.hint, self.source = message, loc, hint, source
         super().__init__(message)
+
+    def __reduce__(self):
+        # see MeshError.__reduce__: keep loc, hint and source across pickling
+        return (type(self), (self.message, self.loc, self.hint, self.source), self.__dict__)
 
     def with_source(self, sources: dict) -> "StyleError":
         """Attach the text of the file the location points into (for the caret line)."""

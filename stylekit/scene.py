@@ -74,6 +74,21 @@ class Scene:
     _guard: object = field(default_factory=threading.Lock, init=False, repr=False,
                            compare=False)
 
+    # -- pickling ----------------------------------------------------------------------
+    def __getstate__(self) -> dict:
+        # Locks do not pickle, and the caches hold native objects (the Embree BVH) and can
+        # be far larger than the meshes: a copy in another process rebuilds what it needs
+        state = dict(self.__dict__)
+        for name in ("_cache", "_locks", "_guard"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._cache = {}
+        self._locks = {}
+        self._guard = threading.Lock()
+
     # -- the combined mesh -------------------------------------------------------------
     @property
     def vertices(self) -> np.ndarray:
