@@ -25,6 +25,10 @@ def _call(ctx, stage, data, choice):
 
 #: Attributes the dispatcher itself adds to the generators' curves.
 DISPATCH_ADDS = frozenset({"screen", "depth", "node"})
+#: What every contour generator may write without declaring it: the back-references and
+#: per-curve tags of the contours hookspec (``edge_curves`` writes all of them).
+GENERATOR_ATTRS = frozenset({"face", "face2", "edge", "t", "vertex", "bary", "kind",
+                             "nature", "mesh", "closed"})
 
 
 def _names(curves) -> set:
@@ -45,7 +49,7 @@ def _check_adds(algo, data, out):
     algorithm's declared ``adds`` (an empty output may lack them)."""
     if not isinstance(out, Curves):
         return out
-    before = _names(data) if isinstance(data, Curves) else set()
+    before = _names(data) if isinstance(data, Curves) else set(GENERATOR_ATTRS)
     after = _names(out)
     extra = sorted(after - before - set(algo.adds) - DISPATCH_ADDS)
     if extra:

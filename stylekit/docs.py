@@ -41,6 +41,19 @@ def language_tables() -> str:
     return "\n".join(lines)
 
 
+def attribute_table() -> str:
+    """Markdown: every declared curve attribute (:mod:`stylekit.attributes`)."""
+    from .attributes import ATTRIBUTES
+    lines = ["| attribute | per | shape, type | unit | along a curve | where curves join | "
+             "meaning |", "|---|---|---|---|---|---|---|"]
+    names = {"f8": "float", "i8": "int", "i4": "int32", "i1": "int8", "?": "bool"}
+    for a in ATTRIBUTES.values():
+        interp = a.interpolate or "—"
+        lines.append(f"| `{a.name}` | {a.per} | {a.shape_text()} {names[a.dtype]} | "
+                     f"{a.unit or '—'} | {interp} | {a.join} | {a.doc} |")
+    return "\n".join(lines)
+
+
 def replace_block(text: str, name: str, body: str) -> str:
     """``text`` with the lines between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->``
     replaced by ``body``."""
@@ -61,6 +74,7 @@ def main(argv=None) -> None:
     if a.write:
         p = Path(a.write)
         text = replace_block(p.read_text(), "algorithms", table)
+        text = replace_block(text, "attributes", attribute_table())
         p.write_text(replace_block(text, "language", language_tables()))
     else:
         print(table)
