@@ -13,6 +13,7 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves
 from stylekit.geometry.chains import join
+from stylekit.geometry.polyline import interior_cosines
 from stylekit.registry import Algorithm, Param
 
 
@@ -27,12 +28,8 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
     prev[first] = np.where(closed, last, -1)
     nxt[last] = np.where(closed, first, -1)
     interior = (prev >= 0) & (nxt >= 0)
-    d0 = s[np.maximum(prev, 0)] - s
-    d1 = s[np.maximum(nxt, 0)] - s
-    n0, n1 = np.linalg.norm(d0, axis=1), np.linalg.norm(d1, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.einsum("ij,ij->i", d0, d1) / (n0 * n1)
-    sharp = interior & (n0 > 0) & (n1 > 0) & (cos > np.cos(np.radians(split_angle)))
+    cos = interior_cosines(s, np.arange(n), np.maximum(prev, 0), np.maximum(nxt, 0))
+    sharp = interior & (cos > np.cos(np.radians(split_angle)))  # NaN (a zero edge): never
     if not sharp.any():
         return curves
     # Rebuild point index runs: an open curve breaks at each sharp point (the point ends one

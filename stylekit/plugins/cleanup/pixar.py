@@ -23,6 +23,7 @@ from stylekit import hookimpl
 from stylekit.attributes import SURFACE, interpolate
 from stylekit.curves import Curves
 from stylekit.geometry.chains import join
+from stylekit.geometry.polyline import interior_cosines
 from stylekit.registry import Algorithm, Param
 
 
@@ -78,11 +79,7 @@ def merge_near(curves: Curves, distance: float, depth: float, camera, scene=None
 
 
 def _interior_angle(s, prev, nxt):
-    here = s[prev + 1]
-    d0, d1 = s[prev] - here, s[nxt] - here
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.einsum("ij,ij->i", d0, d1) / (np.linalg.norm(d0, axis=1) *
-                                               np.linalg.norm(d1, axis=1))
+    cos = interior_cosines(s, prev + 1, prev, nxt)
     return np.degrees(np.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))
 
 

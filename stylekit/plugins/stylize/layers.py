@@ -12,6 +12,7 @@ from stylekit import hookimpl
 from stylekit.curves import KINDS, kind_bit
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
+from stylekit.geometry.polyline import perpendicular
 from stylekit.registry import Algorithm, Param
 
 
@@ -266,8 +267,7 @@ def _variable_stroke(pts, w, col, op, kind) -> list:
     """A variable-width stroke as filled quads between consecutive points (one polygon when
     colour and opacity are constant), so every SVG renderer draws the same thing."""
     d = np.diff(pts, axis=0)
-    length = np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-    seg_n = np.stack([-d[:, 1], d[:, 0]], axis=1) / length
+    seg_n = perpendicular(d)
     # vertex normals: average of the adjacent segment normals
     vn = np.vstack([seg_n[:1], seg_n[:-1] + seg_n[1:], seg_n[-1:]])
     vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)

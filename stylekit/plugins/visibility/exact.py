@@ -15,36 +15,11 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, needs_depth_step
+from stylekit.geometry.polyline import crossing_params, perpendicular
 from stylekit.plugins.visibility.ray import ray
 from stylekit.plugins.visibility.rayrule import (RAY_RULE_PARAMS, depth_step, pieces_along,
                                                  visible_points)
 from stylekit.registry import Algorithm, Param
-
-
-def crossing_params(screen: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Screen-space fractions in (0, 1) where segments a -> a + 1 cross others on screen.
-
-    :returns: (K,) segment index (into ``a``) and (K,) parameter t along it.
-    """
-    import shapely
-
-    if len(a) < 2:
-        return np.zeros(0, np.int64), np.zeros(0)
-    p0, p1 = screen[a], screen[a + 1]
-    ok = np.all(np.isfinite(p0), axis=1) & np.all(np.isfinite(p1), axis=1)
-    segs = shapely.linestrings(np.stack([np.where(ok[:, None], p0, 0), np.where(
-        ok[:, None], p1, 0)], axis=1))
-    i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
-    keep = (i != j) & ok[i] & ok[j]
-    i, j = i[keep], j[keep]
-    d1, d2 = p1[i] - p0[i], p1[j] - p0[j]
-    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    w = p0[j] - p0[i]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / den
-        u = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / den
-    inner = (np.abs(den) > 1e-12) & (t > 1e-9) & (t < 1 - 1e-9) & (u >= 0) & (u <= 1)
-    return i[inner], t[inner]
 
 
 def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, probe: float,
@@ -74,9 +49,7 @@ def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, prob
     face = curves.attrs.get("face", np.full(curves.n_points, -1))
     face2 = curves.attrs.get("face2", np.full(curves.n_points, -1))
     pure = needs_depth_step(curves)[cid[a]]
-    tangent = S[a + 1] - S[a]
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    normal = perpendicular(S[a + 1] - S[a])
 
     def label(frac):
         tt = t0 + frac * (t1 - t0)

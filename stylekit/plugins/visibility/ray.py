@@ -15,6 +15,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import Curves, needs_depth_step
+from stylekit.geometry.polyline import perpendicular
 from stylekit.plugins.visibility.rayrule import (MAX_SAMPLES_PER_SEGMENT, RAY_RULE_PARAMS,
                                                  depth_step, occluder_count, pieces_along,
                                                  visible_points)
@@ -45,9 +46,7 @@ def ray(ctx, curves: Curves, spacing: float, refine: int, tolerance: float,
 
     # Pure silhouette segments (not also a crease or border) must also be a depth step.
     is_sil = needs_depth_step(curves)[cid[a]] if gap > 0 else np.zeros(len(a), bool)
-    tangent = S[b] - S[a]
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    normal = perpendicular(S[b] - S[a])
 
     def test(segs, ts):
         """Label per sample: its quantitative invisibility (0 = visible), or -1 where
