@@ -10,13 +10,22 @@ dumps (``--dump``), caching.  A plugin may also implement a stage hook directly 
 the dispatcher for that stage; its non-None result then wins.
 
 Every stage hook takes ``ctx`` (:class:`stylekit.pipeline.FrameContext`: the scene, the
-checked style, the registry, tolerances and seeded random generators) and ``choices``
+checked style, the registry, tolerances, seeded random generators, and ``ctx.stages``:
+every earlier stage's output by stage name, so a later stage or a plugin can read, say,
+the visible pieces before clean-up moved any point) and ``choices``
 (a tuple of :class:`stylekit.style.Choice`: algorithm name and resolved parameters, in
 the style's order; empty when the style selects nothing for the stage, in which case the
 stage passes its input through unchanged).
 
 Units: world positions and depths are in the mesh's world units, screen positions and
 lengths in pixels (origin top-left, y down), angles in degrees in parameters.
+
+Attributes follow the schema of :mod:`stylekit.attributes`: an algorithm's output has its
+input's attributes plus those its ``Algorithm.adds`` names, no others (the dispatcher
+checks it), and new points get every attribute by its declared rule
+(:func:`stylekit.attributes.interpolate`).  Back-references stay true after every stage:
+a point with ``face >= 0`` lies on that face at ``bary``, on ``face2``, on ``edge`` at
+``t``, at ``vertex`` (:func:`stylekit.geometry.surface.back_reference_errors`).
 """
 from __future__ import annotations
 
@@ -51,8 +60,10 @@ def stylekit_run_contours(ctx, choices):
     :param choices: the contour generators to run, *all* of them, in order.
     :returns: one :class:`~stylekit.curves.Curves` with every generator's curves joined.
         Each point has ``face``, ``face2``, ``edge``, ``t``, ``vertex`` and ``bary``
-        back-references (see :mod:`stylekit.curves`), and, added by the dispatcher after
-        the generators ran, ``screen`` (N, 2) px and ``depth`` (N,) world units.  Each
+        back-references (see :mod:`stylekit.attributes`), and, added by the dispatcher
+        after the generators ran, ``screen`` (N, 2) px, ``depth`` (N,) world units and
+        ``node`` (N,): the curve-graph node of each curve end (its mesh vertex, or its
+        exact position's id), carried to chaining.  Each
         curve has ``kind`` and ``nature``; a mesh edge found by several generators (a cube
         edge is a silhouette and a crease) is kept once, with every kind in ``nature``.
     Call: once per frame by :func:`stylekit.pipeline.render_frame`; first result wins;
@@ -74,7 +85,8 @@ def stylekit_run_visibility(ctx, curves, choices):
     :param choices: at most one visibility algorithm.
     :returns: the visible pieces as new Curves, split where visibility changes (the split
         point is refined along the curve to a small fraction of a pixel), with
-        ``visibility`` (N,) float in [0, 1] added; all other attributes interpolated.
+        ``visibility`` (N,) float in [0, 1] added; all other attributes interpolated by the
+        schema (back-references located on the mesh); a cut point is a new ``node``.
     Call: once per frame; first result wins; wrappers allowed.
 
     .. versionadded:: 0.1
@@ -105,8 +117,8 @@ def stylekit_run_chaining(ctx, curves, choices):
     """Join pieces into strokes and split strokes at sharp angles (stage 4).
 
     :param ctx: the frame context.
-    :param curves: stage 3 output; pieces that share an end point (a mesh ``vertex``, or an
-        identical position) and a kind are joined.
+    :param curves: stage 3 output; pieces whose ends carry the same ``node`` and that have
+        the same kind are joined.
     :param choices: at most one chaining algorithm.
     :returns: Curves, one per stroke, with ``closed`` (C,) bool per curve.
     Call: once per frame; first result wins; wrappers allowed.

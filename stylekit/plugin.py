@@ -4,8 +4,11 @@ move between releases; the names here stay.
 
 - :data:`hookimpl`, :class:`Algorithm`, :class:`Param`, :data:`STAGES`: registering
   algorithms (``@hookimpl def stylekit_register_algorithms(): return [Algorithm(...)]``);
-- :class:`Curves`, :data:`KINDS`, :func:`kind_bit`, :func:`kind_curve_attrs`,
-  :data:`ATTRIBUTES` (the attribute schema): the data every stage reads and writes;
+- :class:`Curves`, :data:`KINDS`, :func:`kind_bit`, :func:`kind_curve_attrs`: the data
+  every stage reads and writes; :data:`ATTRIBUTES` and :class:`Attribute`: the attribute
+  schema (declare a new attribute with ``Algorithm(attributes=(Attribute(...),))``);
+  :func:`interpolate`: points between two others with every attribute by its rule;
+  :func:`back_reference_errors`: the invariant check every stage keeps;
 - :func:`edge_curves`: two-point curves along mesh edges, with every back-reference;
 - :func:`caster` / :class:`RayCaster`: first-hit rays against the scene (Embree);
 - :func:`edges`, :func:`face_normals`, :func:`vertex_normals`: cached mesh topology;
@@ -15,17 +18,20 @@ move between releases; the names here stay.
 - the errors a plugin may raise for bad input: :class:`StyleError`, :class:`MeshError`.
 """
 from stylekit import hookimpl
+from stylekit.attributes import ATTRIBUTES, Attribute, interpolate
 from stylekit.camera import Camera
 from stylekit.curves import KINDS, Curves, kind_bit, kind_curve_attrs
 from stylekit.errors import MeshError, StyleError, StylekitError
 from stylekit.geometry.raycast import RayCaster, caster
+from stylekit.geometry.surface import back_reference_errors
 from stylekit.geometry.topology import edges, face_normals, vertex_normals
 from stylekit.pipeline import FrameContext
 from stylekit.plugins.contours.edges import edge_curves
 from stylekit.registry import STAGES, Algorithm, Param
 from stylekit.scene import Light, Mesh, Scene
 
-__all__ = ["KINDS", "STAGES", "Algorithm", "Camera",
-           "Curves", "FrameContext", "Light", "Mesh", "MeshError", "Param", "RayCaster",
-           "Scene", "StyleError", "StylekitError", "caster", "edge_curves", "edges",
-           "face_normals", "hookimpl", "kind_bit", "kind_curve_attrs", "vertex_normals"]
+__all__ = ["ATTRIBUTES", "Attribute", "KINDS", "STAGES", "Algorithm", "Camera", "Curves",
+           "FrameContext", "Light", "Mesh", "MeshError", "Param", "RayCaster", "Scene",
+           "StyleError", "StylekitError", "back_reference_errors", "caster", "edge_curves",
+           "edges", "face_normals", "hookimpl", "interpolate", "kind_bit", "kind_curve_attrs",
+           "vertex_normals"]

@@ -35,6 +35,11 @@ def test_quick_start_has_exactly_two_commands():
 def test_plugin_example_in_readme_works(tmp_path):
     from stylekit.manager import load_manager
     code = re.search(r"```python\n# myplugin.py\n(.*?)```", README, re.S).group(1)
+    # plugin authors import only the public module
+    imports = re.findall(r"^(?:from|import) (stylekit\S*)", code, re.M)
+    assert imports and set(imports) == {"stylekit.plugin"}, imports
+    import stylekit.plugin
+    assert all(hasattr(stylekit.plugin, n) for n in stylekit.plugin.__all__)
     (tmp_path / "myplugin.py").write_text(code)
     mgr = load_manager(plugins=[str(tmp_path / "myplugin.py")])
     import dataclasses
