@@ -198,6 +198,7 @@ def interpolate(curves, a: np.ndarray, b: np.ndarray, w: np.ndarray, scene=None,
     P = curves.points
     pts = P[a] + w[:, None] * (P[b] - P[a])
     start, end = w == 0.0, w == 1.0
+    pts[end] = P[b[end]]  # a + 1 (b - a) can miss b by an ulp
     new = ~(start | end)
     names = list(curves.attrs) if only is None else [n for n in only if n in curves.attrs]
     out = {}
