@@ -41,6 +41,7 @@ class EdgeTable:
     :param incidence_offsets: (E + 1,) int64 offsets into ``incidence_faces``.
     :param same_direction: (E,) bool, True where two faces traverse a manifold edge in the
         same direction (their winding is inconsistent).
+    :param face_edges: (F, 3) int64 row of each face's edges (v0v1, v1v2, v2v0).
     """
 
     vertices: np.ndarray
@@ -50,6 +51,7 @@ class EdgeTable:
     incidence_faces: np.ndarray
     incidence_offsets: np.ndarray
     same_direction: np.ndarray
+    face_edges: np.ndarray
 
 
 def edge_table(faces: np.ndarray) -> EdgeTable:
@@ -76,7 +78,11 @@ def edge_table(faces: np.ndarray) -> EdgeTable:
     face1 = np.where(count >= 2, inc_faces[np.minimum(start + 1, len(order) - 1)], -1)
     fwd_s = forward[order]
     same_dir = (count == 2) & (fwd_s[start] == fwd_s[np.minimum(start + 1, len(order) - 1)])
-    return EdgeTable(verts, count, face0, face1, inc_faces, offsets, same_dir)
+    # the edge row of every directed edge, from the same sort (no second search)
+    row = np.empty(len(key_s), np.int64)
+    row[order] = np.cumsum(np.r_[True, key_s[1:] != key_s[:-1]]) - 1
+    return EdgeTable(verts, count, face0, face1, inc_faces, offsets, same_dir,
+                     row.reshape(nf, 3))
 
 
 def edges(scene) -> EdgeTable:
@@ -96,15 +102,7 @@ def vertex_barycentric(faces: np.ndarray, face: np.ndarray, vertex: np.ndarray) 
 
 def face_edges(scene) -> np.ndarray:
     """(F, 3) EdgeTable row of each face's edges (v0v1, v1v2, v2v0), cached."""
-    def build():
-        f = scene.faces
-        et = edges(scene)
-        n = int(f.max()) + 1 if len(f) else 1
-        key_table = et.vertices[:, 0] * n + et.vertices[:, 1]
-        pairs = np.stack([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]], axis=1)
-        key = pairs.min(axis=2) * n + pairs.max(axis=2)
-        return np.searchsorted(key_table, key)
-    return scene.cached("face_edges", build)
+    return edges(scene).face_edges
 
 
 def vertex_normals(scene) -> np.ndarray:
