@@ -1,20 +1,32 @@
-"""How many threads stylekit may use: the CPU count, or ``STYLEKIT_THREADS``.
+"""How many threads stylekit may use (the CPU count, or ``STYLEKIT_THREADS``), and the
+worker processes for native code that may take its process down.
 
 Threads help where the work runs in native code that releases the GIL (Embree's ray
 traversal, large numpy operations).  ``STYLEKIT_THREADS=1`` turns all of it off;
-results are the same either way.  Native code that may abort the process on odd input
-(pymeshlab) runs in forked child processes (:func:`in_children`), so a crash there is
-an error message, not the end of the render.
+results are the same either way.  Native code that is unsafe beside other threads or
+may abort the process on odd input (pymeshlab) runs in a pool of worker processes
+(:func:`in_processes`) started by a fork server (spawn where there is none): a fresh
+single-threaded process forks them, so they are safe to start from any thread of any
+host (a Dask worker, a Jupyter kernel, a web server), and a crash there is an error
+message, not the end of the render.
 """
 from __future__ import annotations
 
+import atexit
 import faulthandler
+import multiprocessing
 import os
-import pickle
-import signal
 import sys
 import tempfile
-import warnings
+import threading
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+
+#: Worker processes in the pool: suggestive contours' two pymeshlab fits run at once.
+PROCESS_WORKERS = 2
+
+_POOL: ProcessPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
 
 
 def workers() -> int:
@@ -25,94 +37,121 @@ def workers() -> int:
     return max(1, min(8, os.cpu_count() or 1))
 
 
-def can_fork() -> bool:
-    """Can :func:`in_child` run work in a forked process here?  Linux only (macOS forks
-    are unsafe with its system libraries; Windows has none); ``STYLEKIT_FORK=0`` turns
-    it off."""
-    return (hasattr(os, "fork") and sys.platform.startswith("linux")
-            and os.environ.get("STYLEKIT_FORK", "1").strip() != "0")
+def start_method() -> str:
+    """``forkserver`` where the platform has it (Linux, macOS), else ``spawn`` (Windows).
+    Never ``fork``: a fork copies only the calling thread, and locks the others hold
+    stay held in the child."""
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
+        else "spawn"
 
 
-def in_children(calls) -> list:
-    """``[fn(*args) for fn, args in calls]``, each computed in its own forked child
-    process (all started at once), results returned via pipes (pickled); computed in
-    this process, one by one, when :func:`can_fork` is false.
+def _new_pool(n: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(n, mp_context=multiprocessing.get_context(start_method()),
+                               initializer=faulthandler.disable)
 
-    For native libraries that may abort the process (pymeshlab double-frees on some
-    meshes): a child has its own heap and runs only its ``fn``; if it dies, this
-    process gets a ChildProcessError.  Call it with no other thread of this process
-    running (a fork copies only the calling thread, and locks held by the others would
-    stay held in the child).  A child exits with ``os._exit`` (no atexit handlers, no
-    flushing of the parent's buffers).
 
-    :raises ChildProcessError: when ``fn`` raised in a child (with its message) or the
-        child died (with its wait status).
+def process_pool() -> ProcessPoolExecutor:
+    """The process's pool of :data:`PROCESS_WORKERS` worker processes, made on first use
+    and reused (its workers keep their imports, so later calls start fast); shut down at
+    exit, and made anew after a worker died (:func:`in_processes`)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = _new_pool(PROCESS_WORKERS)
+        return _POOL
+
+
+def _discard(pool: ProcessPoolExecutor) -> None:
+    """Forget a broken pool (once, whichever thread saw it break first)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is pool:
+            _POOL = None
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+@atexit.register
+def _shutdown() -> None:
+    with _POOL_LOCK:
+        pool = _POOL
+    if pool is not None:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def in_processes(calls) -> list:
+    """``[fn(*args) for fn, args in calls]``, computed at once in the worker processes of
+    :func:`process_pool` (``fn``, its arguments and its result are pickled: ``fn`` must
+    be a module-level function).  Safe to call from any thread, and from several at once.
+
+    For native libraries that are unsafe beside threads or may abort the process
+    (pymeshlab double-frees on some meshes): a worker runs one call at a time, alone.
+    When a worker dies, every call in the pool fails, so the shared pool is replaced
+    and these calls are tried once more in a pool of their own (the death may have been
+    another caller's); a death there is theirs.  A worker's stderr goes to a file per
+    call meanwhile, so a native library's last words become the message instead of
+    noise on this process's stderr.
+
+    :raises ChildProcessError: a worker died (with its last line on stderr, if any), or
+        workers cannot be started here (inside a daemonic process, such as a
+        multiprocessing worker; or under a main script that is not a file, ``python -``,
+        which multiprocessing's workers would try to import).
+    :raises Exception: whatever ``fn`` raised in the worker, re-raised here.
     """
     calls = list(calls)
-    if not can_fork():
-        return [fn(*args) for fn, args in calls]
-    started, results = [], []
-    collected = 0  # children handed to _collect, which always reaps its child
-    try:
-        for fn, args in calls:
-            started.append(_fork(fn, args))
-        for pid, r, err in started:
-            collected += 1
-            results.append(_collect(pid, r, err))
-        return results
-    finally:
-        for pid, r, err in started[collected:]:  # after an error: reap the others
-            os.close(r)  # a child still writing gets EPIPE and exits
-            os.waitpid(pid, 0)
-            err.close()
-
-
-def _fork(fn, args):
-    r, w = os.pipe()
-    err = tempfile.TemporaryFile()  # the child's stderr: a native abort writes its reason
-    try:
-        with warnings.catch_warnings():  # Python >= 3.12 warns about forking with threads
-            warnings.simplefilter("ignore", DeprecationWarning)
-            pid = os.fork()
-    except OSError as e:  # e.g. no memory to copy the page tables of a huge process
-        os.close(r)
-        os.close(w)
-        err.close()
-        raise ChildProcessError(f"cannot start a worker process ({e}); STYLEKIT_FORK=0 "
-                                f"computes in this process instead") from None
-    if pid == 0:  # the child
-        code = 0
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if getattr(getattr(main, "__spec__", None), "name", None) is None and path \
+            and str(path).startswith("<"):
+        raise ChildProcessError(f"cannot start a worker process under the main script "
+                                f"{path} (multiprocessing would import it there)")
+    with tempfile.TemporaryDirectory(prefix="stylekit-worker-") as errdir:
+        pool = process_pool()
         try:
-            os.close(r)
-            os.dup2(err.fileno(), 2)
-            faulthandler.disable()  # a native abort here is reported by the parent
-            try:
-                data = pickle.dumps((True, fn(*args)), protocol=pickle.HIGHEST_PROTOCOL)
-            except BaseException as e:  # noqa: BLE001 - reported to the parent
-                code, data = 1, pickle.dumps((False, f"{type(e).__name__}: {e}"))
-            view = memoryview(data)
-            while view:
-                view = view[os.write(w, view):]
+            return _run(pool, calls, os.path.join(errdir, "shared"))
+        except BrokenProcessPool:
+            _discard(pool)
+        own = _new_pool(min(len(calls), PROCESS_WORKERS))
+        try:
+            return _run(own, calls, os.path.join(errdir, "own"))
+        except BrokenProcessPool:
+            said = _last_line([f"{errdir}/own-{i}.err" for i in range(len(calls))])
+            raise ChildProcessError("a worker process died"
+                                    + (f": {said}" if said else "")) from None
         finally:
-            os._exit(code)
-    os.close(w)
-    return pid, r, err
+            own.shutdown(wait=True, cancel_futures=True)
 
 
-def _collect(pid, r, err):
+def _run(pool: ProcessPoolExecutor, calls: list, log_prefix: str) -> list:
     try:
-        with os.fdopen(r, "rb") as f:
-            data = f.read()  # blocks without the GIL
+        futures = [pool.submit(_run_logged, f"{log_prefix}-{i}.err", fn, args)
+                   for i, (fn, args) in enumerate(calls)]
+    except (AssertionError, OSError) as e:  # multiprocessing refused to start a worker
+        _discard(pool)
+        raise ChildProcessError(f"cannot start a worker process ({e})") from None
+    return [f.result() for f in futures]
+
+
+def _run_logged(log: str, fn, args):
+    """In a worker: ``fn(*args)`` with file descriptor 2 sent to ``log`` meanwhile (a
+    native abort writes its reason there, for the caller's message)."""
+    saved = os.dup(2)
+    fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    try:
+        os.dup2(fd, 2)
+        return fn(*args)
     finally:
-        _, status = os.waitpid(pid, 0)
-        err.seek(0)
-        said = err.read().decode("utf-8", "replace").strip().splitlines()
-        err.close()
-    if not data:
-        how = (f"killed by {signal.Signals(os.WTERMSIG(status)).name}"
-               if os.WIFSIGNALED(status) else f"exit status {os.WEXITSTATUS(status)}")
-        raise ChildProcessError(f"worker process {how}" + (f": {said[-1]}" if said else ""))
-    ok, value = pickle.loads(data)
-    if not ok:
-        raise ChildProcessError(value)
-    return value
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(fd)
+
+
+def _last_line(paths) -> str:
+    for path in paths:
+        try:
+            with open(path, "rb") as f:
+                lines = f.read().decode("utf-8", "replace").strip().splitlines()
+        except OSError:
+            continue
+        if lines:
+            return lines[-1].strip()
+    return ""

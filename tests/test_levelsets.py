@@ -70,21 +70,87 @@ def test_lit_contours_need_a_light(manager):
         _run(manager, scene, "isophote")
 
 
-def test_suggestive_contours(manager):
+@pytest.mark.parametrize("estimator", ["rusinkiewicz", "pymeshlab"])
+def test_suggestive_contours(manager, estimator):
     from stylekit.plugins.contours.suggestive import principal_curvatures
     sphere = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))], (0, -3, 2.2),
                         (0, 0, 0))
-    assert _run(manager, sphere, "suggestive").n_curves == 0  # radial curvature > 0
+    # radial curvature > 0 everywhere
+    assert _run(manager, sphere, "suggestive", curvature=estimator).n_curves == 0
     torus = make_scene([("t", trimesh.creation.torus(1, 0.35, 96, 48))], (0, -3, 1.2),
                        (0, 0, 0))
-    k1, k2, d1, _ = principal_curvatures(torus)
+    k1, k2, d1, _ = principal_curvatures(torus, estimator=estimator)
     # the principal pair is matched: the tube's circle direction carries 1 / 0.35
     assert np.median(k1) == pytest.approx(1 / 0.35, rel=0.02)
-    c = _run(manager, torus, "suggestive")
+    c = _run(manager, torus, "suggestive", curvature=estimator)
     assert c.n_curves > 50 and set(c.kinds()) == {"suggestive"}
     # on front-facing faces only
     n = face_normals(torus)[c.attrs["face"]]
     assert np.all(np.einsum("ij,ij->i", n, torus.camera.eye_array - c.points) > 0)
+
+
+def test_the_default_curvature_estimator_is_rusinkiewicz(manager):
+    algo = manager.registry.get("contours", "suggestive")
+    assert algo.resolve({}, "test")["curvature"] == "rusinkiewicz"
+    assert algo.prepare is None  # nothing must run alone before the contour threads
+
+
+@pytest.mark.parametrize("radius", [0.01, 2.5, 300.0])
+def test_rusinkiewicz_curvature_of_a_sphere(radius):
+    """k1 = k2 = 1/r (1/world unit, so it scales with the model); with Max's normal
+    weights an inscribed sphere is exact up to rounding.  The directions are unit,
+    orthogonal and tangent."""
+    from stylekit.geometry.curvature import max_weighted_normals, principal_curvatures
+    s = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+    V, F = np.asarray(s.vertices), np.asarray(s.faces)
+    n = max_weighted_normals(V, F)
+    k1, k2, d1, d2 = principal_curvatures(V, F, n)
+    np.testing.assert_allclose(k1 * radius, 1.0, rtol=1e-9)
+    np.testing.assert_allclose(k2 * radius, 1.0, rtol=1e-9)
+    assert np.all(k1 >= k2)
+    for d in (d1, d2):
+        np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0, atol=1e-12)
+        assert np.abs(np.einsum("ij,ij->i", d, n)).max() < 1e-12
+    assert np.abs(np.einsum("ij,ij->i", d1, d2)).max() < 1e-12
+    # inward-wound faces (and so inward normals) flip the sign
+    k1i, k2i, _, _ = principal_curvatures(V, F[:, ::-1], -n)
+    np.testing.assert_allclose(np.r_[k1i, k2i] * radius, -1.0, rtol=1e-9)
+
+
+def test_rusinkiewicz_curvature_of_a_torus():
+    """Torus R = 1, r = 0.35 at tube angle theta (cos theta = (rho - R) / r): k1 = 1/r
+    around the tube, k2 = cos theta / (R + r cos theta) along it; d1 around the tube."""
+    from stylekit.geometry.curvature import max_weighted_normals, principal_curvatures
+    R, r = 1.0, 0.35
+    t = trimesh.creation.torus(R, r, 96, 48)
+    V, F = np.asarray(t.vertices), np.asarray(t.faces)
+    k1, k2, d1, _ = principal_curvatures(V, F, max_weighted_normals(V, F))
+    cos = (np.hypot(V[:, 0], V[:, 1]) - R) / r
+    assert np.abs(k1 * r - 1).max() < 0.01
+    assert np.abs(k2 - cos / (R + r * cos)).max() * r < 0.01
+    along = np.stack([-V[:, 1], V[:, 0], np.zeros(len(V))], 1)  # the big circle's tangent
+    along /= np.linalg.norm(along, axis=1, keepdims=True)
+    assert np.abs(np.einsum("ij,ij->i", d1, along)).max() < 0.01
+
+
+def test_rusinkiewicz_curvature_skips_degenerate_faces_and_unused_vertices():
+    """A zero-area face adds nothing (no NaN, no warning); a vertex no face uses, or
+    only degenerate ones, has no estimate (NaN)."""
+    import warnings
+
+    from stylekit.geometry.curvature import max_weighted_normals, principal_curvatures
+    s = trimesh.creation.icosphere(subdivisions=2)
+    V = np.vstack([s.vertices, [[5.0, 5.0, 5.0]], s.vertices[:1]])  # unused; a duplicate
+    lone, dup = len(V) - 2, len(V) - 1
+    F = np.vstack([s.faces, [[0, dup, 1]], [[0, 1, 1]]])  # a sliver to a copy of 0; a dup
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        n = max_weighted_normals(V, F)
+        k1, k2, d1, d2 = principal_curvatures(V, F, n)
+    ok = np.ones(len(V), bool)
+    ok[[lone, dup]] = False
+    assert np.isnan(k1[~ok]).all() and np.isfinite(k1[ok]).all()
+    np.testing.assert_allclose(np.r_[k1[ok], k2[ok]], 1.0, rtol=1e-9)
 
 
 def test_suggestive_with_unreferenced_vertices(manager):
@@ -93,12 +159,15 @@ def test_suggestive_with_unreferenced_vertices(manager):
     v = np.vstack([t.vertices, [[9.0, 9.0, 9.0]]])
     mesh = trimesh.Trimesh(v, t.faces, process=False)
     scene = make_scene([("t", mesh)], (0, -3, 1.2), (0, 0, 0))
-    assert _run(manager, scene, "suggestive").n_curves > 10
+    for estimator in ("rusinkiewicz", "pymeshlab"):
+        assert _run(manager, scene, "suggestive", curvature=estimator).n_curves > 10
 
 
-def test_curvature_on_part_of_the_mesh_is_exact_there():
-    """Fitting only around the wanted vertices (suggestive contours want the front half)
-    gives bit-identical values on them, so the lines do not depend on the view's cut."""
+@pytest.mark.parametrize("estimator", ["rusinkiewicz", "pymeshlab"])
+def test_curvature_on_part_of_the_mesh_is_exact_there(estimator):
+    """Estimating only around the wanted vertices (suggestive contours want the front
+    half) gives bit-identical values on them, so the lines do not depend on the view's
+    cut."""
     from conftest import DATA
 
     from stylekit.io.meshes import load_mesh
@@ -106,14 +175,26 @@ def test_curvature_on_part_of_the_mesh_is_exact_there():
     from stylekit.scene import Scene
     m = load_mesh(DATA / "elephant.off").meshes[0]
     scene = Scene([m], None)
-    whole = principal_curvatures(scene)
+    whole = principal_curvatures(scene, estimator=estimator)
     rng = np.random.default_rng(3)
     wanted = np.zeros(len(m.vertices), bool)
     wanted[m.faces[rng.random(len(m.faces)) < 0.3]] = True  # scattered patches
-    part = principal_curvatures(scene, wanted)
+    part = principal_curvatures(scene, wanted, estimator)
     for a, b in zip(whole, part):
         np.testing.assert_array_equal(a[wanted], b[wanted])
         assert np.isnan(b[~wanted]).all()
+
+
+def test_the_two_estimators_agree_on_a_smooth_model():
+    """On a clean model the estimators measure the same surface: the larger and the
+    smaller principal curvature agree to a few percent of the curvature scale."""
+    from stylekit.plugins.contours.suggestive import principal_curvatures
+    torus = make_scene([("t", trimesh.creation.torus(1, 0.35, 96, 48))], (0, -3, 1.2),
+                       (0, 0, 0))
+    a = principal_curvatures(torus, estimator="rusinkiewicz")
+    b = principal_curvatures(torus, estimator="pymeshlab")
+    hi, lo = np.maximum(b[0], b[1]), np.minimum(b[0], b[1])
+    assert np.abs(a[0] - hi).max() * 0.35 < 0.03 and np.abs(a[1] - lo).max() * 0.35 < 0.03
 
 
 def _smooth_circle(manager, vis):
@@ -184,14 +265,15 @@ def test_parts_without_interior_vertices_are_not_given_to_pymeshlab():
     assert {tuple(f) for f in kept} == {tuple(f) for f in sheet}
 
 
-def test_suggestive_contours_on_a_scene_with_an_open_tube(tmp_path):
+@pytest.mark.parametrize("estimator", ["rusinkiewicz", "pymeshlab"])
+def test_suggestive_contours_on_a_scene_with_an_open_tube(tmp_path, estimator):
     """The demo scene's tube is open and one face tall; pymeshlab's fit used to abort
     the whole process on it (double free).  Run in a subprocess, so a crash fails the
     test instead of the test run."""
     from conftest import run_cli
     style = tmp_path / "s.style"
-    style.write_text('style "s" pipeline { contours: silhouette, suggestive } '
-                     'layer a { stroke width 1px }')
+    style.write_text(f'style "s" pipeline {{ contours: silhouette, '
+                     f'suggestive(curvature = {estimator}) }} layer a {{ stroke width 1px }}')
     out = tmp_path / "o.svg"
     res = run_cli("render", "--demo", "--style", str(style), "-o", str(out), "-q")
     assert res.returncode == 0, res.stderr

@@ -1,24 +1,36 @@
 """Suggestive contours (stage 1; DeCarlo et al. 2003): zero crossings of the radial
 curvature where its derivative along the projected view direction is positive, on
-front-facing surface.  Principal curvatures come from pymeshlab's quadric fit, which
-runs in forked child processes (it aborts the process on some meshes) during the
-generator's ``prepare``, before any other generator thread starts.
+front-facing surface.
+
+Principal curvatures come from one of two estimators (the ``curvature`` parameter):
+
+* ``rusinkiewicz`` -- :mod:`stylekit.geometry.curvature`, in this process and thread
+  (numpy only), from vertex normals with Max's weights, as in DeCarlo and
+  Rusinkiewicz's own rtsc;
+* ``pymeshlab`` -- pymeshlab's quadric fit, run in worker processes
+  (:func:`stylekit.parallel.in_processes`): it is unsafe beside other threads and
+  aborts its process on some meshes, which then is a one-line error naming the mesh.
+
+Either way the generator runs in a contour thread beside the others.
 """
 from __future__ import annotations
 
 import hashlib
-import threading
 
 import numpy as np
 
 from stylekit import hookimpl
 from stylekit.errors import MeshError
+from stylekit.geometry import curvature as rusinkiewicz
 from stylekit.geometry.topology import edge_table, edges, face_normals, vertex_normals
-from stylekit.parallel import in_children
+from stylekit.parallel import in_processes
 from stylekit.plugins.contours.edges import EDGE_ATTRS
 from stylekit.plugins.contours.levelsets import level_set
 from stylekit.registry import Algorithm, Param
 
+
+#: The estimators suggestive contours can take principal curvatures from.
+ESTIMATORS = ("rusinkiewicz", "pymeshlab")
 
 #: pymeshlab's quadric fit at a vertex reads its 1-ring; with this many rings of margin
 #: around the wanted vertices, their values are bit-identical to a whole-mesh fit
@@ -26,12 +38,25 @@ from stylekit.registry import Algorithm, Param
 CURVATURE_MARGIN_RINGS = 3
 
 
-def principal_curvatures(scene, wanted: np.ndarray | None = None):
-    """(V,) k1, (V,) k2 and (V, 3) directions d1, d2 per vertex, from pymeshlab (cached).
+def principal_curvatures(scene, wanted: np.ndarray | None = None,
+                         estimator: str = "rusinkiewicz"):
+    """(V,) k1, (V,) k2 (1/world unit) and (V, 3) unit directions d1, d2 per vertex of
+    the combined mesh (cached per geometry, estimator and ``wanted``).
 
-    :param wanted: (V,) bool: only these vertices are needed (the fit runs on them plus
-        :data:`CURVATURE_MARGIN_RINGS` rings of faces); the others are NaN.  Default all.
+    :param wanted: (V,) bool: only these vertices are needed; the others are NaN.
+        Default all.  The values on them are the whole-mesh ones, bit for bit.
+    :param estimator: ``rusinkiewicz`` (k1 >= k2; NaN where a vertex has no proper face)
+        or ``pymeshlab`` (k1 is the value measured along d1, not necessarily the larger;
+        0, or NaN with ``wanted``, at vertices no fitted face uses).
+    :raises MeshError: pymeshlab failed or its worker process died on this mesh.
     """
+    if estimator == "rusinkiewicz":
+        return scene.cached("rusinkiewicz_curvatures" + _wanted_key(wanted),
+                            lambda: rusinkiewicz.principal_curvatures(
+                                scene.vertices, scene.faces, curvature_normals(scene),
+                                wanted))
+    if estimator != "pymeshlab":
+        raise ValueError(f"unknown curvature estimator {estimator!r}")
     key = "principal_curvatures" + _wanted_key(wanted)
 
     def build():
@@ -71,12 +96,20 @@ def _wanted_key(wanted) -> str:
     return "-" + hashlib.blake2b(np.packbits(wanted).tobytes(), digest_size=8).hexdigest()
 
 
+def curvature_normals(scene) -> np.ndarray:
+    """(V, 3) unit vertex normals for the Rusinkiewicz estimator: Max's weights, as in
+    rtsc (exact on a sphere's inscribed mesh, where area weights are 5-6 % off on an
+    icosphere's uneven faces); cached."""
+    return scene.cached("max_weighted_normals", lambda: rusinkiewicz.max_weighted_normals(
+        scene.vertices, scene.faces))
+
+
 def curvature_fits(scene, wanted: np.ndarray | None = None):
-    """pymeshlab's two quadric fits around ``wanted`` (see :func:`principal_curvatures`),
-    cached: (used vertices, their max curvature, direction 1, direction 2, min
-    curvature), or None when there is nothing to fit.  pymeshlab is not safe beside
-    other threads, so this refuses to fit in a contour worker thread: dispatch runs
-    :func:`prepare_suggestive` first, alone, and the workers find the result cached."""
+    """pymeshlab's two quadric fits around ``wanted`` (:data:`CURVATURE_MARGIN_RINGS`
+    rings of faces beyond them), cached: (used vertices, their max curvature,
+    direction 1, direction 2, min curvature), or None when there is nothing to fit, or
+    a :class:`CurvatureFailed` reason.  The fits run in worker processes, so this is
+    safe in any thread."""
     def build():
         faces = scene.faces
         if wanted is not None and not wanted.all():
@@ -88,19 +121,16 @@ def curvature_fits(scene, wanted: np.ndarray | None = None):
         faces = _with_interior_vertices(faces)
         if len(faces) == 0:
             return None
-        if threading.current_thread().name.startswith("stylekit-contours"):
-            raise RuntimeError("internal: pymeshlab asked to run beside other threads; the "
-                               "curvature fit must be prepared before they start")
         # pymeshlab drops unreferenced vertices: give it only the used ones, map back after
         used, local = np.unique(faces, return_inverse=True)
         verts, tris = scene.vertices[used], local.reshape(-1, 3).astype(np.int32)
-        # one value per call, the two calls in two child processes: a crash in pymeshlab
-        # (it aborts on some meshes) ends the child, not the render
+        # one value per call, the two calls in two worker processes at once: a crash in
+        # pymeshlab (it aborts on some meshes) ends the worker, not the render
         try:
-            (k_max, dir1, dir2), (k_min, _, _) = in_children(
+            (k_max, dir1, dir2), (k_min, _, _) = in_processes(
                 [(_fit_curvature, (verts, tris, "Max Curvature")),
                  (_fit_curvature, (verts, tris, "Min Curvature"))])
-        except Exception as e:  # noqa: BLE001 - pymeshlab's own errors, or the child's end
+        except Exception as e:  # noqa: BLE001 - pymeshlab's own errors, or the worker's end
             return CurvatureFailed(str(e).splitlines()[0] if str(e) else type(e).__name__)
         return used, k_max, dir1, dir2, k_min
     return scene.cached("curvature_fits" + _wanted_key(wanted), build)
@@ -138,7 +168,7 @@ def _with_interior_vertices(faces: np.ndarray) -> np.ndarray:
 
 def _front_vertices(scene) -> np.ndarray:
     """(V,) bool: vertices of front-facing faces, where suggestive contours can be
-    (cached per eye position: prepare and the generator both ask)."""
+    (cached per eye position)."""
     eye = scene.camera.eye_array
 
     def build():
@@ -150,15 +180,9 @@ def _front_vertices(scene) -> np.ndarray:
     return scene.cached("front_vertices-" + eye.astype(float).tobytes().hex(), build)
 
 
-def prepare_suggestive(ctx, **_params):
-    """The pymeshlab part of :func:`suggestive`, run by dispatch before any contour
-    worker starts (the rest of suggestive then runs beside the other generators)."""
-    curvature_fits(ctx.scene, _front_vertices(ctx.scene))
-
-
 def _fit_curvature(verts, tris, value: str):
     """pymeshlab's quadric-fitting principal curvature: (V,) the chosen ``value`` and
-    (V, 3) both principal directions (unit)."""
+    (V, 3) both principal directions (unit).  Run in a worker process."""
     import pymeshlab  # imported only for suggestive contours
 
     ms = pymeshlab.MeshSet()
@@ -193,11 +217,14 @@ def _curvature_along(scene, direction: np.ndarray, only: np.ndarray | None = Non
     return num / np.maximum(den, 1e-300)
 
 
-def radial_curvature(scene, wanted: np.ndarray | None = None) -> np.ndarray:
+def radial_curvature(scene, wanted: np.ndarray | None = None,
+                     estimator: str = "rusinkiewicz") -> np.ndarray:
     """(V,) curvature of the surface along the view direction projected into the tangent
-    plane (DeCarlo et al.): k1 cos^2(phi) + k2 sin^2(phi); NaN outside ``wanted``."""
-    k1, k2, d1, _ = principal_curvatures(scene, wanted)
-    n = vertex_normals(scene)
+    plane (DeCarlo et al.), 1/world unit: k1 cos^2(phi) + k2 sin^2(phi); NaN outside
+    ``wanted``."""
+    k1, k2, d1, _ = principal_curvatures(scene, wanted, estimator)
+    # the tangent plane d1 lies in: the normals the estimator measured from
+    n = curvature_normals(scene) if estimator == "rusinkiewicz" else vertex_normals(scene)
     v = scene.camera.eye_array - scene.vertices
     w = v - np.einsum("ij,ij->i", v, n)[:, None] * n
     wl = np.linalg.norm(w, axis=1)
@@ -208,15 +235,25 @@ def radial_curvature(scene, wanted: np.ndarray | None = None) -> np.ndarray:
     return k1 * c2 + k2 * (1 - c2)
 
 
-def suggestive(ctx, _data, min_derivative: float):
+def suggestive(ctx, _data, min_derivative: float, curvature: str):
     """Suggestive contours: zero crossings of radial curvature where its derivative along
     the projected view direction is positive, on front-facing surface."""
     scene = ctx.scene
-    # curvature is fitted only where it can matter: the vertices of front-facing faces
-    # (the same test as the final one below), about half of a closed mesh
+    # curvature is estimated only where it can matter: the vertices of front-facing
+    # faces (the same test as the final one in suggestive_lines), about half of a
+    # closed mesh
     wanted = _front_vertices(scene)
     with np.errstate(invalid="ignore", divide="ignore"):  # NaN off the wanted part
-        kr = radial_curvature(scene, wanted)
+        kr = radial_curvature(scene, wanted, curvature)
+    return suggestive_lines(scene, kr, min_derivative)
+
+
+def suggestive_lines(scene, kr: np.ndarray, min_derivative: float = 0.0):
+    """The suggestive contours of a radial-curvature field: its zero crossings (``kr``
+    (V,), 1/world unit, linear on each face; no line through a face with a NaN corner)
+    where its derivative along the projected view exceeds ``min_derivative``, on
+    front-facing faces.  Curves of kind ``suggestive``."""
+    with np.errstate(invalid="ignore", divide="ignore"):
         c = level_set(scene, kr, "suggestive")
     if c.n_curves == 0:
         return c
@@ -248,8 +285,11 @@ def stylekit_register_algorithms():
             Param("min_derivative", "float", 0.0, "", 0.0, 1e6,
                   "keep zero crossings whose radial-curvature derivative along the view "
                   "exceeds this (per world unit, scaled by distance); raise it to thin out"),
+            Param("curvature", "choice", "rusinkiewicz", "",
+                  doc="principal curvature estimator: rusinkiewicz (in process, numpy) or "
+                      "pymeshlab (quadric fit, in worker processes)", choices=ESTIMATORS),
         ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
            "positive derivative along the view, on front-facing surface; principal "
-           "curvatures from pymeshlab.", EDGE_ATTRS,
-           concurrent=True, prepare=prepare_suggestive),  # pymeshlab: alone, first
+           "curvatures by Rusinkiewicz's estimator (or pymeshlab's quadric fit).",
+           EDGE_ATTRS, concurrent=True),
     ]
