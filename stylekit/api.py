@@ -105,6 +105,8 @@ def _in_memory(item, index: int) -> Mesh:
         raise MeshError(label, "has non-finite vertex coordinates")
     if f.min() < 0 or f.max() >= len(v):
         raise MeshError(label, f"face indices must be in 0..{len(v) - 1}")
+    from .io.meshes import check_coordinates
+    check_coordinates(label, v)
     return mesh
 
 
@@ -143,12 +145,25 @@ def _unique_names(meshes: list) -> list:
 
 
 def _light(item) -> Light:
-    if isinstance(item, Light):
-        return item
-    d = tuple(float(x) for x in item)
+    """A checked :class:`Light`: three finite numbers, not all zero (a zero direction has
+    no N.L).  A direction so small or large that its length under- or overflows is scaled
+    by a power of two (the same direction, to the last bit)."""
+    light = item if isinstance(item, Light) else None
+    try:
+        d = tuple(float(x) for x in (item.direction if light is not None else item))
+    except (TypeError, ValueError):
+        raise UsageError(f"a light direction must be three numbers, got {item!r}") from None
     if len(d) != 3 or not all(np.isfinite(d)):
         raise UsageError(f"a light direction must be three finite numbers, got {item!r}")
-    return Light(d)
+    if not any(d):
+        raise UsageError("a light direction must not be 0,0,0 (it points towards the light)")
+    big = max(abs(x) for x in d)
+    if not 1e-100 <= big <= 1e100:
+        e = np.frexp(big)[1]
+        d = tuple(float(np.ldexp(x, -e)) for x in d)
+    elif light is not None:
+        return light
+    return Light(d, light.intensity) if light is not None else Light(d)
 
 
 def default_camera(scene: Scene, up=None, fov=None, size=None, eye=None,
@@ -204,6 +219,7 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     if not meshes:
         raise UsageError("nothing to render: no meshes given")
     scene = Scene(_unique_names(meshes), camera=None)
+    check_drawable(scene)  # before the default camera squares the bounds
     if camera is None:
         if up is None and demo and not has_inputs:
             up = (0.0, 0.0, 1.0)  # the demo is modelled z up
@@ -259,12 +275,61 @@ def resolve_style(style, registry, overrides: dict | None = None):
                              "has no parameters)")
         st = default_style()
     elif _is_path(style):
-        from .dsl.load import load_style
-        st = load_style(os.fspath(style), registry, overrides)
+        from .dsl.load import builtin_styles, load_style
+        from .errors import StyleError
+        spec = os.fspath(style)
+        if not spec.strip():
+            raise UsageError("style must be a built-in style name or a .style path, got ''")
+        if spec not in builtin_styles() and os.path.isdir(spec):
+            raise StyleError(f"{spec}: is a directory, not a style file")
+        st = load_style(spec, registry, overrides)
     else:
         raise TypeError(f"style must be None, a style name or path, or a Style, got "
                         f"{type(style).__name__}")
     return check_style(st, registry)
+
+
+def check_drawable(scene: Scene) -> None:
+    """Refuse a scene that cannot be drawn faithfully in float64 (and Embree's float32):
+    coordinates beyond :data:`~stylekit.constants.MAX_COORDINATE`, a scene smaller than
+    :data:`~stylekit.constants.MIN_EXTENT`, or a camera further than
+    :data:`~stylekit.constants.MAX_VIEW_DISTANCE` scene radii.  Inside these limits the
+    picture does not depend on the model's scale or position (the ray caster works in a
+    normalised frame; the tolerances are relative).
+
+    :raises MeshError: naming the mesh's file.  :raises UsageError: the camera.
+    """
+    from .constants import MAX_COORDINATE, MAX_VIEW_DISTANCE, MIN_EXTENT
+    from .io.meshes import check_coordinates
+    if len(scene.faces) == 0:
+        return
+    lo, hi = scene.bounds()  # of the vertices faces use (cached for the stages)
+    if max(np.max(np.abs(lo)), np.max(np.abs(hi))) > MAX_COORDINATE:
+        for m in scene.meshes:  # which mesh: the message names its file
+            used = np.zeros(len(m.vertices), bool)
+            used[m.faces.ravel()] = True
+            check_coordinates(_mesh_label(m), np.where(used[:, None], m.vertices, 0.0))
+    extent = float(np.max(hi - lo))
+    if extent < MIN_EXTENT:
+        raise MeshError(_mesh_label(scene.meshes[0]) if len(scene.meshes) == 1 else "scene",
+                        f"is {extent:.3g} units across: too small to draw (at least "
+                        f"{MIN_EXTENT:g}, where squared areas still fit in float64); scale "
+                        f"the model up")
+    cam = scene.camera
+    if cam is None:
+        return
+    center, radius = scene.bounding_sphere()
+    with np.errstate(over="ignore"):  # an eye at 1e308: inf is "too far" as well
+        dist = float(np.max(np.abs(cam.eye_array - center))) / radius
+    if not dist <= MAX_VIEW_DISTANCE:
+        from .camera import self_repr
+        raise UsageError(f"camera eye {self_repr(cam.eye)} is {dist:.3g} scene radii from the "
+                         f"scene (at most {MAX_VIEW_DISTANCE:g}; from there the scene is far "
+                         f"below a pixel)")
+
+
+def _mesh_label(mesh: Mesh) -> str:
+    return mesh.source or f"<mesh '{mesh.name}'>"
 
 
 def plugin_warnings(manager) -> list:
@@ -286,6 +351,7 @@ def render_scene(scene: Scene, style=None, overrides: dict | None = None, *, man
         from .manager import load_manager
         manager = load_manager(plugins=tuple(plugins))
         warnings = plugin_warnings(manager) + warnings
+    check_drawable(scene)
     st = resolve_style(style, manager.registry, overrides)
     frame = render_frame(scene, st, manager)
     return RenderResult(frame.text, warnings + list(frame.warnings), frame, scene.camera)

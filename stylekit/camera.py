@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .constants import MAX_VIEW_DISTANCE
 from .errors import UsageError
 
 #: Default viewing direction (from the target towards the eye) in a frame whose third axis
@@ -54,14 +55,24 @@ class Camera:
         if int(self.width) < 1 or int(self.height) < 1:
             raise UsageError(f"image size must be positive, got {self.width}x{self.height}")
         f = target - eye
-        n = np.linalg.norm(f)
-        if n == 0.0:
+        if not np.all(np.isfinite(f)):  # eye 1e308 and target -1e308
+            raise UsageError(f"camera eye {self_repr(eye)} and target {self_repr(target)} "
+                             f"are too far apart to compute the view direction")
+        if not np.any(f):
             raise UsageError("camera eye and target are the same point")
-        f = f / n
-        r = np.cross(f, up)
+        if not np.any(up):
+            raise UsageError("camera up must not be 0,0,0")
+        # Directions only: scaled by a power of two before their lengths are taken, so an
+        # eye at 1e300 or an up of 1e-300 neither overflows nor underflows; the result is
+        # bit for bit what the unscaled vectors give where those do not.
+        f = _pow2_unit_scale(f)
+        f = f / np.linalg.norm(f)
+        up_s = _pow2_unit_scale(up)
+        r = np.cross(f, up_s)
         nr = np.linalg.norm(r)
-        if nr < 1e-9 * max(1.0, np.linalg.norm(up)):
-            raise UsageError("camera up is parallel to the view direction")
+        if nr < 1e-9 * np.linalg.norm(up_s):  # the sine of the angle between them
+            raise UsageError(f"camera up {self_repr(up)} is parallel to the view direction "
+                             f"(from eye {self_repr(eye)} to target {self_repr(target)})")
         r = r / nr
         u = np.cross(r, f)
         focal = (self.height / 2.0) / math.tan(math.radians(self.fov) / 2.0)
@@ -176,7 +187,15 @@ class Camera:
 
 
 def self_repr(v) -> str:
-    return np.array2string(np.asarray(v), separator=",")
+    """A vector as the command line writes it: ``1,0,0``, ``1e+300,0,0``."""
+    v = np.asarray(v, dtype=float).ravel()
+    return ",".join(f"{x:.10g}" for x in v)
+
+
+def _pow2_unit_scale(v: np.ndarray) -> np.ndarray:
+    """``v`` (non-zero, finite) divided by the power of two that brings its largest
+    component into [0.5, 1): exact, and safe to square."""
+    return np.ldexp(v, -int(np.frexp(np.max(np.abs(v)))[1]))
 
 
 def frame_sphere(center, radius: float, up=(0.0, 0.0, 1.0), fov: float = DEFAULT_FOV,
@@ -192,10 +211,12 @@ def frame_sphere(center, radius: float, up=(0.0, 0.0, 1.0), fov: float = DEFAULT
     :param center: (3,) world.  :param radius: world units (> 0).  :param fov: degrees.
     """
     up = np.asarray(up, dtype=float)
-    nu = np.linalg.norm(up)
-    if not np.isfinite(nu) or nu == 0:
-        raise UsageError("camera up must be a non-zero vector")
-    e2 = up / nu
+    if up.shape != (3,) or not np.all(np.isfinite(up)):
+        raise UsageError(f"camera up must be three finite numbers, got {self_repr(up)}")
+    if not np.any(up):
+        raise UsageError("camera up must not be 0,0,0")
+    up_s = _pow2_unit_scale(up)  # an up of 1e-300 is a direction like any other
+    e2 = up_s / np.linalg.norm(up_s)
     k = int(np.argmax(np.abs(e2)))
     e0 = np.zeros(3)
     e0[(k + 1) % 3] = 1.0
@@ -206,6 +227,10 @@ def frame_sphere(center, radius: float, up=(0.0, 0.0, 1.0), fov: float = DEFAULT
     w = d[0] * e0 + d[1] * e1 + d[2] * e2
     w /= np.linalg.norm(w)
     radius = float(radius) if radius > 0 else 1.0
+    ratio = margin / math.sin(math.radians(fov) / 2.0)
+    if not ratio <= MAX_VIEW_DISTANCE:
+        raise UsageError(f"a field of view of {fov:g} degrees frames the scene from {ratio:.3g} "
+                         f"scene radii away (at most {MAX_VIEW_DISTANCE:g}): give a wider fov")
     dist = margin * radius / math.sin(math.radians(fov) / 2.0)
     center = np.asarray(center, dtype=float)
     return Camera(tuple(center + dist * w), tuple(center), tuple(e2), fov, size[0], size[1])

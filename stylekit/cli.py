@@ -3,7 +3,10 @@ is :mod:`stylekit.api`'s (``stylekit render`` is :func:`stylekit.api.render_scen
 
 Library errors (:class:`~stylekit.errors.StylekitError`) become one ``stylekit: error:``
 line on stderr and the exit code of :class:`~stylekit.errors.ExitCode`; ``--debug``
-shows the traceback instead.  Modules are imported lazily so that start-up stays short.
+shows the traceback instead.  Argument errors are one line too (exit 2), Ctrl-C is
+``stylekit: interrupted`` (exit 130), and a Python warning that escapes the library (a
+numpy ``RuntimeWarning`` is a bug) is one ``stylekit: warning:`` line, never numpy's own
+two.  Modules are imported lazily so that start-up stays short.
 """
 from __future__ import annotations
 
@@ -11,10 +14,27 @@ import argparse
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 
 from .errors import ExitCode, StylekitError, UsageError
-from .io.output import write_atomic
+from .io.output import OutputSet
+
+#: Exit code after Ctrl-C: 128 + SIGINT, as shells report it.
+INTERRUPTED = 130
+
+
+class _ArgumentError(Exception):
+    """A command-line argument argparse rejected; :func:`main` reports it in one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but an error is one line (``stylekit: error: ...`` with a ``--help``
+    hint) rather than the usage block and the message, and it returns from :func:`main`
+    instead of exiting the interpreter."""
+
+    def error(self, message):
+        raise _ArgumentError(f"{message} (see '{self.prog} --help')")
 
 
 def _vector(text: str) -> tuple:
@@ -64,12 +84,11 @@ def _join_negative_vectors(argv: list) -> list:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="stylekit", description="Stylized SVG line art from "
-                                "3D triangle meshes.")
+    p = _Parser(prog="stylekit", description="Stylized SVG line art from 3D triangle meshes.")
     p.add_argument("--version", action="version", version=_version())
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")  # subparsers are _Parser too
 
-    common = argparse.ArgumentParser(add_help=False)
+    common = _Parser(add_help=False)
     common.add_argument("--debug", action="store_true", help="show tracebacks")
     common.add_argument("--plugin", action="append", default=[], metavar="MODULE",
                         help="load a local plugin (module name or .py file); repeatable")
@@ -97,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-repair", action="store_true",
                    help="fail on inconsistent winding instead of re-orienting faces")
     r.add_argument("--profile", action="store_true", help="print per-stage timings to stderr")
-    r.add_argument("--dump", metavar="FILE.json", help="write every stage's curves as JSON")
+    r.add_argument("--dump", metavar="FILE.json",
+                   help="write every stage's curves as JSON (- = stdout)")
     r.add_argument("-q", "--quiet", action="store_true", help="no warnings")
     r.add_argument("--style", metavar="NAME_OR_PATH",
                    help="a .style file or a built-in style (see `stylekit styles`)")
@@ -122,36 +142,75 @@ def _version() -> str:
 
 def main(argv=None) -> int:
     """Entry point of the ``stylekit`` console script; returns the exit code."""
-    argv = _join_negative_vectors(list(sys.argv[1:] if argv is None else argv))
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help(sys.stderr)
-        return ExitCode.USAGE_ERROR
+    debug = False
     try:
-        if args.command == "render":
-            return cmd_render(args)
-        if args.command == "check":
-            return cmd_check(args)
-        if args.command == "styles":
-            return cmd_styles(args)
-        return cmd_plugins(args)
+        argv = _join_negative_vectors(list(sys.argv[1:] if argv is None else argv))
+        debug = "--debug" in argv
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except _ArgumentError as exc:
+            print(f"stylekit: error: {exc}", file=sys.stderr)
+            return int(ExitCode.USAGE_ERROR)
+        debug = getattr(args, "debug", False)  # the bare command has no --debug
+        if args.command is None:
+            print("stylekit: error: missing COMMAND (render, check, styles or plugins; see "
+                  "'stylekit --help')", file=sys.stderr)
+            return int(ExitCode.USAGE_ERROR)
+        if debug:  # Python's own warnings, with their source lines
+            return _run(args)
+        with warnings.catch_warnings(record=True) as caught:
+            try:
+                return _run(args)
+            finally:
+                _report_warnings(caught, quiet=getattr(args, "quiet", False))
     except StylekitError as exc:
-        if args.debug:
+        if debug:
             raise
         print(f"stylekit: error: {exc}", file=sys.stderr)
         return int(exc.exit_code)
-    except KeyboardInterrupt:
-        return ExitCode.RENDER_FAILED
+    except KeyboardInterrupt:  # outputs not yet committed were removed on the way here
+        if debug:
+            raise
+        print("stylekit: interrupted", file=sys.stderr)
+        return INTERRUPTED
     except BrokenPipeError:  # `stylekit plugins | head`: the reader left, which is fine
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return int(ExitCode.OK)
     except Exception as exc:  # a bug, not bad input: say so, keep the traceback behind --debug
-        if args.debug:
+        if debug:
             raise
-        print(f"stylekit: internal error: {type(exc).__name__}: {exc} (run with --debug for "
+        text = " ".join(str(exc).split())  # one line, whatever the exception's text
+        print(f"stylekit: internal error: {type(exc).__name__}: {text} (run with --debug for "
               f"the traceback)", file=sys.stderr)
         return int(ExitCode.RENDER_FAILED)
+
+
+def _run(args) -> int:
+    if args.command == "render":
+        return cmd_render(args)
+    if args.command == "check":
+        return cmd_check(args)
+    if args.command == "styles":
+        return cmd_styles(args)
+    return cmd_plugins(args)
+
+
+def _report_warnings(caught, quiet: bool) -> None:
+    """One ``stylekit: warning:`` line per distinct Python warning the run raised (numpy's
+    RuntimeWarnings: overflow, invalid value; each is a bug, so say where it came from)."""
+    if quiet:
+        return
+    seen = set()
+    for w in caught:
+        key = (w.category, str(w.message), w.filename, w.lineno)
+        if key in seen:
+            continue
+        seen.add(key)
+        text = " ".join(str(w.message).split())
+        print(f"stylekit: warning: {w.category.__name__}: {text} "
+              f"({Path(w.filename).name}:{w.lineno}; a bug: --debug shows it in full)",
+              file=sys.stderr)
 
 
 def _manager(args, extra=()):
@@ -172,37 +231,53 @@ def load_scene(args):
 
 
 def cmd_render(args) -> int:
-    """``stylekit render``: the library renders; this writes the files and reports."""
+    """``stylekit render``: the library renders; this writes the files and reports.
+
+    Every output is checked (and its temporary file made) before any work, and all of
+    them are renamed into place only when the whole run succeeded."""
     if not args.meshes and not args.demo:
         raise UsageError("render needs MESH files or --demo")
-    t0 = time.perf_counter()
-    scene, warnings = load_scene(args)
-    t_load = time.perf_counter() - t0
-    observers = []
-    profiler = dumper = None
-    if args.profile or args.dump:
-        from .plugins.observers import Dumper, Profiler
-        if args.profile:
-            profiler = Profiler()
-            observers.append(profiler)
-        if args.dump:
-            dumper = Dumper()
-            observers.append(dumper)
-    mgr = _manager(args, observers)
+    for opt, value in (("-o", args.output), ("--dump", args.dump)):
+        if value is not None and not value.strip():
+            raise UsageError(f"{opt} needs a file name (or - for stdout), got '{value}'")
+    if args.output == "-" and args.dump == "-":
+        raise UsageError("-o - and --dump - would both write to stdout; give one a file name")
+    if args.style is not None and not args.style.strip():
+        raise UsageError("--style needs a built-in style name or a .style file, got ''")
     if args.set and not args.style:
         raise UsageError("--set needs --style (the built-in default has no parameters)")
-    from .api import render_scene
-    result = render_scene(scene, args.style or None, _overrides(args.set), manager=mgr,
-                          warnings=warnings)
-    t1 = time.perf_counter()
     out = args.output or (f"{Path(args.meshes[0]).stem}.svg" if args.meshes else "demo.svg")
-    if out == "-":
-        sys.stdout.write(result.svg)
-    else:
-        write_atomic(out, result.svg)
-    if dumper is not None:
-        write_atomic(args.dump, dumper.document(scene.camera))
-    t_write = time.perf_counter() - t1
+    with OutputSet() as outputs:
+        svg_out = None if out == "-" else outputs.add(out)
+        dump_out = None if args.dump in (None, "-") else outputs.add(args.dump)
+        t0 = time.perf_counter()
+        scene, warnings = load_scene(args)
+        t_load = time.perf_counter() - t0
+        observers = []
+        profiler = dumper = None
+        if args.profile or args.dump:
+            from .plugins.observers import Dumper, Profiler
+            if args.profile:
+                profiler = Profiler()
+                observers.append(profiler)
+            if args.dump:
+                dumper = Dumper()
+                observers.append(dumper)
+        mgr = _manager(args, observers)
+        from .api import render_scene
+        result = render_scene(scene, args.style, _overrides(args.set), manager=mgr,
+                              warnings=warnings)
+        t1 = time.perf_counter()
+        dump_text = dumper.document(scene.camera) if dumper is not None else None
+        texts = {svg_out: result.svg} if svg_out is not None else {}
+        if dump_out is not None:
+            texts[dump_out] = dump_text
+        outputs.commit(texts)
+        if out == "-":
+            sys.stdout.write(result.svg)
+        if args.dump == "-":
+            sys.stdout.write(dump_text)
+        t_write = time.perf_counter() - t1
     if not args.quiet:
         for w in result.warnings:
             print(f"stylekit: {w}", file=sys.stderr)
@@ -229,7 +304,9 @@ def cmd_check(args) -> int:
     failed = 0
     for f in args.files:
         if not Path(f).is_file():
-            print(f"stylekit: error: {f}: no such style file", file=sys.stderr)
+            what = "is a directory, not a style file" if Path(f).is_dir() else \
+                "no such style file"
+            print(f"stylekit: error: {f}: {what}", file=sys.stderr)
             failed += 1
             continue
         try:

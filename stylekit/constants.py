@@ -22,3 +22,17 @@ class Tolerances:
 
 
 TOL = Tolerances()
+
+
+#: Largest coordinate magnitude of a mesh, world units.  Areas are world^2 and their
+#: squared lengths world^4 (face normals, the degenerate-face test), which must stay well
+#: inside float64's 1.8e308; 1e64^4 = 1e256 leaves room for the products around them.
+MAX_COORDINATE = 1e64
+#: Smallest size of a scene (the longest side of its bounding box), world units: below
+#: it the same world^4 products underflow float64's 2.2e-308 and every face looks
+#: degenerate.
+MIN_EXTENT = 1e-64
+#: Farthest a camera may be from the scene's centre, in scene radii: the ray caster works
+#: in float32 (at most 3.4e38) in units of the scene's size, and from further than this
+#: the whole scene is far below a pixel anyway.
+MAX_VIEW_DISTANCE = 1e30

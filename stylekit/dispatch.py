@@ -12,7 +12,7 @@ import numpy as np
 
 from . import hookimpl
 from .curves import Curves
-from .errors import PluginError
+from .errors import PluginError, PluginFailed, StylekitError
 from .geometry.chains import end_nodes
 from .parallel import workers
 
@@ -20,7 +20,35 @@ from .parallel import workers
 def _call(ctx, stage, data, choice):
     algo = ctx.registry.get(stage, choice.name)
     _check_reads(algo, data)
-    return _check_adds(algo, data, algo.fn(ctx, data, **choice.params))
+    return _check_adds(algo, data, _guarded(algo, "run", algo.fn, ctx, data, **choice.params))
+
+
+def _guarded(algo, step, fn, *args, **kwargs):
+    """``fn(*args, **kwargs)``, where an exception from a plugin's algorithm becomes a
+    :class:`~stylekit.errors.PluginFailed` naming the plugin, the algorithm and the stage.
+
+    Built-in algorithms' exceptions stay what they are (a bug of stylekit: "internal
+    error"), and so do StylekitErrors (already a message for the user), MemoryError and
+    Ctrl-C."""
+    try:
+        return fn(*args, **kwargs)
+    except Exception as exc:
+        failed = _failed(algo, step, exc)
+        if failed is exc:
+            raise
+        raise failed from exc
+
+
+def _failed(algo, step: str, exc: BaseException) -> BaseException:
+    """The exception to raise for ``exc`` from ``algo`` (see :func:`_guarded`)."""
+    if isinstance(exc, (StylekitError, MemoryError)) or not isinstance(exc, Exception) \
+            or algo.source.startswith("built-in"):
+        return exc
+    what = " ".join(str(exc).split())
+    return PluginFailed(f"{algo.source}: {algo.stage} algorithm '{algo.name}' failed"
+                        f"{' in its prepare step' if step == 'prepare' else ''}: "
+                        f"{type(exc).__name__}{': ' + what if what else ''} (run with --debug "
+                        f"for the traceback)")
 
 
 #: Attributes the dispatcher itself adds to the generators' curves.
@@ -91,10 +119,10 @@ def _generate(ctx, choices) -> list:
     alone = set(range(len(algos))) - set(together)
     for a, c in zip(algos, choices):  # the parts that must run alone, before any thread
         if a.prepare is not None:
-            a.prepare(ctx, **c.params)
+            _guarded(a, "prepare", a.prepare, ctx, **c.params)
     for i, (a, c) in enumerate(zip(algos, choices)):
         if i in alone:
-            parts[i] = _check_adds(a, None, a.fn(ctx, None, **c.params))
+            parts[i] = _check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params))
     if together:
         ctx.scene.geometry_key()  # the combined mesh, built before the threads share it
         subs = {i: replace(ctx, warnings=[]) for i in together}
@@ -106,7 +134,14 @@ def _generate(ctx, choices) -> list:
             futures = {i: pool.submit(algos[i].fn, subs[i], None, **choices[i].params)
                        for i in start}
             for i in together:
-                parts[i] = _check_adds(algos[i], None, futures[i].result())
+                try:
+                    out = futures[i].result()
+                except Exception as exc:  # raised in the thread: name the plugin here
+                    failed = _failed(algos[i], "run", exc)
+                    if failed is exc:
+                        raise
+                    raise failed from exc
+                parts[i] = _check_adds(algos[i], None, out)
         for i in together:
             ctx.warnings.extend(subs[i].warnings)
     return parts
@@ -147,7 +182,7 @@ def stylekit_run_regions(ctx, curves, choices):
 def stylekit_run_stylize(ctx, curves, regions, choices):
     algo = ctx.registry.get("stylize", choices[0].name)
     _check_reads(algo, curves)
-    return algo.fn(ctx, curves, regions=regions, **choices[0].params)
+    return _guarded(algo, "run", algo.fn, ctx, curves, regions=regions, **choices[0].params)
 
 
 @hookimpl(trylast=True)

@@ -99,6 +99,13 @@ class PluginError(StylekitError):
     exit_code = ExitCode.PLUGIN_ERROR
 
 
+class PluginFailed(PluginError):
+    """A plugin's algorithm raised an exception while rendering; the message names the
+    plugin, the algorithm and the stage.  Exit code PLUGIN_ERROR (5), like every other
+    fault of a plugin: the input was fine and stylekit itself did not fail (a built-in
+    algorithm's exception stays an internal error, exit 1)."""
+
+
 class BackendUnavailable(StylekitError):
     """An optional backend (for example embree) is not installed."""
 

@@ -24,18 +24,24 @@ Line masks come along: faces of OBJ groups named ``mask...`` (``g mask_eyes``), 
 channel of vertex colours (PLY ``red``, OBJ ``v x y z r g b``) as a 0..1 value; a style
 reads them as the ``mask`` attribute (``select mask < 0.5``).
 
+Only regular files are read (a FIFO would block, ``/dev/zero`` never ends), and what a
+header promises is checked against the file's real size before anything is allocated.
+A UTF-8 byte-order mark at the start of a text file is skipped.
+
 Errors are :class:`~stylekit.errors.MeshError` naming the file and the problem.
 """
 from __future__ import annotations
 
+import os
 import re
+import stat
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..constants import TOL
+from ..constants import MAX_COORDINATE, TOL
 from ..errors import MeshError
 from ..scene import Mesh
 
@@ -73,18 +79,29 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
     """
     p = Path(path)
-    if not p.exists():
-        raise MeshError(path, "no such file")
-    if p.is_dir():
+    try:
+        st = os.stat(p)  # follows symbolic links: what would be read
+    except FileNotFoundError:
+        raise MeshError(path, "no such file") from None
+    except OSError as exc:
+        raise MeshError(path, f"cannot read: {exc.strerror or exc}") from exc
+    if stat.S_ISDIR(st.st_mode):
         raise MeshError(path, "is a directory, not a mesh file")
+    if not stat.S_ISREG(st.st_mode):
+        # never opened: a FIFO blocks until a writer comes, a device may never end
+        raise MeshError(path, f"is {_file_kind(st.st_mode)}, not a mesh file (only regular "
+                              f"files are read)")
     ext = p.suffix.lower()
     if ext not in FORMATS:
         raise MeshError(path, f"unknown mesh format '{ext or p.name}' (supported: "
                               f"{', '.join(FORMATS)})")
     try:
-        data = p.read_bytes()
+        with open(p, "rb") as fh:
+            data = fh.read()
     except OSError as exc:
         raise MeshError(path, f"cannot read: {exc.strerror or exc}") from exc
+    except MemoryError:
+        raise MeshError(path, f"too large to read into memory ({st.st_size} bytes)") from None
     if not data.strip():
         raise MeshError(path, "is empty")
     reader = {".obj": _read_obj, ".ply": _read_ply, ".stl": _read_stl, ".off": _read_off,
@@ -96,6 +113,9 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
     except (ValueError, IndexError, KeyError, TypeError, OverflowError, UnicodeDecodeError,
             EOFError) as exc:
         raise MeshError(path, f"not a valid {ext[1:].upper()} file ({_short(exc)})") from exc
+    except MemoryError:
+        raise MeshError(path, f"too large to load into memory ({len(data)} bytes read)") \
+            from None
     out = Loaded([])
     if not raws or all(len(r.vertices) == 0 for r in raws):
         raise MeshError(path, "empty mesh: no vertices")
@@ -112,6 +132,36 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
 def _short(exc) -> str:
     text = str(exc).strip().splitlines()
     return (text[0][:120] if text else type(exc).__name__)
+
+
+def _file_kind(mode: int) -> str:
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def check_coordinates(path, vertices: np.ndarray, label: str = "") -> None:
+    """Refuse coordinates too large to draw: beyond :data:`~stylekit.constants.
+    MAX_COORDINATE` (world units) squared areas overflow float64.
+
+    :param vertices: (V, 3) float, finite.  :param label: prefix for the message
+        (``"object 'x': "``).
+    :raises MeshError: naming ``path``, the first such vertex and its magnitude.
+    """
+    if len(vertices) == 0:
+        return
+    mag = np.max(np.abs(vertices), axis=1)
+    i = int(np.argmax(mag))
+    if mag[i] > MAX_COORDINATE:
+        raise MeshError(path, f"{label}vertex {i} has a coordinate of {mag[i]:.3g}: too large "
+                              f"to draw (at most {MAX_COORDINATE:g} in magnitude, where "
+                              f"squared areas still fit in float64); scale the model down")
 
 
 # -- validation and repair -----------------------------------------------------------------
@@ -132,6 +182,9 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
         i = int(np.flatnonzero((f < 0).any(axis=1) | (f >= len(v)).any(axis=1))[0])
         raise MeshError(path, f"{label}face {i} refers to vertex {f[i].tolist()} but there "
                               f"are only {len(v)} vertices")
+    used = np.zeros(len(v), bool)
+    used[f.ravel()] = True
+    check_coordinates(path, v[used] if not used.all() else v, label)
     if weld:
         key = np.ascontiguousarray(v + 0.0)  # + 0.0 turns -0.0 into 0.0
         key = key.view(np.dtype((np.void, 24))).ravel()
@@ -144,10 +197,14 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
             f = remap[inv.ravel()][f]
             if raw.vertex_mask is not None:
                 raw.vertex_mask = np.asarray(raw.vertex_mask, float)[first[order]]
-    # Degenerate faces.
-    diag2 = float(np.sum((v.max(axis=0) - v.min(axis=0)) ** 2)) or 1.0
+    # Degenerate faces, tested on the vertices divided by a power of two near the model's
+    # size: exact, so the same faces as at unit size, and the squared areas (world^4)
+    # neither overflow for a model 1e70 wide nor underflow for one 1e-70 wide.
+    extent = float(np.max(v.max(axis=0) - v.min(axis=0)))
+    vs = np.ldexp(v, -int(np.frexp(extent)[1])) if np.isfinite(extent) and extent > 0 else v
+    diag2 = float(np.sum((vs.max(axis=0) - vs.min(axis=0)) ** 2)) or 1.0
     rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
-    cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    cross = np.cross(vs[f[:, 1]] - vs[f[:, 0]], vs[f[:, 2]] - vs[f[:, 0]])
     area2 = np.einsum("ij,ij->i", cross, cross)
     degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
     srt = np.sort(f, axis=1)
@@ -297,7 +354,7 @@ def _fan(polys: list) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _read_off(path, data: bytes) -> list:
-    text = data.decode("utf-8", errors="strict")
+    text = data.decode("utf-8", errors="strict").removeprefix("\ufeff")  # a BOM
     if "#" in text:  # comments may end any line: strip them line by line
         lines = [ln.split("#", 1)[0].strip() for ln in text.splitlines()]
     else:
@@ -325,9 +382,11 @@ def _read_off(path, data: bytes) -> list:
         faces = fb[:, 1:4].astype(np.int64)
     else:
         polys = []
-        for ln in body[nv:nv + nf]:
+        for j, ln in enumerate(body[nv:nv + nf]):
             tok = ln.split()
             k = int(tok[0])
+            if k < 0 or len(tok) - 1 < k:  # more is allowed: a colour may follow
+                raise ValueError(f"face {j} declares {k} vertices but lists {len(tok) - 1}")
             polys.append([int(x) for x in tok[1:1 + k]])
         faces, _ = _fan(polys)
     return [_Raw(Path(path).stem, v, faces)]
@@ -358,7 +417,8 @@ def _read_obj(path, data: bytes) -> list:
         if polys:
             objects.append((name, list(polys), list(poly_mat), list(mats), list(poly_mask)))
 
-    for lineno, raw in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
+    text = data.decode("utf-8", errors="replace").removeprefix("\ufeff")  # a BOM
+    for lineno, raw in enumerate(text.splitlines(), 1):
         tok = raw.split()
         if not tok or tok[0].startswith("#"):
             continue
@@ -374,9 +434,12 @@ def _read_obj(path, data: bytes) -> list:
             idx = []
             for t in tok[1:]:
                 i = int(t.split("/", 1)[0])
-                idx.append(i - 1 if i > 0 else n + i)
                 if i == 0:
                     raise ValueError(f"line {lineno}: vertex index 0")
+                if i < 0 and n + i < 0:  # relative: counts back from the last vertex so far
+                    raise MeshError(path, f"line {lineno}: face refers to vertex {i} (relative), "
+                                          f"but only {n} vertices come before it")
+                idx.append(i - 1 if i > 0 else n + i)
             polys.append(idx)
             poly_mat.append(mat_id)
             poly_mask.append(masked)
@@ -433,6 +496,7 @@ _PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short":
 
 
 def _read_ply(path, data: bytes) -> list:
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 BOM before the magic
     end = data.find(b"end_header")
     if not data.startswith(b"ply") or end < 0:
         raise ValueError("missing 'ply' magic or 'end_header'")
@@ -447,7 +511,15 @@ def _read_ply(path, data: bytes) -> list:
         if tok[0] == "format":
             fmt = tok[1]
         elif tok[0] == "element":
-            elements.append((tok[1], int(tok[2]), []))
+            count = int(tok[2])
+            if count < 0:
+                raise ValueError(f"element {tok[1]} has a negative count ({count})")
+            # every element takes at least one byte of the body: a header that promises
+            # more must not make the readers allocate for it
+            if count > len(body):
+                raise ValueError(f"header promises {count} {tok[1]} elements, but only "
+                                 f"{len(body)} bytes follow it")
+            elements.append((tok[1], count, []))
         elif tok[0] == "property":
             if not elements:
                 raise ValueError("property before any element")
@@ -504,11 +576,13 @@ def _ply_binary(body: bytes, elements, order) -> dict:
                 out[name] = {p[0]: arr[p[0]] for p in props}
                 continue
         rows = {p[0]: [] for p in props}
-        for _ in range(count):
+        for row in range(count):
             for p in props:
                 if p[1] == "list":
                     ct = np.dtype(order + p[2])
                     k = int(np.frombuffer(body, ct, 1, pos)[0])
+                    if k < 0:  # frombuffer would read "all the rest" for -1
+                        raise ValueError(f"{name} {row} has a list of {k} entries")
                     pos += ct.itemsize
                     it = np.dtype(order + p[3])
                     rows[p[0]].append(np.frombuffer(body, it, k, pos).tolist())
@@ -540,6 +614,9 @@ def _ply_ascii(body: bytes, elements) -> dict:
             for p in props:
                 if p[1] == "list":
                     n = int(tok[k])
+                    if n < 0 or len(tok) - k - 1 < n:
+                        raise ValueError(f"{name} {row} declares {n} list entries but has "
+                                         f"{len(tok) - k - 1}")
                     rows[p[0]].append([int(x) for x in tok[k + 1:k + 1 + n]])
                     k += 1 + n
                 else:
@@ -557,7 +634,7 @@ def _read_stl(path, data: bytes) -> list:
             tri = np.frombuffer(data, dt, n, 84)["v"].astype(np.float64)
             return [_Raw(Path(path).stem, tri.reshape(-1, 3),
                          np.arange(3 * n, dtype=np.int64).reshape(-1, 3))]
-    text = data.decode("ascii", errors="replace")
+    text = data.removeprefix(b"\xef\xbb\xbf").decode("ascii", errors="replace")  # a BOM
     if not text.lstrip().startswith("solid"):
         raise ValueError("neither binary STL (size mismatch) nor ASCII STL ('solid')")
     nums = re.findall(r"vertex\s+(\S+)\s+(\S+)\s+(\S+)", text)

@@ -43,16 +43,20 @@ def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
     lift_n = fn[et.face0] + np.where(et.face1[:, None] >= 0, fn[np.maximum(et.face1, 0)], 0.0)
     ln = np.linalg.norm(lift_n, axis=1, keepdims=True)
     lift_n = np.where(ln > 1e-12, lift_n / np.maximum(ln, 1e-300), fn[et.face0])
-    lift = LIFT * max(scene.bounding_sphere()[1], 1e-12) * lift_n
-    orig = V[et.vertices[:, 0]] + lift
-    goal = V[et.vertices[:, 1]] + lift
+    radius = scene.bounding_sphere()[1]
+    lift = LIFT * (radius if radius > 0 else 1.0) * lift_n
     rc = caster(scene)
+    # relative to the scene's centre: far from the world origin, a world coordinate has
+    # no digits left for a lift of 1e-5 of the scene
+    Vl = rc.local(V)
+    orig = Vl[et.vertices[:, 0]] + lift
+    goal = Vl[et.vertices[:, 1]] + lift
     active = np.arange(len(orig))
     hit_edge, hit_face = [], []
     for _ in range(MAX_PIERCED):
         if len(active) == 0:
             break
-        face, t = rc.first_hit_from(orig[active], goal[active], tmax=1.0)
+        face, t = rc.first_hit_local(orig[active], goal[active], tmax=1.0)
         hit = face >= 0
         active, face, t = active[hit], face[hit], t[hit]
         hit_edge.append(active)
@@ -130,7 +134,11 @@ def intersection(ctx, _data):
     if len(fi) == 0:
         return Curves.empty()
     V, F = scene.vertices, scene.faces
+    # Unnormalised normals are world^2 and their cross products world^4, whose squared
+    # length overflows float64 for a scene 1e40 wide: divide by a power of two (exact,
+    # so the cuts below keep every bit) that brings the largest normal near 1.
     n = face_normals_raw(V, F)
+    n = np.ldexp(n, -int(np.frexp(np.max(np.abs(n), initial=0.0))[1]))
     parts_a, parts_b, faces_a, faces_b = [], [], [], []
     for s in range(0, len(fi), CHUNK):
         a, b = fi[s:s + CHUNK], fj[s:s + CHUNK]

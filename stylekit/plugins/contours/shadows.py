@@ -42,15 +42,21 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     start = np.r_[0, np.cumsum(n)[:-1]]
     k = np.arange(len(seg)) - np.repeat(start, n)
     t = k / (n[seg] - 1)
-    pts = a[seg] + t[:, None] * (b[seg] - a[seg])
-    radius = max(scene.bounding_sphere()[1], 1e-12)
+    radius = scene.bounding_sphere()[1]
+    radius = radius if radius > 0 else 1.0
     eps = 1e-6 * radius
+    rc = caster(scene)
+    # relative to the scene's centre: far from the world origin a world coordinate has no
+    # digits left for the 1e-6 step off the surface
+    al, bl = rc.local(a), rc.local(b)
+    pts = al[seg] + t[:, None] * (bl[seg] - al[seg])
     origin = pts - eps * light  # start just off the surface, on the shadow side
     target = origin - 4.0 * radius * light
-    hit, tt = caster(scene).first_hit_from(origin, target, tmax=1.0)
+    hit, tt = rc.first_hit_local(origin, target, tmax=1.0)
     own = (hit == et.face0[sel][seg]) | (hit == et.face1[sel][seg])
     ok = (hit >= 0) & ~own
-    q = _on_hit_face(scene, hit, origin, target, origin + tt[:, None] * (target - origin))
+    ql = _on_hit_face(scene, rc, hit, origin, target, origin + tt[:, None] * (target - origin))
+    q = ql + rc.origin
     sq, _ = cam.project(q)
     # join consecutive landing points of the same edge that stay close on screen
     same = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1]
@@ -61,7 +67,7 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     m = len(i)
     bary = np.zeros((len(q), 3))
     used = np.unique(np.r_[i, i + 1])
-    bary[used] = point_barycentric(V, scene.faces, hit[used], q[used])
+    bary[used] = point_barycentric(rc.local(V), scene.faces, hit[used], ql[used])
     ends = []
     for j in (i, i + 1):
         ends.append({"face": hit[j], "face2": np.full(m, -1), "edge": np.full(m, -1),
@@ -70,15 +76,16 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     return Curves.from_segments(q[i], q[i + 1], ends[0], ends[1], curve_attrs)
 
 
-def _on_hit_face(scene, hit, origin, target, q):
+def _on_hit_face(scene, rc, hit, origin, target, q):
     """The landing points exactly on their hit faces: Embree's hit distance is float32,
     so the ray is met with the face's plane again in float64, and a point that falls a
     float32 rounding outside the triangle is pulled onto its nearest side (back-references
-    must hold to 1e-9 of the scene size; the shift is ~1e-7 of it, far below a pixel)."""
+    must hold to 1e-9 of the scene size; the shift is ~1e-7 of it, far below a pixel).
+    Points, rays and the result are relative to the caster's origin (``rc.local``)."""
     idx = np.flatnonzero(hit >= 0)
     if len(idx) == 0:
         return q
-    V, F = scene.vertices, scene.faces
+    V, F = rc.local(scene.vertices), scene.faces
     f = hit[idx]
     n = face_normals(scene)[f]
     d = target[idx] - origin[idx]

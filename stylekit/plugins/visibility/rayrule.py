@@ -29,7 +29,8 @@ def drawable(ctx, points, margin, projected=None):
     also returns the points' depth (M,).  ``projected``: their (screen, depth) if known."""
     cam = ctx.scene.camera
     screen, depth = cam.project(points) if projected is None else projected
-    near = ctx.tol.near_fraction * max(ctx.scene.bounding_sphere()[1], 1e-12)
+    radius = ctx.scene.bounding_sphere()[1]
+    near = ctx.tol.near_fraction * (radius if radius > 0 else 1.0)  # relative: any scale
     ok = (depth > near) & np.all(np.isfinite(screen), axis=1)
     ok &= (screen[:, 0] > -margin) & (screen[:, 0] < cam.width + margin)
     ok &= (screen[:, 1] > -margin) & (screen[:, 1] < cam.height + margin)
@@ -73,14 +74,17 @@ def occluder_count(ctx, points, own0, own1, tolerance, margin, max_qi):
     qi = np.where(ok, 0, -1)
     rc = caster(ctx.scene)
     active = np.flatnonzero(ok)
-    origins = np.broadcast_to(cam.eye_array, (len(points), 3)).copy()
+    # relative to the scene's centre, so that the step past a hit keeps its digits when
+    # the scene is far from the world origin
+    points = rc.local(points)
+    origins = np.broadcast_to(rc.local(cam.eye_array), (len(points), 3)).copy()
     for _ in range(max_qi):
         if len(active) == 0:
             break
         # remaining depth to the point, as a fraction of this ray; stop a footprint short
         span = np.linalg.norm(points[active] - origins[active], axis=1)
         stop = 1.0 - tolerance * depth[active] / cam.focal / np.maximum(span, 1e-300)
-        face, t = rc.first_hit_from(origins[active], points[active], tmax=1.0)
+        face, t = rc.first_hit_local(origins[active], points[active], tmax=1.0)
         blocked = (face >= 0) & (t < stop) & (face != own0[active]) & (face != own1[active])
         hit = active[blocked]
         qi[hit] += 1
@@ -99,8 +103,14 @@ def _probe(ctx, screen):
     d = (f + np.outer((screen[:, 0] - cam.width / 2) / F, r)
          + np.outer((cam.height / 2 - screen[:, 1]) / F, u))  # d . f == 1: t is the depth
     eye = cam.eye_array
-    hit, t = caster(ctx.scene).first_hit(eye, eye + d, tmax=1e30)
-    return hit, np.where(hit >= 0, t, np.inf), d
+    # Aim at a point about as far away as the scene, not at eye + d: d is ~1 world unit,
+    # and eye + d keeps no digit of it when the eye is at 1e12 (or is all rounding when
+    # the scene is 1e-12 wide).  A power of two, so t is rescaled exactly.
+    center, radius = ctx.scene.bounding_sphere()
+    reach = float(np.linalg.norm(eye - center)) + radius
+    reach = float(2.0 ** np.round(np.log2(reach))) if np.isfinite(reach) and reach > 0 else 1.0
+    hit, t = caster(ctx.scene).first_hit(eye, eye + reach * d, tmax=1e30)
+    return hit, np.where(hit >= 0, t * reach, np.inf), d
 
 
 def depth_step(ctx, points, normal, probe, gap):
