@@ -204,3 +204,18 @@ def test_interpolated_points_between_faces_are_relocated(manager):
     assert vis.n_points > 500
     assert (vis.attrs["face"] >= 0).mean() > 0.99  # nearly every sample keeps a face
     assert not back_reference_errors(vis, scene)["face"].any()
+
+
+@pytest.mark.parametrize("scale, offset", [(1e-9, 0.0), (1e9, 0.0), (1.0, 1e12)])
+def test_far_and_tiny_scenes_keep_back_references(manager, scale, offset):
+    """Far from the origin positions are known to ~1e-4 only: the invariant's tolerance
+    follows (32 ulps of the largest coordinate), and new points still find their faces."""
+    from stylekit.demo import demo_meshes
+    meshes = [replace(m, vertices=m.vertices * scale + offset) for m in demo_meshes()]
+    scene = _scene(meshes)
+    style = _style(manager, contours=ALL_CONTOURS[:-1], visibility=("voting",),
+                   cleanup=("pixar",))
+    res = render_frame(scene, style, manager)
+    assert _assert_true_everywhere(res, scene, f"scale {scale} offset {offset}") > 1000
+    vis = res.stages["visibility"]
+    assert (vis.attrs["face"] >= 0).mean() > 0.99

@@ -14,14 +14,20 @@ import numpy as np
 from .topology import edges, point_barycentric
 
 #: A point lies on a face, an edge or a vertex when it is within this fraction of the
-#: scene's bounding-box diagonal of it.
+#: scene's bounding-box diagonal of it...
 ON_SURFACE = 1e-9
+#: ... or within this many float64 ulps of the scene's largest coordinate, whichever is
+#: more: far from the origin (a unit model at 1e12) positions themselves are only known
+#: to ~1e-4, and a point interpolated on a face is off it by that much.
+ON_SURFACE_ULPS = 32
 
 
 def scene_tolerance(scene) -> float:
     """World distance within which a point counts as on the surface (see ON_SURFACE)."""
     lo, hi = scene.bounds()
-    return ON_SURFACE * max(float(np.linalg.norm(hi - lo)), 1e-300)
+    extent = float(np.abs(np.r_[lo, hi]).max()) if len(scene.faces) else 0.0
+    return max(ON_SURFACE * float(np.linalg.norm(hi - lo)),
+               ON_SURFACE_ULPS * float(np.spacing(extent)), 1e-300)
 
 
 def triangle_distance(scene, face: np.ndarray, points: np.ndarray,
