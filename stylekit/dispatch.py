@@ -106,11 +106,10 @@ def _generate(ctx, choices) -> list:
 
     Generators that declare ``concurrent`` run in threads (their time is in Embree and
     numpy, which release the GIL); the others run first, one by one, with no other
-    thread alive -- pymeshlab corrupts the heap when Python code runs beside it -- and
-    before them every generator's ``prepare`` (suggestive contours' pymeshlab fit, so
-    the rest of them can run in a thread).  Each
-    thread gets its own warnings list, merged in order, so output and messages do not
-    depend on timing."""
+    thread alive (a third-party generator is never run beside others unless it says it
+    may), and before them every generator's ``prepare``: a plugin's part that must run
+    alone (no built-in generator needs one any more).  Each thread gets its own warnings
+    list, merged in order, so output and messages do not depend on timing."""
     algos = [ctx.registry.get("contours", c.name) for c in choices]
     parts: list = [None] * len(choices)
     together = [i for i, a in enumerate(algos) if a.concurrent]
