@@ -340,39 +340,19 @@ def _source_text(path, loc) -> str:
 
 
 def cmd_plugins(args) -> int:
+    """``stylekit plugins``: every stage's algorithms with their parameters, the installed
+    plugins (wrapper-only ones too) and the broken ones (:mod:`stylekit.listing`)."""
     import json
 
-    from .registry import STAGES
+    from .listing import plugins_json, plugins_text
     mgr = _manager(args)
-    stages = [args.stage] if args.stage else list(STAGES)
-    if args.stage and args.stage not in STAGES:
-        raise UsageError(f"unknown stage '{args.stage}' (stages: {', '.join(STAGES)})")
     if args.json:
-        doc = {"stages": {s: [{"name": a.name, "source": a.source, "doc": a.doc,
-                               "adds": list(a.adds),
-                               "params": [p.describe() for p in a.params]}
-                              for a in mgr.registry.stage(s).values()] for s in stages},
-               "broken": [b.line() for b in mgr.broken]}
-        print(json.dumps(doc, indent=2, sort_keys=True))
+        print(json.dumps(plugins_json(mgr, args.stage), indent=2, sort_keys=True))
         return int(ExitCode.OK)
-    for s in stages:
-        print(f"{s}:")
-        algos = mgr.registry.stage(s)
-        if not algos:
-            print("  (none yet)")
-        for name in sorted(algos):
-            a = algos[name]
-            print(f"  {name:<14} {a.source}")
-            print(f"      {a.doc}")
-            for p in a.params:
-                rng = "" if p.min is None and p.max is None else \
-                    f" in [{'' if p.min is None else f'{p.min:g}'}, " \
-                    f"{'' if p.max is None else f'{p.max:g}'}]"
-                print(f"      {p.name} = {p.default_text()} ({p.type}{rng}): {p.doc}")
-    for b in mgr.broken:
-        print(f"\N{DAGGER} {b.line()}")
-        if args.debug:
-            import traceback
+    sys.stdout.write(plugins_text(mgr, args.stage))  # an unknown stage: UsageError, exit 2
+    if args.debug:  # tracebacks go to stderr, like every --debug output
+        import traceback
+        for b in mgr.broken:
             traceback.print_exception(b.error)
     return int(ExitCode.OK)
 

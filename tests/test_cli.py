@@ -69,7 +69,7 @@ def test_plugins_lists_stages_algorithms_and_parameters():
     for stage in STAGES:
         assert f"{stage}:" in r.stdout
     assert "built-in stylekit.plugins.contours.edges" in r.stdout
-    assert "angle = 134 deg (float in [0, 180])" in r.stdout
+    assert "angle = 134 deg (float, 0..180 deg)" in r.stdout
     r = run_cli("plugins", "nosuchstage")
     assert r.returncode == 2 and "unknown stage 'nosuchstage'" in r.stderr
 

@@ -124,11 +124,16 @@ def test_plugin_that_cannot_import_is_an_error_when_asked_for(tmp_path, capsys):
     assert "could not import" in capsys.readouterr().err
 
 
-def test_misspelled_hook_is_an_error(tmp_path):
+TYPO = ("from stylekit import hookimpl\n@hookimpl\ndef stylekit_run_contuors(ctx):\n"
+        "    pass\n")
+
+
+def test_misspelled_hook_given_with_plugin_is_an_error(tmp_path):
+    # --plugin is loaded strictly: the user asked for exactly this plugin
     p = tmp_path / "typo.py"
-    p.write_text("from stylekit import hookimpl\n@hookimpl\ndef stylekit_run_contuors(ctx):\n"
-                 "    pass\n")
-    with pytest.raises(PluginError, match="stylekit_run_contuors"):
+    p.write_text(TYPO)
+    with pytest.raises(PluginError, match="unknown hook 'stylekit_run_contuors'; did you mean "
+                                          "'stylekit_run_contours'"):
         load_manager(plugins=[str(p)])
 
 
@@ -138,6 +143,111 @@ def test_duplicate_algorithm_names_both_sources(tmp_path):
     with pytest.raises(PluginError, match="registered twice: by built-in "
                                           "stylekit.plugins.contours.edges and by local"):
         load_manager(plugins=[str(p)])
+
+
+# -- fail-soft loading of installed plugins ----------------------------------------------------
+
+WRAPPER = '''
+from stylekit import hookimpl
+CALLS = []
+
+for _stage in ("contours", "visibility", "cleanup", "chaining", "orientation", "trimming",
+               "regions", "stylize", "emit"):
+    def _wrap(choices, _stage=_stage):
+        CALLS.append(_stage)
+        return (yield)
+    _wrap.__name__ = f"stylekit_run_{_stage}"
+    globals()[_wrap.__name__] = hookimpl(wrapper=True)(_wrap)
+del _wrap
+'''
+#: a plugin registering a free name and a taken one: it must go whole, not halfway
+HALF = GOOD.replace('"only_borders", only_borders', '"half_borders", only_borders').replace(
+    '"Borders again, from a third-party plugin.")]',
+    '"Borders again, from a third-party plugin."),\n'
+    '            Algorithm("contours", "border", only_borders, (), "Again.")]')
+ARGS = ("from stylekit import hookimpl\n@hookimpl\n"
+        "def stylekit_run_emit(ctx, drawing, extra):\n    pass\n")
+RAISES = ("from stylekit import hookimpl\n@hookimpl\n"
+          "def stylekit_register_algorithms():\n    raise KeyError('x')\n")
+
+
+def _installed(tmp_path, monkeypatch, *plugins):
+    """A manager with entry-point plugins (dist, module, entry point, source) on sys.path."""
+    for dist, module, ep, source in plugins:
+        _dist(tmp_path, dist, module, ep, source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return load_manager(autoload=True)
+
+
+def _box():
+    import trimesh
+    return make_scene([("b", trimesh.creation.box())], (3, -4, 2), (0, 0, 0))
+
+
+def test_broken_installed_plugins_are_listed_and_the_rest_loads(tmp_path, monkeypatch):
+    mgr = _installed(tmp_path, monkeypatch,
+                     ("typoplug", "typoplug_mod", "typo", TYPO),
+                     ("halfplug", "halfplug_mod", "half", HALF),
+                     ("argplug", "argplug_mod", "args", ARGS),
+                     ("raiseplug", "raiseplug_mod", "raises", RAISES),
+                     ("goodplug", "goodplug_mod", "good", GOOD))
+    reasons = {b.name: b.line() for b in mgr.broken}
+    assert reasons == {
+        "args": "args (argplug==1.0): hook 'stylekit_run_emit': hookimpl definition: "
+                "stylekit_run_emit(ctx, drawing, extra) Argument(s) {'extra'} are declared in "
+                "the hookimpl but can not be found in the hookspec",
+        "half": "half (halfplug==1.0): contours algorithm 'border' is registered twice: by "
+                "built-in stylekit.plugins.contours.edges and by halfplug==1.0 (half)",
+        "raises": "raises (raiseplug==1.0): stylekit_register_algorithms raised KeyError: 'x'",
+        "typo": "typo (typoplug==1.0): unknown hook 'stylekit_run_contuors'; did you mean "
+                "'stylekit_run_contours'?",
+    }
+    assert "<module" not in " ".join(reasons.values())
+    # the good plugin loaded; the half one registered nothing, not even its free name
+    assert mgr.registry.get("contours", "only_borders").source == "goodplug==1.0 (good)"
+    assert mgr.registry.get("contours", "border").source.startswith("built-in")
+    assert "half_borders" not in mgr.registry.stage("contours")
+    for name in ("typo", "half", "args", "raises"):
+        assert mgr.pm.get_plugin(name) is None and name not in mgr.sources
+    # rendering works; only a style needing a broken plugin's algorithm fails, naming it
+    assert 'data-kind="silhouette"' in render(_box(), mgr)
+    with pytest.raises(StyleError, match=r"failed to load: .*half \(halfplug==1\.0\)"):
+        mgr.registry.get("contours", "fancy")
+
+
+def test_broken_installed_plugin_does_not_stop_the_commands(tmp_path):
+    _dist(tmp_path, "typoplug", "typoplug_mod", "typo", TYPO)
+    _dist(tmp_path, "halfplug", "halfplug_mod", "half", HALF)
+    env = {"PYTHONPATH": str(tmp_path), "STYLEKIT_DISABLE_PLUGIN_AUTOLOAD": ""}
+    r = run_cli("plugins", env=env)
+    assert r.returncode == 0, r.stderr
+    assert ("\N{DAGGER} typo (typoplug==1.0): unknown hook 'stylekit_run_contuors'; did you "
+            "mean 'stylekit_run_contours'?") in r.stdout
+    assert "\N{DAGGER} half (halfplug==1.0): contours algorithm 'border' is registered twice" \
+        in r.stdout
+    out = tmp_path / "e.svg"
+    r = run_cli("render", DATA / "elephant.off", "--up", "1,0,0", "-o", out, env=env)
+    assert r.returncode == 0 and out.exists(), r.stderr
+    assert r.stderr.count("stylekit: warning: plugin ") == 2
+    style = tmp_path / "needs-half.style"
+    style.write_text("pipeline {\n  contours: half_borders\n}\n")
+    r = run_cli("render", "--demo", "--style", style, "-o", tmp_path / "d.svg", env=env)
+    # only the render that needs the broken plugin fails; its warning says why
+    assert r.returncode == 4 and "unknown contours algorithm 'half_borders'" in r.stderr
+    assert "stylekit: warning: plugin half (halfplug==1.0)" in r.stderr
+
+
+def test_wrapper_only_plugins_are_in_the_listing_data(tmp_path, monkeypatch):
+    mgr = _installed(tmp_path, monkeypatch, ("timerplug", "timerplug_mod", "timer", WRAPPER))
+    info = {p.name: p for p in mgr.plugins()}
+    timer = info["timer"]
+    assert timer.source == "timerplug==1.0" and timer.algorithms == ()
+    assert timer.wrappers == timer.hooks == tuple(f"stylekit_run_{s}" for s in STAGES)
+    assert info["stylekit.plugins.contours.edges"].algorithms == (
+        "contours/border", "contours/crease", "contours/material", "contours/silhouette")
+    assert info["stylekit.dispatch"].wrappers == ()
+    render(_box(), mgr)
+    assert mgr.pm.get_plugin("timer").CALLS == list(STAGES)
 
 
 def test_style_checker_names_the_nearest_algorithm_and_checks_params(manager):

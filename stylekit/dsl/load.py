@@ -113,10 +113,13 @@ def _load(path, registry, overrides, sources) -> Style:
                                      f"{type_name(t)}", bound.loc)
         params[name] = (t, value, p)
     for name, text in overrides.items():
+        if "." in name:
+            continue  # an algorithm parameter: applied once the pipeline is resolved
         if name not in params:
             raise StyleError(f"--set {name}={text}: the style has no parameter '{name}'"
                              + (f"; {_hint(name, params)}" if _hint(name, params) else
-                                f" (parameters: {', '.join(params) or 'none'})"))
+                                f" (parameters: {', '.join(params) or 'none'})")
+                             + _algorithm_param_hint(name, m, registry))
         try:
             node = parse(f"param x = {text}", "--set").params[0].default
         except StyleError as e:
@@ -147,6 +150,9 @@ def _load(path, registry, overrides, sources) -> Style:
         for call in decl.algos:
             choices.append(_choice(stage_name, call, registry, checker, env))
         pipeline[stage_name] = tuple(choices)
+    for name, text in overrides.items():
+        if "." in name:
+            _override_algorithm(pipeline, name, text, registry, checker, env)
 
     if len(m["layers"]) > MAX_LAYERS:
         extra = list(m["layers"].values())[MAX_LAYERS]
@@ -167,7 +173,9 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
         algo = registry.get(stage, call.name)
     except StyleError as e:
         names = registry.stage(stage)
-        raise StyleError(f"unknown {stage} algorithm '{call.name}'", call.loc,
+        broken = (f"; it may come from a plugin that failed to load: "
+                  f"{'; '.join(registry.broken)}" if registry.broken else "")
+        raise StyleError(f"unknown {stage} algorithm '{call.name}'{broken}", call.loc,
                          (_hint(call.name, names) or f"known: {', '.join(sorted(names))}")
                          + f" (see `stylekit plugins {stage}`)") from e
     decl = {p.name: p for p in algo.params}
@@ -184,6 +192,87 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
     except StyleError as e:
         bad = next((a for a in call.args if f"'{a.name}'" in e.message), call)
         raise StyleError(e.message.split(": ", 1)[-1], bad.loc) from None
+
+
+def _chosen(m, registry) -> list:
+    """(stage, algorithm) of every algorithm the merged style will run, known ones only."""
+    pipeline = {stage: [c.name for c in choices]
+                for stage, choices in default_style().pipeline.items()}
+    pipeline.update({stage: [c.name for c in decl.algos] for stage, decl in m["stages"].items()
+                     if stage in STAGES})
+    out = []
+    for stage, names in pipeline.items():
+        for n in names:
+            algo = registry.stage(stage).get(n)
+            if algo is not None:
+                out.append((stage, algo))
+    return out
+
+
+def _algorithm_param_hint(name: str, m, registry) -> str:
+    """``; for an algorithm's parameter: --set STAGE.NAME=...`` when a chosen algorithm
+    has a parameter ``name`` (a user who meant the algorithm's, not the style's)."""
+    hits = [stage for stage, algo in _chosen(m, registry)
+            if any(p.name == name for p in algo.params)]
+    return f"; an algorithm's parameter is --set {hits[0]}.{name}=..." if hits else ""
+
+
+def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, env) -> None:
+    """Apply ``--set STAGE.PARAM=VALUE`` (or ``STAGE.ALGORITHM.PARAM``) to the algorithm
+    the style chose for that stage: the value is parsed, type-checked and range-checked
+    like an argument written in the style; STAGE.PARAM must name a parameter exactly one
+    of the stage's chosen algorithms has."""
+    where = f"--set {key}={text}"
+    parts = key.split(".")
+    if len(parts) not in (2, 3) or not all(parts):
+        raise StyleError(f"{where}: an algorithm parameter is STAGE.PARAM or "
+                         f"STAGE.ALGORITHM.PARAM (e.g. visibility.tolerance=2px)")
+    stage, param = parts[0], parts[-1]
+    if stage not in STAGES:
+        hint = _hint(stage, STAGES)
+        raise StyleError(f"{where}: unknown stage '{stage}'"
+                         + (f"; {hint}" if hint else f" (stages: {', '.join(STAGES)})"))
+    chosen = [(i, c, registry.get(stage, c.name)) for i, c in enumerate(pipeline.get(stage, ()))]
+    if not chosen:
+        raise StyleError(f"{where}: the style selects no {stage} algorithm")
+    uses = ", ".join(c.name for _, c, _ in chosen)
+    if len(parts) == 3:
+        hits = [x for x in chosen if x[1].name == parts[1]]
+        if not hits:
+            hint = _hint(parts[1], [c.name for _, c, _ in chosen])
+            raise StyleError(f"{where}: the style's {stage} stage does not use '{parts[1]}' "
+                             f"(it uses {uses})" + (f"; {hint}" if hint else ""))
+    else:
+        hits = [x for x in chosen if any(p.name == param for p in x[2].params)]
+        if not hits:
+            names = sorted({p.name for _, _, a in chosen for p in a.params})
+            hint = _hint(param, names)
+            raise StyleError(f"{where}: no {stage} algorithm the style uses ({uses}) has a "
+                             f"parameter '{param}'" + (f"; {hint}" if hint else
+                                                        f" (parameters: "
+                                                        f"{', '.join(names) or 'none'})"))
+    if len(hits) > 1:
+        which = ", ".join(f"{stage}.{c.name}.{param}" for _, c, _ in hits)
+        raise StyleError(f"{where}: ambiguous, the style's {stage} stage uses "
+                         + (f"'{hits[0][1].name}' {len(hits)} times" if len(parts) == 3 else
+                            f"several algorithms with '{param}'; give one of {which}"))
+    i, choice, algo = hits[0]
+    decl = {p.name: p for p in algo.params}
+    if param not in decl:
+        hint = _hint(param, decl)
+        raise StyleError(f"{where}: {stage} algorithm '{algo.name}' has no parameter "
+                         f"'{param}'" + (f"; {hint}" if hint else
+                                         f" (parameters: {', '.join(decl) or 'none'})"))
+    try:
+        node = parse(f"param x = {text}", "--set").params[0].default
+        value = _arg_value(decl[param], A.Arg(node.loc, param, node), checker, env)
+    except StyleError as e:
+        # the location would point into the one-line "--set" text: say it in words
+        raise StyleError(f"{where}: {e.message}") from None
+    params = algo.resolve({**choice.params, param: value}, where)
+    stage_choices = list(pipeline[stage])
+    stage_choices[i] = Choice(choice.name, params)
+    pipeline[stage] = tuple(stage_choices)
 
 
 def _arg_value(p, arg, checker, env):
