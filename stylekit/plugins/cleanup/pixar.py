@@ -189,7 +189,7 @@ def stylekit_register_algorithms():
     return [Algorithm("cleanup", "pixar", pixar, (
         Param("merge_distance", "float", 0.15, "px", 0.0, 10.0,
               "points this close to another curve's edge merge onto it"),
-        Param("merge_depth", "float", 0.15, "world", 0.0, 1e6,
+        Param("merge_depth", "float", 0.15, "world", 0.0, None,
               "... if their camera depths differ by less than this"),
         Param("switchback_angle", "float", 30.0, "deg", 0.0, 90.0,
               "turns with an interior angle below this are removed"),

@@ -282,7 +282,7 @@ def suggestive_lines(scene, kr: np.ndarray, min_derivative: float = 0.0):
 def stylekit_register_algorithms():
     return [
         Algorithm("contours", "suggestive", suggestive, (
-            Param("min_derivative", "float", 0.0, "", 0.0, 1e6,
+            Param("min_derivative", "float", 0.0, "", 0.0, None,
                   "keep zero crossings whose radial-curvature derivative along the view "
                   "exceeds this (per world unit, scaled by distance); raise it to thin out"),
             Param("curvature", "choice", "rusinkiewicz", "",

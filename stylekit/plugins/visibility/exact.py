@@ -35,6 +35,9 @@ def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, prob
     # t = s z0 / (s z0 + (1 - s) z1) for a segment with end depths z0, z1
     Z = curves.attrs["depth"]
     z0, z1 = Z[a[seg]], Z[a[seg] + 1]
+    # a segment reaching behind the eye has no meaningful screen crossing: not cut there
+    front = (z0 > 0) & (z1 > 0)
+    seg, s_par, z0, z1 = seg[front], s_par[front], z0[front], z1[front]
     t = s_par * z0 / (s_par * z0 + (1 - s_par) * z1)
     # every segment's cut parameters, sorted: 0, crossings..., 1
     cuts_seg = np.r_[np.arange(len(a)), np.arange(len(a)), seg]

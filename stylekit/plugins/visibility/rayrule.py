@@ -181,7 +181,7 @@ RAY_RULE_PARAMS = (
     Param("tolerance", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
           "occluders closer than this many pixel footprints in front of a point "
           "do not hide it"),
-    Param("margin", "float", 16.0, "px", 0.0, 1e6,
+    Param("margin", "float", 16.0, "px", 0.0, None,
           "curves further than this outside the image are dropped"),
     Param("gap", "float", TOL.visibility_depth_px, "px", 0.0, 100.0,
           "a visible silhouette is drawn only where the surface behind it is more "
