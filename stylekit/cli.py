@@ -126,6 +126,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     ck = sub.add_parser("check", parents=[common], help="validate .style files")
     ck.add_argument("files", nargs="+", metavar="FILE.style")
+    ck.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="check with a style parameter overridden, as render would; "
+                         "repeatable")
 
     sub.add_parser("styles", parents=[common], help="list the built-in styles")
 
@@ -167,7 +170,10 @@ def main(argv=None) -> int:
     except StylekitError as exc:
         if debug:
             raise
-        print(f"stylekit: error: {exc}", file=sys.stderr)
+        from .errors import StyleError
+        # a positioned style error already reads "FILE:LINE:COL: error: ..."
+        positioned = isinstance(exc, StyleError) and exc.loc is not None
+        print(f"stylekit: {exc}" if positioned else f"stylekit: error: {exc}", file=sys.stderr)
         return int(exc.exit_code)
     except KeyboardInterrupt:  # outputs not yet committed were removed on the way here
         if debug:
@@ -297,10 +303,12 @@ def _overrides(pairs) -> dict:
 
 
 def cmd_check(args) -> int:
-    """Check every file; print each error; exit 4 when any failed."""
-    from .dsl.load import load_style
+    """Check every file as ``render`` would (with the ``--set`` values, against the
+    installed algorithms); print each error; exit 4 when any failed."""
+    from .dsl.load import check_renderable, load_style
     from .errors import StyleError
     mgr = _manager(args)
+    overrides = _overrides(args.set)
     failed = 0
     for f in args.files:
         if not Path(f).is_file():
@@ -310,12 +318,19 @@ def cmd_check(args) -> int:
             failed += 1
             continue
         try:
-            load_style(f, mgr.registry)
+            style = load_style(f, mgr.registry, overrides)
+            for w in check_renderable(style, mgr.registry):
+                print(f"{f}: {w}", file=sys.stderr)
             print(f"{f}: ok")
         except StyleError as exc:
             if args.debug:
                 raise
-            print(str(exc), file=sys.stderr)
+            if exc.loc is not None:  # "FILE:LINE:COL: error: ..." with the source line
+                print(str(exc), file=sys.stderr)
+            elif exc.message.startswith((f"{f}:", f"{Path(f).resolve()}:")):
+                print(f"stylekit: error: {exc}", file=sys.stderr)
+            else:  # name the file: an unpositioned error (a --set value) may not
+                print(f"{f}: error: {exc}", file=sys.stderr)
             failed += 1
     return int(ExitCode.STYLE_ERROR if failed else ExitCode.OK)
 

@@ -67,10 +67,15 @@ class StyleError(StylekitError):
         # see MeshError.__reduce__: keep loc, hint and source across pickling
         return (type(self), (self.message, self.loc, self.hint, self.source), self.__dict__)
 
+    #: further independent errors found in the same style (other layers), shown after this
+    also: tuple = ()
+
     def with_source(self, sources: dict) -> "StyleError":
         """Attach the text of the file the location points into (for the caret line)."""
         if self.loc is not None and self.source is None:
             self.source = sources.get(self.loc.file)
+        for other in self.also:
+            other.with_source(sources)
         return self
 
     def __str__(self) -> str:
@@ -86,6 +91,8 @@ class StyleError(StylekitError):
             out += f"\n    {src}\n    {' ' * (loc.col - 1)}{'^' * max(1, end - loc.col)}"
         if self.hint:
             out += f"\n  hint: {self.hint}"
+        for other in self.also:
+            out += f"\n{other}"
         return out
 
 

@@ -164,3 +164,23 @@ class StyleFile(Node):
     stages: tuple = ()
     layers: tuple = ()
     regions: RegionsDecl = None
+
+
+def names_in(node) -> set:
+    """Every identifier an expression reads (attributes and params), for deciding which
+    attributes a layer needs before evaluating it."""
+    out: set = set()
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, Name):
+            out.add(n.id)
+        elif isinstance(n, Unary):
+            stack.append(n.operand)
+        elif isinstance(n, Binary):
+            stack += [n.left, n.right]
+        elif isinstance(n, Cond):
+            stack += [n.test, n.then, n.other]
+        elif isinstance(n, Call):
+            stack += list(n.args)
+    return out

@@ -33,7 +33,7 @@ class LayerProgram:
 
     select: object = None
     stroke: dict = field(default_factory=dict)  # prop name -> AST
-    ribbons: tuple = ()  # (side, {prop: AST})
+    ribbons: tuple = ()  # (side, {prop: AST}, Loc of the ribbon statement)
     offset: object = None
     loc: object = None
 

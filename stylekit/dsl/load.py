@@ -16,6 +16,10 @@ from .names import NUM, PARAM_UNITS, PROPS, type_name
 from .parser import MAX_FILE_BYTES, gc_paused, parse
 
 
+#: independent errors (one per layer or regions block) reported for one style at most
+MAX_ERRORS = 20
+
+
 def builtin_styles() -> dict:
     """name -> path of every built-in style."""
     return {p.stem: p for p in sorted(BUILTIN_STYLES.glob("*.style"))}
@@ -122,9 +126,10 @@ def _load(path, registry, overrides, sources) -> Style:
                              + _algorithm_param_hint(name, m, registry))
         try:
             node = parse(f"param x = {text}", "--set").params[0].default
+            t = checker.type_of(node, allow_attrs=False)
         except StyleError as e:
-            raise StyleError(f"--set {name}={text}: not a value ({e.message})") from None
-        t = checker.type_of(node, allow_attrs=False)
+            # the location would point into the one-line "--set" text: say it in words
+            raise StyleError(f"--set {name}={text}: not a value: {e.message}") from None
         if t != params[name][0]:
             raise StyleError(f"--set {name}={text}: '{name}' takes {type_name(params[name][0])}"
                              f", got {type_name(t)}")
@@ -135,8 +140,11 @@ def _load(path, registry, overrides, sources) -> Style:
         if p.lo is not None and t[0] == NUM:
             lo, hi = evaluate(p.lo, env), evaluate(p.hi, env)
             if not lo <= value <= hi:
-                shown = np.degrees(value) if t[1] == "deg" else value
-                raise StyleError(f"parameter '{name}' = {shown:g}{t[1]} is outside its range",
+                def shown(v, unit=t[1]):
+                    return f"{np.degrees(v) if unit == 'deg' else v:g}{unit}"
+                where = f"--set {name}={overrides[name]}: " if name in overrides else ""
+                raise StyleError(f"{where}parameter '{name}' = {shown(value)} is outside its "
+                                 f"range {shown(lo)} to {shown(hi)}",
                                  p.default.loc if name not in overrides else None)
     checker.params = {k: (v[0], v[1]) for k, v in params.items()}
 
@@ -157,9 +165,24 @@ def _load(path, registry, overrides, sources) -> Style:
     if len(m["layers"]) > MAX_LAYERS:
         extra = list(m["layers"].values())[MAX_LAYERS]
         raise StyleError(f"more than {MAX_LAYERS} layers", extra.loc)
-    layers = tuple(_layer(lay, checker) for lay in m["layers"].values())
+    # layers and the regions block are checked independently: report each one's first
+    # error (up to MAX_ERRORS), as a compiler does, rather than stop at the first layer
+    errors, layers = [], []
+    for lay in m["layers"].values():
+        try:
+            layers.append(_layer(lay, checker))
+        except StyleError as e:
+            errors.append(e)
     if m["regions"] is not None:
-        _check_regions(m["regions"], checker)
+        try:
+            _check_regions(m["regions"], checker)
+        except StyleError as e:
+            errors.append(e)
+    if errors:
+        first = errors[0]
+        first.also = tuple(errors[1:MAX_ERRORS])
+        raise first
+    layers = tuple(layers)
     name = m["name"].value if m["name"] is not None else Path(str(path)).stem
     seed = int(m["seed"].value) if m["seed"] is not None else 0
     style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
@@ -336,7 +359,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
                 raise StyleError("a layer has one stroke statement", op.loc)
             stroke = props
         else:
-            ribbons.append((op.side, props))
+            ribbons.append((op.side, props, op.loc))
     prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc)
     return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
 
@@ -356,3 +379,52 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker):
             t = checker.type_of(f.color, allow_attrs=False)
             if t != ("color", ""):
                 raise StyleError(f"fill takes a colour, got {type_name(t)}", f.color.loc)
+
+
+#: what render says when a layer has ribbons (:func:`check_renderable` and the stylize
+#: stage share it, so ``check`` refuses exactly what ``render`` refuses)
+RIBBON_MESSAGE = ("layer '{layer}': ribbons need the trimming stage (medial axis, depth, "
+                  "T-junctions), which no loaded plugin provides yet")
+#: what render says when a layer needs 2D normals and the orientation stage is empty
+NORMAL_MESSAGE = ("layer '{layer}': {what} needs 2D normals, but the style's orientation "
+                  "stage is empty (use `orientation: projected`)")
+
+
+def check_renderable(style: Style, registry) -> list:
+    """What ``render`` would refuse in a checked style, found without a scene.
+
+    Raises :class:`StyleError` (positioned in the style) for a layer with ribbons (no
+    trimming stage draws them), and for ``offset`` or an expression reading ``normal``
+    when the style's orientation stage is empty.  Returns the warnings render would give
+    for the style itself: a regions block while no regions algorithm is installed.
+    """
+    try:
+        orientation = bool(style.choices("orientation"))
+        for layer in style.layers:
+            prog = layer.program
+            if prog is None:
+                continue
+            if prog.ribbons:
+                raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
+            if orientation:
+                continue
+            if prog.offset is not None:
+                raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="offset"),
+                                 prog.offset.loc)
+            exprs = ([prog.select] if prog.select is not None else []) + \
+                list(prog.stroke.values())
+            for e in exprs:
+                if "normal" in A.names_in(e):
+                    raise StyleError(NORMAL_MESSAGE.format(layer=layer.name,
+                                                           what="`normal`"), e.loc)
+    except StyleError as e:
+        if e.loc is not None and e.source is None:
+            try:
+                e.source = Path(e.loc.file).read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError):
+                pass  # no caret line, the position is still given
+        raise
+    if style.regions is not None and not registry.stage("regions"):
+        return [f"warning: style '{style.name}': its regions block is not drawn: no regions "
+                f"algorithm is installed yet"]
+    return []

@@ -14,6 +14,7 @@ lark gives the same AST, only slower.  A syntax error is a
 from __future__ import annotations
 
 import contextlib
+import difflib
 import functools
 import gc
 import operator
@@ -600,22 +601,104 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str) -> StyleSyntaxError:
     line = getattr(e, "line", None) or 1
     col = getattr(e, "column", None) or 1
     width = 1
-    if isinstance(e, UnexpectedEOF) or getattr(e, "token", None) is not None and \
-            getattr(e.token, "type", "") == "$END":
+    at_end = isinstance(e, UnexpectedEOF) or getattr(e, "token", None) is not None and \
+        getattr(e.token, "type", "") == "$END"
+    tok = None
+    if at_end:
         lines = text.splitlines() or [""]
         line, col = len(lines), len(lines[-1]) + 1
-        found = "the end of the file"
+        found = "end of file"
+        pos = len(text)
     elif isinstance(e, UnexpectedCharacters):
         found = f"character {text[e.pos_in_stream]!r}"
+        pos = e.pos_in_stream
+        if text[pos] == '"':  # a string that does not end on its line
+            return StyleSyntaxError("unterminated string: it needs a closing '\"' on the "
+                                    "same line", A.Loc(file, line, col, line, col + 1))
     else:
         tok = e.token
         width = max(1, len(str(tok)))
         found = f"'{tok}'"
+        pos = getattr(tok, "start_pos", None)
+        pos = len(text) if pos is None else pos
     expected = sorted(getattr(e, "accepts", None) or getattr(e, "expected", None) or [])
+    opened = _unclosed(text, pos)
+    closing = at_end or str(tok) in (")", "}")
+    if opened and closing and (opened[-1][0] == "(" or at_end):
+        # the real mistake is the bracket left open, not where the parser noticed it
+        ch, oline, ocol = opened[-1]
+        if ch == "(":  # at the '(': the parser only notices at the next '}' or the end
+            detail = f"unclosed '(': no ')' before {found} at line {line}, column {col}"
+            return StyleSyntaxError(f"{label}: {detail}" if label else detail,
+                                    A.Loc(file, oline, ocol, oline, ocol + 1))
+        # a block is reported where the file ends (where the '}' is missing), naming the '{'
+        detail = f"the '{{' at line {oline}, column {ocol} is never closed (unexpected end " \
+            f"of file)"
+        return StyleSyntaxError(f"{label}: {detail}" if label else f"unclosed block: {detail}",
+                                A.Loc(file, line, col, line, col + 1))
     shown = [_terminal_repr(t) for t in expected][:12]
     detail = f"unexpected {found}" + (f"; expected {', '.join(shown)}" if shown else "")
     msg = f"{label}: {detail}" if label else detail
-    return StyleSyntaxError(msg, A.Loc(file, line, col, line, col + width))
+    hint = _did_you_mean(str(tok), expected) if getattr(tok, "type", "") in ("NAME", "TAG") \
+        else None
+    return StyleSyntaxError(msg, A.Loc(file, line, col, line, col + width), hint)
+
+
+#: what a keyword-like terminal may be spelled as, for did-you-mean hints
+_SPELLINGS = {"PROP": ("color", "width", "opacity", "cap", "join", "dash"),
+              "SIDE": ("inside", "outside", "both"), "RANGE": ("range",), "TO": ("to",)}
+
+
+def _did_you_mean(word: str, expected) -> str | None:
+    """``did you mean 'color'?`` for a misspelt keyword or property, from what the parser
+    would have accepted there (a property where a statement starts: 'stroke color')."""
+    options = {}
+    for t in expected:
+        if t in _SPELLINGS:
+            options.update({w: w for w in _SPELLINGS[t]})
+        elif t.isalpha() and t.isupper() and t not in _TERMINALS and t not in (
+                "OR", "AND", "NOT", "IN"):
+            options[t.lower()] = t.lower()
+    if "STROKE" in expected and "PROP" not in expected:
+        options.update({w: f"stroke {w}" for w in _SPELLINGS["PROP"]})
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"did you mean '{options[close[0]]}'?" if close else None
+
+
+def _unclosed(text: str, upto: int) -> list:
+    """The brackets ``(`` and ``{`` still open at offset ``upto``, innermost last, as
+    (char, line, column); strings and comments are skipped as the lexer skips them."""
+    stack, line, col, i = [], 1, 1, 0
+    n = min(upto, len(text))
+    while i < n:
+        c = text[i]
+        if c == "/" and text.startswith("//", i):
+            j = text.find("\n", i)
+            j = n if j < 0 else j
+            col += j - i
+            i = j
+            continue
+        if c == '"':
+            j = i + 1
+            while j < n and text[j] not in '"\n':
+                j += 2 if text[j] == "\\" else 1
+            j = min(j + 1, n) if j < n and text[j] == '"' else j
+            col += j - i
+            i = j
+            continue
+        if c in "({":
+            stack.append((c, line, col))
+        elif c in ")}":
+            if stack and stack[-1][0] == ("(" if c == ")" else "{"):
+                stack.pop()
+            else:
+                return []  # mismatched already: the parser's own message is better
+        if c == "\n":
+            line, col = line + 1, 1
+        else:
+            col += 1
+        i += 1
+    return stack
 
 
 _TERMINALS = {"LBRACE": "'{'", "RBRACE": "'}'", "LPAR": "'('", "RPAR": "')'", "COLON": "':'",

@@ -105,7 +105,7 @@ def test_division_by_zero_is_skipped_with_a_warning(manager):
     res = _cube_render(manager, 'layer bad { stroke width 1px / (u - u) }')
     assert "<path" not in res.text and "nan" not in res.text.lower()
     assert len(res.warnings) == 1 and re.fullmatch(
-        r"layer 'bad': width is not a number at \d+ points \(line 1\); those points are "
+        r"warning: layer 'bad': width is not a number at \d+ points \(line 1\); those points are "
         r"not drawn", res.warnings[0])
 
 
@@ -122,7 +122,11 @@ def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_pa
     files = sorted(builtin_styles().values())
     assert len(files) >= 12
     r = run_cli("check", *files)
-    assert r.returncode == 0, r.stderr
+    # check refuses what render refuses: the ribbon styles wait for the trimming stage
+    waiting = {f.stem for f in files if "trimming" in needs(f)}
+    assert r.returncode == (4 if waiting else 0), r.stderr
+    assert {f.stem for f in files if f"{f}: ok" in r.stdout} == \
+        {f.stem for f in files} - waiting, r.stdout
     root = DATA.parent.parent
     readme = (root / "README.md").read_text()
     for f in files:

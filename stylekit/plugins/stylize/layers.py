@@ -10,6 +10,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.curves import KINDS, kind_bit
+from stylekit.dsl.ast import names_in
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.geometry.polyline import perpendicular
@@ -26,7 +27,7 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
     cam = ctx.scene.camera
     drawing = Drawing(cam.width, cam.height, title=ctx.style.name)
     if ctx.style.regions is not None and regions is None:
-        ctx.warn(f"style '{ctx.style.name}': its regions block is not drawn: no regions "
+        ctx.warn(f"warning: style '{ctx.style.name}': its regions block is not drawn: no regions "
                  f"algorithm is installed yet")
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
@@ -162,13 +163,18 @@ def _curve_identity(curves) -> np.ndarray:
 
 
 def program_layer(ctx, curves, layer) -> DrawingLayer:
-    """A .style layer: select per point, then width / colour / opacity per point."""
+    """A .style layer: select per point, then width / colour / opacity per point.
+
+    ``select`` runs per point; when it reads ``length`` or ``area`` it runs a second time
+    with those measured on the runs the first pass kept.  ``dash`` (px) is one value per
+    stroke run (the median along it); dashes and caps are drawn on variable-width and
+    variable-opacity strokes too (outline pieces, half-disc or half-square end caps)."""
     from stylekit.dsl.evaluate import Env, evaluate
+    from stylekit.dsl.load import NORMAL_MESSAGE, RIBBON_MESSAGE
 
     prog = layer.program
     if prog.ribbons:
-        raise StyleError(f"layer '{layer.name}': ribbons need the trimming stage (medial axis, "
-                         f"depth, T-junctions), which no loaded plugin provides yet", prog.loc)
+        raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
     out = DrawingLayer(layer.name, {})
     if curves.n_curves == 0 or not prog.stroke:
         return out
@@ -179,6 +185,14 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     n = curves.n_points
     keep = np.ones(n, bool) if prog.select is None else \
         np.broadcast_to(np.asarray(evaluate(prog.select, env), bool), (n,)).copy()
+    if prog.select is not None and names_in(prog.select) & PER_RUN and keep.any():
+        # `length` and `area` describe what is drawn: recompute them on the runs the first
+        # pass kept and evaluate select again there (a 49 px piece of a 61 px curve fails
+        # `length > 60px`); `u` and `s` stay positions along the whole curve
+        run_attrs = dict(env.attrs)
+        run_attrs.update(_run_measures(ctx, curves, cid, keep))
+        env2 = Env(run_attrs, ctx.style.params, env.curve_id, ctx.style.seed, env.nature)
+        keep &= np.broadcast_to(np.asarray(evaluate(prog.select, env2), bool), (n,))
 
     def per_point(name, default, shape=()):
         node = prog.stroke.get(name)
@@ -187,8 +201,9 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
         v = np.broadcast_to(np.asarray(evaluate(node, env), float), (n,) + shape)
         bad = ~np.all(np.isfinite(v.reshape(n, -1)), axis=1) & keep
         if bad.any():
-            ctx.warn(f"layer '{layer.name}': {name} is not a number at {int(bad.sum())} points "
-                     f"(line {node.loc.line}); those points are not drawn")
+            ctx.warn(f"warning: layer '{layer.name}': {name} is not a number at "
+                     f"{int(bad.sum())} points (line {node.loc.line}); those points are "
+                     f"not drawn")
             keep[bad] = False
         return v
 
@@ -197,16 +212,14 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     opacity = per_point("opacity", 1.0)
     cap = getattr(prog.stroke.get("cap"), "id", "round")
     join = getattr(prog.stroke.get("join"), "id", "round")
-    dash = prog.stroke.get("dash")
-    dash_px = float(evaluate(dash, env)) if dash is not None else None
+    dash = per_point("dash", 0.0) if "dash" in prog.stroke else None
     width = np.clip(width, 0.0, 1e4)
     opacity = np.clip(opacity, 0.0, 1.0)
     color = np.clip(color, 0.0, 1.0)
     screen = curves.attrs["screen"]
     if prog.offset is not None:  # displaced along the orientation stage's 2D normal, px
         if "normal" not in curves.attrs:
-            raise StyleError(f"layer '{layer.name}': offset needs 2D normals, but the style's "
-                             f"orientation stage is empty (use `orientation: projected`)",
+            raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="offset"),
                              prog.offset.loc)
         by = np.broadcast_to(np.asarray(evaluate(prog.offset, env), float), (n,))
         by = np.where(np.isfinite(by), by, 0.0)
@@ -239,6 +252,9 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
         pts = screen[idx]
         w, col, op = width[idx], color[idx], eff_op[idx]
         kind = KINDS[kinds[ci]]
+        # a dash that varies along the stroke: one dash length per stroke run, the median
+        # of its points' values (SVG dashes are one pattern per path)
+        dash_px = _run_dash(dash[idx]) if dash is not None else 0.0
         if const:
             if w[0] <= 0:
                 continue
@@ -254,8 +270,80 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
                 paint["stroke-dasharray"] = f"{dash_px:g} {dash_px:g}"
             out.items.append(Path(pts, bool(closed[ci]) and whole, kind, paint))
         else:
-            out.items.extend(_variable_stroke(pts, w, col, op, kind))
+            pieces = _dash_pieces(pts, w, col, op, dash_px) if dash_px else [(pts, w, col, op)]
+            for piece in pieces:
+                out.items.extend(_variable_stroke(*piece, kind, cap))
     return out
+
+
+#: per-curve quantities a second select pass recomputes on the selected runs
+PER_RUN = frozenset({"length", "area"})
+
+#: shortest dash drawn, px: a shorter positive dash is drawn this long (zero or less: solid)
+MIN_DASH = 0.1
+
+
+def _run_measures(ctx, curves, cid, keep) -> dict:
+    """``length`` (px) and ``area`` (fraction of the image) of each run of consecutive kept
+    points, per point: what a layer draws of a curve, not the whole curve.  A run is
+    closed (has an area) only when it is a whole closed curve."""
+    screen = curves.attrs["screen"]
+    n = curves.n_points
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1] | ~keep[1:]]
+    run = np.cumsum(brk) - 1
+    seg = np.r_[0.0, np.linalg.norm(np.diff(screen, axis=0), axis=1)]
+    seg[brk] = 0.0  # no length across run boundaries
+    seg = np.nan_to_num(seg, nan=0.0, posinf=0.0, neginf=0.0)
+    run_len = np.bincount(run, weights=seg)
+    run_size = np.bincount(run)
+    whole = run_size[run] == curves.sizes()[cid]
+    area = np.where(whole & keep, _enclosed_area(ctx, curves, screen)[cid], 0.0)
+    return {"length": run_len[run] if n else np.zeros(0), "area": area}
+
+
+def _run_dash(values) -> float:
+    """One stroke run's dash length, px: the median of its points' values (0: not dashed).
+    The median rather than the first point's value, so a dash that varies along the
+    stroke takes its typical value, not an end's."""
+    v = values[np.isfinite(values)]
+    if len(v) == 0:
+        return 0.0
+    d = float(np.median(v))
+    return max(d, MIN_DASH) if d > 0 else 0.0
+
+
+def _dash_pieces(pts, w, col, op, dash: float) -> list:
+    """Cut a stroke into its dashes, as SVG's ``stroke-dasharray: dash dash`` would: on for
+    ``dash`` px, off for ``dash`` px, from the stroke's start.  Each piece is
+    (points, widths, colours, opacities), interpolated linearly at the cuts."""
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    s = np.r_[0.0, np.cumsum(seg)]
+    total = s[-1]
+    out = []
+    for k in range(int(np.ceil(total / (2 * dash))) if total > 0 else 0):
+        a, b = 2 * k * dash, min((2 * k + 1) * dash, total)
+        if b - a <= 1e-9:
+            continue
+        inner = np.flatnonzero((s > a) & (s < b))
+        at = np.r_[a, s[inner], b]
+
+        def lerp(v, at=at):
+            if v.ndim == 1:
+                return np.interp(at, s, v)
+            return np.stack([np.interp(at, s, v[:, j]) for j in range(v.shape[1])], axis=1)
+        out.append((lerp(pts), lerp(w), lerp(col), lerp(op)))
+    return out
+
+
+def _cap_points(p, n, o, r: float, cap: str) -> np.ndarray:
+    """The outline of an end cap from ``p + n r`` round to ``p - n r`` past ``p + o r``
+    (``o``: unit direction out of the stroke; ``r``: half the width, px); empty for butt."""
+    if cap == "butt" or r <= 1e-9:
+        return np.zeros((0, 2))
+    if cap == "square":
+        return np.array([p + (n + o) * r, p + (o - n) * r])
+    th = np.linspace(0.0, np.pi, 9)[1:-1]  # the end points are the outline's own corners
+    return p + r * (np.cos(th)[:, None] * n + np.sin(th)[:, None] * o)
 
 
 def _hex(rgba) -> str:
@@ -263,9 +351,11 @@ def _hex(rgba) -> str:
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
-def _variable_stroke(pts, w, col, op, kind) -> list:
+def _variable_stroke(pts, w, col, op, kind, cap: str = "butt") -> list:
     """A variable-width stroke as filled quads between consecutive points (one polygon when
-    colour and opacity are constant), so every SVG renderer draws the same thing."""
+    colour and opacity are constant), so every SVG renderer draws the same thing.  Round
+    and square caps are half-discs / half-squares of the end's width: part of the one
+    outline polygon, or polygons of their own beside the quads."""
     d = np.diff(pts, axis=0)
     seg_n = perpendicular(d)
     # vertex normals: average of the adjacent segment normals
@@ -273,15 +363,26 @@ def _variable_stroke(pts, w, col, op, kind) -> list:
     vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
     left = pts + vn * (w[:, None] / 2)
     right = pts - vn * (w[:, None] / 2)
+    t0, t1 = d[0], d[-1]
+    t0 = t0 / max(float(np.linalg.norm(t0)), 1e-12)
+    t1 = t1 / max(float(np.linalg.norm(t1)), 1e-12)
+    end_cap = _cap_points(pts[-1], vn[-1], t1, float(w[-1]) / 2, cap)
+    start_cap = _cap_points(pts[0], -vn[0], -t0, float(w[0]) / 2, cap)
     same_paint = np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6
     if same_paint:
-        poly = np.vstack([left, right[::-1]])
+        poly = np.vstack([left, end_cap, right[::-1], start_cap])
         return [Polygon(poly, kind, _fill(col[0], op[0]))]
     out = []
     for i in range(len(pts) - 1):
         quad = np.array([left[i], left[i + 1], right[i + 1], right[i]])
         c = (col[i] + col[i + 1]) / 2
         out.append(Polygon(quad, kind, _fill(c, (op[i] + op[i + 1]) / 2)))
+    if len(end_cap):
+        out.append(Polygon(np.vstack([left[-1:], end_cap, right[-1:]]), kind,
+                           _fill(col[-1], op[-1])))
+    if len(start_cap):
+        out.append(Polygon(np.vstack([right[:1], start_cap, left[:1]]), kind,
+                           _fill(col[0], op[0])))
     return out
 
 
