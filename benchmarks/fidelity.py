@@ -6,6 +6,9 @@ axis from the MANIFEST).  stylekit draws silhouettes, creases, borders and inter
 curves with ``ray``, ``voting`` or ``exact``; Freestyle its defaults.  Scores from
 ``../shared/oracle`` at 1.5 px and on the fine grid at 0.5 px; per-class recall; and the
 number of strokes (fragmentation).  Needs Blender; writes ``benchmarks/out/fidelity.json``.
+``--voting-early 0,4`` replaces the ``voting`` column by one column per early-stop sample
+count (``voting(early = N)``, 0: every sample at every point), rendered side by side;
+``--fragmentation`` takes it too.
 
 ``--fragmentation`` measures instead the ribbons paper's Fig. 3 e/f claim on the smooth
 models (elephant, bunny00, knot2; both cameras): visible pieces from ``ray`` and from
@@ -16,6 +19,7 @@ for smooth silhouettes only the comparison between the two is meaningful).  Writ
 ``benchmarks/out/fragmentation.json``.
 
     python benchmarks/fidelity.py [--models a.off,b.obj] [--no-freestyle] [--fragmentation]
+        [--voting-early 0,4]
 """
 from __future__ import annotations
 
@@ -30,10 +34,17 @@ sys.path.insert(0, str(Path(__file__).parent))
 from common import MODELS, ROOT, UP, autocam, table  # noqa: E402
 from vs_freestyle import HARNESS, ORACLE, SIZE, run, score  # noqa: E402
 
-ALGOS = ("ray", "voting", "exact")
 DIRS = (None, "-1,1.6,0.8")
-STYLE = ('style "fidelity-{algo}"\npipeline {{\n  contours: silhouette, crease, border, '
+STYLE = ('style "fidelity-{name}"\npipeline {{\n  contours: silhouette, crease, border, '
          'intersection\n  visibility: {algo}\n}}\nlayer ink {{ stroke width 1px }}\n')
+
+
+def voting_columns(early: str | None) -> list:
+    """[(column name, visibility call)]: ``voting`` with its defaults, or one column per
+    early-stop sample count in the comma-separated ``early``."""
+    if not early:
+        return [("voting", "voting")]
+    return [(f"voting-early{int(e)}", f"voting(early = {int(e)})") for e in early.split(",")]
 
 
 def measure(ref, svg, tag):
@@ -54,10 +65,12 @@ FRAG_CONTOURS = {"face-normal": "silhouette, crease, border, intersection",
                  "smooth": "smooth_silhouette"}
 
 
-def fragmentation(out: Path, env: dict) -> None:
-    """Visible pieces of ray against voting (see the module docstring)."""
+def fragmentation(out: Path, env: dict, voting: list) -> None:
+    """Visible pieces of ray against voting (see the module docstring); ``voting`` as
+    from :func:`voting_columns`."""
     tmp = Path(tempfile.mkdtemp())
     results, rows = {}, []
+    algos = [("ray", "ray"), *voting]
     for model in FRAG_MODELS:
         for d in DIRS:
             path = MODELS / model
@@ -68,25 +81,29 @@ def fragmentation(out: Path, env: dict) -> None:
                  SIZE, "--out", str(ref)])
             for label, contours in FRAG_CONTOURS.items():
                 cell = {}
-                for algo in ("ray", "voting"):
-                    st = tmp / f"{label}-{algo}.style"
+                for col, algo in algos:
+                    st = tmp / f"{label}-{col}.style"
                     st.write_text(FRAG_STYLE.format(contours=contours, algo=algo))
-                    svg = out / f"frag_{name}.{label}.{algo}.svg"
+                    svg = out / f"frag_{name}.{label}.{col}.svg"
                     run(["stylekit", "render", str(path), *cam, "--size", SIZE, "--style",
                          str(st), "-o", str(svg), "-q"], env=env)
-                    a = score(ref, svg, out / f"frag_{name}.{label}.{algo}.json")
-                    cell[algo] = {"pieces": svg.read_text().count("<path"), "F1": a["f1"]}
-                fewer = 1 - cell["voting"]["pieces"] / max(cell["ray"]["pieces"], 1)
-                results[f"{name}/{label}"] = dict(cell, fewer=fewer)
-                rows.append([name, label, cell["ray"]["pieces"], f"{cell['ray']['F1']:.4f}",
-                             cell["voting"]["pieces"], f"{cell['voting']['F1']:.4f}",
-                             f"{100 * fewer:.0f} %"])
+                    a = score(ref, svg, out / f"frag_{name}.{label}.{col}.json")
+                    cell[col] = {"pieces": svg.read_text().count("<path"), "F1": a["f1"]}
+                fewer = {col: 1 - cell[col]["pieces"] / max(cell["ray"]["pieces"], 1)
+                         for col, _ in voting}
+                results[f"{name}/{label}"] = dict(cell, fewer=fewer["voting"] if
+                                                  len(voting) == 1 else fewer)
+                row = [name, label, cell["ray"]["pieces"], f"{cell['ray']['F1']:.4f}"]
+                for col, _ in voting:
+                    row += [cell[col]["pieces"], f"{cell[col]['F1']:.4f}",
+                            f"{100 * fewer[col]:.0f} %"]
+                rows.append(row)
                 print(name, label, json.dumps(results[f"{name}/{label}"]), file=sys.stderr)
     (out / "fragmentation.json").write_text(json.dumps(results, indent=2, sort_keys=True))
     print("Visible pieces (chained, no angle splits) and F1 @1.5 px; camera '_b' is "
           "--dir -1,1.6,0.8:\n")
-    print(table(["model", "silhouettes", "ray pieces", "ray F1", "voting pieces",
-                 "voting F1", "voting fewer"], rows))
+    print(table(["model", "silhouettes", "ray pieces", "ray F1"] +
+                [f"{col} {h}" for col, _ in voting for h in ("pieces", "F1", "fewer")], rows))
 
 
 def main():
@@ -95,18 +112,23 @@ def main():
     ap.add_argument("--no-freestyle", action="store_true")
     ap.add_argument("--fragmentation", action="store_true",
                     help="only the ray-vs-voting fragmentation table")
+    ap.add_argument("--voting-early", metavar="N,N",
+                    help="one voting column per early-stop sample count (0: off), side by "
+                         "side; default: one column with voting's default")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out"))
     a = ap.parse_args()
+    voting = voting_columns(a.voting_early)
+    algos = [("ray", "ray"), *voting, ("exact", "exact")]
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
     if a.fragmentation:
-        return fragmentation(out, env)
+        return fragmentation(out, env, voting)
     styles = {}
     tmp = Path(tempfile.mkdtemp())
-    for algo in ALGOS:
-        styles[algo] = tmp / f"{algo}.style"
-        styles[algo].write_text(STYLE.format(algo=algo))
+    for col, algo in algos:
+        styles[col] = tmp / f"{col}.style"
+        styles[col].write_text(STYLE.format(name=col, algo=algo))
     results = {}
     for model in a.models.split(","):
         for d in DIRS:
@@ -118,18 +140,18 @@ def main():
             run([sys.executable, str(ORACLE / "reference.py"), str(path), *cam, "--size",
                  SIZE, "--out", str(ref)])
             row = {}
-            for algo in ALGOS:
-                svg = f"{base}.{algo}.svg"
+            for col, _ in algos:
+                svg = f"{base}.{col}.svg"
                 run(["stylekit", "render", str(path), *cam, "--size", SIZE, "--style",
-                     str(styles[algo]), "-o", svg, "-q"], env=env)
-                row[algo] = measure(ref, svg, f"{base}.{algo}")
+                     str(styles[col]), "-o", svg, "-q"], env=env)
+                row[col] = measure(ref, svg, f"{base}.{col}")
             if not a.no_freestyle:
                 run(["bash", str(HARNESS), str(path), f"{base}.freestyle", *cam, "--size", SIZE])
                 row["freestyle"] = measure(ref, f"{base}.freestyle.svg", f"{base}.fs")
             results[name] = row
             print(name, json.dumps(row), file=sys.stderr)
     (out / "fidelity.json").write_text(json.dumps(results, indent=2, sort_keys=True))
-    cols = list(ALGOS) + ([] if a.no_freestyle else ["freestyle"])
+    cols = [col for col, _ in algos] + ([] if a.no_freestyle else ["freestyle"])
     rows = []
     for name, row in results.items():
         cells = [name]

@@ -118,3 +118,84 @@ def test_within_rings_matches_a_breadth_first_search():
     for k in range(1, 4):
         ring = ring | (ring.astype(int) @ touch.astype(int) > 0)
         np.testing.assert_array_equal(within_rings(scene, f, h, k), ring[f, h])
+
+
+def _sphere_behind_plate(plate=True):
+    """A sphere with a thin plate in front of its right part: its outline is seen on the
+    left, hidden on the right, and changes visibility where the plate's edge crosses it.
+    The sphere's faces come first."""
+    meshes = [("s", trimesh.creation.icosphere(subdivisions=3))]
+    if plate:
+        p = trimesh.creation.box((2.0, 0.1, 3.0))
+        p.apply_translation((1.3, -1.8, 0.0))
+        meshes.append(("p", p))
+    return make_scene(meshes, (0.3, -6.0, 1.0), (0, 0, 0))
+
+
+def _vote(manager, scene, monkeypatch, **params):
+    """Voting's visible curves on the scene, and the rays cast (every ``first_hit``: the
+    votes and the depth-step probes)."""
+    from stylekit.geometry.raycast import RayCaster
+    rays = [0]
+    first_hit = RayCaster.first_hit
+
+    def counting(self, origin, targets, tmax=1.0):
+        rays[0] += len(targets)
+        return first_hit(self, origin, targets, tmax)
+    monkeypatch.setattr(RayCaster, "first_hit", counting)
+    ctx = FrameContext(scene, _style(manager, "voting"), manager.registry)
+    cand = manager.pm.hook.stylekit_run_contours(ctx=ctx, choices=ctx.style.choices("contours"))
+    out = manager.pm.hook.stylekit_run_visibility(ctx=ctx, curves=cand, choices=(
+        Choice("voting", manager.registry.get("visibility", "voting").resolve(params, "t")),))
+    return out, rays[0]
+
+
+def test_voting_early_stop_keeps_the_same_points_with_fewer_rays(manager, monkeypatch):
+    from stylekit.plugins.visibility.voting import EARLY
+    scene = _sphere_behind_plate()
+    full, rays_full = _vote(manager, scene, monkeypatch, early=0)
+    early, rays_early = _vote(manager, scene, monkeypatch)
+    again, rays_again = _vote(manager, scene, monkeypatch)
+    v = full.attrs["visibility"]
+    # the plate hides about 40 % of the sphere's outline (points on the sphere's faces)
+    n_faces = len(_sphere_behind_plate(plate=False).faces)
+    alone, _ = _vote(manager, _sphere_behind_plate(plate=False), monkeypatch, early=0)
+    seen = np.sum(full.attrs["face"] < n_faces)
+    assert 0.3 * alone.n_points < seen < 0.8 * alone.n_points
+    for out in (early, again):  # the same output, to the bit, and deterministic
+        np.testing.assert_array_equal(out.offsets, full.offsets)
+        np.testing.assert_array_equal(out.points, full.points)
+        np.testing.assert_array_equal(out.attrs["visibility"], v)
+    assert rays_again == rays_early
+    # fewer rays, yet more than the first round alone: split votes were completed
+    assert rays_early < 0.6 * rays_full
+    assert rays_early > EARLY / 20 * rays_full
+
+
+def test_voting_early_stop_at_or_beyond_samples_is_full_voting(manager, monkeypatch):
+    scene = _sphere_behind_plate()
+    full, rays_full = _vote(manager, scene, monkeypatch, samples=8, early=0)
+    for early in (8, 12):
+        same, rays_same = _vote(manager, scene, monkeypatch, samples=8, early=early)
+        np.testing.assert_array_equal(same.points, full.points)
+        assert rays_same == rays_full
+
+
+def test_voting_pattern_prefixes_cover_both_cylinders_and_the_disk():
+    from stylekit.plugins.visibility.voting import _pattern
+    for n in (*range(4, 257, 9), 20):
+        pat = _pattern(n)
+        k = np.arange(n)
+        golden = (np.sqrt(5) - 1) / 2
+        r, th = np.sqrt((k + 0.5) / n), k * 2.399963229728653
+        spiral = np.c_[np.where(k % 2 == 0, 1, -1) * ((k * golden) % 1.0) * 0.5,
+                       r * np.cos(th), r * np.sin(th)]
+        # the golden-angle spiral, reordered only: full votes are what they were
+        np.testing.assert_array_equal(np.unique(pat, axis=0), np.unique(spiral, axis=0))
+        np.testing.assert_array_equal(pat, _pattern(n))
+        side = pat[:, 0] >= 0  # which half-edge (sample 0 sits at along = +0)
+        assert np.all(side[1:] != side[:-1])
+        # the first four lie well on both sides of the curve on screen (u) and in depth (v)
+        head = pat[:4]
+        assert min(-head[:, 1].min(), head[:, 1].max(), -head[:, 2].min(),
+                   head[:, 2].max()) > 0.3, n

@@ -14,6 +14,12 @@ silhouette cover it (the paper's "topologically adjacent" samples), no real occl
 
 The sample pattern is one fixed low-discrepancy set, the same for every point and frame,
 so results are deterministic and temporally stable.
+
+Early stop (0 < ``early`` < ``samples``): the first ``early`` samples of the pattern
+(spread over both cylinders) are cast at every point, and the rest only at points whose
+first votes are split, where the unanimous verdict flips from one point to the next, and
+within ``NEIGHBOURS`` points of either; every other point takes its unanimous verdict
+(likelihood 1 or 0).  Two ray batches in all, whatever the curve count.
 """
 from __future__ import annotations
 
@@ -25,16 +31,49 @@ from stylekit.geometry.chains import join
 from stylekit.plugins.visibility.rayrule import RAY_RULE_PARAMS, depth_step, visible_points
 from stylekit.registry import Algorithm, Param
 
+#: Samples cast first at every point (the ``early`` parameter's default).  Measured on the
+#: 10 shared models x 2 cameras, face-normal and all-contours styles, 20 samples: from 3 up
+#: the output (kept points and their probabilities) is identical to full voting's, with
+#: 36 % of the rays for 4 (32 % for 3, 40 % for 5); 4 leaves a sample of margin.
+EARLY = 4
+#: Points within this many places along the curve of a split first vote (or of a flip in
+#: the unanimous verdict) are voted in full too: a visibility change between points, and
+#: the section mean there, need the full votes (1 was enough on the models; 2 for margin).
+NEIGHBOURS = 2
+
 
 def _pattern(n: int) -> np.ndarray:
-    """(n, 3) fixed samples: (along 0..0.5, disk u, disk v), half per half-edge side."""
+    """(n, 3) fixed samples: (along -0.5..0.5 of the half-edge, disk u, disk v), half per
+    half-edge side (the sign of ``along``: + towards the next point).
+
+    The set is a golden-angle spiral.  Its order is progressive, for the early stop: it
+    starts at the rim, sides alternate, and each sample is the one of its side farthest on
+    the disk from those before it, so every prefix covers both cylinders and the disk (the
+    first four lie on both sides of the curve on screen and in depth, for any n).  The
+    spiral's own order grows outwards from the centre, so its prefixes all lie near the
+    curve; starting from the centre, or counting ``along`` in the distance, left the first
+    four on one side of the curve on screen for some n.  Reordering changes no vote total.
+    """
     k = np.arange(n)
     golden = (np.sqrt(5) - 1) / 2
     along = ((k * golden) % 1.0) * 0.5
     r = np.sqrt((k + 0.5) / n)
     th = k * 2.399963229728653  # golden angle
-    side = np.where(k % 2 == 0, 1.0, -1.0)  # which half-edge
-    return np.stack([along * side, r * np.cos(th), r * np.sin(th)], axis=1)
+    plus = k % 2 == 0  # which half-edge
+    pat = np.stack([np.where(plus, along, -along), r * np.cos(th), r * np.sin(th)], axis=1)
+    disk = pat[:, 1:]
+    order = [n - 1]  # the outermost
+    left = np.ones(n, bool)
+    left[n - 1] = False
+    gap = np.linalg.norm(disk - disk[n - 1], axis=1)  # to the nearest sample already ordered
+    for _ in range(n - 1):
+        cand = left & (plus != plus[order[-1]])
+        cand = cand if cand.any() else left
+        j = int(np.flatnonzero(cand)[np.argmax(gap[cand])])  # first of ties: deterministic
+        order.append(j)
+        left[j] = False
+        gap = np.minimum(gap, np.linalg.norm(disk - disk[j], axis=1))
+    return pat[order]
 
 
 def _crossings(curves: Curves) -> np.ndarray:
@@ -96,7 +135,7 @@ def _sections(curves: Curves, split_angle: float) -> np.ndarray:
 
 def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
            split_angle: float, spacing: float, smooth_rings: int, tolerance: float,
-           margin: float, gap: float, probe: float) -> Curves:
+           margin: float, gap: float, probe: float, early: int) -> Curves:
     """Visibility probabilities from sample votes (see the module docstring)."""
     if curves.n_points == 0:
         return curves
@@ -138,35 +177,56 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
                     np.maximum(tn, 1e-12), [1.0, 0.0])
     face = dense.attrs.get("face", np.full(n, -1))
     face2 = dense.attrs.get("face2", np.full(n, -1))
-    # one batch of samples x points rays, so the ray caster can use every core; filled
-    # in place, sample by sample (no concatenation of millions of rows)
-    m = len(pat) * n
-    world = np.empty((m, 3))
-    screen = np.empty((m, 2))
-    depth = np.empty(m)
-    own0 = np.empty(m, face.dtype)
-    own1 = np.empty(m, face2.dtype)
-    near = np.empty(m, bool)
     eye, right, up, fwd = cam.eye_array, cam.right, cam.true_up, cam.forward
-    for k, (along, du, dv) in enumerate(pat):
-        rows = slice(k * n, (k + 1) * n)
-        nb = nxt if along >= 0 else prev
-        # a segment's own faces are those of its later point (see Curves.resample)
-        seg_end = nb if along >= 0 else np.arange(n)
-        a = abs(along)
-        s = screen[rows] = S + a * (S[nb] - S) + radius * du * perp
-        z = depth[rows] = Z + a * (Z[nb] - Z) + radius * dv * Z / F
-        # unproject (sx, sy, depth) to world
-        x = (s[:, 0] - cam.width / 2) / F * z
-        y = (cam.height / 2 - s[:, 1]) / F * z
-        world[rows] = eye + np.outer(x, right) + np.outer(y, up) + np.outer(z, fwd)
-        own0[rows] = face[seg_end]
-        own1[rows] = face2[seg_end]
-        near[rows] = dense.attrs["piece_smooth"][seg_end]
-    vis = visible_points(ctx, world, own0, own1, tolerance, margin,
-                         near if smooth.any() else None, smooth_rings, (screen, depth))
-    votes = vis.reshape(len(pat), n).sum(axis=0)
-    likelihood = votes / len(pat)
+    piece_smooth = dense.attrs["piece_smooth"]
+
+    def cast(pat_rows, at):
+        """(len(pat_rows), len(at)) bool votes of these pattern rows around points ``at``:
+        one batch of rows x points rays, so the ray caster can use every core; filled in
+        place, row by row (no concatenation of millions of rows)."""
+        p = len(at)
+        m = len(pat_rows) * p
+        world = np.empty((m, 3))
+        screen = np.empty((m, 2))
+        depth = np.empty(m)
+        own0 = np.empty(m, face.dtype)
+        own1 = np.empty(m, face2.dtype)
+        near = np.empty(m, bool)
+        S0, Z0, perp0 = S[at], Z[at], perp[at]
+        for k, (along, du, dv) in enumerate(pat_rows):
+            rows = slice(k * p, (k + 1) * p)
+            nb = (nxt if along >= 0 else prev)[at]
+            # a segment's own faces are those of its later point (see Curves.resample)
+            seg_end = nb if along >= 0 else at
+            a = abs(along)
+            s = screen[rows] = S0 + a * (S[nb] - S0) + radius * du * perp0
+            z = depth[rows] = Z0 + a * (Z[nb] - Z0) + radius * dv * Z0 / F
+            # unproject (sx, sy, depth) to world
+            x = (s[:, 0] - cam.width / 2) / F * z
+            y = (cam.height / 2 - s[:, 1]) / F * z
+            world[rows] = eye + np.outer(x, right) + np.outer(y, up) + np.outer(z, fwd)
+            own0[rows] = face[seg_end]
+            own1[rows] = face2[seg_end]
+            near[rows] = piece_smooth[seg_end]
+        vis = visible_points(ctx, world, own0, own1, tolerance, margin,
+                             near if smooth.any() else None, smooth_rings, (screen, depth))
+        return vis.reshape(len(pat_rows), p)
+
+    # early stop: the first ``early`` samples everywhere; the rest only where those are
+    # split, where the unanimous verdict flips between neighbours, and within NEIGHBOURS
+    # points of either (a change between points, and a section's mean, need full votes)
+    first = early if 0 < early < len(pat) else len(pat)
+    votes = cast(pat[:first], np.arange(n)).sum(axis=0)
+    likelihood = votes / first
+    if first < len(pat):
+        hidden = votes == 0
+        full = ((votes > 0) & (votes < first)) | (hidden != hidden[nxt]) | \
+            (hidden != hidden[prev])
+        for _ in range(NEIGHBOURS):
+            full = full | full[prev] | full[nxt]
+        at = np.flatnonzero(full)
+        if len(at):
+            likelihood[at] = (votes[at] + cast(pat[first:], at).sum(axis=0)) / len(pat)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
     pure = dense.attrs["piece_step"] & (prob > 0)
     if gap > 0 and pure.any():
@@ -203,6 +263,8 @@ def stylekit_register_algorithms():
     return [
         Algorithm("visibility", "voting", voting, (
             Param("samples", "int", 20, "count", 2, 256, "ray samples per curve point"),
+            Param("early", "int", EARLY, "count", 0, 256, "samples cast first at every point; "
+                  "the rest only near split first votes (0: all samples at every point)"),
             Param("radius", "float", 0.3, "px", 0.0, 10.0,
                   "radius of the sampling cylinders around the curve"),
             Param("cutoff", "float", 0.8, "", 0.0, 1.0,
