@@ -28,6 +28,7 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, needs_depth_step
 from stylekit.geometry.chains import join
+from stylekit.geometry.polyline import touching_segments
 from stylekit.plugins.visibility.rayrule import RAY_RULE_PARAMS, depth_step, visible_points
 from stylekit.registry import Algorithm, Param
 
@@ -78,36 +79,10 @@ def _pattern(n: int) -> np.ndarray:
 
 def _crossings(curves: Curves) -> np.ndarray:
     """(N,) bool: the point ends a segment that crosses another curve's segment in 2D."""
-    import shapely
-
-    s = curves.attrs["screen"]
     cid = curves.curve_of_point()
     a = np.flatnonzero(cid[1:] == cid[:-1])
     out = np.zeros(curves.n_points, bool)
-    if len(a) < 2:
-        return out
-    segs = shapely.linestrings(np.stack([s[a], s[a + 1]], axis=1))
-    # box candidates from shapely's tree; neighbours along a curve always touch and are
-    # dropped before the exact test, which is done here for all pairs at once (shapely's
-    # per-pair predicate was 80 % of the time)
-    i, j = shapely.STRtree(segs).query(segs)
-    keep = (i < j) & ~((cid[a[i]] == cid[a[j]]) & (np.abs(a[i] - a[j]) <= 1))
-    i, j = i[keep], j[keep]
-    p0, p1, q0, q1 = s[a[i]], s[a[i] + 1], s[a[j]], s[a[j] + 1]
-
-    def orient(u, v, w):
-        return np.sign((v[:, 0] - u[:, 0]) * (w[:, 1] - u[:, 1]) -
-                       (v[:, 1] - u[:, 1]) * (w[:, 0] - u[:, 0]))
-    o1, o2, o3, o4 = orient(p0, p1, q0), orient(p0, p1, q1), orient(q0, q1, p0), \
-        orient(q0, q1, p1)
-    def within(u, v, w):  # w inside the box of u..v (w collinear with them)
-        return np.all((np.minimum(u, v) <= w) & (w <= np.maximum(u, v)), axis=1)
-    # the textbook segment test, touching and collinear overlaps included
-    proper = ((o1 * o2 < 0) & (o3 * o4 < 0)) | ((o1 == 0) & within(p0, p1, q0)) | \
-        ((o2 == 0) & within(p0, p1, q1)) | ((o3 == 0) & within(q0, q1, p0)) | \
-        ((o4 == 0) & within(q0, q1, p1))
-    hit = np.unique(np.r_[a[i[proper]], a[j[proper]]])
-    out[hit + 1] = True
+    out[a[touching_segments(curves.attrs["screen"], a, cid)] + 1] = True
     return out
 
 
