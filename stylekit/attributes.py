@@ -232,9 +232,53 @@ def interpolate(curves, a: np.ndarray, b: np.ndarray, w: np.ndarray, scene=None,
     return pts, {k: out[k] for k in names if k in out}
 
 
+def _locate_new(curves, a, b, w, pts, scene, idx, face, face2, edge, t, bary) -> None:
+    """Back-references of new points (rows ``idx`` of the output arrays, filled in place).
+
+    Per segment first: when both its ends lie on a candidate face (a triangle is convex),
+    every point between lies on it, with barycentric coordinates linear along the segment
+    (exact: they are affine in the position); the same for a mesh edge and ``t``.  Only
+    the points of segments whose ends share no face are located one by one."""
+    from .geometry.surface import (edges_holding, faces_holding, first_two, locate_face)
+    at, n = curves.attrs, curves.n_points
+    f1, f2 = at["face"], at.get("face2", np.full(n, -1))
+    useg, inv = np.unique(a * n + b, return_inverse=True)
+    inv = inv.ravel()
+    sa, sb = useg // n, useg % n
+    cands = np.stack([f1[sb], f2[sb], f1[sa], f2[sa]], axis=1)
+    P = curves.points
+    on_a, bary_a = faces_holding(scene, P[sa], cands)
+    on_b, bary_b = faces_holding(scene, P[sb], cands)
+    first, second = first_two(on_a & on_b, cands)
+    rows = np.arange(len(useg))
+    fc = np.maximum(first, 0)
+    ww = w[:, None]
+    ba, bb = bary_a[rows, fc][inv], bary_b[rows, fc][inv]
+    ok = (first >= 0)[inv]
+    face[idx] = np.where(ok, cands[rows, fc][inv], -1)
+    bary[idx] = np.where(ok[:, None], ba + ww * (bb - ba), np.nan)
+    face2[idx] = np.where(ok & (second >= 0)[inv], cands[rows, np.maximum(second, 0)][inv], -1)
+    lone = np.flatnonzero(~ok)
+    if len(lone):  # no face holds both ends: each point on its own
+        r = idx[lone]
+        face[r], bary[r], face2[r] = locate_face(scene, pts[lone], cands[inv[lone]])
+    if "edge" not in at:
+        edge[idx], t[idx] = -1, np.nan
+        return
+    ecand = np.stack([at["edge"][sb], at["edge"][sa]], axis=1)
+    eon_a, t_a = edges_holding(scene, P[sa], ecand)
+    eon_b, t_b = edges_holding(scene, P[sb], ecand)
+    efirst, _ = first_two(eon_a & eon_b, ecand)
+    ec = np.maximum(efirst, 0)
+    eok = (efirst >= 0)[inv]
+    ta, tb = t_a[rows, ec][inv], t_b[rows, ec][inv]
+    edge[idx] = np.where(eok, ecand[rows, ec][inv], -1)
+    t[idx] = np.where(eok, ta + w * (tb - ta), np.nan)
+    # a segment along no edge can still touch one at a point (rare): not worth a search
+
+
 def _surface(curves, a, b, w, pts, scene, start, end, new) -> dict:
     """The back-reference group of new points (see :func:`interpolate`)."""
-    from .geometry.surface import locate_edge, locate_face
     at = curves.attrs
     m = len(a)
     out = {}
@@ -254,15 +298,8 @@ def _surface(curves, a, b, w, pts, scene, start, end, new) -> dict:
         if scene is None or "face" not in at:
             face[idx], face2[idx], edge[idx], t[idx], bary[idx] = -1, -1, -1, np.nan, np.nan
         else:
-            ia, ib = a[idx], b[idx]
-            f2 = at.get("face2", np.full(curves.n_points, -1))
-            cands = np.stack([at["face"][ib], f2[ib], at["face"][ia], f2[ia]], axis=1)
-            face[idx], bary[idx], face2[idx] = locate_face(scene, pts[idx], cands)
-            if "edge" in at:
-                ecand = np.stack([at["edge"][ib], at["edge"][ia]], axis=1)
-                edge[idx], t[idx] = locate_edge(scene, pts[idx], ecand)
-            else:
-                edge[idx], t[idx] = -1, np.nan
+            _locate_new(curves, a[idx], b[idx], w[idx], pts[idx], scene, idx,
+                        face, face2, edge, t, bary)
     for name, v in (("face", face), ("face2", face2), ("edge", edge), ("t", t),
                     ("vertex", vertex), ("bary", bary)):
         if name in at:

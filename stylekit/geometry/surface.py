@@ -56,6 +56,38 @@ def triangle_distance(scene, face: np.ndarray, points: np.ndarray,
     return out
 
 
+def faces_holding(scene, points: np.ndarray, candidates: np.ndarray):
+    """Which candidate faces each point lies on.
+
+    :param points: (M, 3) world.  :param candidates: (M, K) face ids (-1 entries: none).
+    :returns: ``on`` (M, K) bool and ``bary`` (M, K, 3) the points' barycentric
+        coordinates in each candidate (NaN where the candidate is -1).
+    """
+    m, k = candidates.shape
+    tol = scene_tolerance(scene)
+    on = np.zeros((m, k), bool)
+    bary = np.full((m, k, 3), np.nan)
+    for j in range(k):
+        c = candidates[:, j]
+        ok = np.flatnonzero(c >= 0)
+        if len(ok):
+            bj = point_barycentric(scene.vertices, scene.faces, c[ok], points[ok])
+            on[ok, j] = triangle_distance(scene, c[ok], points[ok], bj) <= tol
+            bary[ok, j] = bj
+    return on, bary
+
+
+def first_two(on: np.ndarray, candidates: np.ndarray):
+    """Column of the first True of each row of ``on`` (M, K) (-1: none), and of the next
+    one naming another candidate than the first (-1: none)."""
+    rows = np.arange(len(on))
+    first = np.where(on.any(axis=1), np.argmax(on, axis=1), -1)
+    chosen = np.where(first >= 0, candidates[rows, np.maximum(first, 0)], -1)
+    other = on & (candidates != chosen[:, None])
+    second = np.where(other.any(axis=1), np.argmax(other, axis=1), -1)
+    return first, second
+
+
 def locate_face(scene, points: np.ndarray, candidates: np.ndarray):
     """The first candidate face each point lies on, and the next one.
 
@@ -64,25 +96,37 @@ def locate_face(scene, points: np.ndarray, candidates: np.ndarray):
     :returns: ``face`` (M,) (-1: on none), ``bary`` (M, 3) there (NaN where none),
         ``face2`` (M,) the next candidate, other than ``face``, it lies on (-1: none).
     """
-    m, k = candidates.shape
-    tol = scene_tolerance(scene)
-    on = np.zeros((m, k), bool)
-    bary_k = np.full((m, k, 3), np.nan)
-    for j in range(k):
-        c = candidates[:, j]
-        ok = np.flatnonzero(c >= 0)
-        if len(ok):
-            bj = point_barycentric(scene.vertices, scene.faces, c[ok], points[ok])
-            on[ok, j] = triangle_distance(scene, c[ok], points[ok], bj) <= tol
-            bary_k[ok, j] = bj
-    first = np.where(on.any(axis=1), np.argmax(on, axis=1), -1)
-    rows = np.arange(m)
+    on, bary_k = faces_holding(scene, points, candidates)
+    first, second = first_two(on, candidates)
+    rows = np.arange(len(points))
     face = np.where(first >= 0, candidates[rows, np.maximum(first, 0)], -1)
     bary = np.where((first >= 0)[:, None], bary_k[rows, np.maximum(first, 0)], np.nan)
-    other = on & (candidates != face[:, None])
-    second = np.where(other.any(axis=1), np.argmax(other, axis=1), -1)
     face2 = np.where(second >= 0, candidates[rows, np.maximum(second, 0)], -1)
     return face, bary, face2
+
+
+def edges_holding(scene, points: np.ndarray, candidates: np.ndarray):
+    """Which candidate mesh edges each point lies on: ``on`` (M, K) bool and ``t``
+    (M, K) the point's parameter along each, from the edge's lower vertex id."""
+    m, k = candidates.shape
+    tol = scene_tolerance(scene)
+    ev = edges(scene).vertices
+    V = scene.vertices
+    on = np.zeros((m, k), bool)
+    t = np.full((m, k), np.nan)
+    for j in range(k):
+        c = candidates[:, j]
+        ask = np.flatnonzero(c >= 0)
+        if len(ask) == 0:
+            continue
+        v0, v1 = V[ev[c[ask], 0]], V[ev[c[ask], 1]]
+        e = v1 - v0
+        ee = np.einsum("ij,ij->i", e, e)
+        u = np.clip(np.einsum("ij,ij->i", points[ask] - v0, e) / np.where(ee > 0, ee, 1.0),
+                    0.0, 1.0)
+        on[ask, j] = np.linalg.norm(v0 + u[:, None] * e - points[ask], axis=1) <= tol
+        t[ask, j] = u
+    return on, t
 
 
 def locate_edge(scene, points: np.ndarray, candidates: np.ndarray):
@@ -92,24 +136,11 @@ def locate_edge(scene, points: np.ndarray, candidates: np.ndarray):
     :returns: ``edge`` (M,) (-1: on none) and ``t`` (M,) in [0, 1] from the edge's lower
         vertex id (NaN where none).
     """
-    m, k = candidates.shape
-    tol = scene_tolerance(scene)
-    ev = edges(scene).vertices
-    V = scene.vertices
-    edge = np.full(m, -1, np.int64)
-    t = np.full(m, np.nan)
-    for j in range(k):
-        c = candidates[:, j]
-        ask = np.flatnonzero((c >= 0) & (edge < 0))
-        if len(ask) == 0:
-            continue
-        v0, v1 = V[ev[c[ask], 0]], V[ev[c[ask], 1]]
-        e = v1 - v0
-        ee = np.einsum("ij,ij->i", e, e)
-        u = np.clip(np.einsum("ij,ij->i", points[ask] - v0, e) / np.where(ee > 0, ee, 1.0),
-                    0.0, 1.0)
-        ok = np.linalg.norm(v0 + u[:, None] * e - points[ask], axis=1) <= tol
-        edge[ask[ok]], t[ask[ok]] = c[ask[ok]], u[ok]
+    on, t_k = edges_holding(scene, points, candidates)
+    first, _ = first_two(on, candidates)
+    rows = np.arange(len(points))
+    edge = np.where(first >= 0, candidates[rows, np.maximum(first, 0)], -1)
+    t = np.where(first >= 0, t_k[rows, np.maximum(first, 0)], np.nan)
     return edge, t
 
 
