@@ -253,5 +253,6 @@ def stylekit_register_algorithms():
             *RAY_RULE_PARAMS,
         ), "Pixar's cylinder voting: per-point visibility probability from samples around "
            "the curve, kept by point or by whole section; smoother, less fragmented lines "
-           "than one ray per point.", ("visibility",)),
+           "than one ray per point.", ("visibility",),
+           reads=("screen", "depth")),
     ]
