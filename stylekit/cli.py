@@ -337,11 +337,17 @@ def cmd_check(args) -> int:
 
 def cmd_styles(args) -> int:
     """Built-in styles with their description and parameters."""
-    from .dsl.load import builtin_styles, load_style
+    from .dsl.load import builtin_styles, check_renderable, load_style
+    from .errors import StyleError
     mgr = _manager(args)
     for name, path in builtin_styles().items():
         st = load_style(str(path), mgr.registry)
         print(f"{name:<16} {st.description}")
+        try:  # what render would refuse or leave out, said here (the style's first line)
+            for w in check_renderable(st, mgr.registry):
+                print(f"    (renders its lines only: {w.removeprefix('warning: ')})")
+        except StyleError as e:
+            print(f"    (cannot render yet: {e.message})")
         from .dsl.parser import parse
         tree = parse(path.read_text(), str(path))
         for p in tree.params:

@@ -87,3 +87,16 @@ def test_usage_errors_exit_2(tmp_path):
 def test_stdout_output(tmp_path):
     r = run_cli("render", DATA / "elephant.off", "--up", "1,0,0", "-o", "-", cwd=tmp_path)
     assert r.returncode == 0 and r.stdout.startswith("<?xml") and not list(tmp_path.iterdir())
+
+
+def test_styles_marks_what_cannot_render_yet_and_why():
+    r = run_cli("styles")
+    assert r.returncode == 0, r.stderr
+    blocks = {b.split()[0]: b for b in r.stdout.split("\n") if b and not b.startswith(" ")}
+    lines = r.stdout.splitlines()
+    after = {lines[i].split()[0]: lines[i + 1] for i in range(len(lines) - 1)
+             if lines[i] and not lines[i].startswith(" ")}
+    assert "cannot render yet" in after["outside-ribbon"] and "trimming" in after["outside-ribbon"]
+    assert "renders its lines only" in after["clipart-toon"] and "regions" in after["clipart-toon"]
+    assert "ink" in blocks and "cannot render" not in after["ink"] and \
+        "lines only" not in after["ink"]
