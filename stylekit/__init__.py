@@ -2,7 +2,8 @@
 
 The library API: :func:`render` (``stylekit render`` as a function), :class:`Camera`,
 :class:`RenderResult`, :func:`load` (a mesh file into a list of Mesh), and
-:class:`RenderJob` / :func:`render_job` to render on any process pool.
+:class:`RenderJob` / :func:`render_job` to render on any process pool, :func:`batch` for a
+whole model library.
 
 Plugin authors need only :data:`hookimpl` and the descriptors in :mod:`stylekit.registry`.
 Heavy modules (numpy geometry, embree, svgwrite) are imported by the commands that need
@@ -26,6 +27,8 @@ _LAZY = {
     "Camera": "stylekit.camera",
     "RenderJob": "stylekit.jobs",
     "render_job": "stylekit.jobs",
+    "batch": "stylekit.batching",
+    "BatchReport": "stylekit.batching",
 }
 
 __all__ = ["__version__", "hookimpl", *_LAZY]

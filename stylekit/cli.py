@@ -135,6 +135,26 @@ def build_parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plugins", parents=[common], help="list stages, algorithms, plugins")
     pl.add_argument("stage", nargs="?", help="only this stage")
     pl.add_argument("--json", action="store_true", help="machine-readable output")
+
+    b = sub.add_parser("batch", help="render every model of a folder with one style",
+                       description="Render every mesh file under LIBRARY into OUT (same "
+                                   "folders), skipping outputs that are up to date.")
+    b.add_argument("library", metavar="LIBRARY", help="folder of mesh files (recursive)")
+    b.add_argument("-s", "--style", required=True, metavar="NAME_OR_PATH",
+                   help="a .style file or a built-in style")
+    b.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="output folder (SVGs, manifest.json, index.html)")
+    b.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="worker processes (default: all cores; 1 = in this process)")
+    b.add_argument("--force", action="store_true", help="re-render up-to-date outputs too")
+    b.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="per-model time limit, seconds (a model over it fails)")
+    b.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a style parameter for every model; repeatable")
+    b.add_argument("--plugin", action="append", default=[], metavar="MODULE",
+                   help="load a local plugin (module name or .py file); repeatable")
+    b.add_argument("--debug", action="store_true", help="show tracebacks")
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     return p
 
 
@@ -157,7 +177,7 @@ def main(argv=None) -> int:
             return int(ExitCode.USAGE_ERROR)
         debug = getattr(args, "debug", False)  # the bare command has no --debug
         if args.command is None:
-            print("stylekit: error: missing COMMAND (render, check, styles or plugins; see "
+            print("stylekit: error: missing COMMAND (render, batch, check, styles or plugins; see "
                   "'stylekit --help')", file=sys.stderr)
             return int(ExitCode.USAGE_ERROR)
         if debug:  # Python's own warnings, with their source lines
@@ -199,6 +219,8 @@ def _run(args) -> int:
         return cmd_check(args)
     if args.command == "styles":
         return cmd_styles(args)
+    if args.command == "batch":
+        return cmd_batch(args)
     return cmd_plugins(args)
 
 
@@ -376,6 +398,24 @@ def cmd_plugins(args) -> int:
         for b in mgr.broken:
             traceback.print_exception(b.error)
     return int(ExitCode.OK)
+
+
+def cmd_batch(args) -> int:
+    """``stylekit batch``: :func:`stylekit.batch`, a progress line per model on
+    stderr (unless ``-q``) and a summary; exit 6 (PARTIAL_BATCH) when any model failed."""
+    from .batching import batch
+
+    def progress(done, total, r):
+        what = f"failed: {r.error}" if r.status == "failed" else f"{r.status} {r.seconds:.2f} s"
+        print(f"[{done}/{total}] {r.model} {what}", file=sys.stderr, flush=True)
+
+    report = batch(args.library, args.style, args.output, jobs=args.jobs, force=args.force,
+                   timeout=args.timeout, overrides=_overrides(args.set), plugins=args.plugin,
+                   progress=None if args.quiet else progress)
+    rows = [(s, report.count(s)) for s in ("ok", "skipped", "failed")]
+    print("\n".join(f"{name:<8} {n:>6}" for name, n in rows)
+          + f"\n{'total':<8} {len(report.results):>6}   {report.seconds:.2f} s", file=sys.stderr)
+    return int(ExitCode.PARTIAL_BATCH if report.failed else ExitCode.OK)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,553 @@
+"""Render a whole model library with one style: ``stylekit batch`` as a function.
+
+Every mesh file under LIBRARY (any extension of :data:`stylekit.io.meshes.FORMATS`) is
+rendered to ``OUT/<same folders>/<file name>.svg``.  A model may carry a sidecar,
+``MODEL.stylekit.toml`` beside it (``cow.obj.stylekit.toml``, or ``cow.stylekit.toml``),
+with its camera, lights, style and style parameters.
+
+The run is resumable: ``OUT/manifest.json`` records, per model, content hashes of the
+model file, the style (the file and its includes), the parameters and the stylekit
+version, and of the SVG written; a model whose hashes all match and whose SVG is still
+there unchanged is skipped.  Every file is written atomically and the manifest after each
+model, so a run killed at any point leaves no partial file, and the next run renders only
+what is missing.  ``OUT/index.html`` is a contact sheet of the results.
+
+Nothing here prints: progress goes through the ``progress`` callback.
+"""
+from __future__ import annotations
+
+import hashlib
+import html
+import json
+import multiprocessing
+import os
+import re
+import time
+import tomllib
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from urllib.parse import quote
+
+from .errors import MeshError, OutputError, StylekitError, UsageError
+from .io.output import write_atomic
+
+#: Manifest file format version (bump when the hashed inputs change meaning).
+MANIFEST_VERSION = 1
+#: Suffix of a model's sidecar file.
+SIDECAR = ".stylekit.toml"
+#: Keys a sidecar may hold.
+SIDECAR_KEYS = ("eye", "target", "up", "fov", "size", "lights", "style", "params")
+#: Characters replaced by ``_`` in output names: separators, Windows-reserved characters
+#: and control characters, so every name is one legal path component on every system.
+_UNSAFE = re.compile(r'[\x00-\x1f\x7f/\\:*?"<>|]')
+#: A temporary file of write_atomic: ``.`` + at most 32 characters of the target's name +
+#: ``.`` + mkstemp's 8 random characters + ``.tmp`` (the name alone may lose ``.svg``).
+_TEMP = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")
+
+
+@dataclass(frozen=True)
+class ModelResult:
+    """The outcome for one model.
+
+    :param model: its path relative to LIBRARY, ``/``-separated.
+    :param status: ``"ok"`` (rendered now), ``"skipped"`` (up to date) or ``"failed"``.
+    :param error: the one-line error of a failed model, else None.
+    :param seconds: wall time of its render, s (for a skipped model, of the render that
+        made its output).
+    :param faces: triangle count of its scene (None if it failed before loading).
+    :param output: the SVG's path relative to OUT, ``/``-separated (None if failed).
+    :param hashes: sha256 hex digests: ``model``, ``style``, ``params``, ``version`` (of
+        the inputs) and ``svg`` (of the output).
+    """
+
+    model: str
+    status: str
+    error: str | None = None
+    seconds: float = 0.0
+    faces: int | None = None
+    output: str | None = None
+    hashes: dict = field(default_factory=dict)
+
+
+@dataclass
+class BatchReport:
+    """What :func:`batch` did.
+
+    :param out: the output folder.  :param results: one :class:`ModelResult` per model,
+        sorted by model path.  :param seconds: wall time of the whole batch, s.
+    """
+
+    out: Path
+    results: list
+    seconds: float
+
+    def count(self, status: str) -> int:
+        """How many models ended with ``status`` (ok, skipped, failed)."""
+        return sum(r.status == status for r in self.results)
+
+    @property
+    def failed(self) -> list:
+        """The failed models' results."""
+        return [r for r in self.results if r.status == "failed"]
+
+
+@dataclass(frozen=True)
+class _Task:
+    """One model's render, as plain picklable data for a worker process."""
+
+    model: str  # relative to the library, for messages
+    path: str  # absolute path of the mesh file
+    style: str | None
+    overrides: tuple
+    plugins: tuple
+    eye: tuple | None = None
+    target: tuple | None = None
+    up: tuple | None = None
+    fov: float | None = None
+    size: tuple | None = None
+    lights: tuple = ()
+
+
+# -- finding models -------------------------------------------------------------------------
+
+def find_models(library) -> list:
+    """Mesh files under ``library``: ``[(relative posix path, absolute Path)]`` sorted by
+    the relative path.  Folder symlinks are not descended (no loops, nothing outside); a
+    file symlink is used only if its target lies inside the library."""
+    from .io.meshes import FORMATS
+    root = Path(library).resolve()
+    found = []
+    for folder, dirs, files in os.walk(root, followlinks=False):
+        dirs.sort()
+        for name in files:
+            if not name.lower().endswith(FORMATS):
+                continue
+            path = Path(folder) / name
+            real = path.resolve()
+            if path.is_symlink() and not real.is_relative_to(root):
+                continue
+            if not real.is_file():
+                continue
+            found.append((path.relative_to(root).as_posix(), path))
+    return sorted(found)
+
+
+def safe_output(model: str, taken: set) -> str:
+    """The output path (relative, posix) for ``model``: each folder name made safe, the
+    file's full name plus ``.svg`` (``cow.obj`` and ``cow.ply`` stay apart), and ``~2``,
+    ``~3``... when two models would land on the same name."""
+    parts = [_UNSAFE.sub("_", p).strip() or "_" for p in model.split("/")]
+    parts = ["_" + p if p in (".", "..") or p.startswith(".") else p for p in parts]
+    stem = "/".join(parts)
+    out, n = f"{stem}.svg", 1
+    while out.casefold() in taken:  # case-insensitive file systems would merge them
+        n += 1
+        out = f"{stem}~{n}.svg"
+    taken.add(out.casefold())
+    return out
+
+
+# -- inputs and their hashes ----------------------------------------------------------------
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def style_hash(style) -> str:
+    """sha256 of the style's content: the resolved file's bytes and its includes'
+    (``extends``/``use``), in load order.  None stands for the built-in default style."""
+    if style is None:
+        return _sha(b"<default style>")
+    from .dsl.load import _collect, find_style
+    sources: dict = {}
+    _collect(find_style(str(style)), sources, (), False, [])
+    h = hashlib.sha256()
+    for text in sources.values():
+        data = text.encode("utf-8")
+        h.update(len(data).to_bytes(8, "little") + data)
+    return h.hexdigest()
+
+
+def _vec(sidecar: str, key: str, value, n: int = 3) -> tuple:
+    if not (isinstance(value, list) and len(value) == n
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in value)):
+        raise UsageError(f"{sidecar}: '{key}' must be a list of {n} numbers, got {value!r}")
+    return tuple(float(x) for x in value)
+
+
+def read_sidecar(path: Path) -> dict:
+    """A sidecar's settings, checked: ``eye``/``target``/``up`` (3 numbers, world),
+    ``fov`` (degrees), ``size`` ([width, height] px), ``lights`` (list of directions
+    towards the light), ``style`` (a name, or a path relative to the sidecar), ``params``
+    (table of style parameter name -> value text).
+
+    :raises UsageError: unreadable TOML, an unknown key or a value of the wrong type.
+    """
+    name = path.name
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise UsageError(f"{name}: cannot read sidecar: {exc}") from None
+    unknown = sorted(set(data) - set(SIDECAR_KEYS))
+    if unknown:
+        raise UsageError(f"{name}: unknown sidecar key(s) {', '.join(unknown)} (known: "
+                         f"{', '.join(SIDECAR_KEYS)})")
+    out: dict = {}
+    for key in ("eye", "target", "up"):
+        if key in data:
+            out[key] = _vec(name, key, data[key])
+    if "fov" in data:
+        fov = data["fov"]
+        if isinstance(fov, bool) or not isinstance(fov, (int, float)) or not 0 < fov < 180:
+            raise UsageError(f"{name}: 'fov' must be degrees in (0, 180), got {fov!r}")
+        out["fov"] = float(fov)
+    if "size" in data:
+        size = data["size"]
+        if not (isinstance(size, list) and len(size) == 2
+                and all(type(x) is int and 1 <= x <= 100000 for x in size)):
+            raise UsageError(f"{name}: 'size' must be [width, height], 1..100000 px, "
+                             f"got {size!r}")
+        out["size"] = tuple(size)
+    if "lights" in data:
+        if not isinstance(data["lights"], list):
+            raise UsageError(f"{name}: 'lights' must be a list of [x, y, z]")
+        out["lights"] = tuple(_vec(name, "lights", v) for v in data["lights"])
+    if "style" in data:
+        if not isinstance(data["style"], str) or not data["style"].strip():
+            raise UsageError(f"{name}: 'style' must be a style name or path")
+        rel = path.parent / data["style"]
+        out["style"] = str(rel.resolve()) if rel.is_file() else data["style"]
+    if "params" in data:
+        params = data["params"]
+        if not isinstance(params, dict) or not all(isinstance(v, str) for v in params.values()):
+            raise UsageError(f"{name}: [params] must map names to value text, e.g. "
+                             f"width = \"2px\"")
+        out["params"] = dict(params)
+    return out
+
+
+def _sidecar_of(path: Path) -> Path | None:
+    for candidate in (path.with_name(path.name + SIDECAR), path.with_name(path.stem + SIDECAR)):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+# -- rendering (in a worker, or here) --------------------------------------------------------
+
+def _init_worker(threads: int) -> None:
+    """Worker initializer: cap the threads a render uses so jobs x threads <= cores."""
+    os.environ["STYLEKIT_THREADS"] = str(threads)
+
+
+def _render(task: _Task) -> tuple:
+    """Render one task: ``(svg text, face count, seconds)``.  Raises what the render
+    raised (every StylekitError pickles back to the caller)."""
+    from .api import build_scene, plugin_warnings, render_scene
+    from .jobs import _manager
+    t0 = time.perf_counter()
+    scene, warnings = build_scene([task.path], None, list(task.lights) or None,
+                                  size=task.size, up=task.up, fov=task.fov, eye=task.eye,
+                                  target=task.target)
+    mgr = _manager(task.plugins)
+    result = render_scene(scene, task.style, dict(task.overrides), manager=mgr,
+                          warnings=plugin_warnings(mgr) + warnings)
+    return result.svg, int(len(scene.faces)), time.perf_counter() - t0
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, StylekitError):
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    else:  # not a user error: a bug in a stage or a plugin; name the exception type
+        text = f"internal error: {type(exc).__name__}: {exc}"
+    return " ".join(text.split())
+
+
+# -- the batch ------------------------------------------------------------------------------
+
+def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
+          timeout: float | None = None, overrides: dict | None = None, plugins=(),
+          progress=None) -> BatchReport:
+    """Render every mesh file under ``library`` with ``style`` into ``out``.
+
+    :param library: folder of mesh files (searched recursively).
+    :param style: a built-in style name, a ``.style`` path, or None (the default style);
+        a model's sidecar ``style`` replaces it for that model.
+    :param out: output folder (created); mirrors the library's folders.
+    :param jobs: worker processes (default: all cores).  ``1`` renders in this process
+        (unless ``timeout`` is given: then in one worker process, which can be stopped).
+    :param force: render every model, even when its output is up to date.
+    :param timeout: per-model limit, s; a model over it is stopped (its worker process
+        killed) and recorded as failed.  None: no limit.
+    :param overrides: style parameter name -> value text (``--set``); a sidecar's
+        ``[params]`` win over these for its model.
+    :param plugins: local plugin modules or ``.py`` paths to load in every worker.
+    :param progress: called as ``progress(done, total, ModelResult)`` after each model.
+    :returns: a :class:`BatchReport`; failures are in it, not raised.
+    :raises MeshError: ``library`` is not a folder.
+    :raises UsageError: bad ``jobs`` or ``timeout``.
+    :raises StyleError: the batch's own style cannot be read, or ``overrides`` do not
+        fit it.
+    :raises OutputError: ``out`` cannot be created, or the manifest or index cannot be
+        written.
+    """
+    from . import __version__
+    t_start = time.perf_counter()
+    lib = Path(library)
+    if not lib.is_dir():
+        raise MeshError(library, "not a folder of models")
+    cores = os.cpu_count() or 1
+    jobs = cores if jobs is None else int(jobs)
+    if jobs < 1:
+        raise UsageError(f"jobs must be at least 1, got {jobs}")
+    if timeout is not None and not timeout > 0:
+        raise UsageError(f"timeout must be a positive number of seconds, got {timeout}")
+    if timeout == float("inf"):
+        timeout = None  # a wait cannot take an infinite time-out
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
+    out_root = out.resolve()
+    style = os.fspath(style) if isinstance(style, os.PathLike) else style
+    if isinstance(style, str) and Path(style).is_file():
+        style = str(Path(style).resolve())  # workers and hashes see the same file
+    overrides = {str(k): v for k, v in (overrides or {}).items()}
+    plugins = tuple(os.fspath(p) for p in plugins)
+    # a bad style or --set fails the whole batch here, once, rather than every model
+    from .api import resolve_style
+    from .jobs import _manager
+    resolve_style(style, _manager(plugins).registry, overrides)
+    base_hash = style_hash(style)
+    version_hash = _sha(f"stylekit {__version__}".encode())
+    manifest_path = out / "manifest.json"
+    previous = _read_manifest(manifest_path)
+
+    _remove_stale_temps(out_root)
+    models = [(rel, path) for rel, path in find_models(lib)
+              if not path.resolve().is_relative_to(out_root)]  # OUT inside LIBRARY
+    results: dict = {}
+    todo: list = []  # (task, output, hashes)
+    taken: set = set()
+    for rel, path in models:
+        output = safe_output(rel, taken)
+        try:
+            target = (out_root / output).resolve()
+            if not target.is_relative_to(out_root):  # a symlinked folder inside OUT
+                raise UsageError(f"{output}: would be written outside {out}")
+            task, hashes = _prepare(rel, path, style, base_hash, overrides, plugins)
+            hashes["version"] = version_hash
+        except (StylekitError, OSError) as exc:
+            results[rel] = ModelResult(rel, "failed", _one_line(exc))
+            continue
+        old = previous.get(rel)
+        if not force and old is not None and old.get("status") in ("ok", "skipped") \
+                and old.get("output") == output and _same_inputs(old, hashes) \
+                and _file_sha(out_root / output) == old["hashes"].get("svg"):
+            results[rel] = ModelResult(rel, "skipped", None, old.get("seconds", 0.0),
+                                       old.get("faces"), output, dict(old["hashes"]))
+            continue
+        todo.append((task, output, hashes))
+
+    total, done = len(models), 0
+    for rel in sorted(results):  # failed before rendering, or skipped
+        done += 1
+        if progress is not None:
+            progress(done, total, results[rel])
+
+    def finish(task, output, hashes, outcome):
+        nonlocal done
+        if isinstance(outcome, BaseException):
+            r = ModelResult(task.model, "failed", _one_line(outcome))
+        else:
+            svg, faces, seconds = outcome
+            try:
+                target = out_root / output
+                target.parent.mkdir(parents=True, exist_ok=True)
+                if not target.resolve().is_relative_to(out_root):  # checked again: now
+                    raise UsageError(f"{output}: would be written outside {out}")  # it exists
+                write_atomic(target, svg)
+                r = ModelResult(task.model, "ok", None, round(seconds, 3), faces, output,
+                                {**hashes, "svg": _sha(svg.encode("utf-8"))})
+            except (StylekitError, OSError) as exc:
+                r = ModelResult(task.model, "failed", _one_line(exc))
+        results[task.model] = r
+        # after every model, so that a run killed now resumes from here
+        _write_manifest(manifest_path, results, previous, models)
+        done += 1
+        if progress is not None:
+            progress(done, total, r)
+
+    if jobs == 1 and timeout is None:
+        for task, output, hashes in todo:
+            try:
+                outcome = _render(task)
+            except Exception as exc:  # noqa: BLE001 -- recorded, and the batch goes on
+                outcome = exc
+            finish(task, output, hashes, outcome)
+    else:
+        _run_pool(todo, max(1, min(jobs, len(todo))), max(1, cores // jobs), timeout, finish)
+
+    _write_manifest(manifest_path, results, {}, models)
+    report = BatchReport(out, [results[rel] for rel in sorted(results)],
+                         time.perf_counter() - t_start)
+    write_atomic(out / "index.html", contact_sheet(report))
+    return report
+
+
+def _remove_stale_temps(out_root: Path) -> None:
+    """Remove the temporary files a killed run left (``.NAME.XXXXXXXX.tmp``, made by
+    :func:`~stylekit.io.output.write_atomic` beside an SVG, the manifest or the index)."""
+    for folder, _, files in os.walk(out_root, followlinks=False):
+        for name in files:
+            if _TEMP.match(name):
+                try:
+                    os.unlink(os.path.join(folder, name))
+                except OSError:
+                    pass
+
+
+def _prepare(rel: str, path: Path, style, base_hash: str, overrides: dict,
+             plugins: tuple) -> tuple:
+    """A model's task and input hashes (model file, style, parameters)."""
+    side = _sidecar_of(path)
+    settings = read_sidecar(side) if side is not None else {}
+    model_style = settings.get("style", style)
+    params = {**overrides, **settings.get("params", {})}
+    task = _Task(rel, str(path.resolve()), model_style, tuple(sorted(params.items())),
+                 plugins, settings.get("eye"), settings.get("target"), settings.get("up"),
+                 settings.get("fov"), settings.get("size"), settings.get("lights", ()))
+    described = {"camera": [task.eye, task.target, task.up, task.fov, task.size],
+                 "lights": task.lights, "overrides": task.overrides, "plugins": plugins}
+    hashes = {"model": _sha(path.read_bytes()),
+              "style": base_hash if model_style == style else style_hash(model_style),
+              "params": _sha(json.dumps(described, sort_keys=True).encode())}
+    return task, hashes
+
+
+def _same_inputs(old: dict, hashes: dict) -> bool:
+    got = old.get("hashes") or {}
+    return all(got.get(k) == v for k, v in hashes.items())
+
+
+def _file_sha(path: Path) -> str | None:
+    try:
+        return _sha(path.read_bytes())
+    except OSError:
+        return None
+
+
+def _run_pool(todo: list, jobs: int, threads: int, timeout, finish) -> None:
+    """Render ``todo`` in ``jobs`` spawned worker processes, at most ``jobs`` tasks in
+    flight, so that a task's clock starts when a worker takes it.  A task over
+    ``timeout`` s cannot be cancelled inside its worker: the pool's processes are killed
+    and the other tasks in flight start again in a new pool."""
+    if not todo:
+        return
+    ctx = multiprocessing.get_context("spawn")
+
+    def new_pool():
+        return ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_init_worker,
+                                   initargs=(threads,))
+
+    pending = list(reversed(todo))  # pop() takes them in order
+    flight: dict = {}  # future -> (item, deadline)
+    pool = new_pool()
+    try:
+        while pending or flight:
+            while pending and len(flight) < jobs:
+                item = pending.pop()
+                flight[pool.submit(_render, item[0])] = (
+                    item, None if timeout is None else time.monotonic() + timeout)
+            deadlines = [d for _, d in flight.values() if d is not None]
+            wait_for = None if not deadlines else max(0.0, min(deadlines) - time.monotonic())
+            finished, _ = wait(list(flight), timeout=wait_for, return_when=FIRST_COMPLETED)
+            broken = False
+            for fut in finished:
+                item, _ = flight.pop(fut)
+                try:
+                    outcome = fut.result()
+                except BrokenProcessPool:
+                    outcome = ChildProcessError("a worker process died while rendering "
+                                                "(its native code crashed)")
+                    broken = True
+                except Exception as exc:  # noqa: BLE001 -- recorded, the batch goes on
+                    outcome = exc
+                finish(*item, outcome)
+            now = time.monotonic()
+            late = [f for f, (_, d) in flight.items() if d is not None and d <= now]
+            for fut in late:
+                item, _ = flight.pop(fut)
+                finish(*item, TimeoutError(f"took longer than {timeout:g} s; stopped"))
+            if late or broken:
+                _kill(pool)
+                pending.extend(reversed([item for item, _ in flight.values()]))
+                flight.clear()
+                pool = new_pool()
+    finally:
+        _kill(pool)
+
+
+def _kill(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now, its running tasks included (shutdown alone waits for them)."""
+    # the executor has no public way to stop a running task: terminate its processes
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        proc.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+# -- manifest and contact sheet -------------------------------------------------------------
+
+def _read_manifest(path: Path) -> dict:
+    """model -> entry of an earlier run's manifest ({} when missing or unreadable: then
+    everything is rendered again, which is always correct)."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if data.get("version") != MANIFEST_VERSION:
+            return {}
+        return {m["model"]: m for m in data["models"] if isinstance(m, dict) and "model" in m}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}
+
+
+def _write_manifest(path: Path, results: dict, previous: dict, models: list) -> None:
+    """The manifest: this run's results, and (while the run goes on) the earlier run's
+    entries of models not reached yet, so a killed run loses none of them."""
+    entries = []
+    for rel, _ in models:
+        if rel in results:
+            entries.append(asdict(results[rel]))
+        elif rel in previous:
+            entries.append(previous[rel])
+    doc = {"version": MANIFEST_VERSION, "models": entries}
+    write_atomic(path, json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n")
+
+
+def contact_sheet(report: BatchReport) -> str:
+    """``index.html``: one card per model (thumbnail, name, status, time, link to the SVG),
+    links relative to OUT."""
+    e = html.escape
+    cards = []
+    for r in report.results:
+        if r.output:
+            url = quote(r.output)
+            thumb = (f'<a href="{e(url)}"><img src="{e(url)}" alt="{e(r.model)}" '
+                     f'loading="lazy"></a>')
+        else:
+            thumb = '<div class="none">no output</div>'
+        info = f"{r.seconds:.2f} s" if r.status != "failed" else e(r.error or "")
+        cards.append(f'<figure class="{e(r.status)}">{thumb}<figcaption>{e(r.model)}<br>'
+                     f'<b>{e(r.status)}</b> {info}</figcaption></figure>')
+    counts = ", ".join(f"{report.count(s)} {s}" for s in ("ok", "skipped", "failed"))
+    return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+            "<title>stylekit batch</title>\n<style>\n"
+            "body{font-family:sans-serif;margin:1em}"
+            "figure{display:inline-block;width:220px;margin:6px;vertical-align:top}"
+            "img{width:220px;height:165px;object-fit:contain;border:1px solid #ccc}"
+            ".failed figcaption b{color:#b00}.none{width:220px;height:165px;"
+            "border:1px dashed #b00}\n</style>\n</head>\n<body>\n"
+            f"<h1>stylekit batch</h1>\n<p>{len(report.results)} models: {counts}</p>\n"
+            + "\n".join(cards) + "\n</body>\n</html>\n")

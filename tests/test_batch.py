@@ -1,0 +1,240 @@
+"""stylekit batch: mirrored outputs, failures recorded, resuming, workers, sidecars."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+import trimesh
+from conftest import DATA
+
+from stylekit.batching import batch, safe_output
+from stylekit.cli import main
+from stylekit.dsl.load import builtin_styles
+
+UNICODE = "sub/ü ber model.obj"
+
+
+@pytest.fixture
+def library(tmp_path):
+    """cow.obj, a box with spaces and unicode in a subfolder, a sphere STL, a broken OFF."""
+    lib = tmp_path / "lib"
+    (lib / "sub").mkdir(parents=True)
+    shutil.copy(DATA / "cow.obj", lib / "cow.obj")
+    trimesh.creation.box().export(lib / UNICODE)
+    trimesh.creation.icosphere(1).export(lib / "ball.stl")
+    (lib / "broken.off").write_text("garbage\n")
+    return lib
+
+
+def run(lib, out, *extra, style="ink"):
+    return main(["batch", str(lib), "-s", str(style), "-o", str(out), "-q", *extra])
+
+
+def manifest(out) -> dict:
+    return {m["model"]: m for m in json.loads((out / "manifest.json").read_text())["models"]}
+
+
+def svgs(out) -> dict:
+    return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*.svg"))}
+
+
+def test_batch_renders_good_models_and_records_the_broken_one(library, tmp_path):
+    out = tmp_path / "out"
+    assert run(library, out, "--jobs", "1") == 6
+    assert set(svgs(out)) == {"cow.obj.svg", "ball.stl.svg", f"{UNICODE}.svg"}
+    m = manifest(out)
+    assert list(m) == sorted(m) == ["ball.stl", "broken.off", "cow.obj", UNICODE]
+    assert m["broken.off"]["status"] == "failed" and "OFF" in m["broken.off"]["error"]
+    assert m["broken.off"]["output"] is None
+    for name in ("ball.stl", "cow.obj", UNICODE):
+        e = m[name]
+        assert e["status"] == "ok" and e["error"] is None and e["faces"] > 0
+        assert e["output"] == f"{name}.svg" and e["seconds"] > 0
+        assert set(e["hashes"]) == {"model", "style", "params", "version", "svg"}
+    assert m["cow.obj"]["faces"] == 5804
+    assert not list(out.rglob("*.tmp"))
+    # the contact sheet parses and links every SVG relatively
+    srcs = []
+
+    class P(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            if tag == "img":
+                srcs.append(dict(attrs)["src"])
+    P().feed((out / "index.html").read_text())
+    from urllib.parse import unquote
+    assert sorted(unquote(s) for s in srcs) == sorted(svgs(out))
+
+    # a second run skips everything it rendered and rewrites none of it
+    mtimes = {p: p.stat().st_mtime_ns for p in out.rglob("*.svg")}
+    assert run(library, out, "--jobs", "1") == 6
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*.svg")} == mtimes
+    m2 = manifest(out)
+    assert {k: v["status"] for k, v in m2.items()} == {
+        "ball.stl": "skipped", "broken.off": "failed", "cow.obj": "skipped", UNICODE: "skipped"}
+    assert all(m2[k]["hashes"] == m[k]["hashes"] for k in m)
+
+    # --force renders again, to the same bytes
+    before = svgs(out)
+    assert run(library, out, "--jobs", "1", "--force") == 6
+    assert manifest(out)["cow.obj"]["status"] == "ok" and svgs(out) == before
+
+
+def test_all_good_exits_0_and_prints_progress(library, tmp_path, capsys):
+    (library / "broken.off").unlink()
+    assert main(["batch", str(library), "-s", "ink", "-o", str(tmp_path / "o"),
+                 "--jobs", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "[1/3] ball.stl ok" in err and " s\n" in err
+    assert "failed        0" in err and "ok            3" in err
+
+
+def test_bad_arguments_fail_the_whole_batch(library, tmp_path):
+    assert run(tmp_path / "nope", tmp_path / "o") == 3  # INPUT_ERROR
+    assert run(library, tmp_path / "o", "--jobs", "0") == 2  # USAGE_ERROR
+    assert run(library, tmp_path / "o", style="no-such-style") == 4  # STYLE_ERROR
+    assert run(library, tmp_path / "o", "--set", "nosuch=1px") == 4
+    (tmp_path / "file").write_text("")
+    assert run(library, tmp_path / "file" / "o") == 7  # OUTPUT_ERROR
+    assert not (tmp_path / "o" / "cow.obj.svg").exists()
+
+
+def test_two_workers_give_the_same_bytes(library, tmp_path):
+    assert run(library, tmp_path / "one", "--jobs", "1") == 6
+    assert run(library, tmp_path / "two", "--jobs", "2") == 6
+    assert svgs(tmp_path / "one") == svgs(tmp_path / "two")
+    one, two = manifest(tmp_path / "one"), manifest(tmp_path / "two")
+    assert {k: v["hashes"] for k, v in one.items()} == {k: v["hashes"] for k, v in two.items()}
+
+
+def test_a_sidecar_changes_its_model_only(library, tmp_path):
+    out = tmp_path / "out"
+    run(library, out, "--jobs", "1")
+    before = svgs(out)
+    (library / "cow.obj.stylekit.toml").write_text(
+        'eye = [3.0, 1.0, 2.0]\nsize = [400, 300]\n[params]\nwidth = "3px"\n')
+    report = batch(library, "ink", out, jobs=1)
+    status = {r.model: r.status for r in report.results}
+    assert status == {"ball.stl": "skipped", "broken.off": "failed", "cow.obj": "ok",
+                      UNICODE: "skipped"}
+    cow = (out / "cow.obj.svg").read_text()
+    assert cow != before["cow.obj.svg"].decode()
+    assert 'width="400"' in cow and 'stroke-width="3"' in cow
+    # a sidecar with a wrong value fails that model alone, with the reason
+    (library / "cow.obj.stylekit.toml").write_text('fov = "wide"\n')
+    r = {r.model: r for r in batch(library, "ink", out, jobs=1).results}
+    assert r["cow.obj"].status == "failed" and "fov" in r["cow.obj"].error
+    assert r["ball.stl"].status == "skipped"
+
+
+def test_changing_the_style_file_renders_again(library, tmp_path):
+    style = tmp_path / "mine.style"
+    text = builtin_styles()["ink"].read_text()
+    style.write_text(text)
+    out = tmp_path / "out"
+    assert batch(library, style, out, jobs=1).count("ok") == 3
+    assert batch(library, style, out, jobs=1).count("skipped") == 3
+    style.write_text(text.replace("param width = 1px", "param width = 2px"))
+    report = batch(library, style, out, jobs=1)
+    assert report.count("ok") == 3 and report.count("skipped") == 0
+    assert 'stroke-width="2"' in (out / "cow.obj.svg").read_text()
+
+
+def test_a_killed_run_resumes_to_the_same_outputs(library, tmp_path):
+    (library / "broken.off").unlink()
+    for i in range(4):  # enough work that the kill lands midway
+        shutil.copy(DATA / "cow.obj", library / f"cow{i}.obj")
+    ref = tmp_path / "ref"
+    assert run(library, ref, "--jobs", "1") == 0
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    proc = subprocess.Popen([sys.executable, "-m", "stylekit", "batch", str(library), "-s",
+                             "ink", "-o", str(out), "--jobs", "1", "-q"], env=env,
+                            stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while not list(out.rglob("*.svg")) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    written = set(svgs(out))
+    assert 0 < len(written) < len(svgs(ref))  # killed midway, no partial SVG among them
+    assert all(svgs(out)[k] == svgs(ref)[k] for k in written)
+    report = batch(library, "ink", out, jobs=1)
+    assert report.count("ok") + report.count("skipped") == len(svgs(ref))
+    assert report.count("ok") < len(svgs(ref))  # what was done is not done again
+    assert svgs(out) == svgs(ref)
+    assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+
+
+def test_symlinks_out_of_the_library_are_not_followed(library, tmp_path):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    trimesh.creation.box().export(outside / "secret.obj")
+    (library / "link.obj").symlink_to(outside / "secret.obj")
+    (library / "linkdir").symlink_to(outside, target_is_directory=True)
+    (library / "inner.obj").symlink_to(library / "ball.stl")  # inside: used
+    os.rename(library / "inner.obj", library / "inner.stl")
+    out = tmp_path / "out"
+    report = batch(library, "ink", out, jobs=1)
+    models = {r.model for r in report.results}
+    assert "link.obj" not in models and not any(m.startswith("linkdir") for m in models)
+    assert "inner.stl" in models
+    assert all(p.resolve().is_relative_to(out.resolve()) for p in out.rglob("*"))
+
+
+def test_output_names_never_escape():
+    taken: set = set()
+    assert safe_output("../x.obj", taken) == "_../x.obj.svg"
+    assert safe_output("a/..", taken) == "a/_...svg"
+    assert safe_output('we:ird*"name".obj', taken) == "we_ird__name_.obj.svg"
+    assert safe_output("Cow.obj", taken) == "Cow.obj.svg"
+    assert safe_output("cow.obj", taken) == "cow.obj~2.svg"  # one name on macOS/Windows
+
+
+def test_a_model_over_the_timeout_fails_and_the_batch_goes_on(library, tmp_path):
+    # the clock includes a spawned worker's start-up, far over 1 ms
+    report = batch(library, "ink", tmp_path / "out", jobs=2, timeout=0.001)
+    assert report.count("ok") == 0 and len(report.failed) == 4
+    assert all("longer than" in r.error for r in report.failed if r.model != "broken.off")
+
+
+BOOM = '''
+from stylekit import hookimpl
+from stylekit.registry import Algorithm
+from stylekit.plugins.contours.edges import border
+
+def boom(ctx, data):
+    if len(ctx.scene.faces) > 1000:  # the cow, not the box or the sphere
+        raise ValueError("too many faces for boom")
+    return border(ctx, data)
+
+@hookimpl
+def stylekit_register_algorithms():
+    return [Algorithm("contours", "boom", boom, (), "Borders; fails on big meshes.")]
+'''
+
+
+def test_a_plugin_exception_fails_its_model_only(library, tmp_path):
+    import stylekit
+    plugin = tmp_path / "boomplug.py"
+    plugin.write_text(BOOM)
+    style = tmp_path / "boom.style"
+    style.write_text('style "boom"\npipeline {\n  contours: boom\n  visibility: ray\n'
+                     '  chaining: chain\n}\nlayer ink {\n  select kind in {border}\n'
+                     '  stroke color #000000 width 1px\n}\n')
+    (library / "broken.off").unlink()
+    # the library API: stylekit.batch(...) without importing a submodule first
+    report = stylekit.batch(library, style, tmp_path / "out", jobs=2, plugins=[plugin])
+    status = {r.model: r.status for r in report.results}
+    assert status == {"ball.stl": "ok", "cow.obj": "failed", UNICODE: "ok"}
+    assert "boom" in report.failed[0].error and "too many faces" in report.failed[0].error
