@@ -399,7 +399,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
 
 
 def _remove_stale_temps(out_root: Path) -> None:
-    """Remove the temporary files a killed run left (``.NAME.XXXXXXXX.tmp``, made by
+    """Remove the temporary files a killed run left (``.NAME.<random>.tmp``, made by
     :func:`~stylekit.io.output.write_atomic` beside an SVG, the manifest or the index)."""
     for folder, _, files in os.walk(out_root, followlinks=False):
         for name in files:

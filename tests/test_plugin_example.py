@@ -11,7 +11,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "plugin-example"
@@ -41,8 +40,7 @@ def _run(*args, cwd, env, timeout=120):
 
 def test_the_example_plugin_installs_lists_renders_passes_its_tests_and_uninstalls(tmp_path):
     why = _can_build_without_isolation()
-    if why:
-        pytest.skip(why)
+    assert why is None, why + " -- the test extra declares wheel, so the setup is broken"
     # a copy: pip builds in the source folder (build/, *.egg-info), which stays clean
     src = tmp_path / "src"
     shutil.copytree(EXAMPLE, src, ignore=shutil.ignore_patterns(

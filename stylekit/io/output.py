@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from ..errors import OutputError
 
 #: At most this many characters of the target's name go into its temporary file's name
-#: (``.NAME.XXXXXXXX.tmp``): a legal 250-character name must not become an illegal one.
+#: (``.NAME.<random>.tmp``): a legal 250-character name must not become an illegal one.
 TEMP_NAME_CHARS = 32
 
 
