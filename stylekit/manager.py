@@ -222,16 +222,16 @@ class _Loader:
         impls = [i for i in self.pm.hook.stylekit_register_algorithms.get_hookimpls()
                  if i.plugin is plugin]
         reg = self.mgr.registry
-        saved = {stage: dict(algos) for stage, algos in reg._by_stage.items()}
+        saved = reg.snapshot()
         try:
             for impl in impls:
                 for algo in impl.function() or []:
                     reg.add(algo, label)
         except PluginError as exc:
-            reg._by_stage = saved  # no half-registered plugin
+            reg.restore(saved)  # no half-registered plugin
             return " ".join(str(exc).split())
         except Exception as exc:
-            reg._by_stage = saved
+            reg.restore(saved)
             if source == "built-in":
                 raise
             text = " ".join(str(exc).split())

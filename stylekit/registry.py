@@ -196,6 +196,15 @@ class Registry:
     def stage(self, stage: str) -> dict:
         return dict(self._by_stage[stage])
 
+    def snapshot(self) -> dict:
+        """The registered algorithms, to :meth:`restore` if a plugin's registration fails
+        halfway (a plugin is registered all or none)."""
+        return {stage: dict(algos) for stage, algos in self._by_stage.items()}
+
+    def restore(self, snapshot: dict) -> None:
+        """Go back to a :meth:`snapshot`."""
+        self._by_stage = {stage: dict(algos) for stage, algos in snapshot.items()}
+
     def all(self) -> list:
         """Every algorithm, in stage order then name order."""
         return [self._by_stage[s][n] for s in STAGES for n in sorted(self._by_stage[s])]
