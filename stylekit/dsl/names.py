@@ -19,6 +19,9 @@ ATTRIBUTES = {
     "area": ((NUM, ""), "area enclosed by the curve (closed curves; 0 when open) as a "
                         "fraction of the image: `area < 0.4%` picks small loops"),
     "depth": ((NUM, "wu"), "camera depth of the point, world units"),
+    "depth01": ((NUM, ""), "camera depth normalised over the visible drawing: 0 at the "
+                           "nearest visible point, 1 at the farthest (`width 1px + 2px * "
+                           "(1 - depth01)`: thicker where nearer, no numbers from the model)"),
     "distance": ((NUM, "wu"), "distance from the eye to the point, world units"),
     "curvature": ((NUM, ""), "screen-space turning per pixel at the point, radians per px"),
     "visibility": ((NUM, ""), "probability that the point is visible, 0..1"),

@@ -222,3 +222,42 @@ def test_area_is_the_enclosed_fraction_of_the_image(manager):
     assert len(svg_paths(hit)) == 1
     miss = _sphere_render(manager, f'layer a {{ select area > {frac * 1.03} stroke width 1px }}')
     assert len(svg_paths(miss)) == 0
+
+
+def test_depth01_makes_nearer_strokes_wider_without_model_numbers(manager):
+    """Two spheres, one near and one far: `width 1px + 3px * (1 - depth01)` draws the near
+    one's outline about 4 px wide and the far one's about 1 px, at any model scale."""
+    import re
+
+    import numpy as np
+    import trimesh
+    from conftest import make_scene, render
+
+    from stylekit.dsl.load import load_style_text
+    style = load_style_text('layer a { select kind in {silhouette}\n'
+                            '  stroke color black width 1px + 3px * (1 - depth01) }',
+                            manager.registry)
+
+    def widths(text):
+        """(x centre, mean width px) of every outline polygon: 2 area / perimeter."""
+        out = []
+        for d in re.findall(r'<path d="([^"]+)"', text):
+            p = np.array([float(v) for v in re.findall(r"-?\d+\.\d+", d)]).reshape(-1, 2)
+            q = np.roll(p, -1, axis=0)
+            area = abs(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])) / 2
+            out.append((p[:, 0].mean(), 2 * area / np.linalg.norm(q - p, axis=1).sum()))
+        return out
+    texts = []
+    for scale in (1.0, 1e3):
+        near = trimesh.creation.icosphere(subdivisions=3, radius=0.5 * scale)
+        far = trimesh.creation.icosphere(subdivisions=3, radius=0.5 * scale)
+        near.apply_translation((-0.8 * scale, -1.5 * scale, 0))
+        far.apply_translation((0.8 * scale, 3.0 * scale, 0))
+        texts.append(render(make_scene([("near", near), ("far", far)], (0, -6 * scale, 0),
+                                       (0, 0, 0), fov=40), manager, style))
+    w = widths(texts[0])
+    near_w = [v for x, v in w if x < 320]
+    far_w = [v for x, v in w if x >= 320]
+    assert near_w and far_w
+    assert min(near_w) > 3.0 and max(far_w) < 1.6
+    assert texts[0].count("<path") == texts[1].count("<path")  # the same at 1000x the size

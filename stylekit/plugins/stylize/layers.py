@@ -127,6 +127,7 @@ def _point_attrs(ctx, curves):
     return {
         "u": u, "s": s, "length": length, "normal": normal, "area": area,
         "depth": lambda: curves.attrs["depth"],
+        "depth01": lambda: _depth01(curves),
         "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
         "curvature": curvature,
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
@@ -135,6 +136,19 @@ def _point_attrs(ctx, curves):
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
         "mask": mask,
     }
+
+
+def _depth01(curves) -> np.ndarray:
+    """(N,) camera depth normalised over the visible curves: 0 at the nearest visible
+    point, 1 at the farthest (hidden points, qi > 0, are clipped into 0..1)."""
+    z = curves.attrs["depth"]
+    seen = np.isfinite(z) & (curves.attrs.get("qi", np.zeros(len(z))) == 0)
+    if not seen.any():
+        return np.zeros(len(z))
+    lo, hi = float(z[seen].min()), float(z[seen].max())
+    if hi <= lo:
+        return np.zeros(len(z))
+    return np.clip((z - lo) / (hi - lo), 0.0, 1.0)
 
 
 def _enclosed_area(ctx, curves, screen) -> np.ndarray:
