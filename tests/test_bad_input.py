@@ -114,18 +114,25 @@ def _reader(path, got: list, stop: threading.Event):
 
 # -- 1. special files and symlinks as outputs ----------------------------------------------
 
-def test_fifo_output_is_streamed_into_not_replaced(tmp_path, mesh):
-    fifo = tmp_path / "pipe.svg"
-    os.mkfifo(fifo)
+def _render_into_fifo(mesh, fifo, output) -> list:
+    """Render to ``output`` (the FIFO or a link to it) while a thread reads the FIFO;
+    the chunks read."""
     got, stop = [], threading.Event()
     t = threading.Thread(target=_reader, args=(fifo, got, stop))
     t.start()
     try:
-        assert main(["render", str(mesh), "-o", str(fifo), "--size", "200x150"]) == 0
+        assert main(["render", str(mesh), "-o", str(output), "--size", "200x150"]) == 0
     finally:
         time.sleep(0.05)
         stop.set()
         t.join(10)
+    return got
+
+
+def test_fifo_output_is_streamed_into_not_replaced(tmp_path, mesh):
+    fifo = tmp_path / "pipe.svg"
+    os.mkfifo(fifo)
+    got = _render_into_fifo(mesh, fifo, fifo)
     assert got and got[0].startswith(b"<?xml")
     import stat
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)  # still a pipe, not a plain file
@@ -153,15 +160,7 @@ def test_symlink_to_a_fifo_streams_into_the_fifo(tmp_path, mesh):
     os.mkfifo(fifo)
     link = tmp_path / "lnk.svg"
     link.symlink_to(fifo)
-    got, stop = [], threading.Event()
-    t = threading.Thread(target=_reader, args=(fifo, got, stop))
-    t.start()
-    try:
-        assert main(["render", str(mesh), "-o", str(link), "--size", "200x150"]) == 0
-    finally:
-        time.sleep(0.05)
-        stop.set()
-        t.join(10)
+    got = _render_into_fifo(mesh, fifo, link)
     assert got and got[0].startswith(b"<?xml")
     assert link.is_symlink()
     _no_temporaries(tmp_path)
