@@ -41,6 +41,31 @@ class Polygon:
 
 
 @dataclass
+class Shape:
+    """A filled outline given as SVG path data: several rings (holes), Bezier segments.
+
+    :param d: path data in px (``M``/``L``/``C``/``Z``; rings filled even-odd).
+    :param kind: the ``data-kind`` tag.  :param paint: SVG presentation attributes.
+    :param data: extra ``data-*`` attributes.
+    """
+
+    d: str
+    kind: str
+    paint: dict
+    data: dict = field(default_factory=dict)
+
+
+@dataclass
+class Element:
+    """A definition for ``<defs>`` (gradient, pattern, filter, clip path): a tag, its
+    attributes and child elements, referenced by ``id`` from paint (``url(#id)``)."""
+
+    tag: str
+    attrs: dict
+    children: list = field(default_factory=list)
+
+
+@dataclass
 class DrawingLayer:
     """One ``<g id="layer-NAME">``: a name, shared paint, primitives in drawing order."""
 
@@ -57,3 +82,4 @@ class Drawing:
     height: int
     layers: list = field(default_factory=list)
     title: str = ""
+    defs: list = field(default_factory=list)  # Elements, written once in <defs>

@@ -60,6 +60,39 @@ class Layer:
 
 
 @dataclass(frozen=True)
+class RegionFill:
+    """How one region class is painted (a ``fill`` statement of a regions block).
+
+    :param region_class: ``lit``, ``lit-N``, ``shaded``, ``shadow``, ``specular`` or
+        ``background``; ``lit`` also matches every ``lit-N`` band without a fill of its own.
+    :param color: fill colour ``#rrggbbaa``, or "" for no fill.
+    :param opacity: 0..1.  :param stroke: outline colour, or "".  :param width: outline px.
+    :param pattern: ``(name, params)`` of a fill pattern (hatching, blur, gradient, ...),
+        or None.
+    """
+
+    region_class: str
+    color: str = ""
+    opacity: float = 1.0
+    stroke: str = ""
+    width: float = 1.0
+    pattern: tuple | None = None
+
+
+@dataclass(frozen=True)
+class RegionStyle:
+    """A checked regions block: lit band thresholds of n . l (ascending), the n . h
+    threshold of the specular class (or None), and the fills in drawing order (first
+    at the bottom); ``settings`` holds the block's other statements (``fit`` tolerance
+    px, ``elide`` area px^2, ``grow`` px, ``sloppy`` px) by name."""
+
+    bands: tuple = ()
+    specular: float | None = None
+    fills: tuple = ()
+    settings: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class Style:
     """A whole style: name, description, per-stage choices, layers, random seed."""
 
@@ -69,7 +102,7 @@ class Style:
     layers: tuple = ()
     seed: int = 0
     params: dict = field(default_factory=dict)  # resolved .style params, name -> value
-    regions: object = None  # the checked regions block of a .style file (AST), if any
+    regions: RegionStyle | None = None  # the style's regions block, if any
     source: str = ""  # the .style file, "" for in-memory styles
 
     def choices(self, stage: str) -> tuple:

@@ -151,6 +151,8 @@ class FillDecl(Node):
 class RegionsDecl(Node):
     bands: tuple = ()
     fills: tuple = ()
+    specular: Node = None
+    settings: tuple = ()  # (name, expr node) pairs
 
 
 @dataclass(frozen=True, slots=True)

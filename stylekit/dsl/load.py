@@ -6,8 +6,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import StyleError
+from ..patterns import PATTERNS
 from ..registry import MULTI_STAGES, STAGES
-from ..style import Choice, Layer, Style, Stroke, check_style, default_style
+from ..style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke, check_style,
+                     default_style)
 from . import ast as A
 from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
                     LayerProgram, _hint, merge, resolve_include)
@@ -173,11 +175,14 @@ def _load(path, registry, overrides, sources) -> Style:
             layers.append(_layer(lay, checker))
         except StyleError as e:
             errors.append(e)
+    regions = None
     if m["regions"] is not None:
         try:
-            _check_regions(m["regions"], checker)
+            regions = _check_regions(m["regions"], checker, env)
         except StyleError as e:
             errors.append(e)
+        if "regions" not in pipeline and "raycast" in registry.stage("regions"):
+            pipeline["regions"] = (Choice("raycast"),)
     if errors:
         first = errors[0]
         first.also = tuple(errors[1:MAX_ERRORS])
@@ -187,7 +192,7 @@ def _load(path, registry, overrides, sources) -> Style:
     seed = int(m["seed"].value) if m["seed"] is not None else 0
     style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
                   seed, params={k: v[1] for k, v in params.items()}, source=str(path),
-                  regions=m["regions"])
+                  regions=regions)
     return check_style(style, registry)  # fills the defaults of stages the file leaves out
 
 
@@ -364,27 +369,128 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
     return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
 
 
-def _check_regions(reg: A.RegionsDecl, checker: Checker):
+#: regions block settings -> (unit the value takes, lowest, highest, what it is)
+REGION_SETTINGS = {"fit": ("px", 0.0, 100.0, "Bezier fitting tolerance"),
+                   "elide": ("", 0.0, 1e8, "smallest region area drawn, px^2"),
+                   "grow": ("px", -100.0, 100.0, "region offset (negative shrinks)"),
+                   "sloppy": ("px", 0.0, 100.0, "misalignment of neighbouring regions")}
+
+
+def _plain_number(node, checker, env, what: str, unit: str = "") -> float:
+    t = checker.type_of(node, allow_attrs=False)
+    if t != (NUM, unit):
+        need = f"a number in {unit}" if unit else "a plain number"
+        raise StyleError(f"{what} takes {need}, got {type_name(t)}", node.loc)
+    return float(evaluate(node, env))
+
+
+def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyle:
+    """The checked, evaluated regions block."""
+    env = env if env is not None else Env(params={k: v[1] for k, v in checker.params.items()})
+    bands = []
     for b in reg.bands:
         t = checker.type_of(b, allow_attrs=False)
         if t != (NUM, ""):
             raise StyleError(f"bands are plain numbers (N.L thresholds), got {type_name(t)}",
                              b.loc)
+        v = float(evaluate(b, env))
+        if not -1.0 < v < 1.0:
+            raise StyleError(f"a band threshold is an N.L value in (-1, 1), got {v:g}", b.loc)
+        bands.append(v)
+    specular = None
+    if reg.specular is not None:
+        specular = _plain_number(reg.specular, checker, env, "specular")
+        if not 0.0 < specular < 1.0:
+            raise StyleError(f"specular is an N.H threshold in (0, 1), got {specular:g}",
+                             reg.specular.loc)
+    settings = {}
+    for name, node in reg.settings:
+        unit, lo, hi, what = REGION_SETTINGS[name]
+        v = _plain_number(node, checker, env, f"{name} ({what})", unit)
+        if not lo <= v <= hi:
+            raise StyleError(f"{name} = {v:g}{unit} is outside {lo:g}{unit} to {hi:g}{unit}",
+                             node.loc)
+        settings[name] = v
+    fills = []
     for f in reg.fills:
-        base = f.region_class.split("-")[0]
-        if base not in REGION_CLASSES:
+        base, _, band = f.region_class.partition("-")
+        if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit())):
             raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
                              _hint(base, REGION_CLASSES))
+        color = ""
         if f.color is not None:
             t = checker.type_of(f.color, allow_attrs=False)
             if t != ("color", ""):
                 raise StyleError(f"fill takes a colour, got {type_name(t)}", f.color.loc)
+            color = _hex_color(evaluate(f.color, env))
+        kw = {}
+        for prop in f.props:
+            if prop.name not in ("color", "width", "opacity"):
+                raise StyleError(f"a fill takes color (its outline), width (of the outline) "
+                                 f"or opacity, not {prop.name}", prop.loc)
+            want = PROPS[prop.name]
+            t = checker.type_of(prop.value, allow_attrs=False)
+            if t != want:
+                raise StyleError(f"{prop.name} takes {type_name(want)}, got {type_name(t)}",
+                                 prop.value.loc)
+            v = evaluate(prop.value, env)
+            if prop.name == "color":
+                kw["stroke"] = _hex_color(v)
+            elif prop.name == "width":
+                kw["width"] = float(v)
+            else:
+                kw["opacity"] = float(np.clip(v, 0.0, 1.0))
+        pattern = None
+        if f.pattern is not None:
+            pattern = _pattern(f.pattern, checker, env)
+        fills.append(RegionFill(f.region_class, color, pattern=pattern, **kw))
+    return RegionStyle(tuple(sorted(bands)), specular, tuple(fills), settings)
+
+
+def _pattern(call: A.AlgoCall, checker, env) -> tuple:
+    if call.name not in PATTERNS:
+        raise StyleError(f"unknown fill pattern '{call.name}'", call.loc,
+                         _hint(call.name, PATTERNS) or f"known: {', '.join(sorted(PATTERNS))}")
+    decl = {p.name: p for p in PATTERNS[call.name][0]}
+    given = {}
+    for arg in call.args:
+        p = decl.get(arg.name)
+        if p is None:
+            raise StyleError(f"pattern '{call.name}' has no parameter '{arg.name}'", arg.loc,
+                             _hint(arg.name, decl) or f"parameters: {', '.join(decl)}")
+        v = _arg_value(p, arg, checker, env)
+        try:
+            given[arg.name] = p.convert(v, f"pattern '{call.name}'")
+        except StyleError as e:
+            raise StyleError(e.message.split(": ", 1)[-1], arg.loc) from None
+    params = {p.name: given.get(p.name, p.default) for p in decl.values()}
+    if call.name == "skeletal":
+        params["path"] = _stroke_shape_file(params["path"], call)
+    return (call.name, params)
+
+
+def _stroke_shape_file(path: str, call: A.AlgoCall) -> str:
+    """A skeletal stroke's shape file, resolved beside the style like an include."""
+    if not path:
+        raise StyleError("pattern 'skeletal' needs path = \"shape.svg\"", call.loc)
+    p = Path(path)
+    if not p.is_absolute():
+        p = Path(call.loc.file).resolve().parent / p
+    if p.suffix.lower() != ".svg" or not p.is_file():
+        raise StyleError(f"stroke shape '{path}' is not an .svg file beside the style", call.loc)
+    return str(p)
+
+
+def _hex_color(rgba) -> str:
+    c = np.clip(np.asarray(rgba, float), 0.0, 1.0)
+    out = "#" + "".join(f"{int(round(v * 255)):02x}" for v in c[:3])
+    return out + (f"{int(round(c[3] * 255)):02x}" if len(c) > 3 and c[3] < 1 else "")
 
 
 #: what render says when a layer has ribbons (:func:`check_renderable` and the stylize
 #: stage share it, so ``check`` refuses exactly what ``render`` refuses)
-RIBBON_MESSAGE = ("layer '{layer}': ribbons need the trimming stage (medial axis, depth, "
-                  "T-junctions), which no loaded plugin provides yet")
+RIBBON_MESSAGE = ("layer '{layer}': ribbons need the trimming stage, which the style's "
+                  "pipeline leaves empty (add `trimming: medial_axis, depth, tjunction`)")
 #: what render says when a layer needs 2D normals and the orientation stage is empty
 NORMAL_MESSAGE = ("layer '{layer}': {what} needs 2D normals, but the style's orientation "
                   "stage is empty (use `orientation: projected`)")
@@ -393,21 +499,26 @@ NORMAL_MESSAGE = ("layer '{layer}': {what} needs 2D normals, but the style's ori
 def check_renderable(style: Style, registry) -> list:
     """What ``render`` would refuse in a checked style, found without a scene.
 
-    Raises :class:`StyleError` (positioned in the style) for a layer with ribbons (no
-    trimming stage draws them), and for ``offset`` or an expression reading ``normal``
-    when the style's orientation stage is empty.  Returns the warnings render would give
+    Raises :class:`StyleError` (positioned in the style) for a layer with ribbons when the
+    style's trimming stage is empty (nothing gives them their width limits), and for
+    ribbons, ``offset`` or an expression reading ``normal`` when the style's orientation
+    stage is empty.  Returns the warnings render would give
     for the style itself: a regions block while no regions algorithm is installed.
     """
     try:
         orientation = bool(style.choices("orientation"))
+        trimming = bool(style.choices("trimming"))
         for layer in style.layers:
             prog = layer.program
             if prog is None:
                 continue
-            if prog.ribbons:
+            if prog.ribbons and not trimming:
                 raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
             if orientation:
                 continue
+            if prog.ribbons:
+                raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="a ribbon"),
+                                 prog.ribbons[0][2])
             if prog.offset is not None:
                 raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="offset"),
                                  prog.offset.loc)

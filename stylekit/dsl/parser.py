@@ -468,10 +468,20 @@ class _ToAst(Transformer):
     def bands_stmt(self, *values):
         return ("bands", values)
 
+    def specular_stmt(self, value):
+        return ("specular", value)
+
+    def setting_stmt(self, name, value):
+        return ("setting", (name.value, value))
+
     def regions_block(self, *stmts):
-        bands = tuple(v for s in stmts if isinstance(s, tuple) for v in s[1])
+        bands = tuple(v for s in stmts if isinstance(s, tuple) and s[0] == "bands"
+                      for v in s[1])
         fills = tuple(s for s in stmts if isinstance(s, A.FillDecl))
-        return A.RegionsDecl(self.L(*bands, *fills), bands, fills)
+        spec = [s[1] for s in stmts if isinstance(s, tuple) and s[0] == "specular"]
+        settings = tuple(s[1] for s in stmts if isinstance(s, tuple) and s[0] == "setting")
+        return A.RegionsDecl(self.L(*bands, *fills, *spec, *(v for _, v in settings)), bands,
+                             fills, spec[-1] if spec else None, settings)
 
     def pipeline_block(self, *stages):
         return ("pipeline", stages)

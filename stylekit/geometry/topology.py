@@ -106,13 +106,25 @@ def face_edges(scene) -> np.ndarray:
 
 
 def vertex_normals(scene) -> np.ndarray:
-    """(V, 3) unit vertex normals: area-weighted sums of the adjacent face normals."""
+    """(V, 3) unit vertex normals: the adjacent face normals weighted by the face's angle
+    at the vertex (Thuermer and Wuethrich; trimesh's rule too), so a vertex normal does
+    not depend on how the surface around it is cut into triangles."""
     def build():
-        fn = face_normals_raw(scene.vertices, scene.faces)  # length = 2 x area
-        nv, idx = len(scene.vertices), scene.faces.T.ravel()
-        # bincount, not np.add.at: ~10x faster, and the same sums in the same order
-        vn = np.stack([np.bincount(idx, weights=np.tile(fn[:, c], 3), minlength=nv)
-                       for c in range(3)], axis=1)
+        V, F = scene.vertices, scene.faces
+        fn = face_normals_raw(V, F)
+        fn = fn / np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
+        tri = V[F]
+        nv = len(V)
+        vn = np.zeros((nv, 3))
+        for k in range(3):
+            a = tri[:, (k + 1) % 3] - tri[:, k]
+            b = tri[:, (k + 2) % 3] - tri[:, k]
+            cos = np.einsum("ij,ij->i", a, b) / np.maximum(
+                np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+            w = np.arccos(np.clip(cos, -1.0, 1.0))
+            # bincount, not np.add.at: ~10x faster, and the same sums in the same order
+            vn += np.stack([np.bincount(F[:, k], weights=fn[:, c] * w, minlength=nv)
+                            for c in range(3)], axis=1)
         length = np.linalg.norm(vn, axis=1, keepdims=True)
         return np.where(length > 0, vn / np.maximum(length, 1e-300), 0.0)
     return scene.cached("vertex_normals", build)

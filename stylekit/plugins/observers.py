@@ -76,7 +76,7 @@ class Dumper(StageObserver):
         if isinstance(result, Curves):
             entry["curves"] = curves_to_json(result)
         elif stage == "regions":
-            entry["regions"] = None if result is None else repr(result)
+            entry["regions"] = None if result is None else result.to_json()
         self.stages.append(entry)
 
     def document(self, camera) -> str:

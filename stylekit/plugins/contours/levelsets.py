@@ -61,6 +61,109 @@ def level_set(scene, f: np.ndarray, kind: str) -> Curves:
     return out.select_curves(keep)
 
 
+def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
+                      inner: int = 2) -> Curves:
+    """The curve where Phong shading equals ``value``: n(p) . l = value with n(p) the
+    *normalised* barycentric blend of the vertex normals (what a renderer shades with).
+
+    The vertex signs are those of the linear field (unit vertex normals), so the same
+    faces are crossed; each edge crossing solves the quadratic (n(s).l)^2 = value^2
+    |n(s)|^2 on that edge (computed per edge, so both faces get the same bits), and
+    ``inner`` points per face are Newton-projected onto the conic between them.
+    """
+    N = vertex_normals(scene)
+    base = level_set(scene, N @ direction - value, kind)
+    if base.n_curves == 0 or value == 0.0:
+        return base  # n.l = 0 is linear: the blend's length does not change its sign
+    et = edges(scene)
+    V, F = scene.vertices, scene.faces
+    P, at = base.points.copy(), {k: v.copy() for k, v in base.attrs.items()}
+    e = at["edge"]
+    a, b = et.vertices[e, 0], et.vertices[e, 1]
+    na, nb = N[a], N[b]
+    dn = nb - na
+    al0, al1 = na @ direction, dn @ direction
+    beta = np.einsum("ij,ij->i", na, dn)
+    gam = np.einsum("ij,ij->i", dn, dn)
+    qa, qb, qc = al1 ** 2 - value ** 2 * gam, 2 * (al0 * al1 - value ** 2 * beta), \
+        al0 ** 2 - value ** 2
+    t_lin = at["t"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        disc = np.sqrt(np.maximum(qb * qb - 4 * qa * qc, 0.0))
+        roots = np.stack([(-qb - disc) / (2 * qa), (-qb + disc) / (2 * qa)], axis=1)
+        linear = np.abs(qa) < 1e-14
+        roots[linear] = (-qc[linear] / qb[linear])[:, None]
+    ok = (roots >= 0) & (roots <= 1) & (np.sign(al0[:, None] + al1[:, None] * roots)
+                                        == np.sign(value))
+    # the valid root nearest the linear estimate (there is one where the sign flips)
+    pick = np.where(ok, np.abs(roots - t_lin[:, None]), np.inf)
+    best = np.argmin(pick, axis=1)
+    has = np.isfinite(pick[np.arange(len(best)), best])
+    t = np.where(has, roots[np.arange(len(best)), best], t_lin)
+    P = V[a] + t[:, None] * (V[b] - V[a])
+    face = at["face"]
+    corners = F[face]
+    at["t"] = t
+    at["bary"] = (corners == a[:, None]) * (1 - t)[:, None] + (corners == b[:, None]) * t[:, None]
+    ends = Curves(P, base.offsets.copy(), at, dict(base.curve_attrs))
+    if inner <= 0:
+        return ends
+    return _inner_points(ends, N, direction, value, inner, V, F)
+
+
+def _inner_points(curves: Curves, N, direction, value, inner: int, V, F) -> Curves:
+    """Two-point level-set curves with ``inner`` points between their ends, each moved
+    onto the normalised-shading conic of its face (Newton steps in barycentric space)."""
+    s0, s1 = curves.offsets[:-1], curves.offsets[:-1] + 1
+    face = curves.attrs["face"][s0]
+    b0, b1 = curves.attrs["bary"][s0], curves.attrs["bary"][s1]
+    fn = N[F[face]]  # (C, 3 corners, 3)
+    C = len(face)
+    k = np.arange(1, inner + 1) / (inner + 1)
+    B = b0[:, None, :] * (1 - k)[None, :, None] + b1[:, None, :] * k[None, :, None]
+    A = fn @ direction  # (C, 3): corner n.l
+    G = np.einsum("cik,cjk->cij", fn, fn)  # Gram matrix of the corner normals
+    # move across the chord, within the face's plane (barycentric sum stays 1)
+    chord = b1 - b0
+    perp = np.cross(chord, np.ones(3))
+    perp /= np.maximum(np.linalg.norm(perp, axis=1, keepdims=True), 1e-300)
+    for _ in range(6):
+        a_ = np.einsum("cj,ckj->ck", A, B)
+        q = np.einsum("ckj,cij,cki->ck", B, G, B)
+        g = a_ ** 2 - value ** 2 * q
+        grad = 2 * a_[..., None] * A[:, None, :] - 2 * value ** 2 * np.einsum("cij,ckj->cki", G, B)
+        slope = np.einsum("cki,ci->ck", grad, perp)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(np.abs(slope) > 1e-300, g / slope, 0.0)
+        B = B - step[..., None] * perp[:, None, :]
+    B = np.clip(B, 0.0, 1.0)
+    B /= B.sum(axis=2, keepdims=True)
+    bad = ~np.all(np.isfinite(B), axis=2)
+    lin = b0[:, None, :] * (1 - k)[None, :, None] + b1[:, None, :] * k[None, :, None]
+    B[bad] = lin[bad]
+    tri = V[F[face]]
+    inner_p = np.einsum("ckj,cjd->ckd", B, tri)
+    n = inner + 2
+    P = np.concatenate([curves.points[s0][:, None], inner_p, curves.points[s1][:, None]],
+                       axis=1).reshape(-1, 3)
+    at = {}
+    for key, v in curves.attrs.items():
+        mid_shape = (C, inner) + v.shape[1:]
+        if key == "bary":
+            mid = B
+        elif key == "face":
+            mid = np.broadcast_to(face[:, None], mid_shape)
+        elif key in ("face2", "edge", "vertex"):
+            mid = np.full(mid_shape, -1, v.dtype)
+        elif key == "t":
+            mid = np.zeros(mid_shape)
+        else:
+            continue
+        at[key] = np.concatenate([v[s0][:, None], mid, v[s1][:, None]], axis=1) \
+            .reshape((C * n,) + v.shape[1:])
+    return Curves(P, np.arange(C + 1, dtype=np.int64) * n, at, dict(curves.curve_attrs))
+
+
 def light_direction(ctx, name) -> np.ndarray:
     if not ctx.scene.lights:
         raise StyleError(f"contours '{name}' needs a light: give --light X,Y,Z")
@@ -78,10 +181,8 @@ def smooth_silhouette(ctx, _data):
 
 
 def isophote(ctx, _data, value: float):
-    """Zero set of interpolated n . l - value (Lambertian isophote)."""
-    scene = ctx.scene
-    return level_set(scene, vertex_normals(scene) @ light_direction(ctx, "isophote") - value,
-                     "isophote")
+    """Where Phong shading n . l equals ``value`` (see :func:`shading_level_set`)."""
+    return shading_level_set(ctx.scene, light_direction(ctx, "isophote"), value, "isophote")
 
 
 def adjusted_normal_dot(scene, light: np.ndarray) -> np.ndarray:

@@ -3,7 +3,9 @@
 The shadow boundary as seen from a directional light is the set of mesh edges between a
 face turned towards the light and one turned away (face normals).  Each such edge is
 sampled about every ``spacing`` px on screen and every sample casts a ray away from the
-light; where it lands on another surface is a point of the cast-shadow contour.
+light; where it lands on another surface is a point of the cast-shadow contour.  Where
+a grazing light stretches the shadow, the samples are refined until consecutive
+landings are at most ``spacing`` px apart (or six halvings).
 Consecutive samples of one edge that land close together (within ``join`` px on screen)
 are joined; a landing point knows the face it lies on.  Samples whose ray stays on the
 edge's own faces, or escapes, cast nothing.
@@ -19,6 +21,10 @@ from stylekit.plugins.contours.levelsets import light_direction
 from stylekit.geometry.raycast import caster
 from stylekit.registry import Algorithm, Param
 from stylekit.geometry.topology import edges, face_normals, point_barycentric
+
+
+#: how many times a stretched landing step may be halved (2**6: 64 times denser)
+REFINE_LEVELS = 6
 
 
 def cast_shadow(ctx, _data, spacing: float, join: float):
@@ -44,20 +50,41 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     t = k / (n[seg] - 1)
     radius = scene.bounding_sphere()[1]
     radius = radius if radius > 0 else 1.0
-    eps = 1e-6 * radius
     rc = caster(scene)
     # relative to the scene's centre: far from the world origin a world coordinate has no
     # digits left for the 1e-6 step off the surface
     al, bl = rc.local(a), rc.local(b)
-    pts = al[seg] + t[:, None] * (bl[seg] - al[seg])
-    origin = pts - eps * light  # start just off the surface, on the shadow side
-    target = origin - 4.0 * radius * light
-    hit, tt = rc.first_hit_local(origin, target, tmax=1.0)
-    own = (hit == et.face0[sel][seg]) | (hit == et.face1[sel][seg])
-    ok = (hit >= 0) & ~own
-    ql = _on_hit_face(scene, rc, hit, origin, target, origin + tt[:, None] * (target - origin))
-    q = ql + rc.origin
-    sq, _ = cam.project(q)
+    own_faces = (et.face0[sel], et.face1[sel])
+
+    def land(seg, t):
+        pts = al[seg] + t[:, None] * (bl[seg] - al[seg])
+        origin = pts - 1e-6 * radius * light  # just off the surface, on the shadow side
+        target = origin - 4.0 * radius * light
+        hit, tt = rc.first_hit_local(origin, target, tmax=1.0)
+        own = (hit == own_faces[0][seg]) | (hit == own_faces[1][seg])
+        ql = _on_hit_face(scene, rc, hit, origin, target,
+                          origin + tt[:, None] * (target - origin))
+        q = ql + rc.origin
+        return hit, (hit >= 0) & ~own, ql, q, cam.project(q)[0]
+
+    hit, ok, ql, q, sq = land(seg, t)
+    # a grazing light stretches the shadow far beyond the caster's screen length: halve
+    # the parameter step where consecutive landings on one edge are more than ``spacing``
+    # apart, so a stretched contour is not cut into pieces by ``join``
+    for _ in range(REFINE_LEVELS):
+        gap = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1] & \
+            (np.linalg.norm(sq[1:] - sq[:-1], axis=1) > spacing)
+        i = np.flatnonzero(gap)
+        if len(i) == 0:
+            break
+        t_new = (t[i] + t[i + 1]) / 2.0
+        s_new = seg[i]
+        h2, ok2, ql2, q2, sq2 = land(s_new, t_new)
+        seg, t = np.r_[seg, s_new], np.r_[t, t_new]
+        order = np.lexsort((t, seg))
+        seg, t = seg[order], t[order]
+        hit, ok = np.r_[hit, h2][order], np.r_[ok, ok2][order]
+        ql, q, sq = np.r_[ql, ql2][order], np.r_[q, q2][order], np.r_[sq, sq2][order]
     # join consecutive landing points of the same edge that stay close on screen
     same = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1]
     same &= np.linalg.norm(sq[1:] - sq[:-1], axis=1) <= join

@@ -44,15 +44,28 @@ def svg(ctx, drawing, decimals: int) -> str:
     # (attributes sorted, empty ones left out) without an svgwrite object each
     xml = dwg.get_xml()
     groups = [el for el in xml if el.tag == "g"]
+    if drawing.defs:
+        defs = etree.Element("defs")
+        for el in drawing.defs:
+            _element(defs, el)
+        xml.insert(list(xml).index(groups[0]) if groups else len(xml), defs)
     for layer, g in zip(drawing.layers, groups):
         for item in layer.items:
             attrs = {"data-kind": item.kind}
             attrs.update({f"data-{k}": str(v) for k, v in item.data.items()})
             attrs.update({k: _fmt(v) for k, v in item.paint.items()})
-            attrs["d"] = path_data(item.points, item.closed, decimals)
+            d = getattr(item, "d", None)
+            attrs["d"] = d if d is not None else path_data(item.points, item.closed, decimals)
             etree.SubElement(g, "path", {k: v for k, v in sorted(attrs.items()) if v})
     text = etree.tostring(xml, encoding="utf-8").decode("utf-8")
     return '<?xml version="1.0" encoding="utf-8" ?>\n' + text + "\n"
+
+
+def _element(parent, el) -> None:
+    """Write a :class:`~stylekit.drawing.Element` and its children under ``parent``."""
+    node = etree.SubElement(parent, el.tag, {k: _fmt(v) for k, v in sorted(el.attrs.items())})
+    for child in el.children:
+        _element(node, child)
 
 
 def _fmt(v) -> str:

@@ -1,0 +1,107 @@
+"""The curves that bound filled regions (vector-art paper, section 3.1 and 3.2).
+
+A shading class can change only across one of these, so the planar map of their visible
+parts has one class per face:
+
+* the visual contour and open borders (the footprint and the folds inside it) and the
+  curves where surfaces cross (another surface shows on the other side);
+* with smooth normals, the isophotes n.l = t at every band threshold t and n.l = 0 (the
+  smooth terminator), n.h = k for a specular class; with flat normals, the mesh edges
+  between faces on different sides of each threshold;
+* with cast shadows, the mesh edges between faces turned towards and away from the light
+  (where a shadow can start) and the cast-shadow contours they throw on other surfaces.
+
+Every family is a stage-1 generator or a level set of one, so its points carry true
+back-references; visibility is ``exact`` (pieces split at every image-space crossing, so
+the pieces meet exactly where curves cross).
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from stylekit.curves import Curves
+from stylekit.dispatch import finish_contours
+from stylekit.geometry.topology import edges, face_normals
+from stylekit.plugins.contours.edges import edge_curves
+from stylekit.plugins.contours.levelsets import shading_level_set
+from stylekit.scene import Light
+
+
+def scene_light(scene) -> np.ndarray:
+    """(3,) unit direction towards the light: the scene's first light, or else a light
+    from the viewer's upper left and in front (camera-relative, so every view is lit)."""
+    if scene.lights:
+        d = np.asarray(scene.lights[0].direction, float)
+    else:
+        cam = scene.camera
+        d = -cam.right + cam.true_up - cam.forward
+    return d / np.linalg.norm(d)
+
+
+def half_vector(scene, light: np.ndarray) -> np.ndarray:
+    """(3,) unit half vector between the light and the view direction at the model's
+    centre (a directional approximation, as the specular class needs one vector)."""
+    centre, _ = scene.bounding_sphere()
+    v = scene.camera.eye_array - centre
+    h = light + v / max(np.linalg.norm(v), 1e-300)
+    return h / max(np.linalg.norm(h), 1e-300)
+
+
+def threshold_edges(scene, field: np.ndarray, value: float, kind: str) -> Curves:
+    """Mesh edges between two faces on different sides of ``field`` (F,) = ``value``."""
+    et = edges(scene)
+    man = np.flatnonzero(et.face_count == 2)
+    a, b = field[et.face0[man]] > value, field[et.face1[man]] > value
+    return edge_curves(scene, man[a != b], kind)
+
+
+def _generator(ctx, name: str, **params) -> Curves:
+    algo = ctx.registry.get("contours", name)
+    return algo.fn(ctx, None, **algo.resolve(params, f"regions boundary '{name}'"))
+
+
+def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
+                    specular: float | None, intersections: bool) -> Curves:
+    """Every candidate boundary curve (world points, stage-1 attributes, ``screen`` px
+    and ``depth`` world units), before visibility."""
+    scene = ctx.scene
+    parts = [_generator(ctx, "silhouette"), _generator(ctx, "border")]
+    if intersections:
+        parts.append(_generator(ctx, "intersection"))
+    levels = sorted({0.0, *[float(b) for b in bands]})
+    if smooth:
+        parts += [shading_level_set(scene, light, t, "isophote") for t in levels]
+        if specular is not None:
+            parts.append(shading_level_set(scene, half_vector(scene, light), specular,
+                                           "isophote"))
+    else:
+        fl = face_normals(scene) @ light
+        parts += [threshold_edges(scene, fl, t, "isophote") for t in levels if t != 0.0]
+        if specular is not None:
+            fh = face_normals(scene) @ half_vector(scene, light)
+            parts.append(threshold_edges(scene, fh, specular, "isophote"))
+    if cast_shadows or not smooth:
+        # the geometric terminator: where a shadow starts, and the flat n.l = 0 boundary
+        parts.append(threshold_edges(scene, face_normals(scene) @ light, 0.0,
+                                     "shadow-boundary"))
+    if cast_shadows:
+        parts.append(_cast_shadow(ctx, light))
+    return finish_contours(ctx, [p for p in parts if p.n_curves])
+
+
+def _cast_shadow(ctx, light: np.ndarray) -> Curves:
+    """The cast-shadow generator, run with the regions' light."""
+    scene = ctx.scene
+    if scene.lights and np.allclose(scene_light(scene), light):
+        return _generator(ctx, "cast_shadow")
+    lit = replace(ctx, scene=_with_light(scene, Light(tuple(light.tolist()))))
+    return _generator(lit, "cast_shadow")
+
+
+def _with_light(scene, light):
+    """The same scene (sharing its caches: same geometry) with one light."""
+    out = replace(scene, lights=[light])
+    out._cache, out._locks, out._guard = scene._cache, scene._locks, scene._guard
+    return out
