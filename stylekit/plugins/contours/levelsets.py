@@ -108,12 +108,17 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
     ends = Curves(P, base.offsets.copy(), at, dict(base.curve_attrs))
     if inner <= 0:
         return ends
-    return _inner_points(ends, N, direction, value, inner, V, F)
+    return _inner_points(ends, N, direction, value, inner, scene)
 
 
-def _inner_points(curves: Curves, N, direction, value, inner: int, V, F) -> Curves:
+#: a level-set segment gets inner points where they leave its chord by more than this, px
+BEND_PX = 0.02
+
+
+def _inner_points(curves: Curves, N, direction, value, inner: int, scene) -> Curves:
     """Two-point level-set curves with ``inner`` points between their ends, each moved
     onto the normalised-shading conic of its face (Newton steps in barycentric space)."""
+    V, F = scene.vertices, scene.faces
     s0, s1 = curves.offsets[:-1], curves.offsets[:-1] + 1
     face = curves.attrs["face"][s0]
     b0, b1 = curves.attrs["bary"][s0], curves.attrs["bary"][s1]
@@ -143,6 +148,19 @@ def _inner_points(curves: Curves, N, direction, value, inner: int, V, F) -> Curv
     B[bad] = lin[bad]
     tri = V[F[face]]
     inner_p = np.einsum("ckj,cjd->ckd", B, tri)
+    # inner points only where the conic leaves the chord by more than BEND_PX on screen
+    # (most faces: a straight segment is within a hundredth of a pixel)
+    s0p, _ = scene.camera.project(curves.points[s0])
+    s1p, _ = scene.camera.project(curves.points[s1])
+    sip, _ = scene.camera.project(inner_p.reshape(-1, 3))
+    chord2 = s1p - s0p
+    rel = sip.reshape(C, inner, 2) - s0p[:, None]
+    cross = np.abs(chord2[:, None, 0] * rel[..., 1] - chord2[:, None, 1] * rel[..., 0])
+    dev = cross / np.maximum(np.linalg.norm(chord2, axis=1), 1e-300)[:, None]
+    bent = np.nan_to_num(dev, nan=0.0).max(axis=1) > BEND_PX
+    straight = curves.select_curves(~bent)
+    face, B, inner_p, s0, s1 = face[bent], B[bent], inner_p[bent], s0[bent], s1[bent]
+    C = len(face)
     n = inner + 2
     P = np.concatenate([curves.points[s0][:, None], inner_p, curves.points[s1][:, None]],
                        axis=1).reshape(-1, 3)
@@ -161,7 +179,9 @@ def _inner_points(curves: Curves, N, direction, value, inner: int, V, F) -> Curv
             continue
         at[key] = np.concatenate([v[s0][:, None], mid, v[s1][:, None]], axis=1) \
             .reshape((C * n,) + v.shape[1:])
-    return Curves(P, np.arange(C + 1, dtype=np.int64) * n, at, dict(curves.curve_attrs))
+    cattrs = {k: v[bent] for k, v in curves.curve_attrs.items()}
+    return Curves.concat([straight, Curves(P, np.arange(C + 1, dtype=np.int64) * n, at,
+                                           cattrs)])
 
 
 def light_direction(ctx, name) -> np.ndarray:

@@ -33,7 +33,11 @@ def node(segments: np.ndarray, snap: float):
     """The noded, snap-rounded network of ``segments`` (M, 2, 2) px: one geometry."""
     if len(segments) == 0:
         return shapely.MultiLineString()
-    return shapely.union_all(shapely.linestrings(segments), grid_size=snap)
+    # one MultiLineString: GEOS nodes it in one unary overlay (an array of lines is
+    # unioned pairwise, 2.5x slower); plain shapely.node is not robust here (it fails to
+    # converge on near-coincident isophotes), snap rounding is
+    return shapely.union_all(shapely.multilinestrings(shapely.linestrings(segments)),
+                             grid_size=snap)
 
 
 def _edges(network) -> np.ndarray:
