@@ -114,9 +114,25 @@ ATTRIBUTES: dict = {a.name: a for a in (
         "unit 2D normal in screen space (y down), from the orientation stage"),
     _pt("normal_probability", (), "f8", "0..1", "linear",
         "confidence of `normal`'s side"),
+    _pt("ribbon_outside", (), "f8", "px", "linear",
+        "widest outside ribbon (along +`normal`) the trimming stage allows at the point: "
+        "where its width edge meets the medial axis or a curve in front"),
+    _pt("ribbon_inside", (), "f8", "px", "linear",
+        "widest inside ribbon (along -`normal`) the trimming stage allows at the point"),
     _pt("inserted", (), "?", "", "flag",
         "the point was inserted by resampling (stylize drops such points from constant "
         "strokes: they add nothing to a polyline)"),
+    _pt("velocity", (2,), "f8", "px", "linear",
+        "screen velocity, px per frame (x right, y down), of the surface point at `face` + "
+        "`bary` between the previous and next frame (mesh and camera motion; animations "
+        "only)"),
+    _pt("speed", (), "f8", "px", "linear",
+        "screen speed, px per frame: the length of `velocity` (animations only; a still "
+        "reads 0)"),
+    _pt("world_velocity", (3,), "f8", "world", "linear",
+        "world velocity of the surface point, world units per frame (animations only)"),
+    _pt("time", (), "f8", "", "linear",
+        "the frame's time in seconds, frame / fps (animations only)"),
     _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.curves.KINDS`"),
     _cv("nature", "i4", "bitmask", "or", "every kind of the curve's edges (bit i = `KINDS[i]`)"),
     _cv("mesh", "i4", "", "first", "mesh index in the scene"),

@@ -155,6 +155,60 @@ def build_parser() -> argparse.ArgumentParser:
                    help="load a local plugin (module name or .py file); repeatable")
     b.add_argument("--debug", action="store_true", help="show tracebacks")
     b.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+
+    a = sub.add_parser("animate", parents=[common],
+                       help="render a mesh sequence or a moving model to SVG frames",
+                       description="Render frames to OUT/frame_0000.svg ... and a flip-book "
+                                   "OUT/index.html.  FRAMES: a folder, a glob pattern or "
+                                   "mesh files (ordered by the numbers in their names), or "
+                                   "one model with a motion or a camera path.")
+    a.add_argument("frames", nargs="*", metavar="FRAMES",
+                   help="folder, glob pattern or mesh files; one file: a static model")
+    a.add_argument("--demo", action="store_true",
+                   help="animate the embedded demo scene (default: a 360-degree turntable)")
+    a.add_argument("-o", "--output", default=None, metavar="OUT",
+                   help="output folder (default: animation, or demo-animation)")
+    a.add_argument("--eye", type=_vector, metavar="X,Y,Z")
+    a.add_argument("--target", type=_vector, metavar="X,Y,Z")
+    a.add_argument("--up", type=_vector, metavar="X,Y,Z",
+                   help="world up, also the motions' axis (default 0,1,0, or 0,0,1 for the "
+                        "demo)")
+    a.add_argument("--fov", type=_fov, default=None, metavar="DEG",
+                   help="vertical field of view, degrees (default 35)")
+    a.add_argument("--size", type=_size, default=None, metavar="WxH",
+                   help="image size in pixels (default 1024x768)")
+    a.add_argument("--camera-json", metavar="FILE",
+                   help="camera(s): {eye, target, up, fov, size}, a list of them (one per "
+                        "frame, or keyframes with a 'frame' key), or {\"frames\": [...]}")
+    a.add_argument("--turntable", type=float, nargs="?", const=360.0, default=None,
+                   metavar="DEG", help="turn the model about the up axis by DEG in total "
+                                       "(default 360)")
+    a.add_argument("--orbit", type=float, nargs="?", const=360.0, default=None,
+                   metavar="DEG", help="circle the camera about the up axis by DEG in total "
+                                       "(default 360)")
+    a.add_argument("--twist", type=float, default=None, metavar="DEG",
+                   help="twist the model about the up axis by DEG top to bottom, eased")
+    a.add_argument("--bend", type=float, default=None, metavar="DEG",
+                   help="bend the model's up axis by DEG, eased")
+    a.add_argument("--frames", dest="n_frames", type=int, default=None, metavar="N",
+                   help="frames of a static model's animation (default 48)")
+    a.add_argument("--fps", type=float, default=24.0, metavar="FPS",
+                   help="frames per second: the time attribute, flip-book, video "
+                        "(default 24)")
+    a.add_argument("--video", metavar="OUT.mp4|OUT.gif",
+                   help="also write a video (needs pip install 'stylekit[video]')")
+    a.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
+                   help="directional light, pointing towards the light; repeatable")
+    a.add_argument("--no-weld", action="store_true",
+                   help="keep every file vertex (default: merge those identical in every "
+                        "frame)")
+    a.add_argument("--no-repair", action="store_true",
+                   help="fail on inconsistent winding instead of re-orienting faces")
+    a.add_argument("-q", "--quiet", action="store_true", help="no progress and no warnings")
+    a.add_argument("--style", metavar="NAME_OR_PATH",
+                   help="a .style file or a built-in style (see `stylekit styles`)")
+    a.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a style parameter, e.g. --set width=2px; repeatable")
     return p
 
 
@@ -221,6 +275,8 @@ def _run(args) -> int:
         return cmd_styles(args)
     if args.command == "batch":
         return cmd_batch(args)
+    if args.command == "animate":
+        return cmd_animate(args)
     return cmd_plugins(args)
 
 
@@ -416,6 +472,49 @@ def cmd_batch(args) -> int:
     print("\n".join(f"{name:<8} {n:>6}" for name, n in rows)
           + f"\n{'total':<8} {len(report.results):>6}   {report.seconds:.2f} s", file=sys.stderr)
     return int(ExitCode.PARTIAL_BATCH if report.failed else ExitCode.OK)
+
+
+def cmd_animate(args) -> int:
+    """``stylekit animate``: :func:`stylekit.animate` with the options' motions and
+    camera, a progress bar (terminal) or lines (log) on stderr unless ``-q``, then a
+    summary line."""
+    from .animation import Bend, Orbit, ProgressPrinter, Turntable, Twist, animate
+    if not args.frames and not args.demo:
+        raise UsageError("animate needs FRAMES (a folder, a glob or mesh files) or --demo")
+    if args.style is not None and not args.style.strip():
+        raise UsageError("--style needs a built-in style name or a .style file, got ''")
+    if args.set and not args.style:
+        raise UsageError("--set needs --style (the built-in default has no parameters)")
+    if args.camera_json and any(v is not None for v in (args.eye, args.target)):
+        raise UsageError("--camera-json gives the camera; do not combine it with --eye or "
+                         "--target")
+    motions = []
+    for value, kind in ((args.turntable, Turntable), (args.orbit, Orbit),
+                        (args.twist, Twist), (args.bend, Bend)):
+        if value is not None:
+            if value != value or abs(value) == float("inf"):
+                raise UsageError(f"--{kind.__name__.lower()} needs finite degrees")
+            motions.append(kind(value))
+    frames = args.frames
+    frames = None if args.demo and not frames else frames[0] if len(frames) == 1 else frames
+    result = animate(frames, args.output or ("demo-animation" if args.demo else "animation"),
+                     style=args.style, camera=args.camera_json, motion=motions or None,
+                     fps=args.fps, frames=args.n_frames, lights=args.light or None,
+                     overrides=_overrides(args.set), plugins=args.plugin,
+                     weld=not args.no_weld, repair=not args.no_repair, size=args.size,
+                     up=args.up, fov=args.fov, eye=args.eye, target=args.target,
+                     demo=args.demo, video=args.video,
+                     progress=None if args.quiet else ProgressPrinter(sys.stderr))
+    if not args.quiet:
+        for w in result.warnings:
+            print(f"stylekit: {w}", file=sys.stderr)
+        t = result.frame_seconds
+        later = sorted(t[1:])
+        median = f", later frames {later[len(later) // 2]:.2f} s (median)" if later else ""
+        video = f" and {result.video}" if result.video else ""
+        print(f"{len(t)} frames in {result.seconds:.2f} s (frame 1 {t[0]:.2f} s{median}): "
+              f"{result.index}{video}", file=sys.stderr)
+    return int(ExitCode.OK)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,577 @@
+"""``stylekit.animate``: render a mesh sequence or a moving model frame by frame.
+
+Each frame is one :func:`~stylekit.pipeline.render_frame` with the previous frame's result
+(temporal coherence), its scene sharing with the previous one everything that depends only
+on the topology (the edge table, vertex neighbourhoods, line masks; see
+:func:`carry_topology`), and its curves given motion attributes from the mesh and camera
+motion (:func:`motion_attributes`).  Outputs: ``OUT/frame_0000.svg`` ..., each written
+atomically as soon as it is rendered (never a partial file), ``OUT/index.html`` (the
+flip-book) at the end, and optionally a video.  Every frame is loaded and checked before
+the first file is written, so a bad frame writes nothing.
+
+Nothing here prints: progress goes through the ``progress`` callback (the CLI's is
+:class:`ProgressPrinter`).
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import hookimpl
+from ..camera import Camera
+from ..errors import BackendUnavailable, OutputError, UsageError
+from .motion import CameraPath, Motion, Turntable, load_camera_json
+
+#: Frames of a procedural animation when ``frames`` is not given (2 s at 24 fps).
+DEFAULT_FRAMES = 48
+#: Scene caches that depend only on the faces (and masks), never on vertex positions.
+TOPOLOGY_CACHES = ("edges", "line_mask")
+TOPOLOGY_PREFIXES = ("vertex_reach_",)
+#: Video formats and the imageio backend each needs.
+VIDEO_FORMATS = {".mp4": "imageio-ffmpeg", ".gif": "pillow"}
+
+
+@dataclass
+class AnimationResult:
+    """What :func:`animate` wrote and measured.
+
+    :param out: the output folder.  :param frames: the SVG files, in frame order.
+    :param index: the flip-book ``index.html``.  :param video: the video file, or None.
+    :param cameras: the camera of every frame.
+    :param frame_seconds: render wall time of every frame, s (frame 1 pays for building
+        what later frames reuse).
+    :param reused: names of the scene caches carried from frame to frame.
+    :param fps: frames per second.  :param warnings: one-line messages.
+    :param seconds: wall time of the whole call, s.
+    """
+
+    out: Path
+    frames: list
+    index: Path
+    video: Path | None
+    cameras: list
+    frame_seconds: list
+    reused: list
+    fps: float
+    warnings: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def files(self) -> list:
+        """Every file written: the frames, the index and the video."""
+        return self.frames + [self.index] + ([self.video] if self.video else [])
+
+
+# -- per-frame motion attributes ---------------------------------------------------------
+
+def _surface_points(positions: np.ndarray, faces: np.ndarray, face: np.ndarray,
+                    bary: np.ndarray) -> np.ndarray:
+    """(N, 3) world points at ``bary`` in ``face`` of a frame whose vertices are
+    ``positions``."""
+    return np.einsum("ij,ijk->ik", bary, positions[faces[face]])
+
+
+def _fill_along_curves(curves, values: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """Points without a value (``~ok``) take it interpolated by point index from the valid
+    points of their curve (0 on a curve with none)."""
+    out = np.where(ok.reshape((-1,) + (1,) * (values.ndim - 1)), values, 0.0)
+    if ok.all():
+        return out
+    offs = curves.offsets
+    cid = curves.curve_of_point()
+    for c in np.unique(cid[~ok]):  # only curves that miss values: few
+        lo, hi = offs[c], offs[c + 1]
+        idx = np.arange(lo, hi)
+        good = ok[lo:hi]
+        if not good.any():
+            continue
+        bad = idx[~good]
+        for k in range(values.shape[1] if values.ndim > 1 else 1):
+            col = out[lo:hi, k] if values.ndim > 1 else out[lo:hi]
+            filled = np.interp(bad, idx[good], col[good])
+            if values.ndim > 1:
+                out[bad, k] = filled
+            else:
+                out[bad] = filled
+    return out
+
+
+def motion_attributes(curves, faces: np.ndarray, before: tuple, after: tuple, span: float,
+                      time_s: float) -> dict:
+    """Per-point motion attributes of a frame's curves.
+
+    Each point's position in the neighbouring frames is its ``face`` + ``bary``
+    back-reference evaluated on those frames' vertices; the central difference over them
+    (one-sided at the first and last frame) is its velocity.
+
+    :param faces: (F, 3) global faces (one topology for every frame).
+    :param before: ``(positions (V, 3), Camera)`` of the earlier frame used.
+    :param after: ``(positions, Camera)`` of the later frame used.
+    :param span: frames between them (2 central, 1 at an end, 0 for a single frame:
+        zero velocity).
+    :param time_s: the frame's time, s.
+    :returns: ``velocity`` (N, 2) px per frame (screen, y down), ``speed`` (N,) px per
+        frame, ``world_velocity`` (N, 3) world units per frame, ``time`` (N,) s.
+    """
+    n = curves.n_points
+    out = {"time": np.full(n, float(time_s))}
+    if n == 0 or span == 0 or "face" not in curves.attrs or "bary" not in curves.attrs:
+        out.update(velocity=np.zeros((n, 2)), speed=np.zeros(n),
+                   world_velocity=np.zeros((n, 3)))
+        return out
+    face = curves.attrs["face"]
+    bary = curves.attrs["bary"]
+    ok = (face >= 0) & np.all(np.isfinite(bary), axis=1)
+    f = np.where(ok, face, 0)
+    b = np.where(ok[:, None], bary, 0.0)
+    (pos_a, cam_a), (pos_b, cam_b) = before, after
+    pa, pb = _surface_points(pos_a, faces, f, b), _surface_points(pos_b, faces, f, b)
+    sa, za = cam_a.project(pa)
+    sb, zb = cam_b.project(pb)
+    ok &= (za > 0) & (zb > 0)  # behind the eye a point has no screen position
+    with np.errstate(invalid="ignore", over="ignore"):
+        vel = (sb - sa) / span
+    ok &= np.all(np.isfinite(vel), axis=1)
+    world = _fill_along_curves(curves, (pb - pa) / span, ok)
+    vel = _fill_along_curves(curves, np.where(ok[:, None], vel, 0.0), ok)
+    out.update(velocity=vel, speed=np.linalg.norm(vel, axis=1), world_velocity=world)
+    return out
+
+
+class MotionHook:
+    """A hook wrapper around the last curve stage (trimming) that adds
+    :func:`motion_attributes` to the frame's curves, so that stylize (``speed``) and any
+    later stage see them.  :attr:`frame` is set by the render loop before each frame."""
+
+    def __init__(self):
+        self.frame = None  # (scene, kwargs for motion_attributes)
+
+    @hookimpl(wrapper=True)
+    def stylekit_run_trimming(self, ctx):
+        curves = yield
+        if self.frame is None or self.frame[0] is not ctx.scene:
+            return curves  # a render that is not this animation's frame
+        curves.attrs.update(motion_attributes(curves, ctx.scene.faces, **self.frame[1]))
+        return curves
+
+
+# -- topology reuse ----------------------------------------------------------------------
+
+def carry_topology(old, new) -> list:
+    """Give scene ``new`` the caches of ``old`` that depend only on the topology (same
+    faces and masks, other vertex positions), so they are not rebuilt.
+
+    :returns: names of the carried caches.  The ray-casting BVH is not among them:
+        embreex exposes no refit (a new vertex buffer means a new BVH).
+    """
+    if old is None or old.faces.shape != new.faces.shape or not (
+            old.faces is new.faces or np.array_equal(old.faces, new.faces)):
+        return []
+    old_key, new_key = old.geometry_key(), new.geometry_key()
+    names = []
+    for key, value in list(old._cache.items()):
+        if not (isinstance(key, tuple) and key[1] == old_key):
+            continue
+        name = key[0]
+        if name in TOPOLOGY_CACHES or name.startswith(TOPOLOGY_PREFIXES):
+            new._cache.setdefault((name, new_key), value)
+            names.append(name)
+    return sorted(names)
+
+
+# -- progress ------------------------------------------------------------------------------
+
+class ProgressPrinter:
+    """``progress`` callback for a terminal or a log: on a terminal (``stream.isatty()``)
+    one bar redrawn in place with the frame count, the rate and the ETA; elsewhere one
+    plain line per frame."""
+
+    def __init__(self, stream=None, width: int = 28):
+        self.stream = sys.stderr if stream is None else stream
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.width = width
+        self.start = time.perf_counter()
+
+    def __call__(self, done: int, total: int, seconds: float) -> None:
+        if done == 1:  # the rate counts rendering only, not the loading before frame 1
+            self.start = time.perf_counter() - seconds
+        elapsed = max(time.perf_counter() - self.start, 1e-9)
+        rate = done / elapsed
+        eta = (total - done) / rate if rate > 0 else 0.0
+        if self.tty:
+            fill = int(round(self.width * done / max(total, 1)))
+            bar = "#" * fill + "-" * (self.width - fill)
+            self.stream.write(f"\r[{bar}] {done}/{total} frames  {rate:.1f} frames/s  "
+                              f"ETA {_clock(eta)} ")
+            if done == total:
+                self.stream.write("\n")
+        else:
+            self.stream.write(f"frame {done}/{total} {seconds:.2f} s ({rate:.2f} frames/s, "
+                              f"ETA {_clock(eta)})\n")
+        self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    s = int(round(seconds))
+    return f"{s // 60}:{s % 60:02d}"
+
+
+# -- video -------------------------------------------------------------------------------
+
+class VideoWriter:
+    """Frames rasterised with CairoSVG (on white) into an MP4 (imageio-ffmpeg, H.264) or
+    a GIF (imageio's pillow plugin), written to a temporary file beside the target and
+    renamed into place by :meth:`close`; :meth:`abort` removes it."""
+
+    def __init__(self, path, fps: float, size: tuple):
+        self.path = Path(path)
+        ext = self.path.suffix.lower()
+        if ext not in VIDEO_FORMATS:
+            raise UsageError(f"{path}: unknown video format '{ext or self.path.name}' "
+                             f"(supported: {', '.join(VIDEO_FORMATS)})")
+        missing = []
+        for module in ("imageio", "cairosvg", "PIL") + (("imageio_ffmpeg",) if ext == ".mp4"
+                                                         else ()):
+            try:
+                __import__(module)
+            except Exception:  # noqa: BLE001 -- cairosvg raises OSError without libcairo
+                missing.append(module)
+        if missing:
+            raise BackendUnavailable(
+                f"{path}: writing a video needs {', '.join(missing)}: install the extra "
+                f"with pip install 'stylekit[video]'")
+        folder = self.path.parent
+        if not folder.is_dir():
+            raise OutputError(f"{path}: folder {folder} does not exist")
+        if self.path.is_dir():
+            raise OutputError(f"{path}: is a directory, not a file")
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name[:32]}.", suffix=ext,
+                                       dir=folder)
+            os.close(fd)
+        except OSError as exc:
+            raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
+        self.tmp, self.ext, self.fps, self.size = tmp, ext, float(fps), tuple(size)
+        self.frames, self.writer = [], None
+
+    def add(self, svg: str) -> None:
+        """Rasterise one frame's SVG at the video's size and append it."""
+        import io
+
+        import cairosvg
+        from PIL import Image
+        png = cairosvg.svg2png(bytestring=svg.encode("utf-8"), output_width=self.size[0],
+                               output_height=self.size[1])
+        img = Image.open(io.BytesIO(png)).convert("RGBA")
+        white = Image.new("RGBA", img.size, (255, 255, 255, 255))
+        rgb = np.asarray(Image.alpha_composite(white, img).convert("RGB"))
+        if self.ext == ".gif":
+            self.frames.append(rgb)
+            return
+        if self.writer is None:
+            import imageio.v2 as iio
+            # yuv420p needs even sizes: macro_block_size 2 pads by at most one pixel
+            self.writer = iio.get_writer(self.tmp, format="FFMPEG", fps=self.fps,
+                                         codec="libx264", macro_block_size=2,
+                                         ffmpeg_log_level="error")
+        self.writer.append_data(rgb)
+
+    def close(self) -> Path:
+        """Finish the file and rename it into place."""
+        try:
+            if self.ext == ".gif":
+                import imageio.v3 as iio3
+                iio3.imwrite(self.tmp, np.stack(self.frames), extension=".gif",
+                             duration=1000.0 / self.fps, loop=0)
+            elif self.writer is not None:
+                self.writer.close()
+                self.writer = None
+            os.chmod(self.tmp, 0o644)
+            os.replace(self.tmp, self.path)
+        except OSError as exc:
+            self.abort()
+            raise OutputError(f"{self.path}: cannot write: {exc.strerror or exc}") from exc
+        self.tmp = None
+        return self.path
+
+    def abort(self) -> None:
+        if self.writer is not None:
+            try:
+                self.writer.close()
+            except Exception:  # noqa: BLE001 -- the file is removed anyway
+                pass
+            self.writer = None
+        if self.tmp is not None:
+            try:
+                os.unlink(self.tmp)
+            except OSError:
+                pass
+            self.tmp = None
+
+
+# -- the animation -----------------------------------------------------------------------
+
+class _Bounds:
+    """What :func:`stylekit.api.default_camera` needs of a scene: a bounding sphere."""
+
+    def __init__(self, lo, hi):
+        self.lo, self.hi = lo, hi
+
+    def bounding_sphere(self):
+        return (self.lo + self.hi) / 2.0, float(np.linalg.norm(self.hi - self.lo) / 2.0)
+
+
+def _motions(motion) -> list:
+    if motion is None:
+        return []
+    items = [motion] if isinstance(motion, Motion) else list(motion)
+    for m in items:
+        if not isinstance(m, Motion):
+            raise TypeError(f"motion must be a stylekit.animation Motion (Turntable, Orbit, "
+                            f"Twist, Bend) or a list of them, got {type(m).__name__}")
+    return items
+
+
+def _frame_count(seq_frames: int, camera, motions: list, frames) -> int:
+    if frames is not None:
+        if isinstance(frames, bool) or int(frames) != frames or frames < 1:
+            raise UsageError(f"frames must be a whole number >= 1, got {frames!r}")
+        frames = int(frames)
+    if seq_frames > 1:
+        if frames is not None and frames != seq_frames:
+            raise UsageError(f"the sequence has {seq_frames} frames; a frame count "
+                             f"(--frames {frames}) applies to a static model only")
+        return seq_frames
+    if frames is not None:
+        return frames
+    if isinstance(camera, list):
+        return len(camera)
+    if isinstance(camera, CameraPath):
+        return camera.last_frame + 1
+    if motions:
+        return DEFAULT_FRAMES
+    raise UsageError("one static model and nothing moving: give a sequence of frames, a "
+                     "motion (turntable, orbit, twist, bend) or a camera path")
+
+
+def _union_bounds(positions_of, n: int, used: np.ndarray) -> _Bounds:
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for i in range(n):
+        v = positions_of(i)[used]
+        lo, hi = np.minimum(lo, v.min(axis=0)), np.maximum(hi, v.max(axis=0))
+    return _Bounds(lo, hi)
+
+
+def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, motion=None,
+            fps: float = 24.0, *, frames: int | None = None, lights=None,
+            overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
+            size=None, up=None, fov=None, eye=None, target=None, demo: bool = False,
+            video=None, progress=None, on_frame=None) -> AnimationResult:
+    """Render an animation to ``OUT/frame_0000.svg`` ... and a flip-book ``OUT/index.html``.
+
+    :param frames_or_model: the frames: a folder, a glob pattern or a list of mesh files
+        (ordered by the numbers in their names), a glTF/GLB file with morph targets or an
+        animation (sampled at ``fps``), or a list of in-memory frames (each a Mesh, a
+        trimesh.Trimesh or a list of Mesh); or one mesh file / Mesh for a static model
+        (then give ``motion``, a camera path, or per-frame cameras).  None with
+        ``demo``.
+    :param out_dir: output folder (created).
+    :param style: None, a built-in style name, a ``.style`` path or a Style (as
+        :func:`stylekit.render`).
+    :param camera: None (the default framing of all frames' bounds, with ``size``,
+        ``up``, ``fov``, ``eye``, ``target`` as in :func:`stylekit.render`), a
+        :class:`~stylekit.camera.Camera` (fixed), a list of Cameras (one per frame), a
+        :class:`~stylekit.animation.motion.CameraPath` (keyframes), or the path of a
+        camera JSON file (see :func:`~stylekit.animation.motion.parse_cameras`).
+    :param motion: a :class:`~stylekit.animation.motion.Motion` (``Turntable(360)``,
+        ``Orbit(90)``, ``Twist(60)``, ``Bend(45)``; degrees) or a list of them, applied in
+        order; axes default to the camera's up through the first frame's centre.
+    :param fps: frames per second (the ``time`` attribute, the flip-book, the video).
+    :param frames: number of frames of a static model's animation (default 48).
+    :param lights: directions towards the light (as :func:`stylekit.render`).
+    :param video: a ``.mp4`` or ``.gif`` path to write as well (needs the ``video``
+        extra: imageio, imageio-ffmpeg, CairoSVG).
+    :param progress: called as ``progress(done, total, seconds)`` after every frame.
+    :param on_frame: called as ``on_frame(index, scene, frame_result)`` after every frame
+        (the :class:`~stylekit.pipeline.FrameResult`: curves with their motion
+        attributes, every stage's output), for measurements across frames.
+    :returns: :class:`AnimationResult`.
+    :raises StylekitError: MeshError (a bad frame, a topology that differs: nothing is
+        written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
+    """
+    from ..api import _light, check_drawable, default_camera, plugin_warnings, resolve_style
+    from ..manager import load_manager
+    from ..pipeline import render_frame
+    from ..scene import Scene
+    from .flipbook import flipbook_html
+    from .sequence import MeshSequence, load_sequence
+
+    t_start = time.perf_counter()
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not (
+            math.isfinite(fps) and 0 < fps <= 1000):
+        raise UsageError(f"fps must be a number in (0, 1000], got {fps!r}")
+    fps = float(fps)
+    motions = _motions(motion)
+    warnings: list = []
+    # -- frames
+    if demo:
+        if frames_or_model is not None:
+            raise UsageError("demo animates the embedded demo scene; give no frames with it")
+        from ..demo import demo_lights, demo_meshes
+        meshes = demo_meshes()
+        seq = MeshSequence(meshes, [np.concatenate([m.vertices for m in meshes])], [""])
+        if lights is None:
+            lights = demo_lights()
+        if up is None and not isinstance(camera, (Camera, list, CameraPath, str,
+                                                  os.PathLike)):
+            up = (0.0, 0.0, 1.0)  # the demo is modelled z up
+        if not motions and camera is None:
+            motions = [Turntable(360.0)]
+    else:
+        if frames_or_model is None:
+            raise UsageError("nothing to animate: give frames or a model (or demo=True)")
+        seq = load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps)
+    warnings += seq.warnings
+    # -- cameras (before the frame count: a camera file may fix it)
+    defaults = {"up": up, "fov": fov, "size": size}
+    if isinstance(camera, (str, os.PathLike)):
+        camera = load_camera_json(camera, defaults)
+    elif camera is not None and not isinstance(camera, (Camera, CameraPath, list)):
+        raise TypeError(f"camera must be None, a Camera, a list of Cameras, a CameraPath or "
+                        f"a camera JSON path, got {type(camera).__name__}")
+    if camera is not None and any(v is not None for v in (eye, target)) or (
+            isinstance(camera, Camera) and any(v is not None for v in (size, up, fov))):
+        raise UsageError("eye, target, size, up and fov set up the default camera; with a "
+                         "camera given, set them on the camera")
+    n = _frame_count(seq.n_frames, camera, motions, frames)
+    if isinstance(camera, list):
+        if len(camera) != n:
+            raise UsageError(f"{len(camera)} cameras for {n} frames: give one per frame (or "
+                             f"keyframes with a 'frame' number each)")
+        if not all(isinstance(c, Camera) for c in camera):
+            raise TypeError("a camera list must hold stylekit.Camera objects")
+        if len({c.size for c in camera}) > 1:
+            raise UsageError(f"every frame's camera must have one image size (a flip-book and "
+                             f"a video need it), got {sorted({c.size for c in camera})}")
+    used = np.zeros(len(seq.positions[0]), bool)
+    offset = 0
+    for m in seq.meshes:
+        used[m.faces.ravel() + offset] = True
+        offset += len(m.vertices)
+    lo0, hi0 = seq.positions[0][used].min(axis=0), seq.positions[0][used].max(axis=0)
+    center0 = (lo0 + hi0) / 2.0
+    axis_up = np.asarray(up if up is not None else
+                         (camera.up if isinstance(camera, Camera) else
+                          camera[0].up if isinstance(camera, list) else
+                          camera.keys[0].camera.up if isinstance(camera, CameraPath) else
+                          (0.0, 1.0, 0.0)), float)
+    if not (axis_up.shape == (3,) and np.all(np.isfinite(axis_up)) and np.any(axis_up)):
+        raise UsageError(f"up must be three finite numbers, not all 0, got {up!r}")
+    motions = [m.bind(tuple(axis_up / np.linalg.norm(axis_up)), tuple(center0))
+               for m in motions]
+    model_motions = [m for m in motions if not m.moves_camera]
+    camera_motions = [m for m in motions if m.moves_camera]
+
+    def progress_t(i: int) -> float:
+        return i / (n - 1) if n > 1 else 0.0
+
+    def positions_of(i: int, turn: bool = True) -> np.ndarray:
+        v = seq.positions[i if seq.n_frames > 1 else 0]
+        for m in model_motions:
+            if turn or not isinstance(m, Turntable):
+                v = m.apply(v, progress_t(i), n)
+        return v
+
+    if camera is None:
+        # A turn about an axis through the box centre keeps the model inside the box's
+        # sphere, so only the non-rigid motion and the sequence widen the framing
+        deforms = seq.n_frames > 1 or any(not isinstance(m, Turntable) for m in model_motions)
+        box = _union_bounds(lambda i: positions_of(i, turn=False), n, used) if deforms \
+            else _Bounds(lo0, hi0)
+        camera = default_camera(box, up=up, fov=fov, size=size, eye=eye, target=target)
+
+    def camera_of(i: int) -> Camera:
+        cam = camera[i] if isinstance(camera, list) else \
+            camera.camera(i) if isinstance(camera, CameraPath) else camera
+        for m in camera_motions:
+            cam = m.camera(cam, progress_t(i), n)
+        return cam
+
+    cameras = [camera_of(i) for i in range(n)]
+    light_list = [_light(item) for item in (lights or ())]
+
+    def scene_of(i: int, pos: np.ndarray) -> Scene:
+        return Scene(seq.frame_meshes(pos), cameras[i], light_list, frame=i)
+
+    first_scene = scene_of(0, positions_of(0))
+    check_drawable(first_scene)
+    hook = MotionHook()
+    mgr = load_manager(plugins=tuple(plugins), extra_objects=(hook,))
+    warnings = plugin_warnings(mgr) + warnings
+    st = resolve_style(style, mgr.registry, overrides)
+    # -- outputs, checked before the work
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
+    names = [f"frame_{i:04d}.svg" for i in range(n)]
+    from ..io.output import OutputSet, write_atomic
+    with OutputSet() as probe:  # the folder takes files (the temporary file is removed)
+        probe.add(out / "index.html")
+    writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None
+    # -- the loop
+    written, seconds, reused = [], [], set()
+    window = {0: positions_of(0)}
+    prev_scene = prev_frame = None
+    try:
+        for i in range(n):
+            for j in (i - 1, i, i + 1):
+                if 0 <= j < n and j not in window:
+                    window[j] = positions_of(j)
+            for j in [k for k in window if k < i - 1]:
+                del window[j]
+            scene = first_scene if i == 0 else scene_of(i, window[i])
+            if i:
+                check_drawable(scene)
+            reused.update(carry_topology(prev_scene, scene))
+            a, b = max(i - 1, 0), min(i + 1, n - 1)
+            hook.frame = (scene, {"before": (window[a], cameras[a]),
+                                  "after": (window[b], cameras[b]),
+                                  "span": float(b - a), "time_s": i / fps})
+            t0 = time.perf_counter()
+            result = render_frame(scene, st, mgr, previous=prev_frame)
+            dt = time.perf_counter() - t0
+            hook.frame = None
+            path = out / names[i]
+            write_atomic(path, result.text)
+            written.append(path)
+            seconds.append(dt)
+            if writer is not None:
+                writer.add(result.text)
+            for w in result.warnings:
+                line = f"frame {i}: {w}"
+                if line not in warnings:
+                    warnings.append(line)
+            if on_frame is not None:
+                on_frame(i, scene, result)
+            if progress is not None:
+                progress(i + 1, n, dt)
+            prev_scene, prev_frame = scene, result
+        index = out / "index.html"
+        write_atomic(index, flipbook_html(names, fps, cameras[0].size))
+        video_path = writer.close() if writer is not None else None
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise
+    return AnimationResult(out, written, index, video_path, cameras, seconds, sorted(reused),
+                           fps, warnings, time.perf_counter() - t_start)
