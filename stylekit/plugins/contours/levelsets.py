@@ -106,9 +106,82 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
     at["t"] = t
     at["bary"] = (corners == a[:, None]) * (1 - t)[:, None] + (corners == b[:, None]) * t[:, None]
     ends = Curves(P, base.offsets.copy(), at, dict(base.curve_attrs))
-    if inner <= 0:
-        return ends
-    return _inner_points(ends, N, direction, value, inner, scene)
+    if inner > 0:
+        ends = _inner_points(ends, N, direction, value, inner, scene)
+    return Curves.concat([ends, _edge_islands(scene, N, direction, value, kind)])
+
+
+def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) -> Curves:
+    """Where Phong shading crosses ``value`` twice along one edge whose two vertices are
+    on the same side (the normalised blend of two differing normals can exceed both: a
+    highlight island straddling the edge), a curve in each face of the edge from one
+    crossing to the other, its ``inner`` points found by bisection from the edge towards
+    the face's third corner (which is on the vertices' side)."""
+    et = edges(scene)
+    man = np.flatnonzero(et.face_count == 2)
+    a, b = et.vertices[man, 0], et.vertices[man, 1]
+    fa, fb = N[a] @ direction - value, N[b] @ direction - value
+    same = (fa > 0) == (fb > 0)
+    man, a, b = man[same], a[same], b[same]
+    na, dn = N[a], N[b] - N[a]
+    al0, al1 = na @ direction, dn @ direction
+    beta, gam = np.einsum("ij,ij->i", na, dn), np.einsum("ij,ij->i", dn, dn)
+    qa, qb, qc = al1 ** 2 - value ** 2 * gam, 2 * (al0 * al1 - value ** 2 * beta), \
+        al0 ** 2 - value ** 2
+    disc = qb * qb - 4 * qa * qc
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r0 = (-qb - np.sqrt(disc)) / (2 * qa)
+        r1 = (-qb + np.sqrt(disc)) / (2 * qa)
+    lo, hi = np.minimum(r0, r1), np.maximum(r0, r1)
+    ok = (disc > 0) & (np.abs(qa) > 1e-14) & (lo > 0) & (hi < 1) & (hi - lo > 1e-9)
+    mid = (lo + hi) / 2
+    ok &= np.sign(al0 + al1 * mid) == np.sign(value)  # the right branch of the conic
+    if not ok.any():
+        return Curves.empty()
+    e, a, b, lo, hi = man[ok], a[ok], b[ok], lo[ok], hi[ok]
+    V, F = scene.vertices, scene.faces
+    parts = []
+    for own, other in ((et.face0[e], et.face1[e]), (et.face1[e], et.face0[e])):
+        corners = F[own]
+        ia = np.argmax(corners == a[:, None], axis=1)
+        ib = np.argmax(corners == b[:, None], axis=1)
+        ic = 3 - ia - ib
+        rows = np.arange(len(e))
+        ts = np.concatenate([lo[:, None], lo[:, None] + (hi - lo)[:, None] *
+                             (np.arange(1, inner + 1) / (inner + 1))[None, :], hi[:, None]],
+                            axis=1)  # (E, inner + 2) along the edge
+        B0 = np.zeros(ts.shape + (3,))
+        B0[rows[:, None], np.arange(ts.shape[1])[None, :], ia[:, None]] = 1 - ts
+        B0[rows[:, None], np.arange(ts.shape[1])[None, :], ib[:, None]] = ts
+        apex = np.zeros((len(e), 3))
+        apex[rows, ic] = 1.0
+        fn = N[corners]
+        A = fn @ direction
+        G = np.einsum("cik,cjk->cij", fn, fn)
+
+        def g(B):
+            return np.einsum("cj,ckj->ck", A, B) - value * np.sqrt(np.maximum(
+                np.einsum("ckj,cij,cki->ck", B, G, B), 0.0))
+        # bisection on u in [0, 1] along B0 -> apex for the inner points (g > 0 at u = 0)
+        u0, u1 = np.zeros(B0.shape[:2]), np.ones(B0.shape[:2])
+        for _ in range(40):
+            um = (u0 + u1) / 2
+            pos = g(B0 + um[..., None] * (apex[:, None] - B0)) > 0
+            u0, u1 = np.where(pos, um, u0), np.where(pos, u1, um)
+        u = (u0 + u1) / 2
+        u[:, 0] = u[:, -1] = 0.0  # the ends stay on the edge
+        B = B0 + u[..., None] * (apex[:, None] - B0)
+        P = np.einsum("ckj,cjd->ckd", B, V[corners])
+        n = ts.shape[1]
+        on_edge = np.zeros(B.shape[:2], bool)
+        on_edge[:, [0, -1]] = True
+        at = {"face": np.repeat(own, n), "face2": np.where(on_edge, other[:, None], -1).ravel(),
+              "edge": np.where(on_edge, e[:, None], -1).ravel(),
+              "t": np.where(on_edge, ts, 0.0).ravel(), "vertex": np.full(len(e) * n, -1),
+              "bary": B.reshape(-1, 3)}
+        parts.append(Curves(P.reshape(-1, 3), np.arange(len(e) + 1, dtype=np.int64) * n, at,
+                            kind_curve_attrs(kind, scene.face_mesh[own])))
+    return Curves.concat(parts)
 
 
 #: a level-set segment gets inner points where they leave its chord by more than this, px
