@@ -68,7 +68,8 @@ def regions_svg_stats(svg: Path) -> dict:
 
 
 def time_regions(path: Path, cam: list, size: str, light, style: Path, repeats: int) -> dict:
-    """Median seconds per stage in-process (the library, not the CLI's start-up)."""
+    """Median seconds per step of the regions stage, and of the whole render, in-process
+    (the library, not the CLI's start-up); the run with the median whole render."""
     import stylekit
     from stylekit.api import build_scene
     kv = dict(a.lstrip("-").split("=", 1) for a in cam)
@@ -134,9 +135,12 @@ def main():
                          f"{iou.get('shadow', float('nan')):.4f}",
                          " / ".join(f"{iou.get(f'lit-{k}', float('nan')):.3f}" for k in range(3)),
                          f"{rb['pixel_agreement']:.4f}", f"{rb['foreground_agreement']:.4f}"])
-        time_rows.append([model, t.get("faces_mesh", ""), t["segments"], t["edges"],
-                          t["regions"], f"{t['seconds_boundaries']:.3f}",
-                          f"{t['seconds_planar_map']:.3f}", f"{t['seconds_classification']:.3f}",
+        stage_sum = sum(t[k] for k in ("seconds_contours", "seconds_visibility",
+                                       "seconds_planar_map", "seconds_classification"))
+        time_rows.append([model, t["mesh_faces"], t["candidate_segments"], t["segments"],
+                          t["edges"], t["regions"], f"{t['seconds_contours']:.3f}",
+                          f"{t['seconds_visibility']:.3f}", f"{t['seconds_planar_map']:.3f}",
+                          f"{t['seconds_classification']:.3f}", f"{stage_sum:.3f}",
                           f"{t['total']:.3f}"])
         print(model, json.dumps({"iou": iou, "agree": rb["pixel_agreement"],
                                  "time": t["total"]}), file=sys.stderr)
@@ -146,8 +150,9 @@ def main():
     print(table(["model", "IoU lit", "IoU shaded", "IoU shadow", "IoU lit-0/1/2",
                  "pixel agreement", "foreground agreement"], acc_rows))
     print("\nTiming (median of %d, seconds):\n" % a.repeats)
-    print(table(["model", "faces", "segments", "noded edges", "regions", "boundaries + "
-                 "visibility", "planar map", "classification", "total render"], time_rows))
+    print(table(["model", "faces", "segments", "visible segments", "noded edges", "regions",
+                 "contours", "visibility", "planar map", "classification", "regions total",
+                 "whole render"], time_rows))
 
 
 if __name__ == "__main__":

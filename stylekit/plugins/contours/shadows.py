@@ -72,8 +72,10 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     # the parameter step where consecutive landings on one edge are more than ``spacing``
     # apart, so a stretched contour is not cut into pieces by ``join``
     for _ in range(REFINE_LEVELS):
-        gap = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1] & \
-            (np.linalg.norm(sq[1:] - sq[:-1], axis=1) > spacing)
+        # also where a ray stops landing (it escapes past the receiver's light silhouette):
+        # the contour then ends close to that silhouette, where the regions' map joins it
+        gap = (seg[1:] == seg[:-1]) & (((ok[1:] & ok[:-1]) & (np.linalg.norm(
+            sq[1:] - sq[:-1], axis=1) > spacing)) | (ok[1:] != ok[:-1]))
         i = np.flatnonzero(gap)
         if len(i) == 0:
             break

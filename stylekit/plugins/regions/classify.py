@@ -38,12 +38,20 @@ def lighting_of(ctx, normals: str, cast_shadows: bool) -> Lighting:
                     None if specular is None else float(specular))
 
 
-def visible_boundaries(ctx, lighting: Lighting, intersections: bool):
-    """The visible boundary pieces (Curves with ``screen`` px)."""
+def visible_boundaries(ctx, lighting: Lighting, intersections: bool, stats=None):
+    """The visible boundary pieces (Curves with ``screen`` px); ``stats`` (a dict)
+    gets the candidate segment count and the seconds of both steps."""
+    t0 = time.perf_counter()
     cand = boundary_curves(ctx, lighting.bands, lighting.light, lighting.smooth,
                            lighting.cast_shadows, lighting.specular, intersections)
+    t1 = time.perf_counter()
     algo = ctx.registry.get("visibility", "exact")
-    return algo.fn(ctx, cand, **algo.resolve({}, "regions visibility 'exact'"))
+    vis = algo.fn(ctx, cand, **algo.resolve({}, "regions visibility 'exact'"))
+    if stats is not None:
+        stats.update({"candidate_segments": int(cand.n_points - cand.n_curves),
+                      "seconds_contours": t1 - t0,
+                      "seconds_visibility": time.perf_counter() - t1})
+    return vis
 
 
 def poles(polys: np.ndarray, tolerance: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
@@ -123,12 +131,13 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
           intersections: bool, method: str) -> Regions:
     """The classified planar map (see the module docstring); ``method`` is ``raycast``
     or ``raster``."""
-    t0 = time.perf_counter()
     lighting = lighting_of(ctx, normals, cast_shadows)
-    vis = visible_boundaries(ctx, lighting, intersections)
+    timing = {}
+    vis = visible_boundaries(ctx, lighting, intersections, timing)
     t1 = time.perf_counter()
     segs, seg_curve = boundary_segments(vis)
     polys, stats = faces(segs, snap, close)
+    stats.update(timing)
     t2 = time.perf_counter()
     pole, _ = poles(polys)
     shaded = shade(ctx, pole, lighting)
@@ -146,9 +155,8 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     point, _ = poles(polys)
     at = shade(ctx, point, lighting)
     t3 = time.perf_counter()
-    stats.update({"regions": int(len(polys)), "boundary_curves": int(vis.n_curves),
-                  "seconds_boundaries": t1 - t0, "seconds_planar_map": t2 - t1,
-                  "seconds_classification": t3 - t2})
+    stats.update({"regions": int(len(polys)), "mesh_faces": int(len(ctx.scene.faces)),
+                  "seconds_planar_map": t2 - t1, "seconds_classification": t3 - t2})
     return Regions(polys, cls, mat, at["depth"], at["ndotl"], at["face"], point,
                    bounding_curves(polys, segs, seg_curve, max(4 * snap, 1e-3)),
                    boundaries=vis, bands=lighting.bands, stats=stats)
@@ -167,7 +175,7 @@ def raster(ctx, _curves, snap, close, sliver, normals, cast_shadows, intersectio
 _PARAMS = (
     Param("snap", "float", 1e-3, "px", 1e-6, 1.0,
           "snap-rounding grid of the planar map: curves closer than this merge"),
-    Param("close", "float", 5.0, "px", 0.0, 50.0,
+    Param("close", "float", 8.0, "px", 0.0, 50.0,
           "a curve end is joined to the curve ahead of it within this distance"),
     Param("sliver", "float", 0.25, "px", 0.0, 10.0,
           "regions thinner than this (inscribed radius) join their main neighbour"),
