@@ -33,11 +33,14 @@ def node(segments: np.ndarray, snap: float):
     """The noded, snap-rounded network of ``segments`` (M, 2, 2) px: one geometry."""
     if len(segments) == 0:
         return shapely.MultiLineString()
-    # one MultiLineString: GEOS nodes it in one unary overlay (an array of lines is
-    # unioned pairwise, 2.5x slower); plain shapely.node is not robust here (it fails to
-    # converge on near-coincident isophotes), snap rounding is
-    return shapely.union_all(shapely.multilinestrings(shapely.linestrings(segments)),
-                             grid_size=snap)
+    # Pieces are first merged into long lines where they meet end to end (line_merge):
+    # the overlay's cost grows with the number of separate lines far more than with their
+    # vertices (bunny00: 2.2 s for 18K two-point lines, 0.3 s merged).  (Simplifying them
+    # too, even by 0.005 px, lost closing vertices on the elephant: not done.)  Then one
+    # unary snap-rounding overlay nodes it; plain shapely.node is not robust here (it
+    # fails to converge on near-coincident isophotes), snap rounding is.
+    ml = shapely.line_merge(shapely.multilinestrings(shapely.linestrings(segments)))
+    return shapely.union_all(ml, grid_size=snap)
 
 
 def _edges(network) -> np.ndarray:
