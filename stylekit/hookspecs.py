@@ -168,11 +168,16 @@ def stylekit_run_regions(ctx, curves, choices):
     """Build the planar map of the visible curve arrangement and classify its regions
     (stage 7: lit bands, self-shaded, cast shadow, specular, background).
 
-    :param ctx: the frame context (lights through ``ctx.scene``).
-    :param curves: stage 6 output.
-    :param choices: at most one regions algorithm.
-    :returns: a regions object (polygons in px with a class each), or None when the style
-        draws no regions.
+    :param ctx: the frame context (lights through ``ctx.scene``; the style's regions block,
+        bands and specular threshold, through ``ctx.style.regions``).
+    :param curves: stage 6 output (the drawn lines; a regions algorithm builds the curves
+        that bound regions itself, as the built-in ones do).
+    :param choices: at most one regions algorithm (a style with a regions block and no
+        choice gets ``raycast``).
+    :returns: a :class:`stylekit.regions.Regions` (non-overlapping polygons in px, each
+        with a class -- ``lit``/``lit-N``/``shaded``/``shadow``/``specular``/``background``
+        --, a material, a depth in world units and the ids of its bounding curves), or
+        None when the style draws no regions.
     Call: once per frame; first result wins; wrappers allowed.
 
     .. versionadded:: 0.1

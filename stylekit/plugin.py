@@ -15,6 +15,7 @@ move between releases; the names here stay.
 - :class:`FrameContext`: what ``ctx`` holds (``scene``, ``style``, ``registry``, ``tol``,
   ``previous``, ``stages``, ``rng(identity)``, ``warn(message)``);
 - :class:`Scene`, :class:`Mesh`, :class:`Light`, :class:`Camera`: the scene model;
+- :class:`Regions`: what a regions algorithm returns (classified planar-map polygons);
 - the errors a plugin may raise for bad input: :class:`StyleError`, :class:`MeshError`.
 """
 from stylekit import hookimpl
@@ -27,11 +28,12 @@ from stylekit.geometry.surface import back_reference_errors
 from stylekit.geometry.topology import edges, face_normals, vertex_normals
 from stylekit.pipeline import FrameContext
 from stylekit.plugins.contours.edges import edge_curves
+from stylekit.regions import Regions
 from stylekit.registry import STAGES, Algorithm, Param
 from stylekit.scene import Light, Mesh, Scene
 
 __all__ = ["ATTRIBUTES", "Attribute", "KINDS", "STAGES", "Algorithm", "Camera", "Curves",
-           "FrameContext", "Light", "Mesh", "MeshError", "Param", "RayCaster", "Scene",
+           "FrameContext", "Light", "Mesh", "MeshError", "Param", "RayCaster", "Regions", "Scene",
            "StyleError", "StylekitError", "back_reference_errors", "caster", "edge_curves",
            "edges", "face_normals", "hookimpl", "interpolate", "kind_bit", "kind_curve_attrs",
            "vertex_normals"]
