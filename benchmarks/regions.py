@@ -7,7 +7,8 @@ of that camera, a world vector passed to both sides), and the bands are clipart-
 boundaries are smooth isophotes; ``--normals flat`` compares the flat variant with the
 face-normal reference instead).  Scores: per-class IoU (``lit`` = all bands merged, and
 each band), pixel agreement outside a 1 px band around reference class boundaries, and
-coverage / overlap of the drawn regions over the reference's object pixels.
+coverage (reference object pixels the regions cover, outside the 1 px band) and overlap
+(sum of region areas over their union, minus one) of the regions.
 
 Usage: python benchmarks/regions.py [--models a.off,b.off] [--size 1024x1024]
        [--normals smooth|flat] [--algorithm raycast|raster] [--out DIR]
@@ -25,6 +26,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import MODELS, ROOT, SHARED, UP, autocam, table  # noqa: E402
@@ -83,7 +85,11 @@ def time_regions(path: Path, cam: list, size: str, light, style: Path, repeats: 
         t0 = time.perf_counter()
         res = stylekit.api.render_scene(scene, str(style))
         total = time.perf_counter() - t0
-        st = res.frame.regions.stats
+        reg = res.frame.regions
+        st = dict(reg.stats)
+        fg = reg.polygons[reg.region_class != "background"]
+        union = shapely.union_all(fg).area if len(fg) else 0.0
+        st["overlap"] = (float(shapely.area(fg).sum()) - union) / max(union, 1e-300)
         runs.append((total, st))
     totals = [r[0] for r in runs]
     best = runs[int(np.argsort(totals)[len(totals) // 2])][1]
@@ -130,11 +136,17 @@ def main():
         rb, rm = scores["bands"]["regions"], scores["merged"]["regions"]
         iou = {k: v["iou"] for k, v in rb["per_class"].items()}
         lit = next(v["iou"] for k, v in rm["per_class"].items() if k.startswith("lit"))
+        conf = rb["confusion"]
+        cols = conf["cols"]
+        counts = np.asarray(conf["counts"])
+        obj = counts[1:].sum()  # reference rows after background
+        coverage = 1.0 - counts[1:, cols.index("background")].sum() / max(obj, 1)
         acc_rows.append([model, f"{lit:.4f}",
                          f"{iou.get('shaded', float('nan')):.4f}",
                          f"{iou.get('shadow', float('nan')):.4f}",
                          " / ".join(f"{iou.get(f'lit-{k}', float('nan')):.3f}" for k in range(3)),
-                         f"{rb['pixel_agreement']:.4f}", f"{rb['foreground_agreement']:.4f}"])
+                         f"{rb['pixel_agreement']:.4f}", f"{rb['foreground_agreement']:.4f}",
+                         f"{100 * coverage:.2f} %", f"{100 * t['overlap']:.4f} %"])
         stage_sum = sum(t[k] for k in ("seconds_contours", "seconds_visibility",
                                        "seconds_planar_map", "seconds_classification"))
         time_rows.append([model, t["mesh_faces"], t["candidate_segments"], t["segments"],
@@ -148,7 +160,7 @@ def main():
         json.dumps(results, indent=2, sort_keys=True, default=float))
     print(f"Region accuracy ({a.algorithm}, {a.normals} normals, {a.size}):\n")
     print(table(["model", "IoU lit", "IoU shaded", "IoU shadow", "IoU lit-0/1/2",
-                 "pixel agreement", "foreground agreement"], acc_rows))
+                 "pixel agreement", "foreground agreement", "coverage", "overlap"], acc_rows))
     print("\nTiming (median of %d, seconds):\n" % a.repeats)
     print(table(["model", "faces", "segments", "visible segments", "noded edges", "regions",
                  "contours", "visibility", "planar map", "classification", "regions total",
