@@ -30,7 +30,9 @@ ATTRIBUTES = {
     "mask": ((NUM, ""), "painted line mask, 0..1: 1 on faces of an OBJ group named mask..., "
                         "else the vertex colours' red channel (select mask < 0.5)"),
     "frame": ((NUM, ""), "frame number (0 for a still)"),
-    "time": ((NUM, ""), "time in seconds (frame / 24)"),
+    "time": ((NUM, ""), "time in seconds (frame / fps; fps 24 for a still)"),
+    "motion": ((NUM, "deg"), "direction of the point's screen velocity, deg (0 = right, "
+                             "90 = up; 0 for a still)"),
     "speed": ((NUM, "px"), "screen speed of the point, px per frame (0 for a still)"),
     "kind": (("kind", ""), "the curve's kinds; test with `kind in {silhouette, crease}`"),
 }

@@ -88,7 +88,22 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
                                      "shadow-boundary"))
     if cast_shadows:
         parts.append(_cast_shadow(ctx, light))
-    return finish_contours(ctx, [p for p in parts if p.n_curves])
+    return finish_contours(ctx, [_front(scene, p) for p in parts if p.n_curves])
+
+
+def _front(scene, curves: Curves) -> Curves:
+    """On a closed mesh, drop the curves that lie only on back faces: no ray from the eye
+    reaches them, so visibility need not look (about half of every isophote)."""
+    et = edges(scene)
+    if len(et.face_count) == 0 or np.any(et.face_count != 2) or "face" not in curves.attrs:
+        return curves
+    facing = scene.cached("regions_front_faces", lambda: scene.camera.facing(
+        scene.vertices[scene.faces[:, 0]], face_normals(scene)) > 0)
+    f, f2 = curves.attrs["face"], curves.attrs.get("face2", np.full(curves.n_points, -1))
+    front = facing[np.maximum(f, 0)] & (f >= 0) | facing[np.maximum(f2, 0)] & (f2 >= 0)
+    keep = np.zeros(curves.n_curves, bool)
+    np.logical_or.at(keep, curves.curve_of_point(), front | (f < 0))
+    return curves.select_curves(keep)
 
 
 def _cast_shadow(ctx, light: np.ndarray) -> Curves:

@@ -14,6 +14,7 @@ from stylekit.dsl.ast import names_in
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.geometry.polyline import perpendicular
+from stylekit.plugins.stylize.regionfill import region_layers
 from stylekit.registry import Algorithm, Param
 
 
@@ -27,8 +28,10 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
     cam = ctx.scene.camera
     drawing = Drawing(cam.width, cam.height, title=ctx.style.name)
     if ctx.style.regions is not None and regions is None:
-        ctx.warn(f"warning: style '{ctx.style.name}': its regions block is not drawn: no regions "
-                 f"algorithm is installed yet")
+        ctx.warn(f"warning: style '{ctx.style.name}': its regions block is not drawn: the "
+                 f"style's regions stage is empty")
+    # filled regions first: the line layers are drawn over them
+    drawing.layers, drawing.defs = region_layers(ctx, regions)
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
     screen = curves.attrs.get("screen", np.zeros((0, 2)))
@@ -132,8 +135,14 @@ def _point_attrs(ctx, curves):
         "curvature": curvature,
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
         "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
-        "frame": lambda: np.full(n, frame), "time": lambda: np.full(n, frame / 24.0),
+        # time: the animation's frame / fps (its per-point attribute); a still at 24 fps
+        "frame": lambda: np.full(n, frame),
+        "time": lambda: curves.attrs["time"] if "time" in curves.attrs else
+        np.full(n, frame / 24.0),
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
+        "motion": lambda: np.arctan2(-curves.attrs["velocity"][:, 1],
+                                     curves.attrs["velocity"][:, 0])
+        if "velocity" in curves.attrs else np.zeros(n),
         "mask": mask,
     }
 
@@ -184,12 +193,13 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     stroke run (the median along it); dashes and caps are drawn on variable-width and
     variable-opacity strokes too (outline pieces, half-disc or half-square end caps)."""
     from stylekit.dsl.evaluate import Env, evaluate
-    from stylekit.dsl.load import NORMAL_MESSAGE, RIBBON_MESSAGE
+    from stylekit.dsl.load import NORMAL_MESSAGE
 
     prog = layer.program
-    if prog.ribbons:
-        raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
     out = DrawingLayer(layer.name, {})
+    if prog.ribbons:  # below the layer's stroke, which runs along the ribbons' base
+        from stylekit.plugins.stylize.ribbons import ribbon_polygons
+        out.items.extend(ribbon_polygons(ctx, curves, layer))
     if curves.n_curves == 0 or not prog.stroke:
         return out
     cid = curves.curve_of_point()
