@@ -127,6 +127,21 @@ def bounding_curves(polys: np.ndarray, segments: np.ndarray, seg_curve: np.ndarr
     return [np.asarray(sorted(s), np.int64) for s in out]
 
 
+def _members(regions: np.ndarray, pole: np.ndarray, radius: np.ndarray):
+    """For merged ``regions``, which face (by its ``pole`` inside it) each face went to,
+    and per region its face with the largest inscribed ``radius``."""
+    tree = shapely.STRtree(regions)
+    fi, ri = tree.query(shapely.points(pole), predicate="within")
+    member = np.full(len(pole), -1)
+    member[fi] = ri
+    best = np.full(len(regions), -1)
+    order = np.lexsort((-radius[fi], ri))  # per region, the thickest face first
+    ri_s, fi_s = ri[order], fi[order]
+    first = np.r_[True, ri_s[1:] != ri_s[:-1]] if len(ri_s) else np.zeros(0, bool)
+    best[ri_s[first]] = fi_s[first]
+    return member, best
+
+
 def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shadows: bool,
           intersections: bool, method: str) -> Regions:
     """The classified planar map (see the module docstring); ``method`` is ``raycast``
@@ -139,7 +154,7 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     polys, stats = faces(segs, snap, close)
     stats.update(timing)
     t2 = time.perf_counter()
-    pole, _ = poles(polys)
+    pole, radius = poles(polys)
     shaded = shade(ctx, pole, lighting)
     cls = shaded["cls"]
     if method == "raster":
@@ -149,11 +164,25 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     names = np.asarray(ctx.scene.material_names + [""], dtype=object)
     mat = names[np.where(shaded["face"] >= 0,
                          ctx.scene.face_material[np.maximum(shaded["face"], 0)], -1)]
-    polys, cls, mat = merge_same(polys, cls, mat)
-    _, radius = poles(polys)
-    polys, cls, mat = absorb(polys, cls, mat, radius < sliver)
-    point, _ = poles(polys)
-    at = shade(ctx, point, lighting)
+    merged, cls, mat = merge_same(polys, cls, mat)
+    # a merged region is only as thin as its thickest face, or thicker: measure only the
+    # few whose faces are all thin
+    member, best = _members(merged, pole, radius)
+    thin = np.where(best >= 0, radius[np.maximum(best, 0)], 0.0) < sliver
+    if thin.any():
+        thin[thin] = poles(merged[thin])[1] < sliver
+    merged, cls, mat = absorb(merged, cls, mat, thin)
+    # each region's sample: the pole of its thickest face (inside it, far from its edges)
+    member, best = _members(merged, pole, radius)
+    point = pole[np.maximum(best, 0)]
+    at = {k: v[np.maximum(best, 0)] for k, v in shaded.items()}
+    lost = np.flatnonzero(best < 0)
+    if len(lost):  # only degenerate faces (a pole on the edge): the region's own pole
+        point[lost] = poles(merged[lost])[0]
+        again = shade(ctx, point[lost], lighting)
+        for k in at:
+            at[k][lost] = again[k]
+    polys = merged
     t3 = time.perf_counter()
     stats.update({"regions": int(len(polys)), "mesh_faces": int(len(ctx.scene.faces)),
                   "seconds_planar_map": t2 - t1, "seconds_classification": t3 - t2})
