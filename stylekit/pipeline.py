@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .constants import TOL, Tolerances
+from .scene import Light
+from .style import style_lights
 
 
 @dataclass
@@ -62,6 +64,8 @@ def render_frame(scene, style, manager, previous=None) -> FrameResult:
     :param manager: a :class:`stylekit.manager.Manager` (plugin manager + registry).
     :returns: :class:`FrameResult`; ``text`` is the SVG document.
     """
+    if not scene.lights and getattr(style, "lights", ()):
+        scene = scene.with_lights([Light(d) for d in style_lights(style, scene.camera)])
     ctx = FrameContext(scene, style, manager.registry, previous=previous)
     hook = manager.pm.hook
     out = ctx.stages

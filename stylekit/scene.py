@@ -30,6 +30,10 @@ class Mesh:
     :param source: the file it came from ("" for meshes made in code).
     :param face_mask: (F,) bool, faces whose curves a style may mask out, or None.
     :param vertex_mask: (V,) float 0..1 painted line mask per vertex, or None.
+    :param fallback_normals: (V, 3) float painted world directions per vertex, or None:
+        where the side of a curve's 2D normal is ambiguous, ``mrf`` orientation turns it
+        towards this direction projected to the canvas (ribbons paper section 5); a zero
+        row paints nothing.
     """
 
     name: str
@@ -40,6 +44,7 @@ class Mesh:
     source: str = ""
     face_mask: np.ndarray | None = None
     vertex_mask: np.ndarray | None = None
+    fallback_normals: np.ndarray | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "vertices", np.ascontiguousarray(self.vertices, dtype=np.float64))
@@ -73,6 +78,13 @@ class Scene:
     _locks: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _guard: object = field(default_factory=threading.Lock, init=False, repr=False,
                            compare=False)
+
+    def with_lights(self, lights: list) -> "Scene":
+        """The same scene with other lights, sharing this one's geometry caches (lights
+        change no cached mesh data)."""
+        out = Scene(self.meshes, self.camera, list(lights), self.frame)
+        out._cache, out._locks, out._guard = self._cache, self._locks, self._guard
+        return out
 
     # -- pickling ----------------------------------------------------------------------
     def __getstate__(self) -> dict:
@@ -126,6 +138,16 @@ class Scene:
             return (np.concatenate(fm) if fm else np.zeros(0),
                     np.concatenate(vm) if vm else np.zeros(0))
         return self.cached("line_mask", build)
+
+    @property
+    def fallback_normals(self) -> np.ndarray | None:
+        """(V, 3) painted fallback normals of the combined mesh (zero rows where a mesh
+        has none), or None when no mesh has any (see :class:`Mesh`)."""
+        if all(m.fallback_normals is None for m in self.meshes):
+            return None
+        return self.cached("fallback_normals", lambda: np.concatenate(
+            [np.zeros((len(m.vertices), 3)) if m.fallback_normals is None else
+             np.asarray(m.fallback_normals, float).reshape(-1, 3) for m in self.meshes]))
 
     def _combined(self):
         hit = self._cache.get("combined")

@@ -103,10 +103,56 @@ class Style:
     seed: int = 0
     params: dict = field(default_factory=dict)  # resolved .style params, name -> value
     regions: RegionStyle | None = None  # the style's regions block, if any
+    #: the style's lights, used when the scene has none (``--light`` wins): each
+    #: ``("camera", (x, y, z))`` in the camera's right/up/forward frame or ``("world",
+    #: (x, y, z))``, a direction towards the light
+    lights: tuple = ()
     source: str = ""  # the .style file, "" for in-memory styles
 
     def choices(self, stage: str) -> tuple:
         return tuple(self.pipeline.get(stage, ()))
+
+
+#: camera-relative light words -> (right, up, forward) components of the direction
+#: towards the light; a light that names neither front nor behind also comes from the
+#: viewer's side (forward -1), so the visible side is lit
+LIGHT_WORDS = {"upper": (0, 1, 0), "above": (0, 1, 0), "top": (0, 1, 0),
+               "lower": (0, -1, 0), "below": (0, -1, 0), "bottom": (0, -1, 0),
+               "left": (-1, 0, 0), "right": (1, 0, 0),
+               "front": (0, 0, -1), "behind": (0, 0, 1), "back": (0, 0, 1)}
+
+
+def light_words(words: str) -> tuple:
+    """(right, up, forward) unit direction towards a light named like ``upper-left``.
+
+    :raises ValueError: an unknown word (the message lists the known ones).
+    """
+    v = [0.0, 0.0, 0.0]
+    parts = words.split("-")
+    for w in parts:
+        if w not in LIGHT_WORDS:
+            raise ValueError(f"unknown light direction '{w}' (use {', '.join(LIGHT_WORDS)}, "
+                             f"joined by '-', e.g. upper-left)")
+        v = [a + b for a, b in zip(v, LIGHT_WORDS[w])]
+    if not {"front", "behind", "back"} & set(parts):
+        v[2] -= 1.0
+    n = sum(c * c for c in v) ** 0.5
+    if n == 0:
+        raise ValueError(f"light direction '{words}' cancels out")
+    return tuple(c / n for c in v)
+
+
+def style_lights(style: "Style", camera) -> list:
+    """The style's lights as world directions towards the light (unit (3,) tuples)."""
+    out = []
+    for frame, v in style.lights:
+        if frame == "camera":
+            d = v[0] * camera.right + v[1] * camera.true_up + v[2] * camera.forward
+        else:
+            d = v
+        n = sum(float(c) ** 2 for c in d) ** 0.5
+        out.append(tuple(float(c) / n for c in d))
+    return out
 
 
 def default_style() -> Style:

@@ -156,6 +156,13 @@ class RegionsDecl(Node):
 
 
 @dataclass(frozen=True, slots=True)
+class LightDecl(Node):
+    frame: str = ""  # "camera" (words such as upper-left) or "world" (a vector)
+    words: str = ""
+    vector: tuple = ()  # three expression nodes for a world light
+
+
+@dataclass(frozen=True, slots=True)
 class StyleFile(Node):
     name: Str = None
     description: Str = None
@@ -166,6 +173,7 @@ class StyleFile(Node):
     stages: tuple = ()
     layers: tuple = ()
     regions: RegionsDecl = None
+    lights: tuple = ()  # LightDecl nodes
 
 
 def names_in(node) -> set:

@@ -204,9 +204,9 @@ def resolve_include(name: str, base: Path) -> Path | None:
 
 def merge(files: list) -> dict:
     """Merge StyleFiles, base first: later files override params, stages, same-named layers,
-    regions, name, description and seed."""
+    regions, lights, name, description and seed."""
     out = {"name": None, "description": None, "seed": None, "params": {}, "stages": {},
-           "layers": {}, "regions": None}
+           "layers": {}, "regions": None, "lights": ()}
     for f, only_mixins in files:
         for p in f.params:
             out["params"][p.name] = p
@@ -224,4 +224,6 @@ def merge(files: list) -> dict:
         for k in ("name", "description", "seed", "regions"):
             if getattr(f, k) is not None:
                 out[k] = getattr(f, k)
+        if f.lights:  # a file's lights replace those it extends
+            out["lights"] = f.lights
     return out

@@ -9,7 +9,7 @@ from ..errors import StyleError
 from ..patterns import PATTERNS
 from ..registry import MULTI_STAGES, STAGES
 from ..style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke, check_style,
-                     default_style)
+                     default_style, light_words)
 from . import ast as A
 from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
                     LayerProgram, _hint, merge, resolve_include)
@@ -188,11 +188,12 @@ def _load(path, registry, overrides, sources) -> Style:
         first.also = tuple(errors[1:MAX_ERRORS])
         raise first
     layers = tuple(layers)
+    lights = tuple(_light(d, checker, env) for d in m["lights"])
     name = m["name"].value if m["name"] is not None else Path(str(path)).stem
     seed = int(m["seed"].value) if m["seed"] is not None else 0
     style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
                   seed, params={k: v[1] for k, v in params.items()}, source=str(path),
-                  regions=regions)
+                  regions=regions, lights=lights)
     return check_style(style, registry)  # fills the defaults of stages the file leaves out
 
 
@@ -374,6 +375,19 @@ REGION_SETTINGS = {"fit": ("px", 0.0, 100.0, "Bezier fitting tolerance"),
                    "elide": ("", 0.0, 1e8, "smallest region area drawn, px^2"),
                    "grow": ("px", -100.0, 100.0, "region offset (negative shrinks)"),
                    "sloppy": ("px", 0.0, 100.0, "misalignment of neighbouring regions")}
+
+
+def _light(d: A.LightDecl, checker, env) -> tuple:
+    """A light statement as ``(frame, (x, y, z))`` (see :class:`Style`)."""
+    if d.frame == "camera":
+        try:
+            return ("camera", light_words(d.words))
+        except ValueError as e:
+            raise StyleError(str(e), d.loc) from None
+    v = tuple(_plain_number(x, checker, env, "a world light") for x in d.vector)
+    if not any(v):
+        raise StyleError("a world light needs a non-zero direction", d.loc)
+    return ("world", v)
 
 
 def _plain_number(node, checker, env, what: str, unit: str = "") -> float:

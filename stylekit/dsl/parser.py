@@ -501,14 +501,23 @@ class _ToAst(Transformer):
     def seed_decl(self, n):
         return ("seed", A.Num(_loc(self.file, n), float(n.value), ""))
 
+    def light_from(self, words):
+        return A.LightDecl(_loc(self.file, words), "camera", words.value)
+
+    def light_world(self, x, y, z):
+        return A.LightDecl(self.L(x, y, z), "world", "", (x, y, z))
+
     def start(self, *items):
-        kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": []}
+        kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": [],
+              "lights": []}
         seen = {}
         for it in items:
             if isinstance(it, A.ParamDecl):
                 kw["params"].append(it)
             elif isinstance(it, A.LayerDecl):
                 kw["layers"].append(it)
+            elif isinstance(it, A.LightDecl):
+                kw["lights"].append(it)
             elif isinstance(it, A.RegionsDecl):
                 if "regions" in seen:
                     raise StyleSyntaxError("a style has one regions block", it.loc)
@@ -523,7 +532,7 @@ class _ToAst(Transformer):
                     if key in seen:
                         raise StyleSyntaxError(f"'{key}' is given twice", val.loc)
                     kw["name" if key == "style" else key] = seen[key] = val
-        for k in ("extends", "uses", "params", "stages", "layers"):
+        for k in ("extends", "uses", "params", "stages", "layers", "lights"):
             kw[k] = tuple(kw[k])
         return A.StyleFile(A.Loc(self.file, 1, 1, 1, 1), **kw)
 

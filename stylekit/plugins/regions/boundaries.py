@@ -111,12 +111,5 @@ def _cast_shadow(ctx, light: np.ndarray) -> Curves:
     scene = ctx.scene
     if scene.lights and np.allclose(scene_light(scene), light):
         return _generator(ctx, "cast_shadow")
-    lit = replace(ctx, scene=_with_light(scene, Light(tuple(light.tolist()))))
+    lit = replace(ctx, scene=scene.with_lights([Light(tuple(light.tolist()))]))
     return _generator(lit, "cast_shadow")
-
-
-def _with_light(scene, light):
-    """The same scene (sharing its caches: same geometry) with one light."""
-    out = replace(scene, lights=[light])
-    out._cache, out._locks, out._guard = scene._cache, scene._locks, scene._guard
-    return out
