@@ -67,15 +67,18 @@ class RegionFill:
         ``background``; ``lit`` also matches every ``lit-N`` band without a fill of its own.
     :param color: fill colour ``#rrggbbaa``, or "" for no fill.
     :param opacity: 0..1.  :param stroke: outline colour, or "".  :param width: outline px.
+        ``width`` and ``opacity`` may instead be expressions of the region's ``area``
+        (px^2) and ``radius`` (px), evaluated per region by
+        :func:`stylekit.dsl.load.fill_values`.
     :param pattern: ``(name, params)`` of a fill pattern (hatching, blur, gradient, ...),
         or None.
     """
 
     region_class: str
     color: str = ""
-    opacity: float = 1.0
+    opacity: object = 1.0
     stroke: str = ""
-    width: float = 1.0
+    width: object = 1.0
     pattern: tuple | None = None
 
 

@@ -390,6 +390,27 @@ def _light(d: A.LightDecl, checker, env) -> tuple:
     return ("world", v)
 
 
+#: what a fill's width and opacity may read per region: name -> (type, meaning)
+REGION_ATTRS = {"area": ((NUM, ""), "the region's area, px^2 (a plain number)"),
+                "radius": ((NUM, "px"), "the region's inscribed radius (its thickness / 2)")}
+REGION_NAMES = frozenset(REGION_ATTRS)
+
+
+def fill_values(fill, params: dict, area: np.ndarray, radius: np.ndarray) -> tuple:
+    """(R,) outline widths (px) and (R,) opacities of a fill for regions of the given
+    ``area`` (px^2) and inscribed ``radius`` (px): constants, or the fill's expressions
+    evaluated per region."""
+    n = len(area)
+    env = Env(attrs={"area": area, "radius": radius}, params=params)
+    out = []
+    for name, lo in (("width", 0.0), ("opacity", 0.0)):
+        v = getattr(fill, name)
+        v = evaluate(v, env) if isinstance(v, A.Node) else v
+        v = np.broadcast_to(np.asarray(v, float), (n,)).copy()
+        out.append(np.clip(v, lo, 1.0) if name == "opacity" else np.maximum(v, lo))
+    return tuple(out)
+
+
 def _plain_number(node, checker, env, what: str, unit: str = "") -> float:
     t = checker.type_of(node, allow_attrs=False)
     if t != (NUM, unit):
@@ -426,6 +447,8 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
                              node.loc)
         settings[name] = v
     fills = []
+    region_checker = Checker({**checker.params, **{k: (t, None) for k, (t, _) in
+                                                   REGION_ATTRS.items()}})
     for f in reg.fills:
         base, _, band = f.region_class.partition("-")
         if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit())):
@@ -443,10 +466,16 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
                 raise StyleError(f"a fill takes color (its outline), width (of the outline) "
                                  f"or opacity, not {prop.name}", prop.loc)
             want = PROPS[prop.name]
-            t = checker.type_of(prop.value, allow_attrs=False)
+            # width and opacity may depend on the region: its area (px^2) and radius (px)
+            per_region = prop.name != "color" and bool(REGION_NAMES & A.names_in(prop.value))
+            t = (region_checker if per_region else checker).type_of(prop.value,
+                                                                     allow_attrs=False)
             if t != want:
                 raise StyleError(f"{prop.name} takes {type_name(want)}, got {type_name(t)}",
                                  prop.value.loc)
+            if per_region:
+                kw[prop.name] = prop.value  # evaluated per region when drawn
+                continue
             v = evaluate(prop.value, env)
             if prop.name == "color":
                 kw["stroke"] = _hex_color(v)
