@@ -148,7 +148,13 @@ def _generate(ctx, choices) -> list:
 
 @hookimpl(trylast=True)
 def stylekit_run_contours(ctx, choices):
-    parts = _generate(ctx, choices)
+    return finish_contours(ctx, _generate(ctx, choices))
+
+
+def finish_contours(ctx, parts: list) -> Curves:
+    """Join generator outputs as stage 1 does: shared mesh edges kept once, then
+    ``screen`` (px), ``depth`` (world units) and the curve-graph ``node`` of each end.
+    Also used by stages that build their own curve set (the regions' boundaries)."""
     curves = merge_shared_edges(Curves.concat(parts))
     screen, depth = ctx.scene.camera.project(curves.points)
     curves.attrs["screen"] = screen
@@ -167,7 +173,15 @@ stylekit_run_visibility = _single("visibility")
 stylekit_run_cleanup = _single("cleanup")
 stylekit_run_chaining = _single("chaining")
 stylekit_run_orientation = _single("orientation")
-stylekit_run_trimming = _single("trimming")
+
+
+@hookimpl(trylast=True)
+def stylekit_run_trimming(ctx, curves, choices):
+    """Every chosen trimming algorithm, one after the other in the style's order: each
+    narrows the width limits the previous ones wrote (they compose)."""
+    for choice in choices:
+        curves = _call(ctx, "trimming", curves, choice)
+    return curves
 
 
 @hookimpl(trylast=True)

@@ -16,7 +16,7 @@ from .errors import PluginError, StyleError
 STAGES = ("contours", "visibility", "cleanup", "chaining", "orientation", "trimming",
           "regions", "stylize", "emit")
 #: Stages where a style may select several algorithms that all run (their outputs join).
-MULTI_STAGES = frozenset({"contours"})
+MULTI_STAGES = frozenset({"contours", "trimming"})
 PARAM_TYPES = ("float", "int", "bool", "str", "choice")
 
 

@@ -1,0 +1,145 @@
+"""Ribbons (stylize): one-sided, trimmed strips as valid polygons on the correct side."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import stylekit
+
+DATA = Path(__file__).parent / "data"
+TRIMS = "trimming: medial_axis, depth, tjunction"
+
+
+def _style(tmp_path, body: str, contours: str = "silhouette", name: str = "rib") -> Path:
+    p = tmp_path / f"{name}.style"
+    p.write_text(f'style "{name}"\npipeline {{\n  contours: {contours}\n  cleanup: pixar\n'
+                 f'  orientation: projected\n  {TRIMS}\n}}\nlayer r {{\n{body}\n}}\n')
+    return p
+
+
+def _polygons(drawing, kind):
+    import shapely
+    return [shapely.Polygon(it.points) for layer in drawing.layers for it in layer.items
+            if it.kind == kind]
+
+
+def _overlap(polys) -> float:
+    """Area covered by more than one polygon, as a fraction of their total area."""
+    import shapely
+    arr = np.array(polys, dtype=object)
+    total = float(shapely.area(arr).sum())
+    return (total - float(shapely.union_all(arr).area)) / total
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    import trimesh
+    return trimesh.creation.icosphere(subdivisions=4)
+
+
+@pytest.mark.parametrize("side", ["outside", "inside"])
+def test_sphere_ribbon_lies_on_its_side_of_the_disc(tmp_path, sphere, side):
+    import shapely
+    width = 6.0
+    res = stylekit.render(sphere, _style(tmp_path, f"  ribbon {side} width {width}px"),
+                          size=(400, 400))
+    polys = _polygons(res.frame.drawing, f"ribbon-{side}")
+    assert polys and all(p.is_valid for p in polys)
+    curves = res.frame.curves
+    assert curves.n_curves == 1  # one loop (opened at a point by chaining)
+    disc = shapely.Polygon(curves.attrs["screen"])  # the silhouette's projected disc
+    ribbon = shapely.union_all(polys)
+    if side == "outside":
+        assert ribbon.intersection(disc).area < 0.5
+        assert disc.buffer(width + 0.5).contains(ribbon)
+        ring = disc.buffer(width).area - disc.area
+    else:
+        assert ribbon.difference(disc).area < 0.5
+        assert ribbon.intersection(disc.buffer(-width - 0.5)).area < 0.5
+        ring = disc.area - disc.buffer(-width).area
+    assert ribbon.area == pytest.approx(ring, rel=0.05)
+    assert _overlap(polys) < 1e-3
+
+
+def test_ribbons_are_tagged_in_their_layer_and_deterministic(tmp_path):
+    style = _style(tmp_path, "  select kind in {silhouette}\n"
+                             "  ribbon both width 4px color #aa0000\n"
+                             "  stroke width 1px", contours="silhouette, crease")
+    a = stylekit.render(DATA / "cow.obj", style, size=(512, 512))
+    b = stylekit.render(DATA / "cow.obj", style, size=(512, 512))
+    assert a.svg == b.svg
+    layer = re.search(r'<g[^>]*id="layer-r"[^>]*>(.*?)</g>', a.svg, re.S).group(1)
+    kinds = re.findall(r'data-kind="([^"]+)"', layer)
+    assert {"ribbon-outside", "ribbon-inside", "silhouette"} <= set(kinds)
+    # the ribbons come first (below the stroke) and name their source curve's kind
+    assert kinds.index("silhouette") > kinds.index("ribbon-inside")
+    ribbons = re.findall(r"<path[^>]*ribbon-[^>]*>", layer)
+    assert ribbons and all('data-source-kind="silhouette"' in r for r in ribbons)
+
+
+@pytest.mark.parametrize("width", [6, 16])
+def test_trimmed_ribbons_are_valid_and_barely_overlap_on_a_real_model(tmp_path, width):
+    """The cow: every ribbon polygon valid; ribbons on one side overlap by at most 0.5 %
+    of their area, and far less than the same ribbons untrimmed (wide ones too, 16 px:
+    fold-overs at concave turns are trimmed away; benchmarks/ribbon_overlap.py measures
+    every model)."""
+    from stylekit.plugins.stylize.layers import layers
+    style = _style(tmp_path, f"  select kind in {{silhouette, intersection}}\n"
+                             f"  ribbon outside width {width}px\n"
+                             f"  ribbon inside width {width / 2}px",
+                   contours="silhouette, crease, border, intersection")
+    res = stylekit.render(DATA / "cow.obj", style, size=(1024, 1024))
+    curves = res.frame.stages["trimming"]
+    lifted = type(curves)(curves.points, curves.offsets, dict(curves.attrs),
+                          dict(curves.curve_attrs))
+    for name in ("ribbon_outside", "ribbon_inside"):
+        lifted.attrs[name] = np.full(curves.n_points, 1e4)
+    ctx = _ctx(res, style)
+    untrimmed = layers(ctx, lifted)
+    for side in ("outside", "inside"):
+        polys = _polygons(res.frame.drawing, f"ribbon-{side}")
+        assert len(polys) > 20 and all(p.is_valid for p in polys)
+        trimmed, raw = _overlap(polys), _overlap(_polygons(untrimmed, f"ribbon-{side}"))
+        assert trimmed < 0.005 and trimmed < raw / 5, (side, trimmed, raw)
+
+
+def _ctx(res, style):
+    from stylekit.api import build_scene, resolve_style
+    from stylekit.manager import load_manager
+    from stylekit.pipeline import FrameContext
+    manager = load_manager()
+    scene, _ = build_scene(DATA / "cow.obj", res.camera, None)
+    return FrameContext(scene, resolve_style(str(style), manager.registry), manager.registry)
+
+
+def test_colour_along_the_ribbon_gives_valid_pieces(tmp_path, sphere):
+    res = stylekit.render(sphere, _style(tmp_path, "  ribbon outside width 5px "
+                                                   "color mix(#ff0000, #0000ff, u) "
+                                                   "opacity 0.5"), size=(300, 300))
+    items = [it for layer in res.frame.drawing.layers for it in layer.items]
+    rgb = np.array(sorted({tuple(int(it.paint["fill"][k:k + 2], 16) for k in (1, 3, 5))
+                           for it in items}))
+    assert len(items) > 10 and len(rgb) > 5
+    # from red at the start of the loop to blue at its end
+    assert ((rgb[:, 0] > 230) & (rgb[:, 2] < 25)).any()
+    assert ((rgb[:, 2] > 230) & (rgb[:, 0] < 25)).any()
+    import shapely
+    assert all(shapely.Polygon(it.points).is_valid for it in items)
+    assert all(it.paint.get("fill-opacity") == 0.5 for it in items)
+
+
+def test_builtin_ribbon_styles_check_and_render(tmp_path):
+    from stylekit.dsl.load import check_renderable, load_style
+    from stylekit.manager import load_manager
+    reg = load_manager().registry
+    for name in ("outside-ribbon", "inside-outside"):
+        st = load_style(name, reg)
+        assert [c.name for c in st.choices("trimming")] == ["medial_axis", "depth",
+                                                            "tjunction"]
+        assert check_renderable(st, reg) == []
+    svg = stylekit.render(DATA / "elephant.off", "outside-ribbon", size=(300, 300),
+                          up=(1, 0, 0)).svg
+    assert 'data-kind="ribbon-outside"' in svg
