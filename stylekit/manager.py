@@ -49,6 +49,10 @@ BUILTIN_PLUGINS = (
     "stylekit.plugins.cleanup.pixar",
     "stylekit.plugins.chaining.chain",
     "stylekit.plugins.orientation.projected",
+    "stylekit.plugins.trimming.medial_axis",
+    "stylekit.plugins.trimming.depth",
+    "stylekit.plugins.trimming.tjunction",
+    "stylekit.plugins.regions.classify",
     "stylekit.plugins.stylize.layers",
     "stylekit.plugins.emit.svg",
 )
