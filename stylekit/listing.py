@@ -275,8 +275,10 @@ def hook_reference(registry=None) -> str:
         if stage is not None:
             call, returns = ALGORITHM_CALLS[stage]
             names = sorted(registry.stage(stage))
-            many = "the style may select several, all run and their curves are joined" \
-                if stage in MULTI_STAGES else "the style selects at most one"
+            many = ("the style may select several, all run and their curves are joined"
+                    if stage == "contours" else
+                    "the style may select several, applied one after the other in its order"
+                    if stage in MULTI_STAGES else "the style selects at most one")
             lines += [f"**Algorithms** for this stage are called `{call}` and return "
                       f"{returns}; {many}.  Built-in: "
                       + (", ".join(f"`{n}`" for n in names) if names else "none yet")

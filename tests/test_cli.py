@@ -96,7 +96,23 @@ def test_styles_marks_what_cannot_render_yet_and_why():
     lines = r.stdout.splitlines()
     after = {lines[i].split()[0]: lines[i + 1] for i in range(len(lines) - 1)
              if lines[i] and not lines[i].startswith(" ")}
-    assert "cannot render yet" in after["outside-ribbon"] and "trimming" in after["outside-ribbon"]
-    assert "renders its lines only" in after["clipart-toon"] and "regions" in after["clipart-toon"]
-    assert "ink" in blocks and "cannot render" not in after["ink"] and \
-        "lines only" not in after["ink"]
+    # every built-in style renders now (ribbons have trimming, regions a regions stage)
+    for name in ("outside-ribbon", "clipart-toon", "ink"):
+        assert name in blocks
+        assert "cannot render" not in after[name] and "lines only" not in after[name], \
+            after[name]
+    assert "cannot render" not in r.stdout and "lines only" not in r.stdout, r.stdout
+
+
+def test_styles_marking_says_why_a_style_cannot_render(manager):
+    # what `stylekit styles` prints under a style render would refuse: the checks it uses
+    from stylekit.dsl.load import check_renderable, load_style_text
+    from stylekit.errors import StyleError
+    st = load_style_text('style "r"\npipeline { orientation: projected }\n'
+                         'layer r { ribbon outside width 3px }\n', manager.registry)
+    try:
+        check_renderable(st, manager.registry)
+    except StyleError as e:
+        assert "ribbons need the trimming stage" in e.message
+    else:
+        raise AssertionError("a ribbon layer without trimming was accepted")

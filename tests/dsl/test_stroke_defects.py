@@ -87,9 +87,8 @@ def test_check_refuses_what_render_refuses(tmp_path):
     assert r.returncode == 4 and "outside its range 0.1px to 20px" in r.stderr, r.stderr
     r = run_cli("check", "--set", "width=3px", "--set", "visibility.tolerance=2px", ink)
     assert r.returncode == 0 and f"{ink}: ok" in r.stdout, r.stderr
-    r = run_cli("check", builtin_styles()["sketchy"])
-    assert r.returncode == 0 and "warning: style 'sketchy': its regions block is not drawn" \
-        in r.stderr
+    r = run_cli("check", builtin_styles()["sketchy"])  # regions are drawn now: no warning
+    assert r.returncode == 0 and "regions block is not drawn" not in r.stderr, r.stderr
 
 
 def test_check_renderable_needs_orientation_for_offset_and_normal(manager):
