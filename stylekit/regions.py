@@ -2,9 +2,9 @@
 
 A :class:`Regions` is what the vector-art paper (Eisemann et al., section 3.2) calls the
 planar map after classification: polygons in screen pixels (x right, y down) that do not
-overlap and whose union is the model's image-space footprint (plus, as ``background``,
-the holes the model encloses on screen), each with a shading class, a material, a depth,
-and the ids of the boundary curves that bound it.  Stylize draws them (fills, patterns,
+overlap and whose union is the model's image-space footprint inside the picture (the
+background, holes included, is left out), each with a shading class, a material, a
+depth, and the ids of the boundary curves that bound it.  Stylize draws them (fills, patterns,
 outlines); ``--dump`` writes them.
 """
 from __future__ import annotations
@@ -32,7 +32,7 @@ class Regions:
 
     :param polygons: (R,) shapely Polygons in px (holes allowed), non-overlapping.
     :param region_class: (R,) class names: ``lit``, ``lit-N``, ``shaded``, ``shadow``,
-        ``specular`` or ``background``.
+        or ``specular`` (``background`` only in a third-party algorithm's output).
     :param material: (R,) material name of the surface each region shows.
     :param depth: (R,) camera depth of the region's sample point, world units (inf on
         background).

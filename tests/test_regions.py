@@ -468,8 +468,12 @@ def regions_style(body: str) -> str:
 
 
 @pytest.mark.parametrize("body,message,col", [
-    ("bands 2", "a band threshold is an N.L value in (-1, 1), got 2", 9),
+    ("bands 2", "a band threshold is an N.L value in (0, 1) (N.L <= 0 is shaded), got 2", 9),
     ("specular 1.5", "specular is an N.H threshold in (0, 1), got 1.5", 12),
+    ("bands 0.5, 0.5", "band threshold 0.5 is given twice", 14),
+    ("bands 0.5  bands 0.7", "a regions block gives 'bands' once", 20),
+    ("fill lit-01 #f00", "unknown region class 'lit-01'", 8),
+    ("fill lit #f00 opacity 2", "opacity is 0..1 (or 0%..100%), got 2", 25),
     ("fill lit-x #eee", "unknown region class 'lit-x'", 8),
     ("fill shadow pattern hach(angle = 30deg)", "unknown fill pattern 'hach'", 23),
     ("fill shadow pattern skeletal()", "pattern 'skeletal' needs path", 23),

@@ -429,8 +429,11 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
             raise StyleError(f"bands are plain numbers (N.L thresholds), got {type_name(t)}",
                              b.loc)
         v = float(evaluate(b, env))
-        if not -1.0 < v < 1.0:
-            raise StyleError(f"a band threshold is an N.L value in (-1, 1), got {v:g}", b.loc)
+        if not 0.0 < v < 1.0:
+            raise StyleError(f"a band threshold is an N.L value in (0, 1) (N.L <= 0 is "
+                             f"shaded), got {v:g}", b.loc)
+        if v in bands:
+            raise StyleError(f"band threshold {v:g} is given twice", b.loc)
         bands.append(v)
     specular = None
     if reg.specular is not None:
@@ -451,7 +454,8 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
                                                    REGION_ATTRS.items()}})
     for f in reg.fills:
         base, _, band = f.region_class.partition("-")
-        if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit())):
+        if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit()
+                                                     or str(int(band)) != band)):
             raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
                              _hint(base, REGION_CLASSES))
         color = ""
@@ -482,7 +486,10 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
             elif prop.name == "width":
                 kw["width"] = float(v)
             else:
-                kw["opacity"] = float(np.clip(v, 0.0, 1.0))
+                if not 0.0 <= float(v) <= 1.0:
+                    raise StyleError(f"opacity is 0..1 (or 0%..100%), got {float(v):g}",
+                                     prop.value.loc)
+                kw["opacity"] = float(v)
         pattern = None
         if f.pattern is not None:
             pattern = _pattern(f.pattern, checker, env)

@@ -475,6 +475,15 @@ class _ToAst(Transformer):
         return ("setting", (name.value, value))
 
     def regions_block(self, *stmts):
+        for key in ("bands", "specular", "setting"):
+            given = [s for s in stmts if isinstance(s, tuple) and s[0] == key]
+            names = [g[1][0] for g in given] if key == "setting" else [key] * len(given)
+            for name in set(names):
+                if names.count(name) > 1:
+                    again = [g for g, n in zip(given, names) if n == name][1]
+                    node = again[1][1] if key == "setting" else (
+                        again[1][0] if key == "bands" else again[1])
+                    raise StyleSyntaxError(f"a regions block gives '{name}' once", node.loc)
         bands = tuple(v for s in stmts if isinstance(s, tuple) and s[0] == "bands"
                       for v in s[1])
         fills = tuple(s for s in stmts if isinstance(s, A.FillDecl))

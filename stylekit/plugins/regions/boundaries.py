@@ -3,8 +3,9 @@
 A shading class can change only across one of these, so the planar map of their visible
 parts has one class per face:
 
-* the visual contour and open borders (the footprint and the folds inside it) and the
-  curves where surfaces cross (another surface shows on the other side);
+* the visual contour and open borders (the footprint and the folds inside it), the
+  curves where surfaces cross (another surface shows on the other side) and the edges
+  where the material changes;
 * with smooth normals, the isophotes n.l = t at every band threshold t and n.l = 0 (the
   smooth terminator), n.h = k for a specular class; with flat normals, the mesh edges
   between faces on different sides of each threshold;
@@ -67,7 +68,8 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
     """Every candidate boundary curve (world points, stage-1 attributes, ``screen`` px
     and ``depth`` world units), before visibility."""
     scene = ctx.scene
-    parts = [_generator(ctx, "silhouette"), _generator(ctx, "border")]
+    parts = [_generator(ctx, "silhouette"), _generator(ctx, "border"),
+             _generator(ctx, "material")]
     if intersections:
         parts.append(_generator(ctx, "intersection"))
     levels = sorted({0.0, *[float(b) for b in bands]})

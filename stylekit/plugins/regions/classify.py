@@ -46,7 +46,10 @@ def visible_boundaries(ctx, lighting: Lighting, intersections: bool, stats=None)
                            lighting.cast_shadows, lighting.specular, intersections)
     t1 = time.perf_counter()
     algo = ctx.registry.get("visibility", "exact")
-    vis = algo.fn(ctx, cand, **algo.resolve({}, "regions visibility 'exact'"))
+    # no depth-step test: a silhouette that is not a depth step for a line drawing (a box
+    # standing on a slab: the box's face meets the slab at the same depth) still separates
+    # two surfaces, which may be shaded differently
+    vis = algo.fn(ctx, cand, **algo.resolve({"gap": 0.0}, "regions visibility 'exact'"))
     if stats is not None:
         stats.update({"candidate_segments": int(cand.n_points - cand.n_curves),
                       "seconds_contours": t1 - t0,
@@ -123,7 +126,8 @@ def bounding_curves(polys: np.ndarray, segments: np.ndarray, seg_curve: np.ndarr
     qi, si = tree.query_nearest(shapely.points(mid), max_distance=tol, all_matches=False)
     out = [set() for _ in range(len(polys))]
     for r, c in zip(w[qi].tolist(), seg_curve[si].tolist()):
-        out[r].add(c)
+        if c >= 0:  # -1: the image frame
+            out[r].add(c)
     return [np.asarray(sorted(s), np.int64) for s in out]
 
 
@@ -151,10 +155,18 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     vis = visible_boundaries(ctx, lighting, intersections, timing)
     t1 = time.perf_counter()
     segs, seg_curve = boundary_segments(vis)
+    # the image frame closes the regions of a model larger than the picture (boundary
+    # curves run on past it and stop open); faces outside the frame are left out
+    W, H = ctx.scene.camera.width, ctx.scene.camera.height
+    corners = np.array([[0.0, 0.0], [W, 0.0], [W, H], [0.0, H], [0.0, 0.0]])
+    segs = np.concatenate([segs, np.stack([corners[:-1], corners[1:]], axis=1)])
+    seg_curve = np.r_[seg_curve, np.full(4, -1)]
     polys, stats = faces(segs, snap, close)
+    pole, radius = poles(polys)
+    inside = (pole[:, 0] > 0) & (pole[:, 0] < W) & (pole[:, 1] > 0) & (pole[:, 1] < H)
+    polys, pole, radius = polys[inside], pole[inside], radius[inside]
     stats.update(timing)
     t2 = time.perf_counter()
-    pole, radius = poles(polys)
     shaded = shade(ctx, pole, lighting)
     cls = shaded["cls"]
     if method == "raster":
@@ -172,6 +184,8 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     if thin.any():
         thin[thin] = poles(merged[thin])[1] < sliver
     merged, cls, mat = absorb(merged, cls, mat, thin)
+    fg = cls != "background"  # the map's faces off the model (and in its holes) go
+    merged, cls, mat = merged[fg], cls[fg], mat[fg]
     # each region's sample: the pole of its thickest face (inside it, far from its edges)
     member, best = _members(merged, pole, radius)
     point = pole[np.maximum(best, 0)]
