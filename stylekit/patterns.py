@@ -2,7 +2,9 @@
 
 Each pattern declares its parameters like an algorithm does (type, default, unit,
 range), so a style's arguments are checked where it is loaded; the stylize stage
-(:mod:`stylekit.plugins.stylize.regionfill`) draws them.
+(:mod:`stylekit.plugins.stylize.regionfill`) draws them.  For the stroke patterns
+(hatch, sketchy, skeletal) the fill's ``color`` is the strokes' colour; the fill colour
+(``fill shadow #d8c4a0 pattern ...``) still paints the region under them.
 """
 from __future__ import annotations
 
@@ -26,7 +28,11 @@ PATTERNS = {
        "and softened with a blur"),
     "blur": ((
         Param("radius", "float", 4.0, "px", 0.0, 100.0, "Gaussian blur standard deviation"),
-    ), "the region's fill blurred (SVG feGaussianBlur): soft shading"),
+        Param("feather", "int", 0, "count", 0, 32, "0: an SVG filter; N > 0: N nested "
+              "translucent offsets of the region instead, which every SVG renderer draws "
+              "alike (CairoSVG ignores blur filters)"),
+    ), "the region's fill blurred (SVG feGaussianBlur, or feathered outlines): soft "
+       "shading"),
     "turbulence": ((
         Param("scale", "float", 2.0, "px", 0.0, 50.0, "how far the outline is displaced"),
         Param("frequency", "float", 0.05, "", 0.001, 2.0, "noise frequency, per px"),

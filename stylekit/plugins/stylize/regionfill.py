@@ -11,7 +11,18 @@ Outlines are fitted with cubic Beziers when the block says ``fit TOL`` (px): eac
 boundary arc between two junctions is fitted once and shared by both regions along it,
 so neighbours stay aligned unless ``sloppy`` moves them apart.  ``elide A`` merges
 regions smaller than A px^2 into their main neighbour; ``grow D`` offsets every region
-by D px (negative shrinks).  Patterns: :mod:`stylekit.patterns`.
+by D px (negative shrinks).  Patterns: :mod:`stylekit.patterns`; for the stroke
+patterns (hatch, sketchy, skeletal) the fill's ``color`` paints the strokes, not an
+outline of the region.
+
+Under each opaque layer's regions lies one ``region-underlay`` shape of the same colour
+reaching a little way (1.5 px, plus three blur radii, plus the fit tolerance) under the
+regions drawn above it, so antialiased edges between neighbours blend the two colours
+instead of letting the paper through (hairline cracks in CairoSVG), and blurred edges
+fade into the neighbour rather than into white.  ``sloppy`` drops it: its gaps are the
+look.  A blur is an SVG filter whose region is the whole canvas (never cut off by a
+box), or with ``feather = N`` N nested translucent offsets that every renderer draws
+alike.
 """
 from __future__ import annotations
 
@@ -52,6 +63,28 @@ def _lighter(hex_color: str, amount: float) -> str:
     return "#" + "".join(f"{int(round(v)):02x}" for v in rgb)
 
 
+def _paint_color(color: str) -> tuple:
+    """(``#rrggbb``, opacity) of a ``#rrggbb[aa]`` colour: SVG 1.1 renderers (CairoSVG)
+    do not read 8-digit colours."""
+    if len(color) == 9:
+        return color[:7], round(int(color[7:], 16) / 255.0, 4)
+    return color, 1.0
+
+
+def _per_region(ctx, fill, polys) -> tuple:
+    """(R,) outline widths (px) and opacities of ``fill`` for every region: constants, or
+    its expressions of the region's ``area`` and ``radius``."""
+    from stylekit.dsl.ast import Node
+    from stylekit.dsl.load import fill_values
+    n = len(polys)
+    if not any(isinstance(v, Node) for v in (fill.width, fill.opacity)):
+        return np.full(n, float(fill.width)), np.full(n, float(fill.opacity))
+    area = shapely.area(polys)
+    mic = shapely.maximum_inscribed_circle(polys, 0.1)
+    radius = shapely.length(mic)
+    return fill_values(fill, ctx.style.params, area, radius)
+
+
 def region_layers(ctx, regions) -> tuple[list, list]:
     """(DrawingLayers, defs Elements) for the regions (screen px)."""
     spec = ctx.style.regions
@@ -66,55 +99,169 @@ def region_layers(ctx, regions) -> tuple[list, list]:
     grow = settings.get("grow", 0.0)
     if grow:
         polys = shapely.buffer(polys, grow, join_style="mitre", mitre_limit=2.0)
-    d = ring_paths(ctx, polys, settings.get("fit", 0.0), settings.get("sloppy", 0.0))
+        keep = ~shapely.is_empty(polys)
+        polys, cls, mat = polys[keep], cls[keep], mat[keep]
+    fit, sloppy = settings.get("fit", 0.0), settings.get("sloppy", 0.0)
+    d = ring_paths(ctx, polys, fit, sloppy)
+    cam = ctx.scene.camera
     layers, defs = [], []
     # fill statements in order; each draws the regions whose class it paints
     plan = {}
     for i in sorted(range(len(cls)), key=lambda j: class_rank(cls[j])):
         for f in fill_for(cls[i], spec.fills):
             plan.setdefault(spec.fills.index(f), []).append(int(i))
-    for fi, fill in enumerate(spec.fills):
-        members = plan.get(fi, [])
-        if not members:
-            continue
+    order = [fi for fi in range(len(spec.fills)) if plan.get(fi)]
+    # a layer that paints an opaque fill hides what lies under its regions
+    values = {fi: _per_region(ctx, spec.fills[fi], polys) for fi in order}
+    opaque = {fi: bool(spec.fills[fi].color) and values[fi][1].min(initial=1.0) >= 1
+              and _paint_color(spec.fills[fi].color)[1] >= 1 for fi in order}
+    blurs = {fi: _blur_of(spec.fills[fi]) for fi in order}
+    feathers = {fi: _feather_of(spec.fills[fi]) for fi in order}
+    # underlays stay `fit` px inside the model's outline, where the fitted regions over
+    # them always reach, so they can stay polylines (fitting them would cost more than
+    # all the regions) without peeking out past the curves
+    inset = shapely.buffer(shapely.union_all(polys), -fit, quad_segs=2) \
+        if fit > 0 and not sloppy and any(opaque.values()) else None
+    for pos, fi in enumerate(order):
+        fill, members = spec.fills[fi], plan[fi]
         name = f"regions-{fill.region_class}" + (f"-{fi}" if any(
             g.region_class == fill.region_class for g in spec.fills[:fi]) else "")
         paint = {}
         layer = DrawingLayer(name, paint)
         pattern = fill.pattern[0] if fill.pattern else None
         pp = fill.pattern[1] if fill.pattern else {}
-        if pattern in ("blur", "turbulence"):
+        blur = blurs[fi]
+        feather = feathers[fi]
+        # a feathered blur is drawn as nested translucent outlines below, not filtered
+        if (blur > 0 and not feather) or pattern == "turbulence":
             fid = f"filter-{name}"
-            defs.append(_filter(fid, pattern, pp, ctx.style.seed))
+            kind = "turbulence" if pattern == "turbulence" else "blur"
+            defs.append(_filter(fid, kind, pp if kind == "turbulence" else {"radius": blur},
+                                ctx.style.seed, cam.width, cam.height))
             paint["filter"] = f"url(#{fid})"
+        # patterns drawn with strokes take the fill's `color` for their strokes, so the
+        # region itself is not outlined
+        stroked = pattern not in ("hatch", "sketchy", "skeletal")
+        color, alpha = _paint_color(fill.color) if fill.color else ("none", 1.0)
+        if opaque.get(fi) and not sloppy:
+            above = [i for f2 in order[pos + 1:] if opaque[f2] for i in plan[f2]]
+            # wide enough to reach past every blurred edge that fades over it
+            reach = 1.5 + 3.0 * max(blurs[f2] for f2 in order[pos:]) + fit
+            soft = max(((blurs[f2], feathers[f2]) for f2 in order[pos:] if feathers[f2]),
+                       default=None)
+            layer.items.extend(_underlay_items(ctx, polys, members, above, reach, inset, soft,
+                                               color))
         for i in members:
-            shape_paint = {"fill": fill.color or "none", "fill-rule": "evenodd",
-                           "stroke": fill.stroke or "none"}
-            if fill.stroke:
-                shape_paint["stroke-width"] = fill.width
+            shape_paint = {"fill": color, "fill-rule": "evenodd", "stroke": "none"}
+            width, opacity = float(values[fi][0][i]), float(values[fi][1][i])
+            if fill.stroke and stroked:
+                shape_paint["stroke"] = fill.stroke
+                shape_paint["stroke-width"] = round(width, 4)
                 shape_paint["stroke-linejoin"] = "round"
-            if fill.opacity < 1:
-                shape_paint["opacity"] = round(fill.opacity, 4)
+            if alpha < 1:
+                shape_paint["fill-opacity"] = alpha
+            if opacity < 1:
+                shape_paint["opacity"] = round(opacity, 4)
             if pattern in ("gradient", "radial") and fill.color:
                 gid = f"grad-{name}-{i}"
-                defs.append(_gradient(gid, pattern, pp, fill.color, polys[i]))
+                defs.append(_gradient(gid, pattern, pp, color, polys[i]))
                 shape_paint["fill"] = f"url(#{gid})"
             data = {"region-class": str(cls[i]), "material": str(mat[i])}
+            if feather:
+                # the region keeps its tagged outline; the feather levels carry the paint
+                layer.items.append(Shape(d[i], "region", {"fill": "none", "stroke": "none"},
+                                         data))
+                layer.items.extend(_feather(ctx, polys[i], blur, feather, shape_paint))
+                continue
             layer.items.append(Shape(d[i], "region", shape_paint, data))
             if pattern in ("hatch", "sketchy"):
                 layer.items.extend(_hatch(ctx, polys[i], pattern, pp, fill, i))
             elif pattern == "skeletal":
                 layer.items.extend(skeletal_strokes(polys[i], pp, fill.stroke or "#000000"))
-        if pattern == "sketchy" and pp["blur"] > 0:
-            fid = f"filter-{name}"
-            defs.append(_filter(fid, "blur", {"radius": pp["blur"]}, ctx.style.seed))
-            paint["filter"] = f"url(#{fid})"
         layers.append(layer)
     return layers, defs
 
 
-def _filter(fid: str, kind: str, p: dict, seed: int) -> Element:
-    box = {"id": fid, "x": "-10%", "y": "-10%", "width": "120%", "height": "120%"}
+def _feather(ctx, poly, sigma: float, levels: int, paint: dict,
+             kind: str = "region-feather") -> list:
+    """A Gaussian blur of ``poly``'s edge (standard deviation ``sigma`` px) drawn without
+    a filter: ``levels`` nested offsets of the region, outermost first, each painting
+    1/levels of the coverage.  Level k (1-based) sits where a blurred straight edge
+    reaches coverage (k - 1/2)/levels and has opacity 1/(levels - k + 1), so after it the
+    stack covers k/levels; the innermost is opaque.  Every SVG renderer draws it alike."""
+    from scipy.special import ndtri
+    k = np.arange(1, levels + 1)
+    offsets = -sigma * ndtri((k - 0.5) / levels)  # px outwards, decreasing
+    out = []
+    for kk, t in zip(k, offsets):
+        g = shapely.buffer(poly, float(t), quad_segs=4)
+        if g.is_empty or g.area < 1e-3:
+            continue
+        p = dict(paint)
+        a = 1.0 / (levels - kk + 1)
+        if a < 1:
+            p["fill-opacity"] = round(a * float(paint.get("fill-opacity", 1.0)), 4)
+        out.append(Shape(ring_paths(ctx, [g], 0.0, 0.0)[0], kind, p))
+    return out
+
+
+def _feather_of(fill) -> int:
+    """How many feather levels draw a fill's blur (0: an SVG filter, or no blur)."""
+    if not fill.pattern or fill.pattern[0] != "blur" or _blur_of(fill) <= 0:
+        return 0
+    return int(fill.pattern[1].get("feather", 0))
+
+
+def _blur_of(fill) -> float:
+    """Gaussian blur standard deviation (px) a fill's pattern asks for, 0 for none."""
+    if not fill.pattern:
+        return 0.0
+    name, p = fill.pattern
+    return float({"blur": p.get("radius", 0.0), "sketchy": p.get("blur", 0.0)}.get(name, 0.0))
+
+
+def _underlay_items(ctx, polys, members, above, width, inset, soft, color) -> list:
+    """The ``region-underlay`` Shapes of one layer (see :func:`_underlay`): clipped to
+    ``inset`` (a Polygon, or None), feathered like the layers over it when ``soft`` is
+    (blur px, feather levels), painted ``color``."""
+    under = _underlay(polys, members, above, width)
+    if under is not None and inset is not None:
+        under = shapely.intersection(under, inset)
+        under = None if under.is_empty or under.area < 1e-3 else under
+    if under is None:
+        return []
+    paint = {"fill": color, "fill-rule": "evenodd", "stroke": "none"}
+    if soft:
+        # feathered like the regions over it, so the model's outline fades evenly
+        return _feather(ctx, under, soft[0], soft[1], paint, "region-underlay")
+    return [Shape(ring_paths(ctx, [under], 0.0, 0.0)[0], "region-underlay", paint)]
+
+
+def _underlay(polys: np.ndarray, members: list, above: list, width: float):
+    """The members' regions (px) grown by ``width`` px into the regions drawn above
+    them, as one shape: painted in the members' colour under them, so antialiased or
+    blurred edges between neighbours blend the two colours instead of letting the paper
+    through (a hairline crack, or a light halo around a blurred region).  One shape
+    that contains the members themselves, so it has no seams of its own.  None when
+    nothing opaque is drawn above."""
+    above = sorted(set(above) - set(members))
+    if not above:
+        return None
+    own = shapely.union_all(polys[members])
+    reach = shapely.intersection(shapely.buffer(own, width, quad_segs=4),
+                                 shapely.union_all(polys[above]))
+    under = shapely.make_valid(shapely.union_all([own, reach]))
+    parts = [g for g in shapely.get_parts(under) if shapely.get_type_id(g) == 3 and g.area > 1e-3]
+    if not parts:
+        return None
+    return shapely.union_all(parts) if len(parts) > 1 else parts[0]
+
+
+def _filter(fid: str, kind: str, p: dict, seed: int, width: int, height: int) -> Element:
+    # the filter region is the whole canvas (px), not the layer's box plus a margin:
+    # a blur wider than the margin would be cut off in straight lines
+    box = {"id": fid, "filterUnits": "userSpaceOnUse", "x": 0, "y": 0,
+           "width": int(width), "height": int(height)}
     if kind == "blur":
         return Element("filter", box, [Element("feGaussianBlur",
                                                {"stdDeviation": float(p["radius"])})])

@@ -25,7 +25,9 @@ def _polyline(ring: np.ndarray) -> str:
 
 
 def _rings(poly) -> list:
-    return [np.asarray(r.coords) for r in (poly.exterior, *poly.interiors)]
+    """Every ring (exteriors and holes) of a Polygon or MultiPolygon, as (n, 2) px."""
+    return [np.asarray(r.coords) for part in shapely.get_parts(poly)
+            for r in (part.exterior, *part.interiors)]
 
 
 def ring_paths(ctx, polys: np.ndarray, fit: float, sloppy: float) -> list:
@@ -35,7 +37,7 @@ def ring_paths(ctx, polys: np.ndarray, fit: float, sloppy: float) -> list:
     tol = fit if fit > 0 else 0.5
     if sloppy > 0:
         out = []
-        for i, p in enumerate(polys):
+        for p in polys:
             key = tuple(np.round(p.representative_point().coords[0], 1).tolist())
             rng = ctx.rng("sloppy", key)
             parts = []
@@ -51,21 +53,24 @@ def ring_paths(ctx, polys: np.ndarray, fit: float, sloppy: float) -> list:
     return _shared_fit(polys, tol)
 
 
+def _vertex_keys(pts: np.ndarray) -> list:
+    """Hashable keys of (n, 2) px vertices, equal for vertices within 1e-6 px."""
+    return [tuple(v) for v in np.round(pts / 1e-6).astype(np.int64).tolist()]
+
+
 def _shared_fit(polys: np.ndarray, tol: float) -> list:
     """Fit every boundary arc once; assemble each ring from its arcs."""
     rings = [(i, r) for i, p in enumerate(polys) for r in _rings(p)]
-    key = lambda pts: [tuple(v) for v in np.round(pts / 1e-6).astype(np.int64).tolist()]
     # how many rings pass through each vertex, and with which neighbours around it
     owners: dict = {}
     keys = []
-    for ri, (i, r) in enumerate(rings):
-        k = key(r[:-1])
+    for i, r in rings:
+        k = _vertex_keys(r[:-1])
         keys.append(k)
         for v in k:
             owners.setdefault(v, set()).add(i)
     edge_owner: dict = {}
-    for ri, (i, r) in enumerate(rings):
-        k = keys[ri]
+    for (i, _), k in zip(rings, keys):
         for a, b in zip(k, k[1:] + k[:1]):
             edge_owner.setdefault(frozenset((a, b)), set()).add(i)
     cache: dict = {}

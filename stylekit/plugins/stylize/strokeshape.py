@@ -107,6 +107,9 @@ def parse_path(d: str, where: str) -> list:
 def skeletal_strokes(poly, params: dict, color: str) -> list:
     """Filled copies of the shape along every ring of ``poly`` (px), as Polygons."""
     shape = stroke_shape(params["path"])
+    # one winding for every region (exteriors one way, holes the other), so a lopsided
+    # stroke shape leans the same way on every outline
+    poly = shapely.geometry.polygon.orient(poly, 1.0)
     out = []
     for ring in (poly.exterior, *poly.interiors):
         length = ring.length
