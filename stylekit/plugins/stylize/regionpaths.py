@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from stylekit.geometry.bezier import fit_polyline, path_data as bezier_data
+from stylekit.geometry.bezier import fit_polyline, fit_shared, path_data as bezier_data
 
 _DECIMALS = 3
 
@@ -73,8 +73,9 @@ def _shared_fit(polys: np.ndarray, tol: float) -> list:
     for (i, _), k in zip(rings, keys):
         for a, b in zip(k, k[1:] + k[:1]):
             edge_owner.setdefault(frozenset((a, b)), set()).add(i)
-    cache: dict = {}
-    out = [[] for _ in polys]
+    # pass 1: every ring as a list of (arc key, reversed?) pieces; each arc listed once
+    todo: dict = {}  # key -> (points, closed)
+    plan = []  # per ring: (region, [(key, reverse, align_pts)])
     for ri, (i, r) in enumerate(rings):
         k = keys[ri]
         n = len(k)
@@ -84,28 +85,36 @@ def _shared_fit(polys: np.ndarray, tol: float) -> list:
                 for j in range(n)]
         junction = [j for j in range(n) if len(owners[k[j]]) > 2 or side[j] != side[j - 1]]
         if not junction:
-            seg = cache.get(("ring", frozenset(k)))
-            if seg is None:
-                seg = fit_polyline(pts, closed=True, tolerance=tol)
-                cache[("ring", frozenset(k))] = seg
+            key = ("ring", frozenset(k))
+            todo.setdefault(key, (pts, True))
+            plan.append((i, [(key, False, pts)]))
+            continue
+        pieces = []
+        for a, b in zip(junction, junction[1:] + [junction[0] + n]):
+            idx = np.arange(a, b + 1) % n
+            fwd = (k[idx[0]], k[idx[-1]], len(idx), k[idx[len(idx) // 2]])
+            rev = (k[idx[-1]], k[idx[0]], len(idx), k[idx[len(idx) // 2]])
+            if rev in todo and fwd not in todo:
+                pieces.append((rev, True, None))
             else:
+                todo.setdefault(fwd, (pts[idx], False))
+                pieces.append((fwd, False, None))
+        plan.append((i, pieces))
+    # pass 2: one batched fit of every arc (each exactly as fitted alone)
+    names = list(todo)
+    fits = dict(zip(names, fit_shared([todo[k][0] for k in names],
+                                      [todo[k][1] for k in names], tolerance=tol)))
+    # pass 3: assemble
+    out = [[] for _ in polys]
+    for i, pieces in plan:
+        if len(pieces) == 1 and pieces[0][0][0] == "ring":
+            key, _, pts = pieces[0]
+            seg = fits[key]
+            if todo[key][0] is not pts:  # the same ring met from its other side
                 seg = _align_closed(seg, pts)
             out[i].append(bezier_data(seg, True, _DECIMALS))
             continue
-        segs = []
-        for a, b in zip(junction, junction[1:] + [junction[0] + n]):
-            idx = np.arange(a, b + 1) % n
-            arc = pts[idx]
-            fwd = (k[idx[0]], k[idx[-1]], len(idx), k[idx[len(idx) // 2]])
-            rev = (k[idx[-1]], k[idx[0]], len(idx), k[idx[len(idx) // 2]])
-            if fwd in cache:
-                segs.append(cache[fwd])
-            elif rev in cache:
-                segs.append(_reverse(cache[rev]))
-            else:
-                s = fit_polyline(arc, closed=False, tolerance=tol)
-                cache[fwd] = s
-                segs.append(s)
+        segs = [_reverse(fits[key]) if back else fits[key] for key, back, _ in pieces]
         out[i].append(bezier_data(np.concatenate(segs), True, _DECIMALS))
     return [" ".join(p) for p in out]
 
