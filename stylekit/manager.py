@@ -49,6 +49,7 @@ BUILTIN_PLUGINS = (
     "stylekit.plugins.cleanup.pixar",
     "stylekit.plugins.chaining.chain",
     "stylekit.plugins.orientation.projected",
+    "stylekit.plugins.orientation.mrf",
     "stylekit.plugins.trimming.medial_axis",
     "stylekit.plugins.trimming.depth",
     "stylekit.plugins.trimming.tjunction",
