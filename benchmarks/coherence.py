@@ -77,7 +77,7 @@ def run_one(name: str, kw: dict, orientation: str, size, tmp: Path) -> dict:
     style = tmp / f"{orientation}.style"
     style.write_text(STYLE.format(orientation=orientation))
     prev = {"result": None}
-    flips, far, disagree, stage_t = [], [], [], []
+    flips, far, disagree = [], [], []
 
     def on_frame(i, scene, frame):
         if prev["result"] is not None:
@@ -114,7 +114,8 @@ def main():
         cell = {o: run_one(name, seqs[name], o, size, tmp) for o in ("mrf", "projected")}
         results[name] = cell
         m, p = cell["mrf"], cell["projected"]
-        rows.append([name, m["frames"], f"{100 * m['flips_mean']:.3f} % (max {100 * m['flips_max']:.2f})",
+        rows.append([name, m["frames"],
+                     f"{100 * m['flips_mean']:.3f} % (max {100 * m['flips_max']:.2f})",
                      f"{100 * p['flips_mean']:.3f} % (max {100 * p['flips_max']:.2f})",
                      f"{100 * m['far_side']:.2f} %", f"{100 * p['far_side']:.2f} %",
                      f"{100 * m['disagree']:.3f} %", f"{m['first_frame']:.3f}",

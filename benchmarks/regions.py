@@ -122,8 +122,8 @@ def main():
                  a.size, f"--light={lv}", "--bands", ",".join(map(str, BANDS)), "--out",
                  str(ref)] + (["--smooth-normals"] if a.normals == "smooth" else []))
         svg = out / f"{path.stem}_{a.normals}_{a.algorithm}.svg"
-        run([sys.executable, "-m", "stylekit", "render", str(path), *cam, "--size", a.size, f"--light={lv}",
-             "--style", str(style), "-o", str(svg), "-q"], env=env)
+        run([sys.executable, "-m", "stylekit", "render", str(path), *cam, "--size", a.size,
+             f"--light={lv}", "--style", str(style), "-o", str(svg), "-q"], env=env)
         scores = {}
         for merge in ((), ("--merge", "lit-0=lit", "--merge", "lit-1=lit",
                            "--merge", "lit-2=lit")):

@@ -59,6 +59,12 @@ class Regions:
     bands: tuple = ()
     stats: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        # plain str arrays, not object arrays of shared str: the same map pickles to the
+        # same bytes after a round trip (object sharing changes pickle's memo)
+        self.region_class = np.asarray(self.region_class, dtype=str)
+        self.material = np.asarray(self.material, dtype=str)
+
     def __len__(self) -> int:
         return len(self.polygons)
 

@@ -360,7 +360,47 @@ def check_curves(curves, scene=None, projected: bool = False) -> list:
 
 
 def _fingerprint(value) -> bytes:
+    from .regions import Regions
+    if isinstance(value, Regions):
+        # its content, byte for byte (pickle's framing of the whole object depends on how
+        # numpy shares dtype objects, which a round trip changes); timings left out: they
+        # differ from run to run by design
+        import shapely
+        value = (shapely.to_wkb(value.polygons).tolist(), value.region_class.tolist(),
+                 value.material.tolist(), value.depth.tobytes(), value.ndotl.tobytes(),
+                 np.asarray(value.face).tobytes(), np.asarray(value.point).tobytes(),
+                 [np.asarray(c).tobytes() for c in value.curves], tuple(value.bands),
+                 sorted((k, v) for k, v in value.stats.items() if not k.startswith("seconds")))
     return pickle.dumps(value, protocol=4)
+
+
+def check_regions(out) -> list:
+    """(check, message) pairs for a regions algorithm's output: None or a
+    :class:`~stylekit.regions.Regions` of valid, non-overlapping polygons, one class,
+    material, depth, face, sample point and curve list each."""
+    import shapely
+
+    from .regions import Regions
+    if out is None:
+        return []
+    if not isinstance(out, Regions):
+        return [("type", f"expected stylekit.regions.Regions or None, got "
+                         f"{type(out).__name__}")]
+    n = len(out.polygons)
+    found = []
+    for name in ("region_class", "material", "depth", "ndotl", "face", "point", "curves"):
+        if len(getattr(out, name)) != n:
+            found.append(("shape", f"Regions.{name} has {len(getattr(out, name))} entries "
+                                   f"for {n} polygons"))
+    if n:
+        if not np.all(shapely.is_valid(out.polygons)):
+            found.append(("geometry", "a region polygon is not valid (shapely)"))
+        else:
+            total = float(shapely.area(out.polygons).sum())
+            union = shapely.union_all(out.polygons).area
+            if total - union > 1e-6 * max(total, 1.0):
+                found.append(("geometry", f"regions overlap by {total - union:.3g} px^2"))
+    return found
 
 
 def _output_problems(algo, out, data, scene) -> list:
@@ -393,6 +433,8 @@ def _output_problems(algo, out, data, scene) -> list:
     elif stage == "emit":
         found = [] if isinstance(out, str) else \
             [("type", f"expected the document as str, got {type(out).__name__}")]
+    elif stage == "regions":
+        found = check_regions(out)
     else:
         found = []
     if stage in CURVE_STAGES and isinstance(out, Curves):

@@ -30,7 +30,8 @@ def test_builtin_algorithm_passes_the_contract(algo):
 
 def test_every_stage_with_algorithms_is_covered():
     assert {a.stage for a in BUILTINS} == {"contours", "visibility", "cleanup", "chaining",
-                                           "orientation", "stylize", "emit"}
+                                           "orientation", "trimming", "regions", "stylize",
+                                           "emit"}
     assert set(DEGENERATE_SCENES) < set(SCENES)
 
 

@@ -159,7 +159,7 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
         A = fn @ direction
         G = np.einsum("cik,cjk->cij", fn, fn)
 
-        def g(B):
+        def g(B, A=A, G=G):
             return np.einsum("cj,ckj->ck", A, B) - value * np.sqrt(np.maximum(
                 np.einsum("ckj,cij,cki->ck", B, G, B), 0.0))
         # bisection on u in [0, 1] along B0 -> apex for the inner points (g > 0 at u = 0)
