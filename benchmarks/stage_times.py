@@ -57,11 +57,18 @@ def measure(name, meshes, camera, repeat, load_s=None, style_spec=None, lights=(
         totals.append(time.perf_counter() - t0)
         per = {r[0]: r[2] for r in prof.rows}
         measure.per.setdefault(name, []).append(per)
-    stage = {s: median([p[s] for p in measure.per[name]]) for s in STAGES}
+    stage = {s: median([p[s] for p in measure.per[name]]) for s in STAGES
+             if all(s in p for p in measure.per[name])}
     faces = sum(len(m.faces) for m in meshes)
     return [name, f"{faces:,}", "" if load_s is None else f"{load_s:.3f}"] + \
-        [f"{stage[s]:.4f}" for s in ("contours", "visibility", "chaining", "stylize", "emit")] + \
+        [f"{stage.get(s, 0.0):.4f}" for s in shown_stages(style)] + \
         [f"**{median(totals):.3f}**"]
+
+
+def shown_stages(style) -> tuple:
+    """The columns: the line pipeline's, plus every other stage the style selects."""
+    base = ("contours", "visibility", "chaining", "stylize", "emit")
+    return tuple(s for s in STAGES if s in base or style.choices(s))
 
 
 measure.per = {}
@@ -101,8 +108,12 @@ def main():
             print(rows[-1], file=sys.stderr)
     print(f"Per-stage medians of {a.repeat} runs, seconds, 1024x1024, "
           f"{a.style or 'default'} style (numpy {np.__version__}):\n")
-    print(table(["scene", "faces", "load", "contours", "visibility", "chaining", "stylize",
-                 "emit", "contours→SVG"], rows))
+    if a.style:
+        from stylekit.dsl.load import load_style
+        stages = shown_stages(load_style(a.style, load_manager().registry))
+    else:
+        stages = ("contours", "visibility", "chaining", "stylize", "emit")
+    print(table(["scene", "faces", "load", *stages, "contours→SVG"], rows))
 
 
 if __name__ == "__main__":
