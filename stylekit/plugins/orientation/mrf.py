@@ -84,6 +84,7 @@ from stylekit.geometry.topology import face_normals, point_barycentric, vertex_n
 from stylekit.plugins.orientation.coherence import (of_kinds, neighbours, oriented_curves,
                                                     pixel_targets, point_kinds,
                                                     previous_sides, tangents)
+from stylekit.plugins.orientation.projected import oriented_copy
 from stylekit.registry import Algorithm, Param
 
 #: Score per unit of vote margin of a point at probability 0.5 (breaks ties only).
@@ -98,11 +99,9 @@ def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, norm
         match_distance: float, match_angle: float) -> Curves:
     """``normal`` (N, 2) unit, screen space (y down), and ``normal_probability`` (N,), by
     the ribbons paper's MRF (see the module docstring)."""
-    out = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
+    out = oriented_copy(curves)
     n = curves.n_points
     if n == 0:
-        out.attrs["normal"] = np.zeros((0, 2))
-        out.attrs["normal_probability"] = np.zeros(0)
         return out
     screen = curves.attrs["screen"]
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))

@@ -18,13 +18,21 @@ from stylekit.geometry.topology import face_normals
 from stylekit.registry import Algorithm, Param
 
 
-def projected(ctx, curves: Curves, ambiguous: float) -> Curves:
-    """``normal`` (N, 2) unit, screen space (y down) and ``normal_probability`` (N,)."""
+def oriented_copy(curves: Curves) -> Curves:
+    """A shallow copy of ``curves`` for an orientation algorithm to add its two
+    attributes to; already given them (empty) when there are no points."""
     out = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
-    n = curves.n_points
-    if n == 0:
+    if curves.n_points == 0:
         out.attrs["normal"] = np.zeros((0, 2))
         out.attrs["normal_probability"] = np.zeros(0)
+    return out
+
+
+def projected(ctx, curves: Curves, ambiguous: float) -> Curves:
+    """``normal`` (N, 2) unit, screen space (y down) and ``normal_probability`` (N,)."""
+    out = oriented_copy(curves)
+    n = curves.n_points
+    if n == 0:
         return out
     screen = curves.attrs["screen"]
     perp = point_normals(screen, curves.offsets)

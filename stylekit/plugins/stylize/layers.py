@@ -185,23 +185,10 @@ def _curve_identity(curves) -> np.ndarray:
     return mesh * (2 ** 41) + low
 
 
-def program_layer(ctx, curves, layer) -> DrawingLayer:
-    """A .style layer: select per point, then width / colour / opacity per point.
-
-    ``select`` runs per point; when it reads ``length`` or ``area`` it runs a second time
-    with those measured on the runs the first pass kept.  ``dash`` (px) is one value per
-    stroke run (the median along it); dashes and caps are drawn on variable-width and
-    variable-opacity strokes too (outline pieces, half-disc or half-square end caps)."""
+def layer_env(ctx, curves, prog):
+    """A .style layer's evaluation environment over ``curves`` and its per-point
+    selection (N,) bool (``select``, evaluated twice when it reads run measures)."""
     from stylekit.dsl.evaluate import Env, evaluate
-    from stylekit.dsl.load import NORMAL_MESSAGE
-
-    prog = layer.program
-    out = DrawingLayer(layer.name, {})
-    if prog.ribbons:  # below the layer's stroke, which runs along the ribbons' base
-        from stylekit.plugins.stylize.ribbons import ribbon_polygons
-        out.items.extend(ribbon_polygons(ctx, curves, layer))
-    if curves.n_curves == 0 or not prog.stroke:
-        return out
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     env = Env(_point_attrs(ctx, curves), ctx.style.params, _curve_identity(curves)[cid],
@@ -217,6 +204,30 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
         run_attrs.update(_run_measures(ctx, curves, cid, keep))
         env2 = Env(run_attrs, ctx.style.params, env.curve_id, ctx.style.seed, env.nature)
         keep &= np.broadcast_to(np.asarray(evaluate(prog.select, env2), bool), (n,))
+    return env, keep
+
+
+def program_layer(ctx, curves, layer) -> DrawingLayer:
+    """A .style layer: select per point, then width / colour / opacity per point.
+
+    ``select`` runs per point; when it reads ``length`` or ``area`` it runs a second time
+    with those measured on the runs the first pass kept.  ``dash`` (px) is one value per
+    stroke run (the median along it); dashes and caps are drawn on variable-width and
+    variable-opacity strokes too (outline pieces, half-disc or half-square end caps)."""
+    from stylekit.dsl.evaluate import evaluate
+    from stylekit.dsl.load import NORMAL_MESSAGE
+
+    prog = layer.program
+    out = DrawingLayer(layer.name, {})
+    if prog.ribbons:  # below the layer's stroke, which runs along the ribbons' base
+        from stylekit.plugins.stylize.ribbons import ribbon_polygons
+        out.items.extend(ribbon_polygons(ctx, curves, layer))
+    if curves.n_curves == 0 or not prog.stroke:
+        return out
+    cid = curves.curve_of_point()
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    env, keep = layer_env(ctx, curves, prog)
+    n = curves.n_points
 
     def per_point(name, default, shape=()):
         node = prog.stroke.get(name)

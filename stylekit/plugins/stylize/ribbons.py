@@ -33,24 +33,8 @@ MIN_AREA = 1e-6
 
 def _env(ctx, curves, layer):
     """The layer's evaluation environment and its per-point selection (as strokes)."""
-    from stylekit.dsl.ast import names_in
-    from stylekit.dsl.evaluate import Env, evaluate
-    from stylekit.plugins.stylize.layers import (PER_RUN, _curve_identity, _point_attrs,
-                                                 _run_measures)
-    prog = layer.program
-    cid = curves.curve_of_point()
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    env = Env(_point_attrs(ctx, curves), ctx.style.params, _curve_identity(curves)[cid],
-              ctx.style.seed, nature[cid])
-    n = curves.n_points
-    keep = np.ones(n, bool) if prog.select is None else \
-        np.broadcast_to(np.asarray(evaluate(prog.select, env), bool), (n,)).copy()
-    if prog.select is not None and names_in(prog.select) & PER_RUN and keep.any():
-        run_attrs = dict(env.attrs)
-        run_attrs.update(_run_measures(ctx, curves, cid, keep))
-        env2 = Env(run_attrs, ctx.style.params, env.curve_id, ctx.style.seed, env.nature)
-        keep &= np.broadcast_to(np.asarray(evaluate(prog.select, env2), bool), (n,))
-    return env, keep
+    from stylekit.plugins.stylize.layers import layer_env
+    return layer_env(ctx, curves, layer.program)
 
 
 def _value(env, props, name, default, n, shape=()):
