@@ -234,5 +234,5 @@ def test_an_end_overshooting_a_t_junction_is_trimmed(registry):
         # the bar is narrowed beside the stem, on the stem's side only
         assert out.attrs["ribbon_outside"][19] < 2.0
         # inside, only the 1 px overshoot is near: the axis between the bar and the stub's
-        # tip lies 1 px down (to within the 0.25 px sampling)
+        # tip lies 1 px down (to within the sampling)
         assert out.attrs["ribbon_inside"][19] > 0.99

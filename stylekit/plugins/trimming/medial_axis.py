@@ -319,9 +319,10 @@ def _segment_distance(p, a, b):
 @hookimpl
 def stylekit_register_algorithms():
     return [Algorithm("trimming", "medial_axis", medial_axis, (
-        Param("spacing", "float", 0.25, "px", 0.01, 5.0,
-              "curves are sampled this densely for the Voronoi diagram (Table 1 says 0.1 "
-              "px; 0.25 px gave the same overlap on the shared models, 2.5x faster)"),
+        Param("spacing", "float", 0.1, "px", 0.01, 5.0,
+              "curves are sampled this densely for the Voronoi diagram (Table 1: 0.1 px; "
+              "0.25 px is 2.5x faster with the same overlap on most models, but not on "
+              "the noisy face000 scan: 0.62 % against 0.41 %)"),
         Param("prune", "float", 1.0, "px", 0.0, 20.0,
               "scale-axis filtering: Voronoi edges between samples closer than this along "
               "one curve are branches of wiggles, not medial axis (Table 1: 1 px)"),
