@@ -1,40 +1,43 @@
 """Render a whole model library with one style: ``stylekit batch`` as a function.
 
 Every mesh file under LIBRARY (any extension of :data:`stylekit.io.meshes.FORMATS`) is
-rendered to ``OUT/<same folders>/<file name>.svg``.  A model may carry a sidecar,
+rendered to ``OUT/<same folders>/<file name>.svg`` (``.png``/``.pdf`` with ``format``,
+through :mod:`stylekit.formats`).  A model may carry a sidecar,
 ``MODEL.stylekit.toml`` beside it (``cow.obj.stylekit.toml``, or ``cow.stylekit.toml``),
 with its camera, lights, style and style parameters.
 
 The run is resumable: ``OUT/manifest.json`` records, per model, content hashes of the
 model file, the style (the file and its includes), the parameters and the stylekit
-version, and of the SVG written; a model whose hashes all match and whose SVG is still
-there unchanged is skipped.  Every file is written atomically and the manifest after each
+version, and of the output written; a model whose hashes all match and whose output is
+still there unchanged is skipped.  Every file is written atomically and the manifest after each
 model, so a run killed at any point leaves no partial file, and the next run renders only
 what is missing.  ``OUT/index.html`` is a contact sheet of the results.
 
-Nothing here prints: progress goes through the ``progress`` callback.
+Renders run in this process, in local worker processes or on a Dask cluster
+(:mod:`stylekit.executors`); whichever, this process writes every file.  Nothing here
+prints by itself: progress goes through the ``progress`` callback, for which
+:class:`BatchProgress` draws a bar (count, rate, ETA) or writes lines.
 """
 from __future__ import annotations
 
 import hashlib
 import html
 import json
-import multiprocessing
 import os
 import re
+import sys
 import time
 import tomllib
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from urllib.parse import quote
 
 from .errors import MeshError, OutputError, StylekitError, UsageError
+from .formats import write_output
 from .io.output import write_atomic
 
 #: Manifest file format version (bump when the hashed inputs change meaning).
-MANIFEST_VERSION = 1
+MANIFEST_VERSION = 2
 #: Suffix of a model's sidecar file.
 SIDECAR = ".stylekit.toml"
 #: Keys a sidecar may hold.
@@ -59,7 +62,8 @@ class ModelResult:
     :param faces: triangle count of its scene (None if it failed before loading).
     :param output: the SVG's path relative to OUT, ``/``-separated (None if failed).
     :param hashes: sha256 hex digests: ``model``, ``style``, ``params``, ``version`` (of
-        the inputs) and ``svg`` (of the output).
+        the inputs; ``params`` covers camera, lights, overrides, plugins, format and
+        scale) and ``output`` (of the file written).
     """
 
     model: str
@@ -108,6 +112,8 @@ class _Task:
     fov: float | None = None
     size: tuple | None = None
     lights: tuple = ()
+    format: str = "svg"
+    scale: float = 1.0
 
 
 # -- finding models -------------------------------------------------------------------------
@@ -134,17 +140,18 @@ def find_models(library) -> list:
     return sorted(found)
 
 
-def safe_output(model: str, taken: set) -> str:
+def safe_output(model: str, taken: set, fmt: str = "svg") -> str:
     """The output path (relative, posix) for ``model``: each folder name made safe, the
-    file's full name plus ``.svg`` (``cow.obj`` and ``cow.ply`` stay apart), and ``~2``,
-    ``~3``... when two models would land on the same name."""
+    file's full name plus ``.svg`` (or ``.png``, ``.pdf``: ``fmt``; ``cow.obj`` and
+    ``cow.ply`` stay apart), and ``~2``, ``~3``... when two models would land on the
+    same name."""
     parts = [_UNSAFE.sub("_", p).strip() or "_" for p in model.split("/")]
     parts = ["_" + p if p in (".", "..") or p.startswith(".") else p for p in parts]
     stem = "/".join(parts)
-    out, n = f"{stem}.svg", 1
+    out, n = f"{stem}.{fmt}", 1
     while out.casefold() in taken:  # case-insensitive file systems would merge them
         n += 1
-        out = f"{stem}~{n}.svg"
+        out = f"{stem}~{n}.{fmt}"
     taken.add(out.casefold())
     return out
 
@@ -237,15 +244,12 @@ def _sidecar_of(path: Path) -> Path | None:
 
 # -- rendering (in a worker, or here) --------------------------------------------------------
 
-def _init_worker(threads: int) -> None:
-    """Worker initializer: cap the threads a render uses so jobs x threads <= cores."""
-    os.environ["STYLEKIT_THREADS"] = str(threads)
-
-
 def _render(task: _Task) -> tuple:
-    """Render one task: ``(svg text, face count, seconds)``.  Raises what the render
-    raised (every StylekitError pickles back to the caller)."""
+    """Render one task: ``(output, face count, seconds)``, the output the SVG text (str)
+    or the PNG/PDF bytes of ``task.format``.  Raises what the render raised (every
+    StylekitError pickles back to the caller)."""
     from .api import build_scene, plugin_warnings, render_scene
+    from .formats import convert
     from .jobs import _manager
     t0 = time.perf_counter()
     scene, warnings = build_scene([task.path], None, list(task.lights) or None,
@@ -254,7 +258,8 @@ def _render(task: _Task) -> tuple:
     mgr = _manager(task.plugins)
     result = render_scene(scene, task.style, dict(task.overrides), manager=mgr,
                           warnings=plugin_warnings(mgr) + warnings)
-    return result.svg, int(len(scene.faces)), time.perf_counter() - t0
+    data = convert(result.svg, task.format, task.scale)  # here: workers share the work
+    return data, int(len(scene.faces)), time.perf_counter() - t0
 
 
 def _one_line(exc: BaseException) -> str:
@@ -269,7 +274,8 @@ def _one_line(exc: BaseException) -> str:
 
 def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
           timeout: float | None = None, overrides: dict | None = None, plugins=(),
-          progress=None) -> BatchReport:
+          progress=None, executor: str = "local", scheduler=None, format: str = "svg",
+          scale: float = 1.0) -> BatchReport:
     """Render every mesh file under ``library`` with ``style`` into ``out``.
 
     :param library: folder of mesh files (searched recursively).
@@ -284,16 +290,29 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     :param overrides: style parameter name -> value text (``--set``); a sidecar's
         ``[params]`` win over these for its model.
     :param plugins: local plugin modules or ``.py`` paths to load in every worker.
-    :param progress: called as ``progress(done, total, ModelResult)`` after each model.
+    :param progress: called as ``progress(done, total, ModelResult)`` after each model
+        (:class:`BatchProgress` prints a bar or lines).
+    :param executor: ``"local"`` (worker processes here, ``jobs`` of them) or ``"dask"``
+        (a Dask distributed cluster; ``jobs`` is ignored, the cluster's workers decide):
+        see :mod:`stylekit.executors` for pointing it at a real cluster.
+    :param scheduler: for ``"dask"``: the scheduler address (``tcp://HOST:8786``), a
+        ``distributed.Client`` or a cluster object such as ``LocalCluster``.
+    :param format: ``svg``, ``png`` or ``pdf`` (:mod:`stylekit.formats`): outputs are
+        named ``MODEL.svg``/``.png``/``.pdf``.
+    :param scale: canvas factor for png and pdf (2: twice the px of ``size``).
     :returns: a :class:`BatchReport`; failures are in it, not raised.
     :raises MeshError: ``library`` is not a folder.
-    :raises UsageError: bad ``jobs`` or ``timeout``.
+    :raises UsageError: bad ``jobs``, ``timeout``, ``executor``, ``format`` or ``scale``;
+        no Dask scheduler answers.
+    :raises BackendUnavailable: png/pdf without CairoSVG, dask without Dask installed.
     :raises StyleError: the batch's own style cannot be read, or ``overrides`` do not
         fit it.
     :raises OutputError: ``out`` cannot be created, or the manifest or index cannot be
         written.
     """
     from . import __version__
+    from .executors import EXECUTORS, run_dask, run_local
+    from .formats import available, check
     t_start = time.perf_counter()
     lib = Path(library)
     if not lib.is_dir():
@@ -306,6 +325,13 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         raise UsageError(f"timeout must be a positive number of seconds, got {timeout}")
     if timeout == float("inf"):
         timeout = None  # a wait cannot take an infinite time-out
+    if executor not in EXECUTORS:
+        raise UsageError(f"unknown executor '{executor}' (known: {', '.join(EXECUTORS)})")
+    if executor == "dask" and scheduler is None:
+        raise UsageError("the dask executor needs a scheduler address "
+                         "(--scheduler tcp://HOST:8786)")
+    fmt, scale = check(format, scale)
+    available(fmt)  # a missing CairoSVG fails the batch now, not every model
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -333,12 +359,13 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     todo: list = []  # (task, output, hashes)
     taken: set = set()
     for rel, path in models:
-        output = safe_output(rel, taken)
+        output = safe_output(rel, taken, fmt)
         try:
             target = (out_root / output).resolve()
             if not target.is_relative_to(out_root):  # a symlinked folder inside OUT
                 raise UsageError(f"{output}: would be written outside {out}")
-            task, hashes = _prepare(rel, path, style, base_hash, overrides, plugins)
+            task, hashes = _prepare(rel, path, style, base_hash, overrides, plugins, fmt,
+                                    scale)
             hashes["version"] = version_hash
         except (StylekitError, OSError) as exc:
             results[rel] = ModelResult(rel, "failed", _one_line(exc))
@@ -346,7 +373,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         old = previous.get(rel)
         if not force and old is not None and old.get("status") in ("ok", "skipped") \
                 and old.get("output") == output and _same_inputs(old, hashes) \
-                and _file_sha(out_root / output) == old["hashes"].get("svg"):
+                and _file_sha(out_root / output) == old["hashes"].get("output"):
             results[rel] = ModelResult(rel, "skipped", None, old.get("seconds", 0.0),
                                        old.get("faces"), output, dict(old["hashes"]))
             continue
@@ -363,15 +390,16 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         if isinstance(outcome, BaseException):
             r = ModelResult(task.model, "failed", _one_line(outcome))
         else:
-            svg, faces, seconds = outcome
+            data, faces, seconds = outcome
             try:
                 target = out_root / output
                 target.parent.mkdir(parents=True, exist_ok=True)
                 if not target.resolve().is_relative_to(out_root):  # checked again: now
                     raise UsageError(f"{output}: would be written outside {out}")  # it exists
-                write_atomic(target, svg)
+                write_output(target, data)
+                raw = data.encode("utf-8") if isinstance(data, str) else data
                 r = ModelResult(task.model, "ok", None, round(seconds, 3), faces, output,
-                                {**hashes, "svg": _sha(svg.encode("utf-8"))})
+                                {**hashes, "output": _sha(raw)})
             except (StylekitError, OSError) as exc:
                 r = ModelResult(task.model, "failed", _one_line(exc))
         results[task.model] = r
@@ -381,15 +409,18 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         if progress is not None:
             progress(done, total, r)
 
-    if jobs == 1 and timeout is None:
+    if executor == "local" and jobs == 1 and timeout is None:
         for task, output, hashes in todo:
             try:
                 outcome = _render(task)
             except Exception as exc:  # noqa: BLE001 -- recorded, and the batch goes on
                 outcome = exc
             finish(task, output, hashes, outcome)
+    elif executor == "dask":
+        run_dask(todo, _render, scheduler, timeout, finish)
     else:
-        _run_pool(todo, max(1, min(jobs, len(todo))), max(1, cores // jobs), timeout, finish)
+        run_local(todo, _render, max(1, min(jobs, len(todo))), max(1, cores // jobs),
+                  timeout, finish)
 
     _write_manifest(manifest_path, results, {}, models)
     report = BatchReport(out, [results[rel] for rel in sorted(results)],
@@ -411,7 +442,7 @@ def _remove_stale_temps(out_root: Path) -> None:
 
 
 def _prepare(rel: str, path: Path, style, base_hash: str, overrides: dict,
-             plugins: tuple) -> tuple:
+             plugins: tuple, fmt: str = "svg", scale: float = 1.0) -> tuple:
     """A model's task and input hashes (model file, style, parameters)."""
     side = _sidecar_of(path)
     settings = read_sidecar(side) if side is not None else {}
@@ -419,9 +450,11 @@ def _prepare(rel: str, path: Path, style, base_hash: str, overrides: dict,
     params = {**overrides, **settings.get("params", {})}
     task = _Task(rel, str(path.resolve()), model_style, tuple(sorted(params.items())),
                  plugins, settings.get("eye"), settings.get("target"), settings.get("up"),
-                 settings.get("fov"), settings.get("size"), settings.get("lights", ()))
+                 settings.get("fov"), settings.get("size"), settings.get("lights", ()),
+                 fmt, scale)
     described = {"camera": [task.eye, task.target, task.up, task.fov, task.size],
-                 "lights": task.lights, "overrides": task.overrides, "plugins": plugins}
+                 "lights": task.lights, "overrides": task.overrides, "plugins": plugins,
+                 "format": [fmt, scale]}
     hashes = {"model": _sha(path.read_bytes()),
               "style": base_hash if model_style == style else style_hash(model_style),
               "params": _sha(json.dumps(described, sort_keys=True).encode())}
@@ -440,63 +473,61 @@ def _file_sha(path: Path) -> str | None:
         return None
 
 
-def _run_pool(todo: list, jobs: int, threads: int, timeout, finish) -> None:
-    """Render ``todo`` in ``jobs`` spawned worker processes, at most ``jobs`` tasks in
-    flight, so that a task's clock starts when a worker takes it.  A task over
-    ``timeout`` s cannot be cancelled inside its worker: the pool's processes are killed
-    and the other tasks in flight start again in a new pool."""
-    if not todo:
-        return
-    ctx = multiprocessing.get_context("spawn")
+# -- progress -------------------------------------------------------------------------------
 
-    def new_pool():
-        return ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_init_worker,
-                                   initargs=(threads,))
+class BatchProgress:
+    """``progress`` callback of :func:`batch` for a terminal or a log.
 
-    pending = list(reversed(todo))  # pop() takes them in order
-    flight: dict = {}  # future -> (item, deadline)
-    pool = new_pool()
-    try:
-        while pending or flight:
-            while pending and len(flight) < jobs:
-                item = pending.pop()
-                flight[pool.submit(_render, item[0])] = (
-                    item, None if timeout is None else time.monotonic() + timeout)
-            deadlines = [d for _, d in flight.values() if d is not None]
-            wait_for = None if not deadlines else max(0.0, min(deadlines) - time.monotonic())
-            finished, _ = wait(list(flight), timeout=wait_for, return_when=FIRST_COMPLETED)
-            broken = False
-            for fut in finished:
-                item, _ = flight.pop(fut)
-                try:
-                    outcome = fut.result()
-                except BrokenProcessPool:
-                    outcome = ChildProcessError("a worker process died while rendering "
-                                                "(its native code crashed)")
-                    broken = True
-                except Exception as exc:  # noqa: BLE001 -- recorded, the batch goes on
-                    outcome = exc
-                finish(*item, outcome)
-            now = time.monotonic()
-            late = [f for f, (_, d) in flight.items() if d is not None and d <= now]
-            for fut in late:
-                item, _ = flight.pop(fut)
-                finish(*item, TimeoutError(f"took longer than {timeout:g} s; stopped"))
-            if late or broken:
-                _kill(pool)
-                pending.extend(reversed([item for item, _ in flight.values()]))
-                flight.clear()
-                pool = new_pool()
-    finally:
-        _kill(pool)
+    On a terminal (``stream.isatty()``) a tqdm bar redrawn in place: models done of all,
+    models per second and the ETA, with failures printed above it as they happen.
+    Elsewhere one plain line per model: ``[3/10] cow.obj ok 1.25 s (0.80 models/s, ETA
+    0:09)``.  The rate counts models rendered now (not skipped ones) over the wall time
+    since the first result.
+    """
+
+    def __init__(self, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.start = time.perf_counter()
+        self.rendered = 0
+        self.bar = None
+
+    def __call__(self, done: int, total: int, r: ModelResult) -> None:
+        if r.status != "skipped":
+            self.rendered += 1
+        elapsed = max(time.perf_counter() - self.start, 1e-9)
+        rate = self.rendered / elapsed
+        eta = (total - done) / rate if rate > 0 else 0.0
+        what = f"failed: {r.error}" if r.status == "failed" else \
+            f"{r.status} {r.seconds:.2f} s"
+        if not self.tty:
+            self.stream.write(f"[{done}/{total}] {r.model} {what} ({rate:.2f} models/s, "
+                              f"ETA {_clock(eta)})\n")
+            self.stream.flush()
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+            # models, not bytes: tqdm's own rate and ETA read "models/s"
+            self.bar = tqdm(total=total, file=self.stream, unit="model", dynamic_ncols=True,
+                            initial=done - 1, smoothing=0.1)
+        if r.status == "failed":
+            self.bar.write(f"{r.model}: {what}", file=self.stream)
+        self.bar.set_postfix_str(r.model, refresh=False)
+        self.bar.update(done - self.bar.n)
+        if done >= total:
+            self.close()
+
+    def close(self) -> None:
+        """End the bar (its last state stays on screen); safe to call more than once."""
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
-def _kill(pool: ProcessPoolExecutor) -> None:
-    """Stop a pool now, its running tasks included (shutdown alone waits for them)."""
-    # the executor has no public way to stop a running task: terminate its processes
-    for proc in list(getattr(pool, "_processes", {}).values()):
-        proc.terminate()
-    pool.shutdown(wait=True, cancel_futures=True)
+def _clock(seconds: float) -> str:
+    s = int(round(seconds))
+    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else \
+        f"{s // 60}:{s % 60:02d}"
 
 
 # -- manifest and contact sheet -------------------------------------------------------------
@@ -534,8 +565,11 @@ def contact_sheet(report: BatchReport) -> str:
     for r in report.results:
         if r.output:
             url = quote(r.output)
-            thumb = (f'<a href="{e(url)}"><img src="{e(url)}" alt="{e(r.model)}" '
-                     f'loading="lazy"></a>')
+            if r.output.endswith(".pdf"):  # an <img> cannot show a PDF: a link only
+                thumb = f'<a class="none" href="{e(url)}">PDF</a>'
+            else:
+                thumb = (f'<a href="{e(url)}"><img src="{e(url)}" alt="{e(r.model)}" '
+                         f'loading="lazy"></a>')
         else:
             thumb = '<div class="none">no output</div>'
         info = f"{r.seconds:.2f} s" if r.status != "failed" else e(r.error or "")
@@ -546,8 +580,9 @@ def contact_sheet(report: BatchReport) -> str:
             "<title>stylekit batch</title>\n<style>\n"
             "body{font-family:sans-serif;margin:1em}"
             "figure{display:inline-block;width:220px;margin:6px;vertical-align:top}"
+            "figcaption{overflow-wrap:anywhere}"
             "img{width:220px;height:165px;object-fit:contain;border:1px solid #ccc}"
-            ".failed figcaption b{color:#b00}.none{width:220px;height:165px;"
+            ".failed figcaption b{color:#b00}.none{display:block;width:220px;height:165px;"
             "border:1px dashed #b00}\n</style>\n</head>\n<body>\n"
             f"<h1>stylekit batch</h1>\n<p>{len(report.results)} models: {counts}</p>\n"
             + "\n".join(cards) + "\n</body>\n</html>\n")

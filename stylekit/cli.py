@@ -123,6 +123,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a .style file or a built-in style (see `stylekit styles`)")
     r.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override a style parameter, e.g. --set width=2px; repeatable")
+    r.add_argument("--format", choices=("svg", "png", "pdf"), default=None,
+                   help="output format (default: from -o's extension, else svg; png, pdf: "
+                        "pip install 'stylekit[formats]')")
+    r.add_argument("--scale", type=float, default=None, metavar="S",
+                   help="png/pdf canvas factor: S x --size in px (default 1)")
 
     ck = sub.add_parser("check", parents=[common], help="validate .style files")
     ck.add_argument("files", nargs="+", metavar="FILE.style")
@@ -154,7 +159,16 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--plugin", action="append", default=[], metavar="MODULE",
                    help="load a local plugin (module name or .py file); repeatable")
     b.add_argument("--debug", action="store_true", help="show tracebacks")
-    b.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress bar or lines")
+    b.add_argument("--executor", choices=("local", "dask"), default="local",
+                   help="where renders run: local worker processes (default) or a Dask "
+                        "cluster (pip install 'stylekit[dask]')")
+    b.add_argument("--scheduler", metavar="ADDRESS",
+                   help="the Dask scheduler for --executor dask, e.g. tcp://HOST:8786")
+    b.add_argument("--format", choices=("svg", "png", "pdf"), default="svg",
+                   help="output format (png, pdf: pip install 'stylekit[formats]')")
+    b.add_argument("--scale", type=float, default=1.0, metavar="S",
+                   help="png/pdf canvas factor: S x the render size in px (default 1)")
 
     a = sub.add_parser("animate", parents=[common],
                        help="render a mesh sequence or a moving model to SVG frames",
@@ -330,9 +344,19 @@ def cmd_render(args) -> int:
         raise UsageError("--style needs a built-in style name or a .style file, got ''")
     if args.set and not args.style:
         raise UsageError("--set needs --style (the built-in default has no parameters)")
-    out = args.output or (f"{Path(args.meshes[0]).stem}.svg" if args.meshes else "demo.svg")
+    from . import formats
+    fmt, scale = formats.check(formats.format_of(args.output or "", args.format), args.scale)
+    formats.available(fmt)  # before the render
+    out = args.output or (f"{Path(args.meshes[0]).stem}.{fmt}" if args.meshes
+                          else f"demo.{fmt}")
+    binary = fmt != "svg" and out != "-"
+    if binary:  # bytes, written by formats.write_output: checked now all the same
+        with OutputSet() as probe:
+            probe.add(out)
+            if args.dump not in (None, "-"):
+                probe.add(args.dump)  # the same file twice fails here
     with OutputSet() as outputs:
-        svg_out = None if out == "-" else outputs.add(out)
+        svg_out = None if out == "-" or binary else outputs.add(out)
         dump_out = None if args.dump in (None, "-") else outputs.add(args.dump)
         t0 = time.perf_counter()
         scene, warnings = load_scene(args)
@@ -353,12 +377,19 @@ def cmd_render(args) -> int:
                               warnings=warnings)
         t1 = time.perf_counter()
         dump_text = dumper.document(scene.camera) if dumper is not None else None
-        texts = {svg_out: result.svg} if svg_out is not None else {}
+        data = formats.convert(result.svg, fmt, scale)
+        texts = {svg_out: data} if svg_out is not None else {}
+        if binary:  # before the others: a failure here writes none of them
+            formats.write_output(out, data)
         if dump_out is not None:
             texts[dump_out] = dump_text
         outputs.commit(texts)
         if out == "-":
-            sys.stdout.write(result.svg)
+            if fmt == "svg":
+                sys.stdout.write(data)
+            else:
+                sys.stdout.flush()
+                sys.stdout.buffer.write(data)
         if args.dump == "-":
             sys.stdout.write(dump_text)
         t_write = time.perf_counter() - t1
@@ -459,15 +490,16 @@ def cmd_plugins(args) -> int:
 def cmd_batch(args) -> int:
     """``stylekit batch``: :func:`stylekit.batch`, a progress line per model on
     stderr (unless ``-q``) and a summary; exit 6 (PARTIAL_BATCH) when any model failed."""
-    from .batching import batch
-
-    def progress(done, total, r):
-        what = f"failed: {r.error}" if r.status == "failed" else f"{r.status} {r.seconds:.2f} s"
-        print(f"[{done}/{total}] {r.model} {what}", file=sys.stderr, flush=True)
-
-    report = batch(args.library, args.style, args.output, jobs=args.jobs, force=args.force,
-                   timeout=args.timeout, overrides=_overrides(args.set), plugins=args.plugin,
-                   progress=None if args.quiet else progress)
+    from .batching import BatchProgress, batch
+    progress = None if args.quiet else BatchProgress(sys.stderr)
+    try:
+        report = batch(args.library, args.style, args.output, jobs=args.jobs,
+                       force=args.force, timeout=args.timeout, overrides=_overrides(args.set),
+                       plugins=args.plugin, progress=progress, executor=args.executor,
+                       scheduler=args.scheduler, format=args.format, scale=args.scale)
+    finally:
+        if progress is not None:
+            progress.close()
     rows = [(s, report.count(s)) for s in ("ok", "skipped", "failed")]
     print("\n".join(f"{name:<8} {n:>6}" for name, n in rows)
           + f"\n{'total':<8} {len(report.results):>6}   {report.seconds:.2f} s", file=sys.stderr)

@@ -1,8 +1,10 @@
 """stylekit batch: mirrored outputs, failures recorded, resuming, workers, sidecars."""
 from __future__ import annotations
 
+import io
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -15,7 +17,7 @@ import pytest
 import trimesh
 from conftest import DATA
 
-from stylekit.batching import batch, safe_output
+from stylekit.batching import BatchProgress, batch, safe_output
 from stylekit.cli import main
 from stylekit.dsl.load import builtin_styles
 
@@ -58,7 +60,7 @@ def test_batch_renders_good_models_and_records_the_broken_one(library, tmp_path)
         e = m[name]
         assert e["status"] == "ok" and e["error"] is None and e["faces"] > 0
         assert e["output"] == f"{name}.svg" and e["seconds"] > 0
-        assert set(e["hashes"]) == {"model", "style", "params", "version", "svg"}
+        assert set(e["hashes"]) == {"model", "style", "params", "version", "output"}
     assert m["cow.obj"]["faces"] == 5804
     assert not list(out.rglob("*.tmp"))
     # the contact sheet parses and links every SVG relatively
@@ -94,6 +96,41 @@ def test_all_good_exits_0_and_prints_progress(library, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "[1/3] ball.stl ok" in err and " s\n" in err
     assert "failed        0" in err and "ok            3" in err
+
+
+class FakeTerminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_bar_on_a_terminal_and_lines_in_a_log(library, tmp_path):
+    """A terminal gets one bar redrawn in place (count, rate, ETA), a log one plain line
+    per model, and -q nothing but the summary."""
+    tty = FakeTerminal()
+    progress = BatchProgress(tty)
+    batch(library, "ink", tmp_path / "a", jobs=1, progress=progress)
+    progress.close()
+    text = tty.getvalue()
+    frames = text.split("\r")
+    assert len(frames) > 4 and "\n[" not in text  # redrawn in place, not one line each
+    last = frames[-1]
+    assert "4/4" in last and "model/s" in last and "100%" in last
+    assert re.search(r"<\d\d:\d\d", frames[-2])  # tqdm's ETA, while models remain
+    assert "broken.off: failed: " in text  # a failure is printed above the bar
+
+    log = io.StringIO()
+    batch(library, "ink", tmp_path / "b", jobs=1, progress=BatchProgress(log))
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 4 and "\r" not in log.getvalue()
+    assert re.fullmatch(r"\[4/4\] \S.* ok \d+\.\d\d s \(\d+\.\d\d models/s, ETA 0:00\)",
+                        lines[-1])
+    assert re.match(r"\[1/4\] ball\.stl ok .*ETA \d+:\d\d\)$", lines[0])
+
+
+def test_quiet_prints_the_summary_only(library, tmp_path, capsys):
+    assert run(library, tmp_path / "o", "--jobs", "1") == 6
+    err = capsys.readouterr().err
+    assert "[" not in err and "model" not in err and "failed        1" in err
 
 
 def test_bad_arguments_fail_the_whole_batch(library, tmp_path):
@@ -238,3 +275,51 @@ def test_a_plugin_exception_fails_its_model_only(library, tmp_path):
     status = {r.model: r.status for r in report.results}
     assert status == {"ball.stl": "ok", "cow.obj": "failed", UNICODE: "ok"}
     assert "boom" in report.failed[0].error and "too many faces" in report.failed[0].error
+
+
+def test_acceptance_two_workers_broken_unicode_kill_and_resume(library, tmp_path):
+    """The issue's acceptance run, on tests/data models: --jobs 2 over a library with a
+    broken file and a name with spaces and unicode; then a second run; then a run
+    SIGKILLed midway (its worker processes die with it) and resumed."""
+    for i in range(3):  # enough work that the kill lands midway
+        shutil.copy(DATA / "cow.obj", library / "sub" / f"cöw {i}.obj")
+    ref = tmp_path / "ref"
+    assert run(library, ref, "--jobs", "2") == 6
+    m = manifest(ref)
+    good = sorted(k for k in m if k != "broken.off")
+    assert sorted(svgs(ref)) == sorted(f"{k}.svg" for k in good)
+    assert m["broken.off"]["status"] == "failed" and m["broken.off"]["error"]
+    assert all(m[k]["status"] == "ok" and m[k]["output"] == f"{k}.svg" for k in good)
+    assert json.loads((ref / "manifest.json").read_text())["version"] == 2
+    assert run(library, ref, "--jobs", "2") == 6
+    assert {k: v["status"] for k, v in manifest(ref).items() if k != "broken.off"} == \
+        dict.fromkeys(good, "skipped")
+
+    psutil = pytest.importorskip("psutil")
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    proc = subprocess.Popen([sys.executable, "-m", "stylekit", "batch", str(library), "-s",
+                             "ink", "-o", str(out), "--jobs", "2", "-q"], env=env,
+                            stderr=subprocess.DEVNULL)
+    workers = []
+    try:
+        deadline = time.monotonic() + 90
+        while len(svgs(out) if out.is_dir() else {}) < 2 and time.monotonic() < deadline:
+            workers = psutil.Process(proc.pid).children(recursive=True) or workers
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL and workers
+    gone, alive = psutil.wait_procs(workers, timeout=20)
+    assert not alive  # no worker process outlives the killed batch
+    written = svgs(out)
+    assert 0 < len(written) < len(good)  # killed midway; every SVG there is whole
+    assert all(written[k] == svgs(ref)[k] for k in written)
+    report = batch(library, "ink", out, jobs=2)
+    assert report.count("skipped") == len(written)  # done work is not done again
+    assert report.count("ok") == len(good) - len(written)
+    assert svgs(out) == svgs(ref)
+    assert {k: v["hashes"] for k, v in manifest(out).items()} == \
+        {k: v["hashes"] for k, v in manifest(ref).items()}
+    assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
