@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,7 +53,7 @@ def _frame_axes(up) -> tuple:
 
 
 @dataclass(frozen=True)
-class Motion:
+class Motion(ABC):
     """Base of the model motions.  ``axis``/``center`` None: the camera's up through the
     first frame's bounding-box centre (filled in by :meth:`bind`)."""
 
@@ -68,9 +69,9 @@ class Motion:
         return type(self)(self.degrees, tuple(self.axis if self.axis is not None else axis),
                           tuple(self.center if self.center is not None else center))
 
+    @abstractmethod
     def apply(self, vertices: np.ndarray, t: float, n_frames: int) -> np.ndarray:
         """(V, 3) positions at progress ``t`` in [0, 1] of an animation of ``n_frames``."""
-        raise NotImplementedError
 
 
 @dataclass(frozen=True)
