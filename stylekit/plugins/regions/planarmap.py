@@ -54,8 +54,10 @@ def gap_connectors(network, close: float) -> np.ndarray:
 
     A free end (an end no other edge shares) is extended straight ahead, along the
     direction of its last pixel of curve, up to ``close`` px, to the first edge it meets;
-    and it is joined to the nearest point of another edge within ``close`` px that lies
-    less than 90 degrees off that direction.
+    it is joined to the nearest point of another edge within ``close`` px that lies less
+    than 90 degrees off that direction; and to the nearest other free end within
+    2 ``close`` px that lies within 60 degrees ahead of it and looks back at it (the
+    pieces of a curve that visibility broke into dashes).
     """
     lines = _edges(network)
     if len(lines) == 0 or close <= 0:
@@ -115,7 +117,26 @@ def gap_connectors(network, close: float) -> np.ndarray:
             best = np.r_[True, qi[1:] != qi[:-1]] if len(qi) else np.zeros(0, bool)
             for q, n in zip(qi[best], near[best]):
                 near_joins[int(rest[q])] = n[1]
-    out = [np.stack([p[i], j]) for d_ in (joins, near_joins) for i, j in sorted(d_.items())]
+    # 3. and the nearest other free end within twice ``close`` that lies ahead and looks
+    # back (a curve broken into dashes by visibility: its pieces join each other first)
+    end_joins = {}
+    if len(free) > 1:
+        ftree = shapely.STRtree(shapely.points(p))
+        qi, fi = ftree.query(shapely.points(p), predicate="dwithin", distance=2.0 * close)
+        keep = (qi != fi) & (own[qi] != own[fi])
+        qi, fi = qi[keep], fi[keep]
+        v = p[fi] - p[qi]
+        d = np.linalg.norm(v, axis=1)
+        facing = (np.einsum("ij,ij->i", v, out_dir[qi]) > 0.5 * d) & \
+            (np.einsum("ij,ij->i", -v, out_dir[fi]) > 0.5 * d)
+        qi, fi, d = qi[facing], fi[facing], d[facing]
+        order = np.lexsort((d, qi))
+        qi, fi = qi[order], fi[order]
+        best = np.r_[True, qi[1:] != qi[:-1]] if len(qi) else np.zeros(0, bool)
+        for q, f in zip(qi[best], fi[best]):
+            end_joins[int(q)] = p[f]
+    out = [np.stack([p[i], j]) for d_ in (joins, near_joins, end_joins)
+           for i, j in sorted(d_.items())]
     return np.asarray(out).reshape(-1, 2, 2)
 
 
