@@ -546,7 +546,9 @@ def test_elephant_regions_match_the_oracle(tmp_path):
     assert iou_of(merged, "lit") >= 0.97, merged["per_class"]
     assert iou_of(bands, "shaded") >= 0.97, bands["per_class"]
     assert bands["pixel_agreement"] >= 0.98
-    # elephant's shadow (a few hundred px of trunk on leg) is known to score ~0.81
+    # its cast shadow is small (about 1,000 px): a thin wedge of it once joined the lit
+    # region around it (0.81-0.90) until dashed shadow contours were joined to each other
+    assert iou_of(bands, "shadow") >= 0.97, bands["per_class"]
 
 
 @pytest.mark.oracle
