@@ -114,6 +114,7 @@ class ParamDecl(Node):
 class Prop(Node):
     name: str = ""
     value: Node = None
+    more: tuple = ()  # further comma-separated values (a dash pattern)
 
 
 @dataclass(frozen=True, slots=True)

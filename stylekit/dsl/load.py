@@ -349,17 +349,25 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
             want = PROPS[pr.name]
             if pr.name in props:
                 raise StyleError(f"'{pr.name}' is given twice", pr.loc)
+            if pr.name in ("dash", "dashoffset") and not isinstance(op, A.StrokeOp):
+                raise StyleError(f"{pr.name} applies to strokes, not ribbons", pr.loc)
             if want[0] == "enum":
                 if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
                     got = getattr(pr.value, "id", "this")
                     raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
                                      pr.value.loc, _hint(str(got), want[1]))
             else:
-                t = checker.type_of(pr.value)
-                if t != want:
-                    raise StyleError(f"{pr.name} takes {type_name(want)}, got {type_name(t)}",
-                                     pr.value.loc)
+                for v in (pr.value, *pr.more):
+                    t = checker.type_of(v)
+                    if t != want:
+                        raise StyleError(f"{pr.name} takes {type_name(want)}, got "
+                                         f"{type_name(t)}", v.loc)
+            if pr.more and pr.name != "dash":
+                raise StyleError(f"{pr.name} takes one value; only dash takes several (a "
+                                 f"dash pattern: on, off, on, off ... px)", pr.more[0].loc)
             props[pr.name] = pr.value
+            # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
+            props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
         if isinstance(op, A.StrokeOp):
             if stroke:
                 raise StyleError("a layer has one stroke statement", op.loc)
@@ -466,6 +474,8 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
             color = _hex_color(evaluate(f.color, env))
         kw = {}
         for prop in f.props:
+            if prop.more:
+                raise StyleError(f"{prop.name} takes one value", prop.more[0].loc)
             if prop.name not in ("color", "width", "opacity"):
                 raise StyleError(f"a fill takes color (its outline), width (of the outline) "
                                  f"or opacity, not {prop.name}", prop.loc)

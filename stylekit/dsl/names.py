@@ -61,7 +61,8 @@ FUNCTIONS = {
 #: stroke / ribbon property -> expected type
 PROPS = {"color": ("color", ""), "width": (NUM, "px"), "opacity": (NUM, ""),
          "cap": ("enum", ("butt", "round", "square")),
-         "join": ("enum", ("miter", "round", "bevel")), "dash": (NUM, "px")}
+         "join": ("enum", ("miter", "round", "bevel")), "dash": (NUM, "px"),
+         "dashoffset": (NUM, "px")}
 
 #: colour names accepted where a colour is expected
 COLOR_NAMES = {

@@ -53,7 +53,8 @@ SYNTAX_EXAMPLES = [
      ["layer ink { width 2px }", "layer ink { colour #000 }",
       "layer a { stroke width 1px colour #000 }"]),
     ("ribbon needs a side: inside, outside or both", ["layer a { ribbon width 2px }"]),
-    ("stroke needs at least one property: color, width, opacity, cap, join or dash",
+    ("stroke needs at least one property: color, width, opacity, cap, join, dash or "
+     "dashoffset",
      ["layer a { stroke }", "layer a { stroke 2px }"]),
     ("expression is incomplete", ["layer a { stroke width 2px * }", "layer a { select u < }",
                                   "layer a { stroke width (1px + 2px }"]),
@@ -425,8 +426,8 @@ class _ToAst(Transformer):
     def param_decl(self, name, default, _range=None, lo=None, _to=None, hi=None):
         return A.ParamDecl(self.L(name, default), name.value, default, lo, hi)
 
-    def prop(self, name, value):
-        return A.Prop(self.J(name, value), name.value, value)
+    def prop(self, name, value, *more):
+        return A.Prop(self.J(name, more[-1] if more else value), name.value, value, more)
 
     def select_stmt(self, e):
         return ("select", e)
@@ -673,7 +674,7 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str) -> StyleSyntaxError:
 
 
 #: what a keyword-like terminal may be spelled as, for did-you-mean hints
-_SPELLINGS = {"PROP": ("color", "width", "opacity", "cap", "join", "dash"),
+_SPELLINGS = {"PROP": ("color", "width", "opacity", "cap", "join", "dash", "dashoffset"),
               "SIDE": ("inside", "outside", "both"), "RANGE": ("range",), "TO": ("to",)}
 
 
@@ -732,7 +733,7 @@ def _unclosed(text: str, upto: int) -> list:
 _TERMINALS = {"LBRACE": "'{'", "RBRACE": "'}'", "LPAR": "'('", "RPAR": "')'", "COLON": "':'",
               "COMMA": "','", "EQUAL": "'='", "NAME": "a name", "TAG": "a name",
               "NUMBER": "a number", "STRING": "a \"string\"", "COLOR": "a #colour",
-              "PROP": "a property (color, width, opacity, cap, join, dash)",
+              "PROP": "a property (color, width, opacity, cap, join, dash, dashoffset)",
               "SIDE": "inside/outside/both", "UNIT": "a unit", "COMP": "a comparison",
               "ADD": "'+'/'-'", "MUL": "'*'/'/'", "NEG": "'-'", "POW": "'^'",
               "$END": "the end of the file"}

@@ -248,6 +248,10 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     cap = getattr(prog.stroke.get("cap"), "id", "round")
     join = getattr(prog.stroke.get("join"), "id", "round")
     dash = per_point("dash", 0.0) if "dash" in prog.stroke else None
+    # a dash pattern's further lengths (dash 6px, 2px, 1px, 2px) and its offset
+    more = sorted((int(k.split(".")[1]), k) for k in prog.stroke if k.startswith("dash."))
+    dash_more = [per_point(k, 0.0) for _, k in more]
+    dash_offset = per_point("dashoffset", 0.0) if "dashoffset" in prog.stroke else None
     width = np.clip(width, 0.0, 1e4)
     opacity = np.clip(opacity, 0.0, 1.0)
     color = np.clip(color, 0.0, 1.0)
@@ -290,6 +294,8 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
         # a dash that varies along the stroke: one dash length per stroke run, the median
         # of its points' values (SVG dashes are one pattern per path)
         dash_px = _run_dash(dash[idx]) if dash is not None else 0.0
+        pattern = _run_pattern(dash_px, [d[idx] for d in dash_more])
+        shift = float(np.nanmedian(dash_offset[idx])) if dash_offset is not None else 0.0
         if const:
             if w[0] <= 0:
                 continue
@@ -301,11 +307,14 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
                      "stroke-linecap": cap, "stroke-linejoin": join}
             if op[0] < 1:
                 paint["stroke-opacity"] = round(float(op[0]), 4)
-            if dash_px:
-                paint["stroke-dasharray"] = f"{dash_px:g} {dash_px:g}"
+            if pattern:
+                paint["stroke-dasharray"] = " ".join(f"{v:g}" for v in pattern)
+                if shift:
+                    paint["stroke-dashoffset"] = round(shift, 4)
             out.items.append(Path(pts, bool(closed[ci]) and whole, kind, paint))
         else:
-            pieces = _dash_pieces(pts, w, col, op, dash_px) if dash_px else [(pts, w, col, op)]
+            pieces = _dash_pieces(pts, w, col, op, pattern, shift) if pattern else \
+                [(pts, w, col, op)]
             for piece in pieces:
                 out.items.extend(_variable_stroke(*piece, kind, cap))
     return out
@@ -347,18 +356,45 @@ def _run_dash(values) -> float:
     return max(d, MIN_DASH) if d > 0 else 0.0
 
 
-def _dash_pieces(pts, w, col, op, dash: float) -> list:
-    """Cut a stroke into its dashes, as SVG's ``stroke-dasharray: dash dash`` would: on for
-    ``dash`` px, off for ``dash`` px, from the stroke's start.  Each piece is
-    (points, widths, colours, opacities), interpolated linearly at the cuts."""
+def _run_pattern(first: float, more: list) -> list:
+    """A run's dash pattern, px: [] when not dashed; one length d is ``d d`` (on, off);
+    several are on, off, on, off ... lengths (each the median along the run; a positive
+    length under MIN_DASH is drawn MIN_DASH long, zero or less in a gap is no gap)."""
+    if first <= 0:
+        return []
+    if not more:
+        return [first, first]
+    rest = [_run_dash(v) for v in more]
+    pattern = [first] + rest
+    return pattern + pattern if len(pattern) % 2 else pattern  # SVG repeats an odd list
+
+
+def _dash_pieces(pts, w, col, op, pattern, offset: float = 0.0) -> list:
+    """Cut a stroke into its dashes, as SVG's ``stroke-dasharray`` and
+    ``stroke-dashoffset`` would: ``pattern`` (px) alternates on and off lengths from the
+    stroke's start, shifted back by ``offset`` px.  Each piece is (points, widths, colours,
+    opacities), interpolated linearly at the cuts."""
+    if np.isscalar(pattern):
+        pattern = [float(pattern), float(pattern)]
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     s = np.r_[0.0, np.cumsum(seg)]
     total = s[-1]
+    period = float(sum(pattern))
     out = []
-    for k in range(int(np.ceil(total / (2 * dash))) if total > 0 else 0):
-        a, b = 2 * k * dash, min((2 * k + 1) * dash, total)
-        if b - a <= 1e-9:
-            continue
+    if total <= 0 or period <= 0:
+        return out
+    # the on intervals of the repeated pattern that overlap [0, total]
+    bounds = np.cumsum([0.0] + list(pattern))
+    start = -(offset % period)
+    intervals = []
+    while start < total:
+        for j in range(0, len(pattern), 2):
+            a, b = start + bounds[j], start + bounds[j + 1]
+            a, b = max(a, 0.0), min(b, total)
+            if b - a > 1e-9:
+                intervals.append((a, b))
+        start += period
+    for a, b in intervals:
         inner = np.flatnonzero((s > a) & (s < b))
         at = np.r_[a, s[inner], b]
 
