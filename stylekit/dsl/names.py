@@ -23,6 +23,10 @@ ATTRIBUTES = {
                            "nearest visible point, 1 at the farthest (`width 1px + 2px * "
                            "(1 - depth01)`: thicker where nearer, no numbers from the model)"),
     "distance": ((NUM, "wu"), "distance from the eye to the point, world units"),
+    "screen_size": ((NUM, "px"), "the size on screen of the object the curve lies on: the "
+                                 "diagonal of its projected bounding box, px (`width "
+                                 "screen_size / 400`: line weight that scales with the "
+                                 "drawing)"),
     "curvature": ((NUM, ""), "screen-space turning per pixel at the point, radians per px"),
     "visibility": ((NUM, ""), "probability that the point is visible, 0..1"),
     "qi": ((NUM, ""), "quantitative invisibility: surfaces in front of the point (0 = "

@@ -131,6 +131,7 @@ def _point_attrs(ctx, curves):
         "u": u, "s": s, "length": length, "normal": normal, "area": area,
         "depth": lambda: curves.attrs["depth"],
         "depth01": lambda: _depth01(curves),
+        "screen_size": lambda: _screen_size(ctx, curves)[cid],
         "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
         "curvature": curvature,
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
@@ -145,6 +146,20 @@ def _point_attrs(ctx, curves):
         if "velocity" in curves.attrs else np.zeros(n),
         "mask": mask,
     }
+
+
+def _screen_size(ctx, curves) -> np.ndarray:
+    """(C,) per curve: the diagonal of its mesh's projected bounding box, px (the part in
+    front of the eye; 0 for a mesh wholly behind it)."""
+    scene = ctx.scene
+    sizes = []
+    for m in scene.meshes:
+        s, z = scene.camera.project(m.vertices)
+        s = s[(z > 0) & np.all(np.isfinite(s), axis=1)]
+        sizes.append(float(np.linalg.norm(s.max(axis=0) - s.min(axis=0))) if len(s) else 0.0)
+    sizes = np.asarray(sizes + [0.0])
+    mesh = curves.curve_attrs.get("mesh", np.zeros(curves.n_curves, np.int32))
+    return sizes[np.clip(mesh, 0, len(sizes) - 1)]
 
 
 def _depth01(curves) -> np.ndarray:
