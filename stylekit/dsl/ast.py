@@ -134,6 +134,11 @@ class OffsetOp(Node):
 
 
 @dataclass(frozen=True, slots=True)
+class RepeatOp(Node):
+    count: Node = None
+
+
+@dataclass(frozen=True, slots=True)
 class LayerDecl(Node):
     name: str = ""
     select: Node = None

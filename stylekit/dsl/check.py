@@ -36,6 +36,7 @@ class LayerProgram:
     ribbons: tuple = ()  # (side, {prop: AST}, Loc of the ribbon statement)
     offset: object = None
     loc: object = None
+    repeat: int = 1  # passes drawn, each with its own noise seed (`pass` is 0, 1, ...)
 
 
 class Checker:

@@ -18,6 +18,8 @@ from .names import NUM, PARAM_UNITS, PROPS, type_name
 from .parser import MAX_FILE_BYTES, gc_paused, parse
 
 
+#: most passes a layer's `repeat` may draw
+MAX_REPEAT = 16
 #: independent errors (one per layer or regions block) reported for one style at most
 MAX_ERRORS = 20
 
@@ -335,8 +337,19 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
         if t != ("bool", ""):
             raise StyleError(f"select needs a condition (true/false), got {type_name(t)}",
                              lay.select.loc)
-    stroke, ribbons, offset = {}, [], None
+    stroke, ribbons, offset, repeat = {}, [], None, None
     for op in lay.ops:
+        if isinstance(op, A.RepeatOp):
+            if repeat is not None:
+                raise StyleError("a layer has one repeat statement", op.loc)
+            t = checker.type_of(op.count, allow_attrs=False)
+            v = evaluate(op.count, Env(params={k: v[1] for k, v in checker.params.items()})) \
+                if t == (NUM, "") else None
+            if v is None or v != int(v) or not 1 <= v <= MAX_REPEAT:
+                raise StyleError(f"repeat takes a whole number of passes, 1 to {MAX_REPEAT}",
+                                 op.count.loc)
+            repeat = int(v)
+            continue
         if isinstance(op, A.OffsetOp):
             t = checker.type_of(op.amount)
             if t != (NUM, "px"):
@@ -374,7 +387,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
             stroke = props
         else:
             ribbons.append((op.side, props, op.loc))
-    prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc)
+    prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc, repeat or 1)
     return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
 
 

@@ -34,6 +34,8 @@ ATTRIBUTES = {
     "mask": ((NUM, ""), "painted line mask, 0..1: 1 on faces of an OBJ group named mask..., "
                         "else the vertex colours' red channel (select mask < 0.5)"),
     "frame": ((NUM, ""), "frame number (0 for a still)"),
+    "pass": ((NUM, ""), "which pass of a layer's `repeat N` is drawn: 0, 1, ... N-1 (each "
+                        "pass has its own noise; 0 without repeat)"),
     "time": ((NUM, ""), "time in seconds (frame / fps; fps 24 for a still)"),
     "motion": ((NUM, "deg"), "direction of the point's screen velocity, deg (0 = right, "
                              "90 = up; 0 for a still)"),

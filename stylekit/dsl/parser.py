@@ -441,6 +441,9 @@ class _ToAst(Transformer):
     def offset_stmt(self, e):
         return A.OffsetOp(self.L(e), e)
 
+    def repeat_stmt(self, e):
+        return A.RepeatOp(self.L(e), e)
+
     def layer_block(self, name, *stmts):
         select = None
         ops = []

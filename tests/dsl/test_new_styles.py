@@ -77,3 +77,47 @@ def test_lit_ink_is_lit_from_the_style_without_a_scene_light(manager):
     frame, _ = _render(manager, st, [("s", trimesh.creation.icosphere(subdivisions=4))])
     kinds = {p.get("data-kind") for p in ET.fromstring(frame.text).iter(f"{NS}path")}
     assert "isophote" in kinds or "shadow-boundary" in kinds
+
+
+def _cube(manager, text):
+    st = load_style_text(text, manager.registry, "t.style")
+    return _render(manager, st, [("b", trimesh.creation.box())], eye=(2.6, -3.4, 2.2))[0]
+
+
+def test_repeat_draws_the_stroke_once_per_pass_each_with_its_own_noise(manager):
+    one = _cube(manager, 'style "a"\npipeline { orientation: projected }\nlayer a {\n'
+                         '  offset along normal by 2px * noise(s / 20px)\n'
+                         '  stroke width 1px\n}\n')
+    three = _cube(manager, 'style "a"\npipeline { orientation: projected }\nlayer a {\n'
+                           '  repeat 3\n  offset along normal by 2px * noise(s / 20px)\n'
+                           '  stroke width 1px\n}\n')
+    d1 = [p.get("d") for p in ET.fromstring(one.text).iter(f"{NS}path")]
+    d3 = [p.get("d") for p in ET.fromstring(three.text).iter(f"{NS}path")]
+    assert len(d3) == 3 * len(d1)
+    n = len(d1)
+    assert d3[:n] == d1  # pass 0 is the plain layer
+    assert d3[n:2 * n] != d1 and d3[2 * n:] != d3[n:2 * n]  # the others wander
+    again = _cube(manager, 'style "a"\npipeline { orientation: projected }\nlayer a {\n'
+                           '  repeat 3\n  offset along normal by 2px * noise(s / 20px)\n'
+                           '  stroke width 1px\n}\n')
+    assert again.text == three.text
+
+
+def test_pass_counts_the_passes(manager):
+    res = _cube(manager, 'style "a"\nlayer a { repeat 2 stroke width 1px + pass * 1px }')
+    widths = {p.get("stroke-width") for p in ET.fromstring(res.text).iter(f"{NS}path")}
+    assert widths == {"1", "2"}
+
+
+def test_bad_repeats_are_refused_at_their_position(manager):
+    from stylekit.errors import StyleError
+    for text, col in (("layer a { repeat 0 stroke width 1px }", 18),
+                      ("layer a { repeat 2.5 stroke width 1px }", 18),
+                      ("layer a { repeat 99 stroke width 1px }", 18),
+                      ("layer a { repeat 3px stroke width 1px }", 18)):
+        try:
+            load_style_text(text, manager.registry, "t.style")
+        except StyleError as e:
+            assert "repeat" in e.message and e.loc.col == col, (text, e.message, e.loc)
+        else:
+            raise AssertionError(f"accepted: {text}")

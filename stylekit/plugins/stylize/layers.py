@@ -200,14 +200,17 @@ def _curve_identity(curves) -> np.ndarray:
     return mesh * (2 ** 41) + low
 
 
-def layer_env(ctx, curves, prog):
+def layer_env(ctx, curves, prog, pass_index: int = 0):
     """A .style layer's evaluation environment over ``curves`` and its per-point
-    selection (N,) bool (``select``, evaluated twice when it reads run measures)."""
+    selection (N,) bool (``select``, evaluated twice when it reads run measures).
+    ``pass_index`` (a ``repeat`` pass) sets ``pass`` and gives the pass its own noise."""
     from stylekit.dsl.evaluate import Env, evaluate
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    env = Env(_point_attrs(ctx, curves), ctx.style.params, _curve_identity(curves)[cid],
-              ctx.style.seed, nature[cid])
+    attrs = _point_attrs(ctx, curves)
+    attrs["pass"] = np.full(curves.n_points, float(pass_index))
+    seed = ctx.style.seed if pass_index == 0 else ctx.style.seed * 1_000_003 + pass_index
+    env = Env(attrs, ctx.style.params, _curve_identity(curves)[cid], seed, nature[cid])
     n = curves.n_points
     keep = np.ones(n, bool) if prog.select is None else \
         np.broadcast_to(np.asarray(evaluate(prog.select, env), bool), (n,)).copy()
@@ -217,7 +220,7 @@ def layer_env(ctx, curves, prog):
         # `length > 60px`); `u` and `s` stay positions along the whole curve
         run_attrs = dict(env.attrs)
         run_attrs.update(_run_measures(ctx, curves, cid, keep))
-        env2 = Env(run_attrs, ctx.style.params, env.curve_id, ctx.style.seed, env.nature)
+        env2 = Env(run_attrs, ctx.style.params, env.curve_id, env.seed, env.nature)
         keep &= np.broadcast_to(np.asarray(evaluate(prog.select, env2), bool), (n,))
     return env, keep
 
@@ -229,8 +232,6 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     with those measured on the runs the first pass kept.  ``dash`` (px) is one value per
     stroke run (the median along it); dashes and caps are drawn on variable-width and
     variable-opacity strokes too (outline pieces, half-disc or half-square end caps)."""
-    from stylekit.dsl.evaluate import evaluate
-    from stylekit.dsl.load import NORMAL_MESSAGE
 
     prog = layer.program
     out = DrawingLayer(layer.name, {})
@@ -239,9 +240,22 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
         out.items.extend(ribbon_polygons(ctx, curves, layer))
     if curves.n_curves == 0 or not prog.stroke:
         return out
+    # repeat N: the stroke drawn N times, each pass with its own noise seed and `pass`
+    for k in range(prog.repeat):
+        out.items.extend(_stroke_items(ctx, curves, layer, k))
+    return out
+
+
+def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
+    """The primitives of one pass of a .style layer's stroke (see :func:`program_layer`)."""
+    from stylekit.dsl.evaluate import evaluate
+    from stylekit.dsl.load import NORMAL_MESSAGE
+
+    prog = layer.program
+    items = []
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    env, keep = layer_env(ctx, curves, prog)
+    env, keep = layer_env(ctx, curves, prog, pass_index)
     n = curves.n_points
 
     def per_point(name, default, shape=()):
@@ -285,7 +299,7 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     run_id = np.cumsum(brk) - 1
     kidx = np.flatnonzero(keep)
     if len(kidx) == 0:
-        return out
+        return items
     starts = np.r_[0, np.flatnonzero(np.diff(run_id[kidx])) + 1]
     ends = np.r_[starts[1:], len(kidx)]
     eff_op = opacity * color[:, 3]
@@ -326,13 +340,13 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
                 paint["stroke-dasharray"] = " ".join(f"{v:g}" for v in pattern)
                 if shift:
                     paint["stroke-dashoffset"] = round(shift, 4)
-            out.items.append(Path(pts, bool(closed[ci]) and whole, kind, paint))
+            items.append(Path(pts, bool(closed[ci]) and whole, kind, paint))
         else:
             pieces = _dash_pieces(pts, w, col, op, pattern, shift) if pattern else \
                 [(pts, w, col, op)]
             for piece in pieces:
-                out.items.extend(_variable_stroke(*piece, kind, cap))
-    return out
+                items.extend(_variable_stroke(*piece, kind, cap))
+    return items
 
 
 #: per-curve quantities a second select pass recomputes on the selected runs
