@@ -139,6 +139,12 @@ class RepeatOp(Node):
 
 
 @dataclass(frozen=True, slots=True)
+class GeomOp(Node):
+    name: str = ""
+    value: Node = None  # None for chord
+
+
+@dataclass(frozen=True, slots=True)
 class LayerDecl(Node):
     name: str = ""
     select: Node = None

@@ -37,6 +37,7 @@ class LayerProgram:
     offset: object = None
     loc: object = None
     repeat: int = 1  # passes drawn, each with its own noise seed (`pass` is 0, 1, ...)
+    geometry: tuple = ()  # (modifier name, px) in the layer's order
 
 
 class Checker:

@@ -337,8 +337,26 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
         if t != ("bool", ""):
             raise StyleError(f"select needs a condition (true/false), got {type_name(t)}",
                              lay.select.loc)
-    stroke, ribbons, offset, repeat = {}, [], None, None
+    stroke, ribbons, offset, repeat, geometry = {}, [], None, None, []
     for op in lay.ops:
+        if isinstance(op, A.GeomOp):
+            takes = op.name != "chord"
+            if takes != (op.value is not None):
+                raise StyleError(f"{op.name} takes a length in px" if takes else
+                                 "chord takes no value", op.loc)
+            v = 0.0
+            if takes:
+                t = checker.type_of(op.value, allow_attrs=False)
+                if t != (NUM, "px"):
+                    raise StyleError(f"{op.name} takes a number in px, got {type_name(t)}",
+                                     op.value.loc)
+                v = float(evaluate(op.value, Env(params={k: p[1] for k, p in
+                                                         checker.params.items()})))
+                if op.name != "stretch" and not 0 < v <= 1000:
+                    raise StyleError(f"{op.name} takes a tolerance in (0, 1000] px, got "
+                                     f"{v:g}px", op.value.loc)
+            geometry.append((op.name, v))
+            continue
         if isinstance(op, A.RepeatOp):
             if repeat is not None:
                 raise StyleError("a layer has one repeat statement", op.loc)
@@ -387,7 +405,8 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
             stroke = props
         else:
             ribbons.append((op.side, props, op.loc))
-    prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc, repeat or 1)
+    prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc, repeat or 1,
+                        tuple(geometry))
     return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
 
 

@@ -444,6 +444,10 @@ class _ToAst(Transformer):
     def repeat_stmt(self, e):
         return A.RepeatOp(self.L(e), e)
 
+    def geom_stmt(self, name, value=None):
+        return A.GeomOp(self.L(name, value) if value is not None else _loc(self.file, name),
+                        name.value, value)
+
     def layer_block(self, name, *stmts):
         select = None
         ops = []

@@ -14,6 +14,7 @@ from stylekit.dsl.ast import names_in
 from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.geometry.polyline import perpendicular
+from stylekit.plugins.stylize import strokegeometry
 from stylekit.plugins.stylize.regionfill import region_layers
 from stylekit.registry import Algorithm, Param
 
@@ -320,6 +321,11 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
         pts = screen[idx]
         w, col, op = width[idx], color[idx], eff_op[idx]
         kind = KINDS[kinds[ci]]
+        reshaped = bool(prog.geometry)
+        if reshaped:  # smooth, polygonize, stretch, chord: in the layer's order
+            new = strokegeometry.apply(prog.geometry, pts, bool(closed[ci]) and whole)
+            w, col, op = (strokegeometry.follow(pts, new, v) for v in (w, col, op))
+            pts = new
         # a dash that varies along the stroke: one dash length per stroke run, the median
         # of its points' values (SVG dashes are one pattern per path)
         dash_px = _run_dash(dash[idx]) if dash is not None else 0.0
@@ -328,7 +334,8 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
         if const:
             if w[0] <= 0:
                 continue
-            if inserted is not None:  # constant paint: the sampled points add nothing
+            if inserted is not None and not reshaped:  # constant paint: the sampled points
+                # add nothing
                 ins = inserted[idx]
                 ins[0] = ins[-1] = False
                 pts = pts[~ins]
