@@ -1,7 +1,7 @@
 """Frozen AST nodes; every node carries the source location it came from."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 
@@ -168,6 +168,12 @@ class RegionsDecl(Node):
 
 
 @dataclass(frozen=True, slots=True)
+class RuleDecl(Node):
+    name: str = ""
+    expr: Node = None
+
+
+@dataclass(frozen=True, slots=True)
 class LightDecl(Node):
     frame: str = ""  # "camera" (words such as upper-left) or "world" (a vector)
     words: str = ""
@@ -186,6 +192,32 @@ class StyleFile(Node):
     layers: tuple = ()
     regions: RegionsDecl = None
     lights: tuple = ()  # LightDecl nodes
+    rules: tuple = ()  # RuleDecl nodes
+
+
+def expand_rules(node, rules: dict, stack: tuple = ()):
+    """``node`` with every name of a rule (``rules``: name -> RuleDecl) replaced by the
+    rule's expression, rules inside rules too; a rule that uses itself is an error."""
+    from ..errors import StyleError
+    if node is None:
+        return None
+    if isinstance(node, Name) and node.id in rules:
+        if node.id in stack:
+            raise StyleError(f"rule '{node.id}' uses itself (through "
+                             f"{' -> '.join(stack + (node.id,))})", node.loc)
+        return expand_rules(rules[node.id].expr, rules, stack + (node.id,))
+    if isinstance(node, Unary):
+        return replace(node, operand=expand_rules(node.operand, rules, stack))
+    if isinstance(node, Binary):
+        return replace(node, left=expand_rules(node.left, rules, stack),
+                       right=expand_rules(node.right, rules, stack))
+    if isinstance(node, Cond):
+        return replace(node, test=expand_rules(node.test, rules, stack),
+                       then=expand_rules(node.then, rules, stack),
+                       other=expand_rules(node.other, rules, stack))
+    if isinstance(node, Call):
+        return replace(node, args=tuple(expand_rules(a, rules, stack) for a in node.args))
+    return node
 
 
 def names_in(node) -> set:

@@ -208,10 +208,12 @@ def merge(files: list) -> dict:
     """Merge StyleFiles, base first: later files override params, stages, same-named layers,
     regions, lights, name, description and seed."""
     out = {"name": None, "description": None, "seed": None, "params": {}, "stages": {},
-           "layers": {}, "regions": None, "lights": ()}
+           "layers": {}, "regions": None, "lights": (), "rules": {}}
     for f, only_mixins in files:
         for p in f.params:
             out["params"][p.name] = p
+        for r in f.rules:  # shared rules travel like params, mixins included
+            out["rules"][r.name] = r
         seen = set()
         for lay in f.layers:
             if lay.name in seen:

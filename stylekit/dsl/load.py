@@ -14,7 +14,7 @@ from . import ast as A
 from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
                     LayerProgram, _hint, merge, resolve_include)
 from .evaluate import Env, evaluate
-from .names import NUM, PARAM_UNITS, PROPS, type_name
+from .names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
 from .parser import MAX_FILE_BYTES, gc_paused, parse
 
 
@@ -172,9 +172,16 @@ def _load(path, registry, overrides, sources) -> Style:
     # layers and the regions block are checked independently: report each one's first
     # error (up to MAX_ERRORS), as a compiler does, rather than stop at the first layer
     errors, layers = [], []
+    rules = m["rules"]
+    for name, r in rules.items():
+        if name in params or name in ATTRIBUTES:
+            raise StyleError(f"rule '{name}' has the name of a "
+                             f"{'parameter' if name in params else 'curve attribute'}",
+                             r.loc, "rename the rule")
+        checker.type_of(A.expand_rules(r.expr, rules))  # its own errors, at the rule
     for lay in m["layers"].values():
         try:
-            layers.append(_layer(lay, checker))
+            layers.append(_layer(_expand_layer(lay, rules), checker))
         except StyleError as e:
             errors.append(e)
     regions = None
@@ -329,6 +336,30 @@ def _arg_value(p, arg, checker, env):
             raise StyleError(f"'{p.name}' takes a string, got {type_name(t)}", node.loc)
         return v
     return v
+
+
+def _expand_layer(lay: A.LayerDecl, rules: dict) -> A.LayerDecl:
+    """The layer with every shared rule's name replaced by its expression."""
+    if not rules:
+        return lay
+    from dataclasses import replace
+
+    def ex(node):
+        return A.expand_rules(node, rules)
+
+    def props(ps):
+        return tuple(replace(p, value=ex(p.value), more=tuple(ex(v) for v in p.more))
+                     for p in ps)
+    ops = []
+    for op in lay.ops:
+        if isinstance(op, A.OffsetOp):
+            op = replace(op, amount=ex(op.amount))
+        elif isinstance(op, (A.StrokeOp, A.RibbonOp)):
+            op = replace(op, props=props(op.props))
+        elif isinstance(op, A.GeomOp) and op.value is not None:
+            op = replace(op, value=ex(op.value))
+        ops.append(op)
+    return replace(lay, select=ex(lay.select), ops=tuple(ops))
 
 
 def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:

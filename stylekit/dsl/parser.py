@@ -518,6 +518,9 @@ class _ToAst(Transformer):
     def seed_decl(self, n):
         return ("seed", A.Num(_loc(self.file, n), float(n.value), ""))
 
+    def rule_decl(self, name, expr):
+        return A.RuleDecl(self.J(name, expr), name.value, expr)
+
     def light_from(self, words):
         return A.LightDecl(_loc(self.file, words), "camera", words.value)
 
@@ -526,7 +529,7 @@ class _ToAst(Transformer):
 
     def start(self, *items):
         kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": [],
-              "lights": []}
+              "lights": [], "rules": []}
         seen = {}
         for it in items:
             if isinstance(it, A.ParamDecl):
@@ -535,6 +538,8 @@ class _ToAst(Transformer):
                 kw["layers"].append(it)
             elif isinstance(it, A.LightDecl):
                 kw["lights"].append(it)
+            elif isinstance(it, A.RuleDecl):
+                kw["rules"].append(it)
             elif isinstance(it, A.RegionsDecl):
                 if "regions" in seen:
                     raise StyleSyntaxError("a style has one regions block", it.loc)
@@ -549,7 +554,7 @@ class _ToAst(Transformer):
                     if key in seen:
                         raise StyleSyntaxError(f"'{key}' is given twice", val.loc)
                     kw["name" if key == "style" else key] = seen[key] = val
-        for k in ("extends", "uses", "params", "stages", "layers", "lights"):
+        for k in ("extends", "uses", "params", "stages", "layers", "lights", "rules"):
             kw[k] = tuple(kw[k])
         return A.StyleFile(A.Loc(self.file, 1, 1, 1, 1), **kw)
 
