@@ -96,6 +96,13 @@ class StyleError(StylekitError):
         return out
 
 
+class MissingLight(StyleError):
+    """A style's contour generator needs a light, and neither the scene (``--light``) nor
+    the style (``light from ...``) gives one: a usage error, at the style's line."""
+
+    exit_code = ExitCode.USAGE_ERROR
+
+
 class StyleSyntaxError(StyleError):
     """The style text does not parse."""
 

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from .constants import TOL, Tolerances
+from .errors import MissingLight
 from .scene import Light
 from .style import style_lights
 
@@ -58,6 +60,24 @@ class FrameResult:
     stages: dict = field(default_factory=dict)
 
 
+#: built-in contour generators that follow a light
+LIGHT_GENERATORS = frozenset({"isophote", "shadow_boundary", "cast_shadow"})
+
+
+def _needs_no_light(style) -> None:
+    """Refuse, before any work, a style whose contours need a light when there is none."""
+    for c in style.choices("contours"):
+        if c.name in LIGHT_GENERATORS:
+            err = MissingLight(f"contours '{c.name}' needs a light: give --light X,Y,Z, or "
+                               f"write `light from upper-left` in the style", c.loc)
+            if c.loc is not None:
+                try:
+                    err.source = Path(c.loc.file).read_text(encoding="utf-8")
+                except (OSError, UnicodeDecodeError):
+                    pass  # no caret line, the position is still given
+            raise err
+
+
 def render_frame(scene, style, manager, previous=None) -> FrameResult:
     """Render one frame of ``scene`` with a checked ``style``.
 
@@ -66,6 +86,8 @@ def render_frame(scene, style, manager, previous=None) -> FrameResult:
     """
     if not scene.lights and getattr(style, "lights", ()):
         scene = scene.with_lights([Light(d) for d in style_lights(style, scene.camera)])
+    if not scene.lights:
+        _needs_no_light(style)
     ctx = FrameContext(scene, style, manager.registry, previous=previous)
     hook = manager.pm.hook
     out = ctx.stages

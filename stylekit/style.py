@@ -24,6 +24,8 @@ class Choice:
 
     name: str
     params: dict = field(default_factory=dict)
+    #: where a .style file selects it (a stylekit.dsl.ast.Loc), for messages; None in code
+    loc: object = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -196,7 +198,7 @@ def check_style(style: Style, registry) -> Style:
         for c in choices:
             algo = registry.get(stage, c.name, where)
             out.append(Choice(c.name, algo.resolve(dict(c.params), f"{where}, {stage} "
-                                                                    f"'{c.name}'")))
+                                                                    f"'{c.name}'"), c.loc))
         resolved[stage] = tuple(out)
     for stage in ("stylize", "emit"):
         if not resolved.get(stage):

@@ -226,7 +226,7 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
                              f"parameters: {', '.join(decl) or 'none'}")
         given[arg.name] = _arg_value(p, arg, checker, env)
     try:
-        return Choice(call.name, algo.resolve(given, f"{stage} '{call.name}'"))
+        return Choice(call.name, algo.resolve(given, f"{stage} '{call.name}'"), call.loc)
     except StyleError as e:
         bad = next((a for a in call.args if f"'{a.name}'" in e.message), call)
         raise StyleError(e.message.split(": ", 1)[-1], bad.loc) from None

@@ -80,3 +80,21 @@ def test_extending_style_replaces_the_lights(manager, tmp_path):
     st = load_style(str(child), manager.registry)
     assert len(st.lights) == 1 and st.lights[0][0] == "camera"
     assert np.allclose(st.lights[0][1], np.array([-1, 1, -1]) / np.sqrt(3))
+
+
+def test_a_style_needing_a_light_without_one_is_a_usage_error_at_its_line(tmp_path):
+    st = tmp_path / "nl.style"
+    st.write_text('style "x"\npipeline {\n  contours: silhouette, isophote(value = 0.5)\n}\n'
+                  'layer a { stroke width 1px }\n')
+    from pathlib import Path
+    cow = Path(__file__).resolve().parents[1] / "data" / "cow.obj"
+    out = tmp_path / "o.svg"
+    r = run_cli("render", cow, "--style", st, "-o", out)
+    assert r.returncode == 2, r.stderr
+    first, src, caret = r.stderr.strip().splitlines()[:3]
+    assert f"{st}:3:25: error: contours 'isophote' needs a light" in first, first
+    assert "isophote(value = 0.5)" in src and caret.strip().startswith("^^^")
+    assert not out.exists()  # nothing written
+    # with a light in the style (or --light) it renders
+    st.write_text(st.read_text().replace('style "x"\n', 'style "x"\nlight from upper-left\n'))
+    assert run_cli("render", cow, "--style", st, "-o", out).returncode == 0 and out.exists()
