@@ -25,19 +25,28 @@ def algorithm_table(registry) -> str:
 
 
 def language_tables() -> str:
-    """Markdown: the style language's attributes, functions and stroke properties."""
-    from .dsl.names import ATTRIBUTES, FUNCTIONS, PROPS, type_name
-    lines = ["| attribute | value | meaning |", "|---|---|---|"]
+    """Markdown: the style language's attributes, functions, stroke properties and curve
+    kinds, one example each."""
+    from .curves import KINDS
+    from .dsl.names import ATTRIBUTES, EXAMPLES, FUNCTIONS, KIND_DOCS, PROPS, type_name
+
+    def ex(name):
+        return f"`{EXAMPLES[name]}`"
+    lines = ["| attribute | value | meaning | example |", "|---|---|---|---|"]
     for name, (t, doc) in ATTRIBUTES.items():
-        lines.append(f"| `{name}` | {type_name(t) if t[0] != 'kind' else 'kinds'} | {doc} |")
-    lines += ["", "| function | arguments | meaning |", "|---|---|---|"]
+        lines.append(f"| `{name}` | {type_name(t) if t[0] != 'kind' else 'kinds'} | {doc} | "
+                     f"{ex(name)} |")
+    lines += ["", "| function | arguments | meaning | example |", "|---|---|---|---|"]
     for name, (lo, hi, doc) in FUNCTIONS.items():
         n = str(lo) if lo == hi else f"{lo}–{hi}"
-        lines.append(f"| `{name}` | {n} | {doc} |")
-    lines += ["", "| property | takes |", "|---|---|"]
+        lines.append(f"| `{name}` | {n} | {doc} | {ex(name)} |")
+    lines += ["", "| property | takes | example |", "|---|---|---|"]
     for name, t in PROPS.items():
         takes = ", ".join(t[1]) if t[0] == "enum" else type_name(t)
-        lines.append(f"| `{name}` | {takes} |")
+        lines.append(f"| `{name}` | {takes} | {ex(name)} |")
+    lines += ["", "| kind | what | example |", "|---|---|---|"]
+    for name in KINDS:
+        lines.append(f"| `{name}` | {KIND_DOCS[name]} | {ex(name)} |")
     return "\n".join(lines)
 
 

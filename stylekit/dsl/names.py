@@ -86,3 +86,79 @@ def type_name(t) -> str:
         return f"a number in {t[1]}" if t[1] else "a plain number"
     return {"color": "a colour", "bool": "a boolean", "tags": "a set of names",
             "kind": "kind", "str": "a string"}.get(t[0], t[0])
+
+
+#: one example per attribute, function, property and kind: a whole layer statement, so the
+#: README's language reference shows each in use (a test loads every one in a style)
+EXAMPLES = {
+    # attributes
+    "u": "stroke width 2px * taper(u, 0.2)",
+    "s": "select s > 10px and s < length - 10px",
+    "length": "select length > 20px",
+    "normal": "stroke color mix(#222222, #aaaaaa, 0.5 + 0.5 * cos(normal - 45deg))",
+    "area": "select area < 0.4%",
+    "depth": "stroke opacity clamp(4wu / depth, 0.2, 1)",
+    "depth01": "stroke width 1px + 2px * (1 - depth01)",
+    "distance": "stroke width clamp(10wu / distance * 1px, 0.5px, 3px)",
+    "screen_size": "stroke width screen_size / 400",
+    "curvature": "stroke width 1px + 20px * clamp(curvature, 0, 0.1)",
+    "visibility": "select visibility > 0.8",
+    "qi": "select qi == 0",
+    "mask": "select mask < 0.5",
+    "frame": "stroke width 1px + 0.5px * sin(frame * 15deg)",
+    "pass": "stroke opacity 1 - 0.3 * pass",
+    "time": "stroke width 1px + 0.5px * sin(time * 360deg)",
+    "motion": "stroke color if cos(motion) > 0 then #aa2222 else #2222aa",
+    "speed": "stroke width 1px + 0.1 * speed",
+    "kind": "select kind in {silhouette, crease}",
+    # functions
+    "taper": "stroke width 3px * taper(u, 0.25)",
+    "sin": "stroke width 1.5px + 0.5px * sin(u * 720deg)",
+    "cos": "stroke width 1.5px + 0.5px * cos(u * 720deg)",
+    "abs": "stroke width 0.5px + 2px * abs(u - 0.5)",
+    "min": "stroke width min(3px, length / 20)",
+    "max": "stroke width max(0.5px, 2px * (1 - depth01))",
+    "clamp": "stroke width clamp(length / 50, 0.5px, 2px)",
+    "mix": "stroke color mix(#000000, #ff8800, u)",
+    "smoothstep": "stroke opacity smoothstep(0, 0.2, u)",
+    "pow": "stroke width 2px * pow(1 - depth01, 2)",
+    "sqrt": "stroke width 1px * sqrt(1 + u)",
+    "rgb": "stroke color rgb(200, 80, 20)",
+    "hsl": "stroke color hsl(200deg, 0.6, 0.4)",
+    "noise": "stroke width 1px + 0.5px * noise(s / 10px)",
+    # stroke and ribbon properties
+    "color": "stroke color #1b1b1b",
+    "width": "stroke width 1.5px",
+    "opacity": "stroke opacity 60%",
+    "cap": "stroke width 2px cap square",
+    "join": "stroke width 2px join miter",
+    "dash": "stroke width 1px dash 6px, 2px, 1px, 2px",
+    "dashoffset": "stroke width 1px dash 4px dashoffset 2px",
+    # curve kinds
+    "silhouette": "select kind in {silhouette}",
+    "border": "select kind in {border}",
+    "crease": "select kind in {crease}",
+    "intersection": "select kind in {intersection}",
+    "material": "select kind in {material}",
+    "isophote": "select kind in {isophote}",
+    "shadow-boundary": "select kind in {shadow-boundary}",
+    "cast-shadow": "select kind in {cast-shadow}",
+    "suggestive": "select kind in {suggestive}",
+    "ribbon-inside": "ribbon inside width 3px color #555555",
+    "ribbon-outside": "ribbon outside width 3px color #222222",
+}
+
+#: what each curve kind is and which contour generator makes it
+KIND_DOCS = {
+    "silhouette": "visual contour (`silhouette`, `smooth_silhouette`)",
+    "border": "open boundary edges (`border`)",
+    "crease": "sharp edges by dihedral angle (`crease`)",
+    "intersection": "where surfaces cross (`intersection`)",
+    "material": "edges between materials or objects (`material`)",
+    "isophote": "n.l = value (`isophote`)",
+    "shadow-boundary": "the adjusted self-shadow boundary (`shadow_boundary`)",
+    "cast-shadow": "outlines of cast shadows (`cast_shadow`)",
+    "suggestive": "suggestive contours (`suggestive`)",
+    "ribbon-inside": "the tag of an inside ribbon polygon (a `ribbon inside` statement)",
+    "ribbon-outside": "the tag of an outside ribbon polygon (a `ribbon outside` statement)",
+}
