@@ -85,3 +85,9 @@ def test_misused_patterns_are_errors_at_their_position(manager, text, message, c
         load_style_text(text, manager.registry, "t.style")
     assert e.value.message.startswith(message), e.value.message
     assert (e.value.loc.line, e.value.loc.col) == (1, col)
+
+
+def test_a_minus_after_a_value_is_still_a_subtraction(manager):
+    # commas separate a pattern's lengths: `1px - 0.5px` stays one width, not two values
+    res = _cube(manager, 'layer a { stroke width 1px - 0.5px dash 3px, 1px }')
+    assert {p.get("stroke-width") for p in _paths(res.text)} == {"0.5"}
