@@ -405,6 +405,8 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
                 raise StyleError(f"offset takes a number in px, got {type_name(t)}",
                                  op.amount.loc)
             offset = op.amount
+            if geometry:  # after a geometry statement: applied in its place among them
+                geometry.append(("offset", 0.0))
             continue
         props = {}
         for pr in op.props:

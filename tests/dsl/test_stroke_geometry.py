@@ -96,3 +96,19 @@ def test_bad_geometry_statements_are_refused(manager, body, message):
     with pytest.raises(StyleError) as e:
         load_style_text(f'style "g"\nlayer a {{ {body} }}\n', manager.registry, "g.style")
     assert e.value.message.startswith(message) and e.value.loc.line == 2
+
+
+def test_offset_takes_its_place_among_the_geometry_statements(manager):
+    # chord then offset: a straight line moved sideways (stays straight); offset then
+    # chord: the offset curve's chord (also straight, but between the moved ends)
+    mesh = trimesh.creation.icosphere(3)
+    pre = "select u < 0.5"
+    body = "stroke width 1px"
+    plain = _strokes(manager, f"{pre} chord {body}", mesh)
+    moved = _strokes(manager, f"{pre} chord offset along normal by 5px {body}", mesh)
+    for a, b in zip(plain, moved):
+        # every point of the moved chord is 5 px from the plain chord's line
+        d = a[-1] - a[0]
+        rel = b - a[0]
+        off = np.abs(d[0] * rel[:, 1] - d[1] * rel[:, 0]) / np.linalg.norm(d)
+        assert np.allclose(off, 5.0, atol=0.05)

@@ -286,13 +286,17 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     opacity = np.clip(opacity, 0.0, 1.0)
     color = np.clip(color, 0.0, 1.0)
     screen = curves.attrs["screen"]
+    in_place = any(g[0] == "offset" for g in prog.geometry)  # offset after a shape statement
     if prog.offset is not None:  # displaced along the orientation stage's 2D normal, px
         if "normal" not in curves.attrs:
             raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="offset"),
                              prog.offset.loc)
         by = np.broadcast_to(np.asarray(evaluate(prog.offset, env), float), (n,))
         by = np.where(np.isfinite(by), by, 0.0)
-        screen = screen + by[:, None] * curves.attrs["normal"]
+        # applied here when it comes before every geometry statement (or there are none),
+        # else in its place among them, per stroke
+        if not in_place:
+            screen = screen + by[:, None] * curves.attrs["normal"]
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
     kinds = _lowest_bit_index(nature)
     # Runs of consecutive selected points within one curve become strokes.
@@ -321,11 +325,20 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
         pts = screen[idx]
         w, col, op = width[idx], color[idx], eff_op[idx]
         kind = KINDS[kinds[ci]]
-        reshaped = bool(prog.geometry)
-        if reshaped:  # smooth, polygonize, stretch, chord: in the layer's order
-            new = strokegeometry.apply(prog.geometry, pts, bool(closed[ci]) and whole)
-            w, col, op = (strokegeometry.follow(pts, new, v) for v in (w, col, op))
-            pts = new
+        ops = prog.geometry
+        reshaped = bool(ops)
+        if reshaped:  # smooth, polygonize, stretch, chord (and offset): in the layer's order
+            ring = bool(closed[ci]) and whole
+            extra = {"by": by[idx], "nrm": curves.attrs["normal"][idx]} if in_place else {}
+            for g in ops:
+                if g[0] == "offset":  # along the new shape's normal, on the curve's side
+                    pts = pts + extra["by"][:, None] * strokegeometry.side_normals(
+                        pts, extra["nrm"])
+                    continue
+                new = strokegeometry.apply([g], pts, ring)
+                w, col, op = (strokegeometry.follow(pts, new, v) for v in (w, col, op))
+                extra = {k: strokegeometry.follow(pts, new, v) for k, v in extra.items()}
+                pts = new
         # a dash that varies along the stroke: one dash length per stroke run, the median
         # of its points' values (SVG dashes are one pattern per path)
         dash_px = _run_dash(dash[idx]) if dash is not None else 0.0

@@ -12,7 +12,9 @@ geometry modifiers), applied to each stroke's screen polyline in the style's ord
   a guiding line (closed strokes keep their shape, as ``stretch`` leaves them).
 
 Per-point paint (width, colour, opacity) follows each point's relative arc length, so a
-taper still tapers on the new shape.
+taper still tapers on the new shape.  An ``offset`` written after one of these statements
+moves the new shape along its own normal (on the side the curve's normal points to), by
+the amount evaluated on the curve; written first, it moves the curve before any.
 """
 from __future__ import annotations
 
@@ -69,6 +71,18 @@ def _stretch(pts: np.ndarray, by: float) -> np.ndarray:
         return pts
     at = np.r_[cut, s[(s > cut) & (s < s[-1] - cut)], s[-1] - cut]
     return np.stack([np.interp(at, s, pts[:, 0]), np.interp(at, s, pts[:, 1])], axis=1)
+
+
+def side_normals(pts: np.ndarray, carried: np.ndarray) -> np.ndarray:
+    """(n, 2) unit normals of the polyline ``pts`` (n, 2) px, turned to the side the
+    ``carried`` normals (the original curve's, followed onto it) mostly point to: an
+    ``offset`` after a shape statement moves the new shape, not the old one."""
+    t = np.gradient(pts, axis=0) if len(pts) > 1 else np.zeros_like(pts)
+    t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
+    n = np.stack([-t[:, 1], t[:, 0]], axis=1)
+    if np.einsum("ij,ij->", n, np.asarray(carried, float)) < 0:
+        n = -n
+    return n
 
 
 def follow(old: np.ndarray, new: np.ndarray, values: np.ndarray) -> np.ndarray:
