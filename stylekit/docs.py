@@ -50,6 +50,18 @@ def language_tables() -> str:
     return "\n".join(lines)
 
 
+def statement_table() -> str:
+    """Markdown: every statement of the style language with an example."""
+    from .dsl.names import STATEMENTS
+    lines = ["| statement | meaning | example |", "|---|---|---|"]
+    for syntax, meaning, example in STATEMENTS:
+        shown = " / ".join(f"`{part.strip()}`" for part in syntax.split(" / "))
+        shown = shown.replace("|", "\\|")
+        indent = "&nbsp;&nbsp;" if syntax.startswith("  ") else ""
+        lines.append(f"| {indent}{shown} | {meaning} | `{example}` |")
+    return "\n".join(lines)
+
+
 def attribute_table() -> str:
     """Markdown: every declared curve attribute (:mod:`stylekit.attributes`)."""
     from .attributes import ATTRIBUTES
@@ -84,7 +96,8 @@ def main(argv=None) -> None:
         p = Path(a.write)
         text = replace_block(p.read_text(), "algorithms", table)
         text = replace_block(text, "attributes", attribute_table())
-        p.write_text(replace_block(text, "language", language_tables()))
+        p.write_text(replace_block(replace_block(text, "language", language_tables()),
+                                   "statements", statement_table()))
     else:
         print(table)
 

@@ -17,6 +17,12 @@ def test_algorithm_table_is_in_sync(manager):
         "run: python -m stylekit.docs --write README.md"
 
 
+def test_statement_table_is_in_sync():
+    from stylekit.docs import statement_table
+    assert replace_block(README, "statements", statement_table()) == README, \
+        "run: python -m stylekit.docs --write README.md"
+
+
 def test_language_tables_are_in_sync():
     from stylekit.docs import language_tables
     assert replace_block(README, "language", language_tables()) == README, \

@@ -23,6 +23,8 @@ ATTRIBUTES = {
                            "nearest visible point, 1 at the farthest (`width 1px + 2px * "
                            "(1 - depth01)`: thicker where nearer, no numbers from the model)"),
     "distance": ((NUM, "wu"), "distance from the eye to the point, world units"),
+    "distance01": ((NUM, ""), "distance from the eye normalised over the visible drawing: "
+                              "0 at the nearest visible point, 1 at the farthest"),
     "screen_size": ((NUM, "px"), "the size on screen of the object the curve lies on: the "
                                  "diagonal of its projected bounding box, px (`width "
                                  "screen_size / 400`: line weight that scales with the "
@@ -101,6 +103,7 @@ EXAMPLES = {
     "depth01": "stroke width 1px + 2px * (1 - depth01)",
     "distance": "stroke width clamp(10wu / distance * 1px, 0.5px, 3px)",
     "screen_size": "stroke width screen_size / 400",
+    "distance01": "stroke opacity 1 - 0.6 * distance01",
     "curvature": "stroke width 1px + 20px * clamp(curvature, 0, 0.1)",
     "visibility": "select visibility > 0.8",
     "qi": "select qi == 0",
@@ -162,3 +165,57 @@ KIND_DOCS = {
     "ribbon-inside": "the tag of an inside ribbon polygon (a `ribbon inside` statement)",
     "ribbon-outside": "the tag of an outside ribbon polygon (a `ribbon outside` statement)",
 }
+
+
+#: every statement of the language: (syntax, meaning, example) — the README's statement
+#: table is generated from it and a test parses every example (top-level examples as a
+#: style, layer statements inside a layer)
+STATEMENTS = (
+    ('style "NAME"', "the style's name (default: the file name)", 'style "my-ink"'),
+    ('description "TEXT"', "one line shown by `stylekit styles`",
+     'description "thin ink lines"'),
+    ('extends "OTHER"', "inherit everything from OTHER; what this file declares replaces it: "
+     "params, rules and layers by name, pipeline stages one by one, the regions block, the "
+     "lights", 'extends "ink"'),
+    ('use "OTHER"', "bring in only OTHER's params, rules and layers (a mixin)",
+     'use "ink"'),
+    ("seed N", "the seed of every random look (`noise`, `repeat`), so results are "
+     "reproducible", "seed 7"),
+    ("param NAME = VALUE [range LO to HI]", "a named value the rest of the file uses; "
+     "`--set NAME=VALUE` overrides it (same type and unit, inside the range)",
+     "param weight = 1.5px range 0.1px to 10px"),
+    ("rule NAME = EXPRESSION", "a shared rule: a named selection or value any layer uses by "
+     "name; it may read curve attributes, travels with `use`/`extends` like params, and may "
+     "use other rules (not itself)", "rule outline = kind in {silhouette, border}"),
+    ("light from WORDS / light world X, Y, Z", "a directional light when the scene has none "
+     "(`--light` wins): camera-relative words joined by `-` (`upper-left`, `right`, "
+     "`upper-left-behind`; without `front`/`behind` it also comes from the viewer's side), "
+     "or a world direction towards the light; several lines, several lights",
+     "light from upper-left"),
+    ("pipeline { STAGE: ALGO(ARG = VALUE, ...), ... }", "algorithms per stage (`stylekit "
+     "plugins` lists them with their parameters); `contours` and `trimming` take several; "
+     "stages left out keep the defaults", "pipeline { visibility: ray(hidden = on) }"),
+    ("layer NAME { ... }", "one SVG layer (`<g id=\"layer-NAME\">`, an Inkscape layer)",
+     "layer ink { stroke width 1px }"),
+    ("  select CONDITION", "which curves, or which parts of curves, the layer draws "
+     "(default: all)", "select kind in {silhouette} and length > 10px"),
+    ("  stroke PROPERTY VALUE ...", "draw them: `color`, `width`, `opacity`, `cap`, `join`, "
+     "`dash`, `dashoffset`", "stroke color #222222 width 1.5px cap round"),
+    ("  ribbon inside|outside|both PROPERTY VALUE ...", "a one-sided strip beside the curve "
+     "(`color`, `width`, `opacity`; needs the orientation and trimming stages, see "
+     "*Ribbons*)", "ribbon outside width 4px color #1b1b1b"),
+    ("  offset along normal by LENGTH", "shift the stroke sideways along the orientation "
+     "stage's normal (in its place among the geometry statements)",
+     "offset along normal by 1px * noise(s / 20px)"),
+    ("  repeat N", "draw the layer's stroke N times (1-16), each pass with its own noise "
+     "seed; `pass` is 0, 1, ...", "repeat 3"),
+    ("  smooth TOL / polygonize TOL / stretch LEN / chord", "stroke geometry, applied in the "
+     "layer's order: Bezier-smoothed within TOL px, simplified to straight segments within "
+     "TOL px, both ends extended (negative: shortened) by LEN px, replaced by its straight "
+     "chord (a guiding line); per-point paint follows the arc length", "smooth 0.8px"),
+    ("regions { ... }", "filled regions (see *Filled regions*): `bands T, ...`, `specular "
+     "K`, `fit TOL`, `elide AREA`, `grow D`, `sloppy D`, `fill CLASS [COLOUR] [color "
+     "OUTLINE] [width W] [opacity O] [pattern NAME(ARG = VALUE, ...)]`; classes: lit, "
+     "lit-N, shaded, shadow, specular, background",
+     "regions { bands 0.5  fill lit-1 #fff6e2  fill lit-0 #e2c99a  fill shaded #a07850 }"),
+)

@@ -132,6 +132,8 @@ def _point_attrs(ctx, curves):
         "u": u, "s": s, "length": length, "normal": normal, "area": area,
         "depth": lambda: curves.attrs["depth"],
         "depth01": lambda: _depth01(curves),
+        "distance01": lambda: _normalised(np.linalg.norm(curves.points - cam.eye_array, axis=1),
+                                          curves),
         "screen_size": lambda: _screen_size(ctx, curves)[cid],
         "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
         "curvature": curvature,
@@ -166,7 +168,11 @@ def _screen_size(ctx, curves) -> np.ndarray:
 def _depth01(curves) -> np.ndarray:
     """(N,) camera depth normalised over the visible curves: 0 at the nearest visible
     point, 1 at the farthest (hidden points, qi > 0, are clipped into 0..1)."""
-    z = curves.attrs["depth"]
+    return _normalised(curves.attrs["depth"], curves)
+
+
+def _normalised(z: np.ndarray, curves) -> np.ndarray:
+    """(N,) ``z`` mapped to 0..1 over the visible points (qi == 0), clipped."""
     seen = np.isfinite(z) & (curves.attrs.get("qi", np.zeros(len(z))) == 0)
     if not seen.any():
         return np.zeros(len(z))
