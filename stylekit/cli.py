@@ -83,6 +83,14 @@ def _join_negative_vectors(argv: list) -> list:
     return out
 
 
+def _style_arguments(p) -> None:
+    """--style and --set, the same for every command that renders."""
+    p.add_argument("--style", metavar="NAME_OR_PATH",
+                   help="a .style file or a built-in style (see `stylekit styles`)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a style parameter, e.g. --set width=2px; repeatable")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="stylekit", description="Stylized SVG line art from 3D triangle meshes.")
     p.add_argument("--version", action="version", version=_version())
@@ -119,10 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--dump", metavar="FILE.json",
                    help="write every stage's curves as JSON (- = stdout)")
     r.add_argument("-q", "--quiet", action="store_true", help="no warnings")
-    r.add_argument("--style", metavar="NAME_OR_PATH",
-                   help="a .style file or a built-in style (see `stylekit styles`)")
-    r.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a style parameter, e.g. --set width=2px; repeatable")
+    _style_arguments(r)
     r.add_argument("--format", choices=("svg", "png", "pdf"), default=None,
                    help="output format (default: from -o's extension, else svg; png, pdf: "
                         "pip install 'stylekit[formats]')")
@@ -219,10 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--no-repair", action="store_true",
                    help="fail on inconsistent winding instead of re-orienting faces")
     a.add_argument("-q", "--quiet", action="store_true", help="no progress and no warnings")
-    a.add_argument("--style", metavar="NAME_OR_PATH",
-                   help="a .style file or a built-in style (see `stylekit styles`)")
-    a.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a style parameter, e.g. --set width=2px; repeatable")
+    _style_arguments(a)
     return p
 
 
