@@ -91,12 +91,18 @@ from stylekit.registry import Algorithm, Param
 TIE_BREAK = 0.01
 #: Iterated-conditional-mode rounds for the points the relaxation leaves undecided.
 ICM_ROUNDS = 50
+#: A side of a silhouette point is empty where at most the first fraction of its samples
+#: find a surface within ``reach`` and the other side's at least the second.
+EMPTY_SIDE = (0.1, 0.9)
+#: Distances, px, at which a silhouette point with surfaces near on both sides looks for
+#: the nearest empty side.
+EMPTY_STEPS = (0.5, 1.0, 2.0, 4.0)
 
 
 def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, normals: str,
         reach: float, smoothness: float, junction: float, junction_weight: float,
         silhouette_weight: float, temporal: bool, temporal_weight: float,
-        match_distance: float, match_angle: float) -> Curves:
+        match_distance: float, match_angle: float, occupancy: bool) -> Curves:
     """``normal`` (N, 2) unit, screen space (y down), and ``normal_probability`` (N,), by
     the ribbons paper's MRF (see the module docstring)."""
     out = oriented_copy(curves)
@@ -115,8 +121,16 @@ def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, norm
         jn = pair_curves[:, 0] >= 0  # along a curve both points flip together
         w[jn] *= flip[pair_curves[jn, 0]] * flip[pair_curves[jn, 1]]
     prv, nxt = neighbours(curves.offsets, closed, n)
-    plus = _sample_votes(ctx, screen, curves.attrs["depth"], base, prv, nxt, samples, radius,
-                         reach, normals)
+    plus, empty = _sample_votes(ctx, screen, curves.attrs["depth"], base, prv, nxt, samples,
+                                radius, reach, normals)
+    wide = np.zeros(0, int)
+    if occupancy:  # a silhouette's outside is where its samples find no surface
+        sil = of_kinds(curves, ("silhouette",))
+        wide = np.flatnonzero(sil & (empty == 0))
+        empty[wide] = _empty_side_farther(ctx, screen[wide], curves.attrs["depth"][wide],
+                                          base[wide], reach)
+        use = sil & (empty != 0)
+        plus[use] = (empty[use] > 0).astype(float)
     side = np.where(plus >= 0.5, 1.0, -1.0)  # estimated side, relative to ``base``
     margin = np.abs(2.0 * plus - 1.0)  # 0 (split) .. 1 (unanimous); 0 without votes
     prob = np.where((np.maximum(plus, 1.0 - plus) > threshold) & (margin > 0), 1.0, 0.5)
@@ -126,7 +140,12 @@ def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, norm
     # cost of flipping the bisector (label 1) over keeping it (label 0)
     cost = side * np.where(prob >= 1.0, 2.0 * prob - 1.0, TIE_BREAK * margin)
     # a silhouette's samples see the surface turn away on one side only: reliable evidence
-    cost[of_kinds(curves, ("silhouette",)) & (prob >= 1.0)] *= silhouette_weight
+    # (not where only the wider probes found the empty side: that evidence, beside
+    # another part of the model, changes with the view and must not outvote the previous
+    # frame)
+    strong = of_kinds(curves, ("silhouette",)) & (prob >= 1.0)
+    strong[wide[empty[wide] != 0]] = False
+    cost[strong] *= silhouette_weight
     prev = np.zeros(n)
     if temporal and ctx.previous is not None:
         prev = previous_sides(oriented_curves(ctx.previous), ctx.scene, screen, tangent, base,
@@ -265,8 +284,10 @@ def _pattern(samples: int, radius: float) -> np.ndarray:
 
 
 def _sample_votes(ctx, screen, depth, base, prv, nxt, samples, radius, reach, normals):
-    """(N,) fraction of each point's votes for the side of ``base`` (0.5 where no sample
-    hit a surface that votes)."""
+    """``(plus, empty)``: (N,) fraction of each point's votes for the side of ``base``
+    (0.5 where no sample hit a surface that votes), and (N,) the side (+-1 relative to
+    ``base``, 0: neither) whose samples find no surface within ``reach`` while the other
+    side's do (see :data:`EMPTY_SIDE`)."""
     scene, cam = ctx.scene, ctx.scene.camera
     n = len(screen)
     pat = _pattern(samples, radius)
@@ -286,6 +307,9 @@ def _sample_votes(ctx, screen, depth, base, prv, nxt, samples, radius, reach, no
     hit = face >= 0
     if reach > 0:
         hit &= np.abs(t * z[idx] - z[idx]) <= reach * scene.bounding_sphere()[1]
+    near = np.zeros(m, bool)
+    near[idx[hit]] = True
+    empty = _empty_side(pt, np.tile(pat[:, 1], n), good, near, n)
     idx, face, t, target = idx[hit], face[hit], t[hit], target[hit]
     if len(idx):
         p = cam.eye_array + t[:, None] * (target - cam.eye_array)
@@ -299,7 +323,48 @@ def _sample_votes(ctx, screen, depth, base, prv, nxt, samples, radius, reach, no
     cast = np.bincount(pt, weights=np.abs(votes), minlength=n)
     pro = np.bincount(pt, weights=(votes > 0).astype(float), minlength=n)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(cast > 0, pro / np.maximum(cast, 1), 0.5)
+        return np.where(cast > 0, pro / np.maximum(cast, 1), 0.5), empty
+
+
+def _empty_side(pt, across, good, near, n) -> np.ndarray:
+    """(N,) +1 where the samples on the ``+base`` side of a point find no surface near
+    its depth and those on the other side do (fractions below / above
+    :data:`EMPTY_SIDE`), -1 the other way round, 0 otherwise."""
+    def share(on_side):
+        cast = np.bincount(pt[good & on_side], minlength=n)
+        found = np.bincount(pt[near & on_side], minlength=n)
+        return np.where(cast > 0, found / np.maximum(cast, 1), np.nan)
+    plus, minus = share(across > 0), share(across < 0)
+    lo, hi = EMPTY_SIDE
+    with np.errstate(invalid="ignore"):
+        return np.where((plus <= lo) & (minus >= hi), 1.0,
+                        np.where((minus <= lo) & (plus >= hi), -1.0, 0.0))
+
+
+def _empty_side_farther(ctx, screen, depth, base, reach) -> np.ndarray:
+    """(K,) for silhouette points whose near samples find surfaces on both sides (a
+    contour over another part of the model, a thin or overlapping part): the side, +-1
+    relative to ``base``, that is empty at the smallest of :data:`EMPTY_STEPS` px where
+    exactly one side is; 0 where none is."""
+    out = np.zeros(len(screen))
+    if len(screen) == 0:
+        return out
+    scene, cam = ctx.scene, ctx.scene.camera
+    limit = reach * scene.bounding_sphere()[1]
+    undecided = np.ones(len(screen), bool)
+    for step in EMPTY_STEPS:
+        k = np.flatnonzero(undecided)
+        if len(k) == 0:
+            break
+        probes = np.concatenate([screen[k] + step * base[k], screen[k] - step * base[k]])
+        z = np.concatenate([depth[k], depth[k]])
+        face, t = caster(scene).first_hit(cam.eye, pixel_targets(cam, probes, z), tmax=np.inf)
+        near = (face >= 0) & (np.abs(t * z - z) <= limit if limit > 0 else True)
+        plus, minus = near[:len(k)], near[len(k):]
+        one = plus != minus
+        out[k[one]] = np.where(minus[one], 1.0, -1.0)
+        undecided[k[one]] = False
+    return out
 
 
 def _screen_direction(cam, points: np.ndarray, dirs: np.ndarray) -> np.ndarray:
@@ -492,6 +557,10 @@ def stylekit_register_algorithms():
               "a carried previous point matches a current one at most this far away"),
         Param("match_angle", "float", 30.0, "deg", 0.0, 90.0,
               "... with tangents at most this angle apart"),
+        Param("occupancy", "bool", True, "", None, None,
+              "on a silhouette, the side whose samples find no surface near the curve (the "
+              "background or one far behind) is the outside, whatever the normals say "
+              "(inside-out or open parts)"),
     ), "The ribbons paper's orientation: angle bisectors turned by sampled surface "
        "normals, then made consistent along curves, across junctions and (from the second "
        "frame on) with the previous frame by a binary Markov random field.",
