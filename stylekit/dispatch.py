@@ -1,20 +1,29 @@
 """The core dispatcher: implements every stage hook by calling the selected algorithms.
 
 Registered as a plugin like any other (``trylast``, so a plugin that implements a stage
-hook itself wins).  Stages the style leaves empty pass their input through.
+hook itself wins).  Stages the style leaves empty pass their input through.  Every stage
+runs with the registry's curve kinds active (:func:`stylekit.curves.use_kinds`), so
+:data:`~stylekit.curves.KINDS`, ``kind_bit`` and ``kind_curve_attrs`` know the loaded
+plugins' kinds, and only theirs.
 """
 from __future__ import annotations
 
+import contextvars
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
 
 from . import hookimpl
-from .curves import Curves
+from .curves import Curves, use_kinds
 from .errors import PluginError, PluginFailed, StylekitError
 from .geometry.chains import end_nodes
 from .parallel import workers
+
+
+def _kinds(ctx):
+    """A ``with`` block in which the kinds of ``ctx``'s registry are the active ones."""
+    return use_kinds(getattr(getattr(ctx, "registry", None), "kinds", None))
 
 
 def _call(ctx, stage, data, choice):
@@ -96,7 +105,8 @@ def _single(stage):
     def run(ctx, curves, choices):
         if not choices:
             return curves
-        return _call(ctx, stage, curves, choices[0])
+        with _kinds(ctx):
+            return _call(ctx, stage, curves, choices[0])
     run.__name__ = f"stylekit_run_{stage}"
     return hookimpl(trylast=True)(run)
 
@@ -130,7 +140,9 @@ def _generate(ctx, choices) -> list:
             # generators with a prepared part first: theirs is the longest remaining work
             # (only the start order changes, never the output)
             start = sorted(together, key=lambda i: algos[i].prepare is None)
-            futures = {i: pool.submit(algos[i].fn, subs[i], None, **choices[i].params)
+            # each thread runs in a copy of this context: the same active kinds
+            futures = {i: pool.submit(contextvars.copy_context().run, algos[i].fn, subs[i],
+                                      None, **choices[i].params)
                        for i in start}
             for i in together:
                 try:
@@ -148,7 +160,8 @@ def _generate(ctx, choices) -> list:
 
 @hookimpl(trylast=True)
 def stylekit_run_contours(ctx, choices):
-    return finish_contours(ctx, _generate(ctx, choices))
+    with _kinds(ctx):
+        return finish_contours(ctx, _generate(ctx, choices))
 
 
 def finish_contours(ctx, parts: list) -> Curves:
@@ -179,8 +192,9 @@ stylekit_run_orientation = _single("orientation")
 def stylekit_run_trimming(ctx, curves, choices):
     """Every chosen trimming algorithm, one after the other in the style's order: each
     narrows the width limits the previous ones wrote (they compose)."""
-    for choice in choices:
-        curves = _call(ctx, "trimming", curves, choice)
+    with _kinds(ctx):
+        for choice in choices:
+            curves = _call(ctx, "trimming", curves, choice)
     return curves
 
 
@@ -188,26 +202,31 @@ def stylekit_run_trimming(ctx, curves, choices):
 def stylekit_run_regions(ctx, curves, choices):
     if not choices:
         return None
-    return _call(ctx, "regions", curves, choices[0])
+    with _kinds(ctx):
+        return _call(ctx, "regions", curves, choices[0])
 
 
 @hookimpl(trylast=True)
 def stylekit_run_stylize(ctx, curves, regions, choices):
     algo = ctx.registry.get("stylize", choices[0].name)
     _check_reads(algo, curves)
-    return _guarded(algo, "run", algo.fn, ctx, curves, regions=regions, **choices[0].params)
+    with _kinds(ctx):
+        return _guarded(algo, "run", algo.fn, ctx, curves, regions=regions,
+                        **choices[0].params)
 
 
 @hookimpl(trylast=True)
 def stylekit_run_emit(ctx, drawing, choices):
-    return _call(ctx, "emit", drawing, choices[0])
+    with _kinds(ctx):
+        return _call(ctx, "emit", drawing, choices[0])
 
 
 def merge_shared_edges(curves: Curves) -> Curves:
     """Keep each mesh edge once when several generators found it.
 
     Two-point curves lying on the same mesh ``edge`` collapse into the one whose kind comes
-    first in :data:`~stylekit.curves.KINDS`; its ``nature`` becomes the OR of all of them.
+    first in :data:`~stylekit.curves.KINDS` (a plugin's kinds after every built-in one);
+    its ``nature`` becomes the OR of all of them.
     Other curves are kept as they are.
     """
     if curves.n_curves == 0 or "edge" not in curves.attrs:

@@ -38,12 +38,23 @@ hookspec = pluggy.HookspecMarker("stylekit")
 
 @hookspec
 def stylekit_register_algorithms():
-    """Return the algorithms this plugin provides.
+    """Return the algorithms this plugin provides (and, declared on them, the curve kinds
+    it adds).
 
     :returns: a list of :class:`stylekit.registry.Algorithm`; each has a stage, a name
         unique within that stage, a callable ``fn(ctx, data, **params)``, typed
         :class:`~stylekit.registry.Param` declarations (name, type, unit, default, range)
-        and a doc string.  A name registered twice is an error naming both plugins.
+        and a doc string.  A name registered twice is an error naming both plugins.  An
+        algorithm that makes a new kind of curve declares it,
+        ``Algorithm(kinds=(Kind("ridge", "doc"),))`` with :class:`stylekit.curves.Kind`:
+        a lowercase hyphenated name that is not a built-in kind nor another plugin's, at
+        most ``MAX_KINDS`` (31, the int32 ``nature`` bitmask) kinds in all.  The built-in
+        kinds keep their indices; the loaded plugins' kinds follow, sorted by name, so
+        ``kind_curve_attrs("ridge", mesh)`` and ``KINDS`` work in any stage (outside
+        one, read ``registry.kinds``).  Styles may select the kind (``kind in {ridge}``)
+        while the plugin is loaded, and its paths are tagged ``data-kind="ridge"``.  Any
+        fault takes the whole plugin out: an installed plugin is listed broken with the
+        reason, a ``--plugin`` one is an error.
     Call: once per plugin manager, when the registry is built; all results collected.
 
     .. versionadded:: 0.1

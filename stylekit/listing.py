@@ -1,12 +1,12 @@
 """What ``stylekit plugins`` shows, and the plugin guide's generated hook reference.
 
 :func:`plugins_text` and :func:`plugins_json` list every stage's algorithms with their
-source and parameters (defaults with units, ranges, choices), the third-party plugins
-(wrapper-only ones included) and the broken ones; :func:`hook_reference` is the Markdown
-block of ``docs/plugin-guide.md`` between ``<!-- hooks:start -->`` and
-``<!-- hooks:end -->``, generated from the hookspec docstrings and the registry
-(``python -m stylekit.listing --write docs/plugin-guide.md``; a test fails when the file
-is out of date).
+source and parameters (defaults with units, ranges, choices), the curve kinds plugins
+add, the third-party plugins (wrapper-only ones included) and the broken ones;
+:func:`hook_reference` is the Markdown block of ``docs/plugin-guide.md`` between
+``<!-- hooks:start -->`` and ``<!-- hooks:end -->``, generated from the hookspec
+docstrings and the registry (``python -m stylekit.docs --write docs``; a test fails when
+the file is out of date).
 """
 from __future__ import annotations
 
@@ -105,6 +105,7 @@ def plugins_text(manager, stage: str | None = None, debug: bool = False) -> str:
     :raises UsageError: an unknown stage.
     """
     from .dispatch import GENERATOR_ATTRS
+    from .manager import _plugin_of
     lines = []
     for s in _stages(stage):
         lines.append(f"{s}:" + ("  (a style may select several)" if s in MULTI_STAGES else ""))
@@ -128,6 +129,14 @@ def plugins_text(manager, stage: str | None = None, debug: bool = False) -> str:
                 detail = ", ".join(x for x in (what, allowed) if x)
                 lines += _wrap(f"{p.name} = {quantity(p.default, p.unit)} ({detail}): {p.doc}",
                                "      ", "          ")
+    added = [k for k in manager.registry.kinds.plugin_kinds.values()
+             if stage is None or any(_acts_in(i, stage) for i in manager.plugins()
+                                     if i.name == _plugin_of(k.source))]
+    if added:  # the built-in kinds are the language reference's; only news here
+        lines.append("kinds:  (added by plugins; styles select them with `kind in {...}`)")
+        for k in added:
+            lines.append(f"  {k.name:<18} {k.source}")
+            lines += _wrap(k.doc, "      ", "      ")
     others = _third_party(manager, stage)
     lines.append("plugins:")
     if not others:
@@ -137,6 +146,8 @@ def plugins_text(manager, stage: str | None = None, debug: bool = False) -> str:
         what = []
         if info.algorithms:
             what.append(", ".join(info.algorithms))
+        if info.kinds:
+            what.append("kinds " + ", ".join(k.name for k in info.kinds))
         if info.wrappers:
             stages = [_hook_stage(h) for h in info.wrappers]
             what.append("wraps " + ("every stage" if set(stages) >= set(STAGES)
@@ -159,10 +170,12 @@ def plugins_json(manager, stage: str | None = None) -> dict:
     """The ``stylekit plugins --json`` document: ``stages`` (stage -> algorithms, each with
     ``name``, ``source``, ``plugin``, ``doc``, ``adds``, ``reads``, ``params``: every
     :meth:`~stylekit.registry.Param.describe` field plus ``default_text`` and
-    ``range_text`` as the text listing writes them), ``plugins`` (every loaded plugin, or
-    those acting in ``stage``: ``name``, ``source``, ``hooks``, ``wrappers``,
-    ``algorithms``), ``broken`` (one line each) and ``broken_plugins`` (``name``,
-    ``distribution``, ``reason``).
+    ``range_text`` as the text listing writes them), ``kinds`` (every curve kind, in index
+    order: ``name``, ``index`` -- bit ``index`` of ``nature`` --, ``source``: "built-in"
+    or the plugin's, ``doc``), ``plugins`` (every loaded plugin, or those acting in
+    ``stage``: ``name``, ``source``, ``hooks``, ``wrappers``, ``algorithms``, and
+    ``kinds``: the names of the kinds it adds, for a plugin that adds any), ``broken`` (one
+    line each) and ``broken_plugins`` (``name``, ``distribution``, ``reason``).
 
     :raises UsageError: an unknown stage.
     """
@@ -176,9 +189,14 @@ def plugins_json(manager, stage: str | None = None) -> dict:
              "params": [dict(p.describe(), default_text=quantity(p.default, p.unit),
                              range_text=range_text(p)) for p in a.params]}
             for a in (manager.registry.stage(s)[n] for n in sorted(manager.registry.stage(s)))]
+    table = manager.registry.kinds
+    doc["kinds"] = [{"name": n, "index": i,
+                     "source": table.plugin_kinds[n].source if n in table.plugin_kinds
+                     else "built-in", "doc": table.doc(n)} for i, n in enumerate(table)]
     infos = [i for i in manager.plugins() if _acts_in(i, stage)]
     doc["plugins"] = [{"name": i.name, "source": i.source, "hooks": list(i.hooks),
-                       "wrappers": list(i.wrappers), "algorithms": list(i.algorithms)}
+                       "wrappers": list(i.wrappers), "algorithms": list(i.algorithms),
+                       **({"kinds": [k.name for k in i.kinds]} if i.kinds else {})}
                       for i in infos]
     doc["broken"] = [b.line() for b in manager.broken]
     doc["broken_plugins"] = [{"name": b.name, "distribution": b.dist, "reason": b.reason}
@@ -258,7 +276,7 @@ def hook_reference(registry=None) -> str:
     for name, fn in _hookspecs():
         args = ", ".join(inspect.signature(fn).parameters)
         stage = name.replace("stylekit_run_", "") if name.startswith("stylekit_run_") else None
-        title = f"#### `{name}({args})`"
+        title = f"### `{name}({args})`"
         if stage is not None:
             title += f" — stage {STAGES.index(stage) + 1}, {stage}"
         doc = _sections(inspect.getdoc(fn) or "")

@@ -4,7 +4,9 @@ Built-in algorithms are ordinary plugins listed in :data:`BUILTIN_PLUGINS`.  Thi
 plugins from entry points load fail-soft, one at a time: one that fails to import,
 implements a hook that does not exist (a misspelling), gives a hook implementation
 arguments its spec lacks, registers an invalid algorithm or a name another plugin already
-has, or whose ``stylekit_register_algorithms`` raises, is taken out whole (its hook
+has, declares a curve kind that is invalid, built in, another plugin's, or more than the
+``nature`` bitmask holds, or whose ``stylekit_register_algorithms`` raises, is taken out
+whole (its hook
 wrappers too) and recorded as a :class:`BrokenPlugin` with the reason and its
 distribution (``DIST==VERSION``).  Every command goes on with the rest; only a style that
 needs an algorithm that is then missing fails, and its error mentions the broken plugins.
@@ -97,6 +99,8 @@ class PluginInfo:
     :param wrappers: those of ``hooks`` it implements as wrappers (around every stage:
         timing, dumps, caching).
     :param algorithms: ``"stage/name"`` of every algorithm it registered.
+    :param kinds: the curve kinds its algorithms declare (:class:`stylekit.curves.Kind`),
+        by name.
     """
 
     name: str
@@ -104,6 +108,7 @@ class PluginInfo:
     hooks: tuple
     wrappers: tuple
     algorithms: tuple
+    kinds: tuple = ()
 
 
 @dataclass
@@ -126,6 +131,9 @@ class Manager:
         algos: dict = {}
         for a in self.registry.all():
             algos.setdefault(_plugin_of(a.source), []).append(f"{a.stage}/{a.name}")
+        kinds: dict = {}
+        for k in self.registry.kinds.plugin_kinds.values():  # sorted by name
+            kinds.setdefault(_plugin_of(k.source), []).append(k)
         out = []
         for name, source in self.sources.items():
             plugin = self.pm.get_plugin(name)
@@ -137,7 +145,8 @@ class Manager:
             hooks = tuple(dict.fromkeys(n for n, _ in impls))
             wrappers = tuple(dict.fromkeys(n for n, impl in impls
                                            if impl.wrapper or impl.hookwrapper))
-            out.append(PluginInfo(name, source, hooks, wrappers, tuple(algos.get(name, ()))))
+            out.append(PluginInfo(name, source, hooks, wrappers, tuple(algos.get(name, ())),
+                                  tuple(kinds.get(name, ()))))
         return out
 
 

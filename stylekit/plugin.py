@@ -5,8 +5,10 @@ move between releases; the names here stay.
 - :data:`hookimpl`, :class:`Algorithm`, :class:`Param`, :data:`STAGES`: registering
   algorithms (``@hookimpl def stylekit_register_algorithms(): return [Algorithm(...)]``);
 - :class:`Curves`, :data:`KINDS`, :func:`kind_bit`, :func:`kind_curve_attrs`: the data
-  every stage reads and writes; :data:`ATTRIBUTES` and :class:`Attribute`: the attribute
-  schema (declare a new attribute with ``Algorithm(attributes=(Attribute(...),))``);
+  every stage reads and writes; :class:`Kind`: a new curve kind an algorithm emits
+  (``Algorithm(kinds=(Kind("ridge", "doc"),))``); :data:`ATTRIBUTES` and
+  :class:`Attribute`: the attribute schema (declare a new attribute with
+  ``Algorithm(attributes=(Attribute(...),))``);
   :func:`interpolate`: points between two others with every attribute by its rule;
   :func:`back_reference_errors`: the invariant check every stage keeps;
 - :func:`edge_curves`: two-point curves along mesh edges, with every back-reference;
@@ -21,7 +23,7 @@ move between releases; the names here stay.
 from stylekit import hookimpl
 from stylekit.attributes import ATTRIBUTES, Attribute, interpolate
 from stylekit.camera import Camera
-from stylekit.curves import KINDS, Curves, kind_bit, kind_curve_attrs
+from stylekit.curves import KINDS, Curves, Kind, kind_bit, kind_curve_attrs
 from stylekit.errors import MeshError, StyleError, StylekitError
 from stylekit.geometry.raycast import RayCaster, caster
 from stylekit.geometry.surface import back_reference_errors
@@ -33,7 +35,7 @@ from stylekit.registry import STAGES, Algorithm, Param
 from stylekit.scene import Light, Mesh, Scene
 
 __all__ = ["ATTRIBUTES", "Attribute", "KINDS", "STAGES", "Algorithm", "Camera", "Curves",
-           "FrameContext", "Light", "Mesh", "MeshError", "Param", "RayCaster", "Regions", "Scene",
-           "StyleError", "StylekitError", "back_reference_errors", "caster", "edge_curves",
-           "edges", "face_normals", "hookimpl", "interpolate", "kind_bit", "kind_curve_attrs",
-           "vertex_normals"]
+           "FrameContext", "Kind", "Light", "Mesh", "MeshError", "Param", "RayCaster",
+           "Regions", "Scene", "StyleError", "StylekitError", "back_reference_errors",
+           "caster", "edge_curves", "edges", "face_normals", "hookimpl", "interpolate",
+           "kind_bit", "kind_curve_attrs", "vertex_normals"]

@@ -7,7 +7,7 @@ README's algorithm table all read the same :class:`Param` declarations.
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 from .errors import PluginError, StyleError
@@ -112,6 +112,11 @@ class Algorithm:
     :param prepare: ``prepare(ctx, **params)``, run before any generator of the stage and
         with no other thread alive: the part of a concurrent generator that must run alone
         (a native library unsafe beside threads), leaving its result in ``scene.cached``.
+    :param kinds: :class:`stylekit.curves.Kind` declarations of new curve kinds its curves
+        may have (a plugin's own kind of line); styles can select them while the plugin
+        is loaded, and its paths are tagged ``data-kind="NAME"``.  A name must not be a
+        built-in kind or another plugin's, and all kinds together fit the ``nature``
+        bitmask (:data:`stylekit.curves.MAX_KINDS`).
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     """
 
@@ -125,6 +130,7 @@ class Algorithm:
     prepare: Callable | None = field(default=None, compare=False)
     reads: tuple = field(default=(), compare=False)
     attributes: tuple = field(default=(), compare=False)
+    kinds: tuple = field(default=(), compare=False)
     source: str = field(default="", compare=False)
 
     def resolve(self, given: dict, where: str) -> dict:
@@ -148,6 +154,8 @@ class Registry:
 
     def __init__(self):
         self._by_stage: dict[str, dict[str, Algorithm]] = {s: {} for s in STAGES}
+        self._kinds: dict = {}  # plugin kind name -> Kind
+        self._table = None  # the KindTable of _kinds, built when first asked for
         #: one line per plugin that failed to load ("NAME (DIST): ERROR"); an unknown
         #: algorithm's error mentions them, since the broken plugin may be what provides it
         self.broken: list[str] = []
@@ -175,8 +183,56 @@ class Registry:
         if have is not None:
             raise PluginError(f"{algo.stage} algorithm '{algo.name}' is registered twice: by "
                               f"{have.source} and by {source}")
+        kinds = self._new_kinds(algo, source)
         object.__setattr__(algo, "source", source)
         self._by_stage[algo.stage][algo.name] = algo
+        for k in kinds:
+            self._kinds[k.name] = k
+        if kinds:
+            self._table = None
+
+    def _new_kinds(self, algo: Algorithm, source: str) -> list:
+        """The kinds ``algo`` declares that are new (checked: names, clashes, room in the
+        bitmask); PluginError naming the fault otherwise."""
+        from .curves import BUILTIN_KINDS, KIND_NAME, MAX_KINDS, RESERVED_KINDS, Kind
+        new: dict = {}
+        for k in algo.kinds:
+            if not isinstance(k, Kind):
+                raise PluginError(f"{source}: algorithm '{algo.name}' declares kind {k!r}, "
+                                  f"which is not a stylekit Kind")
+            where = f"{source}: algorithm '{algo.name}': kind '{k.name}'"
+            if not isinstance(k.name, str) or not KIND_NAME.fullmatch(k.name):
+                raise PluginError(f"{where} is not a valid kind name (lowercase letters and "
+                                  f"digits, words joined by single hyphens: 'my-kind')")
+            if k.name in BUILTIN_KINDS or k.name in RESERVED_KINDS:
+                raise PluginError(f"{where} is a built-in kind; choose another name")
+            if not isinstance(k.doc, str) or not k.doc.strip():
+                raise PluginError(f"{where} has no doc (one sentence for listings)")
+            have = new.get(k.name) or self._kinds.get(k.name)
+            if have is not None and k.name not in new and have.source != source:
+                raise PluginError(f"kind '{k.name}' is registered twice: by {have.source} "
+                                  f"and by {source}")
+            if have is not None:
+                if have.doc != k.doc:
+                    raise PluginError(f"{where} is already declared differently")
+                continue  # one plugin's algorithms may share a kind
+            new[k.name] = replace(k, source=source)  # a copy: a Kind may be in many registries
+        total = len(BUILTIN_KINDS) + len(self._kinds) + len(new)
+        if total > MAX_KINDS:
+            raise PluginError(f"{source}: algorithm '{algo.name}': {len(new)} new kind(s) "
+                              f"do not fit: the int32 nature bitmask holds {MAX_KINDS} kinds, "
+                              f"{len(BUILTIN_KINDS)} built in and {len(self._kinds)} from "
+                              f"plugins already")
+        return list(new.values())
+
+    @property
+    def kinds(self):
+        """Every curve kind: a :class:`stylekit.curves.KindTable`, the built-ins at their
+        fixed indices, then the plugins' kinds sorted by name."""
+        if self._table is None:
+            from .curves import KindTable
+            self._table = KindTable(self._kinds.values())
+        return self._table
 
     def get(self, stage: str, name: str, where: str = "style") -> Algorithm:
         """The algorithm, or StyleError naming the nearest valid name."""
@@ -199,11 +255,16 @@ class Registry:
     def snapshot(self) -> dict:
         """The registered algorithms, to :meth:`restore` if a plugin's registration fails
         halfway (a plugin is registered all or none)."""
-        return {stage: dict(algos) for stage, algos in self._by_stage.items()}
+        snap = {stage: dict(algos) for stage, algos in self._by_stage.items()}
+        snap[None] = dict(self._kinds)  # the kinds they declared
+        return snap
 
     def restore(self, snapshot: dict) -> None:
         """Go back to a :meth:`snapshot`."""
-        self._by_stage = {stage: dict(algos) for stage, algos in snapshot.items()}
+        self._by_stage = {stage: dict(algos) for stage, algos in snapshot.items()
+                          if stage is not None}
+        self._kinds = dict(snapshot.get(None, {}))
+        self._table = None
 
     def all(self) -> list:
         """Every algorithm, in stage order then name order."""

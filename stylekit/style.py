@@ -11,7 +11,7 @@ import difflib
 import re
 from dataclasses import dataclass, field, replace
 
-from .curves import KINDS
+from .curves import BUILTIN_TABLE
 from .errors import StyleError
 from .registry import MULTI_STAGES, STAGES
 
@@ -48,7 +48,9 @@ class Stroke:
 class Layer:
     """A named layer: the curves it selects and how it strokes them.
 
-    :param kinds: curve kinds drawn (a curve is selected when any of its natures is one).
+    :param kinds: curve kinds drawn (a curve is selected when any of its natures is one):
+        built-in kinds, or kinds of plugins loaded in the registry the style is checked
+        against.
     :param min_length: curves shorter than this on screen are skipped, px.
     """
 
@@ -203,7 +205,10 @@ def check_style(style: Style, registry) -> Style:
     for stage in ("stylize", "emit"):
         if not resolved.get(stage):
             raise StyleError(f"{where}: no {stage} algorithm selected")
-    names = set()
+    # a plugin's kinds are names only while the plugin is loaded in this registry
+    kinds = getattr(registry, "kinds", BUILTIN_TABLE)
+    broken = tuple(getattr(registry, "broken", ()))
+    names, kind_errors = set(), []
     for layer in style.layers:
         if layer.name in names:
             raise StyleError(f"{where}: layer '{layer.name}' is defined twice")
@@ -211,12 +216,21 @@ def check_style(style: Style, registry) -> Style:
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", layer.name):
             raise StyleError(f"{where}: layer name '{layer.name}' must be an identifier")
         if layer.program is not None:
-            continue  # checked by stylekit.dsl at its source location
+            # the rest was checked by stylekit.dsl at its source location; each layer's
+            # first unknown kind is reported, as the DSL reports each layer's first error
+            from .dsl.check import check_kinds
+            try:
+                check_kinds(layer.program, kinds, broken)
+            except StyleError as e:
+                kind_errors.append(e)
+            continue
         for k in layer.kinds:
-            if k not in KINDS:
-                close = difflib.get_close_matches(k, KINDS, n=1)
+            if k not in kinds:
+                close = difflib.get_close_matches(k, list(kinds), n=1)
                 raise StyleError(f"{where}, layer '{layer.name}': unknown kind '{k}'"
-                                 + (f"; did you mean '{close[0]}'?" if close else ""))
+                                 + (f"; did you mean '{close[0]}'?" if close else "")
+                                 + (f"; it may come from a plugin that failed to load: "
+                                    f"{'; '.join(broken)}" if broken and not close else ""))
         s = layer.stroke
         if not _COLOR.match(s.color):
             raise StyleError(f"{where}, layer '{layer.name}': bad colour {s.color!r}")
@@ -229,4 +243,9 @@ def check_style(style: Style, registry) -> Style:
             raise StyleError(f"{where}, layer '{layer.name}': bad linecap {s.linecap!r}")
         if s.linejoin not in ("miter", "round", "bevel"):
             raise StyleError(f"{where}, layer '{layer.name}': bad linejoin {s.linejoin!r}")
+    if kind_errors:
+        from .dsl.load import MAX_ERRORS
+        first = kind_errors[0]
+        first.also = tuple(kind_errors[1:MAX_ERRORS])
+        raise first
     return replace(style, pipeline=resolved)

@@ -24,7 +24,8 @@ defaults, plus any ``params`` given):
 * ``shape`` and ``dtype``: ``points`` (N, 3) finite float64, CSR ``offsets`` (C + 1,),
   every per-point array's first dimension N and every per-curve one's C, trailing shape
   and dtype as the schema declares (:func:`stylekit.attributes.declared`), ``kind`` an
-  index into ``KINDS`` whose bit ``nature`` has;
+  index into the registry's kinds (the built-ins and every loaded plugin's) whose bit
+  ``nature`` has;
 * ``contract``: the dispatcher's own checks (reads present; only the input's attributes
   plus ``adds``, every ``adds`` written);
 * ``back-references``: :func:`stylekit.geometry.surface.back_reference_errors` of the
@@ -209,16 +210,18 @@ def plugin_algorithms(plugin, manager=None) -> list:
     return [a for a in manager.registry.all() if (a.stage, a.name) in wanted]
 
 
-def _base_style():
+def _base_style(kinds=None):
     """The pipeline that feeds each stage in the suite: every contour kind the scene can
-    have, ray visibility, chaining, orientation, one layer drawing every kind."""
-    from .curves import KINDS
+    have, ray visibility, chaining, orientation, one layer drawing every kind (of
+    ``kinds``, a registry's; default: the built-ins)."""
+    from .curves import BUILTIN_KINDS
     from .style import Choice, Layer, Style, Stroke, default_style
     pipeline = dict(default_style().pipeline)
     pipeline["contours"] = tuple(Choice(n) for n in (
         "silhouette", "crease", "border", "intersection", "smooth_silhouette"))
     return Style("contract", "the contract suite's pipeline", pipeline,
-                 (Layer("contract", KINDS, Stroke("#000000", 1.0)),))
+                 (Layer("contract", tuple(kinds if kinds is not None else BUILTIN_KINDS),
+                        Stroke("#000000", 1.0)),))
 
 
 def _lit_contours():
@@ -232,7 +235,7 @@ def _style_for(manager, scene, algo=None, params=None):
     """The checked suite style for ``scene`` with ``algo`` (and ``params``) as its stage's
     only algorithm."""
     from .style import Choice, check_style
-    st = _base_style()
+    st = _base_style(manager.registry.kinds)
     pipeline = dict(st.pipeline)
     if scene.lights:
         pipeline["contours"] = _lit_contours()
@@ -268,15 +271,18 @@ def _baseline(manager, name, size):
 
 # -- checks ---------------------------------------------------------------------------------
 
-def check_curves(curves, scene=None, projected: bool = False) -> list:
+def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> list:
     """Problems of one Curves value as ``(check, message)`` pairs (empty when sound).
 
     :param scene: the Scene it lies on: with it the back-reference invariant is checked.
     :param projected: ``screen`` (px) and ``depth`` (world) must equal the camera's
         projection of ``points`` (every stage after the contours generators).
+    :param kinds: the kinds ``kind`` indexes (a registry's ``kinds``, with its plugins'
+        kinds); default: those of the running render (:data:`stylekit.curves.KINDS`).
     """
     from .attributes import CURVE, POINT, declared
-    from .curves import KINDS, Curves
+    from .curves import Curves, active_kinds
+    names = kinds if kinds is not None else active_kinds()
     if not isinstance(curves, Curves):
         return [("type", f"expected Curves, got {type(curves).__name__}")]
     out = []
@@ -325,10 +331,11 @@ def check_curves(curves, scene=None, projected: bool = False) -> list:
                                      f"declares {want}"))
     kind = curves.curve_attrs.get("kind")
     if isinstance(kind, np.ndarray) and kind.shape == (c,) and c:
-        bad = (kind < 0) | (kind >= len(KINDS))
+        bad = (kind < 0) | (kind >= len(names))
         if bad.any():
             out.append(("shape", f"{int(bad.sum())} curves have a kind outside KINDS "
-                                 f"(0..{len(KINDS) - 1})"))
+                                 f"(0..{len(names) - 1}: the built-in kinds and the loaded "
+                                 f"plugins')"))
         nature = curves.curve_attrs.get("nature")
         if isinstance(nature, np.ndarray) and nature.shape == (c,) and not bad.any():
             lost = (nature.astype(np.int64) >> kind.astype(np.int64)) & 1 == 0
@@ -403,15 +410,16 @@ def check_regions(out) -> list:
     return found
 
 
-def _output_problems(algo, out, data, scene) -> list:
-    """(check, message) pairs for one direct output of ``algo``."""
+def _output_problems(algo, out, data, scene, kinds=None) -> list:
+    """(check, message) pairs for one direct output of ``algo`` (``kinds``: the
+    registry's, see :func:`check_curves`)."""
     from .curves import Curves
     from .dispatch import _check_adds
     from .drawing import Drawing
     from .errors import PluginError
     stage = algo.stage
     if stage in CURVE_STAGES:
-        found = check_curves(out, scene, projected=stage != "contours")
+        found = check_curves(out, scene, projected=stage != "contours", kinds=kinds)
         if stage == "contours" and isinstance(out, Curves) and out.n_curves and \
                 not {"kind", "nature"} <= set(out.curve_attrs):
             found.append(("shape", "contour curves need per-curve 'kind' and 'nature' "
@@ -453,15 +461,17 @@ def _crash(exc: BaseException) -> str:
 
 
 def _call(algo, ctx, data, params, stages):
-    """``algo``'s output for ``data``, called exactly as the dispatcher calls it."""
-    from .dispatch import _check_reads
+    """``algo``'s output for ``data``, called exactly as the dispatcher calls it (with the
+    registry's curve kinds active)."""
+    from .dispatch import _check_reads, _kinds
     if algo.stage != "contours":
         _check_reads(algo, data)
-    if algo.prepare is not None:
-        algo.prepare(ctx, **params)
-    if algo.stage == "stylize":
-        return algo.fn(ctx, data, regions=stages.get("regions"), **params)
-    return algo.fn(ctx, data, **params)
+    with _kinds(ctx):
+        if algo.prepare is not None:
+            algo.prepare(ctx, **params)
+        if algo.stage == "stylize":
+            return algo.fn(ctx, data, regions=stages.get("regions"), **params)
+        return algo.fn(ctx, data, **params)
 
 
 def _stage_input(stage, stages):
@@ -496,7 +506,7 @@ def _run_direct(algo, manager, name, size, params) -> list:
         except Exception as exc:
             return [("crash", _crash(exc))]
         modified = modified or _fingerprint(given) != pristine
-    found = _output_problems(algo, outs[0], data, scene)
+    found = _output_problems(algo, outs[0], data, scene, manager.registry.kinds)
     try:
         first = _fingerprint(outs[0])
         again = _fingerprint(pickle.loads(first))
@@ -535,7 +545,8 @@ def _run_pipeline(algo, manager, name, size, params) -> list:
         out = result.stages.get(algo.stage)
         if i == 0 and algo.stage in CURVE_STAGES and isinstance(out, Curves):
             found += [(check, f"in a full render: {msg}")
-                      for check, msg in check_curves(out, scene, projected=True)
+                      for check, msg in check_curves(out, scene, projected=True,
+                                                     kinds=manager.registry.kinds)
                       if check in ("back-references", "projection")]
     if isinstance(texts[0], str) and texts[0] != texts[1]:
         found.append(("determinism", "two renders of the same scene gave different "

@@ -4,6 +4,10 @@ It resolves ``extends``/``use`` (relative to the file, then the built-in styles)
 algorithm and parameter names against the registry and their values against each
 :class:`~stylekit.registry.Param`, types and units of every expression, attribute and
 function names, and applies ``--set`` overrides.
+
+Kind names in ``kind in {...}`` are checked last, against the registry's kinds
+(:func:`check_kinds`, called by :func:`stylekit.style.check_style`): a plugin's kind is a
+valid name exactly while that plugin is loaded.
 """
 from __future__ import annotations
 
@@ -11,7 +15,6 @@ import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..curves import KINDS
 from ..errors import StyleError
 from . import ast as A
 from .names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, type_name
@@ -103,9 +106,7 @@ class Checker:
             if lt[0] != "kind":
                 raise self.err("'in {...}' tests the curve's kind: write `kind in {...}`",
                                n.left)
-            for tag, loc in zip(n.right.items, n.right.item_locs):
-                if tag not in KINDS:
-                    raise StyleError(f"unknown kind '{tag}'", loc, _hint(tag, KINDS))
+            # the tags are checked against the registry's kinds by check_kinds
             return ("bool", "")
         a, b = self.type_of(n.left, allow_attrs), self.type_of(n.right, allow_attrs)
         if op in ("and", "or"):
@@ -192,6 +193,44 @@ class Checker:
 
 
 # -- whole files -----------------------------------------------------------------------
+
+def kind_tags(*nodes) -> list:
+    """``(tag, Loc)`` of every kind named in a ``kind in {...}`` test inside the given AST
+    nodes (expressions, or tuples and dicts of them, as a :class:`LayerProgram` holds),
+    in source order."""
+    out, stack = [], list(reversed(nodes))
+    while stack:
+        n = stack.pop()
+        if isinstance(n, A.TagSet):
+            out += zip(n.items, n.item_locs)
+        elif isinstance(n, (tuple, list)):
+            stack += reversed(n)
+        elif isinstance(n, dict):
+            stack += reversed(list(n.values()))
+        elif isinstance(n, A.Binary):
+            stack += [n.right, n.left]
+        elif isinstance(n, A.Unary):
+            stack.append(n.operand)
+        elif isinstance(n, A.Cond):
+            stack += [n.other, n.then, n.test]
+        elif isinstance(n, A.Call):
+            stack += reversed(n.args)
+    return out
+
+
+def check_kinds(program: LayerProgram, kinds, broken=()) -> None:
+    """Every kind ``program`` names must be one of ``kinds`` (a registry's
+    :class:`~stylekit.curves.KindTable`): StyleError at the first unknown one, with the
+    nearest name, and the broken plugins (``broken``: their lines) that may provide it."""
+    for tag, loc in kind_tags(program.select, program.stroke, program.ribbons,
+                              program.offset):
+        if tag not in kinds:
+            hint = _hint(tag, kinds)
+            if hint is None and broken:
+                hint = (f"it may come from a plugin that failed to load: {'; '.join(broken)}"
+                        f" (see `stylekit plugins --debug`)")
+            raise StyleError(f"unknown kind '{tag}'", loc, hint)
+
 
 def resolve_include(name: str, base: Path) -> Path | None:
     """A style named by extends/use: relative to the including file, then built-in."""

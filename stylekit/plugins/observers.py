@@ -12,22 +12,27 @@ import time
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KINDS, Curves
+from stylekit.curves import KINDS, Curves, use_kinds
 from stylekit.registry import STAGES
 
 
 class StageObserver:
-    """Base: ``observe(stage, choices, seconds, result)`` is called after every stage."""
+    """Base: ``observe(stage, choices, seconds, result)`` is called after every stage, with
+    the render's curve kinds active (:data:`~stylekit.curves.KINDS` names a plugin's kinds
+    too)."""
 
     def observe(self, stage, choices, seconds, result):
         """Called after every stage with its output; subclasses record what they need."""
 
 
 def _wrapper(stage):
-    def method(self, choices):
+    def method(self, ctx, choices):
         t0 = time.perf_counter()
         result = yield
-        self.observe(stage, choices, time.perf_counter() - t0, result)
+        seconds = time.perf_counter() - t0
+        # outside the dispatcher's stage: make this render's kinds the active ones again
+        with use_kinds(getattr(getattr(ctx, "registry", None), "kinds", None)):
+            self.observe(stage, choices, seconds, result)
         return result
     method.__name__ = f"stylekit_run_{stage}"
     return hookimpl(wrapper=True)(method)
