@@ -1,4 +1,5 @@
-"""Regenerate the README's pictures: ``python docs/make_images.py`` (needs CairoSVG).
+"""Regenerate the docs' pictures (demo, gallery thumbnails): ``python docs/make_images.py``
+(needs CairoSVG).
 
 ``docs/demo.png`` is the default render of the demo scene; ``docs/styles/NAME.png`` is
 every built-in style on the demo scene, cropped to the drawing.  A style with a regions

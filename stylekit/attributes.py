@@ -4,9 +4,9 @@
 A per-point attribute says how a point *between* two others gets its value (a point
 inserted by resampling, a piece cut out of a segment, a point merged onto another
 curve), and how values combine where curves are joined; a per-curve attribute says how
-it combines when pieces are joined into one curve.  The README's attribute table is
-generated from :data:`ATTRIBUTES` (``python -m stylekit.docs --write README.md``; a test
-fails when they differ).
+it combines when pieces are joined into one curve.  The docs' attribute table
+(docs/attributes.md) is generated from :data:`ATTRIBUTES` (``python -m stylekit.docs
+--write docs``; a test fails when they differ).
 
 Interpolation rules (``Attribute.interpolate``), for a new point at fraction w of the
 segment a -> b (w = 0 is a copy of point a, w = 1 of point b):
@@ -57,7 +57,7 @@ class Attribute:
     :param unit: ``px``, ``world``, ``rad``, ``count``, ``bitmask``, ``0..1`` or ``""``.
     :param interpolate: one of :data:`INTERPOLATIONS` (point attributes).
     :param join: one of :data:`JOINS`.
-    :param doc: one sentence for the README.
+    :param doc: one sentence for the docs' attribute table.
     """
 
     name: str
@@ -87,7 +87,7 @@ def _cv(name, dtype, unit, join, doc):
     return Attribute(name, CURVE, (), dtype, unit, "", join, doc)
 
 
-#: Every built-in attribute, per point then per curve, in the README's order.
+#: Every built-in attribute, per point then per curve, in the docs' table order.
 ATTRIBUTES: dict = {a.name: a for a in (
     _pt("screen", (2,), "f8", "px", "projected", "projected position (x right, y down)"),
     _pt("depth", (), "f8", "world", "projected", "camera depth zc (> 0 in front)"),

@@ -1,7 +1,9 @@
-"""Generated reference text for the README (kept in sync by tests/test_docs.py).
+"""Generated pages of the docs site (kept in sync by tests/test_docs.py).
 
-``python -m stylekit.docs`` prints the algorithm reference; the README holds it between
-``<!-- algorithms:start -->`` and ``<!-- algorithms:end -->``.
+``python -m stylekit.docs --write docs`` regenerates every generated block of ``docs/``: a
+page holds one between ``<!-- NAME:start -->`` and ``<!-- NAME:end -->`` (see
+:data:`BLOCKS`); the prose around it is written by hand.  Without ``--write`` it prints
+the algorithm reference.
 """
 from __future__ import annotations
 
@@ -32,19 +34,20 @@ def language_tables() -> str:
 
     def ex(name):
         return f"`{EXAMPLES[name]}`"
-    lines = ["| attribute | value | meaning | example |", "|---|---|---|---|"]
+    lines = ["### Attributes", "", "| attribute | value | meaning | example |", "|---|---|---|---|"]
     for name, (t, doc) in ATTRIBUTES.items():
         lines.append(f"| `{name}` | {type_name(t) if t[0] != 'kind' else 'kinds'} | {doc} | "
                      f"{ex(name)} |")
-    lines += ["", "| function | arguments | meaning | example |", "|---|---|---|---|"]
+    lines += ["", "### Functions", "", "| function | arguments | meaning | example |",
+              "|---|---|---|---|"]
     for name, (lo, hi, doc) in FUNCTIONS.items():
         n = str(lo) if lo == hi else f"{lo}–{hi}"
         lines.append(f"| `{name}` | {n} | {doc} | {ex(name)} |")
-    lines += ["", "| property | takes | example |", "|---|---|---|"]
+    lines += ["", "### Stroke properties", "", "| property | takes | example |", "|---|---|---|"]
     for name, t in PROPS.items():
         takes = ", ".join(t[1]) if t[0] == "enum" else type_name(t)
         lines.append(f"| `{name}` | {takes} | {ex(name)} |")
-    lines += ["", "| kind | what | example |", "|---|---|---|"]
+    lines += ["", "### Curve kinds", "", "| kind | what | example |", "|---|---|---|"]
     for name in KINDS:
         lines.append(f"| `{name}` | {KIND_DOCS[name]} | {ex(name)} |")
     return "\n".join(lines)
@@ -83,23 +86,142 @@ def replace_block(text: str, name: str, body: str) -> str:
     return text[:a] + "\n" + body.strip() + "\n" + text[b:]
 
 
-def main(argv=None) -> None:
+def cli_reference(parser=None) -> str:
+    """Markdown: every ``stylekit`` command with its usage and a table of its arguments,
+    read from the argument parser itself (:func:`stylekit.cli.build_parser`)."""
     import argparse
+
+    from .cli import build_parser
+    parser = parser or build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    helps = {c.dest: c.help for c in sub._choices_actions}
+    out = []
+    for name, p in sub.choices.items():
+        p.prog = f"stylekit {name}"
+        usage = " ".join(p.format_usage().split())[len("usage: "):]
+        summary = helps.get(name) or ""
+        out += [f"### `stylekit {name}`", "", summary[:1].upper() + summary[1:] + ".", ""]
+        if p.description:
+            out += [p.description, ""]
+        out += ["```", _wrap_usage(usage), "```", "",
+                "| argument | value | default | meaning |", "|---|---|---|---|"]
+        acts = [a for a in p._actions if not isinstance(a, argparse._HelpAction)]
+        for act in sorted(acts, key=lambda a: bool(a.option_strings)):  # positionals first
+            if act.option_strings:
+                flags, value = ", ".join(f"`{s}`" for s in act.option_strings), _value_text(act)
+            else:
+                flags, value = _value_text(act), ""
+            doc = (act.help or "").replace("|", "\\|")
+            shown = act.default not in (None, False, [], argparse.SUPPRESS) and \
+                not act.required and "default" not in doc
+            default = f"`{_fmt_default(act.default)}`" if shown else ""
+            if act.required and act.option_strings:
+                doc = (doc + " (required)").strip()
+            out.append(f"| {flags} | {value} | {default} | {doc} |")
+        out.append("")
+    return "\n".join(out)
+
+
+def _value_text(act) -> str:
+    if act.nargs == 0:
+        return ""
+    if act.choices:
+        return " \\| ".join(f"`{c}`" for c in act.choices)
+    m = act.metavar or act.dest.upper()
+    if act.nargs in ("*", "+"):
+        return f"`{m} ...`"
+    return f"`{m}`"
+
+
+def _fmt_default(v) -> str:
+    if isinstance(v, tuple):
+        return "x".join(str(x) for x in v)
+    return str(v)
+
+
+def _wrap_usage(usage: str, width: int = 88) -> str:
+    """The usage line broken before options so it fits the page."""
+    lines, cur = [], ""
+    for tok in usage.replace(" [", "\0[").split("\0"):
+        if cur and len(cur) + len(tok) + 1 > width:
+            lines.append(cur)
+            cur = "    " + tok
+        else:
+            cur = f"{cur} {tok}" if cur else tok
+    return "\n".join(lines + [cur])
+
+
+def gallery() -> str:
+    """Markdown: every built-in style, grouped into line, ribbon and region styles, with
+    its description, its thumbnail (made by ``docs/make_images.py``) and its ``.style``
+    source, included from the package at build time so it cannot go stale."""
+    from .dsl.load import builtin_styles, load_style
+    from .manager import load_manager
+    registry = load_manager(autoload=False).registry
+    groups = {"Line styles": [], "Ribbon styles": [], "Region styles": []}
+    for name, path in builtin_styles().items():
+        s = load_style(str(path), registry)
+        group = ("Region styles" if s.regions is not None else
+                 "Ribbon styles" if s.choices("trimming") else "Line styles")
+        groups[group].append((name, s.description))
+    out = []
+    for group, styles in groups.items():
+        out += [f"## {group}", ""]
+        for name, description in styles:
+            out += [f"### `{name}`", "", (description or "").rstrip(".") + ".", "",
+                    f"![{name}](styles/{name}.png)", "",
+                    f"```{{literalinclude}} ../stylekit/styles/{name}.style",
+                    ":language: text", "```", ""]
+    return "\n".join(out)
+
+
+#: Generated blocks: page under ``docs/`` -> block name -> function writing it.
+BLOCKS = {
+    "cli.md": {"cli": cli_reference},
+    "algorithms.md": {"algorithms": None},
+    "attributes.md": {"attributes": attribute_table},
+    "language.md": {"statements": statement_table, "language": language_tables},
+    "gallery.md": {"gallery": gallery},
+}
+
+
+def generated_pages(root) -> dict:
+    """``{path: text}`` of every page under ``root`` (the ``docs`` folder) with its
+    generated blocks brought up to date; the plugin guide's hook reference included."""
     from pathlib import Path
+
+    from .listing import hook_reference
+    from .manager import load_manager
+    registry = load_manager(autoload=False).registry
+    root = Path(root)
+    pages = {}
+    for page, blocks in BLOCKS.items():
+        text = (root / page).read_text()
+        for name, fn in blocks.items():
+            body = algorithm_table(registry) if fn is None else fn()
+            text = replace_block(text, name, body)
+        pages[root / page] = text
+    guide = root / "plugin-guide.md"
+    pages[guide] = replace_block(guide.read_text(), "hooks", hook_reference())
+    return pages
+
+
+def main(argv=None) -> None:
+    """``python -m stylekit.docs [--write DOCS]``: print the algorithm reference, or bring
+    every generated block of the docs folder up to date."""
+    import argparse
 
     from .manager import load_manager
     ap = argparse.ArgumentParser(prog="python -m stylekit.docs")
-    ap.add_argument("--write", metavar="README.md", help="update the file's algorithm table")
+    ap.add_argument("--write", metavar="DOCS", help="update the generated pages of this folder")
     a = ap.parse_args(argv)
-    table = algorithm_table(load_manager(autoload=False).registry)
     if a.write:
-        p = Path(a.write)
-        text = replace_block(p.read_text(), "algorithms", table)
-        text = replace_block(text, "attributes", attribute_table())
-        p.write_text(replace_block(replace_block(text, "language", language_tables()),
-                                   "statements", statement_table()))
+        for path, text in generated_pages(a.write).items():
+            if path.read_text() != text:
+                path.write_text(text)
+                print(f"updated {path}")
     else:
-        print(table)
+        print(algorithm_table(load_manager(autoload=False).registry))
 
 
 if __name__ == "__main__":

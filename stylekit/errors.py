@@ -9,7 +9,7 @@ from enum import IntEnum
 
 
 class ExitCode(IntEnum):
-    """Process exit codes of the ``stylekit`` command (documented in the README)."""
+    """Process exit codes of the ``stylekit`` command (documented in docs/cli.md)."""
 
     OK = 0
     RENDER_FAILED = 1  #: a stage failed on valid input

@@ -1,8 +1,8 @@
 """Bad input, nothing lost (issue 14): hostile outputs, extreme scales, unbounded reads,
 honest messages.
 
-Every failing case asserts the README's promise: the documented exit code, one line on
-stderr (``stylekit: error: FILE: problem``) naming the file or option, no traceback, a
+Every failing case asserts what docs/cli.md promises: the documented exit code, one line
+on stderr (``stylekit: error: FILE: problem``) naming the file or option, no traceback, a
 pre-existing output file untouched and no temporary file left behind.  Special files are
 made in ``tmp_path`` only (a FIFO, symlinks); nothing here writes outside it.
 """

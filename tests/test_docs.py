@@ -1,4 +1,5 @@
-"""The README stays true: generated tables in sync, the plugin example runs."""
+"""The README and the docs pages stay true: generated pages in sync, the README a small
+front page with working links, the plugin example runs."""
 from __future__ import annotations
 
 import re
@@ -6,27 +7,50 @@ from pathlib import Path
 
 from conftest import make_scene, render
 
-from stylekit.docs import algorithm_table, replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
+DOCS = ROOT / "docs"
 
 
-def test_algorithm_table_is_in_sync(manager):
-    assert replace_block(README, "algorithms", algorithm_table(manager.registry)) == README, \
-        "run: python -m stylekit.docs --write README.md"
+def test_generated_pages_are_current():
+    # Each generated block (CLI reference, tables, gallery, hook reference) is what the
+    # code says today.
+    from stylekit.docs import generated_pages
+    stale = [path.name for path, text in generated_pages(DOCS).items()
+             if path.read_text() != text]
+    assert not stale, f"{stale} out of date: run python -m stylekit.docs --write docs"
 
 
-def test_statement_table_is_in_sync():
-    from stylekit.docs import statement_table
-    assert replace_block(README, "statements", statement_table()) == README, \
-        "run: python -m stylekit.docs --write README.md"
+def test_cli_reference_lists_every_command_and_option():
+    import argparse
+
+    from stylekit.cli import build_parser
+    page = (DOCS / "cli.md").read_text()
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in sub.choices.items():
+        assert f"### `stylekit {name}`" in page, name
+        for act in p._actions:
+            for flag in act.option_strings:
+                if flag not in ("-h", "--help"):
+                    assert f"`{flag}`" in page, (name, flag)
 
 
-def test_language_tables_are_in_sync():
-    from stylekit.docs import language_tables
-    assert replace_block(README, "language", language_tables()) == README, \
-        "run: python -m stylekit.docs --write README.md"
+def test_gallery_shows_every_built_in_style_with_its_picture():
+    from stylekit.dsl.load import builtin_styles
+    page = (DOCS / "gallery.md").read_text()
+    for name in builtin_styles():
+        assert f"### `{name}`" in page and f"../stylekit/styles/{name}.style" in page, name
+        assert (DOCS / "styles" / f"{name}.png").is_file(), \
+            f"python docs/make_images.py --styles {name}"
+
+
+def test_readme_is_a_front_page_under_10_kb_whose_links_resolve():
+    assert len(README.encode()) < 10 * 1024
+    for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", README):
+        if "://" not in target:
+            assert (ROOT / target).exists(), target
 
 
 def test_quick_start_has_exactly_two_commands():
@@ -38,9 +62,10 @@ def test_quick_start_has_exactly_two_commands():
     assert blocks[1].strip() in ci
 
 
-def test_plugin_example_in_readme_works(tmp_path):
+def test_plugin_example_on_the_plugins_page_works(tmp_path):
     from stylekit.manager import load_manager
-    code = re.search(r"```python\n# myplugin.py\n(.*?)```", README, re.S).group(1)
+    page = (DOCS / "plugins.md").read_text()
+    code = re.search(r"```python\n# myplugin.py\n(.*?)```", page, re.S).group(1)
     # plugin authors import only the public module
     imports = re.findall(r"^(?:from|import) (stylekit\S*)", code, re.M)
     assert imports and set(imports) == {"stylekit.plugin"}, imports
@@ -63,7 +88,7 @@ def test_plugin_example_in_readme_works(tmp_path):
     assert 'data-kind="border"' in text
 
 
-def test_every_attribute_written_is_in_the_readme(manager):
+def test_every_attribute_written_is_documented(manager):
     from stylekit.curves import Curves
     from stylekit.pipeline import render_frame
     from stylekit.style import check_style, default_style
@@ -72,4 +97,4 @@ def test_every_attribute_written_is_in_the_readme(manager):
     res = render_frame(scene, check_style(default_style(), manager.registry), manager)
     assert isinstance(res.curves, Curves)
     for name in list(res.curves.attrs) + list(res.curves.curve_attrs):
-        assert f"| `{name}` |" in README, name
+        assert f"| `{name}` |" in (DOCS / "attributes.md").read_text(), name

@@ -23,7 +23,7 @@ GUIDE = GUIDE_PATH.read_text()
 
 def test_hook_reference_is_in_sync():
     assert replace_block(GUIDE, "hooks", hook_reference()) == GUIDE, \
-        "run: python -m stylekit.listing --write docs/plugin-guide.md"
+        "run: python -m stylekit.docs --write docs"
 
 
 def test_hook_reference_covers_every_hook_and_argument():
@@ -32,7 +32,7 @@ def test_hook_reference_covers_every_hook_and_argument():
     for stage in STAGES:
         fn = getattr(hookspecs, f"stylekit_run_{stage}")
         args = ", ".join(fn.__code__.co_varnames[:fn.__code__.co_argcount])
-        assert f"#### `stylekit_run_{stage}({args})`" in ref
+        assert f"### `stylekit_run_{stage}({args})`" in ref
         assert f"(`stylekit plugins {stage}`)" in ref
     assert "`border`, `cast_shadow`, `crease`" in ref and ":class:" not in ref
 

@@ -308,7 +308,7 @@ def test_hook_stylekit_run_each_stage_is_wrapped_by_observers(manager):
 
 
 def test_every_algorithm_and_parameter_is_documented(manager):
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "algorithms.md").read_text()
     for a in manager.registry.all():
         assert len(a.doc) > 20, a.name
         assert f"`{a.name}`" in readme, a.name
@@ -316,7 +316,7 @@ def test_every_algorithm_and_parameter_is_documented(manager):
             assert p.doc and p.unit in ("", "px", "deg", "world", "count", "fraction"), p
             assert f"`{p.name}`" in readme, (a.name, p.name)
         for attr in a.adds:
-            assert f"`{attr}`" in readme, (a.name, attr)
+            assert f"`{attr}`" in (ROOT / "docs" / "attributes.md").read_text(), (a.name, attr)
 
 
 def test_registry_rejects_malformed_registrations():

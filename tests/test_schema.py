@@ -21,12 +21,12 @@ from stylekit.pipeline import render_frame
 from stylekit.registry import STAGES, Algorithm
 from stylekit.style import Choice, check_style, default_style
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+PAGE = (Path(__file__).resolve().parents[1] / "docs" / "attributes.md").read_text()
 
 
 def test_attribute_table_is_in_sync():
-    assert replace_block(README, "attributes", attribute_table()) == README, \
-        "run: python -m stylekit.docs --write README.md"
+    assert replace_block(PAGE, "attributes", attribute_table()) == PAGE, \
+        "run: python -m stylekit.docs --write docs"
 
 
 def _sphere_scene():

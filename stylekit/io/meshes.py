@@ -6,7 +6,7 @@ command's wall time is a product target.  glTF/GLB scene graphs are flattened wi
 trimesh (imported only then); ``tests/test_meshio.py`` checks every reader against
 trimesh on the same files.
 
-What loading does to a mesh, in order (the README documents it too):
+What loading does to a mesh, in order (docs/input.md documents it too):
 
 1. polygons are fan-triangulated (0, i, i+1);
 2. with ``weld=True`` (the default) vertices with bit-identical coordinates are merged,

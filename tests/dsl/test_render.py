@@ -128,11 +128,11 @@ def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_pa
     assert {f.stem for f in files if f"{f}: ok" in r.stdout} == \
         {f.stem for f in files} - waiting, r.stdout
     root = DATA.parent.parent
-    readme = (root / "README.md").read_text()
+    gallery = (root / "docs" / "gallery.md").read_text()
     for f in files:
         head = f.read_text().splitlines()[0]
         assert re.match(rf"// {f.stem} — ", head), head
-        assert f"`{f.stem}`" in readme, f.stem
+        assert f"`{f.stem}`" in gallery, f.stem
         missing = needs(f)
         out = tmp_path / f"{f.stem}.svg"
         r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
@@ -140,7 +140,7 @@ def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_pa
             assert r.returncode == 0, r.stderr
             assert out.read_text().count("<path") > 10
             assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
-            assert f"docs/styles/{f.stem}.png" in readme, f.stem
+            assert f"(styles/{f.stem}.png)" in gallery, f.stem
             continue
         # a style waiting for a stage: that stage really has no algorithm yet, and the
         # render says what is missing instead of drawing something else

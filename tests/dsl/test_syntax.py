@@ -117,7 +117,7 @@ def test_cython_and_pure_lark_parsers_agree():
 ])
 def test_operators_group_by_precedence(text, value):
     """The flat operator run is grouped by precedence in the AST builder: the values
-    are what the README's precedence list says."""
+    are what the language page's precedence list says."""
     import numpy as np
 
     from stylekit.dsl.evaluate import Env, evaluate
