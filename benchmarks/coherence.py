@@ -9,7 +9,8 @@ frames).  Both orientations render the same frames side by side in one run with
   motion (face + barycentric back-references), the fraction whose side flips, per frame
   (mean and worst frame);
 - far side: of the silhouette points, the fraction whose outside (+normal) lies on the
-  background or a farther surface (ray cast 2 px out);
+  background or a farther surface (ray cast 2 px out); "decidable": of the points where
+  one side at least does (where a leg presses on the body, neither side is far);
 - disagree: within each connected curve group, the fraction of neighbouring points whose
   normals disagree (dot < 0);
 - seconds per frame (median), frame 1 and later frames, and per stage (mrf only).
@@ -50,7 +51,7 @@ def sequences(n: int) -> dict:
     from stylekit.animation.motion import Bend, Turntable, Twist
     faerie = sorted((MODELS / "sequences" / "faerie_run").glob("faerie_*.obj"))
     return {
-        "faerie": {"frames_or_model": faerie + faerie[::-1], "up": (0, 1, 0)},
+        "faerie": {"frames_or_model": faerie + faerie[::-1], "up": (0, 0, 1)},  # MANIFEST: z
         "elephant-twist": {"frames_or_model": str(MODELS / "elephant.off"),
                            "motion": Twist(90), "frames": n, "up": (0, 0, 1)},
         "elephant-bend": {"frames_or_model": str(MODELS / "elephant.off"),
@@ -77,13 +78,14 @@ def run_one(name: str, kw: dict, orientation: str, size, tmp: Path) -> dict:
     style = tmp / f"{orientation}.style"
     style.write_text(STYLE.format(orientation=orientation))
     prev = {"result": None}
-    flips, far, disagree = [], [], []
+    flips, far, decided, disagree = [], [], [], []
 
     def on_frame(i, scene, frame):
         if prev["result"] is not None:
             flips.append(side_flip_fraction(prev["result"], frame, scene))
         oriented = frame.stages.get("orientation")
         far.append(far_side_fraction(scene, oriented))
+        decided.append(far_side_fraction(scene, oriented, decided_only=True))
         disagree.append(neighbour_disagreement(oriented))
         prev["result"] = frame
 
@@ -92,7 +94,8 @@ def run_one(name: str, kw: dict, orientation: str, size, tmp: Path) -> dict:
     times = list(res.frame_seconds)
     return {"flips_mean": float(np.nanmean(flips)) if flips else float("nan"),
             "flips_max": float(np.nanmax(flips)) if flips else float("nan"),
-            "far_side": float(np.nanmean(far)), "disagree": float(np.nanmean(disagree)),
+            "far_side": float(np.nanmean(far)), "far_decided": float(np.nanmean(decided)),
+            "disagree": float(np.nanmean(disagree)),
             "first_frame": times[0], "later_frames": statistics.median(times[1:]),
             "frames": len(times)}
 
@@ -118,13 +121,15 @@ def main():
                      f"{100 * m['flips_mean']:.3f} % (max {100 * m['flips_max']:.2f})",
                      f"{100 * p['flips_mean']:.3f} % (max {100 * p['flips_max']:.2f})",
                      f"{100 * m['far_side']:.2f} %", f"{100 * p['far_side']:.2f} %",
+                     f"{100 * m['far_decided']:.2f} %", f"{100 * p['far_decided']:.2f} %",
                      f"{100 * m['disagree']:.3f} %", f"{m['first_frame']:.3f}",
                      f"{m['later_frames']:.3f}", f"{p['later_frames']:.3f}"])
         print(name, json.dumps(cell), file=sys.stderr)
     (out / "coherence.json").write_text(json.dumps(results, indent=2, sort_keys=True))
     print(f"Ribbon side coherence ({a.size}, voting + trims, light upper left):\n")
     print(table(["sequence", "frames", "flips mrf", "flips projected", "far side mrf",
-                 "far side projected", "neighbours disagree (mrf)", "frame 1 s (mrf)",
+                 "far side projected", "decidable far side mrf",
+                 "decidable far side projected", "neighbours disagree (mrf)", "frame 1 s (mrf)",
                  "later frames s (mrf)", "later frames s (projected)"], rows))
 
 

@@ -112,6 +112,32 @@ def test_sphere_silhouette_normals_point_outward(mgr):
     assert far_side_fraction(build_scene(sphere, camera=cam)[0], c) >= 0.99
 
 
+def _inside_out_cup():
+    """An open hemisphere whose faces all point inwards (an inside-out part, as game models
+    have: the loader's repair keeps an open part's majority orientation)."""
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    keep = sphere.triangles_center[:, 2] > -0.2
+    return trimesh.Trimesh(sphere.vertices, sphere.faces[keep][:, ::-1], process=False)
+
+
+def test_an_inside_out_part_gets_its_outside_from_the_empty_side(mgr):
+    # The normals all lie, so only occupancy (the side whose samples find no surface) can
+    # put a silhouette's outside on the background; without it, the measure fails.
+    cup = _inside_out_cup()
+    cam = Camera((0.3, -3.5, 0.4), (0, 0, 0), (0, 0, 1), 40.0, 512, 512)
+    scene = build_scene(cup, camera=cam)[0]
+    far = {}
+    for occupancy in (True, False):
+        c = _oriented(stylekit.render(cup, _style(mgr, occupancy=occupancy), camera=cam,
+                                      plugins=_plugins(mgr)))
+        far[occupancy] = {k: far_side_fraction(scene, c, kinds=(k,))
+                          for k in ("silhouette", "border")}
+    assert far[True]["silhouette"] >= 0.99 and far[False]["silhouette"] <= 0.1, far
+    # a border's outside is the side where the surface ends, where one side is empty (on
+    # the rim seen edge-on both are near and the side stays a guess)
+    assert far[True]["border"] >= far[False]["border"] + 0.3, far
+
+
 @pytest.mark.parametrize("model", ["elephant.off", "cow.obj", "fandisk.off"])
 def test_neighbouring_normals_agree_within_curve_groups(mgr, model):
     size = (1024, 1024)

@@ -21,6 +21,17 @@ The ribbons paper's section 3.2 (parameters from its Table 1):
    default because on a crease the faces of the two sides vote against each other
    (probability 0.5, the MRF decides); smooth normals average them into one certain
    vote whose side turns along the crease.
+
+   On silhouettes and borders (``occupancy``, on by default) the samples' hits decide
+   first, whatever the normals say: where those on one side of the point find no surface
+   within ``reach`` (at most 10 %) and those on the other do (at least 90 %), the empty
+   side is the outside, with probability 1.  Where both sides are near (a contour over
+   another part of the model, a thin or overlapping part), single rays 0.5, 1, 2 and 4 px
+   out on both sides look for the nearest empty side; that evidence scores 1, not
+   ``silhouette_weight``, so the previous frame outvotes it.  Normals lie on inside-out
+   and open parts (a game model's hair: on the shared faerie run the normals' side put
+   11 % of the silhouette points' outside on the model, occupancy 1 % of the decidable
+   ones).
 3. **Fallback and temporal evidence.** A point still at 0.5 takes the side of the
    scene's painted fallback normals (``Scene.fallback_normals``, the paper's section 5)
    where its face has some, with probability 1.  From the second frame on
@@ -94,6 +105,9 @@ ICM_ROUNDS = 50
 #: A side of a silhouette point is empty where at most the first fraction of its samples
 #: find a surface within ``reach`` and the other side's at least the second.
 EMPTY_SIDE = (0.1, 0.9)
+#: Kinds whose outside is the side without surface: a silhouette (the surface turns
+#: away) and a border (the surface ends).
+OCCUPANCY_KINDS = ("silhouette", "border")
 #: Distances, px, at which a silhouette point with surfaces near on both sides looks for
 #: the nearest empty side.
 EMPTY_STEPS = (0.5, 1.0, 2.0, 4.0)
@@ -125,7 +139,7 @@ def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, norm
                                 radius, reach, normals)
     wide = np.zeros(0, int)
     if occupancy:  # a silhouette's outside is where its samples find no surface
-        sil = of_kinds(curves, ("silhouette",))
+        sil = of_kinds(curves, OCCUPANCY_KINDS)
         wide = np.flatnonzero(sil & (empty == 0))
         empty[wide] = _empty_side_farther(ctx, screen[wide], curves.attrs["depth"][wide],
                                           base[wide], reach)
@@ -558,9 +572,9 @@ def stylekit_register_algorithms():
         Param("match_angle", "float", 30.0, "deg", 0.0, 90.0,
               "... with tangents at most this angle apart"),
         Param("occupancy", "bool", True, "", None, None,
-              "on a silhouette, the side whose samples find no surface near the curve (the "
-              "background or one far behind) is the outside, whatever the normals say "
-              "(inside-out or open parts)"),
+              "on silhouettes and borders, the side whose samples find no surface near the "
+              "curve (the background or one far behind) is the outside, whatever the "
+              "normals say (inside-out or open parts)"),
     ), "The ribbons paper's orientation: angle bisectors turned by sampled surface "
        "normals, then made consistent along curves, across junctions and (from the second "
        "frame on) with the previous frame by a binary Markov random field.",
