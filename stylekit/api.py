@@ -61,7 +61,8 @@ def load(path, weld: bool = True, repair: bool = True, warnings: list | None = N
     """Read a mesh file (OBJ, PLY, STL, OFF, GLB, glTF) into a list of
     :class:`~stylekit.scene.Mesh`, one per object, as ``stylekit render`` reads it.
 
-    :param weld: merge bit-identical vertices.  :param repair: fix inconsistent winding
+    :param weld: merge bit-identical vertices.
+    :param repair: fix inconsistent winding
         instead of failing.
     :param warnings: if given, a list the loader's one-line warnings are appended to.
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
@@ -174,9 +175,11 @@ def default_camera(scene: Scene, up=None, fov=None, size=None, eye=None,
     sphere fitting the vertical field of view), then aimed at ``target`` if given.  With
     ``eye``: looking from there at ``target``, or at the bounding sphere's centre.
 
-    :param up: (3,) world up, default (0, 1, 0).  :param fov: degrees, default 35.
+    :param up: (3,) world up, default (0, 1, 0).
+    :param fov: degrees, default 35.
     :param size: (width, height) px, default (1024, 768).
-    :param eye: (3,) world or None.  :param target: (3,) world or None.
+    :param eye: (3,) world or None.
+    :param target: (3,) world or None.
     """
     up = DEFAULT_UP if up is None else up
     fov = DEFAULT_FOV if fov is None else float(fov)
@@ -374,7 +377,8 @@ def render(meshes_or_paths, style=None, camera: Camera | None = None, lights=Non
         :class:`~stylekit.scene.Light` objects.
     :param overrides: style parameter name -> value text, like ``--set``.
     :param plugins: local plugin modules or ``.py`` paths to load, like ``--plugin``.
-    :param weld: merge bit-identical vertices of mesh files.  :param repair: fix
+    :param weld: merge bit-identical vertices of mesh files.
+    :param repair: fix
         inconsistent winding of mesh files instead of failing.
     :returns: :class:`RenderResult` (``.svg``, ``.warnings``, ``.frame``, ``.save()``).
     :raises StylekitError: a subclass: MeshError, StyleError, PluginError, UsageError.

@@ -194,7 +194,8 @@ def interpolate(curves, a: np.ndarray, b: np.ndarray, w: np.ndarray, scene=None,
     """World positions and attributes of new points at fraction ``w`` of segments a -> b.
 
     :param curves: the :class:`~stylekit.curves.Curves` the segments belong to.
-    :param a: (M,) start point index.  :param b: (M,) end point index (the owner).
+    :param a: (M,) start point index.
+    :param b: (M,) end point index (the owner).
     :param w: (M,) fraction in [0, 1]; 0 copies point a exactly, 1 copies point b.
     :param scene: the :class:`~stylekit.scene.Scene` (mesh and camera): needed to locate
         new points on the mesh and to project them; without it ``surface`` attributes of

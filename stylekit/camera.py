@@ -32,7 +32,8 @@ class Camera:
     :param target: (3,) world point the camera looks at.
     :param up: (3,) world up hint; only needs to be non-parallel to the view direction.
     :param fov: full vertical field of view, degrees, in (0, 180).
-    :param width: image width, px.  :param height: image height, px.
+    :param width: image width, px.
+    :param height: image height, px.
     """
 
     eye: tuple
@@ -104,8 +105,10 @@ class Camera:
 
         :param meshes_or_scene: a :class:`~stylekit.scene.Scene`, or what
             :func:`stylekit.render` takes (mesh paths, Mesh or trimesh objects, a list).
-        :param up: (3,) world up.  :param fov: full vertical field of view, degrees.
-        :param size: (width, height) px.  :param direction: view direction (from the
+        :param up: (3,) world up.
+        :param fov: full vertical field of view, degrees.
+        :param size: (width, height) px.
+        :param direction: view direction (from the
             target towards the eye) in the frame (e0, e1, up), see :func:`frame_sphere`.
         :param margin: the sphere fills the view height divided by this.
         """
@@ -208,7 +211,9 @@ def frame_sphere(center, radius: float, up=(0.0, 0.0, 1.0), fov: float = DEFAULT
     The eye is ``margin * radius / sin(fov / 2)`` away from the centre, so the sphere fits
     the vertical field of view.
 
-    :param center: (3,) world.  :param radius: world units (> 0).  :param fov: degrees.
+    :param center: (3,) world.
+    :param radius: world units (> 0).
+    :param fov: degrees.
     """
     up = np.asarray(up, dtype=float)
     if up.shape != (3,) or not np.all(np.isfinite(up)):

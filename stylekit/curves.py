@@ -349,7 +349,8 @@ class Curves:
         (:func:`stylekit.attributes.interpolate`): ``screen`` and ``depth`` projected,
         back-references located on the mesh, ``inserted`` True.
 
-        :param step: px (> 0).  :param scene: the Scene (camera and mesh).
+        :param step: px (> 0).
+        :param scene: the Scene (camera and mesh).
         """
         s = self.attrs["screen"]
         cid = self.curve_of_point()

@@ -13,8 +13,10 @@ import numpy as np
 class Path:
     """A polyline stroke.
 
-    :param points: (n, 2) float px.  :param closed: join the last point to the first.
-    :param kind: the ``data-kind`` tag.  :param paint: SVG presentation attributes.
+    :param points: (n, 2) float px.
+    :param closed: join the last point to the first.
+    :param kind: the ``data-kind`` tag.
+    :param paint: SVG presentation attributes.
     :param data: extra ``data-*`` attributes (name without the prefix -> str).
     """
 
@@ -29,7 +31,8 @@ class Path:
 class Polygon:
     """A filled outline (variable-width strokes are drawn as these).
 
-    :param points: (n, 2) float px, closed implicitly.  :param kind: the ``data-kind`` tag.
+    :param points: (n, 2) float px, closed implicitly.
+    :param kind: the ``data-kind`` tag.
     :param paint: SVG presentation attributes (fill, opacity).
     """
 
@@ -45,7 +48,8 @@ class Shape:
     """A filled outline given as SVG path data: several rings (holes), Bezier segments.
 
     :param d: path data in px (``M``/``L``/``C``/``Z``; rings filled even-odd).
-    :param kind: the ``data-kind`` tag.  :param paint: SVG presentation attributes.
+    :param kind: the ``data-kind`` tag.
+    :param paint: SVG presentation attributes.
     :param data: extra ``data-*`` attributes.
     """
 

@@ -36,7 +36,8 @@ class RenderJob:
     :param lights: tuple of :class:`~stylekit.scene.Light` or (3,) direction tuples.
     :param overrides: ``((name, value text), ...)``; a dict is accepted and sorted.
     :param plugins: local plugin modules or ``.py`` paths (``--plugin``).
-    :param weld: merge bit-identical vertices of mesh files.  :param repair: fix their
+    :param weld: merge bit-identical vertices of mesh files.
+    :param repair: fix their
         inconsistent winding instead of failing.
     :param size: (width, height) px, ``up`` (3,), ``fov`` degrees: the default framing's.
     """

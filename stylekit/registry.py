@@ -28,7 +28,8 @@ class Param:
     :param type: one of :data:`PARAM_TYPES`.
     :param default: value used when the style gives none (in ``unit``).
     :param unit: "px", "deg", "world", "count", "fraction" or "" (dimensionless).
-    :param min: inclusive lower bound, or None.  :param max: inclusive upper bound, or None.
+    :param min: inclusive lower bound, or None.
+    :param max: inclusive upper bound, or None.
     :param doc: one sentence for listings.
     :param choices: allowed values for ``type == "choice"``.
     """

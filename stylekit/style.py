@@ -32,8 +32,10 @@ class Choice:
 class Stroke:
     """Constant stroke paint.
 
-    :param color: ``#rgb``, ``#rrggbb`` or ``#rrggbbaa``.  :param width: px (> 0).
-    :param opacity: 0..1.  :param linecap: butt|round|square.
+    :param color: ``#rgb``, ``#rrggbb`` or ``#rrggbbaa``.
+    :param width: px (> 0).
+    :param opacity: 0..1.
+    :param linecap: butt|round|square.
     :param linejoin: miter|round|bevel.
     """
 
@@ -70,7 +72,9 @@ class RegionFill:
     :param region_class: ``lit``, ``lit-N``, ``shaded``, ``shadow``, ``specular`` or
         ``background``; ``lit`` also matches every ``lit-N`` band without a fill of its own.
     :param color: fill colour ``#rrggbbaa``, or "" for no fill.
-    :param opacity: 0..1.  :param stroke: outline colour, or "".  :param width: outline px.
+    :param opacity: 0..1.
+    :param stroke: outline colour, or "".
+    :param width: outline px.
         ``width`` and ``opacity`` may instead be expressions of the region's ``area``
         (px^2) and ``radius`` (px), evaluated per region by
         :func:`stylekit.dsl.load.fill_values`.

@@ -74,7 +74,8 @@ CURVE_STAGES = ("contours", "visibility", "cleanup", "chaining", "orientation", 
 class Problem:
     """One broken rule.
 
-    :param algorithm: ``"stage/name"``.  :param scene: a :data:`SCENES` name, or "" for
+    :param algorithm: ``"stage/name"``.
+    :param scene: a :data:`SCENES` name, or "" for
         problems not tied to a scene (loading).
     :param check: the rule (see the module docstring: ``crash``, ``type``, ``shape``, ...).
     :param message: what is wrong, in one or a few lines.

@@ -42,13 +42,16 @@ VIDEO_FORMATS = {".mp4": "imageio-ffmpeg", ".gif": "pillow"}
 class AnimationResult:
     """What :func:`animate` wrote and measured.
 
-    :param out: the output folder.  :param frames: the SVG files, in frame order.
-    :param index: the flip-book ``index.html``.  :param video: the video file, or None.
+    :param out: the output folder.
+    :param frames: the SVG files, in frame order.
+    :param index: the flip-book ``index.html``.
+    :param video: the video file, or None.
     :param cameras: the camera of every frame.
     :param frame_seconds: render wall time of every frame, s (frame 1 pays for building
         what later frames reuse).
     :param reused: names of the scene caches carried from frame to frame.
-    :param fps: frames per second.  :param warnings: one-line messages.
+    :param fps: frames per second.
+    :param warnings: one-line messages.
     :param seconds: wall time of the whole call, s.
     """
 

@@ -21,7 +21,8 @@ class Env:
     :param attrs: name -> (N,) array or a zero-argument callable computing it lazily.
     :param params: name -> constant value.
     :param curve_id: (N,) int64 stable identity of each point's curve (for noise).
-    :param seed: the style's seed.  :param nature: (N,) int32 kind bitmask per point.
+    :param seed: the style's seed.
+    :param nature: (N,) int32 kind bitmask per point.
     """
 
     def __init__(self, attrs=None, params=None, curve_id=None, seed=0, nature=None):

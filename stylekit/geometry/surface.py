@@ -59,7 +59,8 @@ def triangle_distance(scene, face: np.ndarray, points: np.ndarray,
 def faces_holding(scene, points: np.ndarray, candidates: np.ndarray):
     """Which candidate faces each point lies on.
 
-    :param points: (M, 3) world.  :param candidates: (M, K) face ids (-1 entries: none).
+    :param points: (M, 3) world.
+    :param candidates: (M, K) face ids (-1 entries: none).
     :returns: ``on`` (M, K) bool and ``bary`` (M, K, 3) the points' barycentric
         coordinates in each candidate (NaN where the candidate is -1).
     """
@@ -91,7 +92,8 @@ def first_two(on: np.ndarray, candidates: np.ndarray):
 def locate_face(scene, points: np.ndarray, candidates: np.ndarray):
     """The first candidate face each point lies on, and the next one.
 
-    :param points: (M, 3) world.  :param candidates: (M, K) face ids in order of
+    :param points: (M, 3) world.
+    :param candidates: (M, K) face ids in order of
         preference (-1 entries are skipped).
     :returns: ``face`` (M,) (-1: on none), ``bary`` (M, 3) there (NaN where none),
         ``face2`` (M,) the next candidate, other than ``face``, it lies on (-1: none).
@@ -132,7 +134,8 @@ def edges_holding(scene, points: np.ndarray, candidates: np.ndarray):
 def locate_edge(scene, points: np.ndarray, candidates: np.ndarray):
     """The first candidate mesh edge each point lies on, and the point's parameter there.
 
-    :param points: (M, 3) world.  :param candidates: (M, K) EdgeTable rows (-1: skip).
+    :param points: (M, 3) world.
+    :param candidates: (M, K) EdgeTable rows (-1: skip).
     :returns: ``edge`` (M,) (-1: on none) and ``t`` (M,) in [0, 1] from the edge's lower
         vertex id (NaN where none).
     """

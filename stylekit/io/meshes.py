@@ -150,7 +150,8 @@ def check_coordinates(path, vertices: np.ndarray, label: str = "") -> None:
     """Refuse coordinates too large to draw: beyond :data:`~stylekit.constants.
     MAX_COORDINATE` (world units) squared areas overflow float64.
 
-    :param vertices: (V, 3) float, finite.  :param label: prefix for the message
+    :param vertices: (V, 3) float, finite.
+    :param label: prefix for the message
         (``"object 'x': "``).
     :raises MeshError: naming ``path``, the first such vertex and its magnitude.
     """

@@ -231,8 +231,10 @@ def side_flips(prev_result, cur_result, scene_cur, distance: float = MATCH_DISTA
     have a normal on the other side than the carried previous normal.
 
     :param prev_result: the previous :class:`~stylekit.pipeline.FrameResult`.
-    :param cur_result: the current one.  :param scene_cur: the current frame's scene.
-    :param distance: px.  :param angle: degrees.
+    :param cur_result: the current one.
+    :param scene_cur: the current frame's scene.
+    :param distance: px.
+    :param angle: degrees.
     :param kinds: curve kind names to count (None: every curve).
     """
     prev, cur = oriented_curves(prev_result), oriented_curves(cur_result)
@@ -315,7 +317,8 @@ def far_side_fraction(ctx_or_scene, curves: Curves, offset: float = 2.0, gap: fl
     :param ctx_or_scene: a :class:`~stylekit.pipeline.FrameContext` or a scene.
     :param curves: oriented curves (``screen``, ``depth``, ``normal``), e.g.
         ``result.frame.stages["orientation"]``.  :param offset: px.
-    :param gap: fraction of the scene's bounding radius.  :param decided_only: see
+    :param gap: fraction of the scene's bounding radius.
+    :param decided_only: see
         :func:`far_side`.
     """
     scene = getattr(ctx_or_scene, "scene", ctx_or_scene)
