@@ -133,7 +133,7 @@ ATTRIBUTES: dict = {a.name: a for a in (
         "world velocity of the surface point, world units per frame (animations only)"),
     _pt("time", (), "f8", "", "linear",
         "the frame's time in seconds, frame / fps (animations only)"),
-    _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.curves.KINDS`"),
+    _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.kinds.KINDS`"),
     _cv("nature", "i4", "bitmask", "or", "every kind of the curve's edges (bit i = `KINDS[i]`)"),
     _cv("mesh", "i4", "", "first", "mesh index in the scene"),
     _cv("closed", "?", "", "computed", "closed loop (the last point joins the first)"),

@@ -46,7 +46,7 @@ def stylekit_register_algorithms():
         :class:`~stylekit.registry.Param` declarations (name, type, unit, default, range)
         and a doc string.  A name registered twice is an error naming both plugins.  An
         algorithm that makes a new kind of curve declares it,
-        ``Algorithm(kinds=(Kind("ridge", "doc"),))`` with :class:`stylekit.curves.Kind`:
+        ``Algorithm(kinds=(Kind("ridge", "doc"),))`` with :class:`stylekit.kinds.Kind`:
         a lowercase hyphenated name that is not a built-in kind nor another plugin's, at
         most ``MAX_KINDS`` (31, the int32 ``nature`` bitmask) kinds in all.  The built-in
         kinds keep their indices; the loaded plugins' kinds follow, sorted by name, so

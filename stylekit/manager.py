@@ -99,7 +99,7 @@ class PluginInfo:
     :param wrappers: those of ``hooks`` it implements as wrappers (around every stage:
         timing, dumps, caching).
     :param algorithms: ``"stage/name"`` of every algorithm it registered.
-    :param kinds: the curve kinds its algorithms declare (:class:`stylekit.curves.Kind`),
+    :param kinds: the curve kinds its algorithms declare (:class:`stylekit.kinds.Kind`),
         by name.
     """
 

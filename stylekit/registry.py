@@ -113,11 +113,11 @@ class Algorithm:
     :param prepare: ``prepare(ctx, **params)``, run before any generator of the stage and
         with no other thread alive: the part of a concurrent generator that must run alone
         (a native library unsafe beside threads), leaving its result in ``scene.cached``.
-    :param kinds: :class:`stylekit.curves.Kind` declarations of new curve kinds its curves
+    :param kinds: :class:`stylekit.kinds.Kind` declarations of new curve kinds its curves
         may have (a plugin's own kind of line); styles can select them while the plugin
         is loaded, and its paths are tagged ``data-kind="NAME"``.  A name must not be a
         built-in kind or another plugin's, and all kinds together fit the ``nature``
-        bitmask (:data:`stylekit.curves.MAX_KINDS`).
+        bitmask (:data:`stylekit.kinds.MAX_KINDS`).
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     """
 
@@ -228,7 +228,7 @@ class Registry:
 
     @property
     def kinds(self):
-        """Every curve kind: a :class:`stylekit.curves.KindTable`, the built-ins at their
+        """Every curve kind: a :class:`stylekit.kinds.KindTable`, the built-ins at their
         fixed indices, then the plugins' kinds sorted by name."""
         if self._table is None:
             from .curves import KindTable

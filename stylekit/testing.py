@@ -279,7 +279,7 @@ def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> lis
     :param projected: ``screen`` (px) and ``depth`` (world) must equal the camera's
         projection of ``points`` (every stage after the contours generators).
     :param kinds: the kinds ``kind`` indexes (a registry's ``kinds``, with its plugins'
-        kinds); default: those of the running render (:data:`stylekit.curves.KINDS`).
+        kinds); default: those of the running render (:data:`stylekit.kinds.KINDS`).
     """
     from .attributes import CURVE, POINT, declared
     from .curves import Curves, active_kinds

@@ -220,7 +220,7 @@ def kind_tags(*nodes) -> list:
 
 def check_kinds(program: LayerProgram, kinds, broken=()) -> None:
     """Every kind ``program`` names must be one of ``kinds`` (a registry's
-    :class:`~stylekit.curves.KindTable`): StyleError at the first unknown one, with the
+    :class:`~stylekit.kinds.KindTable`): StyleError at the first unknown one, with the
     nearest name, and the broken plugins (``broken``: their lines) that may provide it."""
     for tag, loc in kind_tags(program.select, program.stroke, program.ribbons,
                               program.offset):

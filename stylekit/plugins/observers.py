@@ -18,7 +18,7 @@ from stylekit.registry import STAGES
 
 class StageObserver:
     """Base: ``observe(stage, choices, seconds, result)`` is called after every stage, with
-    the render's curve kinds active (:data:`~stylekit.curves.KINDS` names a plugin's kinds
+    the render's curve kinds active (:data:`~stylekit.kinds.KINDS` names a plugin's kinds
     too)."""
 
     def observe(self, stage, choices, seconds, result):

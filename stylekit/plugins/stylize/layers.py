@@ -2,7 +2,7 @@
 
 ``layers`` draws, for every layer of the style in order, each curve one of whose natures
 the layer selects, as a polyline path tagged with the first selected kind (in
-:data:`~stylekit.curves.KINDS` order).  Paint is shared by the layer's ``<g>``.
+:data:`~stylekit.kinds.KINDS` order).  Paint is shared by the layer's ``<g>``.
 """
 from __future__ import annotations
 
