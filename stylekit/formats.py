@@ -19,11 +19,9 @@ from __future__ import annotations
 
 import math
 import os
-import stat
-import tempfile
 
-from .errors import BackendUnavailable, OutputError, UsageError
-from .io.output import TEMP_NAME_CHARS, write_atomic
+from .errors import BackendUnavailable, UsageError
+from .io.output import OutputSet
 
 #: Formats ``--format`` takes, the first the default.
 FORMATS = ("svg", "png", "pdf")
@@ -100,58 +98,11 @@ def convert(svg: str, fmt: str, scale: float = 1.0):
 def write_output(path, data) -> None:
     """Write ``data`` (str: UTF-8 text, bytes: as is) to ``path`` atomically: a temporary
     file ``.NAME.<random>.tmp`` in the target's folder, then a rename; a symlink's target
-    is replaced, a character device or FIFO (``/dev/stdout``) written in place.
+    is replaced, a character device or FIFO (``/dev/stdout``) written in place (one
+    :class:`~stylekit.io.output.OutputSet`).
 
     :raises OutputError: no such folder, a directory, or the file cannot be written.
     """
-    if isinstance(data, str):
-        write_atomic(path, data)
-        return
-    path = os.fspath(path)
-    target = os.path.realpath(path) if os.path.islink(path) else path
-    try:
-        st = os.stat(target)
-    except FileNotFoundError:
-        st = None
-    except OSError as exc:
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
-    try:
-        if st is not None and (stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
-            with open(target, "wb") as fh:  # a rename would replace the device node
-                fh.write(data)
-            return
-        if st is not None and not stat.S_ISREG(st.st_mode):
-            raise OutputError(f"{path}: is not a regular file; refusing to write")
-        folder = os.path.dirname(target) or "."
-        if not os.path.isdir(folder):
-            raise OutputError(f"{path}: folder {folder} does not exist")
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{os.path.basename(target)[:TEMP_NAME_CHARS]}.", suffix=".tmp",
-            dir=folder)
-    except OSError as exc:
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        mode = stat.S_IMODE(st.st_mode) if st is not None else 0o666 & ~_umask()
-        os.chmod(tmp, mode)  # mkstemp makes 0600; a replaced file keeps its mode
-        os.replace(tmp, target)
-    except OSError as exc:
-        _unlink(tmp)
-        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from exc
-    except BaseException:  # Ctrl-C mid-write: no temporary file left behind
-        _unlink(tmp)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _unlink(path: str) -> None:
-    try:
-        os.unlink(path)
-    except OSError:
-        pass
+    with OutputSet() as out:
+        handle = out.add(path)
+        out.commit({handle: data})

@@ -86,8 +86,9 @@ class OutputSet:
         return len(self._items) - 1
 
     def commit(self, texts: dict) -> None:
-        """Write ``texts`` (handle -> str, UTF-8, ``\\n`` line ends): every temporary file
-        first, then every rename, then the streams.
+        """Write ``texts`` (handle -> str, UTF-8 with ``\\n`` line ends, or bytes, as they
+        are: a PNG, a PDF): every temporary file first, then every rename, then the
+        streams.
 
         :raises OutputError: a write or rename failed; nothing was renamed then (unless a
             rename itself failed after others succeeded, which a folder that accepted
@@ -175,19 +176,27 @@ def _make_temp(item: _Pending) -> str:
     return tmp
 
 
-def _fill(item: _Pending, text: str) -> None:
+def _write(path: str, data) -> None:
+    """``data``: str (UTF-8, ``\\n`` line ends) or bytes (as they are)."""
+    if isinstance(data, bytes):
+        with open(path, "wb") as fh:
+            fh.write(data)
+    else:
+        with open(path, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(data)
+
+
+def _fill(item: _Pending, data) -> None:
     try:
-        with open(item.tmp, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
+        _write(item.tmp, data)
         os.chmod(item.tmp, item.mode)  # mkstemp makes 0600
     except OSError as exc:
         raise OutputError(f"{item.path}: cannot write: {_reason(exc)}") from exc
 
 
-def _stream(item: _Pending, text: str) -> None:
+def _stream(item: _Pending, data) -> None:
     try:
-        with open(item.target, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
+        _write(item.target, data)
     except OSError as exc:
         raise OutputError(f"{item.path}: cannot write: {_reason(exc)}") from exc
 
