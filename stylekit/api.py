@@ -50,6 +50,16 @@ class RenderResult:
         from .io.output import write_atomic
         write_atomic(path, self.svg)
 
+    def plotter(self, **options) -> tuple:
+        """The drawing for a pen plotter, as ``stylekit render --plotter`` writes it:
+        ``(svg_text, PlotterStats)`` by :func:`stylekit.plotter.plotter_svg` (its keyword
+        options: ``pen_width``, ``hatch_spacing`` px, ``hatch_angle`` degrees, ...).
+
+        :raises BackendUnavailable: vpype is not installed (``stylekit[plotter]``).
+        """
+        from .plotter import plotter_svg
+        return plotter_svg(self.frame.drawing, **options)
+
     def _repr_svg_(self) -> str:
         """Jupyter shows the result as the drawing itself."""
         return self.svg

@@ -79,7 +79,8 @@ class ModelResult:
 class BatchReport:
     """What :func:`batch` did.
 
-    :param out: the output folder.  :param results: one :class:`ModelResult` per model,
+    :param out: the output folder.
+    :param results: one :class:`ModelResult` per model,
         sorted by model path.  :param seconds: wall time of the whole batch, s.
     """
 
@@ -114,6 +115,7 @@ class _Task:
     lights: tuple = ()
     format: str = "svg"
     scale: float = 1.0
+    plotter: bool = False  # stylekit.plotter's pen-plotter SVG instead of the render's
 
 
 # -- finding models -------------------------------------------------------------------------
@@ -258,7 +260,11 @@ def _render(task: _Task) -> tuple:
     mgr = _manager(task.plugins)
     result = render_scene(scene, task.style, dict(task.overrides), manager=mgr,
                           warnings=plugin_warnings(mgr) + warnings)
-    data = convert(result.svg, task.format, task.scale)  # here: workers share the work
+    svg = result.svg
+    if task.plotter:
+        from .plotter import plotter_svg
+        svg = plotter_svg(result.frame.drawing)[0]
+    data = convert(svg, task.format, task.scale)  # here: workers share the work
     return data, int(len(scene.faces)), time.perf_counter() - t0
 
 
@@ -275,7 +281,7 @@ def _one_line(exc: BaseException) -> str:
 def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
           timeout: float | None = None, overrides: dict | None = None, plugins=(),
           progress=None, executor: str = "local", scheduler=None, format: str = "svg",
-          scale: float = 1.0) -> BatchReport:
+          scale: float = 1.0, plotter: bool = False) -> BatchReport:
     """Render every mesh file under ``library`` with ``style`` into ``out``.
 
     :param library: folder of mesh files (searched recursively).
@@ -300,6 +306,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     :param format: ``svg``, ``png`` or ``pdf`` (:mod:`stylekit.formats`): outputs are
         named ``MODEL.svg``/``.png``/``.pdf``.
     :param scale: canvas factor for png and pdf (2: twice the px of ``size``).
+    :param plotter: write pen-plotter drawings (:func:`stylekit.plotter.plotter_svg`).
     :returns: a :class:`BatchReport`; failures are in it, not raised.
     :raises MeshError: ``library`` is not a folder.
     :raises UsageError: bad ``jobs``, ``timeout``, ``executor``, ``format`` or ``scale``;
@@ -332,6 +339,9 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
                          "(--scheduler tcp://HOST:8786)")
     fmt, scale = check(format, scale)
     available(fmt)  # a missing CairoSVG fails the batch now, not every model
+    if plotter:
+        from .plotter import available as plotter_available
+        plotter_available()  # and a missing vpype
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -365,7 +375,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
             if not target.is_relative_to(out_root):  # a symlinked folder inside OUT
                 raise UsageError(f"{output}: would be written outside {out}")
             task, hashes = _prepare(rel, path, style, base_hash, overrides, plugins, fmt,
-                                    scale)
+                                    scale, plotter)
             hashes["version"] = version_hash
         except (StylekitError, OSError) as exc:
             results[rel] = ModelResult(rel, "failed", _one_line(exc))
@@ -442,7 +452,8 @@ def _remove_stale_temps(out_root: Path) -> None:
 
 
 def _prepare(rel: str, path: Path, style, base_hash: str, overrides: dict,
-             plugins: tuple, fmt: str = "svg", scale: float = 1.0) -> tuple:
+             plugins: tuple, fmt: str = "svg", scale: float = 1.0,
+             plotter: bool = False) -> tuple:
     """A model's task and input hashes (model file, style, parameters)."""
     side = _sidecar_of(path)
     settings = read_sidecar(side) if side is not None else {}
@@ -451,10 +462,12 @@ def _prepare(rel: str, path: Path, style, base_hash: str, overrides: dict,
     task = _Task(rel, str(path.resolve()), model_style, tuple(sorted(params.items())),
                  plugins, settings.get("eye"), settings.get("target"), settings.get("up"),
                  settings.get("fov"), settings.get("size"), settings.get("lights", ()),
-                 fmt, scale)
+                 fmt, scale, plotter)
     described = {"camera": [task.eye, task.target, task.up, task.fov, task.size],
                  "lights": task.lights, "overrides": task.overrides, "plugins": plugins,
                  "format": [fmt, scale]}
+    if plotter:  # only then: the hashes of existing manifests stay what they were
+        described["plotter"] = True
     hashes = {"model": _sha(path.read_bytes()),
               "style": base_hash if model_style == style else style_hash(model_style),
               "params": _sha(json.dumps(described, sort_keys=True).encode())}

@@ -133,6 +133,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "pip install 'stylekit[formats]')")
     r.add_argument("--scale", type=float, default=None, metavar="S",
                    help="png/pdf canvas factor: S x --size in px (default 1)")
+    r.add_argument("--plotter", action="store_true",
+                   help="pen-plotter SVG: strokes only (fills hatched), one layer per pen, "
+                        "duplicates removed, paths joined and sorted by vpype; reports "
+                        "pen-up travel (pip install 'stylekit[plotter]')")
 
     ck = sub.add_parser("check", parents=[common], help="validate .style files")
     ck.add_argument("files", nargs="+", metavar="FILE.style")
@@ -174,6 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output format (png, pdf: pip install 'stylekit[formats]')")
     b.add_argument("--scale", type=float, default=1.0, metavar="S",
                    help="png/pdf canvas factor: S x the render size in px (default 1)")
+    b.add_argument("--plotter", action="store_true",
+                   help="pen-plotter SVGs, as render --plotter (pip install "
+                        "'stylekit[plotter]')")
 
     a = sub.add_parser("animate", parents=[common],
                        help="render a mesh sequence or a moving model to SVG frames",
@@ -349,6 +356,9 @@ def cmd_render(args) -> int:
     from . import formats
     fmt, scale = formats.check(formats.format_of(args.output or "", args.format), args.scale)
     formats.available(fmt)  # before the render
+    if args.plotter:
+        from . import plotter
+        plotter.available()
     out = args.output or (f"{Path(args.meshes[0]).stem}.{fmt}" if args.meshes
                           else f"demo.{fmt}")
     binary = fmt != "svg" and out != "-"
@@ -379,7 +389,10 @@ def cmd_render(args) -> int:
                               warnings=warnings)
         t1 = time.perf_counter()
         dump_text = dumper.document(scene.camera) if dumper is not None else None
-        data = formats.convert(result.svg, fmt, scale)
+        svg, plot_stats = result.svg, None
+        if args.plotter:
+            svg, plot_stats = plotter.plotter_svg(result.frame.drawing)
+        data = formats.convert(svg, fmt, scale)
         texts = {svg_out: data} if svg_out is not None else {}
         if binary:  # before the others: a failure here writes none of them
             formats.write_output(out, data)
@@ -398,6 +411,8 @@ def cmd_render(args) -> int:
     if not args.quiet:
         for w in result.warnings:
             print(f"stylekit: {w}", file=sys.stderr)
+        if plot_stats is not None:
+            print(f"stylekit: {plot_stats.line()}", file=sys.stderr)
     if profiler is not None:
         print(profiler.table([("load", t_load), ("write", t_write)]), file=sys.stderr)
     return int(ExitCode.OK)
@@ -498,7 +513,8 @@ def cmd_batch(args) -> int:
         report = batch(args.library, args.style, args.output, jobs=args.jobs,
                        force=args.force, timeout=args.timeout, overrides=_overrides(args.set),
                        plugins=args.plugin, progress=progress, executor=args.executor,
-                       scheduler=args.scheduler, format=args.format, scale=args.scale)
+                       scheduler=args.scheduler, format=args.format, scale=args.scale,
+                       plotter=args.plotter)
     finally:
         if progress is not None:
             progress.close()
