@@ -34,12 +34,14 @@ class RenderResult:
         regions, drawing).
     :param camera: the :class:`~stylekit.camera.Camera` it was rendered with (the default
         framing when none was given).
+    :param faces: how many triangles the scene had (after loading, welding and repair).
     """
 
     svg: str
     warnings: list = field(default_factory=list)
     frame: object = None
     camera: Camera | None = None
+    faces: int = 0
 
     def save(self, path) -> None:
         """Write :attr:`svg` to ``path`` atomically (a temporary file in the target folder,
@@ -367,7 +369,8 @@ def render_scene(scene: Scene, style=None, overrides: dict | None = None, *, man
     check_drawable(scene)
     st = resolve_style(style, manager.registry, overrides)
     frame = render_frame(scene, st, manager)
-    return RenderResult(frame.text, warnings + list(frame.warnings), frame, scene.camera)
+    return RenderResult(frame.text, warnings + list(frame.warnings), frame, scene.camera,
+                        int(len(scene.faces)))
 
 
 def render(meshes_or_paths, style=None, camera: Camera | None = None, lights=None,

@@ -35,6 +35,7 @@ from urllib.parse import quote
 from .errors import MeshError, OutputError, StylekitError, UsageError
 from .formats import write_output
 from .io.output import write_atomic
+from .jobs import RenderJob, render_job
 
 #: Manifest file format version (bump when the hashed inputs change meaning).
 MANIFEST_VERSION = 2
@@ -100,19 +101,11 @@ class BatchReport:
 
 @dataclass(frozen=True)
 class _Task:
-    """One model's render, as plain picklable data for a worker process."""
+    """One model's render for a worker process: its :class:`~stylekit.jobs.RenderJob` and
+    what becomes of the SVG (plain picklable data)."""
 
     model: str  # relative to the library, for messages
-    path: str  # absolute path of the mesh file
-    style: str | None
-    overrides: tuple
-    plugins: tuple
-    eye: tuple | None = None
-    target: tuple | None = None
-    up: tuple | None = None
-    fov: float | None = None
-    size: tuple | None = None
-    lights: tuple = ()
+    job: RenderJob  # the model's absolute path, its style, parameters and sidecar camera
     format: str = "svg"
     scale: float = 1.0
     plotter: bool = False  # stylekit.plotter's pen-plotter SVG instead of the render's
@@ -250,22 +243,12 @@ def _render(task: _Task) -> tuple:
     """Render one task: ``(output, face count, seconds)``, the output the SVG text (str)
     or the PNG/PDF bytes of ``task.format``.  Raises what the render raised (every
     StylekitError pickles back to the caller)."""
-    from .api import build_scene, plugin_warnings, render_scene
     from .formats import convert
-    from .jobs import _manager
     t0 = time.perf_counter()
-    scene, warnings = build_scene([task.path], None, list(task.lights) or None,
-                                  size=task.size, up=task.up, fov=task.fov, eye=task.eye,
-                                  target=task.target)
-    mgr = _manager(task.plugins)
-    result = render_scene(scene, task.style, dict(task.overrides), manager=mgr,
-                          warnings=plugin_warnings(mgr) + warnings)
-    svg = result.svg
-    if task.plotter:
-        from .plotter import plotter_svg
-        svg = plotter_svg(result.frame.drawing)[0]
+    result = render_job(task.job)
+    svg = result.plotter()[0] if task.plotter else result.svg
     data = convert(svg, task.format, task.scale)  # here: workers share the work
-    return data, int(len(scene.faces)), time.perf_counter() - t0
+    return data, result.faces, time.perf_counter() - t0
 
 
 def _one_line(exc: BaseException) -> str:
@@ -459,13 +442,14 @@ def _prepare(rel: str, path: Path, style, base_hash: str, overrides: dict,
     settings = read_sidecar(side) if side is not None else {}
     model_style = settings.get("style", style)
     params = {**overrides, **settings.get("params", {})}
-    task = _Task(rel, str(path.resolve()), model_style, tuple(sorted(params.items())),
-                 plugins, settings.get("eye"), settings.get("target"), settings.get("up"),
-                 settings.get("fov"), settings.get("size"), settings.get("lights", ()),
-                 fmt, scale, plotter)
-    described = {"camera": [task.eye, task.target, task.up, task.fov, task.size],
-                 "lights": task.lights, "overrides": task.overrides, "plugins": plugins,
-                 "format": [fmt, scale]}
+    camera = [settings.get(k) for k in ("eye", "target", "up", "fov", "size")]
+    lights, overrides = settings.get("lights", ()), tuple(sorted(params.items()))
+    job = RenderJob(str(path.resolve()), model_style, None, lights, overrides, plugins,
+                    size=camera[4], up=camera[2], fov=camera[3], eye=camera[0],
+                    target=camera[1])
+    task = _Task(rel, job, fmt, scale, plotter)
+    described = {"camera": camera, "lights": lights, "overrides": overrides,
+                 "plugins": plugins, "format": [fmt, scale]}
     if plotter:  # only then: the hashes of existing manifests stay what they were
         described["plotter"] = True
     hashes = {"model": _sha(path.read_bytes()),

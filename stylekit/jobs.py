@@ -40,6 +40,9 @@ class RenderJob:
     :param repair: fix their
         inconsistent winding instead of failing.
     :param size: (width, height) px, ``up`` (3,), ``fov`` degrees: the default framing's.
+    :param eye: (3,) world, or None: the default framing's eye (``--eye``; the framing
+        still fits the model when ``target`` is None).
+    :param target: (3,) world, or None: the point looked at (``--target``).
     """
 
     inputs: tuple
@@ -53,6 +56,8 @@ class RenderJob:
     size: tuple | None = None
     up: tuple | None = None
     fov: float | None = None
+    eye: tuple | None = None
+    target: tuple | None = None
 
     def __post_init__(self):
         from .api import _in_memory, _is_path
@@ -76,6 +81,9 @@ class RenderJob:
         set_(self, "size", None if self.size is None else tuple(int(x) for x in self.size))
         set_(self, "up", None if self.up is None else tuple(float(x) for x in self.up))
         set_(self, "fov", None if self.fov is None else float(self.fov))
+        for name in ("eye", "target"):
+            v = getattr(self, name)
+            set_(self, name, None if v is None else tuple(float(x) for x in v))
 
 
 _MANAGERS: dict = {}
@@ -104,7 +112,7 @@ def render_job(job: RenderJob):
     from .api import build_scene, plugin_warnings, render_scene
     scene, warnings = build_scene(list(job.inputs), job.camera, list(job.lights),
                                   weld=job.weld, repair=job.repair, size=job.size,
-                                  up=job.up, fov=job.fov)
+                                  up=job.up, fov=job.fov, eye=job.eye, target=job.target)
     mgr = _manager(job.plugins)
     return render_scene(scene, job.style, dict(job.overrides), manager=mgr,
                         warnings=plugin_warnings(mgr) + warnings)

@@ -164,6 +164,12 @@ def test_a_sidecar_changes_its_model_only(library, tmp_path):
     cow = (out / "cow.obj.svg").read_text()
     assert cow != before["cow.obj.svg"].decode()
     assert 'width="400"' in cow and 'stroke-width="3"' in cow
+    # the model's job is a RenderJob with the sidecar's camera: the same bytes as
+    # rendering that job directly (and as stylekit render --eye 3,1,2 --size 400x300)
+    import stylekit
+    job = stylekit.RenderJob(str(library / "cow.obj"), "ink", eye=(3, 1, 2), size=(400, 300),
+                             overrides={"width": "3px"})
+    assert stylekit.render_job(job).svg == cow
     # a sidecar with a wrong value fails that model alone, with the reason
     (library / "cow.obj.stylekit.toml").write_text('fov = "wide"\n')
     r = {r.model: r for r in batch(library, "ink", out, jobs=1).results}
