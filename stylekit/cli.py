@@ -361,14 +361,8 @@ def cmd_render(args) -> int:
         plotter.available()
     out = args.output or (f"{Path(args.meshes[0]).stem}.{fmt}" if args.meshes
                           else f"demo.{fmt}")
-    binary = fmt != "svg" and out != "-"
-    if binary:  # bytes, written by formats.write_output: checked now all the same
-        with OutputSet() as probe:
-            probe.add(out)
-            if args.dump not in (None, "-"):
-                probe.add(args.dump)  # the same file twice fails here
-    with OutputSet() as outputs:
-        svg_out = None if out == "-" or binary else outputs.add(out)
+    with OutputSet() as outputs:  # SVG, PNG or PDF and the dump: all written, or none
+        svg_out = None if out == "-" else outputs.add(out)
         dump_out = None if args.dump in (None, "-") else outputs.add(args.dump)
         t0 = time.perf_counter()
         scene, warnings = load_scene(args)
@@ -394,8 +388,6 @@ def cmd_render(args) -> int:
             svg, plot_stats = plotter.plotter_svg(result.frame.drawing)
         data = formats.convert(svg, fmt, scale)
         texts = {svg_out: data} if svg_out is not None else {}
-        if binary:  # before the others: a failure here writes none of them
-            formats.write_output(out, data)
         if dump_out is not None:
             texts[dump_out] = dump_text
         outputs.commit(texts)
