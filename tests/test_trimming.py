@@ -1,6 +1,7 @@
 """Ribbon trimming (stage 6): medial axis, depth, T-junctions, and their composition."""
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -10,6 +11,7 @@ from stylekit.curves import Curves
 from stylekit.style import Choice, Style
 
 REACH = 16.0  # DEFAULT_REACH: the style draws no ribbons
+DATA = Path(__file__).parent / "data"
 
 
 @pytest.fixture(scope="module")
@@ -236,3 +238,123 @@ def test_an_end_overshooting_a_t_junction_is_trimmed(registry):
         # inside, only the 1 px overshoot is near: the axis between the bar and the stub's
         # tip lies 1 px down (to within the sampling)
         assert out.attrs["ribbon_inside"][19] > 0.99
+
+
+def _spacings(xy, curve, c):
+    """Distances between consecutive samples of curve ``c`` (px)."""
+    p = xy[curve == c]
+    return np.linalg.norm(np.diff(p, axis=0), axis=1)
+
+
+def test_samples_are_fine_only_near_other_curves_and_corners():
+    """The Voronoi samples: the coarse grid along a lone straight stretch, the fine one
+    where another curve comes close and round a sharp corner; every curve end kept."""
+    from stylekit.plugins.trimming.medial_axis import _samples
+    lone = _line((0, 100), (100, 100), 5.0)  # nothing within 50 px
+    pair_a = _line((0, 0), (100, 0), 5.0)
+    pair_b = _line((0, 0.5), (20, 0.5), 5.0)  # 0.5 px from pair_a over its first 20 px
+    corner = np.vstack([_line((0, 200), (50, 200), 5.0), _line((50, 200), (50, 250), 5.0)[1:]])
+    c = _curves([lone, pair_a, pair_b, corner], [np.tile([0.0, 1.0], (len(p), 1))
+                                                 for p in (lone, pair_a, pair_b, corner)])
+    xy, curve, s, length = _samples(c, 0.1, 0.8, 0.25, 1.0)
+    fine = _samples(c, 0.1)[0]
+    assert len(xy) < 0.35 * len(fine)
+    assert np.allclose(_spacings(xy, curve, 0), 0.8)  # lone: 8 grid steps everywhere
+    gaps_a = _spacings(xy, curve, 1)
+    x_a = xy[curve == 1][:-1, 0]
+    # beside pair_b (0.5 px away): at most a quarter of that distance, measured from
+    # the coarse samples (to within half their spacing)
+    assert np.all(gaps_a[x_a < 19] <= 0.25 * (0.5 + 0.4) + 1e-9)
+    assert np.allclose(gaps_a[x_a > 40], 0.8)  # 20 px past its end: coarse again
+    # and widening (by powers of two) away from pair_b's end
+    assert np.all(gaps_a <= 0.8 + 1e-9) and np.all(np.diff(gaps_a[x_a > 21]) >= -1e-9)
+    assert set(np.round(gaps_a[(x_a > 21) & (x_a < 40)], 6)) >= {0.2, 0.4, 0.8}
+    near_corner = np.linalg.norm(xy[curve == 3][:-1] - (50, 200), axis=1) < 0.3
+    assert near_corner.any() and np.allclose(_spacings(xy, curve, 3)[near_corner], 0.1)
+    for k, p in enumerate((lone, pair_a, pair_b, corner)):  # the ends are samples
+        assert np.allclose(xy[curve == k][[0, -1]], p[[0, -1]])
+    assert np.allclose(length, [100, 100, 20, 100])
+
+
+def test_graded_sampling_trims_like_the_fine_grid(registry):
+    """Fewer samples where nothing is close, the same widths: on the U (arms 6 px and
+    1 px apart), the junction of three curves and a stem overshooting a bar."""
+    a = _line((50, 0), (0, 0), 2.0)[::-1]
+    d = np.array([50.0, 20.0]) / np.hypot(50, 20)
+    b = _line((50, 0), (100, 20), 2.0)
+    spur = _line((50, 0), (50, -30), 2.0)
+    junction = _curves([a, b, spur], [np.tile([0.0, 1.0], (len(a), 1)),
+                                      np.tile([-d[1], d[0]], (len(b), 1)),
+                                      np.tile([1.0, 0.0], (len(spur), 1))])
+    bar, stem = _line((0, 0), (40, 0)), _line((20, 20), (20, -1))
+    overshoot = _curves([bar, stem], [np.tile([0.0, 1.0], (len(bar), 1)),
+                                      np.tile([1.0, 0.0], (len(stem), 1))])
+    for c in (_u_shape(6.0), _u_shape(1.0), junction, overshoot):
+        fine = _run(registry, c, "medial_axis", medial_axis={"coarse": 0.0})
+        graded = _run(registry, c, "medial_axis")
+        for name in ("ribbon_outside", "ribbon_inside"):
+            assert np.allclose(graded.attrs[name], fine.attrs[name], atol=0.05), name
+
+
+def test_graded_sampling_keeps_elephant_ribbons_apart(tmp_path):
+    """On a real mesh the graded samples give the fine grid's widths at all but a few
+    points (curve ends, where the junction cut is a near tie), and ribbons that overlap
+    no more: every polygon valid, overlap within 0.05 % of the fine grid's."""
+    import shapely
+
+    import stylekit
+    fine = tmp_path / "fine.style"
+    fine.write_text('style "fine"\nextends "inside-outside"\npipeline {\n'
+                    '  trimming: medial_axis(coarse = 0px), depth, tjunction\n}\n')
+    from stylekit.dsl.load import load_style
+    from stylekit.manager import load_manager
+    choice = load_style(fine, load_manager().registry).choices("trimming")[0]
+    assert choice.name == "medial_axis" and dict(choice.params)["coarse"] == 0
+    out = {}
+    for name, style in (("fine", fine), ("graded", "inside-outside")):
+        res = stylekit.render(DATA / "elephant.off", style, size=(1024, 1024), up=(1, 0, 0))
+        out[name] = res.frame
+    a, b = out["fine"].curves, out["graded"].curves
+    assert np.array_equal(a.attrs["screen"], b.attrs["screen"])
+    for name, width in (("ribbon_outside", 6.0), ("ribbon_inside", 3.0)):
+        differ = np.abs(np.minimum(a.attrs[name], width) - np.minimum(b.attrs[name], width))
+        assert np.mean(differ > 0.05) < 0.01, name
+    for side in ("outside", "inside"):
+        over = {}
+        for name, frame in out.items():
+            polys = np.array([shapely.Polygon(it.points) for layer in frame.drawing.layers
+                              for it in layer.items if it.kind == f"ribbon-{side}"])
+            assert len(polys) and shapely.is_valid(polys).all()
+            total = shapely.area(polys).sum()
+            over[name] = (total - shapely.union_all(polys).area) / total
+        assert over["graded"] <= over["fine"] + 5e-4, (side, over)
+        assert over["graded"] < 5e-3
+
+
+def test_a_strip_is_one_outline_where_its_quads_tile_it():
+    """A ribbon strip is drawn as the union of its quads; runs of convex quads turning
+    one way are joined as one outline (no union of hundreds of quads), and the result
+    is the same region: here a strip with a fold (two width edges crossing), a point of
+    width 0 in the middle, and a run bending round so that it would overlap itself."""
+    import shapely
+
+    from stylekit.plugins.stylize.ribbons import _strip
+    x = np.arange(0.0, 30.0)
+    p = np.c_[x, np.zeros_like(x)]
+    w = np.full(len(x), 4.0)
+    w[15] = 0.0  # pinched
+    q = p + np.c_[np.zeros_like(x), w]
+    q[5], q[6] = q[6] + (0.5, 0), q[5] - (0.5, 0)  # a fold: edges 5 and 6 cross
+    t = np.linspace(0, 2.3 * np.pi, 48)  # and a strip winding past a full turn
+    p2 = np.c_[10 * np.cos(t), 10 * np.sin(t)]
+    q2 = p2 * 1.8  # 8 px wide: every quad convex, but the outline crosses itself
+    for p_, q_ in ((p, q), (p2, q2)):
+        quads = np.stack([p_[:-1], p_[1:], q_[1:], q_[:-1]], axis=1)
+        want = shapely.union_all(shapely.make_valid(shapely.polygons(quads)))
+        got = _strip(p_, q_, np.tile([0, 0, 0, 1.0], (len(p_), 1)), np.ones(len(p_)))
+        polys = [shapely.Polygon(r) for r, _, _ in got]
+        assert polys and all(g.is_valid and not g.interiors for g in polys)
+        union = shapely.union_all(polys)
+        assert union.symmetric_difference(want).area < 1e-6 * want.area
+        # pieces do not overlap one another
+        assert sum(g.area for g in polys) == pytest.approx(union.area, rel=1e-9)

@@ -173,15 +173,49 @@ def _strip(p, q, col, op) -> list:
     real = area2 > 2 * MIN_AREA
     if not real.any():
         return []
-    geoms = shapely.make_valid(shapely.polygons(quads[real]))
     const = np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6
     if const:
-        return [(ring, col[0], op[0]) for ring in _rings(shapely.union_all(geoms))]
+        return [(ring, col[0], op[0]) for ring in _rings(_union(p, q, quads, real))]
+    geoms = shapely.make_valid(shapely.polygons(quads[real]))
     out = []
     for k, g in zip(np.flatnonzero(real).tolist(), geoms):
         c, o = (col[k] + col[k + 1]) / 2, (op[k] + op[k + 1]) / 2
         out.extend((ring, c, o) for ring in _rings(g))
     return out
+
+
+def _union(p, q, quads, real):
+    """The union of a strip's ``real`` quads, without the cost of a union of hundreds
+    of them: each run of quads turning one way at all four corners (convex, not folded)
+    and all the same way, between points of width 0, is the polygon through its curve
+    points and back through their offsets, when that is simple: its quads' windings
+    add up to the outline's, so each point lies in at most one of them and they tile
+    it.  Only those few outlines and the other quads (made valid) are joined."""
+    import shapely
+
+    e = np.roll(quads, -1, axis=1) - quads  # each quad's four edges
+    turn = _cross(e.reshape(-1, 2), np.roll(e, -1, axis=1).reshape(-1, 2)).reshape(-1, 4)
+    way = np.where(np.all(turn >= 0, axis=1), 1, np.where(np.all(turn <= 0, axis=1), -1, 0))
+    way[~real] = 0
+    # runs break where the way changes, at bad quads and at points of width 0 (where
+    # the outline would touch itself)
+    pinch = np.all(p[1:-1] == q[1:-1], axis=1)
+    brk = np.r_[True, (way[1:] != way[:-1]) | pinch]
+    pieces, loose = [], []
+    starts = np.flatnonzero(brk)
+    ends = np.r_[starts[1:], len(way)]
+    for a, b in zip(starts.tolist(), ends.tolist()):
+        if way[a] == 0:
+            loose.extend(k for k in range(a, b) if real[k])
+            continue
+        poly = shapely.Polygon(np.r_[p[a:b + 1], q[a:b + 1][::-1]])
+        if poly.is_valid:
+            pieces.append(poly)
+        else:  # a run that folds over itself farther along: its quads, one by one
+            loose.extend(range(a, b))
+    if loose:
+        pieces.extend(shapely.make_valid(shapely.polygons(quads[loose])))
+    return pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
 
 
 def _cross(a, b):

@@ -73,7 +73,7 @@ def ray_hits(origin: np.ndarray, direction: np.ndarray, length,
         this cosine are left out.
     :param tree: :func:`segment_tree` of the segments, to reuse one over several calls.
     :returns: (K,) ray index, (K,) segment index, (K,) t px, (K,) fraction along the
-        segment (candidates from shapely's STRtree, exact parameters).
+        segment (candidates from shapely's STRtree by bounding box, exact parameters).
     """
     import shapely
 
@@ -86,7 +86,9 @@ def ray_hits(origin: np.ndarray, direction: np.ndarray, length,
     rays = shapely.linestrings(np.stack([np.where(ok[:, None], origin, 0),
                                          np.where(ok[:, None], tip, 0)], axis=1))
     tree = segment_tree(seg_a, seg_b) if tree is None else tree
-    i, j = tree.query(rays, predicate="intersects")
+    # bounding boxes only: the exact test below is numpy's, and GEOS's own intersects
+    # test on every candidate would double it (2x slower)
+    i, j = tree.query(rays)
     keep = ok[i]
     i, j = i[keep], j[keep]
     d, e = direction[i], seg_b[j] - seg_a[j]
@@ -187,17 +189,33 @@ def groups(curves: Curves, touch: float, near: float = 0.0,
         fin_s = np.all(np.isfinite(screen[a]), axis=1) & np.all(np.isfinite(screen[b]), 1)
         segs = shapely.linestrings(np.stack([np.where(fin_s[:, None], screen[a], 0),
                                              np.where(fin_s[:, None], screen[b], 0)], 1))
-        i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
+        tree = shapely.STRtree(segs)
+        i, j = tree.query(segs, predicate="intersects")
         other = (sc[i] != sc[j]) & fin_s[i] & fin_s[j]
         rows.append(sc[i[other]])
         cols.append(sc[j[other]])
         if depth is not None and near > 0 and "depth" in curves.attrs:
             z = curves.attrs["depth"]
             zs = (z[a] + z[b]) / 2
-            i, j = shapely.STRtree(segs).query(segs, predicate="dwithin", distance=near)
+            # bounding boxes grown by ``near`` find the candidates; only the few pairs of
+            # two curves at about one depth need the distance (numpy, not GEOS: most
+            # candidates are neighbours along one curve)
+            pa, pb = np.where(fin_s[:, None], screen[a], 0), np.where(fin_s[:, None],
+                                                                     screen[b], 0)
+            lo, hi = np.minimum(pa, pb), np.maximum(pa, pb)
+            i, j = tree.query(shapely.box(lo[:, 0] - near, lo[:, 1] - near,
+                                          hi[:, 0] + near, hi[:, 1] + near))
             alike = (sc[i] < sc[j]) & fin_s[i] & fin_s[j] & (np.abs(zs[i] - zs[j]) <= depth)
-            rows.append(sc[i[alike]])
-            cols.append(sc[j[alike]])
+            i, j = i[alike], j[alike]
+            # two segments that do not cross are as far apart as the nearest end point of
+            # one to the other (crossing ones are joined above)
+            dist = np.minimum.reduce([point_segment_distance(pa[i], pa[j], pb[j]),
+                                      point_segment_distance(pb[i], pa[j], pb[j]),
+                                      point_segment_distance(pa[j], pa[i], pb[i]),
+                                      point_segment_distance(pb[j], pa[i], pb[i])])
+            close = dist <= near
+            rows.append(sc[i[close]])
+            cols.append(sc[j[close]])
     r, c = np.concatenate(rows), np.concatenate(cols)
     g = coo_matrix((np.ones(len(r)), (r, c)), shape=(C, C))
     return connected_components(g, directed=False)[1]

@@ -26,7 +26,7 @@ from stylekit import hookimpl
 from stylekit.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from . import JOIN, SIDES, nearest_hit, ray_hits, segments, with_limits
+from . import JOIN, SIDES, nearest_hit, ray_hits, segment_tree, segments, with_limits
 
 #: crossings nearer the width edge's start than this are its own point (px)
 START = 1e-6
@@ -55,8 +55,10 @@ def depth(ctx, curves: Curves, threshold: float, ribbons: bool = True) -> Curves
     radius = float(ctx.scene.bounding_sphere()[1])
     thr = threshold * radius
     normal = curves.attrs["normal"]
+    tree = segment_tree(screen[sa], screen[sb]) if len(sa) else None
     for name, sign in SIDES:
-        ray, seg, t, u = ray_hits(screen, sign * normal, reach, screen[sa], screen[sb])
+        ray, seg, t, u = ray_hits(screen, sign * normal, reach, screen[sa], screen[sb],
+                                  tree=tree)
         own = (sa[seg] == ray) | (sb[seg] == ray)  # the point's own two segments
         z_hit = z[sa[seg]] + u * (z[sb[seg]] - z[sa[seg]])
         # a curve ending at the point meets it at a junction: the medial axis trims there
@@ -111,9 +113,11 @@ def _front_ribbons(ctx, out: Curves, sa, sb, thr: float, reach: float) -> None:
     edges_a = np.concatenate([quads[:, 3], quads[:, 0], quads[:, 1]])
     edges_b = np.concatenate([quads[:, 2], quads[:, 3], quads[:, 2]])
     e_owner, e_z = np.tile(q_owner, 3), np.tile(q_z, 3)
+    edges = segment_tree(edges_a, edges_b)  # one tree for both sides
     for name, sign in SIDES:
         limit = out.attrs[name]
-        ray, seg, t, _ = ray_hits(screen, sign * normal, limit, edges_a, edges_b)
+        ray, seg, t, _ = ray_hits(screen, sign * normal, limit, edges_a, edges_b,
+                                  tree=edges)
         cut = (cid[ray] != e_owner[seg]) & (z[ray] > e_z[seg] + thr) & (t > START)
         hit = nearest_hit(out.n_points, ray[cut], t[cut], reach)
         hit[covered] = 0.0

@@ -6,7 +6,15 @@ Per connected group (curves sharing an end, ending on one another or crossing; a
 its depth threshold, which trims both at the other curve and so covers the gap between
 them twice), the curves are sampled every ``spacing`` px (0.1 px, Table 1) and the
 Voronoi diagram of the samples is built (the dual of Qhull's Delaunay triangulation
-through scipy: the diagram ``scipy.spatial.Voronoi`` gives, in less time).  As Amenta et
+through scipy: the diagram ``scipy.spatial.Voronoi`` gives, in less time).  The fine
+grid is needed only where the medial axis comes close to the curves: a sample whose
+nearest other curve (or far part of its own) is ``d`` px away keeps every ``k``-th grid
+point, ``k`` the largest power of two with ``k spacing <= grade d`` (at most
+``coarse`` px apart), and corners (:data:`CORNER`) have the fine grid round them.
+Away from those the Voronoi edges near the medial axis, at ``r`` px from the curves,
+move by about ``spacing^2 / r`` only: on elephant 2.6x fewer points for Qhull (the
+trimming's main cost), the same widths to within 0.05 px at all but 0.5 % of the points
+(curve ends where the junction cut is a near tie).  As Amenta et
 al., Voronoi edges crossing a curve are dropped.  Scale-axis filtering (Table 1's 1 px
 curve sampling): an edge between two samples less than ``prune`` px apart along one
 curve lies within the Voronoi cell of one 1 px sample -- a branch of a wiggle smaller
@@ -38,14 +46,21 @@ from . import (JOIN, SIDES, groups, mitred_pairs, nearest_hit, ray_hits, remove_
 JITTER = 1e-4
 #: px: an inner point this close to an earlier curve doubles it (see _duplicates)
 DUPLICATE = 0.25
+#: deg: a curve turning this much at a point has the fine sample grid round it
+CORNER = 10.0
 
 
 def medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: float,
-                touch: float, depth: float) -> Curves:
+                touch: float, depth: float, coarse: float = 0.8,
+                grade: float = 0.25) -> Curves:
     """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed to the medial axis.
 
     :param depth: fraction of the bounding-sphere radius: unconnected curves closer than
         twice the reach on screen and at camera depths this close share one medial axis.
+    :param coarse: px, the widest sample spacing (away from other curves); at most
+        ``spacing`` for a uniform grid.
+    :param grade: samples are at most this fraction of their distance to the nearest
+        other curve apart (and at least ``spacing``).
     """
     out, reach = with_limits(ctx, curves)
     if curves.n_points == 0:
@@ -53,13 +68,15 @@ def medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: flo
     screen = curves.attrs["screen"]
     alike = depth * float(ctx.scene.bounding_sphere()[1]) if depth > 0 else None
     group = groups(curves, touch, 2 * reach, alike)
-    sample_xy, sample_curve, sample_s, length = _samples(curves, spacing)
+    widest = _widest(spacing, coarse, prune)
+    sample_xy, sample_curve, sample_s, length = _samples(curves, spacing, widest, grade,
+                                                         prune)
     a, b, rg, gap = _ridges(sample_xy, sample_curve, sample_s, length,
                             curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool)),
                             group, prune, reach)
     # a ridge crossing a curve passes within half a spacing of a sample there, so its
-    # two samples are at most a spacing apart: only those few need the crossing test
-    near = gap <= spacing * (1 + 1e-6) + 4 * JITTER
+    # two samples are at most the widest spacing apart: only those need the crossing test
+    near = gap <= widest * (1 + 1e-6) + 4 * JITTER
     ca, cb, cg = _uncrossed(curves, group, a[near], b[near], rg[near])
     a, b, rg = np.r_[a[~near], ca], np.r_[b[~near], cb], np.r_[rg[~near], cg]
     pg = group[curves.curve_of_point()]
@@ -68,11 +85,12 @@ def medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: flo
     tree = segment_tree(a, b) if len(a) else None
     dup = _duplicates(curves, DUPLICATE)
     ma, mb = mitred_pairs(curves, touch)
+    cut = _junction_ends(curves, touch, parallel, (ma, mb))
     for name, sign in SIDES:
         ray, seg, t, _ = ray_hits(screen, sign * normal, reach, a, b, parallel_cos, tree)
         same = pg[ray] == rg[seg]  # a group's medial axis trims that group only
         hit = nearest_hit(curves.n_points, ray[same], t[same], reach)
-        hit[_junction_ends(curves, sign, touch, parallel)] = 0.0
+        hit[cut[sign]] = 0.0
         hit[dup] = 0.0
         # a mitred end is drawn along the bisector, which is the medial axis there: it
         # takes the narrower of its two arms' next points instead
@@ -83,13 +101,16 @@ def medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: flo
     return out
 
 
-def _junction_ends(curves: Curves, sign: float, touch: float, parallel: float):
-    """Curve ends whose width edge on side ``sign`` starts on the medial axis: at a
+def _junction_ends(curves: Curves, touch: float, parallel: float, mitred) -> dict:
+    """Curve ends whose width edge on each side starts on the medial axis: at a
     junction the axis starts at the shared point itself (the bisector of the two curves),
     where the sampled diagram is pruned away.  An end is cut to 0 when another curve
     leaves the junction on that side at less than 180 deg (less ``2 parallel``) from
     its own: its width edge points past the bisector.  A curve passing through the end
-    (a T-junction) leaves it both ways.  :returns: (K,) point indices."""
+    (a T-junction) leaves it both ways.  Two ends continuing each other (``mitred``,
+    :func:`~stylekit.plugins.trimming.mitred_pairs`) are not cut.
+
+    :returns: {sign: (K,) point indices} for the signs of :data:`SIDES`."""
     from scipy.spatial import cKDTree
 
     screen = curves.attrs["screen"]
@@ -101,8 +122,9 @@ def _junction_ends(curves: Curves, sign: float, touch: float, parallel: float):
     owner = np.r_[c, c]
     ok = np.all(np.isfinite(screen[ends]), axis=1) & np.all(np.isfinite(screen[inner]), 1)
     ends, inner, owner = ends[ok], inner[ok], owner[ok]
+    none = {sign: np.zeros(0, np.int64) for _, sign in SIDES}
     if len(ends) == 0:
-        return np.zeros(0, np.int64)
+        return none
     u_own = _unit(screen[inner] - screen[ends])
     # other directions leaving each end: other curves' ends there, and segments through it
     i, j = cKDTree(screen[ends]).query_pairs(touch, output_type="ndarray").T \
@@ -124,16 +146,18 @@ def _junction_ends(curves: Curves, sign: float, touch: float, parallel: float):
         e_idx = np.r_[e_idx, t_end, t_end]
         u_other = np.r_[u_other, d, -d]
     if len(e_idx) == 0:
-        return np.zeros(0, np.int64)
-    n = sign * curves.attrs["normal"][ends[e_idx]]
-    ua = u_own[e_idx]
-    # the angle from the own direction to the other one, turning towards the width edge
-    alpha = np.degrees(np.arctan2(np.einsum("ij,ij->i", u_other, n),
-                                  np.einsum("ij,ij->i", u_other, ua)))
-    cut = (alpha > 0) & (alpha < 180.0 - 2 * parallel) & np.all(np.isfinite(n), axis=1)
-    # two ends continuing each other share a mitred normal when drawn: not cut
-    ma, mb = mitred_pairs(curves, touch)
-    return np.setdiff1d(np.unique(ends[e_idx[cut]]), np.r_[ma, mb])
+        return none
+    out = {}
+    for _, sign in SIDES:
+        n = sign * curves.attrs["normal"][ends[e_idx]]
+        ua = u_own[e_idx]
+        # the angle from the own direction to the other one, turning towards the edge
+        alpha = np.degrees(np.arctan2(np.einsum("ij,ij->i", u_other, n),
+                                      np.einsum("ij,ij->i", u_other, ua)))
+        cut = (alpha > 0) & (alpha < 180.0 - 2 * parallel) & np.all(np.isfinite(n), axis=1)
+        # two ends continuing each other share a mitred normal when drawn: not cut
+        out[sign] = np.setdiff1d(np.unique(ends[e_idx[cut]]), np.r_[mitred[0], mitred[1]])
+    return out
 
 
 def _duplicates(curves: Curves, eps: float) -> np.ndarray:
@@ -172,38 +196,124 @@ def _unit(v):
     return v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
 
 
-def _samples(curves: Curves, spacing: float):
-    """Dense samples along every curve with finite screen points (a closed curve's
-    closing segment too): (M, 2) px, (M,) curve, (M,) arc length px, and (C,) curve
-    lengths px (the closing segment included)."""
+def _cross(a, b):
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
+def _widest(spacing: float, coarse: float, prune: float) -> float:
+    """px: the widest sample spacing, ``spacing`` times the largest power of two within
+    ``coarse``, and below ``prune`` (neighbouring samples must stay closer than the
+    scale-axis filter, or their Voronoi edge would count as medial axis)."""
+    k = 1
+    while 2 * k * spacing <= coarse * (1 + 1e-9) and (prune <= 0 or 2 * k * spacing < prune):
+        k *= 2
+    return k * spacing
+
+
+def _samples(curves: Curves, spacing: float, widest: float = 0.0, grade: float = 1.0,
+             prune: float = 0.0):
+    """Samples along every curve with finite screen points (a closed curve's closing
+    segment too), on a grid of ``spacing`` px along each curve (``m`` equal steps of at
+    most ``spacing``).  With ``widest`` > ``spacing``, a grid point is kept only if its
+    index is a multiple of ``k``, the largest power of two with ``k spacing`` within
+    ``grade`` times its :func:`_feature_size` and ``widest`` (curve ends always kept).
+
+    :returns: (M, 2) px, (M,) curve, (M,) arc length px, and (C,) curve lengths px (the
+        closing segment included).
+    """
     screen = curves.attrs["screen"]
     off = curves.offsets
-    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    xy, cs, ss = [], [], []
-    length = np.zeros(curves.n_curves)
+    C = curves.n_curves
+    closed = curves.curve_attrs.get("closed", np.zeros(C, bool))
     cid = curves.curve_of_point()
     finite = np.all(np.isfinite(screen), axis=1)
-    good = np.bincount(cid, weights=~finite, minlength=curves.n_curves) == 0
-    seg = np.linalg.norm(np.diff(screen, axis=0), axis=1)
-    for c in np.flatnonzero(good & (curves.sizes() >= 2)).tolist():
-        p = screen[off[c]:off[c + 1]]
-        d = seg[off[c]:off[c + 1] - 1]
-        if closed[c] and np.any(p[0] != p[-1]):
-            p = np.vstack([p, p[:1]])
-            d = np.r_[d, np.linalg.norm(p[-1] - p[-2])]
-        s = np.r_[0.0, np.cumsum(d)]
-        L = float(s[-1])
-        length[c] = L
-        m = max(int(np.ceil(L / spacing)), 1)
-        at = np.linspace(0.0, L, m + 1)
-        if closed[c]:
-            at = at[:-1]  # the closing point is the first one
-        xy.append(np.stack([np.interp(at, s, p[:, 0]), np.interp(at, s, p[:, 1])], axis=1))
-        cs.append(np.full(len(at), c))
-        ss.append(at)
-    if not xy:
+    good = (np.bincount(cid, weights=~finite, minlength=C) == 0) & (curves.sizes() >= 2)
+    cs = np.flatnonzero(good)
+    length = np.zeros(C)
+    if len(cs) == 0:
         return np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0), length
-    return np.concatenate(xy), np.concatenate(cs), np.concatenate(ss), length
+    # each good curve's points, a closed one's first point again at its end
+    first, last = off[:-1][cs], off[1:][cs] - 1
+    again = closed[cs] & np.any(screen[first] != screen[last], axis=1)
+    n_pts = last - first + 1 + again
+    pc = np.repeat(np.arange(len(cs)), n_pts)
+    p_start = np.r_[0, np.cumsum(n_pts)[:-1]]
+    pi = first[pc] + np.arange(len(pc)) - p_start[pc]
+    p = screen[np.where(pi > last[pc], first[pc], pi)]
+    d = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    d[p_start[1:] - 1] = 0.0  # no segment from one curve to the next
+    cum = np.r_[0.0, np.cumsum(d)]
+    s = cum - cum[p_start][pc]
+    L = s[p_start + n_pts - 1]
+    length[cs] = L
+    # the grid: linspace(0, L, m + 1), a closed curve's closing point left out
+    m = np.maximum(np.ceil(L / spacing).astype(np.int64), 1)
+    n_s = m + 1 - closed[cs]
+    sc = np.repeat(np.arange(len(cs)), n_s)
+    j = np.arange(len(sc)) - np.r_[0, np.cumsum(n_s)[:-1]][sc]
+    step = L / m
+    at = np.where(j == m[sc], L[sc], j * step[sc])
+    # one increasing abscissa over all curves (each one past the previous) to
+    # interpolate them all at once
+    shift = np.r_[0.0, np.cumsum(L + 1.0)[:-1]]
+    xs, q = s + shift[pc], at + shift[sc]
+    xy = np.stack([np.interp(q, xs, p[:, 0]), np.interp(q, xs, p[:, 1])], axis=1)
+    k_max = int(round(widest / spacing)) if widest > spacing else 1
+    if k_max > 1:
+        # corners: a concave one's width edge runs along the medial axis (the bisector),
+        # which only the fine grid places exactly enough for ``parallel`` to see it
+        din, dout = p[1:-1] - p[:-2], p[2:] - p[1:-1]
+        turn = np.degrees(np.abs(np.arctan2(_cross(din, dout),
+                                            np.einsum("ij,ij->i", din, dout))))
+        v = np.flatnonzero(turn >= CORNER) + 1  # a point of p, inside its curve
+        v = v[(pc[v] == pc[v - 1]) & (pc[v] == pc[v + 1])]
+        on_grid = np.r_[0, np.cumsum(n_s)[:-1]][pc[v]] + \
+            np.minimum(np.round(s[v] / step[pc[v]]).astype(np.int64), n_s[pc[v]] - 1)
+        lfs = _feature_size(xy, sc, j, at, n_s, L, closed[cs], k_max,
+                            k_max * spacing / grade, prune, on_grid)
+        k = np.clip(grade * lfs / spacing * (1 + 1e-9), 1.0, k_max)  # 1e-9: rounding
+        k = (2 ** np.floor(np.log2(k))).astype(np.int64)
+        keep = (j % k == 0) | (j == n_s[sc] - 1)
+        xy, sc, at = xy[keep], sc[keep], at[keep]
+    return xy, cs[sc], at, length
+
+
+def _feature_size(xy, sc, j, at, n_s, L, closed, k: int, far: float, prune: float,
+                  corners=()):
+    """(M,) px: about each grid sample's distance to the nearest sample of another curve
+    or of a far part of its own (a corner, a fold: farther along the curve than across,
+    and at least ``prune``), ``far`` where that is farther.  Measured between every
+    ``k``-th grid sample (``sc``: curve, ``j``: index along it, ``at``: arc length px;
+    ``n_s``, ``L``, ``closed`` per curve), 0 at the grid samples ``corners``, and spread
+    along each curve as the lower envelope of ``d + |arc length|`` (1-Lipschitz): the
+    medial axis is no farther than half of it from the curve."""
+    from scipy.spatial import cKDTree
+
+    ci = np.flatnonzero((j % k == 0) | (j == n_s[sc] - 1))
+    d = np.full(len(sc), far)
+    if len(ci) >= 2:
+        i, o = cKDTree(xy[ci]).query_pairs(far, output_type="ndarray").T
+        i, o = ci[i], ci[o]
+        ds = np.abs(at[i] - at[o])
+        ds = np.where(closed[sc[i]], np.minimum(ds, L[sc[i]] - ds), ds)
+        chord = np.linalg.norm(xy[i] - xy[o], axis=1)
+        other = (sc[i] != sc[o]) | ((ds >= prune) & (chord < 0.9 * ds))
+        np.minimum.at(d, i[other], chord[other])
+        np.minimum.at(d, o[other], chord[other])
+    d[np.asarray(corners, np.int64)] = 0.0
+    # running minima of d - u forwards and d + u backwards, on an abscissa u leaving
+    # more than ``far`` between curves so that no curve reaches into the next
+    u = at + np.r_[0.0, np.cumsum(L + far + 1.0)[:-1]][sc]
+    fwd = np.minimum.accumulate(d - u) + u
+    bwd = (np.minimum.accumulate((d + u)[::-1]) - u[::-1])[::-1]
+    out = np.minimum(np.minimum(fwd, bwd), far)
+    if closed.any():  # and round a closed curve's end, both ways
+        start = np.r_[0, np.cumsum(n_s)[:-1]]
+        a = np.minimum.reduceat(d - at, start)[sc]
+        b = np.minimum.reduceat(d + at, start)[sc]
+        wrap = np.minimum(a + L[sc] + at, b + L[sc] - at)
+        out = np.where(closed[sc], np.minimum(out, wrap), out)
+    return out
 
 
 def _ridges(xy, sc, ss, length, closed, group, prune: float, reach: float):
@@ -213,61 +323,57 @@ def _ridges(xy, sc, ss, length, closed, group, prune: float, reach: float):
         group, (R,) distance between the edge's two samples px."""
     from scipy.spatial import Delaunay, QhullError
 
-    A, B, G, D = [], [], [], []
+    none = np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0)
     sg = group[sc]
     # evenly spaced samples on straight lines are Qhull's worst case (cocircular points:
     # minutes on a CAD part); a fixed, seeded jitter of 1e-4 px breaks the ties
-    jitter = np.random.default_rng(0).uniform(-JITTER, JITTER, xy.shape)
+    P = xy + np.random.default_rng(0).uniform(-JITTER, JITTER, xy.shape)
     order = np.argsort(sg, kind="stable")
     bounds = np.r_[0, np.flatnonzero(np.diff(sg[order])) + 1, len(order)]
+    # one triangulation per group, then all their triangles at once: sample indices,
+    # and neighbouring triangles (-1: none) renumbered after the earlier groups'
+    simplices, neighbours, n_tri = [], [], 0
     for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
         idx = order[lo:hi]
         if len(idx) < 4:
             continue
-        P = xy[idx] + jitter[idx]
         try:
-            tri = Delaunay(P, qhull_options="Qbb Qt")  # jittered: no Qz/Qc ties
+            tri = Delaunay(P[idx], qhull_options="Qbb Qt")  # jittered: no Qz/Qc ties
         except QhullError:  # all samples on one line: no medial axis
             continue
-        S, Nb = tri.simplices, tri.neighbors
-        cc = _circumcentres(P[S[:, 0]], P[S[:, 1]], P[S[:, 2]])
-        for k in range(3):
-            g1, g2 = S[:, (k + 1) % 3], S[:, (k + 2) % 3]
-            nb = Nb[:, k]
-            t = np.arange(len(S))
-            take = (nb > t) | (nb < 0)  # each inner edge once, every hull edge
-            t, g1, g2, nb = t[take], g1[take], g2[take], nb[take]
-            c1, c2 = idx[g1], idx[g2]
-            ds = np.abs(ss[c1] - ss[c2])
-            L = length[sc[c1]]
-            ds = np.where(closed[sc[c1]], np.minimum(ds, L - ds), ds)
-            far = (sc[c1] != sc[c2]) | (ds >= prune)
-            mid = (P[g1] + P[g2]) / 2
-            # the edge's nearest point to its samples is the midpoint of the pair when it
-            # lies on the edge; an edge wholly farther than the reach trims nothing
-            start = cc[t]
-            hull = nb < 0
-            e = P[g2] - P[g1]
-            out_dir = np.stack([e[:, 1], -e[:, 0]], axis=1)
-            out_dir /= np.maximum(np.linalg.norm(out_dir, axis=1, keepdims=True), 1e-300)
-            third = P[S[t, k]]
-            flip = np.einsum("ij,ij->i", out_dir, third - mid) > 0
-            out_dir[flip] *= -1
-            end = np.where(hull[:, None],
-                           start + out_dir * (reach + np.linalg.norm(start - P[g1], axis=1)
-                                              )[:, None],
-                           cc[np.maximum(nb, 0)])
-            near = _segment_distance(P[g1], start, end) <= reach
-            keep = far & near & np.all(np.isfinite(start), axis=1) & \
-                np.all(np.isfinite(end), axis=1)
-            start, end = _clip(start, end, mid, P[g1], reach)
-            A.append(start[keep])
-            B.append(end[keep])
-            G.append(sg[c1[keep]])
-            D.append(np.linalg.norm(e[keep], axis=1))
-    if not A:
-        return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0)
-    return np.concatenate(A), np.concatenate(B), np.concatenate(G), np.concatenate(D)
+        simplices.append(idx[tri.simplices])
+        neighbours.append(np.where(tri.neighbors >= 0, tri.neighbors + n_tri, -1))
+        n_tri += len(tri.simplices)
+    if not simplices:
+        return none
+    S, Nb = np.concatenate(simplices), np.concatenate(neighbours)
+    cc = _circumcentres(P[S[:, 0]], P[S[:, 1]], P[S[:, 2]])
+    # each triangle edge k (opposite corner k): its samples, its triangle, its neighbour;
+    # each inner edge once, every hull edge
+    t = np.tile(np.arange(len(S)), 3)
+    kk = np.repeat(np.arange(3), len(S))
+    nb = Nb.T.ravel()
+    take = (nb > t) | (nb < 0)
+    t, kk, nb = t[take], kk[take], nb[take]
+    c1, c2, c3 = S[t, (kk + 1) % 3], S[t, (kk + 2) % 3], S[t, kk]
+    ds = np.abs(ss[c1] - ss[c2])
+    L = length[sc[c1]]
+    ds = np.where(closed[sc[c1]], np.minimum(ds, L - ds), ds)
+    far = (sc[c1] != sc[c2]) | (ds >= prune)
+    t, nb, c1, c2, c3 = t[far], nb[far], c1[far], c2[far], c3[far]
+    mid = (P[c1] + P[c2]) / 2
+    # the edge's nearest point to its samples is the midpoint of the pair when it lies
+    # on the edge; an edge wholly farther than the reach trims nothing
+    start = cc[t]
+    e = P[c2] - P[c1]
+    out_dir = _unit(np.stack([e[:, 1], -e[:, 0]], axis=1))
+    out_dir[np.einsum("ij,ij->i", out_dir, P[c3] - mid) > 0] *= -1
+    ext = reach + np.linalg.norm(start - P[c1], axis=1)
+    end = np.where((nb < 0)[:, None], start + out_dir * ext[:, None], cc[np.maximum(nb, 0)])
+    keep = (_segment_distance(P[c1], start, end) <= reach) & \
+        np.all(np.isfinite(start), axis=1) & np.all(np.isfinite(end), axis=1)
+    start, end = _clip(start[keep], end[keep], mid[keep], P[c1[keep]], reach)
+    return start, end, sg[c1[keep]], np.linalg.norm(e[keep], axis=1)
 
 
 def _clip(start, end, mid, g, reach):
@@ -320,9 +426,16 @@ def _segment_distance(p, a, b):
 def stylekit_register_algorithms():
     return [Algorithm("trimming", "medial_axis", medial_axis, (
         Param("spacing", "float", 0.1, "px", 0.01, 5.0,
-              "curves are sampled this densely for the Voronoi diagram (Table 1: 0.1 px; "
-              "0.25 px is 2.5x faster with the same overlap on most models, but not on "
-              "the noisy face000 scan: 0.62 % against 0.41 %)"),
+              "curves are sampled this densely for the Voronoi diagram where the medial "
+              "axis comes close to them (Table 1: 0.1 px; 0.25 px everywhere raises the "
+              "noisy face000 scan's overlap from 0.41 % to 0.62 %)"),
+        Param("coarse", "float", 0.8, "px", 0.0, 5.0,
+              "the widest sample spacing, away from junctions and other curves (a power "
+              "of two times spacing, below prune; at most spacing: the fine grid "
+              "everywhere, as the paper, about 3x slower on elephant)"),
+        Param("grade", "float", 0.25, "fraction", 0.01, 1.0,
+              "samples are at most this fraction of their distance to the nearest other "
+              "curve (or far part of their own) apart"),
         Param("prune", "float", 1.0, "px", 0.0, 20.0,
               "scale-axis filtering: Voronoi edges between samples closer than this along "
               "one curve are branches of wiggles, not medial axis (Table 1: 1 px)"),
