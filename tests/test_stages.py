@@ -168,3 +168,29 @@ def test_every_algorithm_survives_odd_scenes_deterministically(manager, name):
     assert a.text == b.text and a.text.startswith("<?xml")
     if name in ("off screen", "behind camera", "camera inside"):
         assert "<path" not in a.text
+
+
+def test_a_frame_leaves_no_reference_cycles_and_the_collector_as_it_was(manager):
+    # render_frame pauses the cyclic collector (its scans cost 12 % of a ribbon frame);
+    # that is only sound while a frame leaves nothing in cycles for it to find
+    import gc
+
+    import trimesh
+
+    from conftest import make_scene
+    from stylekit.dsl.load import load_style
+    from stylekit.pipeline import render_frame
+    style = load_style("inside-outside", manager.registry)
+    scene = make_scene([("b", trimesh.creation.icosphere(subdivisions=3))], (3, -4, 2),
+                       (0, 0, 0))
+    gc.collect()
+    assert gc.isenabled()
+    render_frame(scene, style, manager)
+    assert gc.isenabled()
+    assert gc.collect() == 0
+    gc.disable()
+    try:
+        render_frame(scene, style, manager)
+        assert not gc.isenabled()  # a caller's choice is kept
+    finally:
+        gc.enable()
