@@ -17,6 +17,8 @@ crossings.  Every step is vectorised over all curves.
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from stylekit import hookimpl
@@ -44,27 +46,33 @@ def merge_near(curves: Curves, distance: float, depth: float, camera, scene=None
     half = np.linalg.norm(s[a + 1] - s[a], axis=1).max() / 2
     tree = cKDTree(mid)
     hits = tree.query_ball_point(s, half + distance)
+    # every (point, candidate edge) pair, in query order: candidates are few per point
+    lens = np.fromiter((len(h) for h in hits), np.int64, len(hits))
+    c = np.fromiter(itertools.chain.from_iterable(hits), np.int64, int(lens.sum()))
+    i = np.repeat(np.arange(len(hits)), lens)
+    other = cid[a[c]] != cid[i]  # another curve's edge
+    i, c = i[other], c[other]
+    p0, p1 = s[a[c]], s[a[c] + 1]
+    d = p1 - p0
+    t = np.clip(np.einsum("ij,ij->i", s[i] - p0, d) / np.maximum((d * d).sum(1), 1e-12), 0, 1)
+    dist = np.linalg.norm(p0 + t[:, None] * d - s[i], axis=1)
+    ok = (dist <= distance) & (np.abs((z[a[c]] + z[a[c] + 1]) / 2 - z[i]) <= depth)
+    i, c, dist = i[ok], c[ok], dist[ok]
     pts = curves.points.copy()
     moved = np.zeros(curves.n_points, bool)
     target = np.zeros(curves.n_points, np.int64)
-    for i, cand in enumerate(hits):  # candidates are few per point: near edges only
-        if not cand:
-            continue
-        c = np.asarray(cand)
-        c = c[cid[a[c]] != cid[i]]  # another curve's edge
-        if len(c) == 0:
-            continue
-        p0, p1 = s[a[c]], s[a[c] + 1]
-        d = p1 - p0
-        t = np.clip(np.einsum("ij,ij->i", s[i] - p0, d) / np.maximum((d * d).sum(1), 1e-12),
-                    0, 1)
-        dist = np.linalg.norm(p0 + t[:, None] * d - s[i], axis=1)
-        ok = (dist <= distance) & (np.abs((z[a[c]] + z[a[c] + 1]) / 2 - z[i]) <= depth)
-        if ok.any() and cid[a[c[ok][0]]] < cid[i]:  # the later curve moves onto the earlier
-            k = c[ok][np.argmin(dist[ok])]
-            pts[i] = (curves.points[a[k]] + curves.points[a[k] + 1]) / 2
-            moved[i] = True
-            target[i] = a[k]
+    if len(i):
+        # the later curve moves onto the earlier: decided by the point's first candidate
+        pts_i, first = np.unique(i, return_index=True)
+        later = cid[a[c[first]]] < cid[pts_i]
+        # ... onto its nearest candidate edge (the first of equals)
+        order = np.lexsort((np.arange(len(i)), dist, i))
+        _, at = np.unique(i[order], return_index=True)
+        k = c[order[at]]
+        pts_i, k = pts_i[later], k[later]
+        pts[pts_i] = (curves.points[a[k]] + curves.points[a[k] + 1]) / 2
+        moved[pts_i] = True
+        target[pts_i] = a[k]
     if not moved.any():
         return curves
     out = Curves(pts, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
