@@ -93,18 +93,21 @@ class Regions:
                           for k, v in sorted(self.stats.items())}}
 
 
-def absorb(polys: np.ndarray, cls: np.ndarray, mat: np.ndarray, small: np.ndarray):
+def absorb(polys: np.ndarray, cls: np.ndarray, mat: np.ndarray, small: np.ndarray,
+           index: bool = False):
     """Merge each region where ``small`` (R,) bool into the region it shares the longest
     boundary with; regions touching only small ones stay.  Polygons in px; returns the
-    new (polygons, classes, materials)."""
+    new (polygons, classes, materials), and with ``index`` also (R,) the new index of
+    each old region (an absorbed one: that of the region it joined)."""
     thin = np.flatnonzero(small)
+    same = (polys, cls, mat) + ((np.arange(len(polys)),) if index else ())
     if len(thin) == 0 or len(polys) < 2:
-        return polys, cls, mat
+        return same
     solid = np.setdiff1d(np.arange(len(polys)), thin)
     tree = shapely.STRtree(polys[solid])
     si, ti = tree.query(polys[thin], predicate="intersects")
     if len(si) == 0:
-        return polys, cls, mat
+        return same
     shared = shapely.length(shapely.intersection(shapely.boundary(polys[thin[si]]),
                                                  shapely.boundary(polys[solid[ti]])))
     order = np.lexsort((-shared, si))
@@ -122,4 +125,9 @@ def absorb(polys: np.ndarray, cls: np.ndarray, mat: np.ndarray, small: np.ndarra
         polys[t] = merged[np.argmax(shapely.area(merged))] if len(merged) > 1 else merged[0]
         gone.update(target[t])
     keep = np.array([i not in gone for i in range(len(polys))])
-    return polys[keep], cls[keep], mat[keep]
+    if not index:
+        return polys[keep], cls[keep], mat[keep]
+    new = np.cumsum(keep) - 1
+    for t, members in target.items():
+        new[members] = new[t]
+    return polys[keep], cls[keep], mat[keep], new

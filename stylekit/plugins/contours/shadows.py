@@ -70,23 +70,36 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     hit, ok, ql, q, sq = land(seg, t)
     # a grazing light stretches the shadow far beyond the caster's screen length: halve
     # the parameter step where consecutive landings on one edge are more than ``spacing``
-    # apart, so a stretched contour is not cut into pieces by ``join``
+    # apart, so a stretched contour is not cut into pieces by ``join``; also where a ray
+    # stops landing (it escapes past the receiver's light silhouette): the contour then
+    # ends close to that silhouette, where the regions' map joins it.  Only the two
+    # halves of a split step can need a split at the next level, so each level tests
+    # those alone, and the samples are sorted once at the end.
+    def gaps(ok0, sq0, ok1, sq1):
+        return (ok0 & ok1 & (np.linalg.norm(sq1 - sq0, axis=1) > spacing)) | (ok0 != ok1)
+
+    i = np.flatnonzero((seg[1:] == seg[:-1]) & gaps(ok[:-1], sq[:-1], ok[1:], sq[1:]))
+    left = (seg[i], t[i], ok[i], sq[i])
+    right = (t[i + 1], ok[i + 1], sq[i + 1])
+    new = []
     for _ in range(REFINE_LEVELS):
-        # also where a ray stops landing (it escapes past the receiver's light silhouette):
-        # the contour then ends close to that silhouette, where the regions' map joins it
-        gap = (seg[1:] == seg[:-1]) & (((ok[1:] & ok[:-1]) & (np.linalg.norm(
-            sq[1:] - sq[:-1], axis=1) > spacing)) | (ok[1:] != ok[:-1]))
-        i = np.flatnonzero(gap)
-        if len(i) == 0:
+        s_new = left[0]
+        if len(s_new) == 0:
             break
-        t_new = (t[i] + t[i + 1]) / 2.0
-        s_new = seg[i]
+        t_new = (left[1] + right[0]) / 2.0
         h2, ok2, ql2, q2, sq2 = land(s_new, t_new)
-        seg, t = np.r_[seg, s_new], np.r_[t, t_new]
+        new.append((s_new, t_new, h2, ok2, ql2, q2, sq2))
+        a = gaps(left[2], left[3], ok2, sq2)  # the left half still stretched
+        b = gaps(ok2, sq2, right[1], right[2])  # the right half
+        left = (np.r_[s_new[a], s_new[b]], np.r_[left[1][a], t_new[b]],
+                np.r_[left[2][a], ok2[b]], np.concatenate([left[3][a], sq2[b]]))
+        right = (np.r_[t_new[a], right[0][b]], np.r_[ok2[a], right[1][b]],
+                 np.concatenate([sq2[a], right[2][b]]))
+    if new:
+        seg, t, hit, ok, ql, q, sq = (np.concatenate([x, *(n[k] for n in new)])
+                                      for k, x in enumerate((seg, t, hit, ok, ql, q, sq)))
         order = np.lexsort((t, seg))
-        seg, t = seg[order], t[order]
-        hit, ok = np.r_[hit, h2][order], np.r_[ok, ok2][order]
-        ql, q, sq = np.r_[ql, ql2][order], np.r_[q, q2][order], np.r_[sq, sq2][order]
+        seg, t, hit, ok, ql, q, sq = (x[order] for x in (seg, t, hit, ok, ql, q, sq))
     # join consecutive landing points of the same edge that stay close on screen
     same = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1]
     same &= np.linalg.norm(sq[1:] - sq[:-1], axis=1) <= join

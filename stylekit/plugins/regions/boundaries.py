@@ -112,6 +112,30 @@ def _cast_shadow(ctx, light: np.ndarray) -> Curves:
     """The cast-shadow generator, run with the regions' light."""
     scene = ctx.scene
     if scene.lights and np.allclose(scene_light(scene), light):
-        return _generator(ctx, "cast_shadow")
+        return straight_runs(_generator(ctx, "cast_shadow"))
     lit = replace(ctx, scene=scene.with_lights([Light(tuple(light.tolist()))]))
-    return _generator(lit, "cast_shadow")
+    return straight_runs(_generator(lit, "cast_shadow"))
+
+
+def straight_runs(curves: Curves) -> Curves:
+    """Cast-shadow segments (two-point curves, each starting where the one before ends)
+    with every run of landings on one face joined into one segment: on a face the shadow
+    of a straight edge is straight (the face's plane meets the plane through the edge
+    along the light), so the inner landings add no shape, only work for visibility and
+    the planar map (knot2: 27K segments become 5K)."""
+    if curves.n_curves < 2 or np.any(np.diff(curves.offsets) != 2):
+        return curves
+    P, f = curves.points, curves.attrs["face"]
+    st, en = curves.offsets[:-1], curves.offsets[:-1] + 1
+    # segment i+1 continues segment i on the same face (both ends of both on it) and
+    # straight on: the last landing of one caster edge can be the first of the next, and
+    # the two shadows meet at an angle there
+    d = P[en] - P[st]
+    bend = np.linalg.norm(np.cross(d[:-1], d[1:]), axis=1)
+    join = np.all(P[en[:-1]] == P[st[1:]], axis=1) & (f[st[:-1]] == f[en[:-1]]) & \
+        (f[st[1:]] == f[en[:-1]]) & (f[en[1:]] == f[en[:-1]]) & \
+        (bend <= 1e-9 * np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1))
+    first = np.flatnonzero(np.r_[True, ~join])
+    last = np.r_[first[1:] - 1, curves.n_curves - 1]
+    idx = np.stack([st[first], en[last]], axis=1).ravel()
+    return curves.gather(idx, np.full(len(first), 2), first)

@@ -4,11 +4,12 @@ Both algorithms build the same map -- the boundary curves of :mod:`.boundaries`,
 visible parts by ``exact`` visibility, noded and polygonised by :mod:`.planarmap` -- and
 differ in how a face of the map gets its class (the rules of :mod:`.shading`):
 
-* ``raycast``: one ray at each face's pole of inaccessibility (the interior point
-  farthest from its boundary), the paper's reference method;
+* ``raycast``: one ray at an interior point of each face, clear of its boundary (a
+  cheap interior point, the pole of inaccessibility only where that one is not clear:
+  :func:`sample_points`), the paper's reference method;
 * ``raster``: the paper's accelerated variant: a class per pixel centre inside the face
   (one batch of rays over the model's pixels), the face takes the majority; a face with
-  no pixel centre inside falls back to its pole's ray.
+  no pixel centre inside falls back to the ray at its sample point.
 
 Neighbouring faces with the same class and material are then merged into one region,
 and regions thinner than ``sliver`` px (inscribed radius) join the neighbour they share
@@ -23,7 +24,7 @@ import shapely
 
 from stylekit import hookimpl
 from stylekit.plugins.regions.boundaries import boundary_curves, scene_light
-from stylekit.plugins.regions.planarmap import boundary_segments, faces
+from stylekit.plugins.regions.planarmap import boundary_segments, faces, nearest_segments
 from stylekit.plugins.regions.shading import Lighting, shade
 from stylekit.regions import Regions, absorb
 from stylekit.registry import Algorithm, Param
@@ -67,6 +68,48 @@ def poles(polys: np.ndarray, tolerance: float = 0.05) -> tuple[np.ndarray, np.nd
     return c[:, 0], np.linalg.norm(c[:, 1] - c[:, 0], axis=1)
 
 
+def _transposed(polys: np.ndarray) -> np.ndarray:
+    return shapely.transform(polys, lambda c: c[:, ::-1])
+
+
+def sample_points(polys: np.ndarray, clear: float = 0.1):
+    """(R, 2) px interior sample points and (R,) their distance to the boundary, px (a
+    lower bound on each polygon's inscribed radius).
+
+    The interior point GEOS gives cheaply (the middle of the widest horizontal chord) is
+    kept unless it lies closer than ``clear`` px to the boundary, and closer than area /
+    perimeter (half the inscribed radius of a convex polygon; a sliver or a jagged face
+    is not worth a search); then the better of the centroid (when inside) and the middle
+    of the widest vertical chord, and only where neither is clear either, the pole of
+    inaccessibility.  The isophotes are exact, so a point inside its face shades like
+    the face: the pole's extra distance buys nothing, and most faces of the map are
+    small, where the pole is the cost (knot2: 2.7K faces, 0.16 s of poles)."""
+    if len(polys) == 0:
+        return np.zeros((0, 2)), np.zeros(0)
+    rings = shapely.boundary(polys)
+    pos = shapely.point_on_surface(polys)
+    d = np.nan_to_num(shapely.distance(pos, rings), nan=0.0)
+    pt = np.zeros((len(polys), 2))
+    ok = ~shapely.is_empty(pos)
+    pt[ok] = shapely.get_coordinates(pos[ok])
+    want = np.minimum(clear, shapely.area(polys) / np.maximum(shapely.length(polys), 1e-300))
+    redo = np.flatnonzero(d < want)
+    if len(redo):
+        sub = polys[redo]
+        alts = [shapely.centroid(sub),
+                _transposed(shapely.point_on_surface(_transposed(sub)))]
+        for alt in alts:
+            da = np.where(shapely.contains(sub, alt), shapely.distance(alt, rings[redo]), 0.0)
+            better = np.flatnonzero(np.nan_to_num(da, nan=0.0) > d[redo])
+            if len(better):
+                pt[redo[better]] = shapely.get_coordinates(alt[better])
+                d[redo[better]] = da[better]
+        redo = redo[d[redo] < want[redo]]
+    if len(redo):
+        pt[redo], d[redo] = poles(polys[redo])
+    return pt, d
+
+
 def pixel_classes(ctx, polys: np.ndarray, lighting: Lighting) -> list:
     """Per polygon, the class of every pixel centre inside it (one ray batch)."""
     xs, owner = [], []
@@ -96,54 +139,76 @@ def _majority(values: np.ndarray) -> str:
     return str(names[np.argmax(counts)])  # ties: the first name in sorted order
 
 
-def merge_same(polys, cls, mat) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def merge_same(polys, cls, mat, points=None):
     """Union neighbouring faces of equal class and material; one Polygon per connected
-    part, in a deterministic order (class, material, then position)."""
+    part, in a deterministic order (class, material, then position).  With ``points``
+    (R, 2) px, one inside each face, also (R,) the index of the part each face went to
+    (-1: in none, a degenerate face)."""
     key = np.char.add(np.char.add(cls.astype(str), "\x00"), mat.astype(str))
     out_p, out_c, out_m = [], [], []
+    member = np.full(len(polys), -1)
     for k in np.unique(key):
         idx = np.flatnonzero(key == k)
         parts = shapely.get_parts(shapely.coverage_union_all(polys[idx]))
         parts = parts[shapely.get_type_id(parts) == 3]
+        if points is not None and len(parts) == 1:
+            member[idx] = len(out_p)
+        elif points is not None:  # which part holds each face's interior point
+            for j, part in enumerate(parts):
+                inside = shapely.contains_xy(part, points[idx, 0], points[idx, 1])
+                member[idx[inside]] = len(out_p) + j
         out_p.extend(parts)
         out_c.extend([cls[idx[0]]] * len(parts))
         out_m.extend([mat[idx[0]]] * len(parts))
-    return (np.asarray(out_p, dtype=object), np.asarray(out_c, dtype=object),
-            np.asarray(out_m, dtype=object))
+    out = (np.asarray(out_p, dtype=object), np.asarray(out_c, dtype=object),
+           np.asarray(out_m, dtype=object))
+    return out if points is None else out + (member,)
 
 
 def bounding_curves(polys: np.ndarray, segments: np.ndarray, seg_curve: np.ndarray,
-                    tol: float) -> list:
-    """Per region, the sorted ids of the boundary curves its outline runs along."""
+                    tol: float, tree=None) -> list:
+    """Per region, the sorted ids of the boundary curves its outline runs along (the
+    curve of the segment nearest to each outline edge's middle, within ``tol`` px).
+    ``tree``: an STRtree of the segments' LineStrings, if the caller has one."""
     if len(polys) == 0 or len(segments) == 0:
         return [np.zeros(0, np.int64) for _ in range(len(polys))]
-    coords, which = shapely.get_coordinates(shapely.boundary(polys), return_index=True)
+    rings, owner = shapely.get_rings(polys, return_index=True)
+    coords, which = shapely.get_coordinates(rings, return_index=True)
     # midpoints of the outline's edges (within one ring: consecutive coordinates)
-    mid = (coords[1:] + coords[:-1]) / 2.0
-    w = which[1:][which[1:] == which[:-1]]
-    mid = mid[which[1:] == which[:-1]]
-    tree = shapely.STRtree(shapely.linestrings(segments))
-    qi, si = tree.query_nearest(shapely.points(mid), max_distance=tol, all_matches=False)
-    out = [set() for _ in range(len(polys))]
-    for r, c in zip(w[qi].tolist(), seg_curve[si].tolist()):
-        if c >= 0:  # -1: the image frame
-            out[r].add(c)
-    return [np.asarray(sorted(s), np.int64) for s in out]
+    ring = which[1:] == which[:-1]
+    mid = ((coords[1:] + coords[:-1]) / 2.0)[ring]
+    qi, si = nearest_segments(mid, segments, tol, tree)
+    region, curve = owner[which[1:][ring][qi]], seg_curve[si]
+    keep = curve >= 0  # -1: the image frame
+    span = max(int(curve.max()) + 1, 1) if len(curve) else 1
+    pair = np.unique(region[keep].astype(np.int64) * span + curve[keep])
+    region, curve = pair // span, pair % span
+    cuts = np.searchsorted(region, np.arange(len(polys) + 1))
+    return [curve[cuts[r]:cuts[r + 1]].astype(np.int64) for r in range(len(polys))]
 
 
-def _members(regions: np.ndarray, pole: np.ndarray, radius: np.ndarray):
-    """For merged ``regions``, which face (by its ``pole`` inside it) each face went to,
-    and per region its face with the largest inscribed ``radius``."""
-    tree = shapely.STRtree(regions)
-    fi, ri = tree.query(shapely.points(pole), predicate="within")
-    member = np.full(len(pole), -1)
-    member[fi] = ri
-    best = np.full(len(regions), -1)
-    order = np.lexsort((-radius[fi], ri))  # per region, the thickest face first
-    ri_s, fi_s = ri[order], fi[order]
-    first = np.r_[True, ri_s[1:] != ri_s[:-1]] if len(ri_s) else np.zeros(0, bool)
-    best[ri_s[first]] = fi_s[first]
-    return member, best
+def _thinner(polys: np.ndarray, width: float) -> np.ndarray:
+    """(R,) bool: polygons whose inscribed radius is below ``width`` px (to 0.01 px).  A
+    sample point that clear of the boundary proves the contrary cheaply; the fine pole
+    of inaccessibility decides the rest."""
+    out = np.zeros(len(polys), bool)
+    check = np.flatnonzero(sample_points(polys)[1] < width)
+    if len(check):
+        out[check] = poles(polys[check], 0.01)[1] < width
+    return out
+
+
+def _thickest(member: np.ndarray, radius: np.ndarray, n: int) -> np.ndarray:
+    """(n,) per region the face (index into ``member``, the region of each face, -1:
+    none) with the largest inscribed ``radius``; -1 where a region has no face."""
+    f = np.flatnonzero(member >= 0)
+    best = np.full(n, -1)
+    if len(f):
+        order = np.lexsort((-radius[f], member[f]))  # per region, the thickest face first
+        r_s, f_s = member[f][order], f[order]
+        first = np.r_[True, r_s[1:] != r_s[:-1]]
+        best[r_s[first]] = f_s[first]
+    return best
 
 
 def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shadows: bool,
@@ -161,8 +226,10 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     corners = np.array([[0.0, 0.0], [W, 0.0], [W, H], [0.0, H], [0.0, 0.0]])
     segs = np.concatenate([segs, np.stack([corners[:-1], corners[1:]], axis=1)])
     seg_curve = np.r_[seg_curve, np.full(4, -1)]
-    polys, stats = faces(segs, snap, close)
-    pole, radius = poles(polys)
+    lines = shapely.linestrings(segs)
+    tree = shapely.STRtree(lines)  # for the gap connectors and the curve ids
+    polys, stats = faces(segs, snap, close, lines, tree)
+    pole, radius = sample_points(polys)
     inside = (pole[:, 0] > 0) & (pole[:, 0] < W) & (pole[:, 1] > 0) & (pole[:, 1] < H)
     polys, pole, radius = polys[inside], pole[inside], radius[inside]
     stats.update(timing)
@@ -176,22 +243,27 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     names = np.asarray(ctx.scene.material_names + [""], dtype=object)
     mat = names[np.where(shaded["face"] >= 0,
                          ctx.scene.face_material[np.maximum(shaded["face"], 0)], -1)]
-    merged, cls, mat = merge_same(polys, cls, mat)
-    # a merged region is only as thin as its thickest face, or thicker: measure only the
-    # few whose faces are all thin
-    member, best = _members(merged, pole, radius)
+    merged, cls, mat, member = merge_same(polys, cls, mat, pole)
+    # a merged region is at least as thick as its faces' sample clearance (a lower bound
+    # of their inscribed radius): measure, finely, only the few where that is not enough
+    best = _thickest(member, radius, len(merged))
     thin = np.where(best >= 0, radius[np.maximum(best, 0)], 0.0) < sliver
     if thin.any():
-        thin[thin] = poles(merged[thin])[1] < sliver
-    merged, cls, mat = absorb(merged, cls, mat, thin)
+        thin[thin] = _thinner(merged[thin], sliver)
+    merged, cls, mat, moved = absorb(merged, cls, mat, thin, index=True)
     fg = cls != "background"  # the map's faces off the model (and in its holes) go
     merged, cls, mat = merged[fg], cls[fg], mat[fg]
-    # each region's sample: the pole of its thickest face (inside it, far from its edges)
-    member, best = _members(merged, pole, radius)
+    renum = np.where(fg, np.cumsum(fg) - 1, -1)
+    member = np.where(member >= 0, moved[np.maximum(member, 0)], -1)
+    member = np.where(member >= 0, renum[np.maximum(member, 0)], -1)
+    # each region's sample: the interior point of its thickest face (inside it, away
+    # from its edges)
+    best = _thickest(member, radius, len(merged))
     point = pole[np.maximum(best, 0)]
     at = {k: v[np.maximum(best, 0)] for k, v in shaded.items()}
-    lost = np.flatnonzero(best < 0)
-    if len(lost):  # only degenerate faces (a pole on the edge): the region's own pole
+    lost = np.flatnonzero((best < 0) | ~shapely.contains_xy(merged, point[:, 0], point[:, 1])) \
+        if len(merged) else np.zeros(0, np.int64)
+    if len(lost):  # only degenerate faces (a point on the edge): the region's own pole
         point[lost] = poles(merged[lost])[0]
         again = shade(ctx, point[lost], lighting)
         for k in at:
@@ -201,12 +273,12 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
     stats.update({"regions": int(len(polys)), "mesh_faces": int(len(ctx.scene.faces)),
                   "seconds_planar_map": t2 - t1, "seconds_classification": t3 - t2})
     return Regions(polys, cls, mat, at["depth"], at["ndotl"], at["face"], point,
-                   bounding_curves(polys, segs, seg_curve, max(4 * snap, 1e-3)),
+                   bounding_curves(polys, segs, seg_curve, max(4 * snap, 1e-3), tree),
                    boundaries=vis, bands=lighting.bands, stats=stats)
 
 
 def raycast(ctx, _curves, snap, close, sliver, normals, cast_shadows, intersections):
-    """Planar map, one ray per face at its pole of inaccessibility."""
+    """Planar map, one ray per face at an interior point clear of its boundary."""
     return build(ctx, snap, close, sliver, normals, cast_shadows, intersections, "raycast")
 
 
@@ -237,8 +309,8 @@ def stylekit_register_algorithms():
     return [
         Algorithm("regions", "raycast", raycast, _PARAMS,
                   "Planar map of the visible silhouettes, borders, intersections, isophotes "
-                  "and shadow contours; each face classified by one ray at its pole of "
-                  "inaccessibility (lit bands, shaded, shadow, specular)."),
+                  "and shadow contours; each face classified by one ray at an interior "
+                  "point clear of its boundary (lit bands, shaded, shadow, specular)."),
         Algorithm("regions", "raster", raster, _PARAMS,
                   "The same planar map, each face classified by the majority of the pixel "
                   "centres inside it (the paper's accelerated variant)."),
