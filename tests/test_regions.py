@@ -559,3 +559,26 @@ def test_knot_cast_shadows_match_the_oracle(tmp_path):
     assert iou_of(bands, "shadow") >= 0.97, bands["per_class"]
     assert iou_of(merged, "lit") >= 0.97 and iou_of(bands, "shaded") >= 0.97
     assert bands["pixel_agreement"] >= 0.98
+
+
+def test_trails_cover_every_segment_and_node_like_the_segments():
+    # The overlay is fed a few long trails instead of every segment: they must hold every
+    # segment (spurs as there-and-back detours) and node into the same planar network.
+    import shapely
+
+    from stylekit.plugins.regions.planarmap import trails
+    rng = np.random.default_rng(7)
+    pts = rng.integers(0, 12, size=(90, 2, 2)).astype(float)  # shared ends, crossings
+    segs = pts[np.any(pts[:, 0] != pts[:, 1], axis=1)]
+    lines = trails(segs)
+    assert 0 < len(lines) < len(segs)
+    edges = set()
+    for line in lines:
+        c = np.asarray(line.coords)
+        edges |= {tuple(sorted((tuple(p), tuple(q)))) for p, q in zip(c[:-1], c[1:])}
+    assert edges == {tuple(sorted((tuple(p), tuple(q)))) for p, q in segs}
+    ours = shapely.union_all(shapely.multilinestrings(lines), grid_size=0.001)
+    raw = shapely.union_all(shapely.linestrings(segs), grid_size=0.001)
+    assert ours.symmetric_difference(raw).length < 1e-9
+    assert len(shapely.get_parts(shapely.polygonize(shapely.get_parts(ours)))) == \
+        len(shapely.get_parts(shapely.polygonize(shapely.get_parts(raw))))

@@ -41,22 +41,23 @@ def interior_cosines(screen: np.ndarray, here: np.ndarray, prev: np.ndarray,
 
 
 def crossing_params(screen: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Where segments a -> a + 1 (point indices into ``screen`` (N, 2) px) cross the others.
-
-    :returns: (K,) segment index (into ``a``) and (K,) screen-space fraction t in (0, 1)
-        along it, one row per proper crossing with another segment (candidates from
-        shapely's STRtree, exact segment-segment parameters).
-    """
+    """Where segments a -> a + 1 (point indices into ``screen`` (N, 2) px) cross the
+    others: (K,) segment index (into ``a``) and (K,) screen fraction in (0, 1) along it,
+    one row per proper crossing.  The STRtree proposes pairs by their boxes only; the
+    exact segment-segment test is numpy on all pairs at once (GEOS's per-pair
+    ``intersects`` predicate was most of the cost, and the parameters are needed anyway)."""
     import shapely
 
     if len(a) < 2:
         return np.zeros(0, np.int64), np.zeros(0)
     p0, p1 = screen[a], screen[a + 1]
     ok = np.all(np.isfinite(p0), axis=1) & np.all(np.isfinite(p1), axis=1)
-    segs = shapely.linestrings(np.stack([np.where(ok[:, None], p0, 0), np.where(
-        ok[:, None], p1, 0)], axis=1))
-    i, j = shapely.STRtree(segs).query(segs, predicate="intersects")
-    keep = (i != j) & ok[i] & ok[j]
+    p0, p1 = np.where(ok[:, None], p0, 0.0), np.where(ok[:, None], p1, 0.0)
+    segs = shapely.linestrings(np.stack([p0, p1], axis=1))
+    i, j = shapely.STRtree(segs).query(segs)  # envelopes only
+    # each pair once: the pair (j, i) has the parameters (u, t) of (i, j) bit for bit
+    # (only signs flip), so both segments' crossings come from one computation
+    keep = (i < j) & ok[i] & ok[j]
     i, j = i[keep], j[keep]
     d1, d2 = p1[i] - p0[i], p1[j] - p0[j]
     den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
@@ -64,8 +65,10 @@ def crossing_params(screen: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, np.n
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / den
         u = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / den
-    inner = (np.abs(den) > 1e-12) & (t > 1e-9) & (t < 1 - 1e-9) & (u >= 0) & (u <= 1)
-    return i[inner], t[inner]
+    big = np.abs(den) > 1e-12
+    on_i = big & (t > 1e-9) & (t < 1 - 1e-9) & (u >= 0) & (u <= 1)
+    on_j = big & (u > 1e-9) & (u < 1 - 1e-9) & (t >= 0) & (t <= 1)
+    return np.r_[i[on_i], j[on_j]], np.r_[t[on_i], u[on_j]]
 
 
 def touching_segments(screen: np.ndarray, a: np.ndarray, cid: np.ndarray) -> np.ndarray:

@@ -29,6 +29,20 @@ REFINE_LEVELS = 6
 
 def cast_shadow(ctx, _data, spacing: float, join: float):
     """Cast-shadow contours from the first light (see the module docstring)."""
+    return _cast(ctx, spacing, join, runs=False)
+
+
+def shadow_runs(ctx, spacing: float, join: float) -> Curves:
+    """:func:`cast_shadow`'s contours (``spacing``, ``join`` px) with every run of
+    consecutive segments of one caster edge that land on one face joined into one
+    segment: on a face the shadow of a straight edge is straight (the face's plane meets
+    the plane through the edge along the light), so the inner landings add no shape.
+    Only the run ends are put exactly on their faces (the filled regions' boundaries:
+    knot2's 27K segments become 5K)."""
+    return _cast(ctx, spacing, join, runs=True)
+
+
+def _cast(ctx, spacing: float, join: float, runs: bool) -> Curves:
     scene, cam = ctx.scene, ctx.scene.camera
     light = light_direction(ctx, "cast_shadow")
     et = edges(scene)
@@ -56,18 +70,22 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
     al, bl = rc.local(a), rc.local(b)
     own_faces = (et.face0[sel], et.face1[sel])
 
-    def land(seg, t):
+    def rays(seg, t):
         pts = al[seg] + t[:, None] * (bl[seg] - al[seg])
         origin = pts - 1e-6 * radius * light  # just off the surface, on the shadow side
-        target = origin - 4.0 * radius * light
+        return origin, origin - 4.0 * radius * light
+
+    def land(seg, t):
+        # the landing point from Embree's float32 hit distance decides the refinement
+        # and the joins (it is ~1e-7 of the scene off); only the points kept are put
+        # exactly on their faces, at the end
+        origin, target = rays(seg, t)
         hit, tt = rc.first_hit_local(origin, target, tmax=1.0)
         own = (hit == own_faces[0][seg]) | (hit == own_faces[1][seg])
-        ql = _on_hit_face(scene, rc, hit, origin, target,
-                          origin + tt[:, None] * (target - origin))
-        q = ql + rc.origin
-        return hit, (hit >= 0) & ~own, ql, q, cam.project(q)[0]
+        ql = origin + tt[:, None] * (target - origin)
+        return hit, (hit >= 0) & ~own, ql, cam.project(ql + rc.origin)[0]
 
-    hit, ok, ql, q, sq = land(seg, t)
+    hit, ok, ql, sq = land(seg, t)
     # a grazing light stretches the shadow far beyond the caster's screen length: halve
     # the parameter step where consecutive landings on one edge are more than ``spacing``
     # apart, so a stretched contour is not cut into pieces by ``join``; also where a ray
@@ -87,8 +105,8 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
         if len(s_new) == 0:
             break
         t_new = (left[1] + right[0]) / 2.0
-        h2, ok2, ql2, q2, sq2 = land(s_new, t_new)
-        new.append((s_new, t_new, h2, ok2, ql2, q2, sq2))
+        h2, ok2, ql2, sq2 = land(s_new, t_new)
+        new.append((s_new, t_new, h2, ok2, ql2, sq2))
         a = gaps(left[2], left[3], ok2, sq2)  # the left half still stretched
         b = gaps(ok2, sq2, right[1], right[2])  # the right half
         left = (np.r_[s_new[a], s_new[b]], np.r_[left[1][a], t_new[b]],
@@ -96,26 +114,37 @@ def cast_shadow(ctx, _data, spacing: float, join: float):
         right = (np.r_[t_new[a], right[0][b]], np.r_[ok2[a], right[1][b]],
                  np.concatenate([sq2[a], right[2][b]]))
     if new:
-        seg, t, hit, ok, ql, q, sq = (np.concatenate([x, *(n[k] for n in new)])
-                                      for k, x in enumerate((seg, t, hit, ok, ql, q, sq)))
+        seg, t, hit, ok, ql, sq = (np.concatenate([x, *(n[k] for n in new)])
+                                   for k, x in enumerate((seg, t, hit, ok, ql, sq)))
         order = np.lexsort((t, seg))
-        seg, t, hit, ok, ql, q, sq = (x[order] for x in (seg, t, hit, ok, ql, q, sq))
+        seg, t, hit, ok, ql, sq = (x[order] for x in (seg, t, hit, ok, ql, sq))
     # join consecutive landing points of the same edge that stay close on screen
     same = (seg[1:] == seg[:-1]) & ok[1:] & ok[:-1]
     same &= np.linalg.norm(sq[1:] - sq[:-1], axis=1) <= join
     i = np.flatnonzero(same)
     if len(i) == 0:
         return Curves.empty()
+    j = i + 1  # each segment runs from landing i to landing j
+    if runs:  # segment k + 1 continues segment k on the same face and caster edge
+        cont = (i[1:] == j[:-1]) & (hit[i[1:]] == hit[i[:-1]]) & (hit[j[1:]] == hit[i[:-1]])
+        first = np.flatnonzero(np.r_[True, ~cont])
+        last = np.r_[first[1:] - 1, len(i) - 1]
+        i, j = i[first], j[last]
     m = len(i)
-    bary = np.zeros((len(q), 3))
-    used = np.unique(np.r_[i, i + 1])
+    bary = np.zeros((len(ql), 3))
+    used = np.zeros(len(ql), bool)
+    used[i] = used[j] = True
+    used = np.flatnonzero(used)
+    origin, target = rays(seg[used], t[used])
+    ql[used] = _on_hit_face(scene, rc, hit[used], origin, target, ql[used])
+    q = ql + rc.origin
     bary[used] = point_barycentric(rc.local(V), scene.faces, hit[used], ql[used])
     ends = []
-    for j in (i, i + 1):
-        ends.append({"face": hit[j], "face2": np.full(m, -1), "edge": np.full(m, -1),
-                     "t": np.full(m, np.nan), "vertex": np.full(m, -1), "bary": bary[j]})
+    for x in (i, j):
+        ends.append({"face": hit[x], "face2": np.full(m, -1), "edge": np.full(m, -1),
+                     "t": np.full(m, np.nan), "vertex": np.full(m, -1), "bary": bary[x]})
     curve_attrs = kind_curve_attrs("cast-shadow", scene.face_mesh[hit[i]])
-    return Curves.from_segments(q[i], q[i + 1], ends[0], ends[1], curve_attrs)
+    return Curves.from_segments(q[i], q[j], ends[0], ends[1], curve_attrs)
 
 
 def _on_hit_face(scene, rc, hit, origin, target, q):

@@ -27,6 +27,7 @@ from stylekit.dispatch import finish_contours
 from stylekit.geometry.topology import edges, face_normals
 from stylekit.plugins.contours.edges import edge_curves
 from stylekit.plugins.contours.levelsets import shading_level_set
+from stylekit.plugins.contours.shadows import cast_shadow, shadow_runs
 from stylekit.scene import Light
 
 
@@ -109,12 +110,16 @@ def _front(scene, curves: Curves) -> Curves:
 
 
 def _cast_shadow(ctx, light: np.ndarray) -> Curves:
-    """The cast-shadow generator, run with the regions' light."""
+    """The cast-shadow generator, run with the regions' light, its straight runs joined
+    (the built-in one joins them before it puts the landings exactly on their faces, so
+    only the run ends are placed: :func:`~stylekit.plugins.contours.shadows.shadow_runs`)."""
     scene = ctx.scene
-    if scene.lights and np.allclose(scene_light(scene), light):
-        return straight_runs(_generator(ctx, "cast_shadow"))
-    lit = replace(ctx, scene=scene.with_lights([Light(tuple(light.tolist()))]))
-    return straight_runs(_generator(lit, "cast_shadow"))
+    if not (scene.lights and np.allclose(scene_light(scene), light)):
+        ctx = replace(ctx, scene=scene.with_lights([Light(tuple(light.tolist()))]))
+    algo = ctx.registry.get("contours", "cast_shadow")
+    if algo.fn is cast_shadow:
+        return shadow_runs(ctx, **algo.resolve({}, "regions boundary 'cast_shadow'"))
+    return straight_runs(_generator(ctx, "cast_shadow"))
 
 
 def straight_runs(curves: Curves) -> Curves:

@@ -1,7 +1,8 @@
 """The planar map of visible boundary curves, in image space (vector-art paper, 3.2).
 
 Every visible boundary segment goes into one GEOS overlay with snap rounding
-(``shapely.union_all(..., grid_size=snap)``): it nodes the segments at every crossing,
+(``shapely.union_all(..., grid_size=snap)``, the segments joined into few long lines by
+:func:`trails`): it nodes the segments at every crossing,
 robustly, and merges segments closer than ``snap`` px.  ``polygonize`` then gives the
 faces of the arrangement, holes included; faces do not overlap and share their edges
 exactly.  Faces thinner than the classifier's ``sliver`` (near-coincident curves: an
@@ -14,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components, depth_first_order
 from scipy.spatial import cKDTree
 
 
@@ -30,21 +33,110 @@ def boundary_segments(curves) -> tuple[np.ndarray, np.ndarray]:
     return seg[ok], cid[a][ok]
 
 
-def node(lines: np.ndarray, snap: float, extra=()):
-    """The noded, snap-rounded network of ``lines`` (M,) LineStrings px, which are merged
-    where they meet end to end, and of the ``extra`` LineStrings: one geometry."""
-    if len(lines) == 0 and len(extra) == 0:
+def trails(segments: np.ndarray) -> np.ndarray:
+    """The segments (M, 2, 2) px as few LineStrings as their graph allows, for the
+    snap-rounding overlay, which pays per separate line far more than per vertex (knot2:
+    its 2.1K merged lines took 87 ms, the same segments as 1.3K trails 69 ms, and with
+    the spurs as detours, 0.6K lines, 57 ms).
+
+    Segments meet where their ends are equal.  A spur (a segment with one end that no
+    other segment shares: a gap connector's far end, a curve's free end) is set aside;
+    at every point the other segments' ends there are paired up (one left over where
+    their number is odd) and each trail follows the pairs, straight through crossings
+    and junctions (``line_merge`` breaks every curve at each of them).  A spur then goes
+    into a trail through its base as a detour there and back (a doubled segment changes
+    neither the union nor its noding).  Every segment is in a trail, so the noded network
+    of the trails is that of the segments."""
+    m = len(segments)
+    if m == 0:
+        return np.zeros(0, object)
+    ends = segments.reshape(-1, 2)  # end 2i + k is end k of segment i
+    order = np.lexsort((ends[:, 1], ends[:, 0]))  # equal ends next to each other
+    e = ends[order]
+    node = np.empty(2 * m, np.int64)
+    node[order] = np.cumsum(np.r_[0, ~np.all(e[1:] == e[:-1], axis=1)])
+    deg = np.bincount(node)
+    tip = (deg[node] == 1).reshape(-1, 2)
+    pend = tip[:, 0] ^ tip[:, 1]
+    base_end = 2 * np.arange(m) + tip[:, 0]  # the end of a spur that others share
+    kept = deg - np.bincount(node[base_end[pend]], minlength=len(deg))
+    spur = np.flatnonzero(pend & (kept[node[base_end]] > 0))  # a base other trails pass
+    rest = np.setdiff1d(np.arange(m), spur)
+    row_end, row_line = _walks(node, rest)
+    if len(spur):  # each spur: base, tip, base again, after the base's first visit
+        rn = node[row_end]
+        _, first = np.unique(rn, return_index=True)
+        where = np.searchsorted(rn[first], node[base_end[spur]])  # rn[first] is sorted
+        at = first[where]
+        k = len(spur)
+        key_row = np.r_[np.arange(len(row_end)), at, at]
+        key_sub = np.r_[np.zeros(len(row_end), np.int64), 2 * np.arange(k) + 1,
+                        2 * np.arange(k) + 2]
+        seq = np.lexsort((key_sub, key_row))
+        row_end = np.r_[row_end, base_end[spur] ^ 1, base_end[spur]][seq]
+        row_line = np.r_[row_line, row_line[at], row_line[at]][seq]
+    return shapely.linestrings(ends[row_end], indices=row_line)
+
+
+def _walks(node: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Edge-disjoint trails over ``edges`` (segment ids; segment i has the ends 2i,
+    2i + 1 at points ``node`` (2M,)): per row of the trails' point sequences, the end
+    it is at and the trail it is in (trails in order, each open one from an end)."""
+    if len(edges) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    glob = np.stack([2 * edges, 2 * edges + 1], axis=1).ravel()  # local end j: glob[j]
+    n = len(glob)
+    nl = node[glob]
+    order = np.argsort(nl, kind="stable")
+    ns = nl[order]
+    same = ns[1:] == ns[:-1]
+    first = np.r_[0, np.flatnonzero(~same) + 1]
+    rank = np.arange(n) - np.repeat(first, np.diff(np.r_[first, n]))
+    pair = np.flatnonzero((rank % 2 == 0) & np.r_[same, False])
+    partner = np.full(n, -1)
+    partner[order[pair]], partner[order[pair + 1]] = order[pair + 1], order[pair]
+    # a walk enters a segment at end x, leaves it at x ^ 1 and enters the next segment at
+    # that end's partner; each trail is such a chain, once in each direction
+    ids = np.arange(n)
+    x = np.flatnonzero(partner[ids ^ 1] >= 0)
+    succ = partner[x ^ 1]
+    graph = csr_matrix((np.ones(len(x)), (x, succ)), shape=(n, n))
+    _, comp = connected_components(graph, directed=True, connection="weak")
+    lowest = np.full(comp.max() + 1, n)
+    np.minimum.at(lowest, comp, ids)
+    # of the two directions of a trail, the one holding its lowest end
+    forward = lowest[comp] < lowest[comp[ids ^ 1]]
+    # where each chosen chain starts: an unpaired end (an open trail), else its lowest end
+    cand = np.flatnonzero(forward & ((partner < 0) | (ids == lowest[comp])))
+    cand = cand[np.lexsort((partner[cand] >= 0, comp[cand]))]
+    head = cand[np.r_[True, comp[cand][1:] != comp[cand][:-1]]]
+    # chains from a common root, depth first: every chain is walked whole, one by one
+    g = csr_matrix((np.ones(len(x) + len(head)),
+                    (np.r_[x, np.full(len(head), n)], np.r_[succ, head])),
+                   shape=(n + 1, n + 1))
+    walk = depth_first_order(g, n, directed=True, return_predecessors=False)[1:]
+    starts = np.flatnonzero(np.isin(walk, head))
+    # a trail's points: its first end, then the far end of every segment along it
+    size = np.diff(np.r_[starts, len(walk)]) + 1
+    line = np.repeat(np.arange(len(starts)), size)
+    rows = np.empty(len(line), np.int64)
+    pos0 = starts + np.arange(len(starts))
+    rows[pos0] = glob[walk[starts]]
+    rest = np.ones(len(line), bool)
+    rest[pos0] = False
+    rows[rest] = glob[walk ^ 1]
+    return rows, line
+
+
+def node(segments: np.ndarray, snap: float):
+    """The noded, snap-rounded network of the ``segments`` (M, 2, 2) px: one geometry."""
+    if len(segments) == 0:
         return shapely.MultiLineString()
-    # Pieces are first merged into long lines where they meet end to end (line_merge):
-    # the overlay's cost grows with the number of separate lines far more than with their
-    # vertices (bunny00: 2.2 s for 18K two-point lines, 0.3 s merged).  (Simplifying them
-    # too, even by 0.005 px, lost closing vertices on the elephant: not done.)  Then one
-    # unary snap-rounding overlay nodes it; plain shapely.node is not robust here (it
-    # fails to converge on near-coincident isophotes), snap rounding is.
-    ml = shapely.line_merge(shapely.multilinestrings(lines))
-    if len(extra):
-        ml = shapely.multilinestrings(np.concatenate([shapely.get_parts(ml), extra]))
-    return shapely.union_all(ml, grid_size=snap)
+    # One unary snap-rounding overlay of the segments as few long trails; plain
+    # shapely.node is not robust here (it fails to converge on near-coincident
+    # isophotes), snap rounding is.  (Simplifying the lines, even by 0.005 px, lost
+    # closing vertices on the elephant: not done.)
+    return shapely.union_all(shapely.multilinestrings(trails(segments)), grid_size=snap)
 
 
 def _edges(network) -> np.ndarray:
@@ -101,8 +193,12 @@ def gap_connectors(segments: np.ndarray, close: float, tree=None) -> tuple[np.nd
         return none
     ends = segments.reshape(-1, 2)
     key = np.round(ends / 1e-9).astype(np.int64)
-    _, inv, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    free = np.flatnonzero(count[inv.ravel()] == 1)
+    # ends shared by no other segment (a lexsort: np.unique along an axis is 5x slower)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    ks = key[order]
+    same = np.all(ks[1:] == ks[:-1], axis=1)
+    lone = ~(np.r_[same, False] | np.r_[False, same])
+    free = np.sort(order[lone])
     if len(free) == 0:
         return none
     own, p = free // 2, ends[free]
@@ -165,23 +261,8 @@ def faces(segments: np.ndarray, snap: float, close: float, lines=None,
     tree = shapely.STRtree(lines) if tree is None else tree
     # free ends are found on the raw segments (consecutive pieces of a curve share their
     # ends exactly), so the costly snap-rounding overlay runs once, connectors included
-    joins, end = gap_connectors(segments, close, tree)
-    # the overlay pays per separate line: a free end's first connector continues its curve
-    # (line_merge joins them), its other ones become one line through the end
-    order = np.argsort(end, kind="stable")
-    joins, end = joins[order], end[order]
-    first = np.r_[True, end[1:] != end[:-1]] if len(end) else np.zeros(0, bool)
-    rest = np.flatnonzero(~first)
-    extra = []
-    if len(rest):
-        two = np.r_[end[rest[1:]] == end[rest[:-1]], False]  # a second and a third
-        pair = rest[two]
-        single = np.setdiff1d(rest, np.r_[pair, pair + 1])
-        extra = np.concatenate([
-            shapely.linestrings(np.stack([joins[pair, 1], joins[pair, 0], joins[pair + 1, 1]],
-                                         axis=1)),
-            shapely.linestrings(joins[single])])
-    network = node(np.concatenate([lines, shapely.linestrings(joins[first])]), snap, extra)
+    joins, _ = gap_connectors(segments, close, tree)
+    network = node(np.concatenate([segments, joins]), snap)
     # a line network goes to polygonize whole (splitting it into an array of edges first
     # costs a third of polygonize itself); a mixed collection is filtered to its lines
     lined = shapely.get_type_id(network) in (1, 5)

@@ -14,11 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
+from stylekit.attributes import interpolate
 from stylekit.curves import Curves, needs_depth_step
+from stylekit.geometry.chains import position_nodes
 from stylekit.geometry.polyline import crossing_params, perpendicular
 from stylekit.plugins.visibility.ray import ray
-from stylekit.plugins.visibility.rayrule import (RAY_RULE_PARAMS, depth_step, pieces_along,
-                                                 visible_points)
+from stylekit.plugins.visibility.rayrule import RAY_RULE_PARAMS, depth_step, visible_points
 from stylekit.registry import Algorithm, Param
 
 
@@ -54,25 +55,25 @@ def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, prob
     pure = needs_depth_step(curves)[cid[a]]
     normal = perpendicular(S[a + 1] - S[a])
 
-    def label(frac):
-        tt = t0 + frac * (t1 - t0)
-        sa = a[piece_seg]
-        pts = P[sa] + tt[:, None] * (P[sa + 1] - P[sa])
-        vis = visible_points(ctx, pts, face[sa], face2[sa], tolerance, margin)
-        sil = np.flatnonzero(vis & pure[piece_seg])
-        if gap > 0 and len(sil):
-            vis[sil] = depth_step(ctx, pts[sil], normal[piece_seg[sil]], probe, gap)
-        return vis
-
-    mid, q1, q3 = label(0.5), label(0.25), label(0.75)
+    # the middle and quarter points of every piece, in one ray batch
+    frac = np.repeat(np.array([0.5, 0.25, 0.75]), len(t0))
+    k = np.tile(np.arange(len(t0)), 3)
+    tt = t0[k] + frac * (t1[k] - t0[k])
+    sa = a[piece_seg[k]]
+    pts = P[sa] + tt[:, None] * (P[sa + 1] - P[sa])
+    vis = visible_points(ctx, pts, face[sa], face2[sa], tolerance, margin)
+    sil = np.flatnonzero(vis & pure[piece_seg[k]])
+    if gap > 0 and len(sil):
+        vis[sil] = depth_step(ctx, pts[sil], normal[piece_seg[k[sil]]], probe, gap)
+    mid, q1, q3 = vis.reshape(3, -1)
     sure = (mid == q1) & (mid == q3)
     vis_pieces = np.flatnonzero(sure & mid)
-    out = [pieces_along(ctx, curves, a[piece_seg[vis_pieces]], a[piece_seg[vis_pieces]] + 1,
-                   cid[a[piece_seg[vis_pieces]]], t0[vis_pieces], t1[vis_pieces])]
+    sv = a[piece_seg[vis_pieces]]
+    out = [_pieces(ctx, curves, sv, cid[sv], t0[vis_pieces], t1[vis_pieces])]
     unsure = np.flatnonzero(~sure)
     if len(unsure):  # dense sampling and bisection on the ambiguous pieces only
         sa = a[piece_seg[unsure]]
-        sub = pieces_along(ctx, curves, sa, sa + 1, cid[sa], t0[unsure], t1[unsure])
+        sub = _pieces(ctx, curves, sa, cid[sa], t0[unsure], t1[unsure])
         sub.curve_attrs = {k: v for k, v in sub.curve_attrs.items()}
         out.append(ray(ctx, sub, spacing=spacing, refine=refine, tolerance=tolerance,
                        margin=margin, gap=gap, probe=probe, min_piece=min_piece,
@@ -82,6 +83,24 @@ def exact(ctx, curves: Curves, tolerance: float, margin: float, gap: float, prob
     res.attrs["qi"] = np.zeros(res.n_points, np.int32)
     res.attrs["visibility"] = np.ones(res.n_points)
     return res
+
+
+def _pieces(ctx, curves: Curves, a: np.ndarray, curve_idx: np.ndarray, t0: np.ndarray,
+            t1: np.ndarray) -> Curves:
+    """:func:`~stylekit.plugins.visibility.rayrule.pieces_along` on segments a -> a + 1,
+    with both ends of every piece interpolated in one call (the surface look-up is per
+    segment, so each segment is located once, not once per end)."""
+    m = len(a)
+    pts, attrs = interpolate(curves, np.r_[a, a], np.r_[a, a] + 1, np.r_[t0, t1], ctx.scene)
+    attrs["visibility"] = np.ones(2 * m)
+    if "node" in curves.attrs:  # a cut inside a segment is a node of its own
+        tt = np.r_[t0, t1]
+        inner = (tt > 0) & (tt < 1)
+        attrs["node"][inner] = position_nodes(pts[inner])
+    first = {k: v[:m] for k, v in attrs.items()}
+    second = {k: v[m:] for k, v in attrs.items()}
+    return Curves.from_segments(pts[:m], pts[m:], first, second,
+                                {k: v[curve_idx] for k, v in curves.curve_attrs.items()})
 
 
 @hookimpl
