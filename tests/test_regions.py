@@ -322,6 +322,63 @@ def test_a_floating_sphere_casts_an_elliptic_shadow(registry):
     assert got.intersection(want).area / got.union(want).area >= 0.98
 
 
+def open_bowl() -> trimesh.Trimesh:
+    """The lower half (z <= 0) of a unit icosphere, cut at z = 0 and left open."""
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=1.0)
+    return trimesh.intersections.slice_mesh_plane(sphere, (0, 0, -1), (0, 0, 0))
+
+
+@pytest.mark.parametrize("normals", ["smooth", "flat"])
+def test_back_faces_seen_into_an_open_bowl_get_their_lit_bands(registry, normals):
+    # the lower half of a unit sphere, open at the top, seen from above and lit from
+    # above: the eye sees only its inside, back faces, shaded two-sided (normal turned
+    # towards the eye: -p).  n.l = -p_z > 0.5 below the circle p_z = -0.5, the bowl's
+    # bottom, which the camera sees as a centred disc of radius F sin60 / (D + 0.5)
+    style = load_style_text(HALF.format(normals=normals), registry)
+    R = stylekit.render(open_bowl(), style=style, camera=SPHERE_CAM,
+                        lights=[(0, 0, 1)]).frame.regions
+    assert {"lit-0", "lit-1"} <= set(R.classes()) <= {"lit-0", "lit-1", "shaded"}
+    # shaded: at most the flat faces cut at the rim, whose normals tilt above the equator
+    assert area_by_class(R, "shaded") <= 0.01 * SPHERE_DISC
+    want = np.pi * (SPHERE_CAM.focal * np.sqrt(0.75) / (SPHERE_D + 0.5)) ** 2
+    got = union_of(R, "lit-1")
+    assert got.area == pytest.approx(want, rel=0.02 if normals == "smooth" else 0.05)
+    c = got.centroid
+    assert abs(c.x - 300) < 1 and abs(c.y - 300) < 1
+
+
+def bowl_shadow_pixels(light: np.ndarray) -> np.ndarray:
+    """(600, 600) bool, the analytic cast shadow inside the open unit half-sphere bowl
+    (z <= 0) seen by SPHERE_CAM: a pixel's ray meets the bowl at the sphere's far point p
+    (z < 0), whose two-sided normal -p faces the light, and the ray from p towards the
+    light leaves the sphere through the wall (exit z < 0), not through the opening."""
+    F, D = SPHERE_CAM.focal, SPHERE_D
+    j, i = np.mgrid[0:600, 0:600] + 0.5
+    d = np.stack([(i - 300) / F, (300 - j) / F, -np.ones_like(i)], axis=-1)
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    e = np.array([0.0, 0.0, D])
+    b = d @ e
+    disc = b * b - (D * D - 1.0)
+    p = e + (-b + np.sqrt(np.maximum(disc, 0.0)))[..., None] * d  # the far intersection
+    s = -2.0 * (p @ light)  # |p + s l| = 1 again
+    q = p + s[..., None] * light
+    return (disc > 0) & (p[..., 2] < 0) & (p @ light < 0) & (q[..., 2] < 0)
+
+
+def test_the_rim_of_an_open_bowl_casts_its_shadow_inside(registry):
+    # a light slanted 30 degrees: the rim (border edges, a light silhouette of the open
+    # surface) throws a shadow onto the bowl's inner, back-facing wall
+    bowl = open_bowl()
+    light = np.array([np.sin(np.pi / 6), 0.0, np.cos(np.pi / 6)])
+    R = stylekit.render(bowl, style=load_style_text(HALF.format(normals="smooth"), registry),
+                        camera=SPHERE_CAM, lights=[tuple(light)]).frame.regions
+    want = bowl_shadow_pixels(light)
+    j, i = np.mgrid[0:600, 0:600] + 0.5
+    got = shapely.contains_xy(union_of(R, "shadow"), i, j)
+    iou = (got & want).sum() / (got | want).sum()
+    assert iou >= 0.98, f"the rim's shadow is not where it falls (IoU {iou:.3f})"
+
+
 # -- 4. raycast and raster agree ----------------------------------------------------------
 
 @pytest.mark.parametrize("model", ["cow.obj", "fandisk.off"])

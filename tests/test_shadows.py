@@ -40,3 +40,35 @@ def test_box_shadow_on_the_ground(manager):
             z = tx * L[2]
             hits_vertical |= (np.abs(y - cy) < 1e-6) & (z >= -1e-9) & (z <= 1 + 1e-9)
     assert np.all(on_top_edge | hits_vertical)
+
+
+def test_the_rim_of_an_open_bowl_casts_its_shadow_inside(manager):
+    # the lower half of a unit sphere, open at z = 0, lit from 30 degrees off the axis:
+    # its border (the rim) throws the shadow onto the inner wall; nothing else does
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    bowl = trimesh.intersections.slice_mesh_plane(sphere, (0, 0, -1), (0, 0, 0))
+    light = np.array([np.sin(np.pi / 6), 0.0, np.cos(np.pi / 6)])
+    scene = make_scene([("bowl", bowl)], (0, -1, 5), (0, 0, -0.5), lights=[tuple(light)])
+    ctx = FrameContext(scene, default_style(), manager.registry)
+    algo = manager.registry.get("contours", "cast_shadow")
+    c = algo.fn(ctx, None, **algo.resolve({}, "t"))
+    assert c.n_curves > 20 and set(c.kinds()) == {"cast-shadow"}
+    q = c.points
+    assert q[:, 2].max() < 1e-9  # on the bowl, below the rim
+    # walking back towards the light from each point reaches the rim, the bowl's border:
+    # seen along the light (projected on a plane across it), each point is on the rim
+    u = np.cross(light, (0.0, 1.0, 0.0))
+    u /= np.linalg.norm(u)
+    w = np.cross(light, u)
+    border = bowl.edges_sorted[trimesh.grouping.group_rows(bowl.edges_sorted, require_count=1)]
+    A, B, P = (x @ np.stack([u, w], 1) for x in (bowl.vertices[border[:, 0]],
+                                                  bowl.vertices[border[:, 1]], q))
+    AB = B - A
+    t = np.clip(np.einsum("pej,ej->pe", P[:, None] - A, AB) / (AB * AB).sum(1), 0, 1)
+    gap = np.linalg.norm(P[:, None] - (A + t[..., None] * AB), axis=2).min(axis=1)
+    assert gap.max() < 1e-6
+    # on the sphere the rim point at angle a lands at (cos a / 2, sin a, -cos a sqrt(3)/2):
+    # the shadow line runs on the lit side's wall (x >= 0), from -90 to +90 degrees
+    assert q[:, 0].min() > -0.01
+    ang = np.degrees(np.arctan2(q[:, 1], q[:, 0]))
+    assert ang.min() < -80 and ang.max() > 80

@@ -1,7 +1,8 @@
 """Cast-shadow contours (stage 1): the outline of shadows cast on other surfaces.
 
 The shadow boundary as seen from a directional light is the set of mesh edges between a
-face turned towards the light and one turned away (face normals).  Each such edge is
+face turned towards the light and one turned away (face normals), and on an open mesh its
+border edges.  Each such edge is
 sampled about every ``spacing`` px on screen and every sample casts a ray away from the
 light; where it lands on another surface is a point of the cast-shadow contour.  Where
 a grazing light stretches the shadow, the samples are refined until consecutive
@@ -49,7 +50,10 @@ def _cast(ctx, spacing: float, join: float, runs: bool) -> Curves:
     man = np.flatnonzero(et.face_count == 2)
     nl = face_normals(scene) @ light
     f0, f1 = et.face0[man], et.face1[man]
-    sel = man[(nl[f0] > 0) != (nl[f1] > 0)]
+    # an open border always bounds the shadow its surface throws (lit two-sided, one
+    # side of the surface faces the light), so it casts like a terminator edge
+    sel = np.sort(np.r_[man[(nl[f0] > 0) != (nl[f1] > 0)],
+                        np.flatnonzero(et.face_count == 1)])
     if len(sel) == 0:
         return Curves.empty()
     V = scene.vertices

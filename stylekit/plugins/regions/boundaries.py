@@ -8,7 +8,9 @@ parts has one class per face:
   where the material changes;
 * with smooth normals, the isophotes n.l = t at every band threshold t and n.l = 0 (the
   smooth terminator), n.h = k for a specular class; with flat normals, the mesh edges
-  between faces on different sides of each threshold;
+  between faces on different sides of each threshold; on an open mesh also the mirrored
+  levels n.l = -t, n.h = -k on back faces (seen through a hole, a back face shades with
+  its normal turned towards the eye, as in ``shading``);
 * with cast shadows, the mesh edges between faces turned towards and away from the light
   (where a shadow can start) and the cast-shadow contours they throw on other surfaces.
 
@@ -74,17 +76,13 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
     if intersections:
         parts.append(_generator(ctx, "intersection"))
     levels = sorted({0.0, *[float(b) for b in bands]})
-    if smooth:
-        parts += [shading_level_set(scene, light, t, "isophote") for t in levels]
-        if specular is not None:
-            parts.append(shading_level_set(scene, half_vector(scene, light), specular,
-                                           "isophote"))
-    else:
-        fl = face_normals(scene) @ light
-        parts += [threshold_edges(scene, fl, t, "isophote") for t in levels if t != 0.0]
-        if specular is not None:
-            fh = face_normals(scene) @ half_vector(scene, light)
-            parts.append(threshold_edges(scene, fh, specular, "isophote"))
+    parts += _class_levels(scene, light, levels, specular, smooth)
+    if _is_open(scene):
+        # seen through a hole, a back face shades with its normal turned towards the eye
+        # (two-sided, as the oracle), so its band edges are where n . l = -t (n . h = -k)
+        mirrored = _class_levels(scene, light, [-t for t in levels if t != 0.0],
+                                 None if specular is None else -specular, smooth)
+        parts += [_facing_part(scene, p, front=False) for p in mirrored if p.n_curves]
     if cast_shadows or not smooth:
         # the geometric terminator: where a shadow starts, and the flat n.l = 0 boundary
         parts.append(threshold_edges(scene, face_normals(scene) @ light, 0.0,
@@ -94,18 +92,52 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
     return finish_contours(ctx, [_front(scene, p) for p in parts if p.n_curves])
 
 
+def _class_levels(scene, light, levels, specular, smooth: bool) -> list:
+    """The curves where the class changes with the normal as the mesh gives it: n . l = t
+    for each of ``levels`` and n . h = ``specular`` (isophotes, or with flat normals the
+    mesh edges between faces on either side; the flat n . l = 0 is the shadow boundary)."""
+    out = []
+    if smooth:
+        out += [shading_level_set(scene, light, t, "isophote") for t in levels]
+        if specular is not None:
+            out.append(shading_level_set(scene, half_vector(scene, light), specular,
+                                         "isophote"))
+    else:
+        fl = face_normals(scene) @ light
+        out += [threshold_edges(scene, fl, t, "isophote") for t in levels if t != 0.0]
+        if specular is not None:
+            fh = face_normals(scene) @ half_vector(scene, light)
+            out.append(threshold_edges(scene, fh, specular, "isophote"))
+    return out
+
+
+def _is_open(scene) -> bool:
+    """True when the mesh has an edge not shared by exactly two faces (a border): the
+    eye may then see back faces (through holes, round an open rim)."""
+    et = edges(scene)
+    return bool(len(et.face_count)) and bool(np.any(et.face_count != 2))
+
+
 def _front(scene, curves: Curves) -> Curves:
     """On a closed mesh, drop the curves that lie only on back faces: no ray from the eye
     reaches them, so visibility need not look (about half of every isophote)."""
-    et = edges(scene)
-    if len(et.face_count) == 0 or np.any(et.face_count != 2) or "face" not in curves.attrs:
+    if _is_open(scene):
+        return curves
+    return _facing_part(scene, curves, front=True)
+
+
+def _facing_part(scene, curves: Curves, front: bool) -> Curves:
+    """The curves with a point on a face turned towards (``front``) or away from the eye,
+    or off the faces (no ``face`` back-reference)."""
+    if "face" not in curves.attrs or len(scene.faces) == 0:
         return curves
     facing = scene.cached("regions_front_faces", lambda: scene.camera.facing(
         scene.vertices[scene.faces[:, 0]], face_normals(scene)) > 0)
+    side = facing if front else ~facing
     f, f2 = curves.attrs["face"], curves.attrs.get("face2", np.full(curves.n_points, -1))
-    front = facing[np.maximum(f, 0)] & (f >= 0) | facing[np.maximum(f2, 0)] & (f2 >= 0)
+    on = side[np.maximum(f, 0)] & (f >= 0) | side[np.maximum(f2, 0)] & (f2 >= 0)
     keep = np.zeros(curves.n_curves, bool)
-    np.logical_or.at(keep, curves.curve_of_point(), front | (f < 0))
+    np.logical_or.at(keep, curves.curve_of_point(), on | (f < 0))
     return curves.select_curves(keep)
 
 
