@@ -14,8 +14,9 @@ from stylekit.api import build_scene
 from stylekit.camera import Camera
 from stylekit.manager import load_manager
 from stylekit.pipeline import FrameResult, render_frame
-from stylekit.plugins.orientation.coherence import (far_side_fraction, side_flip_fraction,
-                                                    side_flips, tangents)
+from stylekit.plugins.orientation.coherence import (far_side_fraction, of_kinds,
+                                                    side_flip_fraction, side_flips,
+                                                    tangents)
 from stylekit.plugins.orientation.mrf import solve_binary_mrf
 from stylekit.scene import Mesh, Scene
 from stylekit.style import Choice, check_style, default_style
@@ -136,6 +137,36 @@ def test_an_inside_out_part_gets_its_outside_from_the_empty_side(mgr):
     # a border's outside is the side where the surface ends, where one side is empty (on
     # the rim seen edge-on both are near and the side stays a guess)
     assert far[True]["border"] >= far[False]["border"] + 0.3, far
+
+
+def _plate(half: float, y: float) -> trimesh.Trimesh:
+    """A square of side 2 ``half`` in the plane at ``y``, facing -y (the camera)."""
+    v = [[-half, y, -half], [half, y, -half], [half, y, half], [-half, y, half]]
+    return trimesh.Trimesh(v, [[0, 2, 1], [0, 3, 2]], process=False)
+
+
+@pytest.mark.parametrize("farther", [True, False])
+def test_a_plate_over_a_backdrop_has_its_outside_on_the_backdrop(mgr, monkeypatch, farther):
+    # a small plate 0.06 in front of a large one (within the samples' reach, so no side
+    # of its border is empty): the plate's own normals, turned to the camera, say
+    # nothing about the side, so only the backdrop being farther puts the outside on it
+    if not farther:  # without the depth rule the sides are a guess: the test can fail
+        monkeypatch.setattr(MRF_MODULE + ".FARTHER", np.inf)
+    mesh = trimesh.util.concatenate([_plate(0.5, 0.0), _plate(1.5, 0.06)])
+    cam = Camera((0.0, -4.0, 0.0), (0, 0, 0), (0, 0, 1), 40.0, 512, 512)
+    scene = build_scene(mesh, camera=cam)[0]
+    c = _oriented(stylekit.render(mesh, _style(mgr, voting=True), camera=cam,
+                                  plugins=_plugins(mgr)))
+    # the small plate's border: the curves within its square on screen (the backdrop's
+    # border lies far outside it)
+    small = np.abs(cam.project(np.array([[0.5, 0.0, 0.5]]))[0][0] - 256.0)
+    inside = np.all(np.abs(c.attrs["screen"] - 256.0) <= small + 2.0, axis=1)
+    keep = np.zeros(c.n_curves, bool)
+    np.logical_or.at(keep, c.curve_of_point(), inside)
+    plate = c.select_curves(keep)
+    assert of_kinds(plate, ("border",)).sum() > 200
+    far = far_side_fraction(scene, plate, kinds=("border",))
+    assert (far >= 0.99) if farther else (far < 0.9), far
 
 
 @pytest.mark.parametrize("model", ["elephant.off", "cow.obj", "fandisk.off"])

@@ -27,7 +27,9 @@ The ribbons paper's section 3.2 (parameters from its Table 1):
    within ``reach`` (at most 10 %) and those on the other do (at least 90 %), the empty
    side is the outside, with probability 1.  Where both sides are near (a contour over
    another part of the model, a thin or overlapping part), single rays 0.5, 1, 2 and 4 px
-   out on both sides look for the nearest empty side; that evidence scores 1, not
+   out on both sides look for the nearest empty side, and where none is, for the side
+   whose surface lies farther behind the point (by more than ``FARTHER``, 0.5 % of the
+   scene's radius: the body behind a leg pressed on it); that evidence scores 1, not
    ``silhouette_weight``, so the previous frame outvotes it.  Normals lie on inside-out
    and open parts (a game model's hair: on the shared faerie run the normals' side put
    11 % of the silhouette points' outside on the model, occupancy 1 % of the decidable
@@ -111,6 +113,10 @@ OCCUPANCY_KINDS = ("silhouette", "border")
 #: Distances, px, at which a silhouette point with surfaces near on both sides looks for
 #: the nearest empty side.
 EMPTY_STEPS = (0.5, 1.0, 2.0, 4.0)
+#: Where no step finds an empty side, the side whose surface lies farther behind the
+#: point by more than this fraction of the scene's bounding radius is the outside (the
+#: near side is the silhouette's own surface, at about its depth).
+FARTHER = 0.005
 
 
 def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, normals: str,
@@ -359,13 +365,17 @@ def _empty_side_farther(ctx, screen, depth, base, reach) -> np.ndarray:
     """(K,) for silhouette points whose near samples find surfaces on both sides (a
     contour over another part of the model, a thin or overlapping part): the side, +-1
     relative to ``base``, that is empty at the smallest of :data:`EMPTY_STEPS` px where
-    exactly one side is; 0 where none is."""
+    exactly one side is; else the side whose surface is farther behind the point, by
+    more than :data:`FARTHER` of the scene's radius, at the smallest step where one is (a
+    leg pressed on the body: the body behind); 0 where neither is."""
     out = np.zeros(len(screen))
     if len(screen) == 0:
         return out
     scene, cam = ctx.scene, ctx.scene.camera
-    limit = reach * scene.bounding_sphere()[1]
+    radius = scene.bounding_sphere()[1]
+    limit = reach * radius
     undecided = np.ones(len(screen), bool)
+    farther = np.zeros(len(screen))  # the farther side at the smallest step with one
     for step in EMPTY_STEPS:
         k = np.flatnonzero(undecided)
         if len(k) == 0:
@@ -373,11 +383,19 @@ def _empty_side_farther(ctx, screen, depth, base, reach) -> np.ndarray:
         probes = np.concatenate([screen[k] + step * base[k], screen[k] - step * base[k]])
         z = np.concatenate([depth[k], depth[k]])
         face, t = caster(scene).first_hit(cam.eye, pixel_targets(cam, probes, z), tmax=np.inf)
-        near = (face >= 0) & (np.abs(t * z - z) <= limit if limit > 0 else True)
+        behind = np.where(face >= 0, t * z - z, np.inf)
+        near = (face >= 0) & (np.abs(behind) <= limit if limit > 0 else True)
         plus, minus = near[:len(k)], near[len(k):]
         one = plus != minus
         out[k[one]] = np.where(minus[one], 1.0, -1.0)
         undecided[k[one]] = False
+        dp, dm = behind[:len(k)], behind[len(k):]
+        with np.errstate(invalid="ignore"):  # inf - inf: both sides empty, no side
+            gap = np.nan_to_num(dp - dm, nan=0.0)
+        new = (farther[k] == 0) & (np.abs(gap) > FARTHER * radius)
+        farther[k[new]] = np.sign(gap[new])
+    last = undecided & (farther != 0)
+    out[last] = farther[last]
     return out
 
 
