@@ -65,6 +65,9 @@ class ModelResult:
     :param hashes: sha256 hex digests: ``model``, ``style``, ``params``, ``version`` (of
         the inputs; ``params`` covers camera, lights, overrides, plugins, format and
         scale) and ``output`` (of the file written).
+    :param warnings: the render's one-line warnings (loading, plugins, stages), as
+        :attr:`stylekit.api.RenderResult.warnings`; a skipped model keeps those of the
+        render that made its output.
     """
 
     model: str
@@ -74,6 +77,7 @@ class ModelResult:
     faces: int | None = None
     output: str | None = None
     hashes: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
 
 
 @dataclass
@@ -240,15 +244,15 @@ def _sidecar_of(path: Path) -> Path | None:
 # -- rendering (in a worker, or here) --------------------------------------------------------
 
 def _render(task: _Task) -> tuple:
-    """Render one task: ``(output, face count, seconds)``, the output the SVG text (str)
-    or the PNG/PDF bytes of ``task.format``.  Raises what the render raised (every
-    StylekitError pickles back to the caller)."""
+    """Render one task: ``(output, face count, seconds, warnings)``, the output the SVG
+    text (str) or the PNG/PDF bytes of ``task.format``.  Raises what the render raised
+    (every StylekitError pickles back to the caller)."""
     from .formats import convert
     t0 = time.perf_counter()
     result = render_job(task.job)
     svg = result.plotter()[0] if task.plotter else result.svg
     data = convert(svg, task.format, task.scale)  # here: workers share the work
-    return data, result.faces, time.perf_counter() - t0
+    return data, result.faces, time.perf_counter() - t0, list(result.warnings)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -368,7 +372,8 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
                 and old.get("output") == output and _same_inputs(old, hashes) \
                 and _file_sha(out_root / output) == old["hashes"].get("output"):
             results[rel] = ModelResult(rel, "skipped", None, old.get("seconds", 0.0),
-                                       old.get("faces"), output, dict(old["hashes"]))
+                                       old.get("faces"), output, dict(old["hashes"]),
+                                       list(old.get("warnings", [])))
             continue
         todo.append((task, output, hashes))
 
@@ -383,7 +388,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         if isinstance(outcome, BaseException):
             r = ModelResult(task.model, "failed", _one_line(outcome))
         else:
-            data, faces, seconds = outcome
+            data, faces, seconds, warnings = outcome
             try:
                 target = out_root / output
                 target.parent.mkdir(parents=True, exist_ok=True)
@@ -392,7 +397,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
                 write_output(target, data)
                 raw = data.encode("utf-8") if isinstance(data, str) else data
                 r = ModelResult(task.model, "ok", None, round(seconds, 3), faces, output,
-                                {**hashes, "output": _sha(raw)})
+                                {**hashes, "output": _sha(raw)}, warnings)
             except (StylekitError, OSError) as exc:
                 r = ModelResult(task.model, "failed", _one_line(exc))
         results[task.model] = r
@@ -476,10 +481,10 @@ class BatchProgress:
     """``progress`` callback of :func:`batch` for a terminal or a log.
 
     On a terminal (``stream.isatty()``) a tqdm bar redrawn in place: models done of all,
-    models per second and the ETA, with failures printed above it as they happen.
-    Elsewhere one plain line per model: ``[3/10] cow.obj ok 1.25 s (0.80 models/s, ETA
-    0:09)``.  The rate counts models rendered now (not skipped ones) over the wall time
-    since the first result.
+    models per second and the ETA, with failures and warnings printed above it as they
+    happen.  Elsewhere one plain line per model: ``[3/10] cow.obj ok 1.25 s (0.80 models/s,
+    ETA 0:09)``, its warnings indented below it.  The rate counts models rendered now (not
+    skipped ones) over the wall time since the first result.
     """
 
     def __init__(self, stream=None):
@@ -497,9 +502,12 @@ class BatchProgress:
         eta = (total - done) / rate if rate > 0 else 0.0
         what = f"failed: {r.error}" if r.status == "failed" else \
             f"{r.status} {r.seconds:.2f} s"
+        # a skipped model's warnings were shown when it was rendered
+        notes = [f"{r.model}: {w}" for w in r.warnings] if r.status == "ok" else []
         if not self.tty:
             self.stream.write(f"[{done}/{total}] {r.model} {what} ({rate:.2f} models/s, "
                               f"ETA {_clock(eta)})\n")
+            self.stream.writelines(f"  {n}\n" for n in notes)
             self.stream.flush()
             return
         if self.bar is None:
@@ -509,6 +517,8 @@ class BatchProgress:
                             initial=done - 1, smoothing=0.1)
         if r.status == "failed":
             self.bar.write(f"{r.model}: {what}", file=self.stream)
+        for n in notes:
+            self.bar.write(n, file=self.stream)
         self.bar.set_postfix_str(r.model, refresh=False)
         self.bar.update(done - self.bar.n)
         if done >= total:

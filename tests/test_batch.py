@@ -13,6 +13,7 @@ import time
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 import trimesh
 from conftest import DATA
@@ -125,6 +126,27 @@ def test_progress_bar_on_a_terminal_and_lines_in_a_log(library, tmp_path):
     assert re.fullmatch(r"\[4/4\] \S.* ok \d+\.\d\d s \(\d+\.\d\d models/s, ETA 0:00\)",
                         lines[-1])
     assert re.match(r"\[1/4\] ball\.stl ok .*ETA \d+:\d\d\)$", lines[0])
+
+
+def test_a_models_warnings_reach_the_manifest_and_the_log(library, tmp_path):
+    # a box with one face twice: the loader removes it and warns; the warning comes back
+    # from the worker process into the manifest and the log, and a skipped model keeps it
+    box = trimesh.creation.box()
+    trimesh.Trimesh(box.vertices, np.vstack([box.faces, box.faces[:1]]),
+                    process=False).export(library / "twice.off")
+    logs = []
+    for _ in range(2):
+        log = io.StringIO()
+        batch(library, "ink", tmp_path / "o", jobs=2, progress=BatchProgress(log))
+        logs.append(log.getvalue())
+    entry = manifest(tmp_path / "o")["twice.off"]
+    assert entry["status"] == "skipped"
+    assert len(entry["warnings"]) == 1 and "removed 1 duplicate faces" in entry["warnings"][0]
+    assert manifest(tmp_path / "o")["cow.obj"]["warnings"] == []
+    first = logs[0].splitlines()
+    at = next(k for k, line in enumerate(first) if "] twice.off ok" in line)
+    assert first[at + 1].startswith("  twice.off: ") and "duplicate faces" in first[at + 1]
+    assert "duplicate faces" not in logs[1]  # shown once, when it was rendered
 
 
 def test_quiet_prints_the_summary_only(library, tmp_path, capsys):
