@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import difflib
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
+
+import numpy as np
 
 from .curves import BUILTIN_TABLE
 from .errors import StyleError
@@ -122,6 +124,29 @@ class Style:
 
     def choices(self, stage: str) -> tuple:
         return tuple(self.pipeline.get(stage, ()))
+
+    def __eq__(self, other) -> bool:
+        # resolved params hold numpy arrays (colours), which the generated __eq__ cannot
+        # compare: compare every field by value instead
+        if not isinstance(other, Style):
+            return NotImplemented
+        return all(_by_value(getattr(self, f.name)) == _by_value(getattr(other, f.name))
+                   for f in fields(self))
+
+    __hash__ = None  # mutable dicts inside: not hashable
+
+
+def _by_value(v):
+    """``v`` with arrays as (dtype, shape, bytes) and containers as tuples, for ==."""
+    if isinstance(v, np.ndarray):
+        return ("ndarray", v.dtype.str, v.shape, v.tobytes())
+    if isinstance(v, dict):
+        return ("dict", tuple(sorted(((repr(k), _by_value(x)) for k, x in v.items()))))
+    if isinstance(v, (list, tuple)):
+        return (type(v).__name__, tuple(_by_value(x) for x in v))
+    if is_dataclass(v) and not isinstance(v, type):
+        return (type(v).__name__, tuple(_by_value(getattr(v, f.name)) for f in fields(v)))
+    return v
 
 
 #: camera-relative light words -> (right, up, forward) components of the direction

@@ -114,3 +114,16 @@ def test_unknown_style_name_suggests_builtin(manager):
     with pytest.raises(StyleError, match="no such style file or built-in style; did you mean "
                                          "'ink'"):
         load_style("inkk", manager.registry)
+
+
+def test_styles_compare_by_value(manager):
+    # a style's resolved colour params are arrays; == compares them by value, not by
+    # raising numpy's "truth value of an array is ambiguous"
+    from stylekit.dsl.load import builtin_styles, load_style
+    for spec in builtin_styles():
+        name = getattr(spec, "name", spec)
+        assert load_style(name, manager.registry) == load_style(name, manager.registry), name
+    red = load_style("ink", manager.registry, overrides={"ink": "#ff0000"})
+    assert red != load_style("ink", manager.registry)
+    assert red == load_style("ink", manager.registry, overrides={"ink": "#f00"})
+    assert load_style("ink", manager.registry) != load_style("brush", manager.registry)
