@@ -233,6 +233,14 @@ def test_a_plugin_kind_needs_its_plugin(ridged, manager):
                         "t.style")
     assert [(x.message, x.loc.line) for x in (e.value, *e.value.also)] == [
         ("unknown kind 'ridge'", 9), ("unknown kind 'valley'", 13)]
+    # and in the same report as the other layers' errors, in source order
+    broken = STYLE.replace("ridges(angle = 120deg)", "crease") + \
+        "layer late {\n  stroke width 2deg\n}\n"
+    with pytest.raises(StyleError) as e:
+        load_style_text(broken, manager.registry, "t.style")
+    assert [x.message for x in (e.value, *e.value.also)] == [
+        "unknown kind 'ridge'", "unknown kind 'valley'",
+        "width takes a number in px, got a number in deg"]
     with pytest.raises(StyleError, match="unknown kind 'ridge'"):
         check_style(Style("py", "", default_style().pipeline, (Layer("r", ("ridge",)),)),
                     manager.registry)

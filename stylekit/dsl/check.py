@@ -5,9 +5,10 @@ algorithm and parameter names against the registry and their values against each
 :class:`~stylekit.registry.Param`, types and units of every expression, attribute and
 function names, and applies ``--set`` overrides.
 
-Kind names in ``kind in {...}`` are checked last, against the registry's kinds
-(:func:`check_kinds`, called by :func:`stylekit.style.check_style`): a plugin's kind is a
-valid name exactly while that plugin is loaded.
+Kind names in ``kind in {...}`` are checked against the registry's kinds once each
+layer is built (:func:`check_kinds`, by the loader, so they are reported with the other
+layers' errors, and by :func:`stylekit.style.check_style`): a plugin's kind is a valid
+name exactly while that plugin is loaded.
 """
 from __future__ import annotations
 

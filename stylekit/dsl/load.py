@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..curves import BUILTIN_TABLE
 from ..errors import StyleError
 from ..patterns import PATTERNS
 from ..registry import MULTI_STAGES, STAGES
@@ -12,7 +13,7 @@ from ..style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke, chec
                      default_style, light_words)
 from . import ast as A
 from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
-                    LayerProgram, _hint, merge, resolve_include)
+                    LayerProgram, _hint, check_kinds, merge, resolve_include)
 from .evaluate import Env, evaluate
 from .names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
 from .parser import MAX_FILE_BYTES, gc_paused, parse
@@ -179,9 +180,14 @@ def _load(path, registry, overrides, sources) -> Style:
                              f"{'parameter' if name in params else 'curve attribute'}",
                              r.loc, "rename the rule")
         checker.type_of(A.expand_rules(r.expr, rules))  # its own errors, at the rule
+    kinds = getattr(registry, "kinds", BUILTIN_TABLE)
     for lay in m["layers"].values():
         try:
-            layers.append(_layer(_expand_layer(lay, rules), checker))
+            layer = _layer(_expand_layer(lay, rules), checker)
+            # kinds too, here: an unknown kind and another layer's error in one report
+            if layer.program is not None:
+                check_kinds(layer.program, kinds, tuple(getattr(registry, "broken", ())))
+            layers.append(layer)
         except StyleError as e:
             errors.append(e)
     regions = None
