@@ -5,6 +5,7 @@ import numpy as np
 import trimesh
 from conftest import make_scene
 
+from stylekit.geometry.topology import face_normals
 from stylekit.pipeline import FrameContext
 from stylekit.style import default_style
 
@@ -72,3 +73,25 @@ def test_the_rim_of_an_open_bowl_casts_its_shadow_inside(manager):
     assert q[:, 0].min() > -0.01
     ang = np.degrees(np.arctan2(q[:, 1], q[:, 0]))
     assert ang.min() < -80 and ang.max() > 80
+
+
+def test_a_shadow_inside_an_open_tube_is_not_drawn_on_its_outside(manager):
+    # lit from behind and above, the rim throws its shadow onto the inside of the front
+    # wall; the eye sees that wall's outside, which the light does not reach (in shade
+    # anyway): no cast-shadow contour there, only where the eye sees the lit side
+    cyl = trimesh.creation.cylinder(radius=0.5, height=2.0, sections=64)
+    walls = np.abs(cyl.face_normals[:, 2]) < 0.5
+    tube = trimesh.Trimesh(cyl.vertices, cyl.faces[walls])
+    tube.apply_translation((0, 0, 1))
+    light = np.array([-0.4, 1.0, 1.2])
+    scene = make_scene([("tube", tube)], (1.5, -5, 4), (0, 0, 1), lights=[tuple(light)])
+    ctx = FrameContext(scene, default_style(), manager.registry)
+    algo = manager.registry.get("contours", "cast_shadow")
+    c = algo.fn(ctx, None, **algo.resolve({}, "t"))
+    n = face_normals(scene)[c.attrs["face"]]
+    lit_side = n @ (light / np.linalg.norm(light)) > 0
+    seen_side = scene.camera.facing(c.points, n) > 0
+    assert c.n_curves > 10
+    assert np.all(lit_side == seen_side)
+    # the shadow is there, on the inside of the back wall seen through the opening
+    assert np.any(~seen_side)

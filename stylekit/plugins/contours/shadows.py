@@ -9,7 +9,8 @@ a grazing light stretches the shadow, the samples are refined until consecutive
 landings are at most ``spacing`` px apart (or six halvings).
 Consecutive samples of one edge that land close together (within ``join`` px on screen)
 are joined; a landing point knows the face it lies on.  Samples whose ray stays on the
-edge's own faces, or escapes, cast nothing.
+edge's own faces, or escapes, cast nothing; nor do landings on the side of a face the eye
+does not see (the inside of an open tube seen from outside).
 """
 from __future__ import annotations
 
@@ -79,6 +80,8 @@ def _cast(ctx, spacing: float, join: float, runs: bool) -> Curves:
         origin = pts - 1e-6 * radius * light  # just off the surface, on the shadow side
         return origin, origin - 4.0 * radius * light
 
+    fn = face_normals(scene)
+
     def land(seg, t):
         # the landing point from Embree's float32 hit distance decides the refinement
         # and the joins (it is ~1e-7 of the scene off); only the points kept are put
@@ -87,7 +90,13 @@ def _cast(ctx, spacing: float, join: float, runs: bool) -> Curves:
         hit, tt = rc.first_hit_local(origin, target, tmax=1.0)
         own = (hit == own_faces[0][seg]) | (hit == own_faces[1][seg])
         ql = origin + tt[:, None] * (target - origin)
-        return hit, (hit >= 0) & ~own, ql, cam.project(ql + rc.origin)[0]
+        q = ql + rc.origin
+        # the shadow darkens the side of the face the light reaches; on an open surface
+        # (a tube's wall) the eye may see the other side, which is in shade anyway, so
+        # the contour is not drawn there (on a closed mesh both sides agree where seen)
+        h = np.maximum(hit, 0)
+        seen = (nl[h] > 0) == (cam.facing(q, fn[h]) > 0)
+        return hit, (hit >= 0) & ~own & seen, ql, cam.project(q)[0]
 
     hit, ok, ql, sq = land(seg, t)
     # a grazing light stretches the shadow far beyond the caster's screen length: halve
