@@ -66,7 +66,7 @@ class ModelResult:
         the inputs; ``params`` covers camera, lights, overrides, plugins, format and
         scale) and ``output`` (of the file written).
     :param warnings: the render's one-line warnings (loading, plugins, stages), as
-        :attr:`stylekit.api.RenderResult.warnings`; a skipped model keeps those of the
+        :class:`~stylekit.api.RenderResult`'s ``warnings``; a skipped model keeps those of the
         render that made its output.
     """
 
