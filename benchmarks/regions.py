@@ -5,13 +5,15 @@ autocam framing, the light comes from the viewer's upper left (L = -right + up -
 of that camera, a world vector passed to both sides), and the bands are clipart-toon's
 (0.35, 0.75).  The oracle's reference uses ``--smooth-normals`` (stylekit's region
 boundaries are smooth isophotes; ``--normals flat`` compares the flat variant with the
-face-normal reference instead).  Scores: per-class IoU (``lit`` = all bands merged, and
-each band), pixel agreement outside a 1 px band around reference class boundaries, and
-coverage (reference object pixels the regions cover, outside the 1 px band) and overlap
-(sum of region areas over their union, minus one) of the regions.
+face-normal reference instead; ``--normals creased``, the regions' default, is compared
+with the smooth reference, which does not split normals at sharp edges: the difference
+is where the two shadings differ, near creases).  Scores: per-class IoU (``lit`` = all
+bands merged, and each band), pixel agreement outside a 1 px band around reference class
+boundaries, and coverage (reference object pixels the regions cover, outside the 1 px
+band) and overlap (sum of region areas over their union, minus one) of the regions.
 
 Usage: python benchmarks/regions.py [--models a.off,b.off] [--size 1024x1024]
-       [--normals smooth|flat] [--algorithm raycast|raster] [--out DIR]
+       [--normals smooth|flat|creased] [--algorithm raycast|raster] [--out DIR]
 """
 from __future__ import annotations
 
@@ -100,7 +102,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", default=DEFAULT_MODELS)
     ap.add_argument("--size", default="1024x1024")
-    ap.add_argument("--normals", default="smooth", choices=("smooth", "flat"))
+    ap.add_argument("--normals", default="smooth", choices=("smooth", "flat", "creased"))
     ap.add_argument("--algorithm", default="raycast", choices=("raycast", "raster"))
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out" / "regions"))
@@ -116,11 +118,12 @@ def main():
         cam = autocam(path, UP[model])
         light = light_of(cam)
         lv = ",".join(f"{x:.6f}" for x in light)
-        ref = out / f"ref_{path.stem}_{a.normals}"
+        smooth_ref = a.normals != "flat"
+        ref = out / f"ref_{path.stem}_{'smooth' if smooth_ref else 'flat'}"
         if not (ref / "meta.json").exists():
             run([sys.executable, str(ORACLE / "reference.py"), str(path), *cam, "--size",
                  a.size, f"--light={lv}", "--bands", ",".join(map(str, BANDS)), "--out",
-                 str(ref)] + (["--smooth-normals"] if a.normals == "smooth" else []))
+                 str(ref)] + (["--smooth-normals"] if smooth_ref else []))
         svg = out / f"{path.stem}_{a.normals}_{a.algorithm}.svg"
         run([sys.executable, "-m", "stylekit", "render", str(path), *cam, "--size", a.size,
              f"--light={lv}", "--style", str(style), "-o", str(svg), "-q"], env=env)

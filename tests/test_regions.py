@@ -288,6 +288,41 @@ def test_box_casts_its_shadow_on_the_slab(registry, gap):
     assert iou >= 0.95, f"the shadow is not where the box throws it (IoU {iou:.3f})"
 
 
+def test_creased_normals_keep_a_box_flat_and_a_sphere_smooth(registry):
+    from stylekit.geometry.topology import corner_normals, face_normals, vertex_normals
+    mesh, _ = box_scene(0.3)
+    scene = build_scene(mesh, camera=BOX_CAM)[0]
+    # at 134 degrees (dihedral) a box's 90-degree edges split its normals: every corner
+    # takes its face's normal
+    assert np.abs(corner_normals(scene, 134.0) - face_normals(scene)[:, None]).max() < 1e-12
+    # so its regions are the flat ones: one class per face, the band edges on its edges
+    got = {}
+    for normals in ("creased", "flat", "smooth"):
+        style = load_style_text(HALF.format(normals=normals), registry)
+        got[normals] = stylekit.render(mesh, style=style, camera=BOX_CAM,
+                                       lights=[tuple(BOX_LIGHT)]).frame.regions
+    classes = set(got["flat"].classes()) | set(got["creased"].classes())
+    for c in classes:
+        a, b = union_of(got["creased"], c), union_of(got["flat"], c)
+        assert a.symmetric_difference(b).area <= 0.002 * max(a.union(b).area, 1.0), c
+    # (smooth normals blend across the edges: their bands run diagonally over the faces)
+    smooth_vs_flat = sum(union_of(got["smooth"], c).symmetric_difference(
+        union_of(got["flat"], c)).area for c in classes)
+    assert smooth_vs_flat > 0.05 * sum(union_of(got["flat"], c).area for c in classes)
+    # a finely tessellated sphere has no sharp edge: creased is smooth
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    sc = build_scene(sphere, camera=SPHERE_CAM)[0]
+    assert np.abs(corner_normals(sc, 134.0) - vertex_normals(sc)[sc.faces]).max() < 1e-12
+    areas = []
+    for normals in ("creased", "smooth"):
+        R = stylekit.render(sphere, style=load_style_text(HALF.format(normals=normals),
+                                                          registry),
+                            camera=SPHERE_CAM, lights=[(1, 1, 1)]).frame.regions
+        areas.append({c: area_by_class(R, c) for c in R.classes()})
+    assert areas[0].keys() == areas[1].keys()
+    assert all(areas[0][c] == pytest.approx(areas[1][c], rel=1e-6) for c in areas[0])
+
+
 def grid_plane(half: float, n: int) -> trimesh.Trimesh:
     """An open n x n vertex grid on z = 0, +-half world units, normals +z."""
     xs = np.linspace(-half, half, n)

@@ -113,21 +113,81 @@ def vertex_normals(scene) -> np.ndarray:
         V, F = scene.vertices, scene.faces
         fn = face_normals_raw(V, F)
         fn = fn / np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
-        tri = V[F]
+        angles = _corner_angles(V, F)
         nv = len(V)
         vn = np.zeros((nv, 3))
         for k in range(3):
-            a = tri[:, (k + 1) % 3] - tri[:, k]
-            b = tri[:, (k + 2) % 3] - tri[:, k]
-            cos = np.einsum("ij,ij->i", a, b) / np.maximum(
-                np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
-            w = np.arccos(np.clip(cos, -1.0, 1.0))
             # bincount, not np.add.at: ~10x faster, and the same sums in the same order
-            vn += np.stack([np.bincount(F[:, k], weights=fn[:, c] * w, minlength=nv)
-                            for c in range(3)], axis=1)
+            vn += np.stack([np.bincount(F[:, k], weights=fn[:, c] * angles[:, k],
+                                        minlength=nv) for c in range(3)], axis=1)
         length = np.linalg.norm(vn, axis=1, keepdims=True)
         return np.where(length > 0, vn / np.maximum(length, 1e-300), 0.0)
     return scene.cached("vertex_normals", build)
+
+
+def sharp_edges(scene, angle: float) -> np.ndarray:
+    """Indices into :func:`edges` of the sharp edges: two faces whose dihedral angle is
+    below ``angle`` degrees (180 = flat; the ``crease`` contour's rule), or an edge of
+    more than two faces."""
+    et = edges(scene)
+    fn = face_normals(scene)
+    man = np.flatnonzero(et.face_count == 2)
+    cos = np.einsum("ij,ij->i", fn[et.face0[man]], fn[et.face1[man]])
+    # the normals are 180 - dihedral apart
+    sharp = man[cos < np.cos(np.radians(180.0 - angle))]
+    return np.sort(np.r_[sharp, np.flatnonzero(et.face_count > 2)])
+
+
+def corner_normals(scene, angle: float) -> np.ndarray:
+    """(F, 3 corners, 3) unit normals split at sharp edges (:func:`sharp_edges` with
+    ``angle`` degrees): the faces round a vertex fall into fans separated by sharp
+    edges, and each fan's corners share the angle-weighted normal of its faces (as
+    :func:`vertex_normals`, per fan: a cube's faces stay flat, a sphere stays smooth)."""
+    def build():
+        import scipy.sparse as sp
+        from scipy.sparse.csgraph import connected_components
+        V, F = scene.vertices, scene.faces
+        et = edges(scene)
+        sharp = sharp_edges(scene, angle)
+        if len(sharp) == 0 and np.all(et.face_count == 2):
+            return vertex_normals(scene)[F]  # one fan per vertex: the vertex normals
+        smooth = np.ones(len(et.face_count), bool)
+        smooth[sharp] = False
+        smooth &= et.face_count == 2
+        e = np.flatnonzero(smooth)
+        f0, f1 = et.face0[e], et.face1[e]
+        links = []
+        for v in (et.vertices[e, 0], et.vertices[e, 1]):  # the corners at each end
+            c0 = f0 * 3 + np.argmax(F[f0] == v[:, None], axis=1)
+            c1 = f1 * 3 + np.argmax(F[f1] == v[:, None], axis=1)
+            links.append(np.stack([c0, c1], axis=1))
+        links = np.concatenate(links) if links else np.zeros((0, 2), np.int64)
+        n = 3 * len(F)
+        graph = sp.coo_matrix((np.ones(len(links), bool), (links[:, 0], links[:, 1])),
+                              shape=(n, n))
+        _, fan = connected_components(graph, directed=False)
+        fn = face_normals(scene)
+        w = _corner_angles(V, F).ravel()
+        face_of = np.repeat(np.arange(len(F)), 3)
+        sums = np.stack([np.bincount(fan, weights=fn[face_of, c] * w, minlength=fan.max() + 1)
+                         for c in range(3)], axis=1)
+        length = np.linalg.norm(sums, axis=1, keepdims=True)
+        unit = np.where(length > 0, sums / np.maximum(length, 1e-300), 0.0)
+        return unit[fan].reshape(len(F), 3, 3)
+    return scene.cached(f"corner_normals_{float(angle)!r}", build)
+
+
+def _corner_angles(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(F, 3) interior angle of each face at each corner, radians."""
+    tri = V[F]
+    out = np.zeros(F.shape)
+    for k in range(3):
+        a = tri[:, (k + 1) % 3] - tri[:, k]
+        b = tri[:, (k + 2) % 3] - tri[:, k]
+        cos = np.einsum("ij,ij->i", a, b) / np.maximum(
+            np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+        out[:, k] = np.arccos(np.clip(cos, -1.0, 1.0))
+    return out
 
 
 def point_barycentric(vertices: np.ndarray, faces: np.ndarray, face: np.ndarray,

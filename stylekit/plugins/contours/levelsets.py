@@ -28,10 +28,19 @@ from stylekit.geometry.topology import edges, face_edges, face_normals, vertex_n
 
 def level_set(scene, f: np.ndarray, kind: str) -> Curves:
     """Two-point curves along the zero set of the vertex field ``f`` (V,)."""
+    if len(scene.faces) == 0:
+        return Curves.empty()
+    return corner_level_set(scene, f[scene.faces], kind)
+
+
+def corner_level_set(scene, fc: np.ndarray, kind: str) -> Curves:
+    """Two-point curves along the zero set of the per-corner field ``fc`` (F, 3): a
+    vertex's value may differ between faces (normals split at sharp edges); across an
+    edge whose two faces agree at both its vertices the crossing is the same point."""
     F, V = scene.faces, scene.vertices
     if len(F) == 0:
         return Curves.empty()
-    pos = f[F] > 0  # a zero counts as positive, so a crossing is never degenerate
+    pos = fc > 0  # a zero counts as positive, so a crossing is never degenerate
     fe = face_edges(scene)
     et = edges(scene)
     cross = np.stack([pos[:, 0] != pos[:, 1], pos[:, 1] != pos[:, 2],
@@ -44,14 +53,15 @@ def level_set(scene, f: np.ndarray, kind: str) -> Curves:
     first = np.argmax(c, axis=1)
     second = 2 - np.argmax(c[:, ::-1], axis=1)
     ends = []
+    corners = F[faces]
     for local in (first, second):
         e = fe[faces, local]
         a, b = et.vertices[e, 0], et.vertices[e, 1]  # a < b: canonical
-        fa, fb = f[a], f[b]
+        fa = fc[faces, np.argmax(corners == a[:, None], axis=1)]
+        fb = fc[faces, np.argmax(corners == b[:, None], axis=1)]
         t = fa / (fa - fb)
         p = V[a] + t[:, None] * (V[b] - V[a])
         other = np.where(et.face0[e] == faces, et.face1[e], et.face0[e])
-        corners = F[faces]
         bary = (corners == a[:, None]) * (1 - t)[:, None] + (corners == b[:, None]) * t[:, None]
         ends.append((p, {"face": faces, "face2": other, "edge": e, "t": t,
                          "vertex": np.full(len(faces), -1), "bary": bary}))
@@ -62,25 +72,32 @@ def level_set(scene, f: np.ndarray, kind: str) -> Curves:
 
 
 def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
-                      inner: int = 2) -> Curves:
+                      inner: int = 2, normals: np.ndarray | None = None) -> Curves:
     """The curve where Phong shading equals ``value``: n(p) . l = value with n(p) the
     *normalised* barycentric blend of the vertex normals (what a renderer shades with).
 
     The vertex signs are those of the linear field (unit vertex normals), so the same
     faces are crossed; each edge crossing solves the quadratic (n(s).l)^2 = value^2
-    |n(s)|^2 on that edge (computed per edge, so both faces get the same bits), and
-    ``inner`` points per face are Newton-projected onto the conic between them.
+    |n(s)|^2 on that edge (from the edge's canonical end, so both faces get the same
+    bits), and ``inner`` points per face are Newton-projected onto the conic between them.
+
+    :param normals: (F, 3, 3) unit normals per face corner (e.g.
+        :func:`~stylekit.geometry.topology.corner_normals`, split at sharp edges: the
+        curve then stops at them); None: the vertex normals.
     """
-    N = vertex_normals(scene)
-    base = level_set(scene, N @ direction - value, kind)
+    F = scene.faces
+    N = vertex_normals(scene)[F] if normals is None else normals  # (F, 3 corners, 3)
+    base = corner_level_set(scene, N @ direction - value, kind)
     if base.n_curves == 0 or value == 0.0:
         return base  # n.l = 0 is linear: the blend's length does not change its sign
     et = edges(scene)
-    V, F = scene.vertices, scene.faces
+    V = scene.vertices
     P, at = base.points.copy(), {k: v.copy() for k, v in base.attrs.items()}
     e = at["edge"]
     a, b = et.vertices[e, 0], et.vertices[e, 1]
-    na, nb = N[a], N[b]
+    own = F[at["face"]]
+    na = N[at["face"], np.argmax(own == a[:, None], axis=1)]
+    nb = N[at["face"], np.argmax(own == b[:, None], axis=1)]
     dn = nb - na
     al0, al1 = na @ direction, dn @ direction
     beta = np.einsum("ij,ij->i", na, dn)
@@ -116,35 +133,37 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
     on the same side (the normalised blend of two differing normals can exceed both: a
     highlight island straddling the edge), a curve in each face of the edge from one
     crossing to the other, its ``inner`` points found by bisection from the edge towards
-    the face's third corner (which is on the vertices' side)."""
+    the face's third corner (which is on the vertices' side).  ``N``: (F, 3, 3) corner
+    normals; each face of the edge solves with its own (the same where they agree)."""
     et = edges(scene)
     man = np.flatnonzero(et.face_count == 2)
-    a, b = et.vertices[man, 0], et.vertices[man, 1]
-    fa, fb = N[a] @ direction - value, N[b] @ direction - value
-    same = (fa > 0) == (fb > 0)
-    man, a, b = man[same], a[same], b[same]
-    na, dn = N[a], N[b] - N[a]
-    al0, al1 = na @ direction, dn @ direction
-    beta, gam = np.einsum("ij,ij->i", na, dn), np.einsum("ij,ij->i", dn, dn)
-    qa, qb, qc = al1 ** 2 - value ** 2 * gam, 2 * (al0 * al1 - value ** 2 * beta), \
-        al0 ** 2 - value ** 2
-    disc = qb * qb - 4 * qa * qc
-    with np.errstate(invalid="ignore", divide="ignore"):
-        r0 = (-qb - np.sqrt(disc)) / (2 * qa)
-        r1 = (-qb + np.sqrt(disc)) / (2 * qa)
-    lo, hi = np.minimum(r0, r1), np.maximum(r0, r1)
-    ok = (disc > 0) & (np.abs(qa) > 1e-14) & (lo > 0) & (hi < 1) & (hi - lo > 1e-9)
-    mid = (lo + hi) / 2
-    ok &= np.sign(al0 + al1 * mid) == np.sign(value)  # the right branch of the conic
-    if not ok.any():
-        return Curves.empty()
-    e, a, b, lo, hi = man[ok], a[ok], b[ok], lo[ok], hi[ok]
     V, F = scene.vertices, scene.faces
     parts = []
-    for own, other in ((et.face0[e], et.face1[e]), (et.face1[e], et.face0[e])):
-        corners = F[own]
+    for own_all, other_all in ((et.face0[man], et.face1[man]), (et.face1[man], et.face0[man])):
+        a, b = et.vertices[man, 0], et.vertices[man, 1]
+        corners = F[own_all]
         ia = np.argmax(corners == a[:, None], axis=1)
         ib = np.argmax(corners == b[:, None], axis=1)
+        na, nb = N[own_all, ia], N[own_all, ib]
+        fa, fb = na @ direction - value, nb @ direction - value
+        dn = nb - na
+        al0, al1 = na @ direction, dn @ direction
+        beta, gam = np.einsum("ij,ij->i", na, dn), np.einsum("ij,ij->i", dn, dn)
+        qa, qb, qc = al1 ** 2 - value ** 2 * gam, 2 * (al0 * al1 - value ** 2 * beta), \
+            al0 ** 2 - value ** 2
+        disc = qb * qb - 4 * qa * qc
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r0 = (-qb - np.sqrt(disc)) / (2 * qa)
+            r1 = (-qb + np.sqrt(disc)) / (2 * qa)
+        lo, hi = np.minimum(r0, r1), np.maximum(r0, r1)
+        ok = ((fa > 0) == (fb > 0)) & (disc > 0) & (np.abs(qa) > 1e-14) & (lo > 0) & \
+            (hi < 1) & (hi - lo > 1e-9)
+        mid = (lo + hi) / 2
+        ok &= np.sign(al0 + al1 * mid) == np.sign(value)  # the right branch of the conic
+        if not ok.any():
+            continue
+        e, a, b, lo, hi = man[ok], a[ok], b[ok], lo[ok], hi[ok]
+        own, other, corners, ia, ib = own_all[ok], other_all[ok], corners[ok], ia[ok], ib[ok]
         ic = 3 - ia - ib
         rows = np.arange(len(e))
         ts = np.concatenate([lo[:, None], lo[:, None] + (hi - lo)[:, None] *
@@ -155,7 +174,7 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
         B0[rows[:, None], np.arange(ts.shape[1])[None, :], ib[:, None]] = ts
         apex = np.zeros((len(e), 3))
         apex[rows, ic] = 1.0
-        fn = N[corners]
+        fn = N[own]
         A = fn @ direction
         G = np.einsum("cik,cjk->cij", fn, fn)
 
@@ -181,7 +200,7 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
               "bary": B.reshape(-1, 3)}
         parts.append(Curves(P.reshape(-1, 3), np.arange(len(e) + 1, dtype=np.int64) * n, at,
                             kind_curve_attrs(kind, scene.face_mesh[own])))
-    return Curves.concat(parts)
+    return Curves.concat(parts) if parts else Curves.empty()
 
 
 #: a level-set segment gets inner points where they leave its chord by more than this, px
@@ -195,7 +214,7 @@ def _inner_points(curves: Curves, N, direction, value, inner: int, scene) -> Cur
     s0, s1 = curves.offsets[:-1], curves.offsets[:-1] + 1
     face = curves.attrs["face"][s0]
     b0, b1 = curves.attrs["bary"][s0], curves.attrs["bary"][s1]
-    fn = N[F[face]]  # (C, 3 corners, 3)
+    fn = N[face]  # (C, 3 corners, 3)
     C = len(face)
     k = np.arange(1, inner + 1) / (inner + 1)
     B = b0[:, None, :] * (1 - k)[None, :, None] + b1[:, None, :] * k[None, :, None]

@@ -7,7 +7,9 @@ parts has one class per face:
   curves where surfaces cross (another surface shows on the other side) and the edges
   where the material changes;
 * with smooth normals, the isophotes n.l = t at every band threshold t and n.l = 0 (the
-  smooth terminator), n.h = k for a specular class; with flat normals, the mesh edges
+  smooth terminator), n.h = k for a specular class; with creased normals (split at sharp
+  edges) the same isophotes, stopping at the sharp edges, and the sharp edges where the
+  class differs on their two sides; with flat normals, the mesh edges
   between faces on different sides of each threshold; on an open mesh also the mirrored
   levels n.l = -t, n.h = -k on back faces (seen through a hole, a back face shades with
   its normal turned towards the eye, as in ``shading``);
@@ -26,7 +28,7 @@ import numpy as np
 
 from stylekit.curves import Curves
 from stylekit.dispatch import finish_contours
-from stylekit.geometry.topology import edges, face_normals
+from stylekit.geometry.topology import corner_normals, edges, face_normals, sharp_edges
 from stylekit.plugins.contours.edges import edge_curves
 from stylekit.plugins.contours.levelsets import shading_level_set
 from stylekit.plugins.contours.shadows import cast_shadow, shadow_runs
@@ -67,22 +69,29 @@ def _generator(ctx, name: str, **params) -> Curves:
 
 
 def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
-                    specular: float | None, intersections: bool) -> Curves:
+                    specular: float | None, intersections: bool,
+                    crease: float | None = None) -> Curves:
     """Every candidate boundary curve (world points, stage-1 attributes, ``screen`` px
-    and ``depth`` world units), before visibility."""
+    and ``depth`` world units), before visibility.  ``crease``: with smooth normals, split
+    them at edges whose dihedral angle is below this, degrees (None: never)."""
     scene = ctx.scene
     parts = [_generator(ctx, "silhouette"), _generator(ctx, "border"),
              _generator(ctx, "material")]
     if intersections:
         parts.append(_generator(ctx, "intersection"))
     levels = sorted({0.0, *[float(b) for b in bands]})
-    parts += _class_levels(scene, light, levels, specular, smooth)
+    normals = corner_normals(scene, crease) if smooth and crease is not None else None
+    parts += _class_levels(scene, light, levels, specular, smooth, normals)
+    mirrored_levels = [-t for t in levels if t != 0.0]
     if _is_open(scene):
         # seen through a hole, a back face shades with its normal turned towards the eye
         # (two-sided, as the oracle), so its band edges are where n . l = -t (n . h = -k)
-        mirrored = _class_levels(scene, light, [-t for t in levels if t != 0.0],
-                                 None if specular is None else -specular, smooth)
+        mirrored = _class_levels(scene, light, mirrored_levels,
+                                 None if specular is None else -specular, smooth, normals)
         parts += [_facing_part(scene, p, front=False) for p in mirrored if p.n_curves]
+    if normals is not None:
+        parts.append(_split_edges(scene, normals, light, levels + mirrored_levels, specular,
+                                  crease))
     if cast_shadows or not smooth:
         # the geometric terminator: where a shadow starts, and the flat n.l = 0 boundary
         parts.append(threshold_edges(scene, face_normals(scene) @ light, 0.0,
@@ -92,16 +101,18 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
     return finish_contours(ctx, [_front(scene, p) for p in parts if p.n_curves])
 
 
-def _class_levels(scene, light, levels, specular, smooth: bool) -> list:
+def _class_levels(scene, light, levels, specular, smooth: bool, normals=None) -> list:
     """The curves where the class changes with the normal as the mesh gives it: n . l = t
-    for each of ``levels`` and n . h = ``specular`` (isophotes, or with flat normals the
-    mesh edges between faces on either side; the flat n . l = 0 is the shadow boundary)."""
+    for each of ``levels`` and n . h = ``specular`` (isophotes of the vertex normals, or
+    of the (F, 3, 3) corner ``normals``; with flat normals the mesh edges between faces
+    on either side; the flat n . l = 0 is the shadow boundary)."""
     out = []
     if smooth:
-        out += [shading_level_set(scene, light, t, "isophote") for t in levels]
+        out += [shading_level_set(scene, light, t, "isophote", normals=normals)
+                for t in levels]
         if specular is not None:
             out.append(shading_level_set(scene, half_vector(scene, light), specular,
-                                         "isophote"))
+                                         "isophote", normals=normals))
     else:
         fl = face_normals(scene) @ light
         out += [threshold_edges(scene, fl, t, "isophote") for t in levels if t != 0.0]
@@ -109,6 +120,32 @@ def _class_levels(scene, light, levels, specular, smooth: bool) -> list:
             fh = face_normals(scene) @ half_vector(scene, light)
             out.append(threshold_edges(scene, fh, specular, "isophote"))
     return out
+
+
+def _split_edges(scene, normals, light, levels, specular, crease: float) -> Curves:
+    """The sharp edges (dihedral below ``crease`` degrees) where the corner ``normals``
+    put a different class on the two sides, or change it along the edge (the isophotes
+    of the two sides stop there, at different points): ``levels`` of n . l (both
+    orientations, for back faces seen through holes) and the specular n . h = +-k."""
+    et = edges(scene)
+    sharp = sharp_edges(scene, crease)
+    sharp = sharp[et.face_count[sharp] == 2]
+    if len(sharp) == 0:
+        return Curves.empty()
+    F = scene.faces
+    h = half_vector(scene, light)
+    keys = []
+    for f in (et.face0[sharp], et.face1[sharp]):
+        for v in (et.vertices[sharp, 0], et.vertices[sharp, 1]):
+            n = normals[f, np.argmax(F[f] == v[:, None], axis=1)]
+            key = np.searchsorted(np.asarray(sorted(levels), float), n @ light)
+            if specular is not None:
+                nh = n @ h
+                key = key * 3 + (nh >= specular) + 2 * (nh <= -specular)
+            keys.append(key)
+    keys = np.stack(keys, axis=1)
+    differ = np.any(keys != keys[:, :1], axis=1)
+    return edge_curves(scene, sharp[differ], "crease")
 
 
 def _is_open(scene) -> bool:

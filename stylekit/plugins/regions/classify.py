@@ -30,13 +30,16 @@ from stylekit.regions import Regions, absorb
 from stylekit.registry import Algorithm, Param
 
 
-def lighting_of(ctx, normals: str, cast_shadows: bool) -> Lighting:
-    """The style's bands and specular threshold with the scene's light."""
+def lighting_of(ctx, normals: str, cast_shadows: bool, crease_angle: float = 134.0) -> Lighting:
+    """The style's bands and specular threshold with the scene's light; ``normals``
+    smooth, flat or creased (smooth, split at edges sharper than ``crease_angle``
+    degrees, dihedral)."""
     spec = getattr(ctx.style, "regions", None)
     bands = tuple(sorted(float(b) for b in getattr(spec, "bands", ()) or ()))
     specular = getattr(spec, "specular", None)
-    return Lighting(scene_light(ctx.scene), bands, normals == "smooth", bool(cast_shadows),
-                    None if specular is None else float(specular))
+    return Lighting(scene_light(ctx.scene), bands, normals != "flat", bool(cast_shadows),
+                    None if specular is None else float(specular),
+                    float(crease_angle) if normals == "creased" else None)
 
 
 def visible_boundaries(ctx, lighting: Lighting, intersections: bool, stats=None):
@@ -44,7 +47,8 @@ def visible_boundaries(ctx, lighting: Lighting, intersections: bool, stats=None)
     gets the candidate segment count and the seconds of both steps."""
     t0 = time.perf_counter()
     cand = boundary_curves(ctx, lighting.bands, lighting.light, lighting.smooth,
-                           lighting.cast_shadows, lighting.specular, intersections)
+                           lighting.cast_shadows, lighting.specular, intersections,
+                           lighting.crease)
     t1 = time.perf_counter()
     algo = ctx.registry.get("visibility", "exact")
     # no depth-step test: a silhouette that is not a depth step for a line drawing (a box
@@ -212,10 +216,10 @@ def _thickest(member: np.ndarray, radius: np.ndarray, n: int) -> np.ndarray:
 
 
 def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shadows: bool,
-          intersections: bool, method: str) -> Regions:
+          intersections: bool, method: str, crease_angle: float = 134.0) -> Regions:
     """The classified planar map (see the module docstring); ``method`` is ``raycast``
     or ``raster``."""
-    lighting = lighting_of(ctx, normals, cast_shadows)
+    lighting = lighting_of(ctx, normals, cast_shadows, crease_angle)
     timing = {}
     vis = visible_boundaries(ctx, lighting, intersections, timing)
     t1 = time.perf_counter()
@@ -277,14 +281,18 @@ def build(ctx, snap: float, close: float, sliver: float, normals: str, cast_shad
                    boundaries=vis, bands=lighting.bands, stats=stats)
 
 
-def raycast(ctx, _curves, snap, close, sliver, normals, cast_shadows, intersections):
+def raycast(ctx, _curves, snap, close, sliver, normals, crease_angle, cast_shadows,
+            intersections):
     """Planar map, one ray per face at an interior point clear of its boundary."""
-    return build(ctx, snap, close, sliver, normals, cast_shadows, intersections, "raycast")
+    return build(ctx, snap, close, sliver, normals, cast_shadows, intersections, "raycast",
+                 crease_angle)
 
 
-def raster(ctx, _curves, snap, close, sliver, normals, cast_shadows, intersections):
+def raster(ctx, _curves, snap, close, sliver, normals, crease_angle, cast_shadows,
+           intersections):
     """Planar map, each face classified by the majority of its pixel centres."""
-    return build(ctx, snap, close, sliver, normals, cast_shadows, intersections, "raster")
+    return build(ctx, snap, close, sliver, normals, cast_shadows, intersections, "raster",
+                 crease_angle)
 
 
 _PARAMS = (
@@ -294,9 +302,13 @@ _PARAMS = (
           "a curve end is joined to the curve ahead of it within this distance"),
     Param("sliver", "float", 0.25, "px", 0.0, 10.0,
           "regions thinner than this (inscribed radius) join their main neighbour"),
-    Param("normals", "choice", "smooth", "", doc="smooth (interpolated vertex normals: "
-          "smooth isophotes) or flat (face normals: band edges on mesh edges)",
-          choices=("smooth", "flat")),
+    Param("normals", "choice", "creased", "", doc="smooth (interpolated vertex normals: "
+          "smooth isophotes), flat (face normals: band edges on mesh edges) or creased "
+          "(smooth, split at sharp edges: a box's faces stay flat, a sphere smooth)",
+          choices=("smooth", "flat", "creased")),
+    Param("crease_angle", "float", 134.0, "deg", 0.0, 180.0,
+          "with normals = creased, an edge splits the normals when its dihedral angle is "
+          "below this (180 = flat; the crease contour's rule)"),
     Param("cast_shadows", "bool", True, "", doc="classify cast shadows (shadow rays) and "
           "bound them by cast-shadow contours"),
     Param("intersections", "bool", True, "", doc="bound regions by the curves where "

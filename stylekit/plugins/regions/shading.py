@@ -1,8 +1,9 @@
 """Shading class of image points by ray casting (vector-art paper, 3.2).
 
 The class of a point seen at screen position (x, y) comes from the surface the primary
-ray hits there: its normal n (the barycentric blend of vertex normals, or the face
-normal with ``smooth`` off), turned towards the eye on back faces, against the light l:
+ray hits there: its normal n (the barycentric blend of vertex normals -- split at sharp
+edges with ``crease`` -- or the face normal with ``smooth`` off), turned towards the eye
+on back faces, against the light l:
 
 =========== ======================================================================
 shaded      n . l <= 0 (self-shaded)
@@ -24,21 +25,30 @@ from dataclasses import dataclass
 import numpy as np
 
 from stylekit.geometry.raycast import caster
-from stylekit.geometry.topology import face_normals, point_barycentric, vertex_normals
+from stylekit.geometry.topology import (corner_normals, face_normals, point_barycentric,
+                                        vertex_normals)
 from stylekit.plugins.regions.boundaries import half_vector
 
 
 @dataclass(frozen=True)
 class Lighting:
     """What the classes depend on: ``light`` (3,) unit towards the light, ``bands``
-    ascending n . l thresholds, ``smooth`` normals, ``cast_shadows``, and ``specular``
-    (the n . h threshold, or None)."""
+    ascending n . l thresholds, ``smooth`` normals, ``cast_shadows``, ``specular`` (the
+    n . h threshold, or None) and ``crease`` (with smooth normals: the dihedral angle,
+    degrees, below which an edge splits the normals; None: never split)."""
 
     light: np.ndarray
     bands: tuple
     smooth: bool = True
     cast_shadows: bool = True
     specular: float | None = None
+    crease: float | None = None
+
+    def corner_normals(self, scene) -> np.ndarray:
+        """(F, 3, 3) the normals at each face corner the classes use (smooth only)."""
+        if self.crease is None:
+            return vertex_normals(scene)[scene.faces]
+        return corner_normals(scene, self.crease)
 
 
 def primary_rays(camera, points: np.ndarray) -> np.ndarray:
@@ -81,7 +91,7 @@ def shade(ctx, points: np.ndarray, lighting: Lighting) -> dict:
     L = lighting.light
     if lighting.smooth:
         bary = point_barycentric(rc.local(scene.vertices), scene.faces, f, p_local)
-        ns = np.einsum("ij,ijk->ik", bary, vertex_normals(scene)[scene.faces[f]])
+        ns = np.einsum("ij,ijk->ik", bary, lighting.corner_normals(scene)[f])
         ns /= np.maximum(np.linalg.norm(ns, axis=1), 1e-300)[:, None]
         ns *= sgn[:, None]
     else:
