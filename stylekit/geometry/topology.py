@@ -125,6 +125,20 @@ def vertex_normals(scene) -> np.ndarray:
     return scene.cached("vertex_normals", build)
 
 
+def edge_corners(scene) -> tuple:
+    """``(edge, ia0, ib0, ia1, ib1)``, cached: the two-face edges (EdgeTable rows) and the
+    corner (0..2) of each end ``a < b`` in the edge's first and second face."""
+    def build():
+        et, F = edges(scene), scene.faces
+        man = np.flatnonzero(et.face_count == 2)
+        a, b = et.vertices[man, 0], et.vertices[man, 1]
+        out = [man]
+        for f in (et.face0[man], et.face1[man]):
+            out += [np.argmax(F[f] == a[:, None], axis=1), np.argmax(F[f] == b[:, None], axis=1)]
+        return tuple(out)
+    return scene.cached("edge_corners", build)
+
+
 def sharp_edges(scene, angle: float) -> np.ndarray:
     """Indices into :func:`edges` of the sharp edges: two faces whose dihedral angle is
     below ``angle`` degrees (180 = flat; the ``crease`` contour's rule), or an edge of

@@ -23,20 +23,22 @@ from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
 from stylekit.plugins.contours.edges import EDGE_ATTRS
 from stylekit.registry import Algorithm, Param
-from stylekit.geometry.topology import edges, face_edges, face_normals, vertex_normals
+from stylekit.geometry.topology import (edge_corners, edges, face_edges, face_normals,
+                                        vertex_normals)
 
 
 def level_set(scene, f: np.ndarray, kind: str) -> Curves:
     """Two-point curves along the zero set of the vertex field ``f`` (V,)."""
     if len(scene.faces) == 0:
         return Curves.empty()
-    return corner_level_set(scene, f[scene.faces], kind)
+    return corner_level_set(scene, f[scene.faces], kind, f)
 
 
-def corner_level_set(scene, fc: np.ndarray, kind: str) -> Curves:
+def corner_level_set(scene, fc: np.ndarray, kind: str, f: np.ndarray | None = None) -> Curves:
     """Two-point curves along the zero set of the per-corner field ``fc`` (F, 3): a
     vertex's value may differ between faces (normals split at sharp edges); across an
-    edge whose two faces agree at both its vertices the crossing is the same point."""
+    edge whose two faces agree at both its vertices the crossing is the same point.
+    ``f``: the (V,) field when ``fc`` is ``f[faces]`` (a faster lookup)."""
     F, V = scene.faces, scene.vertices
     if len(F) == 0:
         return Curves.empty()
@@ -57,8 +59,11 @@ def corner_level_set(scene, fc: np.ndarray, kind: str) -> Curves:
     for local in (first, second):
         e = fe[faces, local]
         a, b = et.vertices[e, 0], et.vertices[e, 1]  # a < b: canonical
-        fa = fc[faces, np.argmax(corners == a[:, None], axis=1)]
-        fb = fc[faces, np.argmax(corners == b[:, None], axis=1)]
+        if f is not None:
+            fa, fb = f[a], f[b]
+        else:
+            fa = fc[faces, np.argmax(corners == a[:, None], axis=1)]
+            fb = fc[faces, np.argmax(corners == b[:, None], axis=1)]
         t = fa / (fa - fb)
         p = V[a] + t[:, None] * (V[b] - V[a])
         other = np.where(et.face0[e] == faces, et.face1[e], et.face0[e])
@@ -86,8 +91,14 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
         curve then stops at them); None: the vertex normals.
     """
     F = scene.faces
-    N = vertex_normals(scene)[F] if normals is None else normals  # (F, 3 corners, 3)
-    base = corner_level_set(scene, N @ direction - value, kind)
+    # without split normals every lookup goes through the (V, 3) vertex normals: the
+    # (F, 3, 3) corner array costs a copy and slower gathers on large meshes
+    if normals is None:
+        vn = vertex_normals(scene)
+        base = level_set(scene, vn @ direction - value, kind)
+    else:
+        vn = None
+        base = corner_level_set(scene, normals @ direction - value, kind)
     if base.n_curves == 0 or value == 0.0:
         return base  # n.l = 0 is linear: the blend's length does not change its sign
     et = edges(scene)
@@ -95,9 +106,12 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
     P, at = base.points.copy(), {k: v.copy() for k, v in base.attrs.items()}
     e = at["edge"]
     a, b = et.vertices[e, 0], et.vertices[e, 1]
-    own = F[at["face"]]
-    na = N[at["face"], np.argmax(own == a[:, None], axis=1)]
-    nb = N[at["face"], np.argmax(own == b[:, None], axis=1)]
+    if normals is None:
+        na, nb = vn[a], vn[b]
+    else:
+        own = F[at["face"]]
+        na = normals[at["face"], np.argmax(own == a[:, None], axis=1)]
+        nb = normals[at["face"], np.argmax(own == b[:, None], axis=1)]
     dn = nb - na
     al0, al1 = na @ direction, dn @ direction
     beta = np.einsum("ij,ij->i", na, dn)
@@ -124,8 +138,32 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
     at["bary"] = (corners == a[:, None]) * (1 - t)[:, None] + (corners == b[:, None]) * t[:, None]
     ends = Curves(P, base.offsets.copy(), at, dict(base.curve_attrs))
     if inner > 0:
-        ends = _inner_points(ends, N, direction, value, inner, scene)
-    return Curves.concat([ends, _edge_islands(scene, N, direction, value, kind)])
+        ends = _inner_points(ends, vn if normals is None else normals, direction, value,
+                             inner, scene)
+    return Curves.concat([ends, _edge_islands(scene, vn if normals is None else normals,
+                                              direction, value, kind)])
+
+
+def _island_roots(na, nb, direction, value: float):
+    """``(ok, lo, hi)``: where the normalised blend of ``na`` -> ``nb`` (K, 3) crosses
+    ``value`` twice inside the edge while both ends are on one side, and the two edge
+    parameters."""
+    fa, fb = na @ direction - value, nb @ direction - value
+    dn = nb - na
+    al0, al1 = na @ direction, dn @ direction
+    beta, gam = np.einsum("ij,ij->i", na, dn), np.einsum("ij,ij->i", dn, dn)
+    qa, qb, qc = al1 ** 2 - value ** 2 * gam, 2 * (al0 * al1 - value ** 2 * beta), \
+        al0 ** 2 - value ** 2
+    disc = qb * qb - 4 * qa * qc
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r0 = (-qb - np.sqrt(disc)) / (2 * qa)
+        r1 = (-qb + np.sqrt(disc)) / (2 * qa)
+    lo, hi = np.minimum(r0, r1), np.maximum(r0, r1)
+    ok = ((fa > 0) == (fb > 0)) & (disc > 0) & (np.abs(qa) > 1e-14) & (lo > 0) & \
+        (hi < 1) & (hi - lo > 1e-9)
+    mid = (lo + hi) / 2
+    ok &= np.sign(al0 + al1 * mid) == np.sign(value)  # the right branch of the conic
+    return ok, lo, hi
 
 
 def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) -> Curves:
@@ -133,37 +171,38 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
     on the same side (the normalised blend of two differing normals can exceed both: a
     highlight island straddling the edge), a curve in each face of the edge from one
     crossing to the other, its ``inner`` points found by bisection from the edge towards
-    the face's third corner (which is on the vertices' side).  ``N``: (F, 3, 3) corner
-    normals; each face of the edge solves with its own (the same where they agree)."""
+    the face's third corner (which is on the vertices' side).  ``N``: (V, 3) vertex
+    normals, or (F, 3, 3) corner normals, which may differ between an edge's faces: each
+    face then solves with its own."""
     et = edges(scene)
-    man = np.flatnonzero(et.face_count == 2)
     V, F = scene.vertices, scene.faces
+    man, ia0, ib0, ia1, ib1 = edge_corners(scene)
+    f0, f1 = et.face0[man], et.face1[man]
+    sides = [(f0, ia0, ib0), (f1, ia1, ib1)]
+    split = N.ndim == 3
+    if split:
+        na, nb = N[f0, ia0], N[f0, ib0]
+    else:
+        na, nb = N[et.vertices[man, 0]], N[et.vertices[man, 1]]
+    roots0 = _island_roots(na, nb, direction, value)
+    roots1 = roots0
+    if split:  # the second face's corners differ only across sharp edges
+        differ = np.flatnonzero(np.any(N[f1, ia1] != na, axis=1) |
+                                np.any(N[f1, ib1] != nb, axis=1))
+        if len(differ):
+            roots1 = tuple(x.copy() for x in roots0)
+            sub = _island_roots(N[f1[differ], ia1[differ]], N[f1[differ], ib1[differ]],
+                                direction, value)
+            for whole, part in zip(roots1, sub):
+                whole[differ] = part
     parts = []
-    for own_all, other_all in ((et.face0[man], et.face1[man]), (et.face1[man], et.face0[man])):
-        a, b = et.vertices[man, 0], et.vertices[man, 1]
-        corners = F[own_all]
-        ia = np.argmax(corners == a[:, None], axis=1)
-        ib = np.argmax(corners == b[:, None], axis=1)
-        na, nb = N[own_all, ia], N[own_all, ib]
-        fa, fb = na @ direction - value, nb @ direction - value
-        dn = nb - na
-        al0, al1 = na @ direction, dn @ direction
-        beta, gam = np.einsum("ij,ij->i", na, dn), np.einsum("ij,ij->i", dn, dn)
-        qa, qb, qc = al1 ** 2 - value ** 2 * gam, 2 * (al0 * al1 - value ** 2 * beta), \
-            al0 ** 2 - value ** 2
-        disc = qb * qb - 4 * qa * qc
-        with np.errstate(invalid="ignore", divide="ignore"):
-            r0 = (-qb - np.sqrt(disc)) / (2 * qa)
-            r1 = (-qb + np.sqrt(disc)) / (2 * qa)
-        lo, hi = np.minimum(r0, r1), np.maximum(r0, r1)
-        ok = ((fa > 0) == (fb > 0)) & (disc > 0) & (np.abs(qa) > 1e-14) & (lo > 0) & \
-            (hi < 1) & (hi - lo > 1e-9)
-        mid = (lo + hi) / 2
-        ok &= np.sign(al0 + al1 * mid) == np.sign(value)  # the right branch of the conic
+    for (own_all, ia_all, ib_all), other_all, (ok, lo, hi) in (
+            (sides[0], f1, roots0), (sides[1], f0, roots1)):
         if not ok.any():
             continue
-        e, a, b, lo, hi = man[ok], a[ok], b[ok], lo[ok], hi[ok]
-        own, other, corners, ia, ib = own_all[ok], other_all[ok], corners[ok], ia[ok], ib[ok]
+        e, lo, hi = man[ok], lo[ok], hi[ok]
+        own, other, ia, ib = own_all[ok], other_all[ok], ia_all[ok], ib_all[ok]
+        corners = F[own]
         ic = 3 - ia - ib
         rows = np.arange(len(e))
         ts = np.concatenate([lo[:, None], lo[:, None] + (hi - lo)[:, None] *
@@ -174,7 +213,7 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
         B0[rows[:, None], np.arange(ts.shape[1])[None, :], ib[:, None]] = ts
         apex = np.zeros((len(e), 3))
         apex[rows, ic] = 1.0
-        fn = N[own]
+        fn = N[own] if split else N[corners]
         A = fn @ direction
         G = np.einsum("cik,cjk->cij", fn, fn)
 
@@ -214,7 +253,7 @@ def _inner_points(curves: Curves, N, direction, value, inner: int, scene) -> Cur
     s0, s1 = curves.offsets[:-1], curves.offsets[:-1] + 1
     face = curves.attrs["face"][s0]
     b0, b1 = curves.attrs["bary"][s0], curves.attrs["bary"][s1]
-    fn = N[face]  # (C, 3 corners, 3)
+    fn = N[face] if N.ndim == 3 else N[F[face]]  # (C, 3 corners, 3)
     C = len(face)
     k = np.arange(1, inner + 1) / (inner + 1)
     B = b0[:, None, :] * (1 - k)[None, :, None] + b1[:, None, :] * k[None, :, None]
