@@ -163,7 +163,7 @@ def corner_normals(scene, angle: float) -> np.ndarray:
         V, F = scene.vertices, scene.faces
         et = edges(scene)
         sharp = sharp_edges(scene, angle)
-        if len(sharp) == 0 and np.all(et.face_count == 2):
+        if len(sharp) == 0:
             return vertex_normals(scene)[F]  # one fan per vertex: the vertex normals
         smooth = np.ones(len(et.face_count), bool)
         smooth[sharp] = False

@@ -80,7 +80,9 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
     if intersections:
         parts.append(_generator(ctx, "intersection"))
     levels = sorted({0.0, *[float(b) for b in bands]})
-    normals = corner_normals(scene, crease) if smooth and crease is not None else None
+    # without a sharp edge the split normals are the vertex normals (and faster so)
+    split = smooth and crease is not None and len(sharp_edges(scene, crease)) > 0
+    normals = corner_normals(scene, crease) if split else None
     parts += _class_levels(scene, light, levels, specular, smooth, normals)
     mirrored_levels = [-t for t in levels if t != 0.0]
     if _is_open(scene):
