@@ -42,11 +42,44 @@ def test_shadow_boundary_encloses_the_jagged_shadow_on_a_coarse_sphere(manager):
     assert c.n_curves > 5 and np.all(nl >= -1e-12)
 
 
+def test_creased_shadow_boundary_of_a_box_is_its_terminator_edges(manager):
+    # a unit box lit from above and the front: the top and front faces are lit, the
+    # others turned away; its self-shadow boundary is the edges between the two sets
+    box = trimesh.creation.box()
+    light = np.array([0.2, -0.6, 1.0])
+    scene = make_scene([("b", box)], (3, -4, 2.5), (0, 0, 0), lights=[tuple(light)])
+    c = _run(manager, scene, "shadow_boundary")
+    p = c.points
+    on_edge = np.sum(np.isclose(np.abs(p), 0.5, atol=1e-9), axis=1) >= 2
+    assert c.n_curves > 0 and np.all(on_edge)
+    fn = face_normals(scene) @ (light / np.linalg.norm(light))
+    f, f2 = c.attrs["face"], c.attrs["face2"]
+    assert np.all((fn[f] > 0) != (fn[f2] > 0))  # every point is between lit and unlit
+    # the paper's adjustment over all the faces round a vertex loops across the lit top
+    s = _run(manager, scene, "shadow_boundary", normals="smooth").points
+    assert np.any(np.sum(np.isclose(np.abs(s), 0.5, atol=1e-9), axis=1) < 2)
+
+
 def test_isophote_follows_the_shading_value(manager):
     sphere = trimesh.creation.icosphere(subdivisions=5)
     scene = make_scene([("s", sphere)], (0, -4, 1), (0, 0, 0), lights=[(0, 0, 1)])
     c = _run(manager, scene, "isophote", value=0.5)
     assert c.n_curves > 100 and np.abs(c.points[:, 2] - 0.5).max() < 0.01
+
+
+def test_creased_isophotes_do_not_sweep_across_a_box(manager):
+    # each face of a box shades flat once its normals split at the 90-degree edges: no
+    # isophote crosses a face; blended normals draw curves over the faces
+    box = trimesh.creation.box()
+    scene = make_scene([("b", box)], (3, -4, 2.5), (0, 0, 0), lights=[(-0.3, -0.5, 1.0)])
+    assert _run(manager, scene, "isophote", value=0.6).n_curves == 0
+    assert _run(manager, scene, "isophote", value=0.6, normals="smooth").n_curves > 0
+    # a sphere has no sharp edge: the same curves either way
+    sphere = trimesh.creation.icosphere(subdivisions=4)
+    scene = make_scene([("s", sphere)], (0, -4, 1), (0, 0, 0), lights=[(0, 0, 1)])
+    a = _run(manager, scene, "isophote", value=0.5)
+    b = _run(manager, scene, "isophote", value=0.5, normals="smooth")
+    assert a.n_curves > 50 and np.array_equal(a.points, b.points)
 
 
 def test_smooth_silhouette_of_a_sphere_is_the_circle(manager):

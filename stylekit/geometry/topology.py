@@ -152,19 +152,18 @@ def sharp_edges(scene, angle: float) -> np.ndarray:
     return np.sort(np.r_[sharp, np.flatnonzero(et.face_count > 2)])
 
 
-def corner_normals(scene, angle: float) -> np.ndarray:
-    """(F, 3 corners, 3) unit normals split at sharp edges (:func:`sharp_edges` with
-    ``angle`` degrees): the faces round a vertex fall into fans separated by sharp
-    edges, and each fan's corners share the angle-weighted normal of its faces (as
-    :func:`vertex_normals`, per fan: a cube's faces stay flat, a sphere stays smooth)."""
+def corner_fans(scene, angle: float) -> np.ndarray:
+    """(F, 3) fan id of each face corner, cached: the faces round a vertex fall into fans
+    separated by sharp edges (:func:`sharp_edges` with ``angle`` degrees); corners of
+    one fan share an id (the vertex index where no edge is sharp)."""
     def build():
-        import scipy.sparse as sp
-        from scipy.sparse.csgraph import connected_components
-        V, F = scene.vertices, scene.faces
+        F = scene.faces
         et = edges(scene)
         sharp = sharp_edges(scene, angle)
         if len(sharp) == 0:
-            return vertex_normals(scene)[F]  # one fan per vertex: the vertex normals
+            return F.astype(np.int64)  # one fan per vertex
+        import scipy.sparse as sp
+        from scipy.sparse.csgraph import connected_components
         smooth = np.ones(len(et.face_count), bool)
         smooth[sharp] = False
         smooth &= et.face_count == 2
@@ -175,11 +174,24 @@ def corner_normals(scene, angle: float) -> np.ndarray:
             c0 = f0 * 3 + np.argmax(F[f0] == v[:, None], axis=1)
             c1 = f1 * 3 + np.argmax(F[f1] == v[:, None], axis=1)
             links.append(np.stack([c0, c1], axis=1))
-        links = np.concatenate(links) if links else np.zeros((0, 2), np.int64)
+        links = np.concatenate(links)
         n = 3 * len(F)
         graph = sp.coo_matrix((np.ones(len(links), bool), (links[:, 0], links[:, 1])),
                               shape=(n, n))
         _, fan = connected_components(graph, directed=False)
+        return fan.reshape(len(F), 3).astype(np.int64)
+    return scene.cached(f"corner_fans_{float(angle)!r}", build)
+
+
+def corner_normals(scene, angle: float) -> np.ndarray:
+    """(F, 3 corners, 3) unit normals split at sharp edges: each fan of
+    :func:`corner_fans` shares the angle-weighted normal of its faces (as
+    :func:`vertex_normals`, per fan: a cube's faces stay flat, a sphere stays smooth)."""
+    def build():
+        V, F = scene.vertices, scene.faces
+        if len(sharp_edges(scene, angle)) == 0:
+            return vertex_normals(scene)[F]  # one fan per vertex: the vertex normals
+        fan = corner_fans(scene, angle).ravel()
         fn = face_normals(scene)
         w = _corner_angles(V, F).ravel()
         face_of = np.repeat(np.arange(len(F)), 3)

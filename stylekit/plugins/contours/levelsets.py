@@ -21,9 +21,10 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
-from stylekit.plugins.contours.edges import EDGE_ATTRS
+from stylekit.plugins.contours.edges import EDGE_ATTRS, edge_curves
 from stylekit.registry import Algorithm, Param
-from stylekit.geometry.topology import (edge_corners, edges, face_edges, face_normals,
+from stylekit.geometry.topology import (corner_fans, corner_normals, edge_corners, edges,
+                                        face_edges, face_normals, sharp_edges,
                                         vertex_normals)
 
 
@@ -331,9 +332,15 @@ def smooth_silhouette(ctx, _data):
     return out
 
 
-def isophote(ctx, _data, value: float):
-    """Where Phong shading n . l equals ``value`` (see :func:`shading_level_set`)."""
-    return shading_level_set(ctx.scene, light_direction(ctx, "isophote"), value, "isophote")
+def isophote(ctx, _data, value: float, normals: str = "creased", crease_angle: float = 134.0):
+    """Where Phong shading n . l equals ``value`` (see :func:`shading_level_set`), with
+    the vertex normals blended across every edge (``smooth``) or split at edges whose
+    dihedral angle is below ``crease_angle`` degrees (``creased``: no curve sweeps across
+    a box's flat face)."""
+    scene = ctx.scene
+    split = normals == "creased" and len(sharp_edges(scene, crease_angle)) > 0
+    return shading_level_set(scene, light_direction(ctx, "isophote"), value, "isophote",
+                             normals=corner_normals(scene, crease_angle) if split else None)
 
 
 def adjusted_normal_dot(scene, light: np.ndarray) -> np.ndarray:
@@ -345,11 +352,28 @@ def adjusted_normal_dot(scene, light: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(out), out, 0.0)
 
 
-def shadow_boundary(ctx, _data):
-    """Zero set of n'.l with the adjusted vertex normals: encloses the real self-shadow."""
+def shadow_boundary(ctx, _data, normals: str = "creased", crease_angle: float = 134.0):
+    """Zero set of n'.l with the adjusted vertex normals: encloses the real self-shadow.
+
+    ``creased``: the adjustment takes the least-lit face of the corner's fan only (faces
+    round the vertex up to a sharp edge, dihedral below ``crease_angle`` degrees), and
+    the sharp edges between a lit and an unlit face are the boundary there: a box's
+    self-shadow boundary is its terminator edges, not a loop across its lit top.
+    ``smooth``: over all faces round the vertex, as the paper."""
     scene = ctx.scene
-    return level_set(scene, adjusted_normal_dot(scene, light_direction(ctx, "shadow_boundary")),
-                     "shadow-boundary")
+    light = light_direction(ctx, "shadow_boundary")
+    if normals != "creased" or len(sharp_edges(scene, crease_angle)) == 0:
+        return level_set(scene, adjusted_normal_dot(scene, light), "shadow-boundary")
+    nl = face_normals(scene) @ light
+    fan = corner_fans(scene, crease_angle)
+    least = np.full(int(fan.max()) + 1, np.inf)
+    np.minimum.at(least, fan.ravel(), np.repeat(nl, 3))
+    inside = corner_level_set(scene, least[fan], "shadow-boundary")
+    et = edges(scene)
+    sharp = sharp_edges(scene, crease_angle)
+    sharp = sharp[et.face_count[sharp] == 2]
+    turn = sharp[(nl[et.face0[sharp]] > 0) != (nl[et.face1[sharp]] > 0)]
+    return Curves.concat([inside, edge_curves(scene, turn, "shadow-boundary")])
 
 
 _ATTRS = EDGE_ATTRS  # level-set points lie on mesh edges, like edge curves' points
@@ -365,9 +389,22 @@ def stylekit_register_algorithms():
                   concurrent=True),
         Algorithm("contours", "isophote", isophote, (
             Param("value", "float", 0.5, "", -1.0, 1.0, "the N.L value the curve follows"),
+            Param("normals", "choice", "creased", "", doc="smooth (vertex normals blended "
+                  "across every edge) or creased (split at sharp edges)",
+                  choices=("smooth", "creased")),
+            Param("crease_angle", "float", 134.0, "deg", 0.0, 180.0,
+                  "with normals = creased, an edge splits the normals when its dihedral "
+                  "angle is below this (180 = flat)"),
         ), "Lambertian isophote N.L = value with interpolated normals (needs --light).",
             _ATTRS, concurrent=True),
-        Algorithm("contours", "shadow_boundary", shadow_boundary, (),
+        Algorithm("contours", "shadow_boundary", shadow_boundary, (
+            Param("normals", "choice", "creased", "", doc="smooth (adjusted over all the "
+                  "faces round a vertex, as the paper) or creased (only up to sharp edges, "
+                  "and the sharp edges where the light turns)", choices=("smooth", "creased")),
+            Param("crease_angle", "float", 134.0, "deg", 0.0, 180.0,
+                  "with normals = creased, an edge is sharp when its dihedral angle is below "
+                  "this (180 = flat)"),
+        ),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
                   "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True),
     ]
