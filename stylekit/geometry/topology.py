@@ -164,17 +164,11 @@ def corner_fans(scene, angle: float) -> np.ndarray:
             return F.astype(np.int64)  # one fan per vertex
         import scipy.sparse as sp
         from scipy.sparse.csgraph import connected_components
-        smooth = np.ones(len(et.face_count), bool)
-        smooth[sharp] = False
-        smooth &= et.face_count == 2
-        e = np.flatnonzero(smooth)
-        f0, f1 = et.face0[e], et.face1[e]
-        links = []
-        for v in (et.vertices[e, 0], et.vertices[e, 1]):  # the corners at each end
-            c0 = f0 * 3 + np.argmax(F[f0] == v[:, None], axis=1)
-            c1 = f1 * 3 + np.argmax(F[f1] == v[:, None], axis=1)
-            links.append(np.stack([c0, c1], axis=1))
-        links = np.concatenate(links)
+        man, ia0, ib0, ia1, ib1 = edge_corners(scene)
+        keep = ~np.isin(man, sharp)  # a smooth edge joins its faces' corners at both ends
+        f0, f1 = et.face0[man][keep] * 3, et.face1[man][keep] * 3
+        links = np.concatenate([np.stack([f0 + ia0[keep], f1 + ia1[keep]], axis=1),
+                                np.stack([f0 + ib0[keep], f1 + ib1[keep]], axis=1)])
         n = 3 * len(F)
         graph = sp.coo_matrix((np.ones(len(links), bool), (links[:, 0], links[:, 1])),
                               shape=(n, n))
