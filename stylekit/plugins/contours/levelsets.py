@@ -138,11 +138,10 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
     at["t"] = t
     at["bary"] = (corners == a[:, None]) * (1 - t)[:, None] + (corners == b[:, None]) * t[:, None]
     ends = Curves(P, base.offsets.copy(), at, dict(base.curve_attrs))
+    N = vn if normals is None else normals  # (V, 3) or (F, 3, 3): both helpers take either
     if inner > 0:
-        ends = _inner_points(ends, vn if normals is None else normals, direction, value,
-                             inner, scene)
-    return Curves.concat([ends, _edge_islands(scene, vn if normals is None else normals,
-                                              direction, value, kind)])
+        ends = _inner_points(ends, N, direction, value, inner, scene)
+    return Curves.concat([ends, _edge_islands(scene, N, direction, value, kind)])
 
 
 def _island_roots(na, nb, direction, value: float):
