@@ -68,6 +68,9 @@ class ModelResult:
     :param warnings: the render's one-line warnings (loading, plugins, stages), as
         :class:`~stylekit.api.RenderResult`'s ``warnings``; a skipped model keeps those of the
         render that made its output.
+    :param plotter: with ``plotter``, what the pen-plotter pass did
+        (:class:`~stylekit.plotter.PlotterStats` as a dict: paths and pen-up px before and
+        after, pens), else None.
     """
 
     model: str
@@ -78,6 +81,7 @@ class ModelResult:
     output: str | None = None
     hashes: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
+    plotter: dict | None = None
 
 
 @dataclass
@@ -244,15 +248,20 @@ def _sidecar_of(path: Path) -> Path | None:
 # -- rendering (in a worker, or here) --------------------------------------------------------
 
 def _render(task: _Task) -> tuple:
-    """Render one task: ``(output, face count, seconds, warnings)``, the output the SVG
-    text (str) or the PNG/PDF bytes of ``task.format``.  Raises what the render raised
-    (every StylekitError pickles back to the caller)."""
+    """Render one task: ``(output, face count, seconds, warnings, plotter stats dict or
+    None)``, the output the SVG text (str) or the PNG/PDF bytes of ``task.format``.
+    Raises what the render raised (every StylekitError pickles back to the caller)."""
     from .formats import convert
     t0 = time.perf_counter()
     result = render_job(task.job)
-    svg = result.plotter()[0] if task.plotter else result.svg
+    stats = None
+    if task.plotter:
+        svg, plot = result.plotter()
+        stats = asdict(plot)
+    else:
+        svg = result.svg
     data = convert(svg, task.format, task.scale)  # here: workers share the work
-    return data, result.faces, time.perf_counter() - t0, list(result.warnings)
+    return data, result.faces, time.perf_counter() - t0, list(result.warnings), stats
 
 
 def _one_line(exc: BaseException) -> str:
@@ -373,7 +382,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
                 and _file_sha(out_root / output) == old["hashes"].get("output"):
             results[rel] = ModelResult(rel, "skipped", None, old.get("seconds", 0.0),
                                        old.get("faces"), output, dict(old["hashes"]),
-                                       list(old.get("warnings", [])))
+                                       list(old.get("warnings", [])), old.get("plotter"))
             continue
         todo.append((task, output, hashes))
 
@@ -388,7 +397,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         if isinstance(outcome, BaseException):
             r = ModelResult(task.model, "failed", _one_line(outcome))
         else:
-            data, faces, seconds, warnings = outcome
+            data, faces, seconds, warnings, plot = outcome
             try:
                 target = out_root / output
                 target.parent.mkdir(parents=True, exist_ok=True)
@@ -397,7 +406,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
                 write_output(target, data)
                 raw = data.encode("utf-8") if isinstance(data, str) else data
                 r = ModelResult(task.model, "ok", None, round(seconds, 3), faces, output,
-                                {**hashes, "output": _sha(raw)}, warnings)
+                                {**hashes, "output": _sha(raw)}, warnings, plot)
             except (StylekitError, OSError) as exc:
                 r = ModelResult(task.model, "failed", _one_line(exc))
         results[task.model] = r
@@ -504,6 +513,9 @@ class BatchProgress:
             f"{r.status} {r.seconds:.2f} s"
         # a skipped model's warnings were shown when it was rendered
         notes = [f"{r.model}: {w}" for w in r.warnings] if r.status == "ok" else []
+        if r.status == "ok" and r.plotter:
+            from .plotter import PlotterStats
+            notes.append(f"{r.model}: {PlotterStats(**r.plotter).line()}")
         if not self.tty:
             self.stream.write(f"[{done}/{total}] {r.model} {what} ({rate:.2f} models/s, "
                               f"ETA {_clock(eta)})\n")

@@ -242,16 +242,26 @@ def test_missing_vpype_is_one_line(monkeypatch, tmp_path, capsys):
 
 
 def test_batch_writes_plotter_drawings(tmp_path, capsys):
+    import dataclasses
+    import io
+    import json
     import shutil
 
-    from stylekit.batching import batch
+    from stylekit.batching import BatchProgress, batch
     lib = tmp_path / "lib"
     lib.mkdir()
     shutil.copy(FANDISK, lib / "fandisk.off")
-    report = batch(lib, "ink", tmp_path / "out", jobs=1, plotter=True)
+    log = io.StringIO()
+    report = batch(lib, "ink", tmp_path / "out", jobs=1, plotter=True,
+                   progress=BatchProgress(log))
     assert [r.status for r in report.results] == ["ok"]
     got = (tmp_path / "out" / "fandisk.off.svg").read_text()
-    assert got == plotter_svg(stylekit.render(FANDISK, style="ink").frame.drawing)[0]
+    want, stats = plotter_svg(stylekit.render(FANDISK, style="ink").frame.drawing)
+    assert got == want
+    # what the plotter pass did, per model: in the manifest and under its log line
+    entry = json.loads((tmp_path / "out" / "manifest.json").read_text())["models"][0]
+    assert entry["plotter"] == dataclasses.asdict(stats) and report.results[0].plotter
+    assert f"  fandisk.off: {stats.line()}" in log.getvalue().splitlines()
     # the option is part of the inputs: without it the model is rendered again
     again = batch(lib, "ink", tmp_path / "out", jobs=1, plotter=True)
     assert [r.status for r in again.results] == ["skipped"]
