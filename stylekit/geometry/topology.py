@@ -142,14 +142,16 @@ def edge_corners(scene) -> tuple:
 def sharp_edges(scene, angle: float) -> np.ndarray:
     """Indices into :func:`edges` of the sharp edges: two faces whose dihedral angle is
     below ``angle`` degrees (180 = flat; the ``crease`` contour's rule), or an edge of
-    more than two faces."""
-    et = edges(scene)
-    fn = face_normals(scene)
-    man = np.flatnonzero(et.face_count == 2)
-    cos = np.einsum("ij,ij->i", fn[et.face0[man]], fn[et.face1[man]])
-    # the normals are 180 - dihedral apart
-    sharp = man[cos < np.cos(np.radians(180.0 - angle))]
-    return np.sort(np.r_[sharp, np.flatnonzero(et.face_count > 2)])
+    more than two faces; cached (the regions and several contours ask)."""
+    def build():
+        et = edges(scene)
+        fn = face_normals(scene)
+        man = np.flatnonzero(et.face_count == 2)
+        cos = np.einsum("ij,ij->i", fn[et.face0[man]], fn[et.face1[man]])
+        # the normals are 180 - dihedral apart
+        sharp = man[cos < np.cos(np.radians(180.0 - angle))]
+        return np.sort(np.r_[sharp, np.flatnonzero(et.face_count > 2)])
+    return scene.cached(f"sharp_edges_{float(angle)!r}", build)
 
 
 def corner_fans(scene, angle: float) -> np.ndarray:
