@@ -32,15 +32,15 @@ AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 
 
 def main():
-    from stylekit.camera import frame_sphere
-    from stylekit.curves import Curves
+    from stylekit.model.camera import frame_sphere
+    from stylekit.model.curves import Curves
     from stylekit.dsl.load import load_style, load_style_text
     from stylekit.geometry.surface import back_reference_errors
     from stylekit.io.meshes import load_mesh
     from stylekit.manager import load_manager
     from stylekit.pipeline import render_frame
     from stylekit.plugins.observers import StageObserver
-    from stylekit.scene import Scene
+    from stylekit.model.scene import Scene
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--model", default="bunny00.off")

@@ -81,7 +81,7 @@ def curvature_seconds(meshes, cam, estimator: str) -> float:
     """Seconds of the curvature step alone on a fresh scene (shared data built first)."""
     from stylekit.geometry.topology import edges, vertex_normals
     from stylekit.plugins.contours.suggestive import _front_vertices, principal_curvatures
-    from stylekit.scene import Scene
+    from stylekit.model.scene import Scene
     scene = Scene(meshes, cam)
     wanted = _front_vertices(scene)
     edges(scene)
@@ -161,12 +161,12 @@ class _AnalyticPlugin:
 
 
 def analytic_rows(out: Path | None) -> list:
-    from stylekit.camera import Camera
+    from stylekit.model.camera import Camera
     from stylekit.dsl.load import load_style_text
     from stylekit.manager import load_manager
     from stylekit.pipeline import render_frame
     from stylekit.plugins.contours.suggestive import radial_curvature
-    from stylekit.scene import Mesh, Scene
+    from stylekit.model.scene import Mesh, Scene
 
     mgr = load_manager(autoload=False, extra_objects=[_AnalyticPlugin()])
     contours = {e: f"suggestive(curvature = {e})" for e in ESTIMATORS}
@@ -203,12 +203,12 @@ def analytic_rows(out: Path | None) -> list:
 
 
 def main() -> int:
-    from stylekit.camera import frame_sphere
+    from stylekit.model.camera import frame_sphere
     from stylekit.dsl.load import load_style_text
     from stylekit.io.meshes import load_mesh
     from stylekit.manager import load_manager
     from stylekit.pipeline import render_frame
-    from stylekit.scene import Scene
+    from stylekit.model.scene import Scene
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, help="write both SVGs per model here")

@@ -33,13 +33,13 @@ def _imports():
 
 
 def render_all(out: Path, only=None) -> None:
-    from stylekit.camera import frame_sphere
+    from stylekit.model.camera import frame_sphere
     from stylekit.dsl.load import builtin_styles, load_style
     from stylekit.errors import StylekitError
     from stylekit.manager import load_manager
     from stylekit.pipeline import render_frame
-    from stylekit.scene import Light, Scene
-    from stylekit.style import check_style, default_style
+    from stylekit.model.scene import Light, Scene
+    from stylekit.model.style import check_style, default_style
 
     load_mesh = _imports()
     out.mkdir(parents=True, exist_ok=True)

@@ -20,14 +20,14 @@ import numpy as np
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
 from common import MODELS, UP, autocam, median, table  # noqa: E402
 
-from stylekit.camera import frame_sphere  # noqa: E402
+from stylekit.model.camera import frame_sphere  # noqa: E402
 from stylekit.manager import load_manager  # noqa: E402
 from stylekit.io.meshes import load_mesh  # noqa: E402
 from stylekit.pipeline import render_frame  # noqa: E402
 from stylekit.plugins.observers import Profiler  # noqa: E402
 from stylekit.registry import STAGES  # noqa: E402
-from stylekit.scene import Light, Mesh, Scene  # noqa: E402
-from stylekit.style import check_style, default_style  # noqa: E402
+from stylekit.model.scene import Light, Mesh, Scene  # noqa: E402
+from stylekit.model.style import check_style, default_style  # noqa: E402
 
 
 def icospheres(levels):

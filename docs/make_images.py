@@ -81,7 +81,7 @@ def upper_left_light(cam) -> tuple:
 def region_strip(name: str, out: Path):
     """Style ``name`` on the three REGION_MODELS side by side, cropped, as one PNG."""
     import stylekit
-    from stylekit.camera import Camera
+    from stylekit.model.camera import Camera
     data = HERE.parent / "tests" / "data"
     panels = []
     for model, up in REGION_MODELS:

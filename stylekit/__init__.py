@@ -24,7 +24,7 @@ _LAZY = {
     "render": "stylekit.api",
     "RenderResult": "stylekit.api",
     "load": "stylekit.api",
-    "Camera": "stylekit.camera",
+    "Camera": "stylekit.model.camera",
     "RenderJob": "stylekit.jobs",
     "render_job": "stylekit.jobs",
     "batch": "stylekit.batching",

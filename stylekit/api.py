@@ -13,9 +13,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .camera import DEFAULT_FOV, Camera
-from .errors import MeshError, UsageError
-from .scene import Light, Mesh, Scene
+from stylekit.model.camera import DEFAULT_FOV, Camera
+from stylekit.errors import MeshError, UsageError
+from stylekit.model.scene import Light, Mesh, Scene
 
 #: Image size of the default camera, (width, height) px (the CLI's ``--size`` default).
 DEFAULT_SIZE = (1024, 768)
@@ -32,7 +32,7 @@ class RenderResult:
         the CLI prints each as ``stylekit: WARNING``.
     :param frame: the pipeline's :class:`~stylekit.pipeline.FrameResult` (final curves,
         regions, drawing).
-    :param camera: the :class:`~stylekit.camera.Camera` it was rendered with (the default
+    :param camera: the :class:`~stylekit.model.camera.Camera` it was rendered with (the default
         framing when none was given).
     :param faces: how many triangles the scene had (after loading, welding and repair).
     """
@@ -49,7 +49,7 @@ class RenderResult:
 
         :raises OutputError: the folder does not exist or the file cannot be written.
         """
-        from .io.output import write_atomic
+        from stylekit.io.output import write_atomic
         write_atomic(path, self.svg)
 
     def plotter(self, **options) -> tuple:
@@ -59,7 +59,7 @@ class RenderResult:
 
         :raises BackendUnavailable: vpype is not installed (``stylekit[plotter]``).
         """
-        from .plotter import plotter_svg
+        from stylekit.plotter import plotter_svg
         return plotter_svg(self.frame.drawing, **options)
 
     def _repr_svg_(self) -> str:
@@ -71,7 +71,7 @@ class RenderResult:
 
 def load(path, weld: bool = True, repair: bool = True, warnings: list | None = None) -> list:
     """Read a mesh file (OBJ, PLY, STL, OFF, GLB, glTF) into a list of
-    :class:`~stylekit.scene.Mesh`, one per object, as ``stylekit render`` reads it.
+    :class:`~stylekit.model.scene.Mesh`, one per object, as ``stylekit render`` reads it.
 
     :param weld: merge bit-identical vertices.
     :param repair: fix inconsistent winding
@@ -79,7 +79,7 @@ def load(path, weld: bool = True, repair: bool = True, warnings: list | None = N
     :param warnings: if given, a list the loader's one-line warnings are appended to.
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
     """
-    from .io.meshes import load_mesh
+    from stylekit.io.meshes import load_mesh
     loaded = load_mesh(path, weld=weld, repair=repair)
     if warnings is not None:
         warnings.extend(loaded.warnings)
@@ -105,7 +105,7 @@ def _in_memory(item, index: int) -> Mesh:
                 from None
     else:
         raise TypeError(f"cannot render {type(item).__name__}: expected a mesh file path, a "
-                        "stylekit.scene.Mesh or an object with .vertices and .faces")
+                        "stylekit.model.scene.Mesh or an object with .vertices and .faces")
     v, f = mesh.vertices, mesh.faces
     if v.ndim != 2 or v.shape[1] != 3:
         raise MeshError(label, f"vertices must be a (V, 3) array, got shape {v.shape}")
@@ -118,14 +118,14 @@ def _in_memory(item, index: int) -> Mesh:
         raise MeshError(label, "has non-finite vertex coordinates")
     if f.min() < 0 or f.max() >= len(v):
         raise MeshError(label, f"face indices must be in 0..{len(v) - 1}")
-    from .io.meshes import check_coordinates
+    from stylekit.io.meshes import check_coordinates
     check_coordinates(label, v)
     return mesh
 
 
 def as_meshes(meshes_or_paths, weld: bool = True, repair: bool = True,
               warnings: list | None = None) -> list:
-    """The list of :class:`~stylekit.scene.Mesh` that ``meshes_or_paths`` stands for.
+    """The list of :class:`~stylekit.model.scene.Mesh` that ``meshes_or_paths`` stands for.
 
     :param meshes_or_paths: a path (str or path-like), a Mesh, an object with
         ``.vertices`` (V, 3) and ``.faces`` (F, 3) (a trimesh.Trimesh), or a list of those.
@@ -210,13 +210,13 @@ def default_camera(scene: Scene, up=None, fov=None, size=None, eye=None,
 def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
                 weld: bool = True, repair: bool = True, size=None, up=None, fov=None,
                 eye=None, target=None, demo: bool = False) -> tuple:
-    """The :class:`~stylekit.scene.Scene` one render draws, exactly as the CLI builds it.
+    """The :class:`~stylekit.model.scene.Scene` one render draws, exactly as the CLI builds it.
 
     :param meshes_or_paths: see :func:`as_meshes` (may be empty with ``demo``).
     :param camera: a :class:`Camera`, or None for :func:`default_camera` with ``up``,
         ``fov``, ``size``, ``eye``, ``target`` (which must then not be given).
     :param lights: directions (3,) pointing towards the light, or
-        :class:`~stylekit.scene.Light` objects.
+        :class:`~stylekit.model.scene.Light` objects.
     :param demo: put the embedded demo scene first; then ``up`` defaults to +z when there
         are no other inputs, and ``lights`` (when None) to the demo's light.
     :returns: ``(scene, warnings)``; warnings are one-line strings from loading.
@@ -227,7 +227,7 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     meshes = []
     has_inputs = not _is_empty(meshes_or_paths)
     if demo:
-        from .demo import demo_meshes
+        from stylekit.demo import demo_meshes
         meshes = demo_meshes()
     if has_inputs:
         meshes += as_meshes(meshes_or_paths, weld=weld, repair=repair, warnings=warnings)
@@ -247,7 +247,7 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
                          "set them on the Camera")
     scene.camera = camera
     if lights is None and demo:
-        from .demo import demo_lights
+        from stylekit.demo import demo_lights
         lights = demo_lights()
     scene.lights = [_light(item) for item in (lights or ())]
     return scene, warnings
@@ -265,16 +265,16 @@ def _is_empty(meshes_or_paths) -> bool:
 # -- styles and rendering ---------------------------------------------------------------
 
 def resolve_style(style, registry, overrides: dict | None = None):
-    """A checked :class:`~stylekit.style.Style` from what :func:`render` takes.
+    """A checked :class:`~stylekit.model.style.Style` from what :func:`render` takes.
 
     :param style: None (the default style), a built-in style name or ``.style`` path
-        (str or path-like), or a :class:`~stylekit.style.Style`.
+        (str or path-like), or a :class:`~stylekit.model.style.Style`.
     :param overrides: style parameter name -> value text (``{"width": "2px"}``), as
         ``--set``; only with a style name or path.
     :raises StyleError: unknown style, bad file, unknown parameter or bad value.
     :raises UsageError: overrides without a style name or path.
     """
-    from .style import Style, check_style, default_style
+    from stylekit.model.style import Style, check_style, default_style
     overrides = dict(overrides or {})
     for name, value in overrides.items():
         if not isinstance(value, str):
@@ -290,8 +290,8 @@ def resolve_style(style, registry, overrides: dict | None = None):
                              "has no parameters)")
         st = default_style()
     elif _is_path(style):
-        from .dsl.load import builtin_styles, load_style
-        from .errors import StyleError
+        from stylekit.dsl.load import builtin_styles, load_style
+        from stylekit.errors import StyleError
         spec = os.fspath(style)
         if not spec.strip():
             raise UsageError("style must be a built-in style name or a .style path, got ''")
@@ -314,8 +314,8 @@ def check_drawable(scene: Scene) -> None:
 
     :raises MeshError: naming the mesh's file.  :raises UsageError: the camera.
     """
-    from .constants import MAX_COORDINATE, MAX_VIEW_DISTANCE, MIN_EXTENT
-    from .io.meshes import check_coordinates
+    from stylekit.constants import MAX_COORDINATE, MAX_VIEW_DISTANCE, MIN_EXTENT
+    from stylekit.io.meshes import check_coordinates
     if len(scene.faces) == 0:
         return
     lo, hi = scene.bounds()  # of the vertices faces use (cached for the stages)
@@ -337,7 +337,7 @@ def check_drawable(scene: Scene) -> None:
     with np.errstate(over="ignore"):  # an eye at 1e308: inf is "too far" as well
         dist = float(np.max(np.abs(cam.eye_array - center))) / radius
     if not dist <= MAX_VIEW_DISTANCE:
-        from .camera import self_repr
+        from stylekit.model.camera import self_repr
         raise UsageError(f"camera eye {self_repr(cam.eye)} is {dist:.3g} scene radii from the "
                          f"scene (at most {MAX_VIEW_DISTANCE:g}; from there the scene is far "
                          f"below a pixel)")
@@ -360,10 +360,10 @@ def render_scene(scene: Scene, style=None, overrides: dict | None = None, *, man
         with ``plugins`` (and its load warnings go first into the result's).
     :param warnings: earlier warnings (loading) to put before the pipeline's.
     """
-    from .pipeline import render_frame
+    from stylekit.pipeline import render_frame
     warnings = list(warnings)
     if manager is None:
-        from .manager import load_manager
+        from stylekit.manager import load_manager
         manager = load_manager(plugins=tuple(plugins))
         warnings = plugin_warnings(manager) + warnings
     check_drawable(scene)
@@ -378,16 +378,16 @@ def render(meshes_or_paths, style=None, camera: Camera | None = None, lights=Non
            repair: bool = True, size=None, up=None, fov=None) -> RenderResult:
     """Render meshes to SVG line art: ``stylekit render`` as a function.
 
-    :param meshes_or_paths: a mesh file path, a :class:`~stylekit.scene.Mesh`, a
+    :param meshes_or_paths: a mesh file path, a :class:`~stylekit.model.scene.Mesh`, a
         trimesh.Trimesh (anything with ``.vertices`` (V, 3) and ``.faces`` (F, 3)), or a
         list of those; all together make one scene (names made unique).
     :param style: None (the default style), a built-in style name, a ``.style`` path, or a
-        :class:`~stylekit.style.Style`.
-    :param camera: a :class:`~stylekit.camera.Camera`, or None for the CLI's default
+        :class:`~stylekit.model.style.Style`.
+    :param camera: a :class:`~stylekit.model.camera.Camera`, or None for the CLI's default
         framing (see :meth:`Camera.framing`) with ``size`` (width, height) px (default
         1024x768), ``up`` (3,) world (default (0, 1, 0)) and ``fov`` degrees (default 35).
     :param lights: directional lights: (3,) directions towards the light, or
-        :class:`~stylekit.scene.Light` objects.
+        :class:`~stylekit.model.scene.Light` objects.
     :param overrides: style parameter name -> value text, like ``--set``.
     :param plugins: local plugin modules or ``.py`` paths to load, like ``--plugin``.
     :param weld: merge bit-identical vertices of mesh files.

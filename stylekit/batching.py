@@ -32,10 +32,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from urllib.parse import quote
 
-from .errors import MeshError, OutputError, StylekitError, UsageError
-from .formats import write_output
-from .io.output import write_atomic
-from .jobs import RenderJob, render_job
+from stylekit.errors import MeshError, OutputError, StylekitError, UsageError
+from stylekit.formats import write_output
+from stylekit.io.output import write_atomic
+from stylekit.jobs import RenderJob, render_job
 
 #: Manifest file format version (bump when the hashed inputs change meaning).
 MANIFEST_VERSION = 2
@@ -125,7 +125,7 @@ def find_models(library) -> list:
     """Mesh files under ``library``: ``[(relative posix path, absolute Path)]`` sorted by
     the relative path.  Folder symlinks are not descended (no loops, nothing outside); a
     file symlink is used only if its target lies inside the library."""
-    from .io.meshes import FORMATS
+    from stylekit.io.meshes import FORMATS
     root = Path(library).resolve()
     found = []
     for folder, dirs, files in os.walk(root, followlinks=False):
@@ -170,7 +170,7 @@ def style_hash(style) -> str:
     (``extends``/``use``), in load order.  None stands for the built-in default style."""
     if style is None:
         return _sha(b"<default style>")
-    from .dsl.load import _collect, find_style
+    from stylekit.dsl.load import _collect, find_style
     sources: dict = {}
     _collect(find_style(str(style)), sources, (), False, [])
     h = hashlib.sha256()
@@ -251,7 +251,7 @@ def _render(task: _Task) -> tuple:
     """Render one task: ``(output, face count, seconds, warnings, plotter stats dict or
     None)``, the output the SVG text (str) or the PNG/PDF bytes of ``task.format``.
     Raises what the render raised (every StylekitError pickles back to the caller)."""
-    from .formats import convert
+    from stylekit.formats import convert
     t0 = time.perf_counter()
     result = render_job(task.job)
     stats = None
@@ -313,9 +313,9 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     :raises OutputError: ``out`` cannot be created, or the manifest or index cannot be
         written.
     """
-    from . import __version__
-    from .executors import EXECUTORS, run_dask, run_local
-    from .formats import available, check
+    from stylekit import __version__
+    from stylekit.executors import EXECUTORS, run_dask, run_local
+    from stylekit.formats import available, check
     t_start = time.perf_counter()
     lib = Path(library)
     if not lib.is_dir():
@@ -336,7 +336,7 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     fmt, scale = check(format, scale)
     available(fmt)  # a missing CairoSVG fails the batch now, not every model
     if plotter:
-        from .plotter import available as plotter_available
+        from stylekit.plotter import available as plotter_available
         plotter_available()  # and a missing vpype
     out = Path(out)
     try:
@@ -350,8 +350,8 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     overrides = {str(k): v for k, v in (overrides or {}).items()}
     plugins = tuple(os.fspath(p) for p in plugins)
     # a bad style or --set fails the whole batch here, once, rather than every model
-    from .api import resolve_style
-    from .jobs import _manager
+    from stylekit.api import resolve_style
+    from stylekit.jobs import _manager
     resolve_style(style, _manager(plugins).registry, overrides)
     base_hash = style_hash(style)
     version_hash = _sha(f"stylekit {__version__}".encode())
@@ -514,7 +514,7 @@ class BatchProgress:
         # a skipped model's warnings were shown when it was rendered
         notes = [f"{r.model}: {w}" for w in r.warnings] if r.status == "ok" else []
         if r.status == "ok" and r.plotter:
-            from .plotter import PlotterStats
+            from stylekit.plotter import PlotterStats
             notes.append(f"{r.model}: {PlotterStats(**r.plotter).line()}")
         if not self.tty:
             self.stream.write(f"[{done}/{total}] {r.model} {what} ({rate:.2f} models/s, "

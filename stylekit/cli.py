@@ -17,8 +17,8 @@ import time
 import warnings
 from pathlib import Path
 
-from .errors import ExitCode, StylekitError, UsageError
-from .io.output import OutputSet
+from stylekit.errors import ExitCode, StylekitError, UsageError
+from stylekit.io.output import OutputSet
 
 #: Exit code after Ctrl-C: 128 + SIGINT, as shells report it.
 INTERRUPTED = 130
@@ -236,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _version() -> str:
-    from . import __version__
+    from stylekit import __version__
     return f"stylekit {__version__}"
 
 
@@ -267,7 +267,7 @@ def main(argv=None) -> int:
     except StylekitError as exc:
         if debug:
             raise
-        from .errors import StyleError
+        from stylekit.errors import StyleError
         # a positioned style error already reads "FILE:LINE:COL: error: ..."
         positioned = isinstance(exc, StyleError) and exc.loc is not None
         print(f"stylekit: {exc}" if positioned else f"stylekit: error: {exc}", file=sys.stderr)
@@ -321,7 +321,7 @@ def _report_warnings(caught, quiet: bool) -> None:
 
 
 def _manager(args, extra=()):
-    from .manager import load_manager
+    from stylekit.manager import load_manager
     mgr = load_manager(plugins=args.plugin, blocked=args.no_plugin, extra_objects=extra)
     for b in mgr.broken:
         print(f"stylekit: warning: plugin {b.line()}", file=sys.stderr)
@@ -331,7 +331,7 @@ def _manager(args, extra=()):
 def load_scene(args):
     """The Scene and loading warnings for parsed ``render`` arguments (meshes or the demo,
     camera, lights): :func:`stylekit.api.build_scene` with the options' values."""
-    from .api import build_scene
+    from stylekit.api import build_scene
     return build_scene(args.meshes, lights=args.light or None, weld=not args.no_weld,
                        repair=not args.no_repair, size=args.size, up=args.up, fov=args.fov,
                        eye=args.eye, target=args.target, demo=args.demo)
@@ -353,11 +353,11 @@ def cmd_render(args) -> int:
         raise UsageError("--style needs a built-in style name or a .style file, got ''")
     if args.set and not args.style:
         raise UsageError("--set needs --style (the built-in default has no parameters)")
-    from . import formats
+    from stylekit import formats
     fmt, scale = formats.check(formats.format_of(args.output or "", args.format), args.scale)
     formats.available(fmt)  # before the render
     if args.plotter:
-        from . import plotter
+        from stylekit import plotter
         plotter.available()
     out = args.output or (f"{Path(args.meshes[0]).stem}.{fmt}" if args.meshes
                           else f"demo.{fmt}")
@@ -370,7 +370,7 @@ def cmd_render(args) -> int:
         observers = []
         profiler = dumper = None
         if args.profile or args.dump:
-            from .plugins.observers import Dumper, Profiler
+            from stylekit.plugins.observers import Dumper, Profiler
             if args.profile:
                 profiler = Profiler()
                 observers.append(profiler)
@@ -378,7 +378,7 @@ def cmd_render(args) -> int:
                 dumper = Dumper()
                 observers.append(dumper)
         mgr = _manager(args, observers)
-        from .api import render_scene
+        from stylekit.api import render_scene
         result = render_scene(scene, args.style, _overrides(args.set), manager=mgr,
                               warnings=warnings)
         t1 = time.perf_counter()
@@ -423,8 +423,8 @@ def _overrides(pairs) -> dict:
 def cmd_check(args) -> int:
     """Check every file as ``render`` would (with the ``--set`` values, against the
     installed algorithms); print each error; exit 4 when any failed."""
-    from .dsl.load import check_renderable, load_style
-    from .errors import StyleError
+    from stylekit.dsl.load import check_renderable, load_style
+    from stylekit.errors import StyleError
     mgr = _manager(args)
     overrides = _overrides(args.set)
     failed = 0
@@ -455,8 +455,8 @@ def cmd_check(args) -> int:
 
 def cmd_styles(args) -> int:
     """Built-in styles with their description and parameters."""
-    from .dsl.load import builtin_styles, check_renderable, load_style
-    from .errors import StyleError
+    from stylekit.dsl.load import builtin_styles, check_renderable, load_style
+    from stylekit.errors import StyleError
     mgr = _manager(args)
     for name, path in builtin_styles().items():
         st = load_style(str(path), mgr.registry)
@@ -466,7 +466,7 @@ def cmd_styles(args) -> int:
                 print(f"    (renders its lines only: {w.removeprefix('warning: ')})")
         except StyleError as e:
             print(f"    (cannot render yet: {e.message})")
-        from .dsl.parser import parse
+        from stylekit.dsl.parser import parse
         tree = parse(path.read_text(), str(path))
         for p in tree.params:
             print(f"    --set {p.name}=...  (default: {_source_text(path, p.default.loc)})")
@@ -483,7 +483,7 @@ def cmd_plugins(args) -> int:
     plugins (wrapper-only ones too) and the broken ones (:mod:`stylekit.listing`)."""
     import json
 
-    from .listing import plugins_json, plugins_text
+    from stylekit.listing import plugins_json, plugins_text
     mgr = _manager(args)
     if args.json:
         print(json.dumps(plugins_json(mgr, args.stage), indent=2, sort_keys=True))
@@ -499,7 +499,7 @@ def cmd_plugins(args) -> int:
 def cmd_batch(args) -> int:
     """``stylekit batch``: :func:`stylekit.batch`, a progress line per model on
     stderr (unless ``-q``) and a summary; exit 6 (PARTIAL_BATCH) when any model failed."""
-    from .batching import BatchProgress, batch
+    from stylekit.batching import BatchProgress, batch
     progress = None if args.quiet else BatchProgress(sys.stderr)
     try:
         report = batch(args.library, args.style, args.output, jobs=args.jobs,
@@ -520,7 +520,7 @@ def cmd_animate(args) -> int:
     """``stylekit animate``: :func:`stylekit.animate` with the options' motions and
     camera, a progress bar (terminal) or lines (log) on stderr unless ``-q``, then a
     summary line."""
-    from .animation import Bend, Orbit, ProgressPrinter, Turntable, Twist, animate
+    from stylekit.animation import Bend, Orbit, ProgressPrinter, Turntable, Twist, animate
     if not args.frames and not args.demo:
         raise UsageError("animate needs FRAMES (a folder, a glob or mesh files) or --demo")
     if args.style is not None and not args.style.strip():

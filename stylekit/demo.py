@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .scene import Light, Mesh
+from stylekit.model.scene import Light, Mesh
 
 #: Light direction (towards the light) used by the demo: from the upper front left.
 DEMO_LIGHT = (-0.45, -0.6, 1.0)

@@ -2,8 +2,8 @@
 
 Registered as a plugin like any other (``trylast``, so a plugin that implements a stage
 hook itself wins).  Stages the style leaves empty pass their input through.  Every stage
-runs with the registry's curve kinds active (:func:`stylekit.kinds.use_kinds`), so
-:data:`~stylekit.kinds.KINDS`, ``kind_bit`` and ``kind_curve_attrs`` know the loaded
+runs with the registry's curve kinds active (:func:`stylekit.model.kinds.use_kinds`), so
+:data:`~stylekit.model.kinds.KINDS`, ``kind_bit`` and ``kind_curve_attrs`` know the loaded
 plugins' kinds, and only theirs.
 """
 from __future__ import annotations
@@ -14,11 +14,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from . import hookimpl
-from .curves import Curves, use_kinds
-from .errors import PluginError, PluginFailed, StylekitError
-from .geometry.chains import end_nodes
-from .parallel import workers
+from stylekit import hookimpl
+from stylekit.model.curves import Curves, use_kinds
+from stylekit.errors import PluginError, PluginFailed, StylekitError
+from stylekit.geometry.chains import end_nodes
+from stylekit.parallel import workers
 
 
 def _kinds(ctx):
@@ -225,7 +225,7 @@ def merge_shared_edges(curves: Curves) -> Curves:
     """Keep each mesh edge once when several generators found it.
 
     Two-point curves lying on the same mesh ``edge`` collapse into the one whose kind comes
-    first in :data:`~stylekit.kinds.KINDS` (a plugin's kinds after every built-in one);
+    first in :data:`~stylekit.model.kinds.KINDS` (a plugin's kinds after every built-in one);
     its ``nature`` becomes the OR of all of them.
     Other curves are kept as they are.
     """

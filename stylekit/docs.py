@@ -29,8 +29,8 @@ def algorithm_table(registry) -> str:
 def language_tables() -> str:
     """Markdown: the style language's attributes, functions, stroke properties and curve
     kinds, one example each."""
-    from .curves import KINDS
-    from .dsl.names import ATTRIBUTES, EXAMPLES, FUNCTIONS, KIND_DOCS, PROPS, type_name
+    from stylekit.model.curves import KINDS
+    from stylekit.dsl.names import ATTRIBUTES, EXAMPLES, FUNCTIONS, KIND_DOCS, PROPS, type_name
 
     def ex(name):
         return f"`{EXAMPLES[name]}`"
@@ -55,7 +55,7 @@ def language_tables() -> str:
 
 def statement_table() -> str:
     """Markdown: every statement of the style language with an example."""
-    from .dsl.names import STATEMENTS
+    from stylekit.dsl.names import STATEMENTS
     lines = ["| statement | meaning | example |", "|---|---|---|"]
     for syntax, meaning, example in STATEMENTS:
         shown = " / ".join(f"`{part.strip()}`" for part in syntax.split(" / "))
@@ -66,8 +66,8 @@ def statement_table() -> str:
 
 
 def attribute_table() -> str:
-    """Markdown: every declared curve attribute (:mod:`stylekit.attributes`)."""
-    from .attributes import ATTRIBUTES
+    """Markdown: every declared curve attribute (:mod:`stylekit.model.attributes`)."""
+    from stylekit.model.attributes import ATTRIBUTES
     lines = ["| attribute | per | shape, type | unit | along a curve | where curves join | "
              "meaning |", "|---|---|---|---|---|---|---|"]
     names = {"f8": "float", "i8": "int", "i4": "int32", "i1": "int8", "?": "bool"}
@@ -91,7 +91,7 @@ def cli_reference(parser=None) -> str:
     read from the argument parser itself (:func:`stylekit.cli.build_parser`)."""
     import argparse
 
-    from .cli import build_parser
+    from stylekit.cli import build_parser
     parser = parser or build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     helps = {c.dest: c.help for c in sub._choices_actions}
@@ -155,8 +155,8 @@ def gallery() -> str:
     """Markdown: every built-in style, grouped into line, ribbon and region styles, with
     its description, its thumbnail (made by ``docs/make_images.py``) and its ``.style``
     source, included from the package at build time so it cannot go stale."""
-    from .dsl.load import builtin_styles, load_style
-    from .manager import load_manager
+    from stylekit.dsl.load import builtin_styles, load_style
+    from stylekit.manager import load_manager
     registry = load_manager(autoload=False).registry
     groups = {"Line styles": [], "Ribbon styles": [], "Region styles": []}
     for name, path in builtin_styles().items():
@@ -190,8 +190,8 @@ def generated_pages(root) -> dict:
     generated blocks brought up to date; the plugin guide's hook reference included."""
     from pathlib import Path
 
-    from .listing import hook_reference
-    from .manager import load_manager
+    from stylekit.listing import hook_reference
+    from stylekit.manager import load_manager
     registry = load_manager(autoload=False).registry
     root = Path(root)
     pages = {}
@@ -211,7 +211,7 @@ def main(argv=None) -> None:
     every generated block of the docs folder up to date."""
     import argparse
 
-    from .manager import load_manager
+    from stylekit.manager import load_manager
     ap = argparse.ArgumentParser(prog="python -m stylekit.docs")
     ap.add_argument("--write", metavar="DOCS", help="update the generated pages of this folder")
     a = ap.parse_args(argv)

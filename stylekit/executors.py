@@ -41,7 +41,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from .errors import BackendUnavailable, UsageError
+from stylekit.errors import BackendUnavailable, UsageError
 
 #: Executors :func:`stylekit.batch` accepts.
 EXECUTORS = ("local", "dask")

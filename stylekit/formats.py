@@ -20,8 +20,8 @@ from __future__ import annotations
 import math
 import os
 
-from .errors import BackendUnavailable, UsageError
-from .io.output import OutputSet
+from stylekit.errors import BackendUnavailable, UsageError
+from stylekit.io.output import OutputSet
 
 #: Formats ``--format`` takes, the first the default.
 FORMATS = ("svg", "png", "pdf")

@@ -13,17 +13,17 @@ Every stage hook takes ``ctx`` (:class:`stylekit.pipeline.FrameContext`: the sce
 checked style, the registry, tolerances, seeded random generators, and ``ctx.stages``:
 every earlier stage's output by stage name, so a later stage or a plugin can read, say,
 the visible pieces before clean-up moved any point) and ``choices``
-(a tuple of :class:`stylekit.style.Choice`: algorithm name and resolved parameters, in
+(a tuple of :class:`stylekit.model.style.Choice`: algorithm name and resolved parameters, in
 the style's order; empty when the style selects nothing for the stage, in which case the
 stage passes its input through unchanged).
 
 Units: world positions and depths are in the mesh's world units, screen positions and
 lengths in pixels (origin top-left, y down), angles in degrees in parameters.
 
-Attributes follow the schema of :mod:`stylekit.attributes`: an algorithm's output has its
+Attributes follow the schema of :mod:`stylekit.model.attributes`: an algorithm's output has its
 input's attributes plus those its ``Algorithm.adds`` names, no others (the dispatcher
 checks it), and new points get every attribute by its declared rule
-(:func:`stylekit.attributes.interpolate`).  Back-references stay true after every stage:
+(:func:`stylekit.model.attributes.interpolate`).  Back-references stay true after every stage:
 a point with ``face >= 0`` lies on that face at ``bary``, on ``face2``, on ``edge`` at
 ``t``, at ``vertex`` (:func:`stylekit.geometry.surface.back_reference_errors`).
 """
@@ -46,7 +46,7 @@ def stylekit_register_algorithms():
         :class:`~stylekit.registry.Param` declarations (name, type, unit, default, range)
         and a doc string.  A name registered twice is an error naming both plugins.  An
         algorithm that makes a new kind of curve declares it,
-        ``Algorithm(kinds=(Kind("ridge", "doc"),))`` with :class:`stylekit.kinds.Kind`:
+        ``Algorithm(kinds=(Kind("ridge", "doc"),))`` with :class:`stylekit.model.kinds.Kind`:
         a lowercase hyphenated name that is not a built-in kind nor another plugin's, at
         most ``MAX_KINDS`` (31, the int32 ``nature`` bitmask) kinds in all.  The built-in
         kinds keep their indices; the loaded plugins' kinds follow, sorted by name, so
@@ -69,9 +69,9 @@ def stylekit_run_contours(ctx, choices):
 
     :param ctx: the frame context; reads ``ctx.scene`` (combined mesh, camera, lights).
     :param choices: the contour generators to run, *all* of them, in order.
-    :returns: one :class:`~stylekit.curves.Curves` with every generator's curves joined.
+    :returns: one :class:`~stylekit.model.curves.Curves` with every generator's curves joined.
         Each point has ``face``, ``face2``, ``edge``, ``t``, ``vertex`` and ``bary``
-        back-references (see :mod:`stylekit.attributes`), and, added by the dispatcher
+        back-references (see :mod:`stylekit.model.attributes`), and, added by the dispatcher
         after the generators ran, ``screen`` (N, 2) px, ``depth`` (N,) world units and
         ``node`` (N,): the curve-graph node of each curve end (its mesh vertex, or its
         exact position's id), carried to chaining.  Each
@@ -185,7 +185,7 @@ def stylekit_run_regions(ctx, curves, choices):
         that bound regions itself, as the built-in ones do).
     :param choices: at most one regions algorithm (a style with a regions block and no
         choice gets ``raycast``).
-    :returns: a :class:`stylekit.regions.Regions` (non-overlapping polygons in px, each
+    :returns: a :class:`stylekit.model.regions.Regions` (non-overlapping polygons in px, each
         with a class -- ``lit``/``lit-N``/``shaded``/``shadow``/``specular``/``background``
         --, a material, a depth in world units and the ids of its bounding curves), or
         None when the style draws no regions.
@@ -205,7 +205,7 @@ def stylekit_run_stylize(ctx, curves, regions, choices):
     :param curves: stage 6 output.
     :param regions: stage 7 output or None.
     :param choices: exactly one stylize algorithm.
-    :returns: a :class:`stylekit.drawing.Drawing`: layers in drawing order, each a list of
+    :returns: a :class:`stylekit.model.drawing.Drawing`: layers in drawing order, each a list of
         primitives with screen coordinates in px, a ``data-kind`` tag and paint.
     Call: once per frame; first result wins; wrappers allowed.
 

@@ -19,21 +19,21 @@ import os
 import threading
 from dataclasses import dataclass
 
-from .camera import Camera
+from stylekit.model.camera import Camera
 
 
 @dataclass(frozen=True)
 class RenderJob:
     """Everything :func:`stylekit.render` takes, as plain picklable data.
 
-    :param inputs: mesh file paths (str) and :class:`~stylekit.scene.Mesh` objects; a
+    :param inputs: mesh file paths (str) and :class:`~stylekit.model.scene.Mesh` objects; a
         single path or mesh is accepted too, and objects with ``.vertices``/``.faces``
         (trimesh) are converted to Mesh.  Paths are read in the worker, relative to its
         current folder.
     :param style: None (default style), a built-in name or ``.style`` path, or a checked
-        :class:`~stylekit.style.Style`.
-    :param camera: a :class:`~stylekit.camera.Camera`, or None for the default framing.
-    :param lights: tuple of :class:`~stylekit.scene.Light` or (3,) direction tuples.
+        :class:`~stylekit.model.style.Style`.
+    :param camera: a :class:`~stylekit.model.camera.Camera`, or None for the default framing.
+    :param lights: tuple of :class:`~stylekit.model.scene.Light` or (3,) direction tuples.
     :param overrides: ``((name, value text), ...)``; a dict is accepted and sorted.
     :param plugins: local plugin modules or ``.py`` paths (``--plugin``).
     :param weld: merge bit-identical vertices of mesh files.
@@ -60,8 +60,8 @@ class RenderJob:
     target: tuple | None = None
 
     def __post_init__(self):
-        from .api import _in_memory, _is_path
-        from .scene import Light, Mesh
+        from stylekit.api import _in_memory, _is_path
+        from stylekit.model.scene import Light, Mesh
         items = self.inputs
         if _is_path(items) or isinstance(items, Mesh) or hasattr(items, "faces"):
             items = (items,)
@@ -97,7 +97,7 @@ def _manager(plugins: tuple):
     with _MANAGERS_LOCK:
         mgr = _MANAGERS.get(key)
         if mgr is None:
-            from .manager import load_manager
+            from stylekit.manager import load_manager
             mgr = _MANAGERS[key] = load_manager(plugins=plugins)
     return mgr
 
@@ -109,7 +109,7 @@ def render_job(job: RenderJob):
     :raises StylekitError: as :func:`stylekit.render`; every error class pickles, so an
         executor hands it back to the submitting process with its message.
     """
-    from .api import build_scene, plugin_warnings, render_scene
+    from stylekit.api import build_scene, plugin_warnings, render_scene
     scene, warnings = build_scene(list(job.inputs), job.camera, list(job.lights),
                                   weld=job.weld, repair=job.repair, size=job.size,
                                   up=job.up, fov=job.fov, eye=job.eye, target=job.target)

@@ -13,8 +13,8 @@ from __future__ import annotations
 import inspect
 import re
 
-from .errors import UsageError
-from .registry import MULTI_STAGES, STAGES, _hint
+from stylekit.errors import UsageError
+from stylekit.registry import MULTI_STAGES, STAGES, _hint
 
 #: How the dispatcher calls a stage's algorithm, and what the algorithm returns.
 ALGORITHM_CALLS = {
@@ -104,8 +104,8 @@ def plugins_text(manager, stage: str | None = None, debug: bool = False) -> str:
     :param debug: each broken plugin's traceback under its line.
     :raises UsageError: an unknown stage.
     """
-    from .dispatch import GENERATOR_ATTRS
-    from .manager import _plugin_of
+    from stylekit.dispatch import GENERATOR_ATTRS
+    from stylekit.manager import _plugin_of
     lines = []
     for s in _stages(stage):
         lines.append(f"{s}:" + ("  (a style may select several)" if s in MULTI_STAGES else ""))
@@ -179,7 +179,7 @@ def plugins_json(manager, stage: str | None = None) -> dict:
 
     :raises UsageError: an unknown stage.
     """
-    from .manager import _plugin_of
+    from stylekit.manager import _plugin_of
     stages = _stages(stage)
     doc = {"stages": {}}
     for s in stages:
@@ -209,8 +209,8 @@ def plugins_json(manager, stage: str | None = None) -> dict:
 def _markdown(text: str) -> str:
     """reStructuredText roles and literals of a docstring as Markdown code spans; a name
     :mod:`stylekit.plugin` exports is written as plugin authors import it (``Curves``,
-    not ``stylekit.curves.Curves``)."""
-    from . import plugin
+    not ``stylekit.model.curves.Curves``)."""
+    from stylekit import plugin
     public = set(plugin.__all__)
 
     def role(m):
@@ -254,7 +254,7 @@ def _sections(doc: str) -> dict:
 
 
 def _hookspecs() -> list:
-    from . import hookspecs
+    from stylekit import hookspecs
     specs = [(n, f) for n, f in vars(hookspecs).items()
              if n.startswith("stylekit_") and inspect.isfunction(f)]
     return sorted(specs, key=lambda x: x[1].__code__.co_firstlineno)
@@ -268,7 +268,7 @@ def hook_reference(registry=None) -> str:
         (no entry points), so the text does not depend on what is installed.
     """
     if registry is None:
-        from .manager import load_manager
+        from stylekit.manager import load_manager
         registry = load_manager(autoload=False).registry
     lines = ["A hook implementation, wrapper or not, takes any subset of its hook's arguments, "
              "by name.  Every stage hook is `firstresult`: the first non-None result wins, "
@@ -310,7 +310,7 @@ def main(argv=None) -> None:
     import argparse
     from pathlib import Path
 
-    from .docs import replace_block
+    from stylekit.docs import replace_block
     ap = argparse.ArgumentParser(prog="python -m stylekit.listing")
     ap.add_argument("--write", metavar="FILE.md", help="update the file's hooks block")
     a = ap.parse_args(argv)

@@ -33,9 +33,9 @@ from pathlib import Path
 
 import pluggy
 
-from . import hookspecs
-from .errors import PluginError
-from .registry import Registry
+from stylekit import hookspecs
+from stylekit.errors import PluginError
+from stylekit.registry import Registry
 
 #: Built-in plugins, one stage family per module, registered exactly like third-party ones.
 BUILTIN_PLUGINS = (
@@ -99,7 +99,7 @@ class PluginInfo:
     :param wrappers: those of ``hooks`` it implements as wrappers (around every stage:
         timing, dumps, caching).
     :param algorithms: ``"stage/name"`` of every algorithm it registered.
-    :param kinds: the curve kinds its algorithms declare (:class:`stylekit.kinds.Kind`),
+    :param kinds: the curve kinds its algorithms declare (:class:`stylekit.model.kinds.Kind`),
         by name.
     """
 

@@ -8,7 +8,7 @@ range), so a style's arguments are checked where it is loaded; the stylize stage
 """
 from __future__ import annotations
 
-from .registry import Param
+from stylekit.registry import Param
 
 #: pattern name -> (parameters, one-line description)
 PATTERNS = {

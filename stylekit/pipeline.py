@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .constants import TOL, Tolerances
-from .errors import MissingLight
-from .scene import Light
-from .style import style_lights
+from stylekit.constants import TOL, Tolerances
+from stylekit.errors import MissingLight
+from stylekit.model.scene import Light
+from stylekit.model.style import style_lights
 
 
 @dataclass

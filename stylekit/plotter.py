@@ -1,7 +1,7 @@
 """Pen-plotter output (``--plotter``): the drawing as strokes only, ordered for a pen.
 
 A plotter draws lines with a pen; it cannot fill.  :func:`plotter_svg` turns a
-:class:`~stylekit.drawing.Drawing` into an SVG a plotter driver (vpype, AxiDraw, Inkscape)
+:class:`~stylekit.model.drawing.Drawing` into an SVG a plotter driver (vpype, AxiDraw, Inkscape)
 plots well:
 
 * **Occlusion first.**  An opaque fill hides what lies under it in drawing order (as
@@ -51,8 +51,8 @@ import numpy as np
 import shapely
 import shapely.ops
 
-from .drawing import Path, Polygon, Shape
-from .errors import BackendUnavailable
+from stylekit.model.drawing import Path, Polygon, Shape
+from stylekit.errors import BackendUnavailable
 
 #: Coordinates are snapped to this grid (px) when outlines are united.
 GRID = 1e-3
@@ -111,7 +111,7 @@ def plotter_svg(drawing, *, pen_width: float = 1.0, hatch_spacing: float = 2.0,
                 simplify_tolerance: float = 0.05, min_length: float = 0.5) -> tuple:
     """The drawing as a pen-plotter SVG (see the module docstring) and its statistics.
 
-    :param drawing: a :class:`~stylekit.drawing.Drawing` (``RenderResult.frame.drawing``).
+    :param drawing: a :class:`~stylekit.model.drawing.Drawing` (``RenderResult.frame.drawing``).
     :param pen_width: width of the pen drawing hatching and outlines, px.
     :param hatch_spacing: distance between hatch lines of a black fill, px (lighter fills:
         up to four times this).
@@ -484,7 +484,7 @@ def _svg(drawing, layers) -> str:
     from svgwrite.etree import etree
     from svgwrite.extensions import Inkscape
 
-    from .plugins.emit.svg import path_data
+    from stylekit.plugins.emit.svg import path_data
     dwg = svgwrite.Drawing(size=(drawing.width, drawing.height), profile="full", debug=False)
     dwg.viewbox(0, 0, drawing.width, drawing.height)
     inkscape = Inkscape(dwg)

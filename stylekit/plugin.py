@@ -21,18 +21,18 @@ move between releases; the names here stay.
 - the errors a plugin may raise for bad input: :class:`StyleError`, :class:`MeshError`.
 """
 from stylekit import hookimpl
-from stylekit.attributes import ATTRIBUTES, Attribute, interpolate
-from stylekit.camera import Camera
-from stylekit.curves import KINDS, Curves, Kind, kind_bit, kind_curve_attrs
+from stylekit.model.attributes import ATTRIBUTES, Attribute, interpolate
+from stylekit.model.camera import Camera
+from stylekit.model.curves import KINDS, Curves, Kind, kind_bit, kind_curve_attrs
 from stylekit.errors import MeshError, StyleError, StylekitError
 from stylekit.geometry.raycast import RayCaster, caster
 from stylekit.geometry.surface import back_reference_errors
 from stylekit.geometry.topology import edges, face_normals, vertex_normals
 from stylekit.pipeline import FrameContext
 from stylekit.plugins.contours.edges import edge_curves
-from stylekit.regions import Regions
+from stylekit.model.regions import Regions
 from stylekit.registry import STAGES, Algorithm, Param
-from stylekit.scene import Light, Mesh, Scene
+from stylekit.model.scene import Light, Mesh, Scene
 
 __all__ = ["ATTRIBUTES", "Attribute", "KINDS", "STAGES", "Algorithm", "Camera", "Curves",
            "FrameContext", "Kind", "Light", "Mesh", "MeshError", "Param", "RayCaster",

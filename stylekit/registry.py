@@ -10,7 +10,7 @@ import difflib
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
-from .errors import PluginError, StyleError
+from stylekit.errors import PluginError, StyleError
 
 #: Stages in pipeline order (``stylize`` and ``emit`` together are DESIGN.md's stage 8).
 STAGES = ("contours", "visibility", "cleanup", "chaining", "orientation", "trimming",
@@ -101,11 +101,11 @@ class Algorithm:
     :param params: the parameter declarations.
     :param doc: what it does and when to use it.
     :param adds: the per-point and per-curve attributes it writes (every name declared in
-        :mod:`stylekit.attributes` or in ``attributes``): the dispatcher fails the
+        :mod:`stylekit.model.attributes` or in ``attributes``): the dispatcher fails the
         algorithm when its output has an attribute its input had not and ``adds`` does
         not name, or lacks one that ``adds`` names (the contract check).
     :param reads: attributes it needs in its input (an error names the missing ones).
-    :param attributes: :class:`stylekit.attributes.Attribute` declarations of new
+    :param attributes: :class:`stylekit.model.attributes.Attribute` declarations of new
         attributes it adds (a plugin's own per-point data), merged into the schema.
     :param concurrent: a contour generator that may run in a thread beside the others
         (it only reads the scene and uses ``scene.cached`` for shared data).  Off unless
@@ -113,11 +113,11 @@ class Algorithm:
     :param prepare: ``prepare(ctx, **params)``, run before any generator of the stage and
         with no other thread alive: the part of a concurrent generator that must run alone
         (a native library unsafe beside threads), leaving its result in ``scene.cached``.
-    :param kinds: :class:`stylekit.kinds.Kind` declarations of new curve kinds its curves
+    :param kinds: :class:`stylekit.model.kinds.Kind` declarations of new curve kinds its curves
         may have (a plugin's own kind of line); styles can select them while the plugin
         is loaded, and its paths are tagged ``data-kind="NAME"``.  A name must not be a
         built-in kind or another plugin's, and all kinds together fit the ``nature``
-        bitmask (:data:`stylekit.kinds.MAX_KINDS`).
+        bitmask (:data:`stylekit.model.kinds.MAX_KINDS`).
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     """
 
@@ -171,7 +171,7 @@ class Registry:
             if p.type not in PARAM_TYPES:
                 raise PluginError(f"{source}: parameter '{p.name}' of '{algo.name}' has "
                                   f"unknown type '{p.type}'")
-        from .attributes import declare, declared
+        from stylekit.model.attributes import declare, declared
         for attr in algo.attributes:
             declare(attr, f"{source}: algorithm '{algo.name}'")
         known = declared()
@@ -195,7 +195,7 @@ class Registry:
     def _new_kinds(self, algo: Algorithm, source: str) -> list:
         """The kinds ``algo`` declares that are new (checked: names, clashes, room in the
         bitmask); PluginError naming the fault otherwise."""
-        from .curves import BUILTIN_KINDS, KIND_NAME, MAX_KINDS, RESERVED_KINDS, Kind
+        from stylekit.model.curves import BUILTIN_KINDS, KIND_NAME, MAX_KINDS, RESERVED_KINDS, Kind
         new: dict = {}
         for k in algo.kinds:
             if not isinstance(k, Kind):
@@ -228,10 +228,10 @@ class Registry:
 
     @property
     def kinds(self):
-        """Every curve kind: a :class:`stylekit.kinds.KindTable`, the built-ins at their
+        """Every curve kind: a :class:`stylekit.model.kinds.KindTable`, the built-ins at their
         fixed indices, then the plugins' kinds sorted by name."""
         if self._table is None:
-            from .curves import KindTable
+            from stylekit.model.curves import KindTable
             self._table = KindTable(self._kinds.values())
         return self._table
 

@@ -19,11 +19,11 @@ defaults, plus any ``params`` given):
 * ``crash``: an exception that is not a :class:`~stylekit.errors.StylekitError`, in the
   algorithm or, with it in place, in any later stage (a StylekitError such as "needs a
   light" is a message for the user, not a crash);
-* ``type``: contours to trimming return :class:`~stylekit.curves.Curves`, stylize a
-  :class:`~stylekit.drawing.Drawing`, emit a ``str``;
+* ``type``: contours to trimming return :class:`~stylekit.model.curves.Curves`, stylize a
+  :class:`~stylekit.model.drawing.Drawing`, emit a ``str``;
 * ``shape`` and ``dtype``: ``points`` (N, 3) finite float64, CSR ``offsets`` (C + 1,),
   every per-point array's first dimension N and every per-curve one's C, trailing shape
-  and dtype as the schema declares (:func:`stylekit.attributes.declared`), ``kind`` an
+  and dtype as the schema declares (:func:`stylekit.model.attributes.declared`), ``kind`` an
   index into the registry's kinds (the built-ins and every loaded plugin's) whose bit
   ``nature`` has;
 * ``contract``: the dispatcher's own checks (reads present; only the input's attributes
@@ -55,7 +55,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import hookimpl
+from stylekit import hookimpl
 
 #: Image size of every contract scene, (width, height) px.
 SIZE = (400, 300)
@@ -94,21 +94,21 @@ class Problem:
 # -- scenes -------------------------------------------------------------------------------
 
 def _trimesh_mesh(name, tm, offset=(0.0, 0.0, 0.0)):
-    from .scene import Mesh
+    from stylekit.model.scene import Mesh
     return Mesh(name, np.asarray(tm.vertices, np.float64) + np.asarray(offset, np.float64),
                 np.asarray(tm.faces, np.int64))
 
 
 def _framed(meshes, size, lights=()):
-    from .camera import frame_sphere
-    from .scene import Light, Scene
+    from stylekit.model.camera import frame_sphere
+    from stylekit.model.scene import Light, Scene
     center, radius = Scene(meshes, None).bounding_sphere()
     cam = frame_sphere(center, radius, up=(0.0, 0.0, 1.0), size=size)
     return Scene(meshes, cam, [Light(d) for d in lights])
 
 
 def make_scene(name: str, size: tuple = SIZE):
-    """A fresh :class:`~stylekit.scene.Scene` of the contract suite (z up, world units of
+    """A fresh :class:`~stylekit.model.scene.Scene` of the contract suite (z up, world units of
     about 1, the default three-quarter view unless said otherwise).
 
     :param name: one of :data:`SCENES`: ``sphere`` (icosphere, 2 subdivisions), ``box``
@@ -121,8 +121,8 @@ def make_scene(name: str, size: tuple = SIZE):
     """
     import trimesh.creation as tc
 
-    from .camera import Camera
-    from .scene import Mesh, Scene
+    from stylekit.model.camera import Camera
+    from stylekit.model.scene import Mesh, Scene
     w, h = size
     if name == "sphere":
         return _framed([_trimesh_mesh("sphere", tc.icosphere(subdivisions=2, radius=1.0))],
@@ -180,7 +180,7 @@ class _Provider:
 
 
 def _as_plugin(obj):
-    from .registry import Algorithm
+    from stylekit.registry import Algorithm
     if isinstance(obj, Algorithm):
         return _Provider(f"{obj.stage}.{obj.name}", [obj])
     return obj
@@ -195,7 +195,7 @@ def manager_for(*plugins):
     :raises PluginError: a plugin misspells a hook, registers a name twice, or its
         registration fails (given plugins are loaded strictly).
     """
-    from .manager import load_manager
+    from stylekit.manager import load_manager
     return load_manager(autoload=False, extra_objects=[_as_plugin(p) for p in plugins])
 
 
@@ -215,8 +215,8 @@ def _base_style(kinds=None):
     """The pipeline that feeds each stage in the suite: every contour kind the scene can
     have, ray visibility, chaining, orientation, one layer drawing every kind (of
     ``kinds``, a registry's; default: the built-ins)."""
-    from .curves import BUILTIN_KINDS
-    from .style import Choice, Layer, Style, Stroke, default_style
+    from stylekit.model.curves import BUILTIN_KINDS
+    from stylekit.model.style import Choice, Layer, Style, Stroke, default_style
     pipeline = dict(default_style().pipeline)
     pipeline["contours"] = tuple(Choice(n) for n in (
         "silhouette", "crease", "border", "intersection", "smooth_silhouette"))
@@ -226,7 +226,7 @@ def _base_style(kinds=None):
 
 
 def _lit_contours():
-    from .style import Choice
+    from stylekit.model.style import Choice
     return tuple(Choice(n) for n in ("silhouette", "crease", "border", "intersection",
                                      "smooth_silhouette", "isophote", "shadow_boundary",
                                      "cast_shadow"))
@@ -235,7 +235,7 @@ def _lit_contours():
 def _style_for(manager, scene, algo=None, params=None):
     """The checked suite style for ``scene`` with ``algo`` (and ``params``) as its stage's
     only algorithm."""
-    from .style import Choice, check_style
+    from stylekit.model.style import Choice, check_style
     st = _base_style(manager.registry.kinds)
     pipeline = dict(st.pipeline)
     if scene.lights:
@@ -253,7 +253,7 @@ _MAX_MANAGERS = 4
 def _baseline(manager, name, size):
     """(scene, stage outputs) of the suite pipeline on scene ``name``, cached per manager:
     the inputs every algorithm of the scene is called with."""
-    from .pipeline import render_frame
+    from stylekit.pipeline import render_frame
     key = (id(manager), name, tuple(size))
     hit = _BASELINES.get(key)
     if hit is not None and hit[0] is manager:
@@ -279,10 +279,10 @@ def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> lis
     :param projected: ``screen`` (px) and ``depth`` (world) must equal the camera's
         projection of ``points`` (every stage after the contours generators).
     :param kinds: the kinds ``kind`` indexes (a registry's ``kinds``, with its plugins'
-        kinds); default: those of the running render (:data:`stylekit.kinds.KINDS`).
+        kinds); default: those of the running render (:data:`stylekit.model.kinds.KINDS`).
     """
-    from .attributes import CURVE, POINT, declared
-    from .curves import Curves, active_kinds
+    from stylekit.model.attributes import CURVE, POINT, declared
+    from stylekit.model.curves import Curves, active_kinds
     names = kinds if kinds is not None else active_kinds()
     if not isinstance(curves, Curves):
         return [("type", f"expected Curves, got {type(curves).__name__}")]
@@ -346,7 +346,7 @@ def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> lis
     if out:
         return out  # the arrays are malformed: the geometric checks would only fail too
     if scene is not None and n:
-        from .geometry.surface import back_reference_errors
+        from stylekit.geometry.surface import back_reference_errors
         rules = [f"{rule}: {int(wrong.sum())}" for rule, wrong in
                  back_reference_errors(curves, scene).items() if wrong.any()]
         if rules:
@@ -368,7 +368,7 @@ def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> lis
 
 
 def _fingerprint(value) -> bytes:
-    from .regions import Regions
+    from stylekit.model.regions import Regions
     if isinstance(value, Regions):
         # its content, byte for byte (pickle's framing of the whole object depends on how
         # numpy shares dtype objects, which a round trip changes); timings left out: they
@@ -384,15 +384,15 @@ def _fingerprint(value) -> bytes:
 
 def check_regions(out) -> list:
     """(check, message) pairs for a regions algorithm's output: None or a
-    :class:`~stylekit.regions.Regions` of valid, non-overlapping polygons, one class,
+    :class:`~stylekit.model.regions.Regions` of valid, non-overlapping polygons, one class,
     material, depth, face, sample point and curve list each."""
     import shapely
 
-    from .regions import Regions
+    from stylekit.model.regions import Regions
     if out is None:
         return []
     if not isinstance(out, Regions):
-        return [("type", f"expected stylekit.regions.Regions or None, got "
+        return [("type", f"expected stylekit.model.regions.Regions or None, got "
                          f"{type(out).__name__}")]
     n = len(out.polygons)
     found = []
@@ -414,10 +414,10 @@ def check_regions(out) -> list:
 def _output_problems(algo, out, data, scene, kinds=None) -> list:
     """(check, message) pairs for one direct output of ``algo`` (``kinds``: the
     registry's, see :func:`check_curves`)."""
-    from .curves import Curves
-    from .dispatch import _check_adds
-    from .drawing import Drawing
-    from .errors import PluginError
+    from stylekit.model.curves import Curves
+    from stylekit.dispatch import _check_adds
+    from stylekit.model.drawing import Drawing
+    from stylekit.errors import PluginError
     stage = algo.stage
     if stage in CURVE_STAGES:
         found = check_curves(out, scene, projected=stage != "contours", kinds=kinds)
@@ -427,7 +427,7 @@ def _output_problems(algo, out, data, scene, kinds=None) -> list:
                                    "(kind_curve_attrs)"))
     elif stage == "stylize":
         found = [] if isinstance(out, Drawing) else \
-            [("type", f"expected a stylekit.drawing.Drawing, got {type(out).__name__}")]
+            [("type", f"expected a stylekit.model.drawing.Drawing, got {type(out).__name__}")]
         for layer in getattr(out, "layers", []) if not found else []:
             for item in getattr(layer, "items", []):
                 pts = np.asarray(getattr(item, "points", np.zeros((0, 2))))
@@ -464,7 +464,7 @@ def _crash(exc: BaseException) -> str:
 def _call(algo, ctx, data, params, stages):
     """``algo``'s output for ``data``, called exactly as the dispatcher calls it (with the
     registry's curve kinds active)."""
-    from .dispatch import _check_reads, _kinds
+    from stylekit.dispatch import _check_reads, _kinds
     if algo.stage != "contours":
         _check_reads(algo, data)
     with _kinds(ctx):
@@ -476,7 +476,7 @@ def _call(algo, ctx, data, params, stages):
 
 
 def _stage_input(stage, stages):
-    from .registry import STAGES
+    from stylekit.registry import STAGES
     if stage == "contours":
         return None
     return stages[STAGES[STAGES.index(stage) - 1]] if stage != "stylize" else \
@@ -485,9 +485,9 @@ def _stage_input(stage, stages):
 
 def _run_direct(algo, manager, name, size, params) -> list:
     """The algorithm called on its own with the suite pipeline's input for its stage."""
-    from .errors import PluginError, StylekitError
-    from .pipeline import FrameContext
-    from .registry import STAGES
+    from stylekit.errors import PluginError, StylekitError
+    from stylekit.pipeline import FrameContext
+    from stylekit.registry import STAGES
     scene, stages = _baseline(manager, name, size)
     style = _style_for(manager, scene, algo, params)
     resolved = dict(style.choices(algo.stage)[0].params)
@@ -526,9 +526,9 @@ def _run_direct(algo, manager, name, size, params) -> list:
 def _run_pipeline(algo, manager, name, size, params) -> list:
     """Full renders with the algorithm in its stage: later stages accept its output, the
     invariant holds after it, two fresh scenes give the same bytes."""
-    from .curves import Curves
-    from .errors import PluginError, PluginFailed, StylekitError
-    from .pipeline import render_frame
+    from stylekit.model.curves import Curves
+    from stylekit.errors import PluginError, PluginFailed, StylekitError
+    from stylekit.pipeline import render_frame
     texts, found = [], []
     for i in range(2):
         scene = make_scene(name, size)
@@ -561,7 +561,7 @@ def _label(algo) -> str:
 
 def _resolve(algo, manager):
     """(manager, the registered algorithm) for ``algo``, or a Problem."""
-    from .errors import PluginError
+    from stylekit.errors import PluginError
     if manager is not None:
         have = manager.registry.stage(algo.stage).get(algo.name)
         if have is not None and (have is algo or have == algo):
@@ -595,7 +595,7 @@ def check_algorithm(algo, manager=None, *, scenes=SCENES, params=None, spawn: bo
     if manager is None:
         return [algo_or_problem]
     algo = algo_or_problem
-    from .errors import StyleError
+    from stylekit.errors import StyleError
     try:
         algo.resolve(dict(params or {}), f"{algo.stage} '{algo.name}'")
     except StyleError as exc:
@@ -626,7 +626,7 @@ def check_plugin(plugin, manager=None, **kwargs) -> list:
     """:func:`check_algorithm` over every algorithm ``plugin`` registers (a module or
     object with hook implementations); a plugin that fails to load, or registers
     nothing, is one Problem.  ``kwargs`` go to :func:`check_algorithm`."""
-    from .errors import PluginError
+    from stylekit.errors import PluginError
     label = getattr(plugin, "__name__", type(plugin).__name__)
     try:
         manager = manager if manager is not None else manager_for(plugin)
@@ -654,8 +654,8 @@ def check_render_job(algo, manager, scene: str = "sphere", size: tuple = SIZE,
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from .jobs import RenderJob, render_job
-    from .pipeline import render_frame
+    from stylekit.jobs import RenderJob, render_job
+    from stylekit.pipeline import render_frame
     module = getattr(algo.fn, "__module__", "") or ""
     builtin = algo.source.startswith("built-in")
     if not builtin and (module == "__main__" or module.startswith("stylekit_local_")
@@ -689,8 +689,8 @@ def run_algorithm(algo, scene, params=None, manager=None):
 
     :param params: parameter values (defaults for the rest).
     """
-    from .pipeline import FrameContext, render_frame
-    from .registry import STAGES
+    from stylekit.pipeline import FrameContext, render_frame
+    from stylekit.registry import STAGES
     manager, algo = _resolve(algo, manager)
     if manager is None:
         raise RuntimeError(str(algo))
@@ -709,8 +709,8 @@ def render(scene, style=None, plugins=(), manager=None, overrides=None) -> str:
     """The SVG of ``scene`` (a Scene or a :data:`SCENES` name) with ``style`` (None for the
     default, a built-in name, a ``.style`` path or a Style) and the built-ins plus
     ``plugins`` (see :func:`manager_for`)."""
-    from .api import resolve_style
-    from .pipeline import render_frame
+    from stylekit.api import resolve_style
+    from stylekit.pipeline import render_frame
     manager = manager if manager is not None else manager_for(*plugins)
     sc = make_scene(scene) if isinstance(scene, str) else scene
     return render_frame(sc, resolve_style(style, manager.registry, overrides), manager).text
@@ -726,8 +726,8 @@ def contract_tests(*plugins, manager=None, scenes=SCENES, params=None, spawn: bo
     """
     import pytest
 
-    from .errors import PluginError
-    from .registry import Algorithm
+    from stylekit.errors import PluginError
+    from stylekit.registry import Algorithm
     cases, broken = [], []
     try:
         mgr = manager if manager is not None else manager_for(*plugins)

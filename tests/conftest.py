@@ -26,8 +26,8 @@ def manager():
 
 def make_scene(meshes, eye, target, up=(0, 0, 1), fov=40.0, size=(640, 480), lights=()):
     """A Scene from (name, trimesh) pairs and a camera."""
-    from stylekit.camera import Camera
-    from stylekit.scene import Light, Mesh, Scene
+    from stylekit.model.camera import Camera
+    from stylekit.model.scene import Light, Mesh, Scene
     ms = [Mesh(name, np.asarray(m.vertices), np.asarray(m.faces)) for name, m in meshes]
     return Scene(ms, Camera(eye, target, up, fov, *size), [Light(v) for v in lights])
 
@@ -35,7 +35,7 @@ def make_scene(meshes, eye, target, up=(0, 0, 1), fov=40.0, size=(640, 480), lig
 def render(scene, manager, style=None):
     """Render with the default (or given) style; returns the SVG text."""
     from stylekit.pipeline import render_frame
-    from stylekit.style import check_style, default_style
+    from stylekit.model.style import check_style, default_style
     st = check_style(style or default_style(), manager.registry)
     return render_frame(scene, st, manager).text
 

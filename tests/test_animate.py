@@ -16,11 +16,11 @@ from conftest import DATA
 from stylekit.animation import (Bend, CameraPath, Orbit, ProgressPrinter, Turntable, Twist,
                                 animate, frame_paths, load_sequence, natural_key,
                                 parse_cameras)
-from stylekit.camera import Camera
+from stylekit.model.camera import Camera
 from stylekit.cli import main
 from stylekit.errors import MeshError, UsageError
 from stylekit.geometry.topology import edge_table, edges
-from stylekit.scene import Mesh
+from stylekit.model.scene import Mesh
 
 SIZE = (96, 96)
 

@@ -19,7 +19,7 @@ import stylekit
 from stylekit import api
 from stylekit import errors as E
 from stylekit.cli import main
-from stylekit.scene import Mesh
+from stylekit.model.scene import Mesh
 
 COW = str(DATA / "cow.obj")
 
@@ -65,7 +65,7 @@ def test_builtin_style_with_override_matches_the_cli(tmp_path):
 
 def test_style_objects_render_like_their_names(manager):
     from stylekit.dsl.load import load_style
-    from stylekit.style import default_style
+    from stylekit.model.style import default_style
     checked = load_style("ink", manager.registry, {"width": "3px"})
     assert stylekit.render(COW, style=checked).svg == \
         stylekit.render(COW, style="ink", overrides={"width": "3px"}).svg
@@ -235,7 +235,7 @@ def test_render_job_loads_plugins_once_per_process(monkeypatch):
 
 def test_scene_pickles_after_rendering_without_its_caches(manager):
     from stylekit.pipeline import render_frame
-    from stylekit.style import check_style, default_style
+    from stylekit.model.style import check_style, default_style
     scene, _ = api.build_scene(COW, lights=[(0, 1, 1)])
     style = check_style(default_style(), manager.registry)
     text = render_frame(scene, style, manager).text

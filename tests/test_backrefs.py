@@ -15,14 +15,14 @@ from conftest import DATA, SHARED
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from stylekit.camera import frame_sphere
-from stylekit.curves import Curves
+from stylekit.model.camera import frame_sphere
+from stylekit.model.curves import Curves
 from stylekit.dsl.load import builtin_styles, load_style
 from stylekit.geometry.surface import back_reference_errors
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import render_frame
-from stylekit.scene import Light, Mesh, Scene
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.scene import Light, Mesh, Scene
+from stylekit.model.style import Choice, check_style, default_style
 
 LIGHT = (-0.45, -0.6, 1.0)
 #: every contour generator (suggestive included), as one style's contours stage

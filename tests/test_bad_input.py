@@ -270,7 +270,7 @@ def _demo_svg(tmp_path_factory, visibility, scale, offset):
     and moved, framed by the default camera, with every contour kind."""
     import stylekit
     from stylekit.demo import demo_lights, demo_meshes
-    from stylekit.scene import Mesh
+    from stylekit.model.scene import Mesh
     key = visibility
     style = tmp_path_factory.getbasetemp() / f"all-{abs(hash(visibility))}.style"
     if not style.exists():

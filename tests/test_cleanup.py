@@ -7,13 +7,13 @@ import numpy as np
 import trimesh
 from conftest import DATA, make_scene
 
-from stylekit.curves import KINDS, Curves, kind_bit
+from stylekit.model.curves import KINDS, Curves, kind_bit
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext
 from stylekit.plugins.cleanup.pixar import (delete_small_loops, drop_short_edges, merge_near,
                                       remove_switchbacks)
-from stylekit.scene import Scene
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.scene import Scene
+from stylekit.model.style import Choice, check_style, default_style
 
 SCENE = make_scene([("b", trimesh.creation.box())], (0, 0, 10), (0, 0, 0), up=(0, 1, 0),
                    fov=40, size=(640, 480))
@@ -83,7 +83,7 @@ def test_no_edge_shorter_than_2px_remains():
 
 def test_hook_cleanup_pixar_on_a_real_model(manager):
     scene = Scene(load_mesh(DATA / "elephant.off").meshes, None)
-    from stylekit.camera import Camera
+    from stylekit.model.camera import Camera
     scene.camera = Camera((0.979634, 1.22454, -1.95927), (0, 0, 0), (1, 0, 0), 35, 1024, 768)
     st = default_style()
     st = check_style(replace(st, pipeline=dict(st.pipeline, cleanup=(Choice("pixar"),))),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.manager import load_manager
 from stylekit.plugin import Algorithm, Param, edge_curves, edges, hookimpl
 from stylekit.testing import (DEGENERATE_SCENES, SCENES, SIZE, Problem, check_algorithm,

@@ -78,7 +78,7 @@ def test_plugin_example_on_the_plugins_page_works(tmp_path):
     import numpy as np
     import trimesh
 
-    from stylekit.style import Choice, default_style
+    from stylekit.model.style import Choice, default_style
     tube = trimesh.creation.cylinder(radius=0.5, height=1, sections=16)
     tube.update_faces(np.abs(tube.face_normals[:, 2]) < 0.99)
     st = default_style()
@@ -89,9 +89,9 @@ def test_plugin_example_on_the_plugins_page_works(tmp_path):
 
 
 def test_every_attribute_written_is_documented(manager):
-    from stylekit.curves import Curves
+    from stylekit.model.curves import Curves
     from stylekit.pipeline import render_frame
-    from stylekit.style import check_style, default_style
+    from stylekit.model.style import check_style, default_style
     import trimesh
     scene = make_scene([("b", trimesh.creation.box())], (3, -4, 2), (0, 0, 0))
     res = render_frame(scene, check_style(default_style(), manager.registry), manager)

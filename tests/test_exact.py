@@ -8,7 +8,7 @@ import trimesh
 from conftest import make_scene, seg_dist
 
 from stylekit.pipeline import render_frame
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, check_style, default_style
 
 
 def _style(manager, vis):

@@ -8,7 +8,7 @@ import trimesh
 from conftest import densify, make_scene, seg_dist
 
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, check_style, default_style
 
 
 def _two_spheres():
@@ -74,8 +74,8 @@ def test_material_boundaries(manager, tmp_path):
     # a 2x1 grid of quads: left one red, right one blue; the middle edge is the boundary
     p.write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\n"
                  "usemtl red\nf 1 2 5 4\nusemtl blue\nf 2 3 6 5\n")
-    from stylekit.camera import Camera
-    from stylekit.scene import Scene
+    from stylekit.model.camera import Camera
+    from stylekit.model.scene import Scene
     scene = Scene(load_mesh(p).meshes, Camera((1, 0.5, 3), (1, 0.5, 0), (0, 1, 0), 40, 400, 300))
     ctx = FrameContext(scene, _style(manager, "material"), manager.registry)
     c = manager.registry.get("contours", "material").fn(ctx, None)

@@ -11,7 +11,7 @@ from conftest import make_scene
 
 from stylekit.errors import StyleError
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, check_style, default_style
 from stylekit.geometry.topology import face_normals
 
 
@@ -205,7 +205,7 @@ def test_curvature_on_part_of_the_mesh_is_exact_there(estimator):
 
     from stylekit.io.meshes import load_mesh
     from stylekit.plugins.contours.suggestive import principal_curvatures
-    from stylekit.scene import Scene
+    from stylekit.model.scene import Scene
     m = load_mesh(DATA / "elephant.off").meshes[0]
     scene = Scene([m], None)
     whole = principal_curvatures(scene, estimator=estimator)

@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from stylekit.camera import Camera
+from stylekit.model.camera import Camera
 from stylekit.dsl.load import load_style_text
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import render_frame
-from stylekit.scene import Scene
+from stylekit.model.scene import Scene
 
 MASKED = 'layer ink { select mask < 0.5 stroke width 1.5px }'
 ALL = 'layer ink { stroke width 1.5px }'

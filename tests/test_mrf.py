@@ -11,15 +11,15 @@ from conftest import DATA
 
 import stylekit
 from stylekit.api import build_scene
-from stylekit.camera import Camera
+from stylekit.model.camera import Camera
 from stylekit.manager import load_manager
 from stylekit.pipeline import FrameResult, render_frame
 from stylekit.plugins.orientation.coherence import (far_side_fraction, of_kinds,
                                                     side_flip_fraction, side_flips,
                                                     tangents)
 from stylekit.plugins.orientation.mrf import solve_binary_mrf
-from stylekit.scene import Mesh, Scene
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.scene import Mesh, Scene
+from stylekit.model.style import Choice, check_style, default_style
 
 MRF_MODULE = "stylekit.plugins.orientation.mrf"
 

@@ -13,7 +13,7 @@ from conftest import DATA, SVG_NS
 
 import stylekit
 from stylekit.cli import main
-from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
+from stylekit.model.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import BackendUnavailable
 
 pytest.importorskip("vpype")

@@ -13,13 +13,13 @@ import pytest
 from conftest import DATA, SVG_NS, make_scene, seg_dist, svg_paths
 
 from stylekit import hookimpl
-from stylekit.curves import BUILTIN_KINDS, KINDS, MAX_KINDS, Kind, use_kinds
+from stylekit.model.curves import BUILTIN_KINDS, KINDS, MAX_KINDS, Kind, use_kinds
 from stylekit.dsl.load import load_style, load_style_text
 from stylekit.errors import PluginError, StyleError
 from stylekit.listing import plugins_json, plugins_text
 from stylekit.manager import load_manager
 from stylekit.pipeline import render_frame
-from stylekit.style import Layer, Stroke, Style, check_style, default_style
+from stylekit.model.style import Layer, Stroke, Style, check_style, default_style
 
 #: A third-party generator: sharp mesh edges split into convex ``ridge`` and concave
 #: ``valley`` curves -- two kinds stylekit does not have.
@@ -358,7 +358,7 @@ def test_dumps_and_the_contract_suite_know_plugin_kinds(ridged, tmp_path):
     algo = ridged.registry.get("contours", "ridges")
     assert check_algorithm(algo, ridged, scenes=("box", "torus")) == []
     # a kind index past the registry's kinds is still caught
-    from stylekit.curves import Curves
+    from stylekit.model.curves import Curves
     c = Curves(np.zeros((2, 3)), np.array([0, 2]), {},
                {"kind": np.array([13], np.int8), "nature": np.array([1 << 13], np.int32)})
     assert any("kind outside KINDS (0..12" in m for _, m in
@@ -390,7 +390,7 @@ class _Plugin:
 
     @hookimpl
     def stylekit_register_algorithms(self):
-        from stylekit.curves import Curves
+        from stylekit.model.curves import Curves
         from stylekit.registry import Algorithm
         names = ("one", "two") if self.twice else ("one",)
         return [Algorithm("contours", n, lambda ctx, data: Curves.empty(), (), "kinds",

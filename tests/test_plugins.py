@@ -13,7 +13,7 @@ from stylekit import hookspecs
 from stylekit.errors import PluginError, StyleError
 from stylekit.manager import BUILTIN_PLUGINS, load_manager
 from stylekit.registry import STAGES, Algorithm, Param
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, check_style, default_style
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,7 +14,7 @@ import shapely
 from conftest import DATA, SVG_NS
 
 import stylekit
-from stylekit.camera import Camera
+from stylekit.model.camera import Camera
 from stylekit.errors import StyleError
 from stylekit.plugins.stylize.strokeshape import parse_path
 

@@ -225,7 +225,7 @@ def test_sphere_specular_highlight_is_the_analytic_disc(sphere_renders):
 def test_regions_split_where_the_material_changes(registry):
     # one sphere, its x > 0 half "blue", the rest "red": every region shows one material,
     # so the lit disc facing the camera splits along x = 0
-    from stylekit.scene import Mesh
+    from stylekit.model.scene import Mesh
     sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
     blue = (sphere.triangles_center[:, 0] > 0).astype(np.int32)
     mesh = Mesh("ball", np.asarray(sphere.vertices), np.asarray(sphere.faces),

@@ -11,15 +11,15 @@ import trimesh
 from conftest import make_scene, render, svg_paths
 
 from stylekit import hookimpl
-from stylekit.attributes import ATTRIBUTES, Attribute, declared, lookup
-from stylekit.curves import KINDS, Curves, kind_bit
+from stylekit.model.attributes import ATTRIBUTES, Attribute, declared, lookup
+from stylekit.model.curves import KINDS, Curves, kind_bit
 from stylekit.docs import attribute_table, replace_block
 from stylekit.errors import PluginError
 from stylekit.geometry.chains import join
 from stylekit.manager import load_manager
 from stylekit.pipeline import render_frame
 from stylekit.registry import STAGES, Algorithm
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, check_style, default_style
 
 PAGE = (Path(__file__).resolve().parents[1] / "docs" / "attributes.md").read_text()
 
@@ -36,7 +36,7 @@ def _sphere_scene():
 
 def test_every_attribute_the_built_ins_write_is_declared(manager):
     from stylekit.demo import demo_lights, demo_meshes
-    from stylekit.scene import Scene
+    from stylekit.model.scene import Scene
     scene = _sphere_scene()
     scene = Scene(demo_meshes(), scene.camera, demo_lights())
     style = check_style(replace(default_style(), pipeline={

@@ -7,7 +7,7 @@ from conftest import make_scene
 
 from stylekit.geometry.topology import face_normals
 from stylekit.pipeline import FrameContext
-from stylekit.style import default_style
+from stylekit.model.style import default_style
 
 
 def test_box_shadow_on_the_ground(manager):

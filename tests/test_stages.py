@@ -9,10 +9,10 @@ import trimesh
 from conftest import make_scene, render, svg_paths
 
 from stylekit import hookimpl
-from stylekit.curves import KINDS, Curves, kind_bit
+from stylekit.model.curves import KINDS, Curves, kind_bit
 from stylekit.manager import load_manager
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.style import Choice, Layer, Stroke, check_style, default_style
+from stylekit.model.style import Choice, Layer, Stroke, check_style, default_style
 
 
 def _ctx(scene, manager):

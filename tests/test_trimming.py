@@ -7,8 +7,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from stylekit.curves import Curves
-from stylekit.style import Choice, Style
+from stylekit.model.curves import Curves
+from stylekit.model.style import Choice, Style
 
 REACH = 16.0  # DEFAULT_REACH: the style draws no ribbons
 DATA = Path(__file__).parent / "data"

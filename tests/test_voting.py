@@ -9,8 +9,8 @@ from conftest import DATA, densify, make_scene, seg_dist, svg_paths
 
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.scene import Scene
-from stylekit.style import Choice, check_style, default_style
+from stylekit.model.scene import Scene
+from stylekit.model.style import Choice, check_style, default_style
 
 
 def _style(manager, vis):
@@ -43,7 +43,7 @@ def test_voting_and_ray_agree_on_unambiguous_points(manager):
     # default 0.3 px radius voting also keeps grazing points a ray calls hidden: that is
     # the point of voting, not a disagreement on an unambiguous point.
     mesh = load_mesh(DATA / "elephant.off").meshes
-    from stylekit.camera import Camera
+    from stylekit.model.camera import Camera
     cam = Camera((0.979634, 1.22454, -1.95927), (0, 0, 0), (1, 0, 0), 35, 1024, 768)
     scene = Scene(mesh, cam)
     hook = manager.pm.hook
@@ -83,7 +83,7 @@ def test_crossings_match_shapely_on_random_curves():
     touching points and zero-length segments included."""
     import shapely
 
-    from stylekit.curves import Curves
+    from stylekit.model.curves import Curves
     from stylekit.plugins.visibility.voting import _crossings
     rng = np.random.default_rng(1)
     for trial in range(6):

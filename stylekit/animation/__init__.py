@@ -7,10 +7,10 @@ twist, bend, keyframed camera paths, camera JSON), :mod:`~stylekit.animation.run
 the frames (motion attributes, topology reuse, progress, video) and
 :mod:`~stylekit.animation.flipbook` writes the ``index.html`` player.
 """
-from .motion import (Bend, CameraKey, CameraPath, Motion, Orbit, Turntable, Twist,
+from stylekit.animation.motion import (Bend, CameraKey, CameraPath, Motion, Orbit, Turntable, Twist,
                      load_camera_json, parse_cameras)
-from .run import AnimationResult, ProgressPrinter, animate
-from .sequence import MeshSequence, frame_paths, load_sequence, natural_key
+from stylekit.animation.run import AnimationResult, ProgressPrinter, animate
+from stylekit.animation.sequence import MeshSequence, frame_paths, load_sequence, natural_key
 
 __all__ = ["animate", "AnimationResult", "ProgressPrinter", "Motion", "Turntable", "Orbit",
            "Twist", "Bend", "CameraPath", "CameraKey", "parse_cameras", "load_camera_json",

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..camera import DEFAULT_FOV, Camera
-from ..errors import UsageError
+from stylekit.model.camera import DEFAULT_FOV, Camera
+from stylekit.errors import UsageError
 
 
 def ease(t) -> np.ndarray | float:
@@ -293,7 +293,7 @@ def parse_cameras(doc, label: str = "camera", defaults: dict | None = None):
         a :class:`CameraPath` (all of them must have one); otherwise there is one camera
         per animation frame.
     :param defaults: ``up``, ``fov``, ``size`` for objects that lack them.
-    :returns: a :class:`~stylekit.camera.Camera`, a list of them, or a
+    :returns: a :class:`~stylekit.model.camera.Camera`, a list of them, or a
         :class:`CameraPath`.
     :raises UsageError: naming ``label`` and the offending entry.
     """

@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import hookimpl
-from ..camera import Camera
-from ..errors import BackendUnavailable, OutputError, UsageError
-from .motion import CameraPath, Motion, Turntable, load_camera_json
+from stylekit import hookimpl
+from stylekit.model.camera import Camera
+from stylekit.errors import BackendUnavailable, OutputError, UsageError
+from stylekit.animation.motion import CameraPath, Motion, Turntable, load_camera_json
 
 #: Frames of a procedural animation when ``frames`` is not given (2 s at 24 fps).
 DEFAULT_FRAMES = 48
@@ -391,7 +391,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
         :func:`stylekit.render`).
     :param camera: None (the default framing of all frames' bounds, with ``size``,
         ``up``, ``fov``, ``eye``, ``target`` as in :func:`stylekit.render`), a
-        :class:`~stylekit.camera.Camera` (fixed), a list of Cameras (one per frame), a
+        :class:`~stylekit.model.camera.Camera` (fixed), a list of Cameras (one per frame), a
         :class:`~stylekit.animation.motion.CameraPath` (keyframes), or the path of a
         camera JSON file (see :func:`~stylekit.animation.motion.parse_cameras`).
     :param motion: a :class:`~stylekit.animation.motion.Motion` (``Turntable(360)``,
@@ -410,12 +410,12 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :raises StylekitError: MeshError (a bad frame, a topology that differs: nothing is
         written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
     """
-    from ..api import _light, check_drawable, default_camera, plugin_warnings, resolve_style
-    from ..manager import load_manager
-    from ..pipeline import render_frame
-    from ..scene import Scene
-    from .flipbook import flipbook_html
-    from .sequence import MeshSequence, load_sequence
+    from stylekit.api import _light, check_drawable, default_camera, plugin_warnings, resolve_style
+    from stylekit.manager import load_manager
+    from stylekit.pipeline import render_frame
+    from stylekit.model.scene import Scene
+    from stylekit.animation.flipbook import flipbook_html
+    from stylekit.animation.sequence import MeshSequence, load_sequence
 
     t_start = time.perf_counter()
     if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not (
@@ -428,7 +428,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     if demo:
         if frames_or_model is not None:
             raise UsageError("demo animates the embedded demo scene; give no frames with it")
-        from ..demo import demo_lights, demo_meshes
+        from stylekit.demo import demo_lights, demo_meshes
         meshes = demo_meshes()
         seq = MeshSequence(meshes, [np.concatenate([m.vertices for m in meshes])], [""])
         if lights is None:
@@ -527,7 +527,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     except OSError as exc:
         raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
     names = [f"frame_{i:04d}.svg" for i in range(n)]
-    from ..io.output import OutputSet, write_atomic
+    from stylekit.io.output import OutputSet, write_atomic
     with OutputSet() as probe:  # the folder takes files (the temporary file is removed)
         probe.add(out / "index.html")
     writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None

@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MeshError, UsageError
-from ..scene import Mesh
+from stylekit.errors import MeshError, UsageError
+from stylekit.model.scene import Mesh
 
 _NUMBER = re.compile(r"(\d+)")
 
@@ -51,7 +51,7 @@ def frame_paths(spec) -> list:
         (then the full path, for equal names in different folders).
     :raises MeshError: a folder without mesh files, a pattern matching nothing.
     """
-    from ..io.meshes import FORMATS
+    from stylekit.io.meshes import FORMATS
     if isinstance(spec, (str, os.PathLike)):
         text = os.fspath(spec)
         if os.path.isdir(text):
@@ -77,7 +77,7 @@ def frame_paths(spec) -> list:
 class MeshSequence:
     """Frames of one topology.
 
-    :param meshes: the first frame's :class:`~stylekit.scene.Mesh` objects: names, faces,
+    :param meshes: the first frame's :class:`~stylekit.model.scene.Mesh` objects: names, faces,
         materials and masks of every frame.
     :param positions: per frame, the (V, 3) float64 world positions of the combined mesh
         (all meshes' vertices, concatenated in scene order).
@@ -133,7 +133,7 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
     """Load and check a sequence.
 
     :param frames: what :func:`frame_paths` takes, or a list whose items are each one
-        frame: a file path, a :class:`~stylekit.scene.Mesh`, a trimesh.Trimesh, or a list
+        frame: a file path, a :class:`~stylekit.model.scene.Mesh`, a trimesh.Trimesh, or a list
         of Mesh objects (a frame of several objects).  A single glTF/GLB file with morph
         targets or an animation is its own sequence (:func:`load_gltf_animation`, sampled
         at ``fps`` frames per second).
@@ -143,8 +143,8 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
     :raises MeshError: an unreadable frame, or the first frame whose topology differs from
         the first one (naming its file and what differs).
     """
-    from ..api import _in_memory, _unique_names
-    from ..io.meshes import load_mesh
+    from stylekit.api import _in_memory, _unique_names
+    from stylekit.io.meshes import load_mesh
     if isinstance(frames, (str, os.PathLike)):
         items = frame_paths(frames)
     elif isinstance(frames, Mesh) or hasattr(frames, "faces"):
@@ -379,7 +379,7 @@ def load_gltf_animation(path, fps: float = 24.0) -> MeshSequence | None:
     """The frames of an animated glTF/GLB file, or None when it has neither morph targets
     nor an animation (then it is a static model: :func:`stylekit.load` reads it).
 
-    Every mesh node of the default scene is one :class:`~stylekit.scene.Mesh` (its
+    Every mesh node of the default scene is one :class:`~stylekit.model.scene.Mesh` (its
     triangle primitives concatenated, named after the node), in world coordinates.  The
     first animation is sampled every ``1 / fps`` s from its first key to its last; with
     morph targets and no animation there is one frame (the file's weights).
@@ -503,7 +503,7 @@ def _gltf_frames(path: Path, doc: dict, buffers: list, fps: float) -> MeshSequen
             name = f"{name}.{names[name] - 1}"
         meshes.append(Mesh(name, positions[0][v0:v0 + len(base)], faces, source=str(path)))
         v0 += len(base)
-    from ..api import _in_memory
+    from stylekit.api import _in_memory
     for m in meshes:  # shape, index and coordinate checks, as for any in-memory mesh
         _in_memory(m, 0)
     return MeshSequence(meshes, positions, [str(path)] * n_frames, warnings)

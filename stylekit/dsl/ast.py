@@ -198,7 +198,7 @@ class StyleFile(Node):
 def expand_rules(node, rules: dict, stack: tuple = ()):
     """``node`` with every name of a rule (``rules``: name -> RuleDecl) replaced by the
     rule's expression, rules inside rules too; a rule that uses itself is an error."""
-    from ..errors import StyleError
+    from stylekit.errors import StyleError
     if node is None:
         return None
     if isinstance(node, Name) and node.id in rules:

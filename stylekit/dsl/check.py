@@ -1,4 +1,4 @@
-"""The checker: AST -> checked :class:`stylekit.style.Style`, every error at its location.
+"""The checker: AST -> checked :class:`stylekit.model.style.Style`, every error at its location.
 
 It resolves ``extends``/``use`` (relative to the file, then the built-in styles), checks
 algorithm and parameter names against the registry and their values against each
@@ -7,7 +7,7 @@ function names, and applies ``--set`` overrides.
 
 Kind names in ``kind in {...}`` are checked against the registry's kinds once each
 layer is built (:func:`check_kinds`, by the loader, so they are reported with the other
-layers' errors, and by :func:`stylekit.style.check_style`): a plugin's kind is a valid
+layers' errors, and by :func:`stylekit.model.style.check_style`): a plugin's kind is a valid
 name exactly while that plugin is loaded.
 """
 from __future__ import annotations
@@ -16,9 +16,9 @@ import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import StyleError
-from . import ast as A
-from .names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, type_name
+from stylekit.errors import StyleError
+from stylekit.dsl import ast as A
+from stylekit.dsl.names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, type_name
 
 MAX_INCLUDE_DEPTH = 16
 MAX_LAYERS = 256
@@ -221,7 +221,7 @@ def kind_tags(*nodes) -> list:
 
 def check_kinds(program: LayerProgram, kinds, broken=()) -> None:
     """Every kind ``program`` names must be one of ``kinds`` (a registry's
-    :class:`~stylekit.kinds.KindTable`): StyleError at the first unknown one, with the
+    :class:`~stylekit.model.kinds.KindTable`): StyleError at the first unknown one, with the
     nearest name, and the broken plugins (``broken``: their lines) that may provide it."""
     for tag, loc in kind_tags(program.select, program.stroke, program.ribbons,
                               program.offset):

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..curves import KIND_CODE
-from ..errors import StyleError
-from . import ast as A
-from .names import COLOR_NAMES
-from .parser import parse_color
+from stylekit.model.curves import KIND_CODE
+from stylekit.errors import StyleError
+from stylekit.dsl import ast as A
+from stylekit.dsl.names import COLOR_NAMES
+from stylekit.dsl.parser import parse_color
 
 
 class Env:

@@ -5,18 +5,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ..curves import BUILTIN_TABLE
-from ..errors import StyleError
-from ..patterns import PATTERNS
-from ..registry import MULTI_STAGES, STAGES
-from ..style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke, check_style,
+from stylekit.model.curves import BUILTIN_TABLE
+from stylekit.errors import StyleError
+from stylekit.patterns import PATTERNS
+from stylekit.registry import MULTI_STAGES, STAGES
+from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke, check_style,
                      default_style, light_words)
-from . import ast as A
-from .check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
+from stylekit.dsl import ast as A
+from stylekit.dsl.check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
                     LayerProgram, _hint, check_kinds, merge, resolve_include)
-from .evaluate import Env, evaluate
-from .names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
-from .parser import MAX_FILE_BYTES, gc_paused, parse
+from stylekit.dsl.evaluate import Env, evaluate
+from stylekit.dsl.names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
+from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
 
 
 #: most passes a layer's `repeat` may draw

@@ -33,8 +33,8 @@ try:  # the C LALR loop; optional at import so a broken wheel only costs speed
 except ImportError:  # pragma: no cover - lark_cython is a declared dependency
     lark_cython = None
 
-from ..errors import StyleSyntaxError
-from . import ast as A
+from stylekit.errors import StyleSyntaxError
+from stylekit.dsl import ast as A
 
 GRAMMAR = Path(__file__).with_name("style.lark")
 #: Hostile-input limits (a style is small text; these stop pathological files early).

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 
 
 def join(curves: Curves) -> Curves:

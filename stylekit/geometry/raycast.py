@@ -16,8 +16,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ..errors import BackendUnavailable
-from ..parallel import workers
+from stylekit.errors import BackendUnavailable
+from stylekit.parallel import workers
 
 try:  # trimesh-style wrapper: the original ImportError surfaces when a ray is needed
     from embreex import mesh_construction as _mc

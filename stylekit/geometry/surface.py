@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .topology import edges, point_barycentric
+from stylekit.geometry.topology import edges, point_barycentric
 
 #: A point lies on a face, an edge or a vertex when it is within this fraction of the
 #: scene's bounding-box diagonal of it...

@@ -1,7 +1,7 @@
 """Derived mesh data over a scene's combined mesh, vectorised and cached per geometry.
 
 Everything here is a pure function of (vertices, faces); :func:`edges` and
-:func:`face_normals` cache their result on the :class:`~stylekit.scene.Scene`.
+:func:`face_normals` cache their result on the :class:`~stylekit.model.scene.Scene`.
 """
 from __future__ import annotations
 

@@ -41,9 +41,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..constants import MAX_COORDINATE, TOL
-from ..errors import MeshError
-from ..scene import Mesh
+from stylekit.constants import MAX_COORDINATE, TOL
+from stylekit.errors import MeshError
+from stylekit.model.scene import Mesh
 
 FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 
@@ -75,7 +75,7 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
     :param path: file path; the format comes from the extension (:data:`FORMATS`).
     :param weld: merge bit-identical vertices (see the module docstring).
     :param repair: fix inconsistent winding instead of failing.
-    :returns: :class:`Loaded` with one :class:`~stylekit.scene.Mesh` per object.
+    :returns: :class:`Loaded` with one :class:`~stylekit.model.scene.Mesh` per object.
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
     """
     p = Path(path)
@@ -236,7 +236,7 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
 
 
 def _check_winding(path, label, v, f, repair, warnings):
-    from ..geometry.topology import edge_table
+    from stylekit.geometry.topology import edge_table
 
     et = edge_table(f)
     bad = int(et.same_direction.sum())
@@ -283,7 +283,7 @@ def orient_faces(vertices: np.ndarray, faces: np.ndarray, et=None) -> tuple[np.n
     import scipy.sparse as sp
     from scipy.sparse import csgraph
 
-    from ..geometry.topology import edge_table
+    from stylekit.geometry.topology import edge_table
 
     faces = np.asarray(faces, np.int64).reshape(-1, 3)
     nf = len(faces)

@@ -23,7 +23,7 @@ import stat
 import tempfile
 from dataclasses import dataclass
 
-from ..errors import OutputError
+from stylekit.errors import OutputError
 
 #: At most this many characters of the target's name go into its temporary file's name
 #: (``.NAME.<random>.tmp``): a legal 250-character name must not become an illegal one.

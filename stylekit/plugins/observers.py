@@ -12,13 +12,13 @@ import time
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KINDS, Curves, use_kinds
+from stylekit.model.curves import KINDS, Curves, use_kinds
 from stylekit.registry import STAGES
 
 
 class StageObserver:
     """Base: ``observe(stage, choices, seconds, result)`` is called after every stage, with
-    the render's curve kinds active (:data:`~stylekit.kinds.KINDS` names a plugin's kinds
+    the render's curve kinds active (:data:`~stylekit.model.kinds.KINDS` names a plugin's kinds
     too)."""
 
     def observe(self, stage, choices, seconds, result):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from stylekit.curves import KINDS
+from stylekit.model.curves import KINDS
 from stylekit.dsl.load import check_renderable, load_style_text
 from stylekit.dsl.names import ATTRIBUTES, EXAMPLES, FUNCTIONS, KIND_DOCS, PROPS
 

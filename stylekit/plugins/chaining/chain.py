@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
 from stylekit.registry import Algorithm, Param

@@ -22,8 +22,8 @@ import itertools
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.attributes import SURFACE, interpolate
-from stylekit.curves import Curves
+from stylekit.model.attributes import SURFACE, interpolate
+from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
 from stylekit.registry import Algorithm, Param

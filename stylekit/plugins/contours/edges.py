@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, kind_curve_attrs
+from stylekit.model.curves import Curves, kind_curve_attrs
 from stylekit.registry import Algorithm, Param
 from stylekit.geometry.topology import edges, face_normals, vertex_barycentric
 

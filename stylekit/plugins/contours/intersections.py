@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, kind_curve_attrs
+from stylekit.model.curves import Curves, kind_curve_attrs
 from stylekit.plugins.contours.edges import EDGE_ATTRS
 from stylekit.registry import Algorithm
 from stylekit.geometry.raycast import caster

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, kind_curve_attrs
+from stylekit.model.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
 from stylekit.plugins.contours.edges import EDGE_ATTRS, edge_curves
 from stylekit.registry import Algorithm, Param

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, kind_curve_attrs
+from stylekit.model.curves import Curves, kind_curve_attrs
 from stylekit.plugins.contours.edges import EDGE_ATTRS
 from stylekit.plugins.contours.levelsets import light_direction
 from stylekit.geometry.raycast import caster

@@ -62,7 +62,7 @@ def svg(ctx, drawing, decimals: int) -> str:
 
 
 def _element(parent, el) -> None:
-    """Write a :class:`~stylekit.drawing.Element` and its children under ``parent``."""
+    """Write a :class:`~stylekit.model.drawing.Element` and its children under ``parent``."""
     node = etree.SubElement(parent, el.tag, {k: _fmt(v) for k, v in sorted(el.attrs.items())})
     for child in el.children:
         _element(node, child)

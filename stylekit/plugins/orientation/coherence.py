@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from stylekit.curves import Curves, kind_bit
+from stylekit.model.curves import Curves, kind_bit
 from stylekit.geometry.polyline import perpendicular
 from stylekit.geometry.raycast import caster
 

@@ -90,7 +90,7 @@ from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 from scipy.spatial import cKDTree
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.geometry.polyline import perpendicular
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import face_normals, point_barycentric, vertex_normals

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.geometry.polyline import point_normals
 from stylekit.geometry.topology import face_normals
 from stylekit.registry import Algorithm, Param

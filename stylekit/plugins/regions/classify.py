@@ -26,7 +26,7 @@ from stylekit import hookimpl
 from stylekit.plugins.regions.boundaries import boundary_curves, scene_light
 from stylekit.plugins.regions.planarmap import boundary_segments, faces, nearest_segments
 from stylekit.plugins.regions.shading import Lighting, shade
-from stylekit.regions import Regions, absorb
+from stylekit.model.regions import Regions, absorb
 from stylekit.registry import Algorithm, Param
 
 

@@ -2,16 +2,16 @@
 
 ``layers`` draws, for every layer of the style in order, each curve one of whose natures
 the layer selects, as a polyline path tagged with the first selected kind (in
-:data:`~stylekit.kinds.KINDS` order).  Paint is shared by the layer's ``<g>``.
+:data:`~stylekit.model.kinds.KINDS` order).  Paint is shared by the layer's ``<g>``.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import KINDS, kind_bit
+from stylekit.model.curves import KINDS, kind_bit
 from stylekit.dsl.ast import names_in
-from stylekit.drawing import Drawing, DrawingLayer, Path, Polygon
+from stylekit.model.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.geometry.polyline import perpendicular
 from stylekit.plugins.stylize import strokegeometry

@@ -29,10 +29,10 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from stylekit.drawing import DrawingLayer, Element, Path, Shape
+from stylekit.model.drawing import DrawingLayer, Element, Path, Shape
 from stylekit.plugins.stylize.regionpaths import ring_paths
 from stylekit.plugins.stylize.strokeshape import skeletal_strokes
-from stylekit.regions import absorb, class_rank
+from stylekit.model.regions import absorb, class_rank
 
 
 def fill_for(cls: str, fills: tuple):

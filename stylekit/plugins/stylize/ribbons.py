@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from stylekit.curves import KINDS
-from stylekit.drawing import Polygon
+from stylekit.model.curves import KINDS
+from stylekit.model.drawing import Polygon
 from stylekit.errors import StyleError
 
 #: width of a ribbon statement that gives none, px
@@ -71,7 +71,7 @@ def requested_widths(ctx, curves) -> tuple[np.ndarray, np.ndarray]:
 
 
 def ribbon_polygons(ctx, curves, layer) -> list:
-    """The layer's ribbons as :class:`~stylekit.drawing.Polygon` items (screen px), in
+    """The layer's ribbons as :class:`~stylekit.model.drawing.Polygon` items (screen px), in
     the order of its ribbon statements (``both``: outside, then inside)."""
     from stylekit.dsl.load import NORMAL_MESSAGE, RIBBON_MESSAGE
     from stylekit.plugins.stylize.layers import _fill, _lowest_bit_index

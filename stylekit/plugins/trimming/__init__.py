@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 
 #: reach (px) when the style draws no ribbons (trimming used by another stylizer)
 DEFAULT_REACH = 16.0

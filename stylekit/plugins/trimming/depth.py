@@ -23,10 +23,10 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from . import JOIN, SIDES, nearest_hit, ray_hits, segment_tree, segments, with_limits
+from stylekit.plugins.trimming import JOIN, SIDES, nearest_hit, ray_hits, segment_tree, segments, with_limits
 
 #: crossings nearer the width edge's start than this are its own point (px)
 START = 1e-6

@@ -35,10 +35,10 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from . import (JOIN, SIDES, groups, mitred_pairs, nearest_hit, ray_hits, remove_peaks,
+from stylekit.plugins.trimming import (JOIN, SIDES, groups, mitred_pairs, nearest_hit, ray_hits, remove_peaks,
                segment_tree, segments, with_limits)
 
 
@@ -131,7 +131,7 @@ def _junction_ends(curves: Curves, touch: float, parallel: float, mitred) -> dic
         if len(ends) > 1 else (np.zeros(0, np.int64), np.zeros(0, np.int64))
     e_idx = np.r_[i, j]
     u_other = np.r_[u_own[j], u_own[i]]
-    from . import closest_segments, segments
+    from stylekit.plugins.trimming import closest_segments, segments
     sa, sb, sc = segments(curves)
     _, seg, dist = closest_segments(screen[ends], screen[sa], screen[sb], touch, owner, sc)
     t_end = np.flatnonzero(seg >= 0)
@@ -418,7 +418,7 @@ def _circumcentres(p, q, r):
 
 
 def _segment_distance(p, a, b):
-    from . import point_segment_distance
+    from stylekit.plugins.trimming import point_segment_distance
     return point_segment_distance(p, a, b)
 
 

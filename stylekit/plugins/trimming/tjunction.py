@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves
+from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from . import JOIN, SIDES, ray_hits, segments, with_limits
+from stylekit.plugins.trimming import JOIN, SIDES, ray_hits, segments, with_limits
 
 
 def tjunction(ctx, curves: Curves, points: int, touch: float) -> Curves:

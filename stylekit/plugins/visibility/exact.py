@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.attributes import interpolate
-from stylekit.curves import Curves, needs_depth_step
+from stylekit.model.attributes import interpolate
+from stylekit.model.curves import Curves, needs_depth_step
 from stylekit.geometry.chains import position_nodes
 from stylekit.geometry.polyline import crossing_params, perpendicular
 from stylekit.plugins.visibility.ray import ray

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, needs_depth_step
+from stylekit.model.curves import Curves, needs_depth_step
 from stylekit.geometry.polyline import perpendicular
 from stylekit.plugins.visibility.rayrule import (MAX_SAMPLES_PER_SEGMENT, RAY_RULE_PARAMS,
                                                  depth_step, occluder_count, pieces_along,

@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit.constants import TOL
-from stylekit.attributes import interpolate
-from stylekit.curves import Curves
+from stylekit.model.attributes import interpolate
+from stylekit.model.curves import Curves
 from stylekit.geometry.chains import position_nodes
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import face_normals
@@ -160,7 +160,7 @@ def depth_step(ctx, points, normal, probe, gap):
 def pieces_along(ctx, curves, a, b, curve_idx, t0, t1) -> Curves:
     """Two-point curves along segments a -> b (point indices) between the fractions t0 and
     t1 (M,), with ``visibility`` 1 and every other attribute interpolated by its declared
-    rule (:func:`stylekit.attributes.interpolate`: back-references located on the mesh).
+    rule (:func:`stylekit.model.attributes.interpolate`: back-references located on the mesh).
     Cut points inside a segment become curve-graph nodes of their own (from their
     position), shared by the pieces of one segment that meet there."""
     ends = []

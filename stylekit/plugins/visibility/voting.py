@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.curves import Curves, needs_depth_step
+from stylekit.model.curves import Curves, needs_depth_step
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import touching_segments
 from stylekit.plugins.visibility.rayrule import RAY_RULE_PARAMS, depth_step, visible_points

@@ -5,9 +5,9 @@ range ``offsets[i]:offsets[i+1]`` (CSR layout).  ``points`` are world positions;
 other per-point quantity lives in ``attrs`` (first dimension N), every per-curve one in
 ``curve_attrs`` (first dimension C).  Stages read attributes and add attributes; the
 docs' attribute table lists each one with its unit.  Curve kinds live in
-:mod:`stylekit.kinds` (re-exported here).
+:mod:`stylekit.model.kinds` (re-exported here).
 
-Every attribute is declared once in :mod:`stylekit.attributes` (shape, dtype, unit, how it
+Every attribute is declared once in :mod:`stylekit.model.attributes` (shape, dtype, unit, how it
 interpolates along a curve and combines where curves join); every operation here follows
 those declarations.  The docs' attribute table is generated from them.
 """
@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .attributes import interpolate, lookup
-from .kinds import (BUILTIN_KINDS, BUILTIN_TABLE, KIND_CODE, KIND_NAME, KINDS,  # noqa: F401
+from stylekit.model.attributes import interpolate, lookup
+from stylekit.model.kinds import (BUILTIN_KINDS, BUILTIN_TABLE, KIND_CODE, KIND_NAME, KINDS,  # noqa: F401
                     MAX_KINDS, RESERVED_KINDS, Kind, KindTable, active_kinds, kind_bit,
                     kind_curve_attrs, use_kinds)
 
@@ -158,7 +158,7 @@ class Curves:
 
         New points are interpolated in world space (a straight 3D segment projects to a
         straight 2D one) and get every attribute by its declared rule
-        (:func:`stylekit.attributes.interpolate`): ``screen`` and ``depth`` projected,
+        (:func:`stylekit.model.attributes.interpolate`): ``screen`` and ``depth`` projected,
         back-references located on the mesh, ``inserted`` True.
 
         :param step: px (> 0).

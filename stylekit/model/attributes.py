@@ -1,5 +1,5 @@
 """The attribute schema: one declaration per curve attribute, which every
-:class:`~stylekit.curves.Curves` operation follows.
+:class:`~stylekit.model.curves.Curves` operation follows.
 
 A per-point attribute says how a point *between* two others gets its value (a point
 inserted by resampling, a piece cut out of a segment, a point merged onto another
@@ -133,7 +133,7 @@ ATTRIBUTES: dict = {a.name: a for a in (
         "world velocity of the surface point, world units per frame (animations only)"),
     _pt("time", (), "f8", "", "linear",
         "the frame's time in seconds, frame / fps (animations only)"),
-    _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.kinds.KINDS`"),
+    _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.model.kinds.KINDS`"),
     _cv("nature", "i4", "bitmask", "or", "every kind of the curve's edges (bit i = `KINDS[i]`)"),
     _cv("mesh", "i4", "", "first", "mesh index in the scene"),
     _cv("closed", "?", "", "computed", "closed loop (the last point joins the first)"),
@@ -150,7 +150,7 @@ _EXTRA: dict = {}
 def declare(attr: Attribute, source: str = "") -> None:
     """Add a plugin's attribute to the schema (an algorithm's ``attributes``).  Declaring a
     built-in name, or one name twice differently, is an error."""
-    from .errors import PluginError
+    from stylekit.errors import PluginError
     if attr.interpolate not in INTERPOLATIONS + ("",) or attr.join not in JOINS:
         raise PluginError(f"{source}: attribute '{attr.name}' has an unknown interpolation "
                           f"'{attr.interpolate}' or join '{attr.join}'")
@@ -193,11 +193,11 @@ def interpolate(curves, a: np.ndarray, b: np.ndarray, w: np.ndarray, scene=None,
                 only=None) -> tuple[np.ndarray, dict]:
     """World positions and attributes of new points at fraction ``w`` of segments a -> b.
 
-    :param curves: the :class:`~stylekit.curves.Curves` the segments belong to.
+    :param curves: the :class:`~stylekit.model.curves.Curves` the segments belong to.
     :param a: (M,) start point index.
     :param b: (M,) end point index (the owner).
     :param w: (M,) fraction in [0, 1]; 0 copies point a exactly, 1 copies point b.
-    :param scene: the :class:`~stylekit.scene.Scene` (mesh and camera): needed to locate
+    :param scene: the :class:`~stylekit.model.scene.Scene` (mesh and camera): needed to locate
         new points on the mesh and to project them; without it ``surface`` attributes of
         new points are -1 / NaN and ``projected`` ones are interpolated.
     :param only: attribute names to compute (default: all of ``curves.attrs``).
@@ -256,7 +256,7 @@ def _locate_new(curves, a, b, w, pts, scene, idx, face, face2, edge, t, bary) ->
     every point between lies on it, with barycentric coordinates linear along the segment
     (exact: they are affine in the position); the same for a mesh edge and ``t``.  Only
     the points of segments whose ends share no face are located one by one."""
-    from .geometry.surface import (edges_holding, faces_holding, first_two, locate_face)
+    from stylekit.geometry.surface import (edges_holding, faces_holding, first_two, locate_face)
     at, n = curves.attrs, curves.n_points
     f1, f2 = at["face"], at.get("face2", np.full(n, -1))
     useg, inv = np.unique(a * n + b, return_inverse=True)

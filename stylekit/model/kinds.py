@@ -103,7 +103,7 @@ class KindTable(Sequence):
         """One sentence on kind ``name``: the plugin's doc, or the built-in one."""
         if name in self.plugin_kinds:
             return self.plugin_kinds[name].doc
-        from .dsl.names import KIND_DOCS
+        from stylekit.dsl.names import KIND_DOCS
         return KIND_DOCS[name]
 
 

@@ -42,7 +42,7 @@ class Regions:
     :param curves: (R,) int64 arrays: ids (into ``boundaries``) of the curves bounding
         each region.
     :param boundaries: the visible boundary curves the map was built from
-        (:class:`stylekit.curves.Curves`, with ``screen`` px).
+        (:class:`stylekit.model.curves.Curves`, with ``screen`` px).
     :param bands: the lit band thresholds of n . l, ascending.
     :param stats: counts and seconds per step (segments, crossings, regions, ...).
     """

@@ -13,9 +13,9 @@ from dataclasses import dataclass, field, fields, is_dataclass, replace
 
 import numpy as np
 
-from .curves import BUILTIN_TABLE
-from .errors import StyleError
-from .registry import MULTI_STAGES, STAGES
+from stylekit.model.curves import BUILTIN_TABLE
+from stylekit.errors import StyleError
+from stylekit.registry import MULTI_STAGES, STAGES
 
 _COLOR = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
 
@@ -247,7 +247,7 @@ def check_style(style: Style, registry) -> Style:
         if layer.program is not None:
             # the rest was checked by stylekit.dsl at its source location; each layer's
             # first unknown kind is reported, as the DSL reports each layer's first error
-            from .dsl.check import check_kinds
+            from stylekit.dsl.check import check_kinds
             try:
                 check_kinds(layer.program, kinds, broken)
             except StyleError as e:
@@ -273,7 +273,7 @@ def check_style(style: Style, registry) -> Style:
         if s.linejoin not in ("miter", "round", "bevel"):
             raise StyleError(f"{where}, layer '{layer.name}': bad linejoin {s.linejoin!r}")
     if kind_errors:
-        from .dsl.load import MAX_ERRORS
+        from stylekit.dsl.load import MAX_ERRORS
         first = kind_errors[0]
         first.also = tuple(kind_errors[1:MAX_ERRORS])
         raise first

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .constants import MAX_VIEW_DISTANCE
-from .errors import UsageError
+from stylekit.constants import MAX_VIEW_DISTANCE
+from stylekit.errors import UsageError
 
 #: Default viewing direction (from the target towards the eye) in a frame whose third axis
 #: is the up axis: front-right and slightly above, the "three-quarter view" of
@@ -103,7 +103,7 @@ class Camera:
         bounding sphere of the meshes (centre and half-diagonal of the bounding box of
         the vertices that faces use).
 
-        :param meshes_or_scene: a :class:`~stylekit.scene.Scene`, or what
+        :param meshes_or_scene: a :class:`~stylekit.model.scene.Scene`, or what
             :func:`stylekit.render` takes (mesh paths, Mesh or trimesh objects, a list).
         :param up: (3,) world up.
         :param fov: full vertical field of view, degrees.
@@ -115,8 +115,8 @@ class Camera:
         if hasattr(meshes_or_scene, "bounding_sphere"):
             scene = meshes_or_scene
         else:
-            from .api import as_meshes  # api imports this module
-            from .scene import Scene
+            from stylekit.api import as_meshes  # api imports this module
+            from stylekit.model.scene import Scene
             scene = Scene(as_meshes(meshes_or_scene), camera=None)
         center, radius = scene.bounding_sphere()
         return frame_sphere(center, radius, up=up, fov=fov, size=size, direction=direction,

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .camera import Camera
+from stylekit.model.camera import Camera
 
 
 @dataclass(frozen=True)
