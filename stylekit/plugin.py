@@ -29,7 +29,7 @@ from stylekit.geometry.raycast import RayCaster, caster
 from stylekit.geometry.surface import back_reference_errors
 from stylekit.geometry.topology import edges, face_normals, vertex_normals
 from stylekit.pipeline import FrameContext
-from stylekit.plugins.contours.edges import edge_curves
+from stylekit.geometry.edgecurves import edge_curves
 from stylekit.model.regions import Regions
 from stylekit.registry import STAGES, Algorithm, Param
 from stylekit.model.scene import Light, Mesh, Scene

@@ -17,7 +17,7 @@ from stylekit.pipeline import FrameResult, render_frame
 from stylekit.plugins.orientation.coherence import (far_side_fraction, of_kinds,
                                                     side_flip_fraction, side_flips,
                                                     tangents)
-from stylekit.plugins.orientation.mrf import solve_binary_mrf
+from stylekit.geometry.binary_mrf import solve_binary_mrf
 from stylekit.model.scene import Mesh, Scene
 from stylekit.model.style import Choice, check_style, default_style
 
@@ -328,7 +328,7 @@ def test_solver_is_exact_when_submodular_up_to_flips():
 def test_solver_labels_frustrated_problems_persistently():
     """On frustrated problems some optimum agrees with every point the roof dual decides
     (weak persistency); the solver keeps those and leaves the rest at a local minimum."""
-    from stylekit.plugins.orientation.mrf import _roof_dual
+    from stylekit.geometry.binary_mrf import roof_dual
     rng = np.random.default_rng(11)
     for _ in range(30):
         n = 8
@@ -337,7 +337,7 @@ def test_solver_labels_frustrated_problems_persistently():
         i, j = i[keep], j[keep]
         w = rng.normal(size=len(i))
         cost = rng.normal(size=n) * 0.5
-        part = _roof_dual(cost, i, j, w)
+        part = roof_dual(cost, i, j, w)
         best, optima = _brute_force(cost, i, j, w)
         known = part >= 0
         assert any(np.array_equal(o[known], part[known]) for o in optima)

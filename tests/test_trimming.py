@@ -109,7 +109,7 @@ def test_two_curves_continuing_each_other_share_a_mitred_normal(registry, tmp_pa
     import shapely
 
     from stylekit.plugins.stylize.ribbons import _strip
-    from stylekit.plugins.trimming import mitred_pairs
+    from stylekit.geometry.segments import mitred_pairs
     a = _line((0, 0), (50, 0), 2.0)
     d = np.array([50.0, 20.0]) / np.hypot(50, 20)
     b = _line((50, 0), (100, 20), 2.0)
@@ -225,7 +225,7 @@ def test_an_end_overshooting_a_t_junction_is_trimmed(registry):
     stem = _line((20, 20), (20, -1))
     c = _curves([bar, stem], [np.tile([0.0, 1.0], (len(bar), 1)),
                               np.tile([1.0, 0.0], (len(stem), 1))])
-    from stylekit.plugins.trimming import groups
+    from stylekit.geometry.segments import groups
     assert groups(c, 0.5).tolist() == [0, 0]
     for order in (("medial_axis", "depth", "tjunction"), ("tjunction", "depth",
                                                            "medial_axis")):

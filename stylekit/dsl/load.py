@@ -9,11 +9,11 @@ from stylekit.model.curves import BUILTIN_TABLE
 from stylekit.errors import StyleError
 from stylekit.patterns import PATTERNS
 from stylekit.registry import MULTI_STAGES, STAGES
-from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke, check_style,
-                     default_style, light_words)
+from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke,
+                                  check_style, default_style, light_words)
 from stylekit.dsl import ast as A
-from stylekit.dsl.check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES, Checker,
-                    LayerProgram, _hint, check_kinds, merge, resolve_include)
+from stylekit.dsl.check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES,
+                                Checker, LayerProgram, _hint, check_kinds, merge, resolve_include)
 from stylekit.dsl.evaluate import Env, evaluate
 from stylekit.dsl.names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
 from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from stylekit.model.attributes import interpolate, lookup
-from stylekit.model.kinds import (BUILTIN_KINDS, BUILTIN_TABLE, KIND_CODE, KIND_NAME, KINDS,  # noqa: F401
-                    MAX_KINDS, RESERVED_KINDS, Kind, KindTable, active_kinds, kind_bit,
-                    kind_curve_attrs, use_kinds)
+from stylekit.model.kinds import (  # noqa: F401
+    BUILTIN_KINDS, BUILTIN_TABLE, KIND_CODE, KIND_NAME, KINDS, MAX_KINDS, RESERVED_KINDS, Kind,
+    KindTable, active_kinds, kind_bit, kind_curve_attrs, use_kinds)
 
 
 def needs_depth_step(curves: "Curves") -> np.ndarray:

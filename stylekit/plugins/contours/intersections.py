@@ -15,7 +15,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.model.curves import Curves, kind_curve_attrs
-from stylekit.plugins.contours.edges import EDGE_ATTRS
+from stylekit.geometry.edgecurves import EDGE_ATTRS
 from stylekit.registry import Algorithm
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import (edges, face_edges, face_normals, face_normals_raw,

@@ -21,7 +21,7 @@ import numpy as np
 from stylekit import hookimpl
 from stylekit.model.curves import Curves, kind_curve_attrs
 from stylekit.errors import StyleError
-from stylekit.plugins.contours.edges import EDGE_ATTRS, edge_curves
+from stylekit.geometry.edgecurves import EDGE_ATTRS, edge_curves
 from stylekit.registry import Algorithm, Param
 from stylekit.geometry.topology import (corner_fans, corner_normals, edge_corners, edges,
                                         face_edges, face_normals, sharp_edges,

@@ -18,7 +18,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.model.curves import Curves, kind_curve_attrs
-from stylekit.plugins.contours.edges import EDGE_ATTRS
+from stylekit.geometry.edgecurves import EDGE_ATTRS
 from stylekit.plugins.contours.levelsets import light_direction
 from stylekit.geometry.raycast import caster
 from stylekit.registry import Algorithm, Param

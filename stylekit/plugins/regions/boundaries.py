@@ -29,7 +29,7 @@ import numpy as np
 from stylekit.model.curves import Curves
 from stylekit.dispatch import finish_contours
 from stylekit.geometry.topology import corner_normals, edges, face_normals, sharp_edges
-from stylekit.plugins.contours.edges import edge_curves
+from stylekit.geometry.edgecurves import edge_curves
 from stylekit.plugins.contours.levelsets import shading_level_set
 from stylekit.plugins.contours.shadows import cast_shadow, shadow_runs
 from stylekit.model.scene import Light

@@ -5,7 +5,7 @@ A ``ribbon outside|inside|both width W color C opacity O`` statement of a layer 
 every selected point along +``normal`` (outside) or -``normal`` (inside) by its width W
 (px, an expression evaluated per point like a stroke's), limited by the trimming stage's
 ``ribbon_outside`` / ``ribbon_inside``; two curve ends that continue each other share
-their mean position and normal (:func:`stylekit.plugins.trimming.mitred_pairs`).  The
+their mean position and normal (:func:`stylekit.geometry.segments.mitred_pairs`).  The
 strip's expressions see the curve's attributes as strokes do, u (the arc-length fraction
 along the curve) among them, so colour and opacity may vary along it (one polygon per
 quad then); a parameter across the strip (v) is not a style attribute yet, so there are
@@ -90,7 +90,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     kinds = _lowest_bit_index(nature)
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    from stylekit.plugins.trimming import mitred_pairs
+    from stylekit.geometry.segments import mitred_pairs
     screen, normal = curves.attrs["screen"], curves.attrs["normal"].copy()
     ma, mb = mitred_pairs(curves)  # ends continuing each other share one normal
     mean = normal[ma] + normal[mb]

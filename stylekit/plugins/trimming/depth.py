@@ -26,7 +26,8 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from stylekit.plugins.trimming import JOIN, SIDES, nearest_hit, ray_hits, segment_tree, segments, with_limits
+from stylekit.plugins.trimming import SIDES, with_limits
+from stylekit.geometry.segments import JOIN, nearest_hit, ray_hits, segment_tree, segments
 
 #: crossings nearer the width edge's start than this are its own point (px)
 START = 1e-6

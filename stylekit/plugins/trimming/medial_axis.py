@@ -25,7 +25,7 @@ two are nearly parallel (``parallel`` deg: the crossing is ill-posed there).
 Where the sampled diagram cannot see: at a junction the axis starts at the shared point,
 inside the pruned cells, so an end whose width edge points past the bisector with another
 curve there is cut to 0 (two ends that merely continue each other are drawn with one
-mitred normal instead, :func:`~stylekit.plugins.trimming.mitred_pairs`, and take their
+mitred normal instead, :func:`~stylekit.geometry.segments.mitred_pairs`, and take their
 arms' limit); a stretch doubling an earlier curve has no axis between the copies, so the
 later copy gets no width there; a lone point left sticking out past both neighbours (a
 concave corner's bisector normal running along the axis) is clipped to its neighbours.
@@ -38,8 +38,9 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from stylekit.plugins.trimming import (JOIN, SIDES, groups, mitred_pairs, nearest_hit, ray_hits, remove_peaks,
-               segment_tree, segments, with_limits)
+from stylekit.plugins.trimming import SIDES, with_limits
+from stylekit.geometry.segments import (JOIN, groups, mitred_pairs, nearest_hit, ray_hits,
+                                        remove_peaks, segment_tree, segments)
 
 
 #: px: the samples' jitter (see _ridges)
@@ -108,7 +109,7 @@ def _junction_ends(curves: Curves, touch: float, parallel: float, mitred) -> dic
     leaves the junction on that side at less than 180 deg (less ``2 parallel``) from
     its own: its width edge points past the bisector.  A curve passing through the end
     (a T-junction) leaves it both ways.  Two ends continuing each other (``mitred``,
-    :func:`~stylekit.plugins.trimming.mitred_pairs`) are not cut.
+    :func:`~stylekit.geometry.segments.mitred_pairs`) are not cut.
 
     :returns: {sign: (K,) point indices} for the signs of :data:`SIDES`."""
     from scipy.spatial import cKDTree
@@ -131,7 +132,7 @@ def _junction_ends(curves: Curves, touch: float, parallel: float, mitred) -> dic
         if len(ends) > 1 else (np.zeros(0, np.int64), np.zeros(0, np.int64))
     e_idx = np.r_[i, j]
     u_other = np.r_[u_own[j], u_own[i]]
-    from stylekit.plugins.trimming import closest_segments, segments
+    from stylekit.geometry.segments import closest_segments, segments
     sa, sb, sc = segments(curves)
     _, seg, dist = closest_segments(screen[ends], screen[sa], screen[sb], touch, owner, sc)
     t_end = np.flatnonzero(seg >= 0)
@@ -418,7 +419,7 @@ def _circumcentres(p, q, r):
 
 
 def _segment_distance(p, a, b):
-    from stylekit.plugins.trimming import point_segment_distance
+    from stylekit.geometry.segments import point_segment_distance
     return point_segment_distance(p, a, b)
 
 

@@ -16,7 +16,8 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from stylekit.plugins.trimming import JOIN, SIDES, ray_hits, segments, with_limits
+from stylekit.plugins.trimming import SIDES, with_limits
+from stylekit.geometry.segments import JOIN, ray_hits, segments
 
 
 def tjunction(ctx, curves: Curves, points: int, touch: float) -> Curves:
