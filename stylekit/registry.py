@@ -11,12 +11,8 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 from stylekit.errors import PluginError, StyleError
+from stylekit.stages import MULTI_STAGES, STAGES  # noqa: F401 (part of this module's API)
 
-#: Stages in pipeline order (``stylize`` and ``emit`` together are DESIGN.md's stage 8).
-STAGES = ("contours", "visibility", "cleanup", "chaining", "orientation", "trimming",
-          "regions", "stylize", "emit")
-#: Stages where a style may select several algorithms that all run (their outputs join).
-MULTI_STAGES = frozenset({"contours", "trimming"})
 PARAM_TYPES = ("float", "int", "bool", "str", "choice")
 
 

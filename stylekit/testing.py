@@ -56,6 +56,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from stylekit import hookimpl
+from stylekit.stages import CURVE_STAGES
 
 #: Image size of every contract scene, (width, height) px.
 SIZE = (400, 300)
@@ -66,9 +67,6 @@ SCENES = ("sphere", "box", "torus", "tube", "lit", "triangle", "offscreen", "ins
 DEGENERATE_SCENES = ("triangle", "offscreen", "inside_box")
 #: Direction towards the light of the ``lit`` scene (the only one with a light).
 LIGHT = (-0.45, -0.6, 1.0)
-#: The stages whose algorithms return Curves.
-CURVE_STAGES = ("contours", "visibility", "cleanup", "chaining", "orientation", "trimming")
-
 
 @dataclass(frozen=True)
 class Problem:
@@ -476,7 +474,7 @@ def _call(algo, ctx, data, params, stages):
 
 
 def _stage_input(stage, stages):
-    from stylekit.registry import STAGES
+    from stylekit.stages import STAGES
     if stage == "contours":
         return None
     return stages[STAGES[STAGES.index(stage) - 1]] if stage != "stylize" else \
@@ -487,7 +485,7 @@ def _run_direct(algo, manager, name, size, params) -> list:
     """The algorithm called on its own with the suite pipeline's input for its stage."""
     from stylekit.errors import PluginError, StylekitError
     from stylekit.pipeline import FrameContext
-    from stylekit.registry import STAGES
+    from stylekit.stages import STAGES
     scene, stages = _baseline(manager, name, size)
     style = _style_for(manager, scene, algo, params)
     resolved = dict(style.choices(algo.stage)[0].params)
@@ -690,7 +688,7 @@ def run_algorithm(algo, scene, params=None, manager=None):
     :param params: parameter values (defaults for the rest).
     """
     from stylekit.pipeline import FrameContext, render_frame
-    from stylekit.registry import STAGES
+    from stylekit.stages import STAGES
     manager, algo = _resolve(algo, manager)
     if manager is None:
         raise RuntimeError(str(algo))

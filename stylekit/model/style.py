@@ -15,7 +15,7 @@ import numpy as np
 
 from stylekit.model.curves import BUILTIN_TABLE
 from stylekit.errors import StyleError
-from stylekit.registry import MULTI_STAGES, STAGES
+from stylekit.stages import MULTI_STAGES, STAGES
 
 _COLOR = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
 
