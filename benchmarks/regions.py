@@ -75,7 +75,7 @@ def time_regions(path: Path, cam: list, size: str, light, style: Path, repeats: 
     """Median seconds per step of the regions stage, and of the whole render, in-process
     (the library, not the CLI's start-up); the run with the median whole render."""
     import stylekit
-    from stylekit.api import build_scene
+    from stylekit.build import build_scene
     kv = dict(a.lstrip("-").split("=", 1) for a in cam)
     w, h = (int(x) for x in size.split("x"))
     camera = stylekit.Camera.look_at(*(tuple(float(x) for x in kv[k].split(","))

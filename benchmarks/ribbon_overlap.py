@@ -84,7 +84,7 @@ def measure(path: Path, width: float) -> dict:
 
 
 def _scene(path, up, camera):
-    from stylekit.api import build_scene
+    from stylekit.build import build_scene
     scene, _ = build_scene(path, camera, None)
     return scene
 

@@ -85,7 +85,7 @@ def region_strip(name: str, out: Path):
     data = HERE.parent / "tests" / "data"
     panels = []
     for model, up in REGION_MODELS:
-        cam = Camera.framing(str(data / model), up=up, size=PANEL)
+        cam = Camera.framing(stylekit.load(str(data / model)), up=up, size=PANEL)
         res = stylekit.render(str(data / model), style=name, camera=cam,
                               lights=[upper_left_light(cam)])
         im = rasterise(res.svg)

@@ -23,7 +23,7 @@ hookimpl = pluggy.HookimplMarker("stylekit")
 _LAZY = {
     "render": "stylekit.api",
     "RenderResult": "stylekit.api",
-    "load": "stylekit.api",
+    "load": "stylekit.build",
     "Camera": "stylekit.model.camera",
     "RenderJob": "stylekit.jobs",
     "render_job": "stylekit.jobs",

@@ -330,8 +330,8 @@ def _manager(args, extra=()):
 
 def load_scene(args):
     """The Scene and loading warnings for parsed ``render`` arguments (meshes or the demo,
-    camera, lights): :func:`stylekit.api.build_scene` with the options' values."""
-    from stylekit.api import build_scene
+    camera, lights): :func:`stylekit.build.build_scene` with the options' values."""
+    from stylekit.build import build_scene
     return build_scene(args.meshes, lights=args.light or None, weld=not args.no_weld,
                        repair=not args.no_repair, size=args.size, up=args.up, fov=args.fov,
                        eye=args.eye, target=args.target, demo=args.demo)

@@ -60,13 +60,13 @@ class RenderJob:
     target: tuple | None = None
 
     def __post_init__(self):
-        from stylekit.api import _in_memory, _is_path
+        from stylekit.build import in_memory, is_path
         from stylekit.model.scene import Light, Mesh
         items = self.inputs
-        if _is_path(items) or isinstance(items, Mesh) or hasattr(items, "faces"):
+        if is_path(items) or isinstance(items, Mesh) or hasattr(items, "faces"):
             items = (items,)
         # tuples and plain str paths: a job hashes and pickles the same in every process
-        inputs = tuple(os.fspath(i) if _is_path(i) else _in_memory(i, n)
+        inputs = tuple(os.fspath(i) if is_path(i) else in_memory(i, n)
                        for n, i in enumerate(items))
         style = os.fspath(self.style) if isinstance(self.style, os.PathLike) else self.style
         overrides = self.overrides.items() if isinstance(self.overrides, dict) \
@@ -109,7 +109,8 @@ def render_job(job: RenderJob):
     :raises StylekitError: as :func:`stylekit.render`; every error class pickles, so an
         executor hands it back to the submitting process with its message.
     """
-    from stylekit.api import build_scene, plugin_warnings, render_scene
+    from stylekit.api import plugin_warnings, render_scene
+    from stylekit.build import build_scene
     scene, warnings = build_scene(list(job.inputs), job.camera, list(job.lights),
                                   weld=job.weld, repair=job.repair, size=job.size,
                                   up=job.up, fov=job.fov, eye=job.eye, target=job.target)

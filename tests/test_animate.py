@@ -388,7 +388,7 @@ def _animated_gltf(path, glb: bool):
 
 @pytest.mark.parametrize("name", ["box.glb", "box.gltf"])
 def test_gltf_morph_targets_and_node_animation_are_played(tmp_path, name):
-    from stylekit.api import load
+    from stylekit.build import load
     from stylekit.animation.motion import rotation
     v, target = _animated_gltf(tmp_path / name, glb=name.endswith(".glb"))
     seq = load_sequence(tmp_path / name, weld=False, fps=4)

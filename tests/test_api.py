@@ -16,6 +16,7 @@ import trimesh
 from conftest import DATA
 
 import stylekit
+from stylekit.build import build_scene
 from stylekit import api
 from stylekit import errors as E
 from stylekit.cli import main
@@ -94,7 +95,7 @@ def test_trimesh_objects_render_like_the_same_arrays():
     assert from_trimesh.svg == stylekit.render(as_arrays, size=(400, 300)).svg
     assert 'width="400"' in from_trimesh.svg and from_trimesh.svg.count("<path") > 3
     # names are made unique as for files: mesh, mesh.1
-    scene, _ = api.build_scene([sphere, box])
+    scene, _ = build_scene([sphere, box])
     assert [m.name for m in scene.meshes] == ["mesh", "mesh.1"]
 
 
@@ -179,11 +180,13 @@ def test_camera_from_eye_and_target_matches_cli_options(tmp_path):
 
 
 def test_default_framing_is_the_cli_camera(tmp_path):
-    framed = stylekit.Camera.framing(COW)
+    framed = stylekit.Camera.framing(stylekit.load(COW))
     assert stylekit.render(COW).camera == framed
     assert framed.size == (1024, 768) and framed.fov == 35.0
-    scene, _ = api.build_scene(COW)
+    scene, _ = build_scene(COW)
     assert stylekit.Camera.framing(scene) == framed
+    with pytest.raises(TypeError, match="stylekit.load"):
+        stylekit.Camera.framing(COW)  # the data model reads no files
     up = stylekit.Camera.framing(stylekit.load(COW), up=(0, 0, 1), fov=50, size=(300, 200))
     assert stylekit.render(COW, up=(0, 0, 1), fov=50, size=(300, 200)).svg == \
         stylekit.render(COW, camera=up).svg == \
@@ -236,7 +239,7 @@ def test_render_job_loads_plugins_once_per_process(monkeypatch):
 def test_scene_pickles_after_rendering_without_its_caches(manager):
     from stylekit.pipeline import render_frame
     from stylekit.model.style import check_style, default_style
-    scene, _ = api.build_scene(COW, lights=[(0, 1, 1)])
+    scene, _ = build_scene(COW, lights=[(0, 1, 1)])
     style = check_style(default_style(), manager.registry)
     text = render_frame(scene, style, manager).text
     assert len(scene._cache) > 2  # normals, edges, the BVH, ...
@@ -251,7 +254,7 @@ def test_scene_pickles_after_rendering_without_its_caches(manager):
 def test_every_builtin_style_pickles(manager):
     from stylekit.dsl.load import builtin_styles, load_style
     from stylekit.pipeline import render_frame
-    scene, _ = api.build_scene(trimesh.creation.icosphere(2), lights=[(0, 1, 1)],
+    scene, _ = build_scene(trimesh.creation.icosphere(2), lights=[(0, 1, 1)],
                                         size=(200, 150))
     for name in builtin_styles():
         style = load_style(name, manager.registry)

@@ -10,7 +10,7 @@ import trimesh
 from conftest import DATA
 
 import stylekit
-from stylekit.api import build_scene
+from stylekit.build import build_scene
 from stylekit.model.camera import Camera
 from stylekit.manager import load_manager
 from stylekit.pipeline import FrameResult, render_frame

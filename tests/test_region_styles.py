@@ -32,7 +32,8 @@ EXPECTED = {
 
 
 def camera() -> Camera:
-    return Camera.framing(COW, size=SIZE)
+    import stylekit
+    return Camera.framing(stylekit.load(COW), size=SIZE)
 
 
 def upper_left(cam) -> tuple:

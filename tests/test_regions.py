@@ -23,7 +23,7 @@ from conftest import DATA, SHARED, SVG_NS, run_cli
 
 import stylekit
 import stylekit.api
-from stylekit.api import build_scene
+from stylekit.build import build_scene
 from stylekit.dsl.load import load_style_text
 from stylekit.errors import StyleError
 

@@ -107,7 +107,8 @@ def test_trimmed_ribbons_are_valid_and_barely_overlap_on_a_real_model(tmp_path, 
 
 
 def _ctx(res, style):
-    from stylekit.api import build_scene, resolve_style
+    from stylekit.api import resolve_style
+    from stylekit.build import build_scene
     from stylekit.manager import load_manager
     from stylekit.pipeline import FrameContext
     manager = load_manager()

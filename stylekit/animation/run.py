@@ -322,7 +322,7 @@ class VideoWriter:
 # -- the animation -----------------------------------------------------------------------
 
 class _Bounds:
-    """What :func:`stylekit.api.default_camera` needs of a scene: a bounding sphere."""
+    """What :func:`stylekit.build.default_camera` needs of a scene: a bounding sphere."""
 
     def __init__(self, lo, hi):
         self.lo, self.hi = lo, hi
@@ -410,7 +410,8 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :raises StylekitError: MeshError (a bad frame, a topology that differs: nothing is
         written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
     """
-    from stylekit.api import _light, check_drawable, default_camera, plugin_warnings, resolve_style
+    from stylekit.api import plugin_warnings, resolve_style
+    from stylekit.build import check_drawable, checked_light, default_camera
     from stylekit.manager import load_manager
     from stylekit.pipeline import render_frame
     from stylekit.model.scene import Scene
@@ -509,7 +510,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
         return cam
 
     cameras = [camera_of(i) for i in range(n)]
-    light_list = [_light(item) for item in (lights or ())]
+    light_list = [checked_light(item) for item in (lights or ())]
 
     def scene_of(i: int, pos: np.ndarray) -> Scene:
         return Scene(seq.frame_meshes(pos), cameras[i], light_list, frame=i)

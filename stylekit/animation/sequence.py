@@ -143,7 +143,7 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
     :raises MeshError: an unreadable frame, or the first frame whose topology differs from
         the first one (naming its file and what differs).
     """
-    from stylekit.api import _in_memory, _unique_names
+    from stylekit.build import in_memory, unique_names
     from stylekit.io.meshes import load_mesh
     if isinstance(frames, (str, os.PathLike)):
         items = frame_paths(frames)
@@ -169,9 +169,9 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
             frame_warnings = loaded.warnings
         else:
             parts = item if isinstance(item, (list, tuple)) else [item]
-            meshes, source, frame_warnings = [_in_memory(m, index) for m in parts], "", []
+            meshes, source, frame_warnings = [in_memory(m, index) for m in parts], "", []
         if template is None:
-            template = _unique_names(meshes)
+            template = unique_names(meshes)
         else:
             why = _describe_difference(template, meshes)
             if why is not None:
@@ -503,7 +503,7 @@ def _gltf_frames(path: Path, doc: dict, buffers: list, fps: float) -> MeshSequen
             name = f"{name}.{names[name] - 1}"
         meshes.append(Mesh(name, positions[0][v0:v0 + len(base)], faces, source=str(path)))
         v0 += len(base)
-    from stylekit.api import _in_memory
+    from stylekit.build import in_memory
     for m in meshes:  # shape, index and coordinate checks, as for any in-memory mesh
-        _in_memory(m, 0)
+        in_memory(m, 0)
     return MeshSequence(meshes, positions, [str(path)] * n_frames, warnings)

@@ -103,22 +103,22 @@ class Camera:
         bounding sphere of the meshes (centre and half-diagonal of the bounding box of
         the vertices that faces use).
 
-        :param meshes_or_scene: a :class:`~stylekit.model.scene.Scene`, or what
-            :func:`stylekit.render` takes (mesh paths, Mesh or trimesh objects, a list).
+        :param meshes_or_scene: a :class:`~stylekit.model.scene.Scene`, a
+            :class:`~stylekit.model.scene.Mesh`, an object with ``.vertices`` (V, 3) and
+            ``.faces`` (F, 3) (a trimesh.Trimesh), or a list of those; files are read
+            first with :func:`stylekit.load`.
         :param up: (3,) world up.
         :param fov: full vertical field of view, degrees.
         :param size: (width, height) px.
         :param direction: view direction (from the
             target towards the eye) in the frame (e0, e1, up), see :func:`frame_sphere`.
         :param margin: the sphere fills the view height divided by this.
+        :raises TypeError: given a path (the data model reads no files).
         """
         if hasattr(meshes_or_scene, "bounding_sphere"):
-            scene = meshes_or_scene
+            center, radius = meshes_or_scene.bounding_sphere()
         else:
-            from stylekit.api import as_meshes  # api imports this module
-            from stylekit.model.scene import Scene
-            scene = Scene(as_meshes(meshes_or_scene), camera=None)
-        center, radius = scene.bounding_sphere()
+            center, radius = bounding_sphere(meshes_or_scene)
         return frame_sphere(center, radius, up=up, fov=fov, size=size, direction=direction,
                             margin=margin)
 
@@ -239,3 +239,27 @@ def frame_sphere(center, radius: float, up=(0.0, 0.0, 1.0), fov: float = DEFAULT
     dist = margin * radius / math.sin(math.radians(fov) / 2.0)
     center = np.asarray(center, dtype=float)
     return Camera(tuple(center + dist * w), tuple(center), tuple(e2), fov, size[0], size[1])
+
+
+def bounding_sphere(meshes) -> tuple[np.ndarray, float]:
+    """Centre (3,) and radius (world units) of the circumsphere of the bounding box of the
+    vertices that faces use, over ``meshes`` (a Mesh, an object with ``.vertices`` and
+    ``.faces``, or a list of those): what :meth:`Scene.bounding_sphere
+    <stylekit.model.scene.Scene.bounding_sphere>` gives for a scene of them.
+
+    :raises TypeError: given a path or anything without vertices and faces.
+    """
+    items = [meshes] if hasattr(meshes, "faces") else list(meshes) \
+        if isinstance(meshes, (list, tuple)) else None
+    if items is None or not all(hasattr(m, "vertices") and hasattr(m, "faces") for m in items):
+        raise TypeError(f"Camera.framing takes a Scene or meshes, not "
+                        f"{type(meshes).__name__}: read files with stylekit.load(path)")
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    for m in items:
+        v, f = np.asarray(m.vertices, np.float64), np.asarray(m.faces, np.int64)
+        if len(f):
+            used = v[np.unique(f.ravel())]
+            lo, hi = np.minimum(lo, used.min(axis=0)), np.maximum(hi, used.max(axis=0))
+    if not np.all(np.isfinite(lo)):
+        lo = hi = np.zeros(3)
+    return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
