@@ -302,25 +302,3 @@ def hook_reference(registry=None) -> str:
                       + (", ".join(f"`{n}`" for n in names) if names else "none yet")
                       + f" (`stylekit plugins {stage}`).", ""]
     return "\n".join(lines).rstrip() + "\n"
-
-
-def main(argv=None) -> None:
-    """``python -m stylekit.listing [--write docs/plugin-guide.md]``: print the hook
-    reference, or update the file's generated block."""
-    import argparse
-    from pathlib import Path
-
-    from stylekit.docs import replace_block
-    ap = argparse.ArgumentParser(prog="python -m stylekit.listing")
-    ap.add_argument("--write", metavar="FILE.md", help="update the file's hooks block")
-    a = ap.parse_args(argv)
-    text = hook_reference()
-    if a.write:
-        p = Path(a.write)
-        p.write_text(replace_block(p.read_text(), "hooks", text))
-    else:
-        print(text, end="")
-
-
-if __name__ == "__main__":
-    main()
