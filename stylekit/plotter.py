@@ -479,30 +479,18 @@ def _sorted(vp, lines: list, tags: list, start: complex) -> tuple:
 
 def _svg(drawing, layers) -> str:
     """The plotter SVG: one Inkscape layer per pen, paths tagged (see the module
-    docstring); written like the emit stage's (svgwrite, 3 decimals, sorted attributes)."""
-    import svgwrite
-    from svgwrite.etree import etree
-    from svgwrite.extensions import Inkscape
-
-    from stylekit.plugins.emit.svg import path_data
-    dwg = svgwrite.Drawing(size=(drawing.width, drawing.height), profile="full", debug=False)
-    dwg.viewbox(0, 0, drawing.width, drawing.height)
-    inkscape = Inkscape(dwg)
-    if drawing.title:
-        dwg.set_desc(title=drawing.title)
-    for k, ((colour, width), _, _) in enumerate(layers, 1):
-        g = inkscape.layer(label=f"pen {k} {colour} {width:g}px", id=f"layer-pen-{k}")
-        g.attribs.update({"fill": "none", "stroke": colour, "stroke-width": f"{width:g}",
-                          "stroke-linecap": "round", "stroke-linejoin": "round"})
-        dwg.add(g)
-    xml = dwg.get_xml()
-    groups = [el for el in xml if el.tag == "g"]
+    docstring); written by the emit stage's writer (:mod:`stylekit.io.svg`)."""
+    from stylekit.io.svg import add_path, document, path_data, serialise
+    pens = [(f"pen {k} {colour} {width:g}px", f"layer-pen-{k}",
+             {"fill": "none", "stroke": colour, "stroke-width": f"{width:g}",
+              "stroke-linecap": "round", "stroke-linejoin": "round"})
+            for k, ((colour, width), _, _) in enumerate(layers, 1)]
+    root, groups = document(drawing.width, drawing.height, drawing.title, pens)
     for (_, lines, tags), g in zip(layers, groups):
         for line, (kind, cls, _) in zip(lines, tags):
             pts = np.column_stack([line.real, line.imag])
             attrs = {"data-kind": kind, "d": path_data(pts, False)}
             if cls:
                 attrs["data-region-class"] = cls
-            etree.SubElement(g, "path", dict(sorted(attrs.items())))
-    text = etree.tostring(xml, encoding="utf-8").decode("utf-8")
-    return '<?xml version="1.0" encoding="utf-8" ?>\n' + text + "\n"
+            add_path(g, attrs)
+    return serialise(root)

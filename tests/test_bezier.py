@@ -267,7 +267,7 @@ def test_region_boundary_fits_and_fills_like_the_polygon():
     import cairosvg
     from PIL import Image
 
-    from stylekit.plugins.emit.svg import path_data as polyline_path_data
+    from stylekit.io.svg import path_data as polyline_path_data
 
     shape, rings = elephant_outline()
     fitted = fit_shared(rings, [True] * len(rings), tolerance=0.5, corner_angle=60.0)

@@ -142,7 +142,7 @@ def test_hook_stylize_selects_by_nature_and_length(manager):
 
 
 def test_hook_emit_writes_fixed_precision_paths():
-    from stylekit.plugins.emit.svg import path_data
+    from stylekit.io.svg import path_data
     assert path_data(np.array([[0.12345, 1.0], [2.0, 3.9999]]), False, 3) == \
         "M0.123,1.000 L2.000,4.000"
 

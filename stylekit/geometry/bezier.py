@@ -454,7 +454,7 @@ def sample_cubic(segments, n_per_segment: int) -> np.ndarray:
 def path_data(segments, closed: bool, decimals: int = 3) -> str:
     """SVG path data for a chain of (M, 4, 2) px cubic segments (each starting where the
     previous one ends, as :func:`fit_polyline` gives them): ``Mx,y Cx,y x,y x,y ... [Z]``,
-    with ``decimals`` fixed decimals (as :func:`stylekit.plugins.emit.svg.path_data`).
+    with ``decimals`` fixed decimals (as :func:`stylekit.io.svg.path_data`).
 
     >>> path_data(np.array([[[0, 0], [1, 0], [2, 1], [3, 1]]]), False, 1)
     'M0.0,0.0 C1.0,0.0 2.0,1.0 3.0,1.0'
