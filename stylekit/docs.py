@@ -7,6 +7,8 @@ the algorithm reference.
 """
 from __future__ import annotations
 
+from stylekit.modulemap import layer_table, module_table
+
 
 def algorithm_table(registry) -> str:
     """Markdown: one row per algorithm parameter, grouped by stage and algorithm."""
@@ -182,6 +184,7 @@ BLOCKS = {
     "attributes.md": {"attributes": attribute_table},
     "language.md": {"statements": statement_table, "language": language_tables},
     "gallery.md": {"gallery": gallery},
+    "architecture.md": {"layers": layer_table, "modules": module_table},
 }
 
 
