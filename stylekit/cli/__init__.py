@@ -1,5 +1,5 @@
-"""The ``stylekit`` command: argument parsing (:mod:`stylekit.cli.parser`), the commands
-(:mod:`stylekit.cli.commands`), output and error reporting only; the work is
+"""The ``stylekit`` command: argument parsing (``stylekit.cli.parser``), the commands
+(``stylekit.cli.commands``), output and error reporting only; the work is
 :mod:`stylekit.api`'s (``stylekit render`` is :func:`stylekit.api.render_scene`).
 
 Library errors (:class:`~stylekit.errors.StylekitError`) become one ``stylekit: error:``
