@@ -35,7 +35,7 @@ from urllib.parse import quote
 from stylekit.errors import MeshError, OutputError, StylekitError, UsageError
 from stylekit.formats import write_output
 from stylekit.io.output import write_atomic
-from stylekit.jobs import RenderJob, render_job
+from stylekit.jobs import RenderJob, job_manager, render_job
 
 #: Manifest file format version (bump when the hashed inputs change meaning).
 MANIFEST_VERSION = 2
@@ -314,13 +314,42 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
         written.
     """
     from stylekit import __version__
-    from stylekit.executors import EXECUTORS, run_dask, run_local
-    from stylekit.formats import available, check
     t_start = time.perf_counter()
     lib = Path(library)
+    cores = os.cpu_count() or 1
+    jobs, timeout, fmt, scale = _checked_options(lib, library, jobs, timeout, executor,
+                                                 scheduler, format, scale, plotter, cores)
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
+    out_root = out.resolve()
+    style, overrides, plugins = _checked_style(style, overrides, plugins)
+    inputs = _Inputs(style, style_hash(style), _sha(f"stylekit {__version__}".encode()),
+                     overrides, plugins, fmt, scale, plotter)
+    previous = _read_manifest(out / "manifest.json")
+    _remove_stale_temps(out_root)
+    models = [(rel, path) for rel, path in find_models(lib)
+              if not path.resolve().is_relative_to(out_root)]  # OUT inside LIBRARY
+    run = _Run(out, out_root, models, previous, progress)
+    todo = run.plan(inputs, force)
+    _execute(todo, run.finish, executor, jobs, cores, timeout, scheduler)
+    _write_manifest(run.manifest, run.results, {}, models)
+    report = BatchReport(out, [run.results[rel] for rel in sorted(run.results)],
+                         time.perf_counter() - t_start)
+    write_atomic(out / "index.html", contact_sheet(report))
+    return report
+
+
+def _checked_options(lib: Path, library, jobs, timeout, executor: str, scheduler,
+                     format: str, scale: float, plotter: bool, cores: int) -> tuple:
+    """:func:`batch`'s options checked, before anything is written: ``(jobs, timeout
+    (s, or None), format, scale)``."""
+    from stylekit.executors import EXECUTORS
+    from stylekit.formats import available, check
     if not lib.is_dir():
         raise MeshError(library, "not a folder of models")
-    cores = os.cpu_count() or 1
     jobs = cores if jobs is None else int(jobs)
     if jobs < 1:
         raise UsageError(f"jobs must be at least 1, got {jobs}")
@@ -338,84 +367,126 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     if plotter:
         from stylekit.plotter import available as plotter_available
         plotter_available()  # and a missing vpype
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
-    out_root = out.resolve()
+    return jobs, timeout, fmt, scale
+
+
+def _checked_style(style, overrides: dict | None, plugins) -> tuple:
+    """``(style, overrides, plugins)`` as the workers and the hashes see them (a style
+    file by its absolute path), checked: a bad style or ``--set`` fails the whole batch
+    here, once, rather than every model."""
+    from stylekit.api import resolve_style
     style = os.fspath(style) if isinstance(style, os.PathLike) else style
     if isinstance(style, str) and Path(style).is_file():
         style = str(Path(style).resolve())  # workers and hashes see the same file
     overrides = {str(k): v for k, v in (overrides or {}).items()}
     plugins = tuple(os.fspath(p) for p in plugins)
-    # a bad style or --set fails the whole batch here, once, rather than every model
-    from stylekit.api import resolve_style
-    from stylekit.jobs import _manager
-    resolve_style(style, _manager(plugins).registry, overrides)
-    base_hash = style_hash(style)
-    version_hash = _sha(f"stylekit {__version__}".encode())
-    manifest_path = out / "manifest.json"
-    previous = _read_manifest(manifest_path)
+    resolve_style(style, job_manager(plugins).registry, overrides)
+    return style, overrides, plugins
 
-    _remove_stale_temps(out_root)
-    models = [(rel, path) for rel, path in find_models(lib)
-              if not path.resolve().is_relative_to(out_root)]  # OUT inside LIBRARY
-    results: dict = {}
-    todo: list = []  # (task, output, hashes)
-    taken: set = set()
-    for rel, path in models:
-        output = safe_output(rel, taken, fmt)
-        try:
-            target = (out_root / output).resolve()
-            if not target.is_relative_to(out_root):  # a symlinked folder inside OUT
-                raise UsageError(f"{output}: would be written outside {out}")
-            task, hashes = _prepare(rel, path, style, base_hash, overrides, plugins, fmt,
-                                    scale, plotter)
-            hashes["version"] = version_hash
-        except (StylekitError, OSError) as exc:
-            results[rel] = ModelResult(rel, "failed", _one_line(exc))
-            continue
-        old = previous.get(rel)
-        if not force and old is not None and old.get("status") in ("ok", "skipped") \
-                and old.get("output") == output and _same_inputs(old, hashes) \
-                and _file_sha(out_root / output) == old["hashes"].get("output"):
-            results[rel] = ModelResult(rel, "skipped", None, old.get("seconds", 0.0),
-                                       old.get("faces"), output, dict(old["hashes"]),
-                                       list(old.get("warnings", [])), old.get("plotter"))
-            continue
-        todo.append((task, output, hashes))
 
-    total, done = len(models), 0
-    for rel in sorted(results):  # failed before rendering, or skipped
-        done += 1
-        if progress is not None:
-            progress(done, total, results[rel])
+@dataclass(frozen=True)
+class _Inputs:
+    """What every model of a batch shares: the batch's style (and its content hash), the
+    stylekit version's hash, the parameters and the output format."""
 
-    def finish(task, output, hashes, outcome):
-        nonlocal done
+    style: object
+    style_hash: str
+    version_hash: str
+    overrides: dict
+    plugins: tuple
+    format: str
+    scale: float
+    plotter: bool
+
+
+@dataclass
+class _Run:
+    """One batch while it runs: where the outputs go, the earlier run's manifest, the
+    results so far and the progress count.  :meth:`finish` is the executors' callback."""
+
+    out: Path
+    out_root: Path  # resolved
+    models: list  # [(relative path, Path)]
+    previous: dict  # model -> the earlier manifest's entry
+    progress: object  # progress(done, total, ModelResult) or None
+    results: dict = field(default_factory=dict)
+    done: int = 0
+
+    @property
+    def manifest(self) -> Path:
+        return self.out / "manifest.json"
+
+    def _count(self, r: ModelResult) -> None:
+        self.done += 1
+        if self.progress is not None:
+            self.progress(self.done, len(self.models), r)
+
+    def plan(self, inputs: _Inputs, force: bool) -> list:
+        """Record the models that fail before rendering or are up to date (and report
+        their progress); returns the rest: ``[(task, output, hashes)]``."""
+        todo: list = []
+        taken: set = set()
+        for rel, path in self.models:
+            output = safe_output(rel, taken, inputs.format)
+            try:
+                target = (self.out_root / output).resolve()
+                if not target.is_relative_to(self.out_root):  # a symlinked folder in OUT
+                    raise UsageError(f"{output}: would be written outside {self.out}")
+                task, hashes = _prepare(rel, path, inputs.style, inputs.style_hash,
+                                        inputs.overrides, inputs.plugins, inputs.format,
+                                        inputs.scale, inputs.plotter)
+                hashes["version"] = inputs.version_hash
+            except (StylekitError, OSError) as exc:
+                self.results[rel] = ModelResult(rel, "failed", _one_line(exc))
+                continue
+            old = self.previous.get(rel)
+            if not force and self._up_to_date(old, output, hashes):
+                self.results[rel] = ModelResult(
+                    rel, "skipped", None, old.get("seconds", 0.0), old.get("faces"), output,
+                    dict(old["hashes"]), list(old.get("warnings", [])), old.get("plotter"))
+                continue
+            todo.append((task, output, hashes))
+        for rel in sorted(self.results):  # failed before rendering, or skipped
+            self._count(self.results[rel])
+        return todo
+
+    def _up_to_date(self, old: dict | None, output: str, hashes: dict) -> bool:
+        """The earlier run made this output from these inputs, and it is still there
+        unchanged."""
+        return old is not None and old.get("status") in ("ok", "skipped") \
+            and old.get("output") == output and _same_inputs(old, hashes) \
+            and _file_sha(self.out_root / output) == old["hashes"].get("output")
+
+    def finish(self, task: _Task, output: str, hashes: dict, outcome) -> None:
+        """Write a rendered model's output (``outcome``: what :func:`_render` returned,
+        or the exception it raised), record it, and write the manifest."""
         if isinstance(outcome, BaseException):
             r = ModelResult(task.model, "failed", _one_line(outcome))
         else:
             data, faces, seconds, warnings, plot = outcome
             try:
-                target = out_root / output
+                target = self.out_root / output
                 target.parent.mkdir(parents=True, exist_ok=True)
-                if not target.resolve().is_relative_to(out_root):  # checked again: now
-                    raise UsageError(f"{output}: would be written outside {out}")  # it exists
+                # checked again: now the folder exists
+                if not target.resolve().is_relative_to(self.out_root):
+                    raise UsageError(f"{output}: would be written outside {self.out}")
                 write_output(target, data)
                 raw = data.encode("utf-8") if isinstance(data, str) else data
                 r = ModelResult(task.model, "ok", None, round(seconds, 3), faces, output,
                                 {**hashes, "output": _sha(raw)}, warnings, plot)
             except (StylekitError, OSError) as exc:
                 r = ModelResult(task.model, "failed", _one_line(exc))
-        results[task.model] = r
+        self.results[task.model] = r
         # after every model, so that a run killed now resumes from here
-        _write_manifest(manifest_path, results, previous, models)
-        done += 1
-        if progress is not None:
-            progress(done, total, r)
+        _write_manifest(self.manifest, self.results, self.previous, self.models)
+        self._count(r)
 
+
+def _execute(todo: list, finish, executor: str, jobs: int, cores: int, timeout,
+             scheduler) -> None:
+    """Render ``todo`` here (one job, no time-out), in local worker processes or on a
+    Dask cluster, calling ``finish(task, output, hashes, outcome)`` for each."""
+    from stylekit.executors import run_dask, run_local
     if executor == "local" and jobs == 1 and timeout is None:
         for task, output, hashes in todo:
             try:
@@ -428,13 +499,6 @@ def batch(library, style, out, *, jobs: int | None = None, force: bool = False,
     else:
         run_local(todo, _render, max(1, min(jobs, len(todo))), max(1, cores // jobs),
                   timeout, finish)
-
-    _write_manifest(manifest_path, results, {}, models)
-    report = BatchReport(out, [results[rel] for rel in sorted(results)],
-                         time.perf_counter() - t_start)
-    write_atomic(out / "index.html", contact_sheet(report))
-    return report
-
 
 def _remove_stale_temps(out_root: Path) -> None:
     """Remove the temporary files a killed run left (``.NAME.<random>.tmp``, made by

@@ -90,9 +90,10 @@ _MANAGERS: dict = {}
 _MANAGERS_LOCK = threading.Lock()
 
 
-def _manager(plugins: tuple):
-    """This process's plugin manager for ``plugins``, loaded on first use: workers run
-    many jobs, and loading (imports, registration, entry points) costs each time."""
+def job_manager(plugins: tuple):
+    """This process's plugin manager for ``plugins`` (module names or ``.py`` paths),
+    loaded on first use and kept: workers run many jobs, and loading (imports,
+    registration, entry points) costs each time.  Batches check their style with it too."""
     key = (plugins, bool(os.environ.get("STYLEKIT_DISABLE_PLUGIN_AUTOLOAD")))
     with _MANAGERS_LOCK:
         mgr = _MANAGERS.get(key)
@@ -114,6 +115,6 @@ def render_job(job: RenderJob):
     scene, warnings = build_scene(list(job.inputs), job.camera, list(job.lights),
                                   weld=job.weld, repair=job.repair, size=job.size,
                                   up=job.up, fov=job.fov, eye=job.eye, target=job.target)
-    mgr = _manager(job.plugins)
+    mgr = job_manager(job.plugins)
     return render_scene(scene, job.style, dict(job.overrides), manager=mgr,
                         warnings=plugin_warnings(mgr) + warnings)
