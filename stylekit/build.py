@@ -131,6 +131,12 @@ def checked_light(item) -> Light:
     return Light(d, light.intensity) if light is not None else Light(d)
 
 
+def checked_lights(lights) -> list:
+    """Every light of ``lights`` (directions towards the light, or Light objects; None:
+    none) through :func:`checked_light`."""
+    return [checked_light(item) for item in (lights or ())]
+
+
 def default_camera(scene: Scene, up=None, fov=None, size=None, eye=None,
                    target=None) -> Camera:
     """The camera ``stylekit render`` uses without a full ``--eye``/``--target`` pair.
@@ -201,7 +207,7 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     if lights is None and demo:
         from stylekit.demo import demo_lights
         lights = demo_lights()
-    scene.lights = [checked_light(item) for item in (lights or ())]
+    scene.lights = checked_lights(lights)
     return scene, warnings
 
 

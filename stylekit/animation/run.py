@@ -373,6 +373,235 @@ def _union_bounds(positions_of, n: int, used: np.ndarray) -> _Bounds:
     return _Bounds(lo, hi)
 
 
+def _checked_fps(fps) -> float:
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not (
+            math.isfinite(fps) and 0 < fps <= 1000):
+        raise UsageError(f"fps must be a number in (0, 1000], got {fps!r}")
+    return float(fps)
+
+
+def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
+              weld: bool, repair: bool, fps: float) -> tuple:
+    """The frames to animate: ``(MeshSequence, lights, up, motions)``.  The demo is one
+    static frame; it brings its light, +z up (unless a camera fixes the up) and, with
+    nothing moving, a turntable."""
+    from stylekit.animation.sequence import MeshSequence, load_sequence
+    if not demo:
+        if frames_or_model is None:
+            raise UsageError("nothing to animate: give frames or a model (or demo=True)")
+        return load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps), lights, \
+            up, motions
+    if frames_or_model is not None:
+        raise UsageError("demo animates the embedded demo scene; give no frames with it")
+    from stylekit.demo import demo_lights, demo_meshes
+    meshes = demo_meshes()
+    seq = MeshSequence(meshes, [np.concatenate([m.vertices for m in meshes])], [""])
+    if lights is None:
+        lights = demo_lights()
+    if up is None and not isinstance(camera, (Camera, list, CameraPath, str, os.PathLike)):
+        up = (0.0, 0.0, 1.0)  # the demo is modelled z up
+    if not motions and camera is None:
+        motions = [Turntable(360.0)]
+    return seq, lights, up, motions
+
+
+def _given_camera(camera, *, size, up, fov, eye, target):
+    """``camera`` with a camera JSON file read (``size``, ``up``, ``fov`` are its
+    defaults), checked against the default camera's options."""
+    if isinstance(camera, (str, os.PathLike)):
+        camera = load_camera_json(camera, {"up": up, "fov": fov, "size": size})
+    elif camera is not None and not isinstance(camera, (Camera, CameraPath, list)):
+        raise TypeError(f"camera must be None, a Camera, a list of Cameras, a CameraPath or "
+                        f"a camera JSON path, got {type(camera).__name__}")
+    if camera is not None and any(v is not None for v in (eye, target)) or (
+            isinstance(camera, Camera) and any(v is not None for v in (size, up, fov))):
+        raise UsageError("eye, target, size, up and fov set up the default camera; with a "
+                         "camera given, set them on the camera")
+    return camera
+
+
+def _check_camera_list(camera, n: int) -> None:
+    """Per-frame cameras: one per frame, all of one image size."""
+    if not isinstance(camera, list):
+        return
+    if len(camera) != n:
+        raise UsageError(f"{len(camera)} cameras for {n} frames: give one per frame (or "
+                         f"keyframes with a 'frame' number each)")
+    if not all(isinstance(c, Camera) for c in camera):
+        raise TypeError("a camera list must hold stylekit.Camera objects")
+    if len({c.size for c in camera}) > 1:
+        raise UsageError(f"every frame's camera must have one image size (a flip-book and "
+                         f"a video need it), got {sorted({c.size for c in camera})}")
+
+
+def _used_vertices(seq) -> np.ndarray:
+    """(V,) bool: the combined vertices some face uses (only they count for bounds)."""
+    used = np.zeros(len(seq.positions[0]), bool)
+    offset = 0
+    for m in seq.meshes:
+        used[m.faces.ravel() + offset] = True
+        offset += len(m.vertices)
+    return used
+
+
+def _axis_up(up, camera) -> tuple:
+    """The unit up that motion axes default to: ``up``, else the given camera's, else
+    +y."""
+    axis_up = np.asarray(up if up is not None else
+                         (camera.up if isinstance(camera, Camera) else
+                          camera[0].up if isinstance(camera, list) else
+                          camera.keys[0].camera.up if isinstance(camera, CameraPath) else
+                          (0.0, 1.0, 0.0)), float)
+    if not (axis_up.shape == (3,) and np.all(np.isfinite(axis_up)) and np.any(axis_up)):
+        raise UsageError(f"up must be three finite numbers, not all 0, got {up!r}")
+    return tuple(axis_up / np.linalg.norm(axis_up))
+
+
+class _Timeline:
+    """Frame ``i`` of ``n``: its combined vertex positions (the sequence's, or its one
+    static frame's, moved by the model motions) and its camera (the given one moved by
+    the camera motions).  ``motions`` are bound (axes set)."""
+
+    def __init__(self, seq, n: int, motions: list):
+        self.seq, self.n = seq, n
+        self.model_motions = [m for m in motions if not m.moves_camera]
+        self.camera_motions = [m for m in motions if m.moves_camera]
+
+    def progress(self, i: int) -> float:
+        """0 at the first frame, 1 at the last."""
+        return i / (self.n - 1) if self.n > 1 else 0.0
+
+    def positions(self, i: int, turn: bool = True) -> np.ndarray:
+        """(V, 3) world positions of frame ``i`` (without turntables: ``turn=False``)."""
+        v = self.seq.positions[i if self.seq.n_frames > 1 else 0]
+        for m in self.model_motions:
+            if turn or not isinstance(m, Turntable):
+                v = m.apply(v, self.progress(i), self.n)
+        return v
+
+    def camera(self, camera, i: int) -> Camera:
+        """Frame ``i``'s camera from the given one (a Camera, a list, a CameraPath)."""
+        cam = camera[i] if isinstance(camera, list) else \
+            camera.camera(i) if isinstance(camera, CameraPath) else camera
+        for m in self.camera_motions:
+            cam = m.camera(cam, self.progress(i), self.n)
+        return cam
+
+    def default_camera(self, used: np.ndarray, box0: _Bounds, **options) -> Camera:
+        """:func:`stylekit.build.default_camera` of every frame's bounds.  A turn about an
+        axis through the box centre keeps the model inside the box's sphere, so only the
+        non-rigid motion and the sequence widen the framing (``box0``: the first
+        frame's)."""
+        from stylekit.build import default_camera
+        deforms = self.seq.n_frames > 1 or any(not isinstance(m, Turntable)
+                                               for m in self.model_motions)
+        box = _union_bounds(lambda i: self.positions(i, turn=False), self.n, used) \
+            if deforms else box0
+        return default_camera(box, **options)
+
+
+def _timeline(seq, camera, motions: list, frames, *, size, up, fov, eye, target) -> tuple:
+    """``(_Timeline, the camera of every frame)``: the frame count, the motions bound to
+    the up axis through the first frame's centre, and the given or default camera."""
+    # cameras before the frame count: a camera file may fix it
+    camera = _given_camera(camera, size=size, up=up, fov=fov, eye=eye, target=target)
+    n = _frame_count(seq.n_frames, camera, motions, frames)
+    _check_camera_list(camera, n)
+    used = _used_vertices(seq)
+    lo0, hi0 = seq.positions[0][used].min(axis=0), seq.positions[0][used].max(axis=0)
+    center0 = (lo0 + hi0) / 2.0
+    axis_up = _axis_up(up, camera)
+    timeline = _Timeline(seq, n, [m.bind(axis_up, tuple(center0)) for m in motions])
+    if camera is None:
+        camera = timeline.default_camera(used, _Bounds(lo0, hi0), up=up, fov=fov, size=size,
+                                         eye=eye, target=target)
+    return timeline, [timeline.camera(camera, i) for i in range(n)]
+
+
+def _output_folder(out_dir) -> Path:
+    """The output folder, created, and checked to take files (before any work)."""
+    from stylekit.io.output import OutputSet
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
+    with OutputSet() as probe:  # the folder takes files (the temporary file is removed)
+        probe.add(out / "index.html")
+    return out
+
+
+@dataclass
+class _FrameLoop:
+    """What the render loop needs: the frames, their cameras and scene maker, the style
+    and manager (with the :class:`MotionHook`), and where every frame goes."""
+
+    timeline: _Timeline
+    cameras: list
+    scene_of: object  # scene_of(i, positions) -> Scene
+    first_scene: object
+    style: object
+    manager: object
+    hook: MotionHook
+    out: Path
+    names: list
+    fps: float
+    writer: VideoWriter | None
+    warnings: list  # frame warnings are appended, once each
+    on_frame: object = None
+    progress: object = None
+
+    def run(self) -> tuple:
+        """Render, write and report every frame: ``(paths, seconds, reused cache
+        names)``.  Positions are kept for the frames next to the current one (the
+        motion attributes' central difference) only."""
+        from stylekit.io.output import write_atomic
+        from stylekit.pipeline import render_frame
+        from stylekit.build import check_drawable
+        n, cameras, hook = self.timeline.n, self.cameras, self.hook
+        written, seconds, reused = [], [], set()
+        window = {0: self.timeline.positions(0)}
+        prev_scene = prev_frame = None
+        for i in range(n):
+            for j in (i - 1, i, i + 1):
+                if 0 <= j < n and j not in window:
+                    window[j] = self.timeline.positions(j)
+            for j in [k for k in window if k < i - 1]:
+                del window[j]
+            scene = self.first_scene if i == 0 else self.scene_of(i, window[i])
+            if i:
+                check_drawable(scene)
+            reused.update(carry_topology(prev_scene, scene))
+            a, b = max(i - 1, 0), min(i + 1, n - 1)
+            hook.frame = (scene, {"before": (window[a], cameras[a]),
+                                  "after": (window[b], cameras[b]),
+                                  "span": float(b - a), "time_s": i / self.fps})
+            t0 = time.perf_counter()
+            result = render_frame(scene, self.style, self.manager, previous=prev_frame)
+            dt = time.perf_counter() - t0
+            hook.frame = None
+            path = self.out / self.names[i]
+            write_atomic(path, result.text)
+            written.append(path)
+            seconds.append(dt)
+            self._report(i, scene, result, dt)
+            prev_scene, prev_frame = scene, result
+        return written, seconds, reused
+
+    def _report(self, i: int, scene, result, dt: float) -> None:
+        """A rendered frame to the video, the warnings and the callbacks."""
+        if self.writer is not None:
+            self.writer.add(result.text)
+        for w in result.warnings:
+            line = f"frame {i}: {w}"
+            if line not in self.warnings:
+                self.warnings.append(line)
+        if self.on_frame is not None:
+            self.on_frame(i, scene, result)
+        if self.progress is not None:
+            self.progress(i + 1, self.timeline.n, dt)
+
+
 def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, motion=None,
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
@@ -411,165 +640,39 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
         written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
     """
     from stylekit.api import plugin_warnings, resolve_style
-    from stylekit.build import check_drawable, checked_light, default_camera
+    from stylekit.build import check_drawable, checked_lights
     from stylekit.manager import load_manager
-    from stylekit.pipeline import render_frame
     from stylekit.model.scene import Scene
     from stylekit.animation.flipbook import flipbook_html
-    from stylekit.animation.sequence import MeshSequence, load_sequence
+    from stylekit.io.output import write_atomic
 
     t_start = time.perf_counter()
-    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not (
-            math.isfinite(fps) and 0 < fps <= 1000):
-        raise UsageError(f"fps must be a number in (0, 1000], got {fps!r}")
-    fps = float(fps)
-    motions = _motions(motion)
-    warnings: list = []
-    # -- frames
-    if demo:
-        if frames_or_model is not None:
-            raise UsageError("demo animates the embedded demo scene; give no frames with it")
-        from stylekit.demo import demo_lights, demo_meshes
-        meshes = demo_meshes()
-        seq = MeshSequence(meshes, [np.concatenate([m.vertices for m in meshes])], [""])
-        if lights is None:
-            lights = demo_lights()
-        if up is None and not isinstance(camera, (Camera, list, CameraPath, str,
-                                                  os.PathLike)):
-            up = (0.0, 0.0, 1.0)  # the demo is modelled z up
-        if not motions and camera is None:
-            motions = [Turntable(360.0)]
-    else:
-        if frames_or_model is None:
-            raise UsageError("nothing to animate: give frames or a model (or demo=True)")
-        seq = load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps)
-    warnings += seq.warnings
-    # -- cameras (before the frame count: a camera file may fix it)
-    defaults = {"up": up, "fov": fov, "size": size}
-    if isinstance(camera, (str, os.PathLike)):
-        camera = load_camera_json(camera, defaults)
-    elif camera is not None and not isinstance(camera, (Camera, CameraPath, list)):
-        raise TypeError(f"camera must be None, a Camera, a list of Cameras, a CameraPath or "
-                        f"a camera JSON path, got {type(camera).__name__}")
-    if camera is not None and any(v is not None for v in (eye, target)) or (
-            isinstance(camera, Camera) and any(v is not None for v in (size, up, fov))):
-        raise UsageError("eye, target, size, up and fov set up the default camera; with a "
-                         "camera given, set them on the camera")
-    n = _frame_count(seq.n_frames, camera, motions, frames)
-    if isinstance(camera, list):
-        if len(camera) != n:
-            raise UsageError(f"{len(camera)} cameras for {n} frames: give one per frame (or "
-                             f"keyframes with a 'frame' number each)")
-        if not all(isinstance(c, Camera) for c in camera):
-            raise TypeError("a camera list must hold stylekit.Camera objects")
-        if len({c.size for c in camera}) > 1:
-            raise UsageError(f"every frame's camera must have one image size (a flip-book and "
-                             f"a video need it), got {sorted({c.size for c in camera})}")
-    used = np.zeros(len(seq.positions[0]), bool)
-    offset = 0
-    for m in seq.meshes:
-        used[m.faces.ravel() + offset] = True
-        offset += len(m.vertices)
-    lo0, hi0 = seq.positions[0][used].min(axis=0), seq.positions[0][used].max(axis=0)
-    center0 = (lo0 + hi0) / 2.0
-    axis_up = np.asarray(up if up is not None else
-                         (camera.up if isinstance(camera, Camera) else
-                          camera[0].up if isinstance(camera, list) else
-                          camera.keys[0].camera.up if isinstance(camera, CameraPath) else
-                          (0.0, 1.0, 0.0)), float)
-    if not (axis_up.shape == (3,) and np.all(np.isfinite(axis_up)) and np.any(axis_up)):
-        raise UsageError(f"up must be three finite numbers, not all 0, got {up!r}")
-    motions = [m.bind(tuple(axis_up / np.linalg.norm(axis_up)), tuple(center0))
-               for m in motions]
-    model_motions = [m for m in motions if not m.moves_camera]
-    camera_motions = [m for m in motions if m.moves_camera]
-
-    def progress_t(i: int) -> float:
-        return i / (n - 1) if n > 1 else 0.0
-
-    def positions_of(i: int, turn: bool = True) -> np.ndarray:
-        v = seq.positions[i if seq.n_frames > 1 else 0]
-        for m in model_motions:
-            if turn or not isinstance(m, Turntable):
-                v = m.apply(v, progress_t(i), n)
-        return v
-
-    if camera is None:
-        # A turn about an axis through the box centre keeps the model inside the box's
-        # sphere, so only the non-rigid motion and the sequence widen the framing
-        deforms = seq.n_frames > 1 or any(not isinstance(m, Turntable) for m in model_motions)
-        box = _union_bounds(lambda i: positions_of(i, turn=False), n, used) if deforms \
-            else _Bounds(lo0, hi0)
-        camera = default_camera(box, up=up, fov=fov, size=size, eye=eye, target=target)
-
-    def camera_of(i: int) -> Camera:
-        cam = camera[i] if isinstance(camera, list) else \
-            camera.camera(i) if isinstance(camera, CameraPath) else camera
-        for m in camera_motions:
-            cam = m.camera(cam, progress_t(i), n)
-        return cam
-
-    cameras = [camera_of(i) for i in range(n)]
-    light_list = [checked_light(item) for item in (lights or ())]
+    fps = _checked_fps(fps)
+    seq, lights, up, motions = _sequence(frames_or_model, demo, camera, lights, up,
+                                         _motions(motion), weld=weld, repair=repair, fps=fps)
+    warnings: list = list(seq.warnings)
+    timeline, cameras = _timeline(seq, camera, motions, frames, size=size, up=up, fov=fov,
+                                  eye=eye, target=target)
+    n = timeline.n
+    light_list = checked_lights(lights)
 
     def scene_of(i: int, pos: np.ndarray) -> Scene:
         return Scene(seq.frame_meshes(pos), cameras[i], light_list, frame=i)
 
-    first_scene = scene_of(0, positions_of(0))
+    first_scene = scene_of(0, timeline.positions(0))
     check_drawable(first_scene)
     hook = MotionHook()
     mgr = load_manager(plugins=tuple(plugins), extra_objects=(hook,))
     warnings = plugin_warnings(mgr) + warnings
     st = resolve_style(style, mgr.registry, overrides)
     # -- outputs, checked before the work
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"{out}: cannot create the output folder: {exc.strerror}") from None
+    out = _output_folder(out_dir)
     names = [f"frame_{i:04d}.svg" for i in range(n)]
-    from stylekit.io.output import OutputSet, write_atomic
-    with OutputSet() as probe:  # the folder takes files (the temporary file is removed)
-        probe.add(out / "index.html")
     writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None
-    # -- the loop
-    written, seconds, reused = [], [], set()
-    window = {0: positions_of(0)}
-    prev_scene = prev_frame = None
+    loop = _FrameLoop(timeline, cameras, scene_of, first_scene, st, mgr, hook, out, names,
+                      fps, writer, warnings, on_frame, progress)
     try:
-        for i in range(n):
-            for j in (i - 1, i, i + 1):
-                if 0 <= j < n and j not in window:
-                    window[j] = positions_of(j)
-            for j in [k for k in window if k < i - 1]:
-                del window[j]
-            scene = first_scene if i == 0 else scene_of(i, window[i])
-            if i:
-                check_drawable(scene)
-            reused.update(carry_topology(prev_scene, scene))
-            a, b = max(i - 1, 0), min(i + 1, n - 1)
-            hook.frame = (scene, {"before": (window[a], cameras[a]),
-                                  "after": (window[b], cameras[b]),
-                                  "span": float(b - a), "time_s": i / fps})
-            t0 = time.perf_counter()
-            result = render_frame(scene, st, mgr, previous=prev_frame)
-            dt = time.perf_counter() - t0
-            hook.frame = None
-            path = out / names[i]
-            write_atomic(path, result.text)
-            written.append(path)
-            seconds.append(dt)
-            if writer is not None:
-                writer.add(result.text)
-            for w in result.warnings:
-                line = f"frame {i}: {w}"
-                if line not in warnings:
-                    warnings.append(line)
-            if on_frame is not None:
-                on_frame(i, scene, result)
-            if progress is not None:
-                progress(i + 1, n, dt)
-            prev_scene, prev_frame = scene, result
+        written, seconds, reused = loop.run()
         index = out / "index.html"
         write_atomic(index, flipbook_html(names, fps, cameras[0].size))
         video_path = writer.close() if writer is not None else None
