@@ -398,6 +398,8 @@ def load_gltf_animation(path, fps: float = 24.0) -> MeshSequence | None:
 
 
 def _gltf_frames(path: Path, doc: dict, buffers: list, fps: float) -> MeshSequence | None:
+    """The frames of ``doc`` (see :func:`load_gltf_animation`), None without morph targets
+    and animations; ``fps``: frames per second."""
     animations = doc.get("animations") or []
     has_targets = any(prim.get("targets") for mesh in doc.get("meshes", [])
                       for prim in mesh.get("primitives", []))
@@ -406,33 +408,12 @@ def _gltf_frames(path: Path, doc: dict, buffers: list, fps: float) -> MeshSequen
     warnings = []
     nodes = doc.get("nodes", [])
     parent = {c: i for i, n in enumerate(nodes) for c in n.get("children", [])}
-    scenes = doc.get("scenes") or [{"nodes": [i for i in range(len(nodes)) if i not in parent]}]
-    roots = scenes[doc.get("scene", 0)]["nodes"]
-    in_scene, stack = [], list(roots)
-    while stack:  # depth first, in file order: the meshes' order in the scene
-        i = stack.pop(0)
-        in_scene.append(i)
-        stack[:0] = nodes[i].get("children", [])
+    in_scene = _scene_nodes(doc, nodes, parent)
     if any("skin" in nodes[i] for i in in_scene):
         warnings.append(f"{path}: warning: skins are not applied (the skeleton's pose is "
                         f"ignored); morph targets and node transforms are")
-    channels, times = [], []
-    if animations:
-        anim = animations[0]
-        if len(animations) > 1:
-            warnings.append(f"{path}: warning: {len(animations)} animations; playing the "
-                            f"first ('{anim.get('name', '0')}')")
-        for ch in anim.get("channels", []):
-            target = ch.get("target", {})
-            if "node" not in target or target.get("path") not in (
-                    "translation", "rotation", "scale", "weights"):
-                continue
-            smp = anim["samplers"][ch["sampler"]]
-            t = _accessor(doc, buffers, smp["input"]).ravel()
-            v = _accessor(doc, buffers, smp["output"])
-            channels.append((target["node"], target["path"], t, v,
-                             smp.get("interpolation", "LINEAR")))
-            times.append(t)
+    channels = _channels(path, doc, buffers, animations, warnings)
+    times = [t for _, _, t, _, _ in channels]
     if times:
         t0 = min(float(t[0]) for t in times if len(t))
         t1 = max(float(t[-1]) for t in times if len(t))
@@ -442,59 +423,12 @@ def _gltf_frames(path: Path, doc: dict, buffers: list, fps: float) -> MeshSequen
     mesh_nodes = [i for i in in_scene if "mesh" in nodes[i]]
     if not mesh_nodes:
         raise MeshError(path, "has no mesh in its scene")
-    # per mesh node: rest positions, targets and faces of its triangle primitives
-    parts = []
-    for i in mesh_nodes:
-        mesh = doc["meshes"][nodes[i]["mesh"]]
-        base, targets, faces, v0 = [], [], [], 0
-        for prim in mesh.get("primitives", []):
-            if prim.get("mode", 4) != 4:
-                warnings.append(f"{path}: warning: node {i}: a primitive of mode "
-                                f"{prim.get('mode')} (not triangles) is skipped")
-                continue
-            pos = _accessor(doc, buffers, prim["attributes"]["POSITION"])
-            idx = (_accessor(doc, buffers, prim["indices"]).ravel().astype(np.int64)
-                   if "indices" in prim else np.arange(len(pos)))
-            base.append(pos)
-            faces.append(idx.reshape(-1, 3) + v0)
-            targets.append([_accessor(doc, buffers, t["POSITION"]) if "POSITION" in t
-                            else np.zeros_like(pos) for t in prim.get("targets", [])])
-            v0 += len(pos)
-        if not base:
-            continue
-        n_t = {len(t) for t in targets}
-        if len(n_t) > 1:
-            raise MeshError(path, f"node {i}: its primitives have different numbers of "
-                                  f"morph targets")
-        k = n_t.pop()
-        stacked = [np.concatenate([t[j] for t in targets]) for j in range(k)]
-        weights = np.asarray(nodes[i].get("weights", mesh.get("weights", [0.0] * k)), float)
-        parts.append((i, np.concatenate(base), stacked, weights, np.concatenate(faces)))
+    parts = [part for part in (_node_part(path, doc, buffers, i, warnings) for i in mesh_nodes)
+             if part is not None]
     if not parts:
         raise MeshError(path, "has no triangles in its scene")
-    positions = []
-    for f in range(n_frames):
-        t = t0 + f / fps
-        trs = {i: dict(n) for i, n in enumerate(nodes)}
-        live_weights = {}
-        for node, what, keys, values, interp in channels:
-            value = _sample(keys, values, interp, t, what)
-            if what == "weights":
-                live_weights[node] = value
-            else:
-                trs[node].pop("matrix", None)
-                trs[node][what] = value.tolist()
-        world: dict = {}
-        frame = []
-        for i, base, stacked, weights, _ in parts:
-            w = live_weights.get(i, weights)
-            v = base.copy()
-            for j, target in enumerate(stacked):
-                if j < len(w) and w[j]:
-                    v += w[j] * target
-            m = _world_matrix(i, trs, parent, world)
-            frame.append(v @ m[:3, :3].T + m[:3, 3])
-        positions.append(np.concatenate(frame))
+    positions = [_frame_positions(nodes, parent, parts, channels, t0 + f / fps)
+                 for f in range(n_frames)]
     names, meshes, v0 = {}, [], 0
     for i, base, _, _, faces in parts:
         name = nodes[i].get("name") or f"node{i}"
@@ -507,3 +441,98 @@ def _gltf_frames(path: Path, doc: dict, buffers: list, fps: float) -> MeshSequen
     for m in meshes:  # shape, index and coordinate checks, as for any in-memory mesh
         in_memory(m, 0)
     return MeshSequence(meshes, positions, [str(path)] * n_frames, warnings)
+
+
+def _scene_nodes(doc: dict, nodes: list, parent: dict) -> list:
+    """The default scene's nodes, depth first in file order (the meshes' order in the
+    scene); without scenes, every root node's tree."""
+    scenes = doc.get("scenes") or [{"nodes": [i for i in range(len(nodes)) if i not in parent]}]
+    roots = scenes[doc.get("scene", 0)]["nodes"]
+    in_scene, stack = [], list(roots)
+    while stack:
+        i = stack.pop(0)
+        in_scene.append(i)
+        stack[:0] = nodes[i].get("children", [])
+    return in_scene
+
+
+def _channels(path: Path, doc: dict, buffers: list, animations: list,
+              warnings: list) -> list:
+    """The first animation's node channels (translation, rotation, scale, weights):
+    ``[(node, path, key times (s), values, interpolation)]``."""
+    channels = []
+    if not animations:
+        return channels
+    anim = animations[0]
+    if len(animations) > 1:
+        warnings.append(f"{path}: warning: {len(animations)} animations; playing the "
+                        f"first ('{anim.get('name', '0')}')")
+    for ch in anim.get("channels", []):
+        target = ch.get("target", {})
+        if "node" not in target or target.get("path") not in (
+                "translation", "rotation", "scale", "weights"):
+            continue
+        smp = anim["samplers"][ch["sampler"]]
+        t = _accessor(doc, buffers, smp["input"]).ravel()
+        v = _accessor(doc, buffers, smp["output"])
+        channels.append((target["node"], target["path"], t, v,
+                         smp.get("interpolation", "LINEAR")))
+    return channels
+
+
+def _node_part(path: Path, doc: dict, buffers: list, i: int, warnings: list):
+    """Mesh node ``i``'s triangle primitives, concatenated: ``(i, rest positions (V, 3),
+    morph targets [(V, 3)], default weights, faces (F, 3))``, or None without
+    triangles."""
+    node = doc["nodes"][i]
+    mesh = doc["meshes"][node["mesh"]]
+    base, targets, faces, v0 = [], [], [], 0
+    for prim in mesh.get("primitives", []):
+        if prim.get("mode", 4) != 4:
+            warnings.append(f"{path}: warning: node {i}: a primitive of mode "
+                            f"{prim.get('mode')} (not triangles) is skipped")
+            continue
+        pos = _accessor(doc, buffers, prim["attributes"]["POSITION"])
+        idx = (_accessor(doc, buffers, prim["indices"]).ravel().astype(np.int64)
+               if "indices" in prim else np.arange(len(pos)))
+        base.append(pos)
+        faces.append(idx.reshape(-1, 3) + v0)
+        targets.append([_accessor(doc, buffers, t["POSITION"]) if "POSITION" in t
+                        else np.zeros_like(pos) for t in prim.get("targets", [])])
+        v0 += len(pos)
+    if not base:
+        return None
+    n_t = {len(t) for t in targets}
+    if len(n_t) > 1:
+        raise MeshError(path, f"node {i}: its primitives have different numbers of "
+                              f"morph targets")
+    k = n_t.pop()
+    stacked = [np.concatenate([t[j] for t in targets]) for j in range(k)]
+    weights = np.asarray(node.get("weights", mesh.get("weights", [0.0] * k)), float)
+    return i, np.concatenate(base), stacked, weights, np.concatenate(faces)
+
+
+def _frame_positions(nodes: list, parent: dict, parts: list, channels: list,
+                     t: float) -> np.ndarray:
+    """(V, 3) world positions of every part at time ``t`` (s): morph targets mixed by the
+    animated (or default) weights, then the animated node transforms."""
+    trs = {i: dict(n) for i, n in enumerate(nodes)}
+    live_weights = {}
+    for node, what, keys, values, interp in channels:
+        value = _sample(keys, values, interp, t, what)
+        if what == "weights":
+            live_weights[node] = value
+        else:
+            trs[node].pop("matrix", None)
+            trs[node][what] = value.tolist()
+    world: dict = {}
+    frame = []
+    for i, base, stacked, weights, _ in parts:
+        w = live_weights.get(i, weights)
+        v = base.copy()
+        for j, target in enumerate(stacked):
+            if j < len(w) and w[j]:
+                v += w[j] * target
+        m = _world_matrix(i, trs, parent, world)
+        frame.append(v @ m[:3, :3].T + m[:3, 3])
+    return np.concatenate(frame)
