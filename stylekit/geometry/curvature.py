@@ -130,9 +130,41 @@ def principal_curvatures(vertices: np.ndarray, faces: np.ndarray, normals: np.nd
     vt = np.asarray(vertices, np.float64).T
     faces = np.asarray(faces, np.int64).reshape(-1, 3)
     normals = np.asarray(normals, np.float64)
-    nv = len(normals)
     if wanted is not None:
         faces = faces[np.asarray(wanted, bool)[faces].any(axis=1)]
+    faces, tensor, frame, area = _face_tensors(vt, faces, normals)
+    n_unit = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    pu, pv = tangent_frames(n_unit)
+    sums = _vertex_tensors(faces, tensor, frame, area, n_unit, pu, pv)
+
+    # the Voronoi-area weighted mean at each vertex, and its eigen-decomposition:
+    # [[a, h], [h, c]] has k1 = mean + half along the angle theta from pu
+    total = sums[0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a, h, c = sums[1] / total, sums[2] / total, sums[3] / total
+    mean, half = 0.5 * (a + c), np.hypot(0.5 * (a - c), h)
+    theta = 0.5 * np.arctan2(2 * h, a - c)
+    d1 = np.cos(theta)[:, None] * pu + np.sin(theta)[:, None] * pv
+    d2 = np.cross(n_unit, d1)
+    bad = ~(total > 0) | ~(np.linalg.norm(normals, axis=1) > 0)
+    if wanted is not None:
+        bad |= ~np.asarray(wanted, bool)
+    k1, k2 = mean + half, mean - half
+    for arr in (k1, k2, d1, d2):
+        arr[bad] = np.nan
+    return k1, k2, d1, d2
+
+
+def _face_tensors(vt: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> tuple:
+    """Step 1: each face's second fundamental form, fitted to the normal differences
+    along its edges.
+
+    :param vt: (3, V) component-major vertex positions, world units.
+    :returns: ``(faces, (L, M, N), (t, b, fn), area)`` of the faces with a proper fit
+        (not degenerate, edges not collinear): (F', 3) faces; II = [[L, M], [M, N]] in
+        1/world unit, each (F',); the face frame, each (3, F') unit; (3, F') Voronoi
+        corner areas, world units^2.
+    """
     e = _edges(vt, faces)
     nt = normals.T
     dn = _edges(nt, faces)  # normal differences along the same edges
@@ -162,17 +194,26 @@ def principal_curvatures(vertices: np.ndarray, faces: np.ndarray, normals: np.nd
         L = ((tr * svv - suv * suv) * m0 - suv * svv * m1 + suv * suv * m2) / det
         M = (-suv * svv * m0 + suu * svv * m1 - suu * suv * m2) / det
         N = (suv * suv * m0 - suu * suv * m1 + (suu * tr - suv * suv) * m2) / det
-    faces, L, M, N = faces[ok], L[ok], M[ok], N[ok]
-    t, b, fn = t[:, ok], b[:, ok], fn[:, ok]
     area = _corner_areas([x[:, ok] for x in e], 0.5 * twice_area[ok])
+    return faces[ok], (L[ok], M[ok], N[ok]), (t[:, ok], b[:, ok], fn[:, ok]), area
 
+
+def _vertex_tensors(faces: np.ndarray, tensor: tuple, frame: tuple, area: np.ndarray,
+                    n_unit: np.ndarray, pu: np.ndarray, pv: np.ndarray) -> np.ndarray:
+    """Step 2: the face tensors (:func:`_face_tensors`) in each corner vertex's tangent
+    frame ``pu``, ``pv`` (each (V, 3)), summed with the corner areas as weights.
+
+    :returns: (4, V): the weight (world units^2) and the weighted tensor entries ku, kuv,
+        kv (1/world unit times the weight).
+    """
+    L, M, N = tensor
+    t, b, fn = frame
+    nv = len(n_unit)
     # Each face's tensor in the tangent frame (pu, pv) of each of its corners' vertices,
     # that frame first rotated about n x fn so that its normal n becomes the face's fn
     # (Rusinkiewicz's rot_coord_sys).  With pu, pv _|_ n, the rotated pu has in the face
     # frame u1 = pu.t - (n.t)(pu.fn) q, v1 = pu.b - (n.b)(pu.fn) q with q = 1/(1 + n.fn),
     # and the same for pv: nine dot products of the two frames per corner.
-    n_unit = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-    pu, pv = tangent_frames(n_unit)
     frames = np.concatenate([pu.T, pv.T, n_unit.T])            # (9, V)
     sums = np.zeros((4, nv))                                    # weight, ku, kuv, kv
     for j in range(3):  # corner j of every face at once
@@ -196,20 +237,4 @@ def principal_curvatures(vertices: np.ndarray, faces: np.ndarray, normals: np.nd
         sums[2] += np.bincount(vid, weights=w * (a1 * u2 + b1 * v2), minlength=nv)
         sums[3] += np.bincount(vid, weights=w * ((L * u2 + M * v2) * u2 + (M * u2 + N * v2) * v2),
                                minlength=nv)
-
-    # the Voronoi-area weighted mean at each vertex, and its eigen-decomposition:
-    # [[a, h], [h, c]] has k1 = mean + half along the angle theta from pu
-    total = sums[0]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        a, h, c = sums[1] / total, sums[2] / total, sums[3] / total
-    mean, half = 0.5 * (a + c), np.hypot(0.5 * (a - c), h)
-    theta = 0.5 * np.arctan2(2 * h, a - c)
-    d1 = np.cos(theta)[:, None] * pu + np.sin(theta)[:, None] * pv
-    d2 = np.cross(n_unit, d1)
-    bad = ~(total > 0) | ~(np.linalg.norm(normals, axis=1) > 0)
-    if wanted is not None:
-        bad |= ~np.asarray(wanted, bool)
-    k1, k2 = mean + half, mean - half
-    for arr in (k1, k2, d1, d2):
-        arr[bad] = np.nan
-    return k1, k2, d1, d2
+    return sums

@@ -108,16 +108,31 @@ def groups(curves: Curves, touch: float, near: float = 0.0,
     the space between them (what the paper's depth threshold treats alike)."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
 
     C = curves.n_curves
     if C == 0:
         return np.zeros(0, np.int64)
+    rows, cols = [np.arange(C)], [np.arange(C)]
+    a, b, sc = segments(curves)
+    _touching_ends(curves, touch, a, b, sc, rows, cols)
+    if len(a) >= 2:
+        _crossing_curves(curves, a, b, sc, near, depth, rows, cols)
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    g = coo_matrix((np.ones(len(r)), (r, c)), shape=(C, C))
+    return connected_components(g, directed=False)[1]
+
+
+def _touching_ends(curves: Curves, touch: float, a: np.ndarray, b: np.ndarray,
+                   sc: np.ndarray, rows: list, cols: list) -> None:
+    """Append to ``rows``/``cols`` the curve pairs of :func:`groups` that share an end:
+    the same ``node``, ends within ``touch`` px, or an end on the other's segment (the
+    :func:`segments` ``a`` -> ``b`` of curve ``sc``)."""
+    from scipy.spatial import cKDTree
+    C = curves.n_curves
     off = curves.offsets
     ends = np.r_[off[:-1], off[1:] - 1]
     owner = np.r_[np.arange(C), np.arange(C)]
     screen = curves.attrs["screen"]
-    rows, cols = [np.arange(C)], [np.arange(C)]
     node = curves.attrs.get("node")
     if node is not None:
         nd = node[ends]
@@ -136,7 +151,6 @@ def groups(curves: Curves, touch: float, near: float = 0.0,
         rows.append(owner[f[pairs[:, 0]]])
         cols.append(owner[f[pairs[:, 1]]])
     # T-junctions: an end point on another curve's segment
-    a, b, sc = segments(curves)
     if len(a) and fin.any():
         _, seg, dist = closest_segments(pe[fin], screen[a], screen[b], touch,
                                         owner[fin], sc)
@@ -144,43 +158,47 @@ def groups(curves: Curves, touch: float, near: float = 0.0,
         on = dist <= touch
         rows.append(owner[f[on]])
         cols.append(sc[seg[on]])
+
+
+def _crossing_curves(curves: Curves, a: np.ndarray, b: np.ndarray, sc: np.ndarray,
+                     near: float, depth: float | None, rows: list, cols: list) -> None:
+    """Append to ``rows``/``cols`` the curve pairs of :func:`groups` whose segments (from
+    point ``a`` to ``b``, of curve ``sc``) cross, and with ``depth`` those within ``near``
+    px at camera depths within ``depth`` world units."""
+    import shapely
+    screen = curves.attrs["screen"]
     # crossing curves: the paper's clean-up splits them at the crossing, so they share an
     # end there too
-    if len(a) >= 2:
-        import shapely
-        fin_s = np.all(np.isfinite(screen[a]), axis=1) & np.all(np.isfinite(screen[b]), 1)
-        segs = shapely.linestrings(np.stack([np.where(fin_s[:, None], screen[a], 0),
-                                             np.where(fin_s[:, None], screen[b], 0)], 1))
-        tree = shapely.STRtree(segs)
-        i, j = tree.query(segs, predicate="intersects")
-        other = (sc[i] != sc[j]) & fin_s[i] & fin_s[j]
-        rows.append(sc[i[other]])
-        cols.append(sc[j[other]])
-        if depth is not None and near > 0 and "depth" in curves.attrs:
-            z = curves.attrs["depth"]
-            zs = (z[a] + z[b]) / 2
-            # bounding boxes grown by ``near`` find the candidates; only the few pairs of
-            # two curves at about one depth need the distance (numpy, not GEOS: most
-            # candidates are neighbours along one curve)
-            pa, pb = np.where(fin_s[:, None], screen[a], 0), np.where(fin_s[:, None],
-                                                                     screen[b], 0)
-            lo, hi = np.minimum(pa, pb), np.maximum(pa, pb)
-            i, j = tree.query(shapely.box(lo[:, 0] - near, lo[:, 1] - near,
-                                          hi[:, 0] + near, hi[:, 1] + near))
-            alike = (sc[i] < sc[j]) & fin_s[i] & fin_s[j] & (np.abs(zs[i] - zs[j]) <= depth)
-            i, j = i[alike], j[alike]
-            # two segments that do not cross are as far apart as the nearest end point of
-            # one to the other (crossing ones are joined above)
-            dist = np.minimum.reduce([point_segment_distance(pa[i], pa[j], pb[j]),
-                                      point_segment_distance(pb[i], pa[j], pb[j]),
-                                      point_segment_distance(pa[j], pa[i], pb[i]),
-                                      point_segment_distance(pb[j], pa[i], pb[i])])
-            close = dist <= near
-            rows.append(sc[i[close]])
-            cols.append(sc[j[close]])
-    r, c = np.concatenate(rows), np.concatenate(cols)
-    g = coo_matrix((np.ones(len(r)), (r, c)), shape=(C, C))
-    return connected_components(g, directed=False)[1]
+    fin_s = np.all(np.isfinite(screen[a]), axis=1) & np.all(np.isfinite(screen[b]), 1)
+    segs = shapely.linestrings(np.stack([np.where(fin_s[:, None], screen[a], 0),
+                                         np.where(fin_s[:, None], screen[b], 0)], 1))
+    tree = shapely.STRtree(segs)
+    i, j = tree.query(segs, predicate="intersects")
+    other = (sc[i] != sc[j]) & fin_s[i] & fin_s[j]
+    rows.append(sc[i[other]])
+    cols.append(sc[j[other]])
+    if depth is None or not near > 0 or "depth" not in curves.attrs:
+        return
+    z = curves.attrs["depth"]
+    zs = (z[a] + z[b]) / 2
+    # bounding boxes grown by ``near`` find the candidates; only the few pairs of two
+    # curves at about one depth need the distance (numpy, not GEOS: most candidates are
+    # neighbours along one curve)
+    pa, pb = np.where(fin_s[:, None], screen[a], 0), np.where(fin_s[:, None], screen[b], 0)
+    lo, hi = np.minimum(pa, pb), np.maximum(pa, pb)
+    i, j = tree.query(shapely.box(lo[:, 0] - near, lo[:, 1] - near,
+                                  hi[:, 0] + near, hi[:, 1] + near))
+    alike = (sc[i] < sc[j]) & fin_s[i] & fin_s[j] & (np.abs(zs[i] - zs[j]) <= depth)
+    i, j = i[alike], j[alike]
+    # two segments that do not cross are as far apart as the nearest end point of one to
+    # the other (crossing ones are joined above)
+    dist = np.minimum.reduce([point_segment_distance(pa[i], pa[j], pb[j]),
+                              point_segment_distance(pb[i], pa[j], pb[j]),
+                              point_segment_distance(pa[j], pa[i], pb[i]),
+                              point_segment_distance(pb[j], pa[i], pb[i])])
+    close = dist <= near
+    rows.append(sc[i[close]])
+    cols.append(sc[j[close]])
 
 
 def closest_segments(pts: np.ndarray, seg_a: np.ndarray, seg_b: np.ndarray, within: float,
