@@ -294,6 +294,26 @@ def orient_faces(vertices: np.ndarray, faces: np.ndarray, et=None) -> tuple[np.n
     a, b, sd = et.face0[man], et.face1[man], et.same_direction[man]
     adj = sp.coo_matrix((np.ones(len(a), np.int8), (a, b)), shape=(nf, nf))
     ncomp, comp = csgraph.connected_components(adj, directed=False)
+    flip = _tree_flips(a, b, sd, comp, ncomp)
+    # A non-orientable component keeps inconsistent edges however it is flipped, and the
+    # tree may leave more than the file had (a Moebius strip's seam moves opposite the
+    # root): keep the file's winding where the tree does not reduce their number.
+    bad_in = np.bincount(comp[a[sd]], minlength=ncomp)
+    left_in = np.bincount(comp[a[sd ^ flip[a] ^ flip[b]]], minlength=ncomp)
+    flip = flip & (left_in < bad_in)[comp]
+    left_edges = sd ^ flip[a] ^ flip[b]
+    turn = _component_turns(vertices, faces, et, flip, left_edges, comp, ncomp)
+    return flip ^ turn[comp], int(left_edges.sum())
+
+
+def _tree_flips(a: np.ndarray, b: np.ndarray, sd: np.ndarray, comp: np.ndarray,
+                ncomp: int) -> np.ndarray:
+    """(F,) bool: the faces whose winding disagrees with their component's lowest-index
+    face along a breadth-first tree over the manifold edges (``a`` < ``b`` their faces,
+    ``sd`` crossed in the same direction by both; ``comp`` each face's component)."""
+    import scipy.sparse as sp
+    from scipy.sparse import csgraph
+    nf = len(comp)
     _, roots = np.unique(comp, return_index=True)
     # One BFS for all components: a virtual node nf linked to every component's root face
     # (a call per component would cost O(F) each on a soup of many pieces).
@@ -314,15 +334,16 @@ def orient_faces(vertices: np.ndarray, faces: np.ndarray, et=None) -> tuple[np.n
     while np.any(up[:nf] != nf):
         parity = parity ^ parity[up]
         up = up[up]
-    flip = parity[:nf]
-    # A non-orientable component keeps inconsistent edges however it is flipped, and the
-    # tree may leave more than the file had (a Moebius strip's seam moves opposite the
-    # root): keep the file's winding where the tree does not reduce their number.
-    bad_in = np.bincount(comp[a[sd]], minlength=ncomp)
-    left_in = np.bincount(comp[a[sd ^ flip[a] ^ flip[b]]], minlength=ncomp)
-    flip = flip & (left_in < bad_in)[comp]
-    left_edges = sd ^ flip[a] ^ flip[b]
-    # Turn each repaired component as a whole (the turn keeps it consistent).
+    return parity[:nf]
+
+
+def _component_turns(vertices: np.ndarray, faces: np.ndarray, et, flip: np.ndarray,
+                     left_edges: np.ndarray, comp: np.ndarray, ncomp: int) -> np.ndarray:
+    """(ncomp,) bool: the repaired components (those that had an inconsistent edge) to
+    turn as a whole after ``flip`` (the turn keeps them consistent): outward when closed
+    and consistent, else to the orientation most of their faces had in the file."""
+    man = et.face_count == 2
+    a, sd = et.face0[man], et.same_direction[man]
     repaired = np.zeros(ncomp, bool)
     repaired[comp[a[sd]]] = True
     closed = np.ones(ncomp, bool)
@@ -336,8 +357,7 @@ def orient_faces(vertices: np.ndarray, faces: np.ndarray, et=None) -> tuple[np.n
     volume = np.bincount(comp, weights=six_vol, minlength=ncomp)
     flipped = np.bincount(comp, weights=flip, minlength=ncomp)
     size = np.bincount(comp, minlength=ncomp)
-    turn = repaired & np.where(closed, volume < 0, 2 * flipped > size)
-    return flip ^ turn[comp], int(left_edges.sum())
+    return repaired & np.where(closed, volume < 0, 2 * flipped > size)
 
 
 # -- readers --------------------------------------------------------------------------------
