@@ -389,8 +389,8 @@ def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
     if not demo:
         if frames_or_model is None:
             raise UsageError("nothing to animate: give frames or a model (or demo=True)")
-        return load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps), lights, \
-            up, motions
+        seq = load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps)
+        return seq, lights, up, motions
     if frames_or_model is not None:
         raise UsageError("demo animates the embedded demo scene; give no frames with it")
     from stylekit.demo import demo_lights, demo_meshes
