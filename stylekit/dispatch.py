@@ -2,12 +2,20 @@
 
 Registered as a plugin like any other (``trylast``, so a plugin that implements a stage
 hook itself wins).  Stages the style leaves empty pass their input through.  Every stage
-runs with the registry's curve kinds active (:func:`stylekit.model.kinds.use_kinds`), so
-:data:`~stylekit.model.kinds.KINDS`, ``kind_bit`` and ``kind_curve_attrs`` know the loaded
-plugins' kinds, and only theirs.
+runs with the registry's curve kinds and plugin attributes active (:func:`use_registry`),
+so :data:`~stylekit.model.kinds.KINDS`, ``kind_bit``, ``kind_curve_attrs`` and the
+attribute schema know the loaded plugins' kinds and attributes, and only theirs.
+
+A stage that needs another stage's work on its own input (the regions run contour
+generators and ``exact`` visibility on their boundary curves) asks for it with
+:func:`run_stage`: through that stage's hook, so wrappers (``--profile``, ``--dump``) and
+a plugin that replaces the stage apply, with the same contract checks.  A contour
+generator the line stages already ran this frame with the same parameters is not run
+again (:meth:`stylekit.pipeline.FrameContext.generated`).
 """
 from __future__ import annotations
 
+import contextlib
 import contextvars
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
@@ -15,21 +23,28 @@ from dataclasses import replace
 import numpy as np
 
 from stylekit import hookimpl
+from stylekit.model.attributes import use_attributes
 from stylekit.model.curves import Curves, use_kinds
 from stylekit.errors import PluginError, PluginFailed, StylekitError
 from stylekit.geometry.chains import end_nodes
 from stylekit.parallel import workers
 
 
-def _kinds(ctx):
-    """A ``with`` block in which the kinds of ``ctx``'s registry are the active ones."""
-    return use_kinds(getattr(getattr(ctx, "registry", None), "kinds", None))
+@contextlib.contextmanager
+def use_registry(ctx):
+    """A ``with`` block in which the curve kinds and the plugin attributes of ``ctx``'s
+    registry are the active ones (in this context only: other threads and renders are not
+    affected).  A ``ctx`` without a registry activates the built-ins."""
+    registry = getattr(ctx, "registry", None)
+    with use_kinds(getattr(registry, "kinds", None)), \
+            use_attributes(getattr(registry, "attributes", None)):
+        yield
 
 
 def _call(ctx, stage, data, choice):
     algo = ctx.registry.get(stage, choice.name)
-    _check_reads(algo, data)
-    return _check_adds(algo, data, _guarded(algo, "run", algo.fn, ctx, data, **choice.params))
+    check_reads(algo, data)
+    return check_adds(algo, data, _guarded(algo, "run", algo.fn, ctx, data, **choice.params))
 
 
 def _guarded(algo, step, fn, *args, **kwargs):
@@ -72,7 +87,7 @@ def _names(curves) -> set:
     return set(curves.attrs) | set(curves.curve_attrs)
 
 
-def _check_reads(algo, data) -> None:
+def check_reads(algo, data) -> None:
     """An algorithm's input must have what it reads (unless there is nothing to read)."""
     if isinstance(data, Curves) and data.n_points and algo.reads:
         missing = sorted(set(algo.reads) - _names(data))
@@ -81,7 +96,7 @@ def _check_reads(algo, data) -> None:
                               f"{', '.join(missing)}, which no earlier stage wrote")
 
 
-def _check_adds(algo, data, out):
+def check_adds(algo, data, out):
     """The contract check: a Curves output has exactly its input's attributes plus the
     algorithm's declared ``adds`` (an empty output may lack them)."""
     if not isinstance(out, Curves):
@@ -105,7 +120,7 @@ def _single(stage):
     def run(ctx, curves, choices):
         if not choices:
             return curves
-        with _kinds(ctx):
+        with use_registry(ctx):
             return _call(ctx, stage, curves, choices[0])
     run.__name__ = f"stylekit_run_{stage}"
     return hookimpl(trylast=True)(run)
@@ -131,7 +146,7 @@ def _generate(ctx, choices) -> list:
             _guarded(a, "prepare", a.prepare, ctx, **c.params)
     for i, (a, c) in enumerate(zip(algos, choices)):
         if i in alone:
-            parts[i] = _check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params))
+            parts[i] = check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params))
     if together:
         ctx.scene.geometry_key()  # the combined mesh, built before the threads share it
         subs = {i: replace(ctx, warnings=[]) for i in together}
@@ -152,7 +167,7 @@ def _generate(ctx, choices) -> list:
                     if failed is exc:
                         raise
                     raise failed from exc
-                parts[i] = _check_adds(algos[i], None, out)
+                parts[i] = check_adds(algos[i], None, out)
         for i in together:
             ctx.warnings.extend(subs[i].warnings)
     return parts
@@ -160,7 +175,7 @@ def _generate(ctx, choices) -> list:
 
 @hookimpl(trylast=True)
 def stylekit_run_contours(ctx, choices):
-    with _kinds(ctx):
+    with use_registry(ctx):
         return finish_contours(ctx, _generate(ctx, choices))
 
 
@@ -192,7 +207,7 @@ stylekit_run_orientation = _single("orientation")
 def stylekit_run_trimming(ctx, curves, choices):
     """Every chosen trimming algorithm, one after the other in the style's order: each
     narrows the width limits the previous ones wrote (they compose)."""
-    with _kinds(ctx):
+    with use_registry(ctx):
         for choice in choices:
             curves = _call(ctx, "trimming", curves, choice)
     return curves
@@ -202,22 +217,22 @@ def stylekit_run_trimming(ctx, curves, choices):
 def stylekit_run_regions(ctx, curves, choices):
     if not choices:
         return None
-    with _kinds(ctx):
+    with use_registry(ctx):
         return _call(ctx, "regions", curves, choices[0])
 
 
 @hookimpl(trylast=True)
 def stylekit_run_stylize(ctx, curves, regions, choices):
     algo = ctx.registry.get("stylize", choices[0].name)
-    _check_reads(algo, curves)
-    with _kinds(ctx):
+    check_reads(algo, curves)
+    with use_registry(ctx):
         return _guarded(algo, "run", algo.fn, ctx, curves, regions=regions,
                         **choices[0].params)
 
 
 @hookimpl(trylast=True)
 def stylekit_run_emit(ctx, drawing, choices):
-    with _kinds(ctx):
+    with use_registry(ctx):
         return _call(ctx, "emit", drawing, choices[0])
 
 

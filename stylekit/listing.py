@@ -105,7 +105,7 @@ def plugins_text(manager, stage: str | None = None, debug: bool = False) -> str:
     :raises UsageError: an unknown stage.
     """
     from stylekit.dispatch import GENERATOR_ATTRS
-    from stylekit.manager import _plugin_of
+    from stylekit.manager import plugin_of
     lines = []
     for s in _stages(stage):
         lines.append(f"{s}:" + ("  (a style may select several)" if s in MULTI_STAGES else ""))
@@ -131,7 +131,7 @@ def plugins_text(manager, stage: str | None = None, debug: bool = False) -> str:
                                "      ", "          ")
     added = [k for k in manager.registry.kinds.plugin_kinds.values()
              if stage is None or any(_acts_in(i, stage) for i in manager.plugins()
-                                     if i.name == _plugin_of(k.source))]
+                                     if i.name == plugin_of(k.source))]
     if added:  # the built-in kinds are the language reference's; only news here
         lines.append("kinds:  (added by plugins; styles select them with `kind in {...}`)")
         for k in added:
@@ -179,12 +179,12 @@ def plugins_json(manager, stage: str | None = None) -> dict:
 
     :raises UsageError: an unknown stage.
     """
-    from stylekit.manager import _plugin_of
+    from stylekit.manager import plugin_of
     stages = _stages(stage)
     doc = {"stages": {}}
     for s in stages:
         doc["stages"][s] = [
-            {"name": a.name, "source": a.source, "plugin": _plugin_of(a.source), "doc": a.doc,
+            {"name": a.name, "source": a.source, "plugin": plugin_of(a.source), "doc": a.doc,
              "adds": list(a.adds), "reads": list(a.reads),
              "params": [dict(p.describe(), default_text=quantity(p.default, p.unit),
                              range_text=range_text(p)) for p in a.params]}

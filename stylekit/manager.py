@@ -130,10 +130,10 @@ class Manager:
         order = {name: i for i, name in enumerate(_HOOK_ORDER)}
         algos: dict = {}
         for a in self.registry.all():
-            algos.setdefault(_plugin_of(a.source), []).append(f"{a.stage}/{a.name}")
+            algos.setdefault(plugin_of(a.source), []).append(f"{a.stage}/{a.name}")
         kinds: dict = {}
         for k in self.registry.kinds.plugin_kinds.values():  # sorted by name
-            kinds.setdefault(_plugin_of(k.source), []).append(k)
+            kinds.setdefault(plugin_of(k.source), []).append(k)
         out = []
         for name, source in self.sources.items():
             plugin = self.pm.get_plugin(name)
@@ -155,7 +155,7 @@ _HOOK_ORDER = tuple(sorted((n for n in vars(hookspecs) if n.startswith("stylekit
                            key=lambda n: getattr(hookspecs, n).__code__.co_firstlineno))
 
 
-def _plugin_of(label: str) -> str:
+def plugin_of(label: str) -> str:
     """The plugin name in a registry source label ("built-in M" or "SOURCE (NAME)")."""
     if label.startswith("built-in "):
         return label[len("built-in "):]

@@ -62,14 +62,11 @@ class FrameResult:
     stages: dict = field(default_factory=dict)
 
 
-#: built-in contour generators that follow a light
-LIGHT_GENERATORS = frozenset({"isophote", "shadow_boundary", "cast_shadow"})
-
-
-def _needs_no_light(style) -> None:
-    """Refuse, before any work, a style whose contours need a light when there is none."""
+def _needs_no_light(style, registry) -> None:
+    """Refuse, before any work, a style whose contours need a light when there is none
+    (a generator declared ``Algorithm(needs_light=True)``)."""
     for c in style.choices("contours"):
-        if c.name in LIGHT_GENERATORS:
+        if registry.get("contours", c.name).needs_light:
             err = MissingLight(f"contours '{c.name}' needs a light: give --light X,Y,Z, or "
                                f"write `light from upper-left` in the style", c.loc)
             if c.loc is not None:
@@ -89,7 +86,7 @@ def render_frame(scene, style, manager, previous=None) -> FrameResult:
     if not scene.lights and getattr(style, "lights", ()):
         scene = scene.with_lights([Light(d) for d in style_lights(style, scene.camera)])
     if not scene.lights:
-        _needs_no_light(style)
+        _needs_no_light(style, manager.registry)
     ctx = FrameContext(scene, style, manager.registry, previous=previous)
     with _cycle_collector_paused():
         return _run_stages(ctx, style, manager.pm.hook)

@@ -7,7 +7,9 @@ README's algorithm table all read the same :class:`Param` declarations.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 from typing import Any, Callable
 
 from stylekit.errors import PluginError, StyleError
@@ -109,6 +111,8 @@ class Algorithm:
     :param prepare: ``prepare(ctx, **params)``, run before any generator of the stage and
         with no other thread alive: the part of a concurrent generator that must run alone
         (a native library unsafe beside threads), leaving its result in ``scene.cached``.
+    :param needs_light: a contour generator that follows the scene's first light: a frame
+        whose scene and style give no light is refused before any work (``MissingLight``).
     :param kinds: :class:`stylekit.model.kinds.Kind` declarations of new curve kinds its curves
         may have (a plugin's own kind of line); styles can select them while the plugin
         is loaded, and its paths are tagged ``data-kind="NAME"``.  A name must not be a
@@ -125,6 +129,7 @@ class Algorithm:
     adds: tuple = ()
     concurrent: bool = field(default=False, compare=False)
     prepare: Callable | None = field(default=None, compare=False)
+    needs_light: bool = field(default=False, compare=False)
     reads: tuple = field(default=(), compare=False)
     attributes: tuple = field(default=(), compare=False)
     kinds: tuple = field(default=(), compare=False)
@@ -152,6 +157,7 @@ class Registry:
     def __init__(self):
         self._by_stage: dict[str, dict[str, Algorithm]] = {s: {} for s in STAGES}
         self._kinds: dict = {}  # plugin kind name -> Kind
+        self._attributes: dict = {}  # plugin attribute name -> Attribute
         self._table = None  # the KindTable of _kinds, built when first asked for
         #: one line per plugin that failed to load ("NAME (DIST): ERROR"); an unknown
         #: algorithm's error mentions them, since the broken plugin may be what provides it
@@ -168,9 +174,10 @@ class Registry:
                 raise PluginError(f"{source}: parameter '{p.name}' of '{algo.name}' has "
                                   f"unknown type '{p.type}'")
         from stylekit.model.attributes import declare, declared
+        attributes = dict(self._attributes)  # kept only if the algorithm is
         for attr in algo.attributes:
-            declare(attr, f"{source}: algorithm '{algo.name}'")
-        known = declared()
+            declare(attr, f"{source}: algorithm '{algo.name}'", attributes)
+        known = declared(attributes)
         unknown = [n for n in tuple(algo.adds) + tuple(algo.reads) if n not in known]
         if unknown:
             raise PluginError(f"{source}: algorithm '{algo.name}' names undeclared "
@@ -183,6 +190,7 @@ class Registry:
         kinds = self._new_kinds(algo, source)
         object.__setattr__(algo, "source", source)
         self._by_stage[algo.stage][algo.name] = algo
+        self._attributes = attributes
         for k in kinds:
             self._kinds[k.name] = k
         if kinds:
@@ -231,6 +239,12 @@ class Registry:
             self._table = KindTable(self._kinds.values())
         return self._table
 
+    @property
+    def attributes(self) -> Mapping:
+        """The plugins' attributes, name -> :class:`stylekit.model.attributes.Attribute`
+        (read-only; the built-in ones are :data:`stylekit.model.attributes.ATTRIBUTES`)."""
+        return MappingProxyType(self._attributes)
+
     def get(self, stage: str, name: str, where: str = "style") -> Algorithm:
         """The algorithm, or StyleError naming the nearest valid name."""
         if stage not in self._by_stage:
@@ -254,13 +268,14 @@ class Registry:
         halfway (a plugin is registered all or none)."""
         snap = {stage: dict(algos) for stage, algos in self._by_stage.items()}
         snap[None] = dict(self._kinds)  # the kinds they declared
+        snap["attributes"] = dict(self._attributes)  # and the attributes
         return snap
 
     def restore(self, snapshot: dict) -> None:
         """Go back to a :meth:`snapshot`."""
-        self._by_stage = {stage: dict(algos) for stage, algos in snapshot.items()
-                          if stage is not None}
+        self._by_stage = {stage: dict(snapshot[stage]) for stage in STAGES}
         self._kinds = dict(snapshot.get(None, {}))
+        self._attributes = dict(snapshot.get("attributes", {}))
         self._table = None
 
     def all(self) -> list:

@@ -223,11 +223,13 @@ def _base_style(kinds=None):
                         Stroke("#000000", 1.0)),))
 
 
-def _lit_contours():
+def _lit_contours(registry):
+    """The base pipeline's contours and every built-in generator that follows a light
+    (``needs_light``), in registration order: the suite's pipeline on a lit scene."""
     from stylekit.model.style import Choice
-    return tuple(Choice(n) for n in ("silhouette", "crease", "border", "intersection",
-                                     "smooth_silhouette", "isophote", "shadow_boundary",
-                                     "cast_shadow"))
+    lit = [a.name for a in registry.stage("contours").values()
+           if a.needs_light and a.source.startswith("built-in")]
+    return _base_style().pipeline["contours"] + tuple(Choice(n) for n in lit)
 
 
 def _style_for(manager, scene, algo=None, params=None):
@@ -237,7 +239,7 @@ def _style_for(manager, scene, algo=None, params=None):
     st = _base_style(manager.registry.kinds)
     pipeline = dict(st.pipeline)
     if scene.lights:
-        pipeline["contours"] = _lit_contours()
+        pipeline["contours"] = _lit_contours(manager.registry)
     if algo is not None:
         pipeline[algo.stage] = (Choice(algo.name, dict(params or {})),)
     return check_style(replace(st, pipeline=pipeline), manager.registry)
@@ -270,7 +272,8 @@ def _baseline(manager, name, size):
 
 # -- checks ---------------------------------------------------------------------------------
 
-def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> list:
+def check_curves(curves, scene=None, projected: bool = False, kinds=None,
+                 attributes=None) -> list:
     """Problems of one Curves value as ``(check, message)`` pairs (empty when sound).
 
     :param scene: the Scene it lies on: with it the back-reference invariant is checked.
@@ -278,33 +281,56 @@ def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> lis
         projection of ``points`` (every stage after the contours generators).
     :param kinds: the kinds ``kind`` indexes (a registry's ``kinds``, with its plugins'
         kinds); default: those of the running render (:data:`stylekit.model.kinds.KINDS`).
+    :param attributes: the plugin attributes the schema has besides the built-ins (a
+        registry's ``attributes``); default: those of the running render.
     """
-    from stylekit.model.attributes import CURVE, POINT, declared
+    from stylekit.model.attributes import declared
     from stylekit.model.curves import Curves, active_kinds
-    names = kinds if kinds is not None else active_kinds()
     if not isinstance(curves, Curves):
         return [("type", f"expected Curves, got {type(curves).__name__}")]
-    out = []
+    out = _layout_problems(curves)
+    if out and out[-1][0] == "layout":
+        return out[:-1]  # no points or offsets to check the attributes against
+    out += _schema_problems(curves, declared(attributes))
+    out += _kind_problems(curves, kinds if kinds is not None else active_kinds())
+    if out:
+        return out  # the arrays are malformed: the geometric checks would only fail too
+    if scene is not None and len(curves.points):
+        out += _surface_problems(curves, scene, projected)
+    return out
+
+
+def _layout_problems(curves) -> list:
+    """(check, message) pairs for ``points`` and ``offsets``; a last ``("layout", "")``
+    pair when they are too broken to check anything else against."""
     P, off = curves.points, curves.offsets
     if P.ndim != 2 or P.shape[1] != 3 or P.dtype != np.float64:
-        out.append(("shape", f"points must be (N, 3) float64, got {P.shape} {P.dtype}"))
-        return out
+        return [("shape", f"points must be (N, 3) float64, got {P.shape} {P.dtype}"),
+                ("layout", "")]
+    out = []
     if not np.all(np.isfinite(P)):
         out.append(("shape", f"{int((~np.isfinite(P).all(axis=1)).sum())} points are not "
                              f"finite"))
     if off.ndim != 1 or len(off) < 1 or off.dtype != np.int64:
-        out.append(("shape", f"offsets must be (C + 1,) int64, got {off.shape} {off.dtype}"))
-        return out
+        return out + [("shape", f"offsets must be (C + 1,) int64, got {off.shape} "
+                                f"{off.dtype}"), ("layout", "")]
     n, c = len(P), len(off) - 1
     falls = bool(np.any(np.diff(off) < 0))
     if off[0] != 0 or off[-1] != n or falls:
-        out.append(("shape", f"offsets must rise from 0 to N = {n}; got {off[0]} .. "
-                             f"{off[-1]}{', falling somewhere' if falls else ''}"))
-        return out
+        return out + [("shape", f"offsets must rise from 0 to N = {n}; got {off[0]} .. "
+                                f"{off[-1]}{', falling somewhere' if falls else ''}"),
+                      ("layout", "")]
     short = int(np.sum(np.diff(off) < 2))
     if short:
         out.append(("shape", f"{short} of {c} curves have fewer than 2 points"))
-    schema = declared()
+    return out
+
+
+def _schema_problems(curves, schema: dict) -> list:
+    """(check, message) pairs for every attribute array against its declaration."""
+    from stylekit.model.attributes import CURVE, POINT
+    out = []
+    n, c = len(curves.points), len(curves.offsets) - 1
     for per, table, count in ((POINT, curves.attrs, n), (CURVE, curves.curve_attrs, c)):
         where = "attrs" if per == POINT else "curve_attrs"
         for key, v in table.items():
@@ -328,40 +354,53 @@ def check_curves(curves, scene=None, projected: bool = False, kinds=None) -> lis
                 want = f"{decl.shape_text()} {np.dtype(decl.dtype)}"
                 out.append(("dtype", f"{where}['{key}'] is {v.shape} {v.dtype}; the schema "
                                      f"declares {want}"))
+    return out
+
+
+def _kind_problems(curves, names) -> list:
+    """(check, message) pairs for ``kind`` (an index into ``names``) and its bit in
+    ``nature``."""
+    c = len(curves.offsets) - 1
     kind = curves.curve_attrs.get("kind")
-    if isinstance(kind, np.ndarray) and kind.shape == (c,) and c:
-        bad = (kind < 0) | (kind >= len(names))
-        if bad.any():
-            out.append(("shape", f"{int(bad.sum())} curves have a kind outside KINDS "
-                                 f"(0..{len(names) - 1}: the built-in kinds and the loaded "
-                                 f"plugins')"))
-        nature = curves.curve_attrs.get("nature")
-        if isinstance(nature, np.ndarray) and nature.shape == (c,) and not bad.any():
-            lost = (nature.astype(np.int64) >> kind.astype(np.int64)) & 1 == 0
-            if lost.any():
-                out.append(("shape", f"{int(lost.sum())} curves lack their own kind's bit in "
-                                     f"nature"))
-    if out:
-        return out  # the arrays are malformed: the geometric checks would only fail too
-    if scene is not None and n:
-        from stylekit.geometry.surface import back_reference_errors
-        rules = [f"{rule}: {int(wrong.sum())}" for rule, wrong in
-                 back_reference_errors(curves, scene).items() if wrong.any()]
-        if rules:
-            out.append(("back-references", f"points not on their {', '.join(rules)} "
-                                           f"(of {n})"))
-        if projected and ("screen" in curves.attrs or "depth" in curves.attrs):
-            screen, depth = scene.camera.project(P)
-            for key, want in (("screen", screen), ("depth", depth)):
-                have = curves.attrs.get(key)
-                if have is None:
-                    continue
-                ok = np.isclose(have, want, rtol=1e-9, atol=1e-6) | \
-                    (~np.isfinite(want) & ~np.isfinite(have))
-                if not ok.all():
-                    rows = ok.reshape(len(ok), -1).all(axis=1)
-                    out.append(("projection", f"{int((~rows).sum())} of {n} points' {key} is "
-                                              f"not the projection of their position"))
+    if not (isinstance(kind, np.ndarray) and kind.shape == (c,) and c):
+        return []
+    bad = (kind < 0) | (kind >= len(names))
+    if bad.any():
+        return [("shape", f"{int(bad.sum())} curves have a kind outside KINDS "
+                          f"(0..{len(names) - 1}: the built-in kinds and the loaded "
+                          f"plugins')")]
+    nature = curves.curve_attrs.get("nature")
+    if isinstance(nature, np.ndarray) and nature.shape == (c,):
+        lost = (nature.astype(np.int64) >> kind.astype(np.int64)) & 1 == 0
+        if lost.any():
+            return [("shape", f"{int(lost.sum())} curves lack their own kind's bit in "
+                              f"nature")]
+    return []
+
+
+def _surface_problems(curves, scene, projected: bool) -> list:
+    """(check, message) pairs for the back-references on ``scene`` and, when
+    ``projected``, for ``screen`` and ``depth`` against the camera's projection."""
+    from stylekit.geometry.surface import back_reference_errors
+    out = []
+    P, n = curves.points, len(curves.points)
+    rules = [f"{rule}: {int(wrong.sum())}" for rule, wrong in
+             back_reference_errors(curves, scene).items() if wrong.any()]
+    if rules:
+        out.append(("back-references", f"points not on their {', '.join(rules)} "
+                                       f"(of {n})"))
+    if projected and ("screen" in curves.attrs or "depth" in curves.attrs):
+        screen, depth = scene.camera.project(P)
+        for key, want in (("screen", screen), ("depth", depth)):
+            have = curves.attrs.get(key)
+            if have is None:
+                continue
+            ok = np.isclose(have, want, rtol=1e-9, atol=1e-6) | \
+                (~np.isfinite(want) & ~np.isfinite(have))
+            if not ok.all():
+                rows = ok.reshape(len(ok), -1).all(axis=1)
+                out.append(("projection", f"{int((~rows).sum())} of {n} points' {key} is "
+                                          f"not the projection of their position"))
     return out
 
 
@@ -409,16 +448,18 @@ def check_regions(out) -> list:
     return found
 
 
-def _output_problems(algo, out, data, scene, kinds=None) -> list:
-    """(check, message) pairs for one direct output of ``algo`` (``kinds``: the
-    registry's, see :func:`check_curves`)."""
+def _output_problems(algo, out, data, scene, registry=None) -> list:
+    """(check, message) pairs for one direct output of ``algo`` (with the kinds and
+    plugin attributes of ``registry``, see :func:`check_curves`)."""
     from stylekit.model.curves import Curves
-    from stylekit.dispatch import _check_adds
+    from stylekit.dispatch import check_adds
     from stylekit.model.drawing import Drawing
     from stylekit.errors import PluginError
     stage = algo.stage
     if stage in CURVE_STAGES:
-        found = check_curves(out, scene, projected=stage != "contours", kinds=kinds)
+        found = check_curves(out, scene, projected=stage != "contours",
+                             kinds=getattr(registry, "kinds", None),
+                             attributes=getattr(registry, "attributes", None))
         if stage == "contours" and isinstance(out, Curves) and out.n_curves and \
                 not {"kind", "nature"} <= set(out.curve_attrs):
             found.append(("shape", "contour curves need per-curve 'kind' and 'nature' "
@@ -446,7 +487,7 @@ def _output_problems(algo, out, data, scene, kinds=None) -> list:
         found = []
     if stage in CURVE_STAGES and isinstance(out, Curves):
         try:
-            _check_adds(algo, data if stage != "contours" else None, out)
+            check_adds(algo, data if stage != "contours" else None, out)
         except PluginError as exc:
             found.append(("contract", str(exc)))
     return found
@@ -462,10 +503,10 @@ def _crash(exc: BaseException) -> str:
 def _call(algo, ctx, data, params, stages):
     """``algo``'s output for ``data``, called exactly as the dispatcher calls it (with the
     registry's curve kinds active)."""
-    from stylekit.dispatch import _check_reads, _kinds
+    from stylekit.dispatch import check_reads, use_registry
     if algo.stage != "contours":
-        _check_reads(algo, data)
-    with _kinds(ctx):
+        check_reads(algo, data)
+    with use_registry(ctx):
         if algo.prepare is not None:
             algo.prepare(ctx, **params)
         if algo.stage == "stylize":
@@ -505,7 +546,7 @@ def _run_direct(algo, manager, name, size, params) -> list:
         except Exception as exc:
             return [("crash", _crash(exc))]
         modified = modified or _fingerprint(given) != pristine
-    found = _output_problems(algo, outs[0], data, scene, manager.registry.kinds)
+    found = _output_problems(algo, outs[0], data, scene, manager.registry)
     try:
         first = _fingerprint(outs[0])
         again = _fingerprint(pickle.loads(first))
@@ -544,8 +585,9 @@ def _run_pipeline(algo, manager, name, size, params) -> list:
         out = result.stages.get(algo.stage)
         if i == 0 and algo.stage in CURVE_STAGES and isinstance(out, Curves):
             found += [(check, f"in a full render: {msg}")
-                      for check, msg in check_curves(out, scene, projected=True,
-                                                     kinds=manager.registry.kinds)
+                      for check, msg in check_curves(
+                          out, scene, projected=True, kinds=manager.registry.kinds,
+                          attributes=manager.registry.attributes)
                       if check in ("back-references", "projection")]
     if isinstance(texts[0], str) and texts[0] != texts[1]:
         found.append(("determinism", "two renders of the same scene gave different "

@@ -11,7 +11,7 @@ import trimesh
 from conftest import make_scene, render, svg_paths
 
 from stylekit import hookimpl
-from stylekit.model.attributes import ATTRIBUTES, Attribute, declared, lookup
+from stylekit.model.attributes import ATTRIBUTES, Attribute, declared, lookup, use_attributes
 from stylekit.model.curves import KINDS, Curves, kind_bit
 from stylekit.docs import attribute_table, replace_block
 from stylekit.errors import PluginError
@@ -109,12 +109,48 @@ def test_a_plugin_declares_its_own_attribute_and_resampling_follows_it(manager):
     scene = _sphere_scene()
     res = render_frame(scene, _style_with(mgr, "chaining", "tagger"), mgr)
     c = res.stages["chaining"]
-    assert "wobble" in c.attrs and lookup("wobble") == wobble
-    dense = c.resample(0.5, scene)
+    assert "wobble" in c.attrs
+    with use_attributes(mgr.registry.attributes):  # as in a stage of that render
+        assert lookup("wobble") == wobble
+        dense = c.resample(0.5, scene)
     # "owner": every new point copies its segment's end point
     src = np.flatnonzero(~dense.attrs["inserted"])
     assert set(np.unique(dense.attrs["wobble"])) == set(c.attrs["wobble"])
     assert len(src) == c.n_points
+
+
+def test_a_plugin_attribute_belongs_to_its_registry_only():
+    """Plugin attributes are per registry, like plugin kinds: declared in the registry
+    that loaded the plugin, not in another one, nor outside a render, nor after the
+    registry goes back to a snapshot taken before the plugin."""
+    wobble = Attribute("wobble", "point", (), "f8", "px", "owner", "first", "test")
+
+    def tag(ctx, curves):
+        return curves
+    with_it = load_manager(extra_objects=[_plugin(tag, (), (wobble,))])
+    without = load_manager()
+    assert with_it.registry.attributes["wobble"] == wobble
+    assert "wobble" not in without.registry.attributes
+    assert "wobble" not in declared() and "wobble" not in declared(without.registry.attributes)
+    assert declared(with_it.registry.attributes)["wobble"] == wobble
+    with use_attributes(with_it.registry.attributes):
+        assert declared()["wobble"] == wobble
+        with use_attributes(without.registry.attributes):
+            assert lookup("wobble").doc == ""  # undeclared there: treated by its dtype
+    # the same attribute declared differently in another registry is no clash
+    other = Attribute("wobble", "point", (), "i8", "count", "owner", "first", "other")
+    load_manager(extra_objects=[_plugin(tag, (), (other,))])
+    reg = without.registry
+    saved = reg.snapshot()
+    reg.add(Algorithm("chaining", "tagger2", tag, attributes=(wobble,), adds=("wobble",)),
+            "test")
+    assert reg.attributes["wobble"] == wobble
+    reg.restore(saved)
+    assert "wobble" not in reg.attributes
+    # a registration that fails leaves no attribute behind
+    with pytest.raises(PluginError):
+        reg.add(Algorithm("chaining", "chain", tag, attributes=(wobble,)), "test")
+    assert "wobble" not in reg.attributes
 
 
 def test_a_missing_read_is_named(manager):
@@ -230,3 +266,25 @@ def test_an_offset_along_the_normal_moves_a_silhouette_outwards(manager):
     r0, r3 = radius(0), radius(3)
     assert abs(np.median(r3) - np.median(r0) - 3.0) < 0.05
     assert r3.min() > r0.max()  # every point moved out
+
+
+def test_a_generator_that_needs_a_light_says_so_on_its_algorithm():
+    """``Algorithm(needs_light=True)``, not a list of built-in names, is what makes the
+    pipeline refuse a frame without a light before any work."""
+    from stylekit.errors import MissingLight
+
+    def lamp(ctx, _data):
+        raise AssertionError("never run without a light")
+    class P:
+        @hookimpl
+        def stylekit_register_algorithms(self):
+            return [Algorithm("contours", "lamp", lamp, needs_light=True)]
+    mgr = load_manager(extra_objects=[P()])
+    assert mgr.registry.get("contours", "lamp").needs_light
+    assert {a.name for a in mgr.registry.stage("contours").values() if a.needs_light} == \
+        {"lamp", "isophote", "shadow_boundary", "cast_shadow"}
+    st = default_style()
+    st = check_style(replace(st, pipeline={**st.pipeline, "contours": (Choice("lamp"),)}),
+                     mgr.registry)
+    with pytest.raises(MissingLight, match="contours 'lamp' needs a light"):
+        render_frame(_sphere_scene(), st, mgr)

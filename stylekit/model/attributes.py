@@ -37,7 +37,11 @@ of all pieces (``or``), or computed by the joining operation (``computed``).
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -144,28 +148,54 @@ ATTRIBUTES: dict = {a.name: a for a in (
 
 #: The back-reference group: located together for every new point.
 SURFACE = tuple(n for n, a in ATTRIBUTES.items() if a.interpolate == "surface")
-_EXTRA: dict = {}
+_NONE: Mapping = MappingProxyType({})
+#: the plugin attributes of the render running in this context (thread, task): the
+#: dispatcher sets it from ``ctx.registry.attributes`` around every stage, as it does the
+#: curve kinds, so :func:`lookup` and :func:`declared` see the attributes of the plugins
+#: loaded for *that* render and no other registry's; outside a render, none
+_ACTIVE: contextvars.ContextVar = contextvars.ContextVar("stylekit_attributes",
+                                                        default=_NONE)
 
 
-def declare(attr: Attribute, source: str = "") -> None:
-    """Add a plugin's attribute to the schema (an algorithm's ``attributes``).  Declaring a
-    built-in name, or one name twice differently, is an error."""
+def active_attributes() -> Mapping:
+    """The plugin attributes (name -> Attribute) of the render running in this context
+    (none outside one)."""
+    return _ACTIVE.get()
+
+
+@contextlib.contextmanager
+def use_attributes(extra: Mapping | None):
+    """Make ``extra`` (a registry's ``attributes``; None: no plugin attributes) what
+    :func:`lookup` and :func:`declared` read, inside the ``with`` block and in this context
+    only (other threads and managers are not affected)."""
+    token = _ACTIVE.set(extra if extra is not None else _NONE)
+    try:
+        yield extra
+    finally:
+        _ACTIVE.reset(token)
+
+
+def declare(attr: Attribute, source: str, extra: dict) -> None:
+    """Add a plugin's attribute (an algorithm's ``attributes``) to ``extra``, the plugin
+    attributes of one registry.  Declaring a built-in name, or one name twice differently,
+    is an error."""
     from stylekit.errors import PluginError
     if attr.interpolate not in INTERPOLATIONS + ("",) or attr.join not in JOINS:
         raise PluginError(f"{source}: attribute '{attr.name}' has an unknown interpolation "
                           f"'{attr.interpolate}' or join '{attr.join}'")
-    have = ATTRIBUTES.get(attr.name) or _EXTRA.get(attr.name)
+    have = ATTRIBUTES.get(attr.name) or extra.get(attr.name)
     if have is not None and have != attr:
         raise PluginError(f"{source}: attribute '{attr.name}' is already declared "
                           f"differently")
     if attr.name not in ATTRIBUTES:
-        _EXTRA[attr.name] = attr
+        extra[attr.name] = attr
 
 
 def lookup(name: str, values: np.ndarray | None = None, per: str = POINT) -> Attribute:
-    """The declaration of ``name``; an undeclared one (an algorithm's private scratch
-    attribute) is treated by its dtype: floats linear, everything else ``owner``."""
-    a = ATTRIBUTES.get(name) or _EXTRA.get(name)
+    """The declaration of ``name`` (built in, or a plugin's of the active registry); an
+    undeclared one (an algorithm's private scratch attribute) is treated by its dtype:
+    floats linear, everything else ``owner``."""
+    a = ATTRIBUTES.get(name) or _ACTIVE.get().get(name)
     if a is not None:
         return a
     dt = np.asarray(values).dtype if values is not None else np.dtype("f8")
@@ -174,9 +204,10 @@ def lookup(name: str, values: np.ndarray | None = None, per: str = POINT) -> Att
                      "", interp, "first", "")
 
 
-def declared() -> dict:
-    """Built-in and plugin-declared attributes, name -> Attribute."""
-    return {**ATTRIBUTES, **_EXTRA}
+def declared(extra: Mapping | None = None) -> dict:
+    """Built-in and plugin-declared attributes, name -> Attribute: the plugins' of
+    ``extra`` (a registry's ``attributes``), or else of the active registry."""
+    return {**ATTRIBUTES, **(extra if extra is not None else _ACTIVE.get())}
 
 
 def _fill(dtype):

@@ -12,7 +12,8 @@ import time
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.model.curves import KINDS, Curves, use_kinds
+from stylekit.dispatch import use_registry
+from stylekit.model.curves import KINDS, Curves
 from stylekit.registry import STAGES
 
 
@@ -30,8 +31,9 @@ def _wrapper(stage):
         t0 = time.perf_counter()
         result = yield
         seconds = time.perf_counter() - t0
-        # outside the dispatcher's stage: make this render's kinds the active ones again
-        with use_kinds(getattr(getattr(ctx, "registry", None), "kinds", None)):
+        # outside the dispatcher's stage: make this render's kinds (and plugin attributes)
+        # the active ones again
+        with use_registry(ctx):
             self.observe(stage, choices, seconds, result)
         return result
     method.__name__ = f"stylekit_run_{stage}"

@@ -395,7 +395,7 @@ def stylekit_register_algorithms():
                   "with normals = creased, an edge splits the normals when its dihedral "
                   "angle is below this (180 = flat)"),
         ), "Lambertian isophote N.L = value with interpolated normals (needs --light).",
-            _ATTRS, concurrent=True),
+            _ATTRS, concurrent=True, needs_light=True),
         Algorithm("contours", "shadow_boundary", shadow_boundary, (
             Param("normals", "choice", "creased", "", doc="smooth (adjusted over all the "
                   "faces round a vertex, as the paper) or creased (only up to sharp edges, "
@@ -405,7 +405,8 @@ def stylekit_register_algorithms():
                   "this (180 = flat)"),
         ),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
-                  "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True),
+                  "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True,
+                  needs_light=True),
     ]
 
 

@@ -198,4 +198,4 @@ def stylekit_register_algorithms():
               "consecutive landing points further apart than this are not joined"),
     ), "Outline of the shadows cast on other surfaces by a directional light (needs "
        "--light): the light's silhouette edges projected along the light.",
-        EDGE_ATTRS, concurrent=True)]
+        EDGE_ATTRS, concurrent=True, needs_light=True)]
