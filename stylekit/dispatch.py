@@ -30,15 +30,57 @@ from stylekit.geometry.chains import end_nodes
 from stylekit.parallel import workers
 
 
+#: the stage whose algorithm runs in this context (set by the dispatcher around it)
+_RUNNING: contextvars.ContextVar = contextvars.ContextVar("stylekit_stage", default=None)
+#: inside :func:`run_stage`: the stage that asked for the nested run
+_ASKED_BY: contextvars.ContextVar = contextvars.ContextVar("stylekit_asked_by",
+                                                          default=None)
+
+
 @contextlib.contextmanager
-def use_registry(ctx):
+def use_registry(ctx, stage: str | None = None):
     """A ``with`` block in which the curve kinds and the plugin attributes of ``ctx``'s
     registry are the active ones (in this context only: other threads and renders are not
-    affected).  A ``ctx`` without a registry activates the built-ins."""
+    affected), and ``stage`` (if given) the running one.  A ``ctx`` without a registry
+    activates the built-ins."""
     registry = getattr(ctx, "registry", None)
-    with use_kinds(getattr(registry, "kinds", None)), \
-            use_attributes(getattr(registry, "attributes", None)):
-        yield
+    token = _RUNNING.set(stage) if stage is not None else None
+    try:
+        with use_kinds(getattr(registry, "kinds", None)), \
+                use_attributes(getattr(registry, "attributes", None)):
+            yield
+    finally:
+        if token is not None:
+            _RUNNING.reset(token)
+
+
+def asked_by() -> str | None:
+    """The stage that asked for the stage hook running now (:func:`run_stage`: the
+    regions ask for contours and visibility), or None when the pipeline runs it."""
+    return _ASKED_BY.get()
+
+
+def run_stage(ctx, stage: str, data, choice):
+    """``stage``'s output for ``data`` with the one algorithm ``choice`` (a
+    :class:`~stylekit.model.style.Choice`, its parameters resolved), for a stage that
+    needs another stage's work on its own input.
+
+    It goes through the stage's hook (``ctx.hook``), so wrappers (``--profile``,
+    ``--dump``: they see it as asked for by the running stage, :func:`asked_by`) and a
+    plugin that replaces the stage apply, and the dispatcher checks the algorithm's
+    contract as in the pipeline; a ``ctx`` made without a plugin manager calls the
+    dispatcher's own implementation.  ``data`` is the stage input (None for contours; a
+    contours output has ``screen``, ``depth`` and ``node``, as stage 1's)."""
+    if stage not in _ARGS:
+        raise StylekitError(f"run_stage: no stage '{stage}'")
+    hook = getattr(ctx, "hook", None)
+    fn = getattr(hook, f"stylekit_run_{stage}") if hook is not None else _IMPLS[stage]
+    kwargs = dict(zip(_ARGS[stage], (data, getattr(ctx, "stages", {}).get("regions"))))
+    token = _ASKED_BY.set(_RUNNING.get() or "?")
+    try:
+        return fn(ctx=ctx, choices=(choice,), **kwargs)
+    finally:
+        _ASKED_BY.reset(token)
 
 
 def _call(ctx, stage, data, choice):
@@ -120,7 +162,7 @@ def _single(stage):
     def run(ctx, curves, choices):
         if not choices:
             return curves
-        with use_registry(ctx):
+        with use_registry(ctx, stage):
             return _call(ctx, stage, curves, choices[0])
     run.__name__ = f"stylekit_run_{stage}"
     return hookimpl(trylast=True)(run)
@@ -134,48 +176,88 @@ def _generate(ctx, choices) -> list:
     thread alive (a third-party generator is never run beside others unless it says it
     may), and before them every generator's ``prepare``: a plugin's part that must run
     alone (no built-in generator needs one any more).  Each thread gets its own warnings
-    list, merged in order, so output and messages do not depend on timing."""
+    list, merged in order, so output and messages do not depend on timing.  A generator
+    already run this frame on the same scene with the same parameters (the regions ask
+    again for the line stages' silhouettes) is not run again: generators are
+    deterministic, so its curves are the same."""
     algos = [ctx.registry.get("contours", c.name) for c in choices]
-    parts: list = [None] * len(choices)
-    together = [i for i, a in enumerate(algos) if a.concurrent]
+    parts: list = [_recall(ctx, c) for c in choices]
+    pending = [i for i, p in enumerate(parts) if p is None]
+    together = [i for i in pending if algos[i].concurrent]
     if min(len(together), workers()) < 2:
         together = []
-    alone = set(range(len(algos))) - set(together)
-    for a, c in zip(algos, choices):  # the parts that must run alone, before any thread
-        if a.prepare is not None:
-            _guarded(a, "prepare", a.prepare, ctx, **c.params)
-    for i, (a, c) in enumerate(zip(algos, choices)):
-        if i in alone:
-            parts[i] = check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params))
+    alone = [i for i in pending if i not in together]
+    for i in pending:  # the parts that must run alone, before any thread
+        if algos[i].prepare is not None:
+            _guarded(algos[i], "prepare", algos[i].prepare, ctx, **choices[i].params)
+    for i in alone:
+        a, c = algos[i], choices[i]
+        parts[i] = check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params))
     if together:
-        ctx.scene.geometry_key()  # the combined mesh, built before the threads share it
-        subs = {i: replace(ctx, warnings=[]) for i in together}
-        with ThreadPoolExecutor(min(len(together), workers()),
-                                thread_name_prefix="stylekit-contours") as pool:
-            # generators with a prepared part first: theirs is the longest remaining work
-            # (only the start order changes, never the output)
-            start = sorted(together, key=lambda i: algos[i].prepare is None)
-            # each thread runs in a copy of this context: the same active kinds
-            futures = {i: pool.submit(contextvars.copy_context().run, algos[i].fn, subs[i],
-                                      None, **choices[i].params)
-                       for i in start}
-            for i in together:
-                try:
-                    out = futures[i].result()
-                except Exception as exc:  # raised in the thread: name the plugin here
-                    failed = _failed(algos[i], "run", exc)
-                    if failed is exc:
-                        raise
-                    raise failed from exc
-                parts[i] = check_adds(algos[i], None, out)
-        for i in together:
-            ctx.warnings.extend(subs[i].warnings)
+        _run_together(ctx, algos, choices, together, parts)
+    for i in pending:
+        _remember(ctx, choices[i], parts[i])
     return parts
+
+
+def _run_together(ctx, algos, choices, together, parts) -> None:
+    """Run the generators ``together`` (indices) in threads, their checked outputs into
+    ``parts``, their warnings after them in order."""
+    ctx.scene.geometry_key()  # the combined mesh, built before the threads share it
+    subs = {i: replace(ctx, warnings=[]) for i in together}
+    with ThreadPoolExecutor(min(len(together), workers()),
+                            thread_name_prefix="stylekit-contours") as pool:
+        # generators with a prepared part first: theirs is the longest remaining work
+        # (only the start order changes, never the output)
+        start = sorted(together, key=lambda i: algos[i].prepare is None)
+        # each thread runs in a copy of this context: the same active kinds
+        futures = {i: pool.submit(contextvars.copy_context().run, algos[i].fn, subs[i],
+                                  None, **choices[i].params)
+                   for i in start}
+        for i in together:
+            try:
+                out = futures[i].result()
+            except Exception as exc:  # raised in the thread: name the plugin here
+                failed = _failed(algos[i], "run", exc)
+                if failed is exc:
+                    raise
+                raise failed from exc
+            parts[i] = check_adds(algos[i], None, out)
+    for i in together:
+        ctx.warnings.extend(subs[i].warnings)
+
+
+def _memo_key(choice):
+    try:
+        key = (choice.name, tuple(sorted(choice.params.items())))
+        hash(key)
+    except TypeError:  # a parameter value that is not hashable: not remembered
+        return None
+    return key
+
+
+def _recall(ctx, choice):
+    """The curves generator ``choice`` gave this frame on ``ctx.scene``, or None.  A copy
+    of the containers (the arrays are shared, and never written in place): the caller
+    may add attributes to it."""
+    memo, key = getattr(ctx, "generated", None), _memo_key(choice)
+    hit = memo.get(key) if memo is not None and key is not None else None
+    if hit is None or hit[0] is not ctx.scene or not isinstance(hit[1], Curves):
+        return None
+    c = hit[1]
+    return Curves(c.points, c.offsets, dict(c.attrs), dict(c.curve_attrs))
+
+
+def _remember(ctx, choice, part) -> None:
+    memo, key = getattr(ctx, "generated", None), _memo_key(choice)
+    if memo is not None and key is not None and isinstance(part, Curves):
+        memo[key] = (ctx.scene, Curves(part.points, part.offsets, dict(part.attrs),
+                                       dict(part.curve_attrs)))
 
 
 @hookimpl(trylast=True)
 def stylekit_run_contours(ctx, choices):
-    with use_registry(ctx):
+    with use_registry(ctx, "contours"):
         return finish_contours(ctx, _generate(ctx, choices))
 
 
@@ -207,7 +289,7 @@ stylekit_run_orientation = _single("orientation")
 def stylekit_run_trimming(ctx, curves, choices):
     """Every chosen trimming algorithm, one after the other in the style's order: each
     narrows the width limits the previous ones wrote (they compose)."""
-    with use_registry(ctx):
+    with use_registry(ctx, "trimming"):
         for choice in choices:
             curves = _call(ctx, "trimming", curves, choice)
     return curves
@@ -217,7 +299,7 @@ def stylekit_run_trimming(ctx, curves, choices):
 def stylekit_run_regions(ctx, curves, choices):
     if not choices:
         return None
-    with use_registry(ctx):
+    with use_registry(ctx, "regions"):
         return _call(ctx, "regions", curves, choices[0])
 
 
@@ -225,15 +307,27 @@ def stylekit_run_regions(ctx, curves, choices):
 def stylekit_run_stylize(ctx, curves, regions, choices):
     algo = ctx.registry.get("stylize", choices[0].name)
     check_reads(algo, curves)
-    with use_registry(ctx):
+    with use_registry(ctx, "stylize"):
         return _guarded(algo, "run", algo.fn, ctx, curves, regions=regions,
                         **choices[0].params)
 
 
 @hookimpl(trylast=True)
 def stylekit_run_emit(ctx, drawing, choices):
-    with use_registry(ctx):
+    with use_registry(ctx, "emit"):
         return _call(ctx, "emit", drawing, choices[0])
+
+
+#: each stage hook's arguments besides ``ctx`` and ``choices``, in :func:`run_stage`'s order
+_ARGS = {"contours": (), "visibility": ("curves",), "cleanup": ("curves",),
+         "chaining": ("curves",), "orientation": ("curves",), "trimming": ("curves",),
+         "regions": ("curves",), "stylize": ("curves", "regions"), "emit": ("drawing",)}
+#: the dispatcher's implementation of each stage hook
+_IMPLS = {"contours": stylekit_run_contours, "visibility": stylekit_run_visibility,
+          "cleanup": stylekit_run_cleanup, "chaining": stylekit_run_chaining,
+          "orientation": stylekit_run_orientation, "trimming": stylekit_run_trimming,
+          "regions": stylekit_run_regions, "stylize": stylekit_run_stylize,
+          "emit": stylekit_run_emit}
 
 
 def merge_shared_edges(curves: Curves) -> Curves:

@@ -26,9 +26,15 @@ class FrameContext:
 
     ``previous`` is the previous frame's :class:`FrameResult` in a sequence (else None);
     ``stages`` holds every stage's output so far by stage name (``ctx.stages["visibility"]``
-    is the visible pieces before clean-up moved any point: what regions build on), filled
-    in by :func:`render_frame` as the stages run; ``warnings`` collects one-line messages
-    for the user.
+    is the visible pieces before clean-up moved any point), filled in by
+    :func:`render_frame` as the stages run; ``warnings`` collects one-line messages for
+    the user.  ``hook`` is the plugin manager's hook relay, through which
+    :func:`stylekit.dispatch.run_stage` runs a stage again on another input (the regions
+    run contour generators and ``exact`` visibility on their boundary curves: wrappers
+    and replacements apply); None in a context made by hand (the dispatcher is then
+    called directly).  ``generated`` holds each contour generator's curves of this
+    frame by name and parameters, so a generator the regions ask for again is not run
+    twice (the dispatcher fills and reads it).
     """
 
     scene: object
@@ -38,6 +44,8 @@ class FrameContext:
     previous: object = None
     warnings: list = field(default_factory=list)
     stages: dict = field(default_factory=dict)
+    hook: object = field(default=None, repr=False, compare=False)
+    generated: dict = field(default_factory=dict, repr=False, compare=False)
 
     def rng(self, *identity) -> np.random.Generator:
         """A generator seeded from the style's seed and a stable identity (a curve or region
@@ -87,7 +95,8 @@ def render_frame(scene, style, manager, previous=None) -> FrameResult:
         scene = scene.with_lights([Light(d) for d in style_lights(style, scene.camera)])
     if not scene.lights:
         _needs_no_light(style, manager.registry)
-    ctx = FrameContext(scene, style, manager.registry, previous=previous)
+    ctx = FrameContext(scene, style, manager.registry, previous=previous,
+                       hook=manager.pm.hook)
     with _cycle_collector_paused():
         return _run_stages(ctx, style, manager.pm.hook)
 

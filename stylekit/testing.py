@@ -535,7 +535,8 @@ def _run_direct(algo, manager, name, size, params) -> list:
     pristine = _fingerprint(data)
     outs, modified = [], False
     for _ in range(2):
-        ctx = FrameContext(scene, style, manager.registry, stages=dict(before))
+        ctx = FrameContext(scene, style, manager.registry, stages=dict(before),
+                           hook=manager.pm.hook)
         given = copy.deepcopy(data)  # the cached input stays intact for the next algorithm
         try:
             outs.append(_call(algo, ctx, given, resolved, before))
@@ -740,7 +741,7 @@ def run_algorithm(algo, scene, params=None, manager=None):
     if algo.stage != "contours":
         stages = render_frame(sc, _style_for(manager, sc), manager).stages
         before = {s: stages[s] for s in STAGES[:STAGES.index(algo.stage)]}
-    ctx = FrameContext(sc, style, manager.registry, stages=dict(before))
+    ctx = FrameContext(sc, style, manager.registry, stages=dict(before), hook=manager.pm.hook)
     return _call(algo, ctx, _stage_input(algo.stage, before) if before else None,
                  dict(style.choices(algo.stage)[0].params), before)
 

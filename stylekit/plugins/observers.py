@@ -2,7 +2,10 @@
 
 :class:`Profiler` (``--profile``) records each stage's wall time; :class:`Dumper`
 (``--dump FILE.json``) records each stage's output curves for external tools.  The CLI
-registers them only when asked for; the pipeline knows nothing about them.
+registers them only when asked for; the pipeline knows nothing about them.  A stage run
+that another stage asked for (:func:`stylekit.dispatch.run_stage`: the regions run
+contour generators and visibility on their boundary curves) is observed too, as
+``ASKING/STAGE`` (``regions/contours``); its time is part of the asking stage's.
 """
 from __future__ import annotations
 
@@ -12,7 +15,7 @@ import time
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.dispatch import use_registry
+from stylekit.dispatch import asked_by, use_registry
 from stylekit.model.curves import KINDS, Curves
 from stylekit.registry import STAGES
 
@@ -20,7 +23,7 @@ from stylekit.registry import STAGES
 class StageObserver:
     """Base: ``observe(stage, choices, seconds, result)`` is called after every stage, with
     the render's curve kinds active (:data:`~stylekit.model.kinds.KINDS` names a plugin's kinds
-    too)."""
+    too); ``stage`` is ``ASKING/STAGE`` for a run another stage asked for."""
 
     def observe(self, stage, choices, seconds, result):
         """Called after every stage with its output; subclasses record what they need."""
@@ -28,13 +31,15 @@ class StageObserver:
 
 def _wrapper(stage):
     def method(self, ctx, choices):
+        asking = asked_by()
+        label = stage if asking is None else f"{asking}/{stage}"
         t0 = time.perf_counter()
         result = yield
         seconds = time.perf_counter() - t0
         # outside the dispatcher's stage: make this render's kinds (and plugin attributes)
         # the active ones again
         with use_registry(ctx):
-            self.observe(stage, choices, seconds, result)
+            self.observe(label, choices, seconds, result)
         return result
     method.__name__ = f"stylekit_run_{stage}"
     return hookimpl(wrapper=True)(method)
@@ -56,18 +61,21 @@ class Profiler(StageObserver):
 
     def table(self, extra=()) -> str:
         """Plain-text table of the rows, plus ``extra`` (name, seconds) rows (load, write)."""
-        head = f"{'stage':<12} {'algorithms':<30} {'seconds':>9} {'curves':>8} {'points':>9}"
+        # as wide as the longest label (a nested run's: regions/visibility)
+        w = max([12] + [len(row[0]) for row in self.rows])
+        head = f"{'stage':<{w}} {'algorithms':<30} {'seconds':>9} {'curves':>8} {'points':>9}"
         lines, total = [head], 0.0
         for name, sec in extra[:1]:
-            lines.append(f"{name:<12} {'':<30} {sec:9.4f}")
+            lines.append(f"{name:<{w}} {'':<30} {sec:9.4f}")
             total += sec
         for stage, algos, sec, nc, npt in self.rows:
-            lines.append(f"{stage:<12} {algos[:30]:<30} {sec:9.4f} {nc!s:>8} {npt!s:>9}")
-            total += sec
+            lines.append(f"{stage:<{w}} {algos[:30]:<30} {sec:9.4f} {nc!s:>8} {npt!s:>9}")
+            if "/" not in stage:  # a nested run's time is in its asking stage's
+                total += sec
         for name, sec in extra[1:]:
-            lines.append(f"{name:<12} {'':<30} {sec:9.4f}")
+            lines.append(f"{name:<{w}} {'':<30} {sec:9.4f}")
             total += sec
-        lines.append(f"{'total':<12} {'':<30} {total:9.4f}")
+        lines.append(f"{'total':<{w}} {'':<30} {total:9.4f}")
         return "\n".join(lines)
 
 
@@ -82,7 +90,7 @@ class Dumper(StageObserver):
                                                 for c in choices]}
         if isinstance(result, Curves):
             entry["curves"] = curves_to_json(result)
-        elif stage == "regions":
+        elif stage.rsplit("/", 1)[-1] == "regions":
             entry["regions"] = None if result is None else result.to_json()
         self.stages.append(entry)
 
@@ -99,8 +107,10 @@ def curves_to_json(c: Curves) -> dict:
         a = np.asarray(a)
         if np.issubdtype(a.dtype, np.floating):
             a = np.round(a.astype(np.float64), 6)
-            return [None if x != x else x for x in a.ravel().tolist()] if a.ndim == 1 else \
-                [[None if x != x else x for x in row] for row in a.reshape(len(a), -1).tolist()]
+            if a.ndim == 1:
+                return [None if x != x else x for x in a.tolist()]
+            rows = a.reshape(len(a), int(np.prod(a.shape[1:])))  # (0, 3) too: no -1
+            return [[None if x != x else x for x in row] for row in rows.tolist()]
         return a.tolist()
     return {
         "points": lst(c.points), "offsets": c.offsets.tolist(),

@@ -25,7 +25,7 @@ from stylekit.geometry import curvature as rusinkiewicz
 from stylekit.geometry.topology import edge_table, edges, face_normals, vertex_normals
 from stylekit.parallel import in_processes
 from stylekit.geometry.edgecurves import EDGE_ATTRS
-from stylekit.plugins.contours.levelsets import level_set
+from stylekit.geometry.levelsets import level_set
 from stylekit.registry import Algorithm, Param
 
 

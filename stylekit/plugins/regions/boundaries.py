@@ -17,22 +17,27 @@ parts has one class per face:
   (where a shadow can start) and the cast-shadow contours they throw on other surfaces.
 
 Every family is a stage-1 generator or a level set of one, so its points carry true
-back-references; visibility is ``exact`` (pieces split at every image-space crossing, so
-the pieces meet exactly where curves cross).
+back-references.  The stage-1 generators among them (silhouette, border, material,
+intersection) run through the contours hook (:func:`stylekit.dispatch.run_stage`: the
+line stages' own curves when they already ran them, a plugin's replacement if there is
+one); the isophotes and cast shadows, which follow the regions' light and thresholds,
+are traced with the shared geometry (:mod:`stylekit.geometry.levelsets`,
+:mod:`stylekit.geometry.castshadows`).  Visibility is ``exact``, through the visibility
+hook (:mod:`.classify`: pieces split at every image-space crossing, so the pieces meet
+exactly where curves cross).
 """
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
-from stylekit.model.curves import Curves
-from stylekit.dispatch import finish_contours
-from stylekit.geometry.topology import corner_normals, edges, face_normals, sharp_edges
+from stylekit.dispatch import DISPATCH_ADDS, finish_contours, run_stage
+from stylekit.geometry.castshadows import cast_shadow_segments
 from stylekit.geometry.edgecurves import edge_curves
-from stylekit.plugins.contours.levelsets import shading_level_set
-from stylekit.plugins.contours.shadows import cast_shadow, shadow_runs
+from stylekit.geometry.levelsets import shading_level_set
+from stylekit.geometry.topology import corner_normals, edges, face_normals, sharp_edges
+from stylekit.model.curves import Curves
 from stylekit.model.scene import Light
+from stylekit.model.style import Choice
 
 
 def scene_light(scene) -> np.ndarray:
@@ -63,9 +68,16 @@ def threshold_edges(scene, field: np.ndarray, value: float, kind: str) -> Curves
     return edge_curves(scene, man[a != b], kind)
 
 
-def _generator(ctx, name: str, **params) -> Curves:
+def _generator(ctx, name: str) -> Curves:
+    """Contour generator ``name``'s curves with its default parameters, through the
+    contours hook, without the attributes stage 1 adds (:func:`boundary_curves` adds them
+    to all its curves together)."""
     algo = ctx.registry.get("contours", name)
-    return algo.fn(ctx, None, **algo.resolve(params, f"regions boundary '{name}'"))
+    choice = Choice(name, algo.resolve({}, f"regions boundary '{name}'"))
+    out = run_stage(ctx, "contours", None, choice)
+    return Curves(out.points, out.offsets,
+                  {k: v for k, v in out.attrs.items() if k not in DISPATCH_ADDS},
+                  {k: v for k, v in out.curve_attrs.items() if k not in DISPATCH_ADDS})
 
 
 def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
@@ -99,7 +111,7 @@ def boundary_curves(ctx, bands, light, smooth: bool, cast_shadows: bool,
         parts.append(threshold_edges(scene, face_normals(scene) @ light, 0.0,
                                      "shadow-boundary"))
     if cast_shadows:
-        parts.append(_cast_shadow(ctx, light))
+        parts.append(_cast_shadow(scene, light))
     return finish_contours(ctx, [_front(scene, p) for p in parts if p.n_curves])
 
 
@@ -180,38 +192,14 @@ def _facing_part(scene, curves: Curves, front: bool) -> Curves:
     return curves.select_curves(keep)
 
 
-def _cast_shadow(ctx, light: np.ndarray) -> Curves:
-    """The cast-shadow generator, run with the regions' light, its straight runs joined
-    (the built-in one joins them before it puts the landings exactly on their faces, so
-    only the run ends are placed: :func:`~stylekit.plugins.contours.shadows.shadow_runs`)."""
-    scene = ctx.scene
-    if not (scene.lights and np.allclose(scene_light(scene), light)):
-        ctx = replace(ctx, scene=scene.with_lights([Light(tuple(light.tolist()))]))
-    algo = ctx.registry.get("contours", "cast_shadow")
-    if algo.fn is cast_shadow:
-        return shadow_runs(ctx, **algo.resolve({}, "regions boundary 'cast_shadow'"))
-    return straight_runs(_generator(ctx, "cast_shadow"))
-
-
-def straight_runs(curves: Curves) -> Curves:
-    """Cast-shadow segments (two-point curves, each starting where the one before ends)
-    with every run of landings on one face joined into one segment: on a face the shadow
-    of a straight edge is straight (the face's plane meets the plane through the edge
-    along the light), so the inner landings add no shape, only work for visibility and
-    the planar map (knot2: 27K segments become 5K)."""
-    if curves.n_curves < 2 or np.any(np.diff(curves.offsets) != 2):
-        return curves
-    P, f = curves.points, curves.attrs["face"]
-    st, en = curves.offsets[:-1], curves.offsets[:-1] + 1
-    # segment i+1 continues segment i on the same face (both ends of both on it) and
-    # straight on: the last landing of one caster edge can be the first of the next, and
-    # the two shadows meet at an angle there
-    d = P[en] - P[st]
-    bend = np.linalg.norm(np.cross(d[:-1], d[1:]), axis=1)
-    join = np.all(P[en[:-1]] == P[st[1:]], axis=1) & (f[st[:-1]] == f[en[:-1]]) & \
-        (f[st[1:]] == f[en[:-1]]) & (f[en[1:]] == f[en[:-1]]) & \
-        (bend <= 1e-9 * np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1))
-    first = np.flatnonzero(np.r_[True, ~join])
-    last = np.r_[first[1:] - 1, curves.n_curves - 1]
-    idx = np.stack([st[first], en[last]], axis=1).ravel()
-    return curves.gather(idx, np.full(len(first), 2), first)
+def _cast_shadow(scene, light: np.ndarray) -> Curves:
+    """The cast-shadow contours thrown from ``light``, each straight run of landings on
+    one face one segment (:func:`~stylekit.geometry.castshadows.cast_shadow_segments`
+    with ``runs``, the generator's default spacing and join).  The direction is the
+    scene's first light as given when ``light`` is that one, else ``light``, normalised
+    as the generator normalises its light."""
+    if scene.lights and np.allclose(scene_light(scene), light):
+        d = np.asarray(scene.lights[0].direction, float)
+    else:
+        d = np.asarray(Light(tuple(light.tolist())).direction, float)
+    return cast_shadow_segments(scene, d / np.linalg.norm(d), runs=True)

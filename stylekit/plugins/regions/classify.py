@@ -1,7 +1,8 @@
 """Regions (stage 7): the classified planar map of the lit model (vector-art paper, 3.2).
 
 Both algorithms build the same map -- the boundary curves of :mod:`.boundaries`, their
-visible parts by ``exact`` visibility, noded and polygonised by :mod:`.planarmap` -- and
+visible parts by ``exact`` visibility (through the visibility hook:
+:func:`stylekit.dispatch.run_stage`), noded and polygonised by :mod:`.planarmap` -- and
 differ in how a face of the map gets its class (the rules of :mod:`.shading`):
 
 * ``raycast``: one ray at an interior point of each face, clear of its boundary (a
@@ -23,10 +24,12 @@ import numpy as np
 import shapely
 
 from stylekit import hookimpl
+from stylekit.dispatch import run_stage
 from stylekit.plugins.regions.boundaries import boundary_curves, scene_light
 from stylekit.plugins.regions.planarmap import boundary_segments, faces, nearest_segments
 from stylekit.plugins.regions.shading import Lighting, shade
 from stylekit.model.regions import Regions, absorb
+from stylekit.model.style import Choice
 from stylekit.registry import Algorithm, Param
 
 
@@ -54,7 +57,8 @@ def visible_boundaries(ctx, lighting: Lighting, intersections: bool, stats=None)
     # no depth-step test: a silhouette that is not a depth step for a line drawing (a box
     # standing on a slab: the box's face meets the slab at the same depth) still separates
     # two surfaces, which may be shaded differently
-    vis = algo.fn(ctx, cand, **algo.resolve({"gap": 0.0}, "regions visibility 'exact'"))
+    exact = Choice("exact", algo.resolve({"gap": 0.0}, "regions visibility 'exact'"))
+    vis = run_stage(ctx, "visibility", cand, exact)
     if stats is not None:
         stats.update({"candidate_segments": int(cand.n_points - cand.n_curves),
                       "seconds_contours": t1 - t0,
