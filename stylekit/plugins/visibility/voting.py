@@ -111,10 +111,39 @@ def _sections(curves: Curves, split_angle: float) -> np.ndarray:
 def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
            split_angle: float, spacing: float, smooth_rings: int, tolerance: float,
            margin: float, gap: float, probe: float, early: int) -> Curves:
-    """Visibility probabilities from sample votes (see the module docstring)."""
+    """Visibility probabilities from sample votes (see the module docstring): ``samples``
+    rays per point in cylinders of ``radius`` px, points every ``spacing`` px, kept above
+    ``cutoff`` (or by their section's mean, sections split below ``split_angle`` deg)."""
     if curves.n_points == 0:
         return curves
-    cam = ctx.scene.camera
+    dense = _dense_curves(ctx, curves, spacing)
+    prev, nxt, closed = _neighbours(dense)
+    S = dense.attrs["screen"]
+    tangent = S[nxt] - S[prev]
+    tn = np.linalg.norm(tangent, axis=1, keepdims=True)
+    perp = np.where(tn > 0, np.stack([-tangent[:, 1], tangent[:, 0]], axis=1) /
+                    np.maximum(tn, 1e-12), [1.0, 0.0])
+    smooth = curves.curve_attrs.get("smooth", np.zeros(curves.n_curves, bool))
+    voter = _Voter(ctx, dense, prev, nxt, perp, radius, tolerance, margin, smooth_rings,
+                   bool(smooth.any()))
+    likelihood = _likelihood(voter, _pattern(samples), early, prev, nxt)
+    prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
+    pure = dense.attrs["piece_step"] & (prob > 0)
+    if gap > 0 and pure.any():
+        idx = np.flatnonzero(pure)
+        step = depth_step(ctx, dense.points[idx], perp[idx], probe, gap)
+        prob[idx[~step]] = 0.0
+    sec = _sections(dense, split_angle)
+    mean = np.bincount(sec, weights=prob) / np.maximum(np.bincount(sec), 1)
+    keep = (prob > cutoff) | (mean[sec] > cutoff)
+    dense.attrs["visibility"] = prob
+    return _kept_runs(dense, keep, closed)
+
+
+def _dense_curves(ctx, curves: Curves, spacing: float) -> Curves:
+    """The pieces joined into curves, closed ones opened with their first point repeated
+    (so the closing edge is sampled like the others), resampled every ``spacing`` px;
+    each point tagged ``piece_step`` and ``piece_smooth`` from its piece."""
     # pieces keep their own kinds per point: a chain may join pure silhouettes with edges
     # that are also creases, and only pure silhouettes take the depth-step test
     pieces = Curves(curves.points, curves.offsets, dict(curves.attrs), dict(curves.curve_attrs))
@@ -122,19 +151,19 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     smooth = curves.curve_attrs.get("smooth", np.zeros(curves.n_curves, bool))
     pieces.attrs["piece_smooth"] = smooth[curves.curve_of_point()]
     joined = join(pieces)
-    # a closed curve is opened with its first point repeated, so its closing edge is
-    # sampled like the others
     closed_in = joined.curve_attrs["closed"]
     idx = [np.r_[np.arange(a, b), a] if c else np.arange(a, b)
            for a, b, c in zip(joined.offsets[:-1], joined.offsets[1:], closed_in)]
     joined = joined.gather(np.concatenate(idx), np.array([len(i) for i in idx]),
                            np.arange(joined.n_curves))
     joined.curve_attrs["closed"] = np.zeros(joined.n_curves, bool)
-    dense = joined.resample(spacing, ctx.scene)
-    P, S, Z = dense.points, dense.attrs["screen"], dense.attrs["depth"]
+    return joined.resample(spacing, ctx.scene)
+
+
+def _neighbours(dense: Curves):
+    """``(prev, nxt, closed)``: each point's neighbours within its curve (a curve end uses
+    itself: its half-edge is empty; a closed curve wraps round) and (C,) closed."""
     n = dense.n_points
-    cid = dense.curve_of_point()
-    # neighbours within the curve (a curve end uses itself: its half-edge is empty)
     prev = np.arange(n) - 1
     nxt = np.arange(n) + 1
     starts, ends = dense.offsets[:-1], dense.offsets[1:] - 1
@@ -143,22 +172,32 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     closed = dense.curve_attrs.get("closed", np.zeros(dense.n_curves, bool))
     prev[starts[closed]] = ends[closed]
     nxt[ends[closed]] = starts[closed]
-    pat = _pattern(samples)
-    # camera-frustum coordinates (sx, sy, depth in pixel footprints)
-    F = cam.focal
-    tangent = S[nxt] - S[prev]
-    tn = np.linalg.norm(tangent, axis=1, keepdims=True)
-    perp = np.where(tn > 0, np.stack([-tangent[:, 1], tangent[:, 0]], axis=1) /
-                    np.maximum(tn, 1e-12), [1.0, 0.0])
-    face = dense.attrs.get("face", np.full(n, -1))
-    face2 = dense.attrs.get("face2", np.full(n, -1))
-    eye, right, up, fwd = cam.eye_array, cam.right, cam.true_up, cam.forward
-    piece_smooth = dense.attrs["piece_smooth"]
+    return prev, nxt, closed
 
-    def cast(pat_rows, at):
+
+class _Voter:
+    """Casts the votes of pattern rows around curve points, in camera-frustum
+    coordinates (sx, sy px, depth in pixel footprints)."""
+
+    def __init__(self, ctx, dense, prev, nxt, perp, radius, tolerance, margin,
+                 smooth_rings, any_smooth: bool):
+        self.ctx, self.prev, self.nxt, self.perp = ctx, prev, nxt, perp
+        self.radius, self.tolerance, self.margin = radius, tolerance, margin
+        self.smooth_rings, self.any_smooth = smooth_rings, any_smooth
+        n = dense.n_points
+        self.S, self.Z = dense.attrs["screen"], dense.attrs["depth"]
+        self.face = dense.attrs.get("face", np.full(n, -1))
+        self.face2 = dense.attrs.get("face2", np.full(n, -1))
+        self.piece_smooth = dense.attrs["piece_smooth"]
+
+    def cast(self, pat_rows, at):
         """(len(pat_rows), len(at)) bool votes of these pattern rows around points ``at``:
         one batch of rows x points rays, so the ray caster can use every core; filled in
         place, row by row (no concatenation of millions of rows)."""
+        cam = self.ctx.scene.camera
+        S, Z, face, face2 = self.S, self.Z, self.face, self.face2
+        F = cam.focal
+        eye, right, up, fwd = cam.eye_array, cam.right, cam.true_up, cam.forward
         p = len(at)
         m = len(pat_rows) * p
         world = np.empty((m, 3))
@@ -167,31 +206,36 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
         own0 = np.empty(m, face.dtype)
         own1 = np.empty(m, face2.dtype)
         near = np.empty(m, bool)
-        S0, Z0, perp0 = S[at], Z[at], perp[at]
+        S0, Z0, perp0 = S[at], Z[at], self.perp[at]
         for k, (along, du, dv) in enumerate(pat_rows):
             rows = slice(k * p, (k + 1) * p)
-            nb = (nxt if along >= 0 else prev)[at]
+            nb = (self.nxt if along >= 0 else self.prev)[at]
             # a segment's own faces are those of its later point (see Curves.resample)
             seg_end = nb if along >= 0 else at
             a = abs(along)
-            s = screen[rows] = S0 + a * (S[nb] - S0) + radius * du * perp0
-            z = depth[rows] = Z0 + a * (Z[nb] - Z0) + radius * dv * Z0 / F
+            s = screen[rows] = S0 + a * (S[nb] - S0) + self.radius * du * perp0
+            z = depth[rows] = Z0 + a * (Z[nb] - Z0) + self.radius * dv * Z0 / F
             # unproject (sx, sy, depth) to world
             x = (s[:, 0] - cam.width / 2) / F * z
             y = (cam.height / 2 - s[:, 1]) / F * z
             world[rows] = eye + np.outer(x, right) + np.outer(y, up) + np.outer(z, fwd)
             own0[rows] = face[seg_end]
             own1[rows] = face2[seg_end]
-            near[rows] = piece_smooth[seg_end]
-        vis = visible_points(ctx, world, own0, own1, tolerance, margin,
-                             near if smooth.any() else None, smooth_rings, (screen, depth))
+            near[rows] = self.piece_smooth[seg_end]
+        vis = visible_points(self.ctx, world, own0, own1, self.tolerance, self.margin,
+                             near if self.any_smooth else None, self.smooth_rings,
+                             (screen, depth))
         return vis.reshape(len(pat_rows), p)
 
-    # early stop: the first ``early`` samples everywhere; the rest only where those are
-    # split, where the unanimous verdict flips between neighbours, and within NEIGHBOURS
-    # points of either (a change between points, and a section's mean, need full votes)
+
+def _likelihood(voter: _Voter, pat: np.ndarray, early: int, prev, nxt) -> np.ndarray:
+    """(N,) visible fraction of each point's votes, with the early stop: the first
+    ``early`` samples everywhere; the rest only where those are split, where the
+    unanimous verdict flips between neighbours, and within NEIGHBOURS points of either (a
+    change between points, and a section's mean, need full votes)."""
+    n = len(prev)
     first = early if 0 < early < len(pat) else len(pat)
-    votes = cast(pat[:first], np.arange(n)).sum(axis=0)
+    votes = voter.cast(pat[:first], np.arange(n)).sum(axis=0)
     likelihood = votes / first
     if first < len(pat):
         hidden = votes == 0
@@ -201,18 +245,14 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
             full = full | full[prev] | full[nxt]
         at = np.flatnonzero(full)
         if len(at):
-            likelihood[at] = (votes[at] + cast(pat[first:], at).sum(axis=0)) / len(pat)
-    prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
-    pure = dense.attrs["piece_step"] & (prob > 0)
-    if gap > 0 and pure.any():
-        idx = np.flatnonzero(pure)
-        step = depth_step(ctx, P[idx], perp[idx], probe, gap)
-        prob[idx[~step]] = 0.0
-    sec = _sections(dense, split_angle)
-    mean = np.bincount(sec, weights=prob) / np.maximum(np.bincount(sec), 1)
-    keep = (prob > cutoff) | (mean[sec] > cutoff)
-    dense.attrs["visibility"] = prob
-    # runs of kept points within a curve become output curves
+            likelihood[at] = (votes[at] + voter.cast(pat[first:], at).sum(axis=0)) / len(pat)
+    return likelihood
+
+
+def _kept_runs(dense: Curves, keep: np.ndarray, closed: np.ndarray) -> Curves:
+    """Runs of ``keep`` points within a curve (two points or more) as the output curves;
+    a run that is a whole closed curve stays closed."""
+    cid = dense.curve_of_point()
     brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
     run = np.cumsum(brk) - 1
     run_k = run[keep]
