@@ -9,6 +9,14 @@ selected.  Other plugins implement the stage hooks only as *wrappers*
 dumps (``--dump``), caching.  A plugin may also implement a stage hook directly to replace
 the dispatcher for that stage; its non-None result then wins.
 
+The pipeline calls each stage hook once per frame.  A stage that needs another stage's
+work on its own input calls that stage's hook again through
+:func:`stylekit.dispatch.run_stage`: the built-in regions run the contour generators
+silhouette, border, material and intersection (the line stages' curves are reused when
+they already ran them) and ``exact`` visibility on their boundary curves, so wrappers and
+replacements see those runs too (:func:`stylekit.dispatch.asked_by` names the asking
+stage: ``"regions"``).
+
 Every stage hook takes ``ctx`` (:class:`stylekit.pipeline.FrameContext`: the scene, the
 checked style, the registry, tolerances, seeded random generators, and ``ctx.stages``:
 every earlier stage's output by stage name, so a later stage or a plugin can read, say,
@@ -77,7 +85,8 @@ def stylekit_run_contours(ctx, choices):
         exact position's id), carried to chaining.  Each
         curve has ``kind`` and ``nature``; a mesh edge found by several generators (a cube
         edge is a silhouette and a crease) is kept once, with every kind in ``nature``.
-    Call: once per frame by :func:`stylekit.pipeline.render_frame`; first result wins;
+    Call: once per frame by :func:`stylekit.pipeline.render_frame`, and again for each
+    generator a later stage asks for (:func:`stylekit.dispatch.run_stage`); first result wins;
     wrappers allowed.
 
     .. versionadded:: 0.1
@@ -98,7 +107,9 @@ def stylekit_run_visibility(ctx, curves, choices):
         point is refined along the curve to a small fraction of a pixel), with
         ``visibility`` (N,) float in [0, 1] added; all other attributes interpolated by the
         schema (back-references located on the mesh); a cut point is a new ``node``.
-    Call: once per frame; first result wins; wrappers allowed.
+    Call: once per frame, and again for other input a later stage asks for
+    (:func:`stylekit.dispatch.run_stage`: the regions' boundary curves, ``exact``);
+    first result wins; wrappers allowed.
 
     .. versionadded:: 0.1
     """
@@ -181,8 +192,10 @@ def stylekit_run_regions(ctx, curves, choices):
 
     :param ctx: the frame context (lights through ``ctx.scene``; the style's regions block,
         bands and specular threshold, through ``ctx.style.regions``).
-    :param curves: stage 6 output (the drawn lines; a regions algorithm builds the curves
-        that bound regions itself, as the built-in ones do).
+    :param curves: stage 6 output (the drawn lines).  A regions algorithm builds the curves
+        that bound regions itself: the built-in ones run contour generators and ``exact``
+        visibility on them through :func:`stylekit.dispatch.run_stage`, and read no
+        earlier stage's output from ``ctx.stages``.
     :param choices: at most one regions algorithm (a style with a regions block and no
         choice gets ``raycast``).
     :returns: a :class:`stylekit.model.regions.Regions` (non-overlapping polygons in px, each
