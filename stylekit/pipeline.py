@@ -29,7 +29,7 @@ class FrameContext:
     is the visible pieces before clean-up moved any point), filled in by
     :func:`render_frame` as the stages run; ``warnings`` collects one-line messages for
     the user.  ``hook`` is the plugin manager's hook relay, through which
-    :func:`stylekit.dispatch.run_stage` runs a stage again on another input (the regions
+    ``stylekit.dispatch.run_stage`` runs a stage again on another input (the regions
     run contour generators and ``exact`` visibility on their boundary curves: wrappers
     and replacements apply); None in a context made by hand (the dispatcher is then
     called directly).  ``generated`` holds each contour generator's curves of this

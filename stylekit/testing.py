@@ -506,7 +506,7 @@ def _call(algo, ctx, data, params, stages):
     from stylekit.dispatch import check_reads, use_registry
     if algo.stage != "contours":
         check_reads(algo, data)
-    with use_registry(ctx):
+    with use_registry(ctx, algo.stage):
         if algo.prepare is not None:
             algo.prepare(ctx, **params)
         if algo.stage == "stylize":
