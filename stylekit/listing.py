@@ -14,7 +14,8 @@ import inspect
 import re
 
 from stylekit.errors import UsageError
-from stylekit.registry import MULTI_STAGES, STAGES, _hint
+from stylekit.hints import did_you_mean
+from stylekit.registry import MULTI_STAGES, STAGES
 
 #: How the dispatcher calls a stage's algorithm, and what the algorithm returns.
 ALGORITHM_CALLS = {
@@ -76,7 +77,7 @@ def _stages(stage):
     if stage is None:
         return list(STAGES)
     if stage not in STAGES:
-        raise UsageError(f"unknown stage '{stage}'" + (_hint(stage, STAGES) or
+        raise UsageError(f"unknown stage '{stage}'" + (did_you_mean(stage, STAGES) or
                                                        f" (stages: {', '.join(STAGES)})"))
     return [stage]
 

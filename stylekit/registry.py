@@ -6,11 +6,11 @@ README's algorithm table all read the same :class:`Param` declarations.
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 from stylekit.errors import PluginError, StyleError
+from stylekit.hints import did_you_mean
 from stylekit.stages import MULTI_STAGES, STAGES  # noqa: F401 (part of this module's API)
 
 PARAM_TYPES = ("float", "int", "bool", "str", "choice")
@@ -66,7 +66,7 @@ class Param:
             if value not in self.choices:
                 raise StyleError(f"{where}: parameter '{self.name}' must be one of "
                                  f"{', '.join(map(str, self.choices))}; got {value!r}"
-                                 + _hint(str(value), self.choices))
+                                 + did_you_mean(str(value), self.choices))
             return value
         if not isinstance(value, str):
             raise StyleError(f"{where}: parameter '{self.name}' takes a string, got {value!r}")
@@ -136,14 +136,9 @@ class Algorithm:
         for k in given:
             if k not in decl:
                 raise StyleError(f"{where}: {self.stage} algorithm '{self.name}' has no "
-                                 f"parameter '{k}'" + _hint(k, decl))
+                                 f"parameter '{k}'" + did_you_mean(k, decl))
         return {p.name: p.convert(given[p.name], where) if p.name in given else p.default
                 for p in self.params}
-
-
-def _hint(name: str, options) -> str:
-    close = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 class Registry:
@@ -162,7 +157,7 @@ class Registry:
             raise PluginError(f"{source}: registered {algo!r}, which is not a stylekit Algorithm")
         if algo.stage not in self._by_stage:
             raise PluginError(f"{source}: algorithm '{algo.name}' names unknown stage "
-                              f"'{algo.stage}'" + _hint(algo.stage, STAGES))
+                              f"'{algo.stage}'" + did_you_mean(algo.stage, STAGES))
         for p in algo.params:
             if p.type not in PARAM_TYPES:
                 raise PluginError(f"{source}: parameter '{p.name}' of '{algo.name}' has "
@@ -234,12 +229,12 @@ class Registry:
     def get(self, stage: str, name: str, where: str = "style") -> Algorithm:
         """The algorithm, or StyleError naming the nearest valid name."""
         if stage not in self._by_stage:
-            raise StyleError(f"{where}: unknown stage '{stage}'" + _hint(stage, STAGES))
+            raise StyleError(f"{where}: unknown stage '{stage}'" + did_you_mean(stage, STAGES))
         algo = self._by_stage[stage].get(name)
         if algo is None:
             names = sorted(self._by_stage[stage])
             msg = (f"{where}: unknown {stage} algorithm '{name}'"
-                   + (_hint(name, names) or f" (known: {', '.join(names) or 'none'})"))
+                   + (did_you_mean(name, names) or f" (known: {', '.join(names) or 'none'})"))
             if self.broken:
                 msg += (f"; it may come from a plugin that failed to load: "
                         f"{'; '.join(self.broken)} (see `stylekit plugins --debug`)")

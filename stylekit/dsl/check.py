@@ -12,11 +12,11 @@ name exactly while that plugin is loaded.
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from stylekit.errors import StyleError
+from stylekit.hints import did_you_mean
 from stylekit.dsl import ast as A
 from stylekit.dsl.names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, type_name
 
@@ -24,11 +24,6 @@ MAX_INCLUDE_DEPTH = 16
 MAX_LAYERS = 256
 BUILTIN_STYLES = Path(__file__).resolve().parents[1] / "styles"
 REGION_CLASSES = ("lit", "shaded", "shadow", "specular", "background")
-
-
-def _hint(name, options) -> str | None:
-    close = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
-    return f"did you mean '{close[0]}'?" if close else None
 
 
 @dataclass(frozen=True)
@@ -74,7 +69,7 @@ class Checker:
             names = list(self.params) + (list(ATTRIBUTES) if allow_attrs else []) + \
                 list(COLOR_NAMES)
             what = "name" if allow_attrs else "name (only params and constants here)"
-            raise self.err(f"unknown {what} '{n.id}'", n, _hint(n.id, names))
+            raise self.err(f"unknown {what} '{n.id}'", n, did_you_mean(n.id, names, sep=""))
         if isinstance(n, A.Unary):
             t = self.type_of(n.operand, allow_attrs)
             if n.op == "not":
@@ -140,7 +135,8 @@ class Checker:
 
     def _call(self, n, allow_attrs):
         if n.fn not in FUNCTIONS:
-            raise StyleError(f"unknown function '{n.fn}'", n.fn_loc, _hint(n.fn, FUNCTIONS))
+            raise StyleError(f"unknown function '{n.fn}'", n.fn_loc,
+                             did_you_mean(n.fn, FUNCTIONS, sep=""))
         lo, hi, doc = FUNCTIONS[n.fn]
         if not lo <= len(n.args) <= hi:
             raise self.err(f"{n.fn}() takes {lo}{'' if lo == hi else f' to {hi}'} arguments, "
@@ -226,8 +222,8 @@ def check_kinds(program: LayerProgram, kinds, broken=()) -> None:
     for tag, loc in kind_tags(program.select, program.stroke, program.ribbons,
                               program.offset):
         if tag not in kinds:
-            hint = _hint(tag, kinds)
-            if hint is None and broken:
+            hint = did_you_mean(tag, kinds, sep="")
+            if not hint and broken:
                 hint = (f"it may come from a plugin that failed to load: {'; '.join(broken)}"
                         f" (see `stylekit plugins --debug`)")
             raise StyleError(f"unknown kind '{tag}'", loc, hint)

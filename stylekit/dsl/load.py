@@ -7,13 +7,14 @@ import numpy as np
 
 from stylekit.model.curves import BUILTIN_TABLE
 from stylekit.errors import StyleError
+from stylekit.hints import did_you_mean
 from stylekit.patterns import PATTERNS
 from stylekit.registry import MULTI_STAGES, STAGES
 from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke,
                                   check_style, default_style, light_words)
 from stylekit.dsl import ast as A
 from stylekit.dsl.check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES,
-                                Checker, LayerProgram, _hint, check_kinds, merge, resolve_include)
+                                Checker, LayerProgram, check_kinds, merge, resolve_include)
 from stylekit.dsl.evaluate import Env, evaluate
 from stylekit.dsl.names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
 from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
@@ -37,9 +38,9 @@ def find_style(spec: str) -> Path:
         return p
     if spec in builtin_styles():
         return builtin_styles()[spec]
-    hint = _hint(spec, builtin_styles())
+    hint = did_you_mean(spec, builtin_styles())
     raise StyleError(f"{spec}: no such style file or built-in style"
-                     + (f"; {hint}" if hint else f" (built-in: {', '.join(builtin_styles())})"))
+                     + (hint or f" (built-in: {', '.join(builtin_styles())})"))
 
 
 def load_style_text(text: str, registry, file: str = "<style>",
@@ -126,7 +127,7 @@ def _load(path, registry, overrides, sources) -> Style:
             continue  # an algorithm parameter: applied once the pipeline is resolved
         if name not in params:
             raise StyleError(f"--set {name}={text}: the style has no parameter '{name}'"
-                             + (f"; {_hint(name, params)}" if _hint(name, params) else
+                             + (did_you_mean(name, params) or
                                 f" (parameters: {', '.join(params) or 'none'})")
                              + _algorithm_param_hint(name, m, registry))
         try:
@@ -156,7 +157,8 @@ def _load(path, registry, overrides, sources) -> Style:
     pipeline = dict(default_style().pipeline)
     for stage_name, decl in m["stages"].items():
         if stage_name not in STAGES:
-            raise StyleError(f"unknown stage '{stage_name}'", decl.loc, _hint(stage_name, STAGES))
+            raise StyleError(f"unknown stage '{stage_name}'", decl.loc,
+                             did_you_mean(stage_name, STAGES, sep=""))
         if len(decl.algos) > 1 and stage_name not in MULTI_STAGES:
             raise StyleError(f"stage '{stage_name}' takes one algorithm", decl.algos[1].loc)
         choices = []
@@ -220,7 +222,8 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
         broken = (f"; it may come from a plugin that failed to load: "
                   f"{'; '.join(registry.broken)}" if registry.broken else "")
         raise StyleError(f"unknown {stage} algorithm '{call.name}'{broken}", call.loc,
-                         (_hint(call.name, names) or f"known: {', '.join(sorted(names))}")
+                         (did_you_mean(call.name, names, sep="")
+                          or f"known: {', '.join(sorted(names))}")
                          + f" (see `stylekit plugins {stage}`)") from e
     decl = {p.name: p for p in algo.params}
     given = {}
@@ -228,7 +231,7 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
         p = decl.get(arg.name)
         if p is None:
             raise StyleError(f"{stage} algorithm '{call.name}' has no parameter '{arg.name}'",
-                             arg.loc, _hint(arg.name, decl) or
+                             arg.loc, did_you_mean(arg.name, decl, sep="") or
                              f"parameters: {', '.join(decl) or 'none'}")
         given[arg.name] = _arg_value(p, arg, checker, env)
     try:
@@ -273,9 +276,9 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
                          f"STAGE.ALGORITHM.PARAM (e.g. visibility.tolerance=2px)")
     stage, param = parts[0], parts[-1]
     if stage not in STAGES:
-        hint = _hint(stage, STAGES)
+        hint = did_you_mean(stage, STAGES)
         raise StyleError(f"{where}: unknown stage '{stage}'"
-                         + (f"; {hint}" if hint else f" (stages: {', '.join(STAGES)})"))
+                         + (hint or f" (stages: {', '.join(STAGES)})"))
     chosen = [(i, c, registry.get(stage, c.name)) for i, c in enumerate(pipeline.get(stage, ()))]
     if not chosen:
         raise StyleError(f"{where}: the style selects no {stage} algorithm")
@@ -283,16 +286,16 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
     if len(parts) == 3:
         hits = [x for x in chosen if x[1].name == parts[1]]
         if not hits:
-            hint = _hint(parts[1], [c.name for _, c, _ in chosen])
+            hint = did_you_mean(parts[1], [c.name for _, c, _ in chosen])
             raise StyleError(f"{where}: the style's {stage} stage does not use '{parts[1]}' "
-                             f"(it uses {uses})" + (f"; {hint}" if hint else ""))
+                             f"(it uses {uses})" + hint)
     else:
         hits = [x for x in chosen if any(p.name == param for p in x[2].params)]
         if not hits:
             names = sorted({p.name for _, _, a in chosen for p in a.params})
-            hint = _hint(param, names)
+            hint = did_you_mean(param, names)
             raise StyleError(f"{where}: no {stage} algorithm the style uses ({uses}) has a "
-                             f"parameter '{param}'" + (f"; {hint}" if hint else
+                             f"parameter '{param}'" + (hint or
                                                         f" (parameters: "
                                                         f"{', '.join(names) or 'none'})"))
     if len(hits) > 1:
@@ -303,9 +306,9 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
     i, choice, algo = hits[0]
     decl = {p.name: p for p in algo.params}
     if param not in decl:
-        hint = _hint(param, decl)
+        hint = did_you_mean(param, decl)
         raise StyleError(f"{where}: {stage} algorithm '{algo.name}' has no parameter "
-                         f"'{param}'" + (f"; {hint}" if hint else
+                         f"'{param}'" + (hint or
                                          f" (parameters: {', '.join(decl) or 'none'})"))
     try:
         node = parse(f"param x = {text}", "--set").params[0].default
@@ -425,7 +428,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
                 if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
                     got = getattr(pr.value, "id", "this")
                     raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
-                                     pr.value.loc, _hint(str(got), want[1]))
+                                     pr.value.loc, did_you_mean(str(got), want[1], sep=""))
             else:
                 for v in (pr.value, *pr.more):
                     t = checker.type_of(v)
@@ -536,7 +539,7 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
         if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit()
                                                      or str(int(band)) != band)):
             raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
-                             _hint(base, REGION_CLASSES))
+                             did_you_mean(base, REGION_CLASSES, sep=""))
         color = ""
         if f.color is not None:
             t = checker.type_of(f.color, allow_attrs=False)
@@ -581,14 +584,16 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
 def _pattern(call: A.AlgoCall, checker, env) -> tuple:
     if call.name not in PATTERNS:
         raise StyleError(f"unknown fill pattern '{call.name}'", call.loc,
-                         _hint(call.name, PATTERNS) or f"known: {', '.join(sorted(PATTERNS))}")
+                         did_you_mean(call.name, PATTERNS, sep="")
+                         or f"known: {', '.join(sorted(PATTERNS))}")
     decl = {p.name: p for p in PATTERNS[call.name][0]}
     given = {}
     for arg in call.args:
         p = decl.get(arg.name)
         if p is None:
             raise StyleError(f"pattern '{call.name}' has no parameter '{arg.name}'", arg.loc,
-                             _hint(arg.name, decl) or f"parameters: {', '.join(decl)}")
+                             did_you_mean(arg.name, decl, sep="")
+                             or f"parameters: {', '.join(decl)}")
         v = _arg_value(p, arg, checker, env)
         try:
             given[arg.name] = p.convert(v, f"pattern '{call.name}'")

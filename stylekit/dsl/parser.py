@@ -14,7 +14,6 @@ lark gives the same AST, only slower.  A syntax error is a
 from __future__ import annotations
 
 import contextlib
-import difflib
 import functools
 import gc
 import operator
@@ -34,6 +33,7 @@ except ImportError:  # pragma: no cover - lark_cython is a declared dependency
     lark_cython = None
 
 from stylekit.errors import StyleSyntaxError
+from stylekit.hints import did_you_mean
 from stylekit.dsl import ast as A
 
 GRAMMAR = Path(__file__).with_name("style.lark")
@@ -702,8 +702,7 @@ def _did_you_mean(word: str, expected) -> str | None:
             options[t.lower()] = t.lower()
     if "STROKE" in expected and "PROP" not in expected:
         options.update({w: f"stroke {w}" for w in _SPELLINGS["PROP"]})
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f"did you mean '{options[close[0]]}'?" if close else None
+    return did_you_mean(word, options, sep="", spelled=options) or None
 
 
 def _unclosed(text: str, upto: int) -> list:

@@ -7,7 +7,6 @@ The ``.style`` language (a later step) parses into exactly these objects.
 """
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 
@@ -15,6 +14,7 @@ import numpy as np
 
 from stylekit.model.curves import BUILTIN_TABLE
 from stylekit.errors import StyleError
+from stylekit.hints import did_you_mean
 from stylekit.stages import MULTI_STAGES, STAGES
 
 _COLOR = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
@@ -218,9 +218,7 @@ def check_style(style: Style, registry) -> Style:
     resolved = {}
     for stage, choices in style.pipeline.items():
         if stage not in STAGES:
-            close = difflib.get_close_matches(stage, STAGES, n=1)
-            raise StyleError(f"{where}: unknown stage '{stage}'"
-                             + (f"; did you mean '{close[0]}'?" if close else ""))
+            raise StyleError(f"{where}: unknown stage '{stage}'" + did_you_mean(stage, STAGES))
         choices = tuple(choices)
         if len(choices) > 1 and stage not in MULTI_STAGES:
             raise StyleError(f"{where}: stage '{stage}' takes one algorithm, got "
@@ -255,9 +253,8 @@ def check_style(style: Style, registry) -> Style:
             continue
         for k in layer.kinds:
             if k not in kinds:
-                close = difflib.get_close_matches(k, list(kinds), n=1)
-                raise StyleError(f"{where}, layer '{layer.name}': unknown kind '{k}'"
-                                 + (f"; did you mean '{close[0]}'?" if close else "")
+                close = did_you_mean(k, kinds)
+                raise StyleError(f"{where}, layer '{layer.name}': unknown kind '{k}'" + close
                                  + (f"; it may come from a plugin that failed to load: "
                                     f"{'; '.join(broken)}" if broken and not close else ""))
         s = layer.stroke
