@@ -5,6 +5,9 @@ Types are ``("num", UNIT)`` with UNIT one of "", "px", "deg", "wu", or "color", 
 """
 from __future__ import annotations
 
+# the kinds' docs live with the kinds; the language's name tables re-export them
+from stylekit.model.kinds import KIND_DOCS  # noqa: F401
+
 NUM = "num"
 
 #: attribute -> (type, description with unit)
@@ -149,21 +152,6 @@ EXAMPLES = {
     "suggestive": "select kind in {suggestive}",
     "ribbon-inside": "ribbon inside width 3px color #555555",
     "ribbon-outside": "ribbon outside width 3px color #222222",
-}
-
-#: what each curve kind is and which contour generator makes it
-KIND_DOCS = {
-    "silhouette": "visual contour (`silhouette`, `smooth_silhouette`)",
-    "border": "open boundary edges (`border`)",
-    "crease": "sharp edges by dihedral angle (`crease`)",
-    "intersection": "where surfaces cross (`intersection`)",
-    "material": "edges between materials or objects (`material`)",
-    "isophote": "n.l = value (`isophote`)",
-    "shadow-boundary": "the adjusted self-shadow boundary (`shadow_boundary`)",
-    "cast-shadow": "outlines of cast shadows (`cast_shadow`)",
-    "suggestive": "suggestive contours (`suggestive`)",
-    "ribbon-inside": "the tag of an inside ribbon polygon (a `ribbon inside` statement)",
-    "ribbon-outside": "the tag of an outside ribbon polygon (a `ribbon outside` statement)",
 }
 
 

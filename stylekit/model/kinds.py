@@ -23,6 +23,20 @@ BUILTIN_KINDS = (
     "silhouette", "border", "crease", "intersection", "material", "isophote",
     "shadow-boundary", "cast-shadow", "suggestive", "ribbon-inside", "ribbon-outside",
 )
+#: what each curve kind is and which contour generator makes it
+KIND_DOCS = {
+    "silhouette": "visual contour (`silhouette`, `smooth_silhouette`)",
+    "border": "open boundary edges (`border`)",
+    "crease": "sharp edges by dihedral angle (`crease`)",
+    "intersection": "where surfaces cross (`intersection`)",
+    "material": "edges between materials or objects (`material`)",
+    "isophote": "n.l = value (`isophote`)",
+    "shadow-boundary": "the adjusted self-shadow boundary (`shadow_boundary`)",
+    "cast-shadow": "outlines of cast shadows (`cast_shadow`)",
+    "suggestive": "suggestive contours (`suggestive`)",
+    "ribbon-inside": "the tag of an inside ribbon polygon (a `ribbon inside` statement)",
+    "ribbon-outside": "the tag of an outside ribbon polygon (a `ribbon outside` statement)",
+}
 #: How many kinds there can be in all: ``nature`` is an int32 bitmask and its sign bit is
 #: not used (``1 << 31`` does not fit an int32), so 31, of which 11 are built in.
 MAX_KINDS = 31
@@ -103,7 +117,6 @@ class KindTable(Sequence):
         """One sentence on kind ``name``: the plugin's doc, or the built-in one."""
         if name in self.plugin_kinds:
             return self.plugin_kinds[name].doc
-        from stylekit.dsl.names import KIND_DOCS
         return KIND_DOCS[name]
 
 
