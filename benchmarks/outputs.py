@@ -39,7 +39,8 @@ def render_all(out: Path, only=None) -> None:
     from stylekit.manager import load_manager
     from stylekit.pipeline import render_frame
     from stylekit.model.scene import Light, Scene
-    from stylekit.model.style import check_style, default_style
+    from stylekit.model.style import default_style
+    from stylekit.dsl.check import check_style
 
     load_mesh = _imports()
     out.mkdir(parents=True, exist_ok=True)

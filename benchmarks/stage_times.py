@@ -27,7 +27,8 @@ from stylekit.pipeline import render_frame  # noqa: E402
 from stylekit.plugins.observers import Profiler  # noqa: E402
 from stylekit.registry import STAGES  # noqa: E402
 from stylekit.model.scene import Light, Mesh, Scene  # noqa: E402
-from stylekit.model.style import check_style, default_style  # noqa: E402
+from stylekit.model.style import default_style  # noqa: E402
+from stylekit.dsl.check import check_style  # noqa: E402
 
 
 def icospheres(levels):

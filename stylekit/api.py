@@ -274,7 +274,8 @@ def resolve_style(style, registry, overrides: dict | None = None):
     :raises StyleError: unknown style, bad file, unknown parameter or bad value.
     :raises UsageError: overrides without a style name or path.
     """
-    from stylekit.model.style import Style, check_style, default_style
+    from stylekit.model.style import Style, default_style
+    from stylekit.dsl.check import check_style
     overrides = dict(overrides or {})
     for name, value in overrides.items():
         if not isinstance(value, str):

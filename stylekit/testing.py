@@ -233,7 +233,8 @@ def _lit_contours():
 def _style_for(manager, scene, algo=None, params=None):
     """The checked suite style for ``scene`` with ``algo`` (and ``params``) as its stage's
     only algorithm."""
-    from stylekit.model.style import Choice, check_style
+    from stylekit.model.style import Choice
+    from stylekit.dsl.check import check_style
     st = _base_style(manager.registry.kinds)
     pipeline = dict(st.pipeline)
     if scene.lights:

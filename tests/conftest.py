@@ -35,7 +35,8 @@ def make_scene(meshes, eye, target, up=(0, 0, 1), fov=40.0, size=(640, 480), lig
 def render(scene, manager, style=None):
     """Render with the default (or given) style; returns the SVG text."""
     from stylekit.pipeline import render_frame
-    from stylekit.model.style import check_style, default_style
+    from stylekit.model.style import default_style
+    from stylekit.dsl.check import check_style
     st = check_style(style or default_style(), manager.registry)
     return render_frame(scene, st, manager).text
 

@@ -235,7 +235,8 @@ def test_render_job_loads_plugins_once_per_process(monkeypatch):
 
 def test_scene_pickles_after_rendering_without_its_caches(manager):
     from stylekit.pipeline import render_frame
-    from stylekit.model.style import check_style, default_style
+    from stylekit.model.style import default_style
+    from stylekit.dsl.check import check_style
     scene, _ = api.build_scene(COW, lights=[(0, 1, 1)])
     style = check_style(default_style(), manager.registry)
     text = render_frame(scene, style, manager).text

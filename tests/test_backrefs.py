@@ -22,7 +22,8 @@ from stylekit.geometry.surface import back_reference_errors
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import render_frame
 from stylekit.model.scene import Light, Mesh, Scene
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 LIGHT = (-0.45, -0.6, 1.0)
 #: every contour generator (suggestive included), as one style's contours stage

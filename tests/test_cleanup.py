@@ -13,7 +13,8 @@ from stylekit.pipeline import FrameContext
 from stylekit.plugins.cleanup.pixar import (delete_small_loops, drop_short_edges, merge_near,
                                       remove_switchbacks)
 from stylekit.model.scene import Scene
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 SCENE = make_scene([("b", trimesh.creation.box())], (0, 0, 10), (0, 0, 0), up=(0, 1, 0),
                    fov=40, size=(640, 480))

@@ -91,7 +91,8 @@ def test_plugin_example_on_the_plugins_page_works(tmp_path):
 def test_every_attribute_written_is_documented(manager):
     from stylekit.model.curves import Curves
     from stylekit.pipeline import render_frame
-    from stylekit.model.style import check_style, default_style
+    from stylekit.model.style import default_style
+    from stylekit.dsl.check import check_style
     import trimesh
     scene = make_scene([("b", trimesh.creation.box())], (3, -4, 2), (0, 0, 0))
     res = render_frame(scene, check_style(default_style(), manager.registry), manager)

@@ -49,6 +49,7 @@ def test_qi_counts_every_surface_in_front(manager):
 
 def test_default_ray_still_keeps_only_visible_pieces(manager):
     scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    from stylekit.model.style import check_style, default_style
+    from stylekit.model.style import default_style
+    from stylekit.dsl.check import check_style
     res = render_frame(scene, check_style(default_style(), manager.registry), manager)
     assert np.all(res.curves.attrs["qi"] == 0)

@@ -8,7 +8,8 @@ import trimesh
 from conftest import densify, make_scene, seg_dist
 
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 
 def _two_spheres():

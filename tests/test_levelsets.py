@@ -11,7 +11,8 @@ from conftest import make_scene
 
 from stylekit.errors import StyleError
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 from stylekit.geometry.topology import face_normals
 
 

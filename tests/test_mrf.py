@@ -19,7 +19,8 @@ from stylekit.plugins.orientation.coherence import (far_side_fraction, of_kinds,
                                                     tangents)
 from stylekit.geometry.binary_mrf import solve_binary_mrf
 from stylekit.model.scene import Mesh, Scene
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 MRF_MODULE = "stylekit.plugins.orientation.mrf"
 

@@ -19,7 +19,8 @@ from stylekit.errors import PluginError, StyleError
 from stylekit.listing import plugins_json, plugins_text
 from stylekit.manager import load_manager
 from stylekit.pipeline import render_frame
-from stylekit.model.style import Layer, Stroke, Style, check_style, default_style
+from stylekit.model.style import Layer, Stroke, Style, default_style
+from stylekit.dsl.check import check_style
 
 #: A third-party generator: sharp mesh edges split into convex ``ridge`` and concave
 #: ``valley`` curves -- two kinds stylekit does not have.

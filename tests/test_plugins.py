@@ -13,7 +13,8 @@ from stylekit import hookspecs
 from stylekit.errors import PluginError, StyleError
 from stylekit.manager import BUILTIN_PLUGINS, load_manager
 from stylekit.registry import STAGES, Algorithm, Param
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 ROOT = Path(__file__).resolve().parents[1]
 

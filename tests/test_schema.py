@@ -19,7 +19,8 @@ from stylekit.geometry.chains import join
 from stylekit.manager import load_manager
 from stylekit.pipeline import render_frame
 from stylekit.registry import STAGES, Algorithm
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 PAGE = (Path(__file__).resolve().parents[1] / "docs" / "attributes.md").read_text()
 

@@ -12,7 +12,8 @@ from stylekit import hookimpl
 from stylekit.model.curves import KINDS, Curves, kind_bit
 from stylekit.manager import load_manager
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.model.style import Choice, Layer, Stroke, check_style, default_style
+from stylekit.model.style import Choice, Layer, Stroke, default_style
+from stylekit.dsl.check import check_style
 
 
 def _ctx(scene, manager):

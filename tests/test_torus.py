@@ -11,7 +11,8 @@ import trimesh
 from conftest import make_scene, svg_paths
 
 from stylekit.pipeline import render_frame
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 R, RT = 1.0, 0.35  # ring radius and tube radius
 EYE = np.array([0.0, -3.0, 1.2])

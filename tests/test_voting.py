@@ -10,7 +10,8 @@ from conftest import DATA, densify, make_scene, seg_dist, svg_paths
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext, render_frame
 from stylekit.model.scene import Scene
-from stylekit.model.style import Choice, check_style, default_style
+from stylekit.model.style import Choice, default_style
+from stylekit.dsl.check import check_style
 
 
 def _style(manager, vis):

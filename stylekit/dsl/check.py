@@ -1,4 +1,6 @@
-"""The checker: AST -> checked :class:`stylekit.model.style.Style`, every error at its location.
+"""The checker: AST -> checked :class:`stylekit.model.style.Style`, every error at its location;
+and :func:`check_style`, which resolves any Style (from a file or built in code) against a
+registry.
 
 It resolves ``extends``/``use`` (relative to the file, then the built-in styles), checks
 algorithm and parameter names against the registry and their values against each
@@ -7,15 +9,19 @@ function names, and applies ``--set`` overrides.
 
 Kind names in ``kind in {...}`` are checked against the registry's kinds once each
 layer is built (:func:`check_kinds`, by the loader, so they are reported with the other
-layers' errors, and by :func:`stylekit.model.style.check_style`): a plugin's kind is a valid
+layers' errors, and by :func:`check_style`): a plugin's kind is a valid
 name exactly while that plugin is loaded.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from stylekit.errors import StyleError
+from stylekit.model.curves import BUILTIN_TABLE
+from stylekit.model.style import Choice, Style
+from stylekit.stages import MULTI_STAGES, STAGES
 from stylekit.hints import did_you_mean
 from stylekit.dsl import ast as A
 from stylekit.dsl.names import ATTRIBUTES, COLOR_NAMES, FUNCTIONS, NUM, type_name
@@ -267,3 +273,89 @@ def merge(files: list) -> dict:
         if f.lights:  # a file's lights replace those it extends
             out["lights"] = f.lights
     return out
+
+
+# -- whole styles ----------------------------------------------------------------------
+
+#: independent errors (one per layer or regions block) reported for one style at most
+MAX_ERRORS = 20
+#: a constant stroke colour: ``#rgb``, ``#rrggbb`` or ``#rrggbbaa``
+_COLOR = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
+
+
+def check_style(style: Style, registry) -> Style:
+    """Resolve and validate ``style`` against ``registry``; return the checked copy.
+
+    Every stage's choices are resolved (unknown names get a "did you mean" hint,
+    parameters are type- and range-checked, defaults filled in); layers are checked by
+    name, kinds (a plugin's kind is a name only while the plugin is loaded in this
+    registry) and constant stroke paint.  A layer from a ``.style`` file was checked at
+    its source location already: only its kinds are checked here, each layer's first
+    unknown kind reported together (up to :data:`MAX_ERRORS`), as the loader reports
+    each layer's first error.
+    """
+    where = f"style '{style.name}'"
+    resolved = {stage: _resolve_stage(where, stage, choices, registry)
+                for stage, choices in style.pipeline.items()}
+    for stage in ("stylize", "emit"):
+        if not resolved.get(stage):
+            raise StyleError(f"{where}: no {stage} algorithm selected")
+    kinds = getattr(registry, "kinds", BUILTIN_TABLE)
+    broken = tuple(getattr(registry, "broken", ()))
+    names, kind_errors = set(), []
+    for layer in style.layers:
+        if layer.name in names:
+            raise StyleError(f"{where}: layer '{layer.name}' is defined twice")
+        names.add(layer.name)
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", layer.name):
+            raise StyleError(f"{where}: layer name '{layer.name}' must be an identifier")
+        if layer.program is not None:
+            try:
+                check_kinds(layer.program, kinds, broken)
+            except StyleError as e:
+                kind_errors.append(e)
+            continue
+        _check_plain_layer(f"{where}, layer '{layer.name}'", layer, kinds, broken)
+    if kind_errors:
+        first = kind_errors[0]
+        first.also = tuple(kind_errors[1:MAX_ERRORS])
+        raise first
+    return replace(style, pipeline=resolved)
+
+
+def _resolve_stage(where: str, stage: str, choices, registry) -> tuple:
+    """One stage's choices with their parameters resolved by their algorithms."""
+    if stage not in STAGES:
+        raise StyleError(f"{where}: unknown stage '{stage}'" + did_you_mean(stage, STAGES))
+    choices = tuple(choices)
+    if len(choices) > 1 and stage not in MULTI_STAGES:
+        raise StyleError(f"{where}: stage '{stage}' takes one algorithm, got "
+                         f"{', '.join(c.name for c in choices)}")
+    out = []
+    for c in choices:
+        algo = registry.get(stage, c.name, where)
+        out.append(Choice(c.name, algo.resolve(dict(c.params), f"{where}, {stage} "
+                                                                f"'{c.name}'"), c.loc))
+    return tuple(out)
+
+
+def _check_plain_layer(where: str, layer, kinds, broken) -> None:
+    """A layer built in code (``Layer(kinds, stroke)``): its kinds and constant paint
+    (width in px, opacity 0..1)."""
+    for k in layer.kinds:
+        if k not in kinds:
+            close = did_you_mean(k, kinds)
+            raise StyleError(f"{where}: unknown kind '{k}'" + close
+                             + (f"; it may come from a plugin that failed to load: "
+                                f"{'; '.join(broken)}" if broken and not close else ""))
+    s = layer.stroke
+    if not _COLOR.match(s.color):
+        raise StyleError(f"{where}: bad colour {s.color!r}")
+    if not (s.width > 0 and s.width < 1e4):
+        raise StyleError(f"{where}: stroke width must be in (0, 10000) px, got {s.width}")
+    if not 0 <= s.opacity <= 1:
+        raise StyleError(f"{where}: opacity must be in [0, 1]")
+    if s.linecap not in ("butt", "round", "square"):
+        raise StyleError(f"{where}: bad linecap {s.linecap!r}")
+    if s.linejoin not in ("miter", "round", "bevel"):
+        raise StyleError(f"{where}: bad linejoin {s.linejoin!r}")

@@ -11,10 +11,11 @@ from stylekit.hints import did_you_mean
 from stylekit.patterns import PATTERNS
 from stylekit.registry import MULTI_STAGES, STAGES
 from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke,
-                                  check_style, default_style, light_words)
+                                  default_style, light_words)
 from stylekit.dsl import ast as A
-from stylekit.dsl.check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES,
-                                Checker, LayerProgram, check_kinds, merge, resolve_include)
+from stylekit.dsl.check import (BUILTIN_STYLES, MAX_ERRORS, MAX_INCLUDE_DEPTH, MAX_LAYERS,
+                                REGION_CLASSES, Checker, LayerProgram, check_kinds, check_style,
+                                merge, resolve_include)
 from stylekit.dsl.evaluate import Env, evaluate
 from stylekit.dsl.names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
 from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
@@ -22,8 +23,6 @@ from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
 
 #: most passes a layer's `repeat` may draw
 MAX_REPEAT = 16
-#: independent errors (one per layer or regions block) reported for one style at most
-MAX_ERRORS = 20
 
 
 def builtin_styles() -> dict:

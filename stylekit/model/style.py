@@ -1,23 +1,15 @@
 """Styles as checked in-memory specs.
 
 A :class:`Style` names the algorithm (and parameters) for each stage and lists the layers
-to draw.  :func:`check_style` resolves every choice against the registry: unknown names
-get a "did you mean" hint, parameters are type- and range-checked and defaults filled in.
-The ``.style`` language (a later step) parses into exactly these objects.
+to draw.  These are the data only: :func:`stylekit.dsl.check.check_style` resolves a
+Style's choices against a registry (the one checker, shared with the ``.style``
+language, which parses into exactly these objects).
 """
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass, field, fields, is_dataclass, replace
+from dataclasses import dataclass, field, fields, is_dataclass
 
 import numpy as np
-
-from stylekit.model.curves import BUILTIN_TABLE
-from stylekit.errors import StyleError
-from stylekit.hints import did_you_mean
-from stylekit.stages import MULTI_STAGES, STAGES
-
-_COLOR = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})$")
 
 
 @dataclass(frozen=True)
@@ -210,68 +202,3 @@ def default_style() -> Style:
         layers=(Layer("ink", ("silhouette", "crease", "border", "intersection"),
                       Stroke("#000000", 1.0)),),
     )
-
-
-def check_style(style: Style, registry) -> Style:
-    """Resolve and validate ``style`` against ``registry``; return the checked copy."""
-    where = f"style '{style.name}'"
-    resolved = {}
-    for stage, choices in style.pipeline.items():
-        if stage not in STAGES:
-            raise StyleError(f"{where}: unknown stage '{stage}'" + did_you_mean(stage, STAGES))
-        choices = tuple(choices)
-        if len(choices) > 1 and stage not in MULTI_STAGES:
-            raise StyleError(f"{where}: stage '{stage}' takes one algorithm, got "
-                             f"{', '.join(c.name for c in choices)}")
-        out = []
-        for c in choices:
-            algo = registry.get(stage, c.name, where)
-            out.append(Choice(c.name, algo.resolve(dict(c.params), f"{where}, {stage} "
-                                                                    f"'{c.name}'"), c.loc))
-        resolved[stage] = tuple(out)
-    for stage in ("stylize", "emit"):
-        if not resolved.get(stage):
-            raise StyleError(f"{where}: no {stage} algorithm selected")
-    # a plugin's kinds are names only while the plugin is loaded in this registry
-    kinds = getattr(registry, "kinds", BUILTIN_TABLE)
-    broken = tuple(getattr(registry, "broken", ()))
-    names, kind_errors = set(), []
-    for layer in style.layers:
-        if layer.name in names:
-            raise StyleError(f"{where}: layer '{layer.name}' is defined twice")
-        names.add(layer.name)
-        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_-]*", layer.name):
-            raise StyleError(f"{where}: layer name '{layer.name}' must be an identifier")
-        if layer.program is not None:
-            # the rest was checked by stylekit.dsl at its source location; each layer's
-            # first unknown kind is reported, as the DSL reports each layer's first error
-            from stylekit.dsl.check import check_kinds
-            try:
-                check_kinds(layer.program, kinds, broken)
-            except StyleError as e:
-                kind_errors.append(e)
-            continue
-        for k in layer.kinds:
-            if k not in kinds:
-                close = did_you_mean(k, kinds)
-                raise StyleError(f"{where}, layer '{layer.name}': unknown kind '{k}'" + close
-                                 + (f"; it may come from a plugin that failed to load: "
-                                    f"{'; '.join(broken)}" if broken and not close else ""))
-        s = layer.stroke
-        if not _COLOR.match(s.color):
-            raise StyleError(f"{where}, layer '{layer.name}': bad colour {s.color!r}")
-        if not (s.width > 0 and s.width < 1e4):
-            raise StyleError(f"{where}, layer '{layer.name}': stroke width must be in (0, "
-                             f"10000) px, got {s.width}")
-        if not 0 <= s.opacity <= 1:
-            raise StyleError(f"{where}, layer '{layer.name}': opacity must be in [0, 1]")
-        if s.linecap not in ("butt", "round", "square"):
-            raise StyleError(f"{where}, layer '{layer.name}': bad linecap {s.linecap!r}")
-        if s.linejoin not in ("miter", "round", "bevel"):
-            raise StyleError(f"{where}, layer '{layer.name}': bad linejoin {s.linejoin!r}")
-    if kind_errors:
-        from stylekit.dsl.load import MAX_ERRORS
-        first = kind_errors[0]
-        first.also = tuple(kind_errors[1:MAX_ERRORS])
-        raise first
-    return replace(style, pipeline=resolved)

@@ -178,7 +178,8 @@ def test_render_style_and_set_from_the_cli(tmp_path):
 
 def test_default_style_equals_builtin_ink(manager):
     scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    from stylekit.model.style import check_style, default_style
+    from stylekit.model.style import default_style
+    from stylekit.dsl.check import check_style
     a = render_frame(scene, check_style(default_style(), manager.registry), manager).text
     b = render_frame(scene, load_style("ink", manager.registry), manager).text
     assert [p[1].tolist() for p in svg_paths(a)] == [p[1].tolist() for p in svg_paths(b)]
