@@ -17,7 +17,9 @@ from stylekit.dsl.check import (BUILTIN_STYLES, MAX_ERRORS, MAX_INCLUDE_DEPTH, M
                                 REGION_CLASSES, Checker, LayerProgram, check_kinds, check_style,
                                 merge, resolve_include)
 from stylekit.dsl.evaluate import Env, evaluate
-from stylekit.dsl.names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
+from stylekit.dsl.env import NORMAL_MESSAGE, RIBBON_MESSAGE
+from stylekit.dsl.names import (ATTRIBUTES, NUM, PARAM_UNITS, PROPS, REGION_ATTRS, REGION_NAMES,
+                                type_name)
 from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
 
 
@@ -471,27 +473,6 @@ def _light(d: A.LightDecl, checker, env) -> tuple:
     return ("world", v)
 
 
-#: what a fill's width and opacity may read per region: name -> (type, meaning)
-REGION_ATTRS = {"area": ((NUM, ""), "the region's area, px^2 (a plain number)"),
-                "radius": ((NUM, "px"), "the region's inscribed radius (its thickness / 2)")}
-REGION_NAMES = frozenset(REGION_ATTRS)
-
-
-def fill_values(fill, params: dict, area: np.ndarray, radius: np.ndarray) -> tuple:
-    """(R,) outline widths (px) and (R,) opacities of a fill for regions of the given
-    ``area`` (px^2) and inscribed ``radius`` (px): constants, or the fill's expressions
-    evaluated per region."""
-    n = len(area)
-    env = Env(attrs={"area": area, "radius": radius}, params=params)
-    out = []
-    for name, lo in (("width", 0.0), ("opacity", 0.0)):
-        v = getattr(fill, name)
-        v = evaluate(v, env) if isinstance(v, A.Node) else v
-        v = np.broadcast_to(np.asarray(v, float), (n,)).copy()
-        out.append(np.clip(v, lo, 1.0) if name == "opacity" else np.maximum(v, lo))
-    return tuple(out)
-
-
 def _plain_number(node, checker, env, what: str, unit: str = "") -> float:
     t = checker.type_of(node, allow_attrs=False)
     if t != (NUM, unit):
@@ -620,15 +601,6 @@ def _hex_color(rgba) -> str:
     c = np.clip(np.asarray(rgba, float), 0.0, 1.0)
     out = "#" + "".join(f"{int(round(v * 255)):02x}" for v in c[:3])
     return out + (f"{int(round(c[3] * 255)):02x}" if len(c) > 3 and c[3] < 1 else "")
-
-
-#: what render says when a layer has ribbons (:func:`check_renderable` and the stylize
-#: stage share it, so ``check`` refuses exactly what ``render`` refuses)
-RIBBON_MESSAGE = ("layer '{layer}': ribbons need the trimming stage, which the style's "
-                  "pipeline leaves empty (add `trimming: medial_axis, depth, tjunction`)")
-#: what render says when a layer needs 2D normals and the orientation stage is empty
-NORMAL_MESSAGE = ("layer '{layer}': {what} needs 2D normals, but the style's orientation "
-                  "stage is empty (use `orientation: projected`)")
 
 
 def check_renderable(style: Style, registry) -> list:

@@ -82,6 +82,11 @@ COLOR_NAMES = {
     "yellow": "#ffff00", "purple": "#800080", "brown": "#a52a2a", "transparent": "#00000000",
 }
 
+#: what a fill's width and opacity may read per region: name -> (type, meaning)
+REGION_ATTRS = {"area": ((NUM, ""), "the region's area, px^2 (a plain number)"),
+                "radius": ((NUM, "px"), "the region's inscribed radius (its thickness / 2)")}
+REGION_NAMES = frozenset(REGION_ATTRS)
+
 #: style-language unit -> registry Param unit
 PARAM_UNITS = {"px": "px", "deg": "deg", "wu": "world", "": ""}
 

@@ -71,7 +71,7 @@ class RegionFill:
     :param width: outline px.
         ``width`` and ``opacity`` may instead be expressions of the region's ``area``
         (px^2) and ``radius`` (px), evaluated per region by
-        :func:`stylekit.dsl.load.fill_values`.
+        :func:`stylekit.dsl.env.fill_values`.
     :param pattern: ``(name, params)`` of a fill pattern (hatching, blur, gradient, ...),
         or None.
     """

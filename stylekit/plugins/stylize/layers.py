@@ -10,18 +10,16 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.model.curves import KINDS, kind_bit
-from stylekit.dsl.ast import names_in
+from stylekit.dsl.env import NORMAL_MESSAGE, layer_env
+from stylekit.dsl.evaluate import evaluate
 from stylekit.model.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.geometry.polyline import perpendicular
 from stylekit.plugins.stylize import strokegeometry
+from stylekit.plugins.stylize.paint import fill_paint, hex_rgb, lowest_bit_index
 from stylekit.plugins.stylize.regionfill import region_layers
+from stylekit.plugins.stylize.ribbons import ribbon_polygons
 from stylekit.registry import Algorithm, Param
-
-
-def _lowest_bit_index(mask: np.ndarray) -> np.ndarray:
-    low = mask & -mask
-    return np.log2(np.maximum(low, 1)).astype(np.int64)
 
 
 def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
@@ -58,7 +56,7 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
             paint["stroke-opacity"] = s.opacity
         out = DrawingLayer(layer.name, paint)
         idx = np.flatnonzero(sel)
-        kind_idx = _lowest_bit_index(nature[idx] & bits)
+        kind_idx = lowest_bit_index(nature[idx] & bits)
         for ci, kc in zip(idx.tolist(), kind_idx.tolist()):
             pts = screen[off[ci]:off[ci + 1]]
             if not np.all(np.isfinite(pts)):
@@ -66,170 +64,6 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
             out.items.append(Path(pts, bool(closed[ci]), KINDS[kc], {}))
         drawing.layers.append(out)
     return drawing
-
-
-def _point_attrs(ctx, curves):
-    """Lazily computed per-point attributes for style expressions (see dsl.names)."""
-    cam = ctx.scene.camera
-    screen = curves.attrs["screen"]
-    cid = curves.curve_of_point()
-    seg = np.r_[0.0, np.linalg.norm(np.diff(screen, axis=0), axis=1)]
-    seg[curves.offsets[:-1]] = 0.0  # no length across curve boundaries
-
-    def s():
-        c = np.cumsum(seg)
-        return c - c[curves.offsets[:-1]][cid]
-
-    def length():
-        return np.bincount(cid, weights=seg, minlength=curves.n_curves)[cid]
-
-    def u():
-        L = length()
-        return np.where(L > 0, s() / np.where(L > 0, L, 1), 0.0)
-
-    def curvature():
-        d = np.diff(screen, axis=0)
-        ang = np.arctan2(d[:, 1], d[:, 0])
-        turn = np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi)
-        k = np.zeros(curves.n_points)
-        mid = np.maximum((seg[1:-1] + seg[2:]) / 2, 1e-9)
-        k[1:-1] = turn / mid
-        first, last = curves.offsets[:-1], curves.offsets[1:] - 1
-        k[first] = 0.0
-        k[last] = 0.0
-        return k
-
-    n = curves.n_points
-    frame = float(ctx.scene.frame)
-
-    def mask():
-        fmask, vmask = ctx.scene.line_mask
-        face = curves.attrs.get("face", np.full(n, -1))
-        ok = face >= 0
-        out = np.zeros(n)
-        if ok.any() and len(fmask):
-            f = face[ok]
-            bary = curves.attrs.get("bary", np.full((n, 3), 1 / 3))[ok]
-            painted = np.einsum("ij,ij->i", np.nan_to_num(bary), vmask[ctx.scene.faces[f]])
-            out[ok] = np.maximum(fmask[f], np.clip(painted, 0, 1))
-            # a curve on the border of a masked group (an edge of a masked face) is masked
-            f2 = curves.attrs.get("face2", np.full(n, -1))[ok]
-            out[ok] = np.maximum(out[ok], np.where(f2 >= 0, fmask[np.maximum(f2, 0)], 0))
-        return out
-    def normal():
-        # the orientation stage's 2D normal (y down) as an angle, 0 = right, pi/2 = up
-        nrm = curves.attrs.get("normal")
-        if nrm is None:
-            raise StyleError(f"style '{ctx.style.name}': a layer reads `normal`, but the "
-                             f"style's orientation stage is empty (use `orientation: "
-                             f"projected`)")
-        return np.arctan2(-nrm[:, 1], nrm[:, 0])
-
-    def area():
-        return _enclosed_area(ctx, curves, screen)[cid]
-
-    return {
-        "u": u, "s": s, "length": length, "normal": normal, "area": area,
-        "depth": lambda: curves.attrs["depth"],
-        "depth01": lambda: _depth01(curves),
-        "distance01": lambda: _normalised(np.linalg.norm(curves.points - cam.eye_array, axis=1),
-                                          curves),
-        "screen_size": lambda: _screen_size(ctx, curves)[cid],
-        "distance": lambda: np.linalg.norm(curves.points - cam.eye_array, axis=1),
-        "curvature": curvature,
-        "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
-        "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
-        # time: the animation's frame / fps (its per-point attribute); a still at 24 fps
-        "frame": lambda: np.full(n, frame),
-        "time": lambda: curves.attrs["time"] if "time" in curves.attrs else
-        np.full(n, frame / 24.0),
-        "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
-        "motion": lambda: np.arctan2(-curves.attrs["velocity"][:, 1],
-                                     curves.attrs["velocity"][:, 0])
-        if "velocity" in curves.attrs else np.zeros(n),
-        "mask": mask,
-    }
-
-
-def _screen_size(ctx, curves) -> np.ndarray:
-    """(C,) per curve: the diagonal of its mesh's projected bounding box, px (the part in
-    front of the eye; 0 for a mesh wholly behind it)."""
-    scene = ctx.scene
-    sizes = []
-    for m in scene.meshes:
-        s, z = scene.camera.project(m.vertices)
-        s = s[(z > 0) & np.all(np.isfinite(s), axis=1)]
-        sizes.append(float(np.linalg.norm(s.max(axis=0) - s.min(axis=0))) if len(s) else 0.0)
-    sizes = np.asarray(sizes + [0.0])
-    mesh = curves.curve_attrs.get("mesh", np.zeros(curves.n_curves, np.int32))
-    return sizes[np.clip(mesh, 0, len(sizes) - 1)]
-
-
-def _depth01(curves) -> np.ndarray:
-    """(N,) camera depth normalised over the visible curves: 0 at the nearest visible
-    point, 1 at the farthest (hidden points, qi > 0, are clipped into 0..1)."""
-    return _normalised(curves.attrs["depth"], curves)
-
-
-def _normalised(z: np.ndarray, curves) -> np.ndarray:
-    """(N,) ``z`` mapped to 0..1 over the visible points (qi == 0), clipped."""
-    seen = np.isfinite(z) & (curves.attrs.get("qi", np.zeros(len(z))) == 0)
-    if not seen.any():
-        return np.zeros(len(z))
-    lo, hi = float(z[seen].min()), float(z[seen].max())
-    if hi <= lo:
-        return np.zeros(len(z))
-    return np.clip((z - lo) / (hi - lo), 0.0, 1.0)
-
-
-def _enclosed_area(ctx, curves, screen) -> np.ndarray:
-    """(C,) area enclosed by each closed curve as a fraction of the image (0 if open)."""
-    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    x, y = screen[:, 0], screen[:, 1]
-    first = curves.offsets[:-1]
-    nxt = np.arange(curves.n_points) + 1
-    ends = curves.offsets[1:] - 1
-    nxt[ends] = first  # close every polygon; open ones are zeroed below
-    cross = x * y[nxt] - x[nxt] * y
-    cross = np.nan_to_num(cross, nan=0.0, posinf=0.0, neginf=0.0)
-    twice = np.add.reduceat(cross, first) if len(first) else np.zeros(0)
-    cam = ctx.scene.camera
-    return np.where(closed, np.abs(twice) / 2.0 / (cam.width * cam.height), 0.0)
-
-
-def _curve_identity(curves) -> np.ndarray:
-    """(C,) stable id per curve: its mesh and smallest mesh edge, so noise stays put."""
-    edge = curves.attrs.get("edge", np.full(curves.n_points, -1))
-    first = curves.offsets[:-1]
-    low = np.minimum.reduceat(np.where(edge >= 0, edge, 2 ** 40), first) if len(first) else \
-        np.zeros(0, np.int64)
-    mesh = curves.curve_attrs.get("mesh", np.zeros(curves.n_curves, np.int32)).astype(np.int64)
-    return mesh * (2 ** 41) + low
-
-
-def layer_env(ctx, curves, prog, pass_index: int = 0):
-    """A .style layer's evaluation environment over ``curves`` and its per-point
-    selection (N,) bool (``select``, evaluated twice when it reads run measures).
-    ``pass_index`` (a ``repeat`` pass) sets ``pass`` and gives the pass its own noise."""
-    from stylekit.dsl.evaluate import Env, evaluate
-    cid = curves.curve_of_point()
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    attrs = _point_attrs(ctx, curves)
-    attrs["pass"] = np.full(curves.n_points, float(pass_index))
-    seed = ctx.style.seed if pass_index == 0 else ctx.style.seed * 1_000_003 + pass_index
-    env = Env(attrs, ctx.style.params, _curve_identity(curves)[cid], seed, nature[cid])
-    n = curves.n_points
-    keep = np.ones(n, bool) if prog.select is None else \
-        np.broadcast_to(np.asarray(evaluate(prog.select, env), bool), (n,)).copy()
-    if prog.select is not None and names_in(prog.select) & PER_RUN and keep.any():
-        # `length` and `area` describe what is drawn: recompute them on the runs the first
-        # pass kept and evaluate select again there (a 49 px piece of a 61 px curve fails
-        # `length > 60px`); `u` and `s` stay positions along the whole curve
-        run_attrs = dict(env.attrs)
-        run_attrs.update(_run_measures(ctx, curves, cid, keep))
-        env2 = Env(run_attrs, ctx.style.params, env.curve_id, env.seed, env.nature)
-        keep &= np.broadcast_to(np.asarray(evaluate(prog.select, env2), bool), (n,))
-    return env, keep
 
 
 def program_layer(ctx, curves, layer) -> DrawingLayer:
@@ -243,7 +77,6 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
     prog = layer.program
     out = DrawingLayer(layer.name, {})
     if prog.ribbons:  # below the layer's stroke, which runs along the ribbons' base
-        from stylekit.plugins.stylize.ribbons import ribbon_polygons
         out.items.extend(ribbon_polygons(ctx, curves, layer))
     if curves.n_curves == 0 or not prog.stroke:
         return out
@@ -255,9 +88,6 @@ def program_layer(ctx, curves, layer) -> DrawingLayer:
 
 def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     """The primitives of one pass of a .style layer's stroke (see :func:`program_layer`)."""
-    from stylekit.dsl.evaluate import evaluate
-    from stylekit.dsl.load import NORMAL_MESSAGE
-
     prog = layer.program
     items = []
     cid = curves.curve_of_point()
@@ -304,7 +134,7 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
         if not in_place:
             screen = screen + by[:, None] * curves.attrs["normal"]
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    kinds = _lowest_bit_index(nature)
+    kinds = lowest_bit_index(nature)
     # Runs of consecutive selected points within one curve become strokes.
     brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
     run_id = np.cumsum(brk) - 1
@@ -358,7 +188,8 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
                 ins = inserted[idx]
                 ins[0] = ins[-1] = False
                 pts = pts[~ins]
-            paint = {"fill": "none", "stroke": _hex(col[0]), "stroke-width": round(float(w[0]), 4),
+            paint = {"fill": "none", "stroke": hex_rgb(col[0]),
+                     "stroke-width": round(float(w[0]), 4),
                      "stroke-linecap": cap, "stroke-linejoin": join}
             if op[0] < 1:
                 paint["stroke-opacity"] = round(float(op[0]), 4)
@@ -375,29 +206,8 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     return items
 
 
-#: per-curve quantities a second select pass recomputes on the selected runs
-PER_RUN = frozenset({"length", "area"})
-
 #: shortest dash drawn, px: a shorter positive dash is drawn this long (zero or less: solid)
 MIN_DASH = 0.1
-
-
-def _run_measures(ctx, curves, cid, keep) -> dict:
-    """``length`` (px) and ``area`` (fraction of the image) of each run of consecutive kept
-    points, per point: what a layer draws of a curve, not the whole curve.  A run is
-    closed (has an area) only when it is a whole closed curve."""
-    screen = curves.attrs["screen"]
-    n = curves.n_points
-    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1] | ~keep[1:]]
-    run = np.cumsum(brk) - 1
-    seg = np.r_[0.0, np.linalg.norm(np.diff(screen, axis=0), axis=1)]
-    seg[brk] = 0.0  # no length across run boundaries
-    seg = np.nan_to_num(seg, nan=0.0, posinf=0.0, neginf=0.0)
-    run_len = np.bincount(run, weights=seg)
-    run_size = np.bincount(run)
-    whole = run_size[run] == curves.sizes()[cid]
-    area = np.where(whole & keep, _enclosed_area(ctx, curves, screen)[cid], 0.0)
-    return {"length": run_len[run] if n else np.zeros(0), "area": area}
 
 
 def _run_dash(values) -> float:
@@ -472,11 +282,6 @@ def _cap_points(p, n, o, r: float, cap: str) -> np.ndarray:
     return p + r * (np.cos(th)[:, None] * n + np.sin(th)[:, None] * o)
 
 
-def _hex(rgba) -> str:
-    r, g, b = (int(round(float(c) * 255)) for c in rgba[:3])
-    return f"#{r:02x}{g:02x}{b:02x}"
-
-
 def _variable_stroke(pts, w, col, op, kind, cap: str = "butt") -> list:
     """A variable-width stroke as filled quads between consecutive points (one polygon when
     colour and opacity are constant), so every SVG renderer draws the same thing.  Round
@@ -497,26 +302,19 @@ def _variable_stroke(pts, w, col, op, kind, cap: str = "butt") -> list:
     same_paint = np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6
     if same_paint:
         poly = np.vstack([left, end_cap, right[::-1], start_cap])
-        return [Polygon(poly, kind, _fill(col[0], op[0]))]
+        return [Polygon(poly, kind, fill_paint(col[0], op[0]))]
     out = []
     for i in range(len(pts) - 1):
         quad = np.array([left[i], left[i + 1], right[i + 1], right[i]])
         c = (col[i] + col[i + 1]) / 2
-        out.append(Polygon(quad, kind, _fill(c, (op[i] + op[i + 1]) / 2)))
+        out.append(Polygon(quad, kind, fill_paint(c, (op[i] + op[i + 1]) / 2)))
     if len(end_cap):
         out.append(Polygon(np.vstack([left[-1:], end_cap, right[-1:]]), kind,
-                           _fill(col[-1], op[-1])))
+                           fill_paint(col[-1], op[-1])))
     if len(start_cap):
         out.append(Polygon(np.vstack([right[:1], start_cap, left[:1]]), kind,
-                           _fill(col[0], op[0])))
+                           fill_paint(col[0], op[0])))
     return out
-
-
-def _fill(rgba, opacity) -> dict:
-    paint = {"fill": _hex(rgba), "stroke": "none"}
-    if opacity < 1:
-        paint["fill-opacity"] = round(float(opacity), 4)
-    return paint
 
 
 @hookimpl

@@ -75,7 +75,7 @@ def _per_region(ctx, fill, polys) -> tuple:
     """(R,) outline widths (px) and opacities of ``fill`` for every region: constants, or
     its expressions of the region's ``area`` and ``radius``."""
     from stylekit.dsl.ast import Node
-    from stylekit.dsl.load import fill_values
+    from stylekit.dsl.env import fill_values
     n = len(polys)
     if not any(isinstance(v, Node) for v in (fill.width, fill.opacity)):
         return np.full(n, float(fill.width)), np.full(n, float(fill.opacity))

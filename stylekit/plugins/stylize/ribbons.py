@@ -21,61 +21,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSAGE, layer_env,
+                              prop_values, ribbon_sides)
+from stylekit.errors import StyleError
+from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
-from stylekit.errors import StyleError
+from stylekit.plugins.stylize.paint import fill_paint, lowest_bit_index
 
-#: width of a ribbon statement that gives none, px
-DEFAULT_WIDTH = 4.0
 #: polygons smaller than this are dropped, px^2
 MIN_AREA = 1e-6
-
-
-def _env(ctx, curves, layer):
-    """The layer's evaluation environment and its per-point selection (as strokes)."""
-    from stylekit.plugins.stylize.layers import layer_env
-    return layer_env(ctx, curves, layer.program)
-
-
-def _value(env, props, name, default, n, shape=()):
-    from stylekit.dsl.evaluate import evaluate
-    node = props.get(name)
-    if node is None:
-        return np.broadcast_to(np.asarray(default, float), (n,) + shape)
-    return np.broadcast_to(np.asarray(evaluate(node, env), float), (n,) + shape)
-
-
-def _sides(side: str) -> tuple:
-    return ("outside", "inside") if side == "both" else (side,)
-
-
-def requested_widths(ctx, curves) -> tuple[np.ndarray, np.ndarray]:
-    """(N,) widest outside and (N,) widest inside ribbon the style's layers ask for at
-    each point of ``curves``, px (0 where none): the width edges trimming looks at."""
-    n = curves.n_points
-    out, ins = np.zeros(n), np.zeros(n)
-    if n == 0 or "screen" not in curves.attrs:
-        return out, ins
-    for layer in ctx.style.layers:
-        prog = layer.program
-        if prog is None or not prog.ribbons:
-            continue
-        env, keep = _env(ctx, curves, layer)
-        for side, props, _ in prog.ribbons:
-            w = _value(env, props, "width", DEFAULT_WIDTH, n)
-            w = np.where(keep & np.isfinite(w), np.clip(w, 0.0, 1e4), 0.0)
-            for sd in _sides(side):
-                target = out if sd == "outside" else ins
-                np.maximum(target, w, out=target)
-    return out, ins
 
 
 def ribbon_polygons(ctx, curves, layer) -> list:
     """The layer's ribbons as :class:`~stylekit.model.drawing.Polygon` items (screen px), in
     the order of its ribbon statements (``both``: outside, then inside)."""
-    from stylekit.dsl.load import NORMAL_MESSAGE, RIBBON_MESSAGE
-    from stylekit.plugins.stylize.layers import _fill, _lowest_bit_index
-
     prog = layer.program
     if curves.n_curves == 0:
         return []
@@ -84,13 +44,12 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                          prog.ribbons[0][2])
     if "ribbon_outside" not in curves.attrs or "ribbon_inside" not in curves.attrs:
         raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
-    env, keep = _env(ctx, curves, layer)
+    env, keep = layer_env(ctx, curves, prog)
     n = curves.n_points
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    kinds = _lowest_bit_index(nature)
+    kinds = lowest_bit_index(nature)
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    from stylekit.geometry.segments import mitred_pairs
     screen, normal = curves.attrs["screen"], curves.attrs["normal"].copy()
     ma, mb = mitred_pairs(curves)  # ends continuing each other share one normal
     mean = normal[ma] + normal[mb]
@@ -103,13 +62,13 @@ def ribbon_polygons(ctx, curves, layer) -> list:
     sizes = curves.sizes()
     items = []
     for side, props, _ in prog.ribbons:
-        width = _value(env, props, "width", DEFAULT_WIDTH, n)
-        color = np.clip(_value(env, props, "color", (0.0, 0.0, 0.0, 1.0), n, (4,)), 0, 1)
-        opacity = np.clip(_value(env, props, "opacity", 1.0, n), 0, 1) * color[:, 3]
+        width = prop_values(env, props, "width", DEFAULT_RIBBON_WIDTH, n)
+        color = np.clip(prop_values(env, props, "color", (0.0, 0.0, 0.0, 1.0), n, (4,)), 0, 1)
+        opacity = np.clip(prop_values(env, props, "opacity", 1.0, n), 0, 1) * color[:, 3]
         ok = keep & np.isfinite(width) & np.all(np.isfinite(color), axis=1) & \
             np.isfinite(opacity) & np.all(np.isfinite(screen), axis=1) & \
             np.all(np.isfinite(normal), axis=1)
-        for sd in _sides(side):
+        for sd in ribbon_sides(side):
             limit = curves.attrs[f"ribbon_{sd}"]
             w = np.clip(np.minimum(np.where(ok, width, 0.0), limit), 0.0, 1e4)
             w[ma] = w[mb] = np.minimum(w[ma], w[mb])  # one shared edge at a mitre
@@ -133,7 +92,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                 data = {"source-kind": KINDS[kinds[ci]]}
                 kind = f"ribbon-{sd}"
                 for poly, c, o in _strip(screen[pts], edge[pts], color[pts], opacity[pts]):
-                    items.append(Polygon(poly, kind, _fill(c, o), dict(data)))
+                    items.append(Polygon(poly, kind, fill_paint(c, o), dict(data)))
     return items
 
 

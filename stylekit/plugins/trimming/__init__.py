@@ -27,7 +27,7 @@ LIMITS = tuple(name for name, _ in SIDES)
 def reach(ctx, curves: Curves) -> float:
     """The longest width edge looked at, px: 1.25 x the widest ribbon the style's layers
     ask for on these curves, plus 1 px (or :data:`DEFAULT_REACH` without ribbons)."""
-    from stylekit.plugins.stylize.ribbons import requested_widths
+    from stylekit.dsl.env import requested_widths
     out, ins = requested_widths(ctx, curves)
     widest = max(float(out.max(initial=0.0)), float(ins.max(initial=0.0)))
     return 1.25 * widest + 1.0 if widest > 0 else DEFAULT_REACH

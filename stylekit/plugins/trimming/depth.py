@@ -83,7 +83,7 @@ def _front_ribbons(ctx, out: Curves, sa, sb, thr: float, reach: float) -> None:
     get no width on that side."""
     import shapely
 
-    from stylekit.plugins.stylize.ribbons import requested_widths
+    from stylekit.dsl.env import requested_widths
     screen, z = out.attrs["screen"], out.attrs["depth"]
     normal = out.attrs["normal"]
     cid = out.curve_of_point()

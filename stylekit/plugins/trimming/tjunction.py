@@ -24,7 +24,7 @@ def tjunction(ctx, curves: Curves, points: int, touch: float) -> Curves:
     """``ribbon_outside`` / ``ribbon_inside`` (N,) px, the ends at T-junctions trimmed."""
     from scipy.spatial import cKDTree
 
-    from stylekit.plugins.stylize.ribbons import requested_widths
+    from stylekit.dsl.env import requested_widths
 
     out, reach = with_limits(ctx, curves)
     if curves.n_points == 0:
