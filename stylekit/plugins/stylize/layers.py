@@ -93,10 +93,60 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     env, keep = layer_env(ctx, curves, prog, pass_index)
-    n = curves.n_points
+    paint = _stroke_paint(ctx, layer, env, keep)
+    screen, by, in_place = _offset_points(curves, layer, env)
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    kinds = lowest_bit_index(nature)
+    kidx, starts, ends = _runs(cid, keep)
+    if len(kidx) == 0:
+        return items
+    constant = _constant_runs(kidx, starts, paint)
+    sizes = curves.sizes()
+    inserted = curves.attrs.get("inserted")
+    for a, b, const in zip(starts.tolist(), ends.tolist(), constant.tolist()):
+        if b - a < 2:
+            continue
+        idx = kidx[a:b]
+        ci = int(cid[idx[0]])
+        whole = b - a == sizes[ci]
+        pts = screen[idx]
+        w, col, op = paint["width"][idx], paint["color"][idx], paint["opacity"][idx]
+        kind = KINDS[kinds[ci]]
+        reshaped = bool(prog.geometry)
+        if reshaped:  # smooth, polygonize, stretch, chord (and offset): in the layer's order
+            extra = {"by": by[idx], "nrm": curves.attrs["normal"][idx]} if in_place else {}
+            pts, w, col, op = _reshape(prog.geometry, pts, bool(closed[ci]) and whole,
+                                       (w, col, op), extra)
+        pattern, shift = _run_dashes(paint, idx)
+        if not const:
+            pieces = _dash_pieces(pts, w, col, op, pattern, shift) if pattern else \
+                [(pts, w, col, op)]
+            for piece in pieces:
+                items.extend(_variable_stroke(*piece, kind, paint["cap"]))
+            continue
+        if w[0] <= 0:
+            continue
+        if inserted is not None and not reshaped:  # constant paint: the sampled points
+            # add nothing
+            ins = inserted[idx]
+            ins[0] = ins[-1] = False
+            pts = pts[~ins]
+        items.append(Path(pts, bool(closed[ci]) and whole, kind,
+                          _path_paint(paint, col[0], w[0], op[0], pattern, shift)))
+    return items
+
+
+def _stroke_paint(ctx, layer, env, keep) -> dict:
+    """A stroke's per-point paint: ``width`` (N,) px, ``color`` (N, 4) 0..1, ``opacity``
+    (N,) 0..1 (times the colour's alpha), ``dash`` (N,) px or None, ``dash_more`` (the
+    pattern's further lengths, each (N,) px), ``dash_offset`` (N,) px or None, and the
+    ``cap`` and ``join`` names.  Points where a value is not a number are dropped from
+    ``keep`` (in place), with a warning."""
+    stroke = layer.program.stroke
+    n = len(keep)
 
     def per_point(name, default, shape=()):
-        node = prog.stroke.get(name)
+        node = stroke.get(name)
         if node is None:
             return np.broadcast_to(np.asarray(default, float), (n,) + shape)
         v = np.broadcast_to(np.asarray(evaluate(node, env), float), (n,) + shape)
@@ -111,99 +161,101 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     width = per_point("width", 1.5)
     color = per_point("color", (0.0, 0.0, 0.0, 1.0), (4,))
     opacity = per_point("opacity", 1.0)
-    cap = getattr(prog.stroke.get("cap"), "id", "round")
-    join = getattr(prog.stroke.get("join"), "id", "round")
-    dash = per_point("dash", 0.0) if "dash" in prog.stroke else None
+    dash = per_point("dash", 0.0) if "dash" in stroke else None
     # a dash pattern's further lengths (dash 6px, 2px, 1px, 2px) and its offset
-    more = sorted((int(k.split(".")[1]), k) for k in prog.stroke if k.startswith("dash."))
+    more = sorted((int(k.split(".")[1]), k) for k in stroke if k.startswith("dash."))
     dash_more = [per_point(k, 0.0) for _, k in more]
-    dash_offset = per_point("dashoffset", 0.0) if "dashoffset" in prog.stroke else None
-    width = np.clip(width, 0.0, 1e4)
-    opacity = np.clip(opacity, 0.0, 1.0)
+    dash_offset = per_point("dashoffset", 0.0) if "dashoffset" in stroke else None
     color = np.clip(color, 0.0, 1.0)
+    return {"width": np.clip(width, 0.0, 1e4), "color": color,
+            "opacity": np.clip(opacity, 0.0, 1.0) * color[:, 3],
+            "cap": getattr(stroke.get("cap"), "id", "round"),
+            "join": getattr(stroke.get("join"), "id", "round"),
+            "dash": dash, "dash_more": dash_more, "dash_offset": dash_offset}
+
+
+def _offset_points(curves, layer, env) -> tuple:
+    """``(screen, by, in_place)``: the points (N, 2) px, displaced by the layer's
+    ``offset`` along the orientation stage's 2D normal when it comes before every
+    geometry statement; the offset (N,) px (None without one); whether it is instead
+    applied in its place among the geometry statements, per stroke."""
+    prog = layer.program
     screen = curves.attrs["screen"]
     in_place = any(g[0] == "offset" for g in prog.geometry)  # offset after a shape statement
-    if prog.offset is not None:  # displaced along the orientation stage's 2D normal, px
-        if "normal" not in curves.attrs:
-            raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="offset"),
-                             prog.offset.loc)
-        by = np.broadcast_to(np.asarray(evaluate(prog.offset, env), float), (n,))
-        by = np.where(np.isfinite(by), by, 0.0)
-        # applied here when it comes before every geometry statement (or there are none),
-        # else in its place among them, per stroke
-        if not in_place:
-            screen = screen + by[:, None] * curves.attrs["normal"]
-    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    kinds = lowest_bit_index(nature)
-    # Runs of consecutive selected points within one curve become strokes.
+    if prog.offset is None:
+        return screen, None, in_place
+    if "normal" not in curves.attrs:
+        raise StyleError(NORMAL_MESSAGE.format(layer=layer.name, what="offset"),
+                         prog.offset.loc)
+    n = curves.n_points
+    by = np.broadcast_to(np.asarray(evaluate(prog.offset, env), float), (n,))
+    by = np.where(np.isfinite(by), by, 0.0)
+    if not in_place:
+        screen = screen + by[:, None] * curves.attrs["normal"]
+    return screen, by, in_place
+
+
+def _runs(cid, keep) -> tuple:
+    """Runs of consecutive kept points within one curve (each becomes a stroke):
+    ``(kidx, starts, ends)``, the kept points' indices and each run's slice of them."""
     brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
     run_id = np.cumsum(brk) - 1
     kidx = np.flatnonzero(keep)
     if len(kidx) == 0:
-        return items
+        return kidx, kidx, kidx
     starts = np.r_[0, np.flatnonzero(np.diff(run_id[kidx])) + 1]
     ends = np.r_[starts[1:], len(kidx)]
-    eff_op = opacity * color[:, 3]
+    return kidx, starts, ends
 
+
+def _constant_runs(kidx, starts, paint) -> np.ndarray:
+    """(R,) bool: runs whose width, colour and opacity do not vary (a stroked path)."""
     def spread(v):  # per run: max - min (all columns)
         v = v[kidx]
         d = np.maximum.reduceat(v, starts) - np.minimum.reduceat(v, starts)
         return d.reshape(len(starts), -1).max(axis=1)
-    constant = (spread(width) < 1e-6) & (spread(color) < 1e-6) & (spread(eff_op) < 1e-6)
-    sizes = curves.sizes()
-    inserted = curves.attrs.get("inserted")
-    for a, b, const in zip(starts.tolist(), ends.tolist(), constant.tolist()):
-        if b - a < 2:
+    return (spread(paint["width"]) < 1e-6) & (spread(paint["color"]) < 1e-6) & \
+        (spread(paint["opacity"]) < 1e-6)
+
+
+def _reshape(geometry, pts, ring: bool, values: tuple, extra: dict) -> tuple:
+    """``(points, *values)`` of one stroke after the layer's geometry statements, in
+    order; per-point ``values`` follow the new shape by arc length.  ``extra`` holds the
+    in-place offset (``by``, px) and normals (``nrm``) when an ``offset`` is among them."""
+    for g in geometry:
+        if g[0] == "offset":  # along the new shape's normal, on the curve's side
+            pts = pts + extra["by"][:, None] * strokegeometry.side_normals(pts, extra["nrm"])
             continue
-        idx = kidx[a:b]
-        ci = int(cid[idx[0]])
-        whole = b - a == sizes[ci]
-        pts = screen[idx]
-        w, col, op = width[idx], color[idx], eff_op[idx]
-        kind = KINDS[kinds[ci]]
-        ops = prog.geometry
-        reshaped = bool(ops)
-        if reshaped:  # smooth, polygonize, stretch, chord (and offset): in the layer's order
-            ring = bool(closed[ci]) and whole
-            extra = {"by": by[idx], "nrm": curves.attrs["normal"][idx]} if in_place else {}
-            for g in ops:
-                if g[0] == "offset":  # along the new shape's normal, on the curve's side
-                    pts = pts + extra["by"][:, None] * strokegeometry.side_normals(
-                        pts, extra["nrm"])
-                    continue
-                new = strokegeometry.apply([g], pts, ring)
-                w, col, op = (strokegeometry.follow(pts, new, v) for v in (w, col, op))
-                extra = {k: strokegeometry.follow(pts, new, v) for k, v in extra.items()}
-                pts = new
-        # a dash that varies along the stroke: one dash length per stroke run, the median
-        # of its points' values (SVG dashes are one pattern per path)
-        dash_px = _run_dash(dash[idx]) if dash is not None else 0.0
-        pattern = _run_pattern(dash_px, [d[idx] for d in dash_more])
-        shift = float(np.nanmedian(dash_offset[idx])) if dash_offset is not None else 0.0
-        if const:
-            if w[0] <= 0:
-                continue
-            if inserted is not None and not reshaped:  # constant paint: the sampled points
-                # add nothing
-                ins = inserted[idx]
-                ins[0] = ins[-1] = False
-                pts = pts[~ins]
-            paint = {"fill": "none", "stroke": hex_rgb(col[0]),
-                     "stroke-width": round(float(w[0]), 4),
-                     "stroke-linecap": cap, "stroke-linejoin": join}
-            if op[0] < 1:
-                paint["stroke-opacity"] = round(float(op[0]), 4)
-            if pattern:
-                paint["stroke-dasharray"] = " ".join(f"{v:g}" for v in pattern)
-                if shift:
-                    paint["stroke-dashoffset"] = round(shift, 4)
-            items.append(Path(pts, bool(closed[ci]) and whole, kind, paint))
-        else:
-            pieces = _dash_pieces(pts, w, col, op, pattern, shift) if pattern else \
-                [(pts, w, col, op)]
-            for piece in pieces:
-                items.extend(_variable_stroke(*piece, kind, cap))
-    return items
+        new = strokegeometry.apply([g], pts, ring)
+        values = tuple(strokegeometry.follow(pts, new, v) for v in values)
+        extra = {k: strokegeometry.follow(pts, new, v) for k, v in extra.items()}
+        pts = new
+    return (pts, *values)
+
+
+def _run_dashes(paint, idx) -> tuple:
+    """``(pattern, shift)`` of one stroke run, px: a dash that varies along the stroke
+    is one dash length per run, the median of its points' values (SVG dashes are one
+    pattern per path)."""
+    dash, offset = paint["dash"], paint["dash_offset"]
+    dash_px = _run_dash(dash[idx]) if dash is not None else 0.0
+    pattern = _run_pattern(dash_px, [d[idx] for d in paint["dash_more"]])
+    shift = float(np.nanmedian(offset[idx])) if offset is not None else 0.0
+    return pattern, shift
+
+
+def _path_paint(paint, color, width, opacity, pattern, shift) -> dict:
+    """SVG paint of a constant-paint stroke: ``color`` RGBA 0..1, ``width`` px,
+    ``opacity`` 0..1, dash ``pattern`` and ``shift`` px."""
+    out = {"fill": "none", "stroke": hex_rgb(color), "stroke-width": round(float(width), 4),
+           "stroke-linecap": paint["cap"], "stroke-linejoin": paint["join"]}
+    if opacity < 1:
+        out["stroke-opacity"] = round(float(opacity), 4)
+    if pattern:
+        out["stroke-dasharray"] = " ".join(f"{v:g}" for v in pattern)
+        if shift:
+            out["stroke-dashoffset"] = round(shift, 4)
+    return out
 
 
 #: shortest dash drawn, px: a shorter positive dash is drawn this long (zero or less: solid)
