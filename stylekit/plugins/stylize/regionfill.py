@@ -26,6 +26,8 @@ alike.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import shapely
 
@@ -85,15 +87,67 @@ def _per_region(ctx, fill, polys) -> tuple:
     return fill_values(fill, ctx.style.params, area, radius)
 
 
+@dataclass
+class _Plan:
+    """What every fill layer of a regions block draws from: the regions (Shapely
+    ``polys``, their ``cls`` and ``mat``, fitted paths ``d``), which regions each fill
+    paints (``members``, by fill index, in ``order``), each fill's per-region ``values``
+    (widths px, opacities), whether it is ``opaque``, its ``blurs`` and ``feathers``, the
+    ``inset`` underlays stay inside, and the block's ``fit`` and ``sloppy`` (px)."""
+
+    polys: np.ndarray
+    cls: np.ndarray
+    mat: np.ndarray
+    d: list
+    members: dict
+    order: list
+    values: dict
+    opaque: dict
+    blurs: dict
+    feathers: dict
+    inset: object
+    fit: float
+    sloppy: float
+
+
 def region_layers(ctx, regions) -> tuple[list, list]:
     """(DrawingLayers, defs Elements) for the regions (screen px)."""
     spec = ctx.style.regions
     if regions is None or spec is None or len(regions) == 0:
         return [], []
+    settings = spec.settings
+    polys, cls, mat = _drawn_regions(regions, settings)
+    fit, sloppy = settings.get("fit", 0.0), settings.get("sloppy", 0.0)
+    d = ring_paths(ctx, polys, fit, sloppy)
+    # fill statements in order; each draws the regions whose class it paints
+    members = {}
+    for i in sorted(range(len(cls)), key=lambda j: class_rank(cls[j])):
+        for f in fill_for(cls[i], spec.fills):
+            members.setdefault(spec.fills.index(f), []).append(int(i))
+    order = [fi for fi in range(len(spec.fills)) if members.get(fi)]
+    # a layer that paints an opaque fill hides what lies under its regions
+    values = {fi: _per_region(ctx, spec.fills[fi], polys) for fi in order}
+    opaque = {fi: bool(spec.fills[fi].color) and values[fi][1].min(initial=1.0) >= 1
+              and _paint_color(spec.fills[fi].color)[1] >= 1 for fi in order}
+    # underlays stay `fit` px inside the model's outline, where the fitted regions over
+    # them always reach, so they can stay polylines (fitting them would cost more than
+    # all the regions) without peeking out past the curves
+    inset = shapely.buffer(shapely.union_all(polys), -fit, quad_segs=2) \
+        if fit > 0 and not sloppy and any(opaque.values()) else None
+    plan = _Plan(polys, cls, mat, d, members, order, values, opaque,
+                 {fi: _blur_of(spec.fills[fi]) for fi in order},
+                 {fi: _feather_of(spec.fills[fi]) for fi in order}, inset, fit, sloppy)
+    defs: list = []
+    layers = [_fill_layer(ctx, spec.fills, fi, pos, plan, defs) for pos, fi in enumerate(order)]
+    return layers, defs
+
+
+def _drawn_regions(regions, settings) -> tuple:
+    """``(polys, cls, mat)`` of the regions drawn: no background, small ones absorbed by
+    a neighbour (``elide``, px^2), grown or shrunk by ``grow`` px (emptied ones dropped)."""
     polys, cls, mat = regions.polygons, regions.region_class, regions.material
     fg = cls != "background"
     polys, cls, mat = polys[fg], cls[fg], mat[fg]
-    settings = spec.settings
     if settings.get("elide", 0) > 0:
         polys, cls, mat = absorb(polys, cls, mat, shapely.area(polys) < settings["elide"])
     grow = settings.get("grow", 0.0)
@@ -101,85 +155,81 @@ def region_layers(ctx, regions) -> tuple[list, list]:
         polys = shapely.buffer(polys, grow, join_style="mitre", mitre_limit=2.0)
         keep = ~shapely.is_empty(polys)
         polys, cls, mat = polys[keep], cls[keep], mat[keep]
-    fit, sloppy = settings.get("fit", 0.0), settings.get("sloppy", 0.0)
-    d = ring_paths(ctx, polys, fit, sloppy)
-    cam = ctx.scene.camera
-    layers, defs = [], []
-    # fill statements in order; each draws the regions whose class it paints
-    plan = {}
-    for i in sorted(range(len(cls)), key=lambda j: class_rank(cls[j])):
-        for f in fill_for(cls[i], spec.fills):
-            plan.setdefault(spec.fills.index(f), []).append(int(i))
-    order = [fi for fi in range(len(spec.fills)) if plan.get(fi)]
-    # a layer that paints an opaque fill hides what lies under its regions
-    values = {fi: _per_region(ctx, spec.fills[fi], polys) for fi in order}
-    opaque = {fi: bool(spec.fills[fi].color) and values[fi][1].min(initial=1.0) >= 1
-              and _paint_color(spec.fills[fi].color)[1] >= 1 for fi in order}
-    blurs = {fi: _blur_of(spec.fills[fi]) for fi in order}
-    feathers = {fi: _feather_of(spec.fills[fi]) for fi in order}
-    # underlays stay `fit` px inside the model's outline, where the fitted regions over
-    # them always reach, so they can stay polylines (fitting them would cost more than
-    # all the regions) without peeking out past the curves
-    inset = shapely.buffer(shapely.union_all(polys), -fit, quad_segs=2) \
-        if fit > 0 and not sloppy and any(opaque.values()) else None
-    for pos, fi in enumerate(order):
-        fill, members = spec.fills[fi], plan[fi]
-        name = f"regions-{fill.region_class}" + (f"-{fi}" if any(
-            g.region_class == fill.region_class for g in spec.fills[:fi]) else "")
-        paint = {}
-        layer = DrawingLayer(name, paint)
-        pattern = fill.pattern[0] if fill.pattern else None
-        pp = fill.pattern[1] if fill.pattern else {}
-        blur = blurs[fi]
-        feather = feathers[fi]
-        # a feathered blur is drawn as nested translucent outlines below, not filtered
-        if (blur > 0 and not feather) or pattern == "turbulence":
-            fid = f"filter-{name}"
-            kind = "turbulence" if pattern == "turbulence" else "blur"
-            defs.append(_filter(fid, kind, pp if kind == "turbulence" else {"radius": blur},
-                                ctx.style.seed, cam.width, cam.height))
-            paint["filter"] = f"url(#{fid})"
-        # patterns drawn with strokes take the fill's `color` for their strokes, so the
-        # region itself is not outlined
-        stroked = pattern not in ("hatch", "sketchy", "skeletal")
-        color, alpha = _paint_color(fill.color) if fill.color else ("none", 1.0)
-        if opaque.get(fi) and not sloppy:
-            above = [i for f2 in order[pos + 1:] if opaque[f2] for i in plan[f2]]
-            # wide enough to reach past every blurred edge that fades over it
-            reach = 1.5 + 3.0 * max(blurs[f2] for f2 in order[pos:]) + fit
-            soft = max(((blurs[f2], feathers[f2]) for f2 in order[pos:] if feathers[f2]),
-                       default=None)
-            layer.items.extend(_underlay_items(ctx, polys, members, above, reach, inset, soft,
-                                               color))
-        for i in members:
-            shape_paint = {"fill": color, "fill-rule": "evenodd", "stroke": "none"}
-            width, opacity = float(values[fi][0][i]), float(values[fi][1][i])
-            if fill.stroke and stroked:
-                shape_paint["stroke"] = fill.stroke
-                shape_paint["stroke-width"] = round(width, 4)
-                shape_paint["stroke-linejoin"] = "round"
-            if alpha < 1:
-                shape_paint["fill-opacity"] = alpha
-            if opacity < 1:
-                shape_paint["opacity"] = round(opacity, 4)
-            if pattern in ("gradient", "radial") and fill.color:
-                gid = f"grad-{name}-{i}"
-                defs.append(_gradient(gid, pattern, pp, color, polys[i]))
-                shape_paint["fill"] = f"url(#{gid})"
-            data = {"region-class": str(cls[i]), "material": str(mat[i])}
-            if feather:
-                # the region keeps its tagged outline; the feather levels carry the paint
-                layer.items.append(Shape(d[i], "region", {"fill": "none", "stroke": "none"},
-                                         data))
-                layer.items.extend(_feather(ctx, polys[i], blur, feather, shape_paint))
-                continue
-            layer.items.append(Shape(d[i], "region", shape_paint, data))
-            if pattern in ("hatch", "sketchy"):
-                layer.items.extend(_hatch(ctx, polys[i], pattern, pp, fill, i))
-            elif pattern == "skeletal":
-                layer.items.extend(skeletal_strokes(polys[i], pp, fill.stroke or "#000000"))
-        layers.append(layer)
-    return layers, defs
+    return polys, cls, mat
+
+
+def _fill_layer(ctx, fills, fi: int, pos: int, plan: _Plan, defs: list) -> DrawingLayer:
+    """The DrawingLayer of fill ``fi`` (``pos``-th drawn); its filters and gradients are
+    appended to ``defs``."""
+    fill, members = fills[fi], plan.members[fi]
+    name = f"regions-{fill.region_class}" + (f"-{fi}" if any(
+        g.region_class == fill.region_class for g in fills[:fi]) else "")
+    paint = {}
+    layer = DrawingLayer(name, paint)
+    pattern = fill.pattern[0] if fill.pattern else None
+    pp = fill.pattern[1] if fill.pattern else {}
+    blur, feather = plan.blurs[fi], plan.feathers[fi]
+    # a feathered blur is drawn as nested translucent outlines below, not filtered
+    if (blur > 0 and not feather) or pattern == "turbulence":
+        cam = ctx.scene.camera
+        fid = f"filter-{name}"
+        kind = "turbulence" if pattern == "turbulence" else "blur"
+        defs.append(_filter(fid, kind, pp if kind == "turbulence" else {"radius": blur},
+                            ctx.style.seed, cam.width, cam.height))
+        paint["filter"] = f"url(#{fid})"
+    color, alpha = _paint_color(fill.color) if fill.color else ("none", 1.0)
+    if plan.opaque.get(fi) and not plan.sloppy:
+        order = plan.order
+        above = [i for f2 in order[pos + 1:] if plan.opaque[f2] for i in plan.members[f2]]
+        # wide enough to reach past every blurred edge that fades over it
+        reach = 1.5 + 3.0 * max(plan.blurs[f2] for f2 in order[pos:]) + plan.fit
+        soft = max(((plan.blurs[f2], plan.feathers[f2]) for f2 in order[pos:]
+                    if plan.feathers[f2]), default=None)
+        layer.items.extend(_underlay_items(ctx, plan.polys, members, above, reach, plan.inset,
+                                           soft, color))
+    for i in members:
+        layer.items.extend(_region_items(ctx, fill, fi, i, name, plan, (color, alpha), defs))
+    return layer
+
+
+def _region_items(ctx, fill, fi: int, i: int, name: str, plan: _Plan, paint_color: tuple,
+                  defs: list) -> list:
+    """The items of region ``i`` in fill ``fi``'s layer ``name``: its tagged shape, and
+    its feather levels or pattern strokes; ``paint_color`` is the fill's ``(#rrggbb,
+    alpha)``."""
+    color, alpha = paint_color
+    pattern = fill.pattern[0] if fill.pattern else None
+    pp = fill.pattern[1] if fill.pattern else {}
+    # patterns drawn with strokes take the fill's `color` for their strokes, so the
+    # region itself is not outlined
+    stroked = pattern not in ("hatch", "sketchy", "skeletal")
+    shape_paint = {"fill": color, "fill-rule": "evenodd", "stroke": "none"}
+    width, opacity = float(plan.values[fi][0][i]), float(plan.values[fi][1][i])
+    if fill.stroke and stroked:
+        shape_paint["stroke"] = fill.stroke
+        shape_paint["stroke-width"] = round(width, 4)
+        shape_paint["stroke-linejoin"] = "round"
+    if alpha < 1:
+        shape_paint["fill-opacity"] = alpha
+    if opacity < 1:
+        shape_paint["opacity"] = round(opacity, 4)
+    poly = plan.polys[i]
+    if pattern in ("gradient", "radial") and fill.color:
+        gid = f"grad-{name}-{i}"
+        defs.append(_gradient(gid, pattern, pp, color, poly))
+        shape_paint["fill"] = f"url(#{gid})"
+    data = {"region-class": str(plan.cls[i]), "material": str(plan.mat[i])}
+    feather = plan.feathers[fi]
+    if feather:
+        # the region keeps its tagged outline; the feather levels carry the paint
+        return [Shape(plan.d[i], "region", {"fill": "none", "stroke": "none"}, data),
+                *_feather(ctx, poly, plan.blurs[fi], feather, shape_paint)]
+    items = [Shape(plan.d[i], "region", shape_paint, data)]
+    if pattern in ("hatch", "sketchy"):
+        items.extend(_hatch(ctx, poly, pattern, pp, fill, i))
+    elif pattern == "skeletal":
+        items.extend(skeletal_strokes(poly, pp, fill.stroke or "#000000"))
+    return items
 
 
 def _feather(ctx, poly, sigma: float, levels: int, paint: dict,
