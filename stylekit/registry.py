@@ -115,6 +115,9 @@ class Algorithm:
         built-in kind or another plugin's, and all kinds together fit the ``nature``
         bitmask (:data:`stylekit.model.kinds.MAX_KINDS`).
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
+    :param implied: chosen for its stage when a style needs the stage without naming an
+        algorithm for it (a regions block and no ``regions:`` stage); the first registered
+        such algorithm of the stage is taken.
     """
 
     stage: str
@@ -129,6 +132,7 @@ class Algorithm:
     attributes: tuple = field(default=(), compare=False)
     kinds: tuple = field(default=(), compare=False)
     source: str = field(default="", compare=False)
+    implied: bool = field(default=False, compare=False)
 
     def resolve(self, given: dict, where: str) -> dict:
         """Defaults filled in and every given value checked (StyleError on a bad one)."""

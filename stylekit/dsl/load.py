@@ -199,8 +199,10 @@ def _load(path, registry, overrides, sources) -> Style:
             regions = _check_regions(m["regions"], checker, env)
         except StyleError as e:
             errors.append(e)
-        if "regions" not in pipeline and "raycast" in registry.stage("regions"):
-            pipeline["regions"] = (Choice("raycast"),)
+        if "regions" not in pipeline:  # a regions block needs the stage: its implied one
+            implied = [n for n, a in registry.stage("regions").items() if a.implied]
+            if implied:
+                pipeline["regions"] = (Choice(implied[0]),)
     if errors:
         first = errors[0]
         first.also = tuple(errors[1:MAX_ERRORS])

@@ -322,7 +322,8 @@ def stylekit_register_algorithms():
         Algorithm("regions", "raycast", raycast, _PARAMS,
                   "Planar map of the visible silhouettes, borders, intersections, isophotes "
                   "and shadow contours; each face classified by one ray at an interior "
-                  "point clear of its boundary (lit bands, shaded, shadow, specular)."),
+                  "point clear of its boundary (lit bands, shaded, shadow, specular).",
+                  implied=True),
         Algorithm("regions", "raster", raster, _PARAMS,
                   "The same planar map, each face classified by the majority of the pixel "
                   "centres inside it (the paper's accelerated variant)."),
