@@ -111,8 +111,43 @@ def _load(path, registry, overrides, sources) -> Style:
     files: list = []
     _collect(path if str(path) in sources else Path(path).resolve(), sources, (), False, files)
     m = merge(files)
-    params: dict = {}
-    checker = Checker(params)
+    params: dict = {}  # name -> (type, value, ParamDecl), filled in declaration order
+    checker = Checker(params)  # a param's value may use the params declared before it
+    _declare_params(m, checker, params)
+    _override_params(params, overrides, m, registry, checker)
+    env = Env(params={k: v[1] for k, v in params.items()})
+    _check_param_ranges(params, overrides, env)
+    checker.params = {k: (v[0], v[1]) for k, v in params.items()}
+    pipeline = _pipeline(m, overrides, registry, checker, env)
+    # layers and the regions block are checked independently: report each one's first
+    # error (up to MAX_ERRORS), as a compiler does, rather than stop at the first layer
+    layers, errors = _layers(m, params, checker, registry)
+    regions = None
+    if m["regions"] is not None:
+        try:
+            regions = _check_regions(m["regions"], checker, env)
+        except StyleError as e:
+            errors.append(e)
+        if "regions" not in pipeline:  # a regions block needs the stage: its implied one
+            implied = [n for n, a in registry.stage("regions").items() if a.implied]
+            if implied:
+                pipeline["regions"] = (Choice(implied[0]),)
+    if errors:
+        first = errors[0]
+        first.also = tuple(errors[1:MAX_ERRORS])
+        raise first
+    lights = tuple(_light(d, checker, env) for d in m["lights"])
+    name = m["name"].value if m["name"] is not None else Path(str(path)).stem
+    seed = int(m["seed"].value) if m["seed"] is not None else 0
+    style = Style(name, m["description"].value if m["description"] else "", pipeline,
+                  tuple(layers), seed, params={k: v[1] for k, v in params.items()},
+                  source=str(path), regions=regions, lights=lights)
+    return check_style(style, registry)  # fills the defaults of stages the file leaves out
+
+
+def _declare_params(m, checker: Checker, params: dict) -> None:
+    """Type and evaluate the merged style's params into ``params`` (the dict ``checker``
+    reads), in order; a range's bounds must have the value's type."""
     for name, p in m["params"].items():
         t = checker.type_of(p.default, allow_attrs=False)
         value = evaluate(p.default, Env(params={k: v[1] for k, v in params.items()}))
@@ -123,6 +158,11 @@ def _load(path, registry, overrides, sources) -> Style:
                     raise StyleError(f"range of '{name}' is {type_name(bt)} but the value is "
                                      f"{type_name(t)}", bound.loc)
         params[name] = (t, value, p)
+
+
+def _override_params(params: dict, overrides: dict, m, registry, checker: Checker) -> None:
+    """Apply ``--set NAME=VALUE`` to the style's params (same type and unit); names with
+    a dot are algorithm parameters, applied to the pipeline later."""
     for name, text in overrides.items():
         if "." in name:
             continue  # an algorithm parameter: applied once the pipeline is resolved
@@ -142,7 +182,10 @@ def _load(path, registry, overrides, sources) -> Style:
                              f", got {type_name(t)}")
         params[name] = (t, evaluate(node, Env(params={k: v[1] for k, v in params.items()})),
                         params[name][2])
-    env = Env(params={k: v[1] for k, v in params.items()})
+
+
+def _check_param_ranges(params: dict, overrides: dict, env: Env) -> None:
+    """Every numeric param within its declared range (bounds evaluated in ``env``)."""
     for name, (t, value, p) in params.items():
         if p.lo is not None and t[0] == NUM:
             lo, hi = evaluate(p.lo, env), evaluate(p.hi, env)
@@ -153,8 +196,11 @@ def _load(path, registry, overrides, sources) -> Style:
                 raise StyleError(f"{where}parameter '{name}' = {shown(value)} is outside its "
                                  f"range {shown(lo)} to {shown(hi)}",
                                  p.default.loc if name not in overrides else None)
-    checker.params = {k: (v[0], v[1]) for k, v in params.items()}
 
+
+def _pipeline(m, overrides: dict, registry, checker: Checker, env: Env) -> dict:
+    """stage -> Choices: the default style's, replaced stage by stage by the file's,
+    then ``--set STAGE.PARAM=VALUE`` applied."""
     pipeline = dict(default_style().pipeline)
     for stage_name, decl in m["stages"].items():
         if stage_name not in STAGES:
@@ -169,12 +215,16 @@ def _load(path, registry, overrides, sources) -> Style:
     for name, text in overrides.items():
         if "." in name:
             _override_algorithm(pipeline, name, text, registry, checker, env)
+    return pipeline
 
+
+def _layers(m, params: dict, checker: Checker, registry) -> tuple[list, list]:
+    """``(layers, errors)``: the checked layers, and the first error of each layer that
+    has one (its kinds checked against the registry's too, so an unknown kind and
+    another layer's error are in one report).  The shared rules are checked first."""
     if len(m["layers"]) > MAX_LAYERS:
         extra = list(m["layers"].values())[MAX_LAYERS]
         raise StyleError(f"more than {MAX_LAYERS} layers", extra.loc)
-    # layers and the regions block are checked independently: report each one's first
-    # error (up to MAX_ERRORS), as a compiler does, rather than stop at the first layer
     errors, layers = [], []
     rules = m["rules"]
     for name, r in rules.items():
@@ -187,34 +237,12 @@ def _load(path, registry, overrides, sources) -> Style:
     for lay in m["layers"].values():
         try:
             layer = _layer(_expand_layer(lay, rules), checker)
-            # kinds too, here: an unknown kind and another layer's error in one report
             if layer.program is not None:
                 check_kinds(layer.program, kinds, tuple(getattr(registry, "broken", ())))
             layers.append(layer)
         except StyleError as e:
             errors.append(e)
-    regions = None
-    if m["regions"] is not None:
-        try:
-            regions = _check_regions(m["regions"], checker, env)
-        except StyleError as e:
-            errors.append(e)
-        if "regions" not in pipeline:  # a regions block needs the stage: its implied one
-            implied = [n for n, a in registry.stage("regions").items() if a.implied]
-            if implied:
-                pipeline["regions"] = (Choice(implied[0]),)
-    if errors:
-        first = errors[0]
-        first.also = tuple(errors[1:MAX_ERRORS])
-        raise first
-    layers = tuple(layers)
-    lights = tuple(_light(d, checker, env) for d in m["lights"])
-    name = m["name"].value if m["name"] is not None else Path(str(path)).stem
-    seed = int(m["seed"].value) if m["seed"] is not None else 0
-    style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
-                  seed, params={k: v[1] for k, v in params.items()}, source=str(path),
-                  regions=regions, lights=lights)
-    return check_style(style, registry)  # fills the defaults of stages the file leaves out
+    return layers, errors
 
 
 def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
