@@ -403,6 +403,7 @@ def _expand_layer(lay: A.LayerDecl, rules: dict) -> A.LayerDecl:
 
 
 def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
+    """A checked layer: its statements in order as a :class:`LayerProgram`."""
     if lay.select is not None:
         t = checker.type_of(lay.select)
         if t != ("bool", ""):
@@ -411,33 +412,12 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
     stroke, ribbons, offset, repeat, geometry = {}, [], None, None, []
     for op in lay.ops:
         if isinstance(op, A.GeomOp):
-            takes = op.name != "chord"
-            if takes != (op.value is not None):
-                raise StyleError(f"{op.name} takes a length in px" if takes else
-                                 "chord takes no value", op.loc)
-            v = 0.0
-            if takes:
-                t = checker.type_of(op.value, allow_attrs=False)
-                if t != (NUM, "px"):
-                    raise StyleError(f"{op.name} takes a number in px, got {type_name(t)}",
-                                     op.value.loc)
-                v = float(evaluate(op.value, Env(params={k: p[1] for k, p in
-                                                         checker.params.items()})))
-                if op.name != "stretch" and not 0 < v <= 1000:
-                    raise StyleError(f"{op.name} takes a tolerance in (0, 1000] px, got "
-                                     f"{v:g}px", op.value.loc)
-            geometry.append((op.name, v))
+            geometry.append((op.name, _geometry_value(op, checker)))
             continue
         if isinstance(op, A.RepeatOp):
             if repeat is not None:
                 raise StyleError("a layer has one repeat statement", op.loc)
-            t = checker.type_of(op.count, allow_attrs=False)
-            v = evaluate(op.count, Env(params={k: v[1] for k, v in checker.params.items()})) \
-                if t == (NUM, "") else None
-            if v is None or v != int(v) or not 1 <= v <= MAX_REPEAT:
-                raise StyleError(f"repeat takes a whole number of passes, 1 to {MAX_REPEAT}",
-                                 op.count.loc)
-            repeat = int(v)
+            repeat = _repeat_count(op, checker)
             continue
         if isinstance(op, A.OffsetOp):
             t = checker.type_of(op.amount)
@@ -448,30 +428,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
             if geometry:  # after a geometry statement: applied in its place among them
                 geometry.append(("offset", 0.0))
             continue
-        props = {}
-        for pr in op.props:
-            want = PROPS[pr.name]
-            if pr.name in props:
-                raise StyleError(f"'{pr.name}' is given twice", pr.loc)
-            if pr.name in ("dash", "dashoffset") and not isinstance(op, A.StrokeOp):
-                raise StyleError(f"{pr.name} applies to strokes, not ribbons", pr.loc)
-            if want[0] == "enum":
-                if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
-                    got = getattr(pr.value, "id", "this")
-                    raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
-                                     pr.value.loc, did_you_mean(str(got), want[1], sep=""))
-            else:
-                for v in (pr.value, *pr.more):
-                    t = checker.type_of(v)
-                    if t != want:
-                        raise StyleError(f"{pr.name} takes {type_name(want)}, got "
-                                         f"{type_name(t)}", v.loc)
-            if pr.more and pr.name != "dash":
-                raise StyleError(f"{pr.name} takes one value; only dash takes several (a "
-                                 f"dash pattern: on, off, on, off ... px)", pr.more[0].loc)
-            props[pr.name] = pr.value
-            # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
-            props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
+        props = _op_props(op, checker)
         if isinstance(op, A.StrokeOp):
             if stroke:
                 raise StyleError("a layer has one stroke statement", op.loc)
@@ -481,6 +438,69 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
     prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc, repeat or 1,
                         tuple(geometry))
     return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
+
+
+def _params_env(checker: Checker) -> Env:
+    """An environment of the style's params alone (what a constant may read)."""
+    return Env(params={k: p[1] for k, p in checker.params.items()})
+
+
+def _geometry_value(op: A.GeomOp, checker: Checker) -> float:
+    """A geometry statement's length, px (0 for ``chord``, which takes none)."""
+    takes = op.name != "chord"
+    if takes != (op.value is not None):
+        raise StyleError(f"{op.name} takes a length in px" if takes else
+                         "chord takes no value", op.loc)
+    if not takes:
+        return 0.0
+    t = checker.type_of(op.value, allow_attrs=False)
+    if t != (NUM, "px"):
+        raise StyleError(f"{op.name} takes a number in px, got {type_name(t)}", op.value.loc)
+    v = float(evaluate(op.value, _params_env(checker)))
+    if op.name != "stretch" and not 0 < v <= 1000:
+        raise StyleError(f"{op.name} takes a tolerance in (0, 1000] px, got {v:g}px",
+                         op.value.loc)
+    return v
+
+
+def _repeat_count(op: A.RepeatOp, checker: Checker) -> int:
+    """A ``repeat`` statement's number of passes, 1 to :data:`MAX_REPEAT`."""
+    t = checker.type_of(op.count, allow_attrs=False)
+    v = evaluate(op.count, _params_env(checker)) if t == (NUM, "") else None
+    if v is None or v != int(v) or not 1 <= v <= MAX_REPEAT:
+        raise StyleError(f"repeat takes a whole number of passes, 1 to {MAX_REPEAT}",
+                         op.count.loc)
+    return int(v)
+
+
+def _op_props(op, checker: Checker) -> dict:
+    """A stroke or ribbon statement's properties: name -> expression (a dash pattern's
+    further lengths as ``dash.1``, ``dash.2``, ...), each type-checked."""
+    props = {}
+    for pr in op.props:
+        want = PROPS[pr.name]
+        if pr.name in props:
+            raise StyleError(f"'{pr.name}' is given twice", pr.loc)
+        if pr.name in ("dash", "dashoffset") and not isinstance(op, A.StrokeOp):
+            raise StyleError(f"{pr.name} applies to strokes, not ribbons", pr.loc)
+        if want[0] == "enum":
+            if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
+                got = getattr(pr.value, "id", "this")
+                raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
+                                 pr.value.loc, did_you_mean(str(got), want[1], sep=""))
+        else:
+            for v in (pr.value, *pr.more):
+                t = checker.type_of(v)
+                if t != want:
+                    raise StyleError(f"{pr.name} takes {type_name(want)}, got "
+                                     f"{type_name(t)}", v.loc)
+        if pr.more and pr.name != "dash":
+            raise StyleError(f"{pr.name} takes one value; only dash takes several (a "
+                             f"dash pattern: on, off, on, off ... px)", pr.more[0].loc)
+        props[pr.name] = pr.value
+        # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
+        props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
+    return props
 
 
 #: regions block settings -> (unit the value takes, lowest, highest, what it is)
