@@ -115,31 +115,42 @@ class _FastRule(Rule):
     __hash__ = object.__hash__
 
 
-def _tune(parser: Lark) -> None:
+def _tune(parser: Lark) -> bool:
     """Speed up the built parser's inner loop without changing what it accepts: rules
     become :class:`_FastRule`, rule names plain ``str`` (the goto table is keyed by str;
     lark's Token is a str subclass whose ``__eq__`` is Python), and each rule's chain of
-    lark wrappers becomes one function (:func:`_fuse`).  If lark's internals are not what
-    this expects, nothing is touched."""
+    lark wrappers becomes one function (:func:`_fuse`).  About 40 % of the parse time
+    (the 20 ms target of ``benchmarks/style_parse.py``).
+
+    This reads lark internals (the LALR parse table, the callbacks dict, the
+    parse-tree-builder wrapper classes), so lark is pinned to one version in
+    pyproject.toml and ``tests/dsl/test_lark_internals.py`` fails when an upgrade changes
+    them.  If they are not what this expects, nothing is touched (the parser stays
+    correct, only slower).
+
+    :returns: whether the parser was fully tuned (rules retyped and every callback
+        fused)."""
     inner = getattr(getattr(parser, "parser", None), "parser", None)
     table = getattr(inner, "_parse_table", None) or getattr(inner, "parse_table", None)
     callbacks = getattr(getattr(inner, "parser_conf", None), "callbacks", None)
     if not isinstance(getattr(table, "states", None), dict) or not isinstance(callbacks, dict):
-        return
+        return False
     rules = {id(a[1]): a[1] for acts in table.states.values() for a in acts.values()
              if isinstance(a[1], Rule)}
     if not all(type(r) is Rule for r in rules.values()) or \
             not all(isinstance(k, (Rule, str)) for k in callbacks):
-        return
+        return False
     fused = {rule: _fuse(cb) for rule, cb in callbacks.items()}
     entries = list(callbacks.items())
-    if all(f is not None for f in fused.values()):
+    all_fused = all(f is not None for f in fused.values())
+    if all_fused:
         entries = list(fused.items())
     for r in rules.values():
         r.origin.name = str(r.origin.name)
         r.__class__ = _FastRule
     callbacks.clear()  # re-key: the hash changed; the inner parser holds this same dict
     callbacks.update(entries)
+    return all_fused
 
 
 class _Run(list):
