@@ -170,9 +170,9 @@ def style_hash(style) -> str:
     (``extends``/``use``), in load order.  None stands for the built-in default style."""
     if style is None:
         return _sha(b"<default style>")
-    from stylekit.dsl.load import _collect, find_style
+    from stylekit.dsl.load import collect_includes, find_style
     sources: dict = {}
-    _collect(find_style(str(style)), sources, (), False, [])
+    collect_includes(find_style(str(style)), sources, (), False, [])
     h = hashlib.sha256()
     for text in sources.values():
         data = text.encode("utf-8")

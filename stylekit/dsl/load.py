@@ -70,8 +70,16 @@ def _read(path: Path) -> str:
         raise StyleError(f"{path}: not UTF-8 text (byte {exc.start})") from exc
 
 
-def _collect(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
-    """Parse ``path`` and its includes depth first (base before child)."""
+def collect_includes(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
+    """Parse ``path`` and its includes depth first (base before child).
+
+    :param sources: file name -> text, read into as files are parsed (text already in
+        it is used instead of the file); the style hash of ``stylekit batch`` reads it.
+    :param stack: the files including this one (include cycles and depth are errors).
+    :param mixin: this file is reached through ``use`` (only its params, rules and
+        layers count).
+    :param out: ``(StyleFile, mixin)`` pairs appended in load order.
+    """
     if len(stack) > MAX_INCLUDE_DEPTH:
         raise StyleError(f"{path}: includes nest deeper than {MAX_INCLUDE_DEPTH}")
     key = str(path)
@@ -87,7 +95,7 @@ def _collect(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
         if str(target) in stack + (key,):
             chain = " -> ".join(Path(s).name for s in stack + (key, str(target)))
             raise StyleError(f"include cycle: {chain}", inc.loc)
-        _collect(target, sources, stack + (key,), mixin or is_mixin, out)
+        collect_includes(target, sources, stack + (key,), mixin or is_mixin, out)
     out.append((tree, mixin))
 
 
@@ -109,7 +117,8 @@ def load_style(spec: str, registry, overrides: dict | None = None) -> Style:
 
 def _load(path, registry, overrides, sources) -> Style:
     files: list = []
-    _collect(path if str(path) in sources else Path(path).resolve(), sources, (), False, files)
+    start = path if str(path) in sources else Path(path).resolve()
+    collect_includes(start, sources, (), False, files)
     m = merge(files)
     params: dict = {}  # name -> (type, value, ParamDecl), filled in declaration order
     checker = Checker(params)  # a param's value may use the params declared before it
