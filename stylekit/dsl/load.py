@@ -7,22 +7,24 @@ import numpy as np
 
 from stylekit.model.curves import BUILTIN_TABLE
 from stylekit.errors import StyleError
+from stylekit.hints import did_you_mean
 from stylekit.patterns import PATTERNS
 from stylekit.registry import MULTI_STAGES, STAGES
 from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke,
-                                  check_style, default_style, light_words)
+                                  default_style, light_words)
 from stylekit.dsl import ast as A
-from stylekit.dsl.check import (BUILTIN_STYLES, MAX_INCLUDE_DEPTH, MAX_LAYERS, REGION_CLASSES,
-                                Checker, LayerProgram, _hint, check_kinds, merge, resolve_include)
+from stylekit.dsl.check import (BUILTIN_STYLES, MAX_ERRORS, MAX_INCLUDE_DEPTH, MAX_LAYERS,
+                                REGION_CLASSES, Checker, LayerProgram, check_kinds, check_style,
+                                merge, resolve_include)
 from stylekit.dsl.evaluate import Env, evaluate
-from stylekit.dsl.names import ATTRIBUTES, NUM, PARAM_UNITS, PROPS, type_name
+from stylekit.dsl.env import NORMAL_MESSAGE, RIBBON_MESSAGE
+from stylekit.dsl.names import (ATTRIBUTES, NUM, PARAM_UNITS, PROPS, REGION_ATTRS, REGION_NAMES,
+                                type_name)
 from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
 
 
 #: most passes a layer's `repeat` may draw
 MAX_REPEAT = 16
-#: independent errors (one per layer or regions block) reported for one style at most
-MAX_ERRORS = 20
 
 
 def builtin_styles() -> dict:
@@ -37,9 +39,9 @@ def find_style(spec: str) -> Path:
         return p
     if spec in builtin_styles():
         return builtin_styles()[spec]
-    hint = _hint(spec, builtin_styles())
+    hint = did_you_mean(spec, builtin_styles())
     raise StyleError(f"{spec}: no such style file or built-in style"
-                     + (f"; {hint}" if hint else f" (built-in: {', '.join(builtin_styles())})"))
+                     + (hint or f" (built-in: {', '.join(builtin_styles())})"))
 
 
 def load_style_text(text: str, registry, file: str = "<style>",
@@ -68,8 +70,16 @@ def _read(path: Path) -> str:
         raise StyleError(f"{path}: not UTF-8 text (byte {exc.start})") from exc
 
 
-def _collect(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
-    """Parse ``path`` and its includes depth first (base before child)."""
+def collect_includes(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
+    """Parse ``path`` and its includes depth first (base before child).
+
+    :param sources: file name -> text, read into as files are parsed (text already in
+        it is used instead of the file); the style hash of ``stylekit batch`` reads it.
+    :param stack: the files including this one (include cycles and depth are errors).
+    :param mixin: this file is reached through ``use`` (only its params, rules and
+        layers count).
+    :param out: ``(StyleFile, mixin)`` pairs appended in load order.
+    """
     if len(stack) > MAX_INCLUDE_DEPTH:
         raise StyleError(f"{path}: includes nest deeper than {MAX_INCLUDE_DEPTH}")
     key = str(path)
@@ -85,7 +95,7 @@ def _collect(path: Path, sources: dict, stack: tuple, mixin: bool, out: list):
         if str(target) in stack + (key,):
             chain = " -> ".join(Path(s).name for s in stack + (key, str(target)))
             raise StyleError(f"include cycle: {chain}", inc.loc)
-        _collect(target, sources, stack + (key,), mixin or is_mixin, out)
+        collect_includes(target, sources, stack + (key,), mixin or is_mixin, out)
     out.append((tree, mixin))
 
 
@@ -107,10 +117,46 @@ def load_style(spec: str, registry, overrides: dict | None = None) -> Style:
 
 def _load(path, registry, overrides, sources) -> Style:
     files: list = []
-    _collect(path if str(path) in sources else Path(path).resolve(), sources, (), False, files)
+    start = path if str(path) in sources else Path(path).resolve()
+    collect_includes(start, sources, (), False, files)
     m = merge(files)
-    params: dict = {}
-    checker = Checker(params)
+    params: dict = {}  # name -> (type, value, ParamDecl), filled in declaration order
+    checker = Checker(params)  # a param's value may use the params declared before it
+    _declare_params(m, checker, params)
+    _override_params(params, overrides, m, registry, checker)
+    env = Env(params={k: v[1] for k, v in params.items()})
+    _check_param_ranges(params, overrides, env)
+    checker.params = {k: (v[0], v[1]) for k, v in params.items()}
+    pipeline = _pipeline(m, overrides, registry, checker, env)
+    # layers and the regions block are checked independently: report each one's first
+    # error (up to MAX_ERRORS), as a compiler does, rather than stop at the first layer
+    layers, errors = _layers(m, params, checker, registry)
+    regions = None
+    if m["regions"] is not None:
+        try:
+            regions = _check_regions(m["regions"], checker, env)
+        except StyleError as e:
+            errors.append(e)
+        if "regions" not in pipeline:  # a regions block needs the stage: its implied one
+            implied = [n for n, a in registry.stage("regions").items() if a.implied]
+            if implied:
+                pipeline["regions"] = (Choice(implied[0]),)
+    if errors:
+        first = errors[0]
+        first.also = tuple(errors[1:MAX_ERRORS])
+        raise first
+    lights = tuple(_light(d, checker, env) for d in m["lights"])
+    name = m["name"].value if m["name"] is not None else Path(str(path)).stem
+    seed = int(m["seed"].value) if m["seed"] is not None else 0
+    style = Style(name, m["description"].value if m["description"] else "", pipeline,
+                  tuple(layers), seed, params={k: v[1] for k, v in params.items()},
+                  source=str(path), regions=regions, lights=lights)
+    return check_style(style, registry)  # fills the defaults of stages the file leaves out
+
+
+def _declare_params(m, checker: Checker, params: dict) -> None:
+    """Type and evaluate the merged style's params into ``params`` (the dict ``checker``
+    reads), in order; a range's bounds must have the value's type."""
     for name, p in m["params"].items():
         t = checker.type_of(p.default, allow_attrs=False)
         value = evaluate(p.default, Env(params={k: v[1] for k, v in params.items()}))
@@ -121,12 +167,17 @@ def _load(path, registry, overrides, sources) -> Style:
                     raise StyleError(f"range of '{name}' is {type_name(bt)} but the value is "
                                      f"{type_name(t)}", bound.loc)
         params[name] = (t, value, p)
+
+
+def _override_params(params: dict, overrides: dict, m, registry, checker: Checker) -> None:
+    """Apply ``--set NAME=VALUE`` to the style's params (same type and unit); names with
+    a dot are algorithm parameters, applied to the pipeline later."""
     for name, text in overrides.items():
         if "." in name:
             continue  # an algorithm parameter: applied once the pipeline is resolved
         if name not in params:
             raise StyleError(f"--set {name}={text}: the style has no parameter '{name}'"
-                             + (f"; {_hint(name, params)}" if _hint(name, params) else
+                             + (did_you_mean(name, params) or
                                 f" (parameters: {', '.join(params) or 'none'})")
                              + _algorithm_param_hint(name, m, registry))
         try:
@@ -140,7 +191,10 @@ def _load(path, registry, overrides, sources) -> Style:
                              f", got {type_name(t)}")
         params[name] = (t, evaluate(node, Env(params={k: v[1] for k, v in params.items()})),
                         params[name][2])
-    env = Env(params={k: v[1] for k, v in params.items()})
+
+
+def _check_param_ranges(params: dict, overrides: dict, env: Env) -> None:
+    """Every numeric param within its declared range (bounds evaluated in ``env``)."""
     for name, (t, value, p) in params.items():
         if p.lo is not None and t[0] == NUM:
             lo, hi = evaluate(p.lo, env), evaluate(p.hi, env)
@@ -151,12 +205,16 @@ def _load(path, registry, overrides, sources) -> Style:
                 raise StyleError(f"{where}parameter '{name}' = {shown(value)} is outside its "
                                  f"range {shown(lo)} to {shown(hi)}",
                                  p.default.loc if name not in overrides else None)
-    checker.params = {k: (v[0], v[1]) for k, v in params.items()}
 
+
+def _pipeline(m, overrides: dict, registry, checker: Checker, env: Env) -> dict:
+    """stage -> Choices: the default style's, replaced stage by stage by the file's,
+    then ``--set STAGE.PARAM=VALUE`` applied."""
     pipeline = dict(default_style().pipeline)
     for stage_name, decl in m["stages"].items():
         if stage_name not in STAGES:
-            raise StyleError(f"unknown stage '{stage_name}'", decl.loc, _hint(stage_name, STAGES))
+            raise StyleError(f"unknown stage '{stage_name}'", decl.loc,
+                             did_you_mean(stage_name, STAGES, sep=""))
         if len(decl.algos) > 1 and stage_name not in MULTI_STAGES:
             raise StyleError(f"stage '{stage_name}' takes one algorithm", decl.algos[1].loc)
         choices = []
@@ -166,12 +224,16 @@ def _load(path, registry, overrides, sources) -> Style:
     for name, text in overrides.items():
         if "." in name:
             _override_algorithm(pipeline, name, text, registry, checker, env)
+    return pipeline
 
+
+def _layers(m, params: dict, checker: Checker, registry) -> tuple[list, list]:
+    """``(layers, errors)``: the checked layers, and the first error of each layer that
+    has one (its kinds checked against the registry's too, so an unknown kind and
+    another layer's error are in one report).  The shared rules are checked first."""
     if len(m["layers"]) > MAX_LAYERS:
         extra = list(m["layers"].values())[MAX_LAYERS]
         raise StyleError(f"more than {MAX_LAYERS} layers", extra.loc)
-    # layers and the regions block are checked independently: report each one's first
-    # error (up to MAX_ERRORS), as a compiler does, rather than stop at the first layer
     errors, layers = [], []
     rules = m["rules"]
     for name, r in rules.items():
@@ -184,32 +246,12 @@ def _load(path, registry, overrides, sources) -> Style:
     for lay in m["layers"].values():
         try:
             layer = _layer(_expand_layer(lay, rules), checker)
-            # kinds too, here: an unknown kind and another layer's error in one report
             if layer.program is not None:
                 check_kinds(layer.program, kinds, tuple(getattr(registry, "broken", ())))
             layers.append(layer)
         except StyleError as e:
             errors.append(e)
-    regions = None
-    if m["regions"] is not None:
-        try:
-            regions = _check_regions(m["regions"], checker, env)
-        except StyleError as e:
-            errors.append(e)
-        if "regions" not in pipeline and "raycast" in registry.stage("regions"):
-            pipeline["regions"] = (Choice("raycast"),)
-    if errors:
-        first = errors[0]
-        first.also = tuple(errors[1:MAX_ERRORS])
-        raise first
-    layers = tuple(layers)
-    lights = tuple(_light(d, checker, env) for d in m["lights"])
-    name = m["name"].value if m["name"] is not None else Path(str(path)).stem
-    seed = int(m["seed"].value) if m["seed"] is not None else 0
-    style = Style(name, m["description"].value if m["description"] else "", pipeline, layers,
-                  seed, params={k: v[1] for k, v in params.items()}, source=str(path),
-                  regions=regions, lights=lights)
-    return check_style(style, registry)  # fills the defaults of stages the file leaves out
+    return layers, errors
 
 
 def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
@@ -220,7 +262,8 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
         broken = (f"; it may come from a plugin that failed to load: "
                   f"{'; '.join(registry.broken)}" if registry.broken else "")
         raise StyleError(f"unknown {stage} algorithm '{call.name}'{broken}", call.loc,
-                         (_hint(call.name, names) or f"known: {', '.join(sorted(names))}")
+                         (did_you_mean(call.name, names, sep="")
+                          or f"known: {', '.join(sorted(names))}")
                          + f" (see `stylekit plugins {stage}`)") from e
     decl = {p.name: p for p in algo.params}
     given = {}
@@ -228,7 +271,7 @@ def _choice(stage, call: A.AlgoCall, registry, checker, env) -> Choice:
         p = decl.get(arg.name)
         if p is None:
             raise StyleError(f"{stage} algorithm '{call.name}' has no parameter '{arg.name}'",
-                             arg.loc, _hint(arg.name, decl) or
+                             arg.loc, did_you_mean(arg.name, decl, sep="") or
                              f"parameters: {', '.join(decl) or 'none'}")
         given[arg.name] = _arg_value(p, arg, checker, env)
     try:
@@ -273,9 +316,9 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
                          f"STAGE.ALGORITHM.PARAM (e.g. visibility.tolerance=2px)")
     stage, param = parts[0], parts[-1]
     if stage not in STAGES:
-        hint = _hint(stage, STAGES)
+        hint = did_you_mean(stage, STAGES)
         raise StyleError(f"{where}: unknown stage '{stage}'"
-                         + (f"; {hint}" if hint else f" (stages: {', '.join(STAGES)})"))
+                         + (hint or f" (stages: {', '.join(STAGES)})"))
     chosen = [(i, c, registry.get(stage, c.name)) for i, c in enumerate(pipeline.get(stage, ()))]
     if not chosen:
         raise StyleError(f"{where}: the style selects no {stage} algorithm")
@@ -283,16 +326,16 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
     if len(parts) == 3:
         hits = [x for x in chosen if x[1].name == parts[1]]
         if not hits:
-            hint = _hint(parts[1], [c.name for _, c, _ in chosen])
+            hint = did_you_mean(parts[1], [c.name for _, c, _ in chosen])
             raise StyleError(f"{where}: the style's {stage} stage does not use '{parts[1]}' "
-                             f"(it uses {uses})" + (f"; {hint}" if hint else ""))
+                             f"(it uses {uses})" + hint)
     else:
         hits = [x for x in chosen if any(p.name == param for p in x[2].params)]
         if not hits:
             names = sorted({p.name for _, _, a in chosen for p in a.params})
-            hint = _hint(param, names)
+            hint = did_you_mean(param, names)
             raise StyleError(f"{where}: no {stage} algorithm the style uses ({uses}) has a "
-                             f"parameter '{param}'" + (f"; {hint}" if hint else
+                             f"parameter '{param}'" + (hint or
                                                         f" (parameters: "
                                                         f"{', '.join(names) or 'none'})"))
     if len(hits) > 1:
@@ -303,9 +346,9 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
     i, choice, algo = hits[0]
     decl = {p.name: p for p in algo.params}
     if param not in decl:
-        hint = _hint(param, decl)
+        hint = did_you_mean(param, decl)
         raise StyleError(f"{where}: {stage} algorithm '{algo.name}' has no parameter "
-                         f"'{param}'" + (f"; {hint}" if hint else
+                         f"'{param}'" + (hint or
                                          f" (parameters: {', '.join(decl) or 'none'})"))
     try:
         node = parse(f"param x = {text}", "--set").params[0].default
@@ -369,6 +412,7 @@ def _expand_layer(lay: A.LayerDecl, rules: dict) -> A.LayerDecl:
 
 
 def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
+    """A checked layer: its statements in order as a :class:`LayerProgram`."""
     if lay.select is not None:
         t = checker.type_of(lay.select)
         if t != ("bool", ""):
@@ -377,33 +421,12 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
     stroke, ribbons, offset, repeat, geometry = {}, [], None, None, []
     for op in lay.ops:
         if isinstance(op, A.GeomOp):
-            takes = op.name != "chord"
-            if takes != (op.value is not None):
-                raise StyleError(f"{op.name} takes a length in px" if takes else
-                                 "chord takes no value", op.loc)
-            v = 0.0
-            if takes:
-                t = checker.type_of(op.value, allow_attrs=False)
-                if t != (NUM, "px"):
-                    raise StyleError(f"{op.name} takes a number in px, got {type_name(t)}",
-                                     op.value.loc)
-                v = float(evaluate(op.value, Env(params={k: p[1] for k, p in
-                                                         checker.params.items()})))
-                if op.name != "stretch" and not 0 < v <= 1000:
-                    raise StyleError(f"{op.name} takes a tolerance in (0, 1000] px, got "
-                                     f"{v:g}px", op.value.loc)
-            geometry.append((op.name, v))
+            geometry.append((op.name, _geometry_value(op, checker)))
             continue
         if isinstance(op, A.RepeatOp):
             if repeat is not None:
                 raise StyleError("a layer has one repeat statement", op.loc)
-            t = checker.type_of(op.count, allow_attrs=False)
-            v = evaluate(op.count, Env(params={k: v[1] for k, v in checker.params.items()})) \
-                if t == (NUM, "") else None
-            if v is None or v != int(v) or not 1 <= v <= MAX_REPEAT:
-                raise StyleError(f"repeat takes a whole number of passes, 1 to {MAX_REPEAT}",
-                                 op.count.loc)
-            repeat = int(v)
+            repeat = _repeat_count(op, checker)
             continue
         if isinstance(op, A.OffsetOp):
             t = checker.type_of(op.amount)
@@ -414,30 +437,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
             if geometry:  # after a geometry statement: applied in its place among them
                 geometry.append(("offset", 0.0))
             continue
-        props = {}
-        for pr in op.props:
-            want = PROPS[pr.name]
-            if pr.name in props:
-                raise StyleError(f"'{pr.name}' is given twice", pr.loc)
-            if pr.name in ("dash", "dashoffset") and not isinstance(op, A.StrokeOp):
-                raise StyleError(f"{pr.name} applies to strokes, not ribbons", pr.loc)
-            if want[0] == "enum":
-                if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
-                    got = getattr(pr.value, "id", "this")
-                    raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
-                                     pr.value.loc, _hint(str(got), want[1]))
-            else:
-                for v in (pr.value, *pr.more):
-                    t = checker.type_of(v)
-                    if t != want:
-                        raise StyleError(f"{pr.name} takes {type_name(want)}, got "
-                                         f"{type_name(t)}", v.loc)
-            if pr.more and pr.name != "dash":
-                raise StyleError(f"{pr.name} takes one value; only dash takes several (a "
-                                 f"dash pattern: on, off, on, off ... px)", pr.more[0].loc)
-            props[pr.name] = pr.value
-            # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
-            props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
+        props = _op_props(op, checker)
         if isinstance(op, A.StrokeOp):
             if stroke:
                 raise StyleError("a layer has one stroke statement", op.loc)
@@ -447,6 +447,69 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
     prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc, repeat or 1,
                         tuple(geometry))
     return Layer(lay.name, kinds=(), stroke=Stroke(), program=prog)
+
+
+def _params_env(checker: Checker) -> Env:
+    """An environment of the style's params alone (what a constant may read)."""
+    return Env(params={k: p[1] for k, p in checker.params.items()})
+
+
+def _geometry_value(op: A.GeomOp, checker: Checker) -> float:
+    """A geometry statement's length, px (0 for ``chord``, which takes none)."""
+    takes = op.name != "chord"
+    if takes != (op.value is not None):
+        raise StyleError(f"{op.name} takes a length in px" if takes else
+                         "chord takes no value", op.loc)
+    if not takes:
+        return 0.0
+    t = checker.type_of(op.value, allow_attrs=False)
+    if t != (NUM, "px"):
+        raise StyleError(f"{op.name} takes a number in px, got {type_name(t)}", op.value.loc)
+    v = float(evaluate(op.value, _params_env(checker)))
+    if op.name != "stretch" and not 0 < v <= 1000:
+        raise StyleError(f"{op.name} takes a tolerance in (0, 1000] px, got {v:g}px",
+                         op.value.loc)
+    return v
+
+
+def _repeat_count(op: A.RepeatOp, checker: Checker) -> int:
+    """A ``repeat`` statement's number of passes, 1 to :data:`MAX_REPEAT`."""
+    t = checker.type_of(op.count, allow_attrs=False)
+    v = evaluate(op.count, _params_env(checker)) if t == (NUM, "") else None
+    if v is None or v != int(v) or not 1 <= v <= MAX_REPEAT:
+        raise StyleError(f"repeat takes a whole number of passes, 1 to {MAX_REPEAT}",
+                         op.count.loc)
+    return int(v)
+
+
+def _op_props(op, checker: Checker) -> dict:
+    """A stroke or ribbon statement's properties: name -> expression (a dash pattern's
+    further lengths as ``dash.1``, ``dash.2``, ...), each type-checked."""
+    props = {}
+    for pr in op.props:
+        want = PROPS[pr.name]
+        if pr.name in props:
+            raise StyleError(f"'{pr.name}' is given twice", pr.loc)
+        if pr.name in ("dash", "dashoffset") and not isinstance(op, A.StrokeOp):
+            raise StyleError(f"{pr.name} applies to strokes, not ribbons", pr.loc)
+        if want[0] == "enum":
+            if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
+                got = getattr(pr.value, "id", "this")
+                raise StyleError(f"{pr.name} is one of {', '.join(want[1])}, not '{got}'",
+                                 pr.value.loc, did_you_mean(str(got), want[1], sep=""))
+        else:
+            for v in (pr.value, *pr.more):
+                t = checker.type_of(v)
+                if t != want:
+                    raise StyleError(f"{pr.name} takes {type_name(want)}, got "
+                                     f"{type_name(t)}", v.loc)
+        if pr.more and pr.name != "dash":
+            raise StyleError(f"{pr.name} takes one value; only dash takes several (a "
+                             f"dash pattern: on, off, on, off ... px)", pr.more[0].loc)
+        props[pr.name] = pr.value
+        # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
+        props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
+    return props
 
 
 #: regions block settings -> (unit the value takes, lowest, highest, what it is)
@@ -467,27 +530,6 @@ def _light(d: A.LightDecl, checker, env) -> tuple:
     if not any(v):
         raise StyleError("a world light needs a non-zero direction", d.loc)
     return ("world", v)
-
-
-#: what a fill's width and opacity may read per region: name -> (type, meaning)
-REGION_ATTRS = {"area": ((NUM, ""), "the region's area, px^2 (a plain number)"),
-                "radius": ((NUM, "px"), "the region's inscribed radius (its thickness / 2)")}
-REGION_NAMES = frozenset(REGION_ATTRS)
-
-
-def fill_values(fill, params: dict, area: np.ndarray, radius: np.ndarray) -> tuple:
-    """(R,) outline widths (px) and (R,) opacities of a fill for regions of the given
-    ``area`` (px^2) and inscribed ``radius`` (px): constants, or the fill's expressions
-    evaluated per region."""
-    n = len(area)
-    env = Env(attrs={"area": area, "radius": radius}, params=params)
-    out = []
-    for name, lo in (("width", 0.0), ("opacity", 0.0)):
-        v = getattr(fill, name)
-        v = evaluate(v, env) if isinstance(v, A.Node) else v
-        v = np.broadcast_to(np.asarray(v, float), (n,)).copy()
-        out.append(np.clip(v, lo, 1.0) if name == "opacity" else np.maximum(v, lo))
-    return tuple(out)
 
 
 def _plain_number(node, checker, env, what: str, unit: str = "") -> float:
@@ -536,7 +578,7 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
         if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit()
                                                      or str(int(band)) != band)):
             raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
-                             _hint(base, REGION_CLASSES))
+                             did_you_mean(base, REGION_CLASSES, sep=""))
         color = ""
         if f.color is not None:
             t = checker.type_of(f.color, allow_attrs=False)
@@ -581,14 +623,16 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
 def _pattern(call: A.AlgoCall, checker, env) -> tuple:
     if call.name not in PATTERNS:
         raise StyleError(f"unknown fill pattern '{call.name}'", call.loc,
-                         _hint(call.name, PATTERNS) or f"known: {', '.join(sorted(PATTERNS))}")
+                         did_you_mean(call.name, PATTERNS, sep="")
+                         or f"known: {', '.join(sorted(PATTERNS))}")
     decl = {p.name: p for p in PATTERNS[call.name][0]}
     given = {}
     for arg in call.args:
         p = decl.get(arg.name)
         if p is None:
             raise StyleError(f"pattern '{call.name}' has no parameter '{arg.name}'", arg.loc,
-                             _hint(arg.name, decl) or f"parameters: {', '.join(decl)}")
+                             did_you_mean(arg.name, decl, sep="")
+                             or f"parameters: {', '.join(decl)}")
         v = _arg_value(p, arg, checker, env)
         try:
             given[arg.name] = p.convert(v, f"pattern '{call.name}'")
@@ -616,15 +660,6 @@ def _hex_color(rgba) -> str:
     c = np.clip(np.asarray(rgba, float), 0.0, 1.0)
     out = "#" + "".join(f"{int(round(v * 255)):02x}" for v in c[:3])
     return out + (f"{int(round(c[3] * 255)):02x}" if len(c) > 3 and c[3] < 1 else "")
-
-
-#: what render says when a layer has ribbons (:func:`check_renderable` and the stylize
-#: stage share it, so ``check`` refuses exactly what ``render`` refuses)
-RIBBON_MESSAGE = ("layer '{layer}': ribbons need the trimming stage, which the style's "
-                  "pipeline leaves empty (add `trimming: medial_axis, depth, tjunction`)")
-#: what render says when a layer needs 2D normals and the orientation stage is empty
-NORMAL_MESSAGE = ("layer '{layer}': {what} needs 2D normals, but the style's orientation "
-                  "stage is empty (use `orientation: projected`)")
 
 
 def check_renderable(style: Style, registry) -> list:

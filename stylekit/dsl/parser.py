@@ -14,7 +14,6 @@ lark gives the same AST, only slower.  A syntax error is a
 from __future__ import annotations
 
 import contextlib
-import difflib
 import functools
 import gc
 import operator
@@ -34,6 +33,7 @@ except ImportError:  # pragma: no cover - lark_cython is a declared dependency
     lark_cython = None
 
 from stylekit.errors import StyleSyntaxError
+from stylekit.hints import did_you_mean
 from stylekit.dsl import ast as A
 
 GRAMMAR = Path(__file__).with_name("style.lark")
@@ -115,31 +115,42 @@ class _FastRule(Rule):
     __hash__ = object.__hash__
 
 
-def _tune(parser: Lark) -> None:
+def _tune(parser: Lark) -> bool:
     """Speed up the built parser's inner loop without changing what it accepts: rules
     become :class:`_FastRule`, rule names plain ``str`` (the goto table is keyed by str;
     lark's Token is a str subclass whose ``__eq__`` is Python), and each rule's chain of
-    lark wrappers becomes one function (:func:`_fuse`).  If lark's internals are not what
-    this expects, nothing is touched."""
+    lark wrappers becomes one function (:func:`_fuse`).  About 40 % of the parse time
+    (the 20 ms target of ``benchmarks/style_parse.py``).
+
+    This reads lark internals (the LALR parse table, the callbacks dict, the
+    parse-tree-builder wrapper classes), so lark is pinned to one version in
+    pyproject.toml and ``tests/dsl/test_lark_internals.py`` fails when an upgrade changes
+    them.  If they are not what this expects, nothing is touched (the parser stays
+    correct, only slower).
+
+    :returns: whether the parser was fully tuned (rules retyped and every callback
+        fused)."""
     inner = getattr(getattr(parser, "parser", None), "parser", None)
     table = getattr(inner, "_parse_table", None) or getattr(inner, "parse_table", None)
     callbacks = getattr(getattr(inner, "parser_conf", None), "callbacks", None)
     if not isinstance(getattr(table, "states", None), dict) or not isinstance(callbacks, dict):
-        return
+        return False
     rules = {id(a[1]): a[1] for acts in table.states.values() for a in acts.values()
              if isinstance(a[1], Rule)}
     if not all(type(r) is Rule for r in rules.values()) or \
             not all(isinstance(k, (Rule, str)) for k in callbacks):
-        return
+        return False
     fused = {rule: _fuse(cb) for rule, cb in callbacks.items()}
     entries = list(callbacks.items())
-    if all(f is not None for f in fused.values()):
+    all_fused = all(f is not None for f in fused.values())
+    if all_fused:
         entries = list(fused.items())
     for r in rules.values():
         r.origin.name = str(r.origin.name)
         r.__class__ = _FastRule
     callbacks.clear()  # re-key: the hash changed; the inner parser holds this same dict
     callbacks.update(entries)
+    return all_fused
 
 
 class _Run(list):
@@ -702,8 +713,7 @@ def _did_you_mean(word: str, expected) -> str | None:
             options[t.lower()] = t.lower()
     if "STROKE" in expected and "PROP" not in expected:
         options.update({w: f"stroke {w}" for w in _SPELLINGS["PROP"]})
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f"did you mean '{options[close[0]]}'?" if close else None
+    return did_you_mean(word, options, sep="", spelled=options) or None
 
 
 def _unclosed(text: str, upto: int) -> list:
