@@ -21,7 +21,6 @@ traces every hook call to stderr.
 """
 from __future__ import annotations
 
-import difflib
 import importlib
 import importlib.util
 import os
@@ -34,6 +33,7 @@ from pathlib import Path
 import pluggy
 
 from stylekit import hookspecs
+from stylekit.hints import did_you_mean
 from stylekit.errors import PluginError
 from stylekit.registry import Registry
 
@@ -188,10 +188,9 @@ def _unknown_hooks(pm: pluggy.PluginManager, plugin) -> list:
             continue
         for impl in caller.get_hookimpls():
             if impl.plugin is plugin and not impl.optionalhook:
-                close = difflib.get_close_matches(caller.name, _HOOK_ORDER, n=1, cutoff=0.6)
                 out.append(f"unknown hook '{caller.name}'"
-                           + (f"; did you mean '{close[0]}'?" if close else
-                              f" (hooks: {', '.join(_HOOK_ORDER)})"))
+                           + (did_you_mean(caller.name, _HOOK_ORDER)
+                              or f" (hooks: {', '.join(_HOOK_ORDER)})"))
     return sorted(set(out))
 
 

@@ -18,10 +18,15 @@ LAYERS = (
     ("base", "the package root (hookimpl, lazy public names), errors, limits, threads, the "
              "stage order, name hints",
      ("", "errors", "constants", "parallel", "stages", "hints")),
+    ("primitives", "numpy geometry that knows no curves: mesh topology and normals, points "
+                   "on the surface, ray casting, 2D polylines, curvature, Bezier fitting, "
+                   "the binary MRF solver",
+     ("geometry", "geometry.topology", "geometry.surface", "geometry.raycast",
+      "geometry.polyline", "geometry.curvature", "geometry.bezier", "geometry.binary_mrf")),
     ("model", "the data model: scene, camera, curves and their attribute schema, kinds, "
               "regions, drawing, style", ("model", "model.*")),
-    ("geometry", "mesh topology, ray casting, 2D polylines and segments, chains, curvature, "
-                 "Bezier fitting, the binary MRF solver", ("geometry", "geometry.*")),
+    ("geometry", "curve geometry shared by stages: chains, 2D segments, curves along edges, "
+                 "level sets, cast shadows", ("geometry.*",)),
     ("io", "mesh readers, the SVG writer, atomic outputs", ("io", "io.*")),
     ("registry", "algorithm and parameter descriptors, the hook specifications, fill "
                  "patterns", ("registry", "hookspecs", "patterns")),
