@@ -34,7 +34,8 @@ class FrameContext:
     and replacements apply); None in a context made by hand (the dispatcher is then
     called directly).  ``generated`` holds each contour generator's curves of this
     frame by name and parameters, so a generator the regions ask for again is not run
-    twice (the dispatcher fills and reads it).
+    twice (the dispatcher fills and reads it).  ``fps`` is the run's frame rate (frames
+    per second; an animation's), None for a single render.
     """
 
     scene: object
@@ -46,6 +47,7 @@ class FrameContext:
     stages: dict = field(default_factory=dict)
     hook: object = field(default=None, repr=False, compare=False)
     generated: dict = field(default_factory=dict, repr=False, compare=False)
+    fps: float | None = None
 
     def rng(self, *identity) -> np.random.Generator:
         """A generator seeded from the style's seed and a stable identity (a curve or region
@@ -85,10 +87,11 @@ def _needs_no_light(style, registry) -> None:
             raise err
 
 
-def render_frame(scene, style, manager, previous=None) -> FrameResult:
+def render_frame(scene, style, manager, previous=None, fps: float | None = None) -> FrameResult:
     """Render one frame of ``scene`` with a checked ``style``.
 
     :param manager: a :class:`stylekit.manager.Manager` (plugin manager + registry).
+    :param fps: the run's frames per second (an animation's), for the ``time`` attribute.
     :returns: :class:`FrameResult`; ``text`` is the SVG document.
     """
     if not scene.lights and getattr(style, "lights", ()):
@@ -96,7 +99,7 @@ def render_frame(scene, style, manager, previous=None) -> FrameResult:
     if not scene.lights:
         _needs_no_light(style, manager.registry)
     ctx = FrameContext(scene, style, manager.registry, previous=previous,
-                       hook=manager.pm.hook)
+                       hook=manager.pm.hook, fps=fps)
     with _cycle_collector_paused():
         return _run_stages(ctx, style, manager.pm.hook)
 

@@ -577,7 +577,8 @@ class _FrameLoop:
                                   "after": (window[b], cameras[b]),
                                   "span": float(b - a), "time_s": i / self.fps})
             t0 = time.perf_counter()
-            result = render_frame(scene, self.style, self.manager, previous=prev_frame)
+            result = render_frame(scene, self.style, self.manager, previous=prev_frame,
+                                  fps=self.fps)
             dt = time.perf_counter() - t0
             hook.frame = None
             path = self.out / self.names[i]

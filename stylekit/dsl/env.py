@@ -25,10 +25,6 @@ RIBBON_MESSAGE = ("layer '{layer}': ribbons need the trimming stage, which the s
 NORMAL_MESSAGE = ("layer '{layer}': {what} needs 2D normals, but the style's orientation "
                   "stage is empty (use `orientation: projected`)")
 
-#: frames per second of ``time`` when the run gives no frame rate: a render outside an
-#: animation whose context has no ``fps`` (an animation writes each point's ``time`` at
-#: its own rate)
-STILL_FPS = 24.0
 #: per-curve quantities a second select pass recomputes on the selected runs
 PER_RUN = frozenset({"length", "area"})
 #: width of a ribbon statement that gives none, px
@@ -99,13 +95,13 @@ def _time_attrs(ctx, curves) -> dict:
     the run's, 0 where it gives none (a still)."""
     n = curves.n_points
     frame = float(ctx.scene.frame)
-    # time: the animation's frame / fps (its per-point attribute); else the frame at the
-    # context's frame rate
-    fps = float(getattr(ctx, "fps", None) or STILL_FPS)
+    # time: the animation's per-point attribute; else the frame at the run's frame rate
+    # (a single render has none: it is one instant, time 0)
+    fps = getattr(ctx, "fps", None)
     return {
         "frame": lambda: np.full(n, frame),
         "time": lambda: curves.attrs["time"] if "time" in curves.attrs else
-        np.full(n, frame / fps),
+        np.full(n, frame / fps if fps else 0.0),
         "speed": lambda: curves.attrs.get("speed", np.zeros(n)),
         "motion": lambda: np.arctan2(-curves.attrs["velocity"][:, 1],
                                      curves.attrs["velocity"][:, 0])

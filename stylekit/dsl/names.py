@@ -41,7 +41,7 @@ ATTRIBUTES = {
     "frame": ((NUM, ""), "frame number (0 for a still)"),
     "pass": ((NUM, ""), "which pass of a layer's `repeat N` is drawn: 0, 1, ... N-1 (each "
                         "pass has its own noise; 0 without repeat)"),
-    "time": ((NUM, ""), "time in seconds (frame / fps; fps 24 for a still)"),
+    "time": ((NUM, ""), "time in seconds (frame / the run's fps; 0 for a still)"),
     "motion": ((NUM, "deg"), "direction of the point's screen velocity, deg (0 = right, "
                              "90 = up; 0 for a still)"),
     "speed": ((NUM, "px"), "screen speed of the point, px per frame (0 for a still)"),
