@@ -520,7 +520,10 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
     """Ribbon pieces per frame (coefficient of variation: population std / mean over the
     frames) and chain keeping (:func:`chain_keeping`, over consecutive frame pairs) of
     one coherence.py sequence, rendered with ``style`` at 1024x1024 (coherence.py's
-    size and light); the oracle's reference per frame at ``--ss 1``."""
+    size and light); the oracle's reference per frame at ``--ss 1``.  Pairs of identical
+    consecutive frames (same mesh and camera: coherence.py's faerie loop gives each
+    keyframe twice, as the loader orders its list by the numbers in the file names) are
+    left out of chain keeping and counted as ``static_pairs``."""
     import stylekit
     folder = CACHE / "temporal" / name
     meshes = []
@@ -551,14 +554,17 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
     with ThreadPoolExecutor(max(jobs, 1)) as ex:
         refs = list(ex.map(ref_of, range(len(meshes))))
     oracle_s = time.perf_counter() - t0
-    counts, outside, pairs, samples = [], [], [], []
+    counts, outside, pairs, samples, static = [], [], [], [], 0
     for i, svg in enumerate(res.frames):
         els = read_svg(svg)
         p = ribbon_pieces(els)
         counts.append(p["outside"] + p["inside"])
         outside.append(p["outside"])
         samples.append(outline_samples(els, refs[i].outline))
-        if i:
+        if i and np.array_equal(meshes[i - 1][0], meshes[i][0]) and \
+                _cam_args(res.cameras[i - 1]) == _cam_args(res.cameras[i]):
+            static += 1  # the same frame twice: no motion to keep a chain through
+        elif i:
             pairs.append(chain_keeping(samples[i - 1], advect(samples[i - 1][0], refs[i - 1],
                                                               refs[i]), samples[i]))
 
@@ -574,6 +580,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
             "outside_cv": cv(outside), "kept": kept / tracked if tracked else float("nan"),
             "kept_min": min(per_pair) if per_pair else float("nan"),
             "tracked": tracked / total if total else float("nan"), "pairs": pairs,
+            "static_pairs": static,
             "render_s": render_s, "oracle_s": oracle_s}
 
 
