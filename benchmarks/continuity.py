@@ -517,8 +517,10 @@ def chain_keeping(prev, prev_adv: np.ndarray, cur) -> dict:
 
 
 def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
-    """Ribbon pieces per frame (coefficient of variation: population std / mean over the
-    frames) and chain keeping (:func:`chain_keeping`, over consecutive frame pairs) of
+    """Ribbon pieces per frame (both sides; coefficient of variation: population std /
+    mean over the frames; ``step_change``: mean |pieces(t+1) - pieces(t)| over the pairs
+    of distinct consecutive frames / mean pieces, which a slow trend does not inflate)
+    and chain keeping (:func:`chain_keeping`, over consecutive frame pairs) of
     one coherence.py sequence, rendered with ``style`` at 1024x1024 (coherence.py's
     size and light); the oracle's reference per frame at ``--ss 1``.  Pairs of identical
     consecutive frames (same mesh and camera: coherence.py's faerie loop gives each
@@ -554,7 +556,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
     with ThreadPoolExecutor(max(jobs, 1)) as ex:
         refs = list(ex.map(ref_of, range(len(meshes))))
     oracle_s = time.perf_counter() - t0
-    counts, outside, pairs, samples, static = [], [], [], [], 0
+    counts, outside, pairs, samples, steps, static = [], [], [], [], [], 0
     for i, svg in enumerate(res.frames):
         els = read_svg(svg)
         p = ribbon_pieces(els)
@@ -565,6 +567,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
                 _cam_args(res.cameras[i - 1]) == _cam_args(res.cameras[i]):
             static += 1  # the same frame twice: no motion to keep a chain through
         elif i:
+            steps.append(abs(counts[i] - counts[i - 1]))
             pairs.append(chain_keeping(samples[i - 1], advect(samples[i - 1][0], refs[i - 1],
                                                               refs[i]), samples[i]))
 
@@ -577,7 +580,9 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
     per_pair = [p["kept"] for p in pairs if not math.isnan(p["kept"])]
     return {"frames": len(res.frames), "pieces": counts, "outside_pieces": outside,
             "pieces_mean": statistics.fmean(counts), "pieces_cv": cv(counts),
-            "outside_cv": cv(outside), "kept": kept / tracked if tracked else float("nan"),
+            "outside_cv": cv(outside),
+            "step_change": statistics.fmean(steps) / statistics.fmean(counts) if steps
+            else float("nan"), "kept": kept / tracked if tracked else float("nan"),
             "kept_min": min(per_pair) if per_pair else float("nan"),
             "tracked": tracked / total if total else float("nan"), "pairs": pairs,
             "static_pairs": static,
@@ -681,14 +686,15 @@ def view_tables(views: dict, freestyle: bool) -> None:
 
 def temporal_table(temporal: dict) -> None:
     rows = [[n, t["frames"], t["pieces_mean"], 100 * t["pieces_cv"], 100 * t["outside_cv"],
-             100 * t["kept"], 100 * t["kept_min"], 100 * t["tracked"]]
+             100 * t["step_change"], 100 * t["kept"], 100 * t["kept_min"], 100 * t["tracked"]]
             for n, t in temporal.items()]
     print_table("Temporal (stylekit ribbon style, coherence.py sequences, 1024x1024): ribbon "
-                "pieces per frame and their coefficient of variation; % of tracked outline "
-                "length keeping its chain (all frame pairs; worst pair); % of outline "
-                "tracked:", ["sequence", "frames", "pieces/frame", "CV %", "CV % outside",
-                             "keeps chain %", "worst pair %", "tracked %"],
-                rows, ["d", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f"])
+                "pieces per frame, their coefficient of variation and mean change from frame "
+                "to frame; % of tracked outline length keeping its chain (all frame pairs; "
+                "worst pair); % of outline tracked:",
+                ["sequence", "frames", "pieces/frame", "CV %", "CV % outside", "step change %",
+                 "keeps chain %", "worst pair %", "tracked %"],
+                rows, ["d", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f"])
 
 
 def main(argv=None) -> int:
