@@ -1,21 +1,18 @@
-"""Shared fixtures: scenes from trimesh primitives, rendering helpers, SVG parsing."""
+"""Shared fixtures. Plain helpers (scenes, rendering, SVG parsing) are in helpers.py."""
 from __future__ import annotations
 
 import os
-import re
-import sys
-import xml.etree.ElementTree as ET
+import shutil
 from pathlib import Path
 
-import numpy as np
 import pytest
+from helpers import SHARED
 
 # Tests never pick up plugins installed in the environment; they register theirs explicitly.
 os.environ["STYLEKIT_DISABLE_PLUGIN_AUTOLOAD"] = "1"
 
-DATA = Path(__file__).parent / "data"
-SHARED = Path(__file__).resolve().parents[2] / "shared"
-SVG_NS = "{http://www.w3.org/2000/svg}"
+#: set to 1 (CI's .ci/run does) to make a missing ../shared a failure instead of a skip
+REQUIRE_SHARED = "STYLEKIT_REQUIRE_SHARED"
 
 
 @pytest.fixture(scope="session")
@@ -24,54 +21,35 @@ def manager():
     return load_manager()
 
 
-def make_scene(meshes, eye, target, up=(0, 0, 1), fov=40.0, size=(640, 480), lights=()):
-    """A Scene from (name, trimesh) pairs and a camera."""
-    from stylekit.camera import Camera
-    from stylekit.scene import Light, Mesh, Scene
-    ms = [Mesh(name, np.asarray(m.vertices), np.asarray(m.faces)) for name, m in meshes]
-    return Scene(ms, Camera(eye, target, up, fov, *size), [Light(v) for v in lights])
+@pytest.fixture
+def shared() -> Path:
+    """The shared data folder (models, oracle, peers) beside the repository.
+
+    A clone on its own has none: the test is skipped, unless STYLEKIT_REQUIRE_SHARED=1
+    (CI), where a missing folder fails it."""
+    if SHARED.is_dir():
+        return SHARED
+    why = f"needs the shared data folder ../shared (models, oracle), not found at {SHARED}"
+    if os.environ.get(REQUIRE_SHARED) == "1":
+        pytest.fail(f"{why}; {REQUIRE_SHARED}=1 requires it")
+    pytest.skip(f"{why}; set {REQUIRE_SHARED}=1 to make that a failure")
 
 
-def render(scene, manager, style=None):
-    """Render with the default (or given) style; returns the SVG text."""
-    from stylekit.pipeline import render_frame
-    from stylekit.style import check_style, default_style
-    st = check_style(style or default_style(), manager.registry)
-    return render_frame(scene, st, manager).text
+def _ci_installs_chromium() -> bool:
+    """Where .ci/run installs chromium itself (Debian, apt-get, root): a missing browser
+    there is a broken setup, not a reason to skip."""
+    return Path("/etc/debian_version").exists() and shutil.which("apt-get") is not None \
+        and os.geteuid() == 0
 
 
-def svg_paths(text):
-    """[(kind, (n, 2) points, closed)] of every <path> in an SVG produced by stylekit."""
-    root = ET.fromstring(text)
-    out = []
-    for el in root.iter(f"{SVG_NS}path"):
-        d = el.get("d")
-        nums = np.array([float(x) for x in re.findall(r"-?\d+(?:\.\d+)?", d)]).reshape(-1, 2)
-        out.append((el.get("data-kind"), nums, d.rstrip().endswith("Z")))
-    return out
-
-
-def run_cli(*args, cwd=None, env=None):
-    """Run ``python -m stylekit.cli ARGS`` in a subprocess; returns CompletedProcess."""
-    import subprocess
-    e = dict(os.environ)
-    e.update(env or {})
-    return subprocess.run([sys.executable, "-m", "stylekit.cli", *map(str, args)], cwd=cwd,
-                          env=e, capture_output=True, text=True, timeout=300)
-
-
-def seg_dist(p, a, b):
-    """Distance from points p (n, 2) to segment a-b (2,)."""
-    ab = b - a
-    t = np.clip(((p - a) @ ab) / max(ab @ ab, 1e-300), 0, 1)
-    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
-
-
-def densify(points, step=0.25):
-    """Polyline points resampled every ``step`` px (both ends kept)."""
-    out = [points[:1]]
-    for a, b in zip(points[:-1], points[1:]):
-        n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
-        t = np.arange(1, n + 1)[:, None] / n
-        out.append(a + t * (b - a))
-    return np.concatenate(out)
+@pytest.fixture
+def browser() -> str:
+    """Debian's headless chromium: skipped where .ci/run would not install it, a failure
+    where it would."""
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        if _ci_installs_chromium():
+            pytest.fail("chromium is missing on a machine where .ci/run installs it "
+                        "(apt-get install chromium)")
+        pytest.skip("needs a headless chromium; .ci/run installs it on Debian")
+    return exe

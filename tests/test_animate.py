@@ -5,13 +5,12 @@ from __future__ import annotations
 
 import io
 import json
-import shutil
 import subprocess
 
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA
+from helpers import DATA
 
 from stylekit.animation import (Bend, CameraPath, Orbit, ProgressPrinter, Turntable, Twist,
                                 animate, frame_paths, load_sequence, natural_key,
@@ -254,17 +253,12 @@ def test_progress_is_a_bar_on_a_terminal():
     assert text.endswith("\n") and text.count("\n") == 1
 
 
-def _chromium():
-    return shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-@pytest.mark.skipif(_chromium() is None, reason="needs Debian's chromium (.ci/run installs it)")
-def test_the_flipbook_plays_the_frames_in_a_headless_browser(tmp_path):
+def test_the_flipbook_plays_the_frames_in_a_headless_browser(tmp_path, browser):
     out = tmp_path / "book"
     animate(DATA / "elephant.off", out, motion=Turntable(90), frames=6, up=(0, 0, 1),
             size=(160, 120), fps=4)
     url = (out / "index.html").as_uri()
-    base = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu",
+    base = [browser, "--headless", "--no-sandbox", "--disable-gpu",
             f"--user-data-dir={tmp_path / 'profile'}"]
 
     def run(*args):

@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA
+from helpers import DATA
 
 import stylekit
 from stylekit import api

@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA, SHARED
+from helpers import DATA, SHARED
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 import pytest
-from conftest import DATA, densify, run_cli, svg_paths
+from helpers import DATA, densify, run_cli, svg_paths
 
 from stylekit.cli import main
 from stylekit.errors import ExitCode

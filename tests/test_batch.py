@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA
+from helpers import DATA
 
 from stylekit.batching import BatchProgress, batch, safe_output
 from stylekit.cli import main

@@ -5,38 +5,14 @@ from __future__ import annotations
 import shutil
 import subprocess
 from html.parser import HTMLParser
-from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import DATA
+from helpers import DATA
 
 from stylekit.batching import batch
 
 UNICODE = "sub/ü ber elephant.off"
-
-
-def _chromium():
-    return shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-def _ci_installs_chromium() -> bool:
-    """Where .ci/run installs chromium itself (Debian, apt-get, root): a missing browser
-    there is a broken setup, not a reason to skip."""
-    import os
-    return Path("/etc/debian_version").exists() and shutil.which("apt-get") is not None \
-        and os.geteuid() == 0
-
-
-@pytest.fixture
-def browser():
-    exe = _chromium()
-    if exe is None:
-        if _ci_installs_chromium():
-            pytest.fail("chromium is missing on a machine where .ci/run installs it "
-                        "(apt-get install chromium)")
-        pytest.skip("needs a headless chromium; .ci/run installs it on Debian")
-    return exe
 
 
 @pytest.fixture

@@ -5,7 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import trimesh
-from conftest import DATA, make_scene
+from helpers import DATA, make_scene
 
 from stylekit.curves import KINDS, Curves, kind_bit
 from stylekit.io.meshes import load_mesh

@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
-from conftest import DATA, run_cli, svg_paths
+from helpers import DATA, run_cli, svg_paths
 
 from stylekit.cli import main
 from stylekit.registry import STAGES

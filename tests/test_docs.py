@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from conftest import make_scene, render
+from helpers import make_scene, render
 
 
 ROOT = Path(__file__).resolve().parents[1]

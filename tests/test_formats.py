@@ -9,7 +9,7 @@ import struct
 import sys
 
 import pytest
-from conftest import DATA
+from helpers import DATA
 
 from stylekit import formats
 from stylekit.batching import batch

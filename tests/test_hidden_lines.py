@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from conftest import make_scene, svg_paths
+from helpers import make_scene, svg_paths
 
 from stylekit.dsl.load import load_style_text
 from stylekit.pipeline import render_frame

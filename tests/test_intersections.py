@@ -5,7 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import trimesh
-from conftest import densify, make_scene, seg_dist
+from helpers import densify, make_scene, seg_dist
 
 from stylekit.pipeline import FrameContext, render_frame
 from stylekit.style import Choice, check_style, default_style

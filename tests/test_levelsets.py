@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import make_scene
+from helpers import make_scene
 
 from stylekit.errors import StyleError
 from stylekit.pipeline import FrameContext, render_frame
@@ -201,7 +201,7 @@ def test_curvature_on_part_of_the_mesh_is_exact_there(estimator):
     """Estimating only around the wanted vertices (suggestive contours want the front
     half) gives bit-identical values on them, so the lines do not depend on the view's
     cut."""
-    from conftest import DATA
+    from helpers import DATA
 
     from stylekit.io.meshes import load_mesh
     from stylekit.plugins.contours.suggestive import principal_curvatures
@@ -231,7 +231,7 @@ def test_the_two_estimators_agree_on_a_smooth_model():
 
 
 def _smooth_circle(manager, vis):
-    from conftest import svg_paths
+    from helpers import svg_paths
     sphere = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))], (0, -5, 0),
                         (0, 0, 0), size=(400, 400))
     st = default_style()
@@ -257,7 +257,7 @@ def test_smooth_silhouette_is_drawn_and_voting_keeps_it_whole(manager):
 
 
 def _coarse_sphere_outline(manager, vis, blocker=False):
-    from conftest import svg_paths
+    from helpers import svg_paths
     meshes = [("s", trimesh.creation.icosphere(subdivisions=2))]
     if blocker:  # a plate in front of the sphere's left half
         plate = trimesh.creation.box((1.4, 0.05, 3.0))
@@ -303,7 +303,7 @@ def test_suggestive_contours_on_a_scene_with_an_open_tube(tmp_path, estimator):
     """The demo scene's tube is open and one face tall; pymeshlab's fit used to abort
     the whole process on it (double free).  Run in a subprocess, so a crash fails the
     test instead of the test run."""
-    from conftest import run_cli
+    from helpers import run_cli
     style = tmp_path / "s.style"
     style.write_text(f'style "s" pipeline {{ contours: silhouette, '
                      f'suggestive(curvature = {estimator}) }} layer a {{ stroke width 1px }}')

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import trimesh
-from conftest import densify, make_scene, render, seg_dist, svg_paths
+from helpers import densify, make_scene, render, seg_dist, svg_paths
 
 
 def test_sphere_silhouette_is_the_projected_circle(manager):

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA, run_cli
+from helpers import DATA, run_cli
 
 from stylekit.cli import main
 from stylekit.errors import ExitCode, MeshError

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA
+from helpers import DATA
 
 import stylekit
 from stylekit.api import build_scene

@@ -10,7 +10,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import DATA, SHARED, run_cli
+from helpers import DATA, SHARED, run_cli
 
 ORACLE = SHARED / "oracle"
 

@@ -9,7 +9,7 @@ import threading
 import time
 
 import pytest
-from conftest import DATA
+from helpers import DATA
 
 from stylekit.cli import build_parser, load_scene
 from stylekit.dsl.load import load_style_text
@@ -58,7 +58,7 @@ def _suggestive_style(manager, estimator):
 
 def _torus_scene():
     import trimesh
-    from conftest import make_scene
+    from helpers import make_scene
     return make_scene([("t", trimesh.creation.torus(1, 0.35, 96, 48))], (0, -3, 1.2),
                       (0, 0, 0))
 
@@ -171,7 +171,7 @@ def test_a_crash_in_pymeshlab_is_an_error_message(tmp_path):
     """pymeshlab aborts its process on some meshes (a flat grid with holes: a double
     free); the fit runs in worker processes, so the render ends with a one-line error
     naming the mesh (exit 3) and nothing written.  The default estimator draws it."""
-    from conftest import run_cli
+    from helpers import run_cli
     mesh = tmp_path / "holes.obj"
     _holes_mesh().export(mesh)
     style = tmp_path / "s.style"
@@ -191,7 +191,7 @@ def test_a_crash_in_pymeshlab_is_an_error_message(tmp_path):
 def test_this_process_survives_a_crash_in_pymeshlab(manager):
     """In process (as a notebook or a server would see it): a MeshError with one line
     naming the mesh, and the next render with pymeshlab works."""
-    from conftest import make_scene
+    from helpers import make_scene
 
     from stylekit.errors import MeshError
     style = _suggestive_style(manager, "pymeshlab")
@@ -225,7 +225,7 @@ def test_curvature_fit_never_takes_the_process_down(seed):
     gives finite-or-NaN values on them all."""
     import numpy as np
 
-    from conftest import make_scene
+    from helpers import make_scene
 
     from stylekit.plugins.contours.suggestive import (CurvatureFailed, curvature_fits,
                                                       principal_curvatures)

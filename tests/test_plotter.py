@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import shapely
-from conftest import DATA, SVG_NS
+from helpers import DATA, SVG_NS
 
 import stylekit
 from stylekit.cli import main

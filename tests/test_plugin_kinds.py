@@ -10,7 +10,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from conftest import DATA, SVG_NS, make_scene, seg_dist, svg_paths
+from helpers import DATA, SVG_NS, make_scene, seg_dist, svg_paths
 
 from stylekit import hookimpl
 from stylekit.curves import BUILTIN_KINDS, KINDS, MAX_KINDS, Kind, use_kinds

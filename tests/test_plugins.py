@@ -7,7 +7,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from conftest import DATA, make_scene, render, run_cli
+from helpers import DATA, make_scene, render, run_cli
 
 from stylekit import hookspecs
 from stylekit.errors import PluginError, StyleError

@@ -7,12 +7,11 @@ fails here instead of silently skipping the check.
 """
 from __future__ import annotations
 
-import shutil
 import subprocess
 
 import numpy as np
 import pytest
-from conftest import DATA
+from helpers import DATA
 from PIL import Image
 from scipy import ndimage
 
@@ -24,20 +23,15 @@ LIGHT = (-1.0, 1.0, 1.0)
 TOLERANCE = 8
 
 
-def chromium() -> str:
-    exe = shutil.which("chromium") or shutil.which("chromium-browser")
-    assert exe, "Debian's chromium is needed (apt-get install chromium; .ci/run installs it)"
-    return exe
-
-
-def with_chromium(svg_path, out_png, tmp_path) -> np.ndarray:
-    """(H, W, 3) RGB of the SVG drawn by headless chromium at 1 px per SVG unit, on white."""
+def with_chromium(browser, svg_path, out_png, tmp_path) -> np.ndarray:
+    """(H, W, 3) RGB of the SVG drawn by headless chromium (the executable ``browser``) at
+    1 px per SVG unit, on white."""
     page = svg_path.with_suffix(".html")
     # an <img> in a page without margins: the screenshot's origin is the SVG's
     page.write_text("<!DOCTYPE html><html><head><style>html,body{margin:0;padding:0;"
                     "background:#fff}img{display:block}</style></head><body>"
                     f'<img src="{svg_path.name}"></body></html>')
-    r = subprocess.run([chromium(), "--headless", "--no-sandbox", "--disable-gpu",
+    r = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
                         "--hide-scrollbars", "--force-device-scale-factor=1",
                         f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={out_png}",
                         f"--window-size={SIZE[0]},{SIZE[1]}", page.as_uri()],
@@ -65,13 +59,13 @@ def edge_band(img: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("style", ["clipart-toon", "sketchy", "vague-shading"])
-def test_region_svg_draws_the_same_in_cairosvg_and_chromium(tmp_path, style):
+def test_region_svg_draws_the_same_in_cairosvg_and_chromium(tmp_path, browser, style):
     res = stylekit.render(str(DATA / "cow.obj"), style=style, lights=[LIGHT], size=SIZE)
     assert 'data-kind="region"' in res.svg
     svg = tmp_path / f"{style}.svg"
     res.save(svg)
     cairo = with_cairo(svg, tmp_path / "cairo.png")
-    chrome = with_chromium(svg, tmp_path / "chromium.png", tmp_path)
+    chrome = with_chromium(browser, svg, tmp_path / "chromium.png", tmp_path)
     assert cairo.shape == chrome.shape == (SIZE[1], SIZE[0], 3)
     same = np.abs(cairo - chrome).max(-1) <= TOLERANCE
     judged = ~edge_band(cairo)

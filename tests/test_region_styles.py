@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import shapely
-from conftest import DATA, SVG_NS
+from helpers import DATA, SVG_NS
 
 import stylekit
 from stylekit.camera import Camera

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from conftest import DATA, SHARED, SVG_NS, run_cli
+from helpers import DATA, SHARED, SVG_NS, run_cli
 
 import stylekit
 import stylekit.api

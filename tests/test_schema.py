@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from conftest import make_scene, render, svg_paths
+from helpers import make_scene, render, svg_paths
 
 from stylekit import hookimpl
 from stylekit.attributes import ATTRIBUTES, Attribute, declared, lookup

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from conftest import make_scene
+from helpers import make_scene
 
 from stylekit.geometry.topology import face_normals
 from stylekit.pipeline import FrameContext

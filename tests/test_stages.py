@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import make_scene, render, svg_paths
+from helpers import make_scene, render, svg_paths
 
 from stylekit import hookimpl
 from stylekit.curves import KINDS, Curves, kind_bit
@@ -177,7 +177,7 @@ def test_a_frame_leaves_no_reference_cycles_and_the_collector_as_it_was(manager)
 
     import trimesh
 
-    from conftest import make_scene
+    from helpers import make_scene
     from stylekit.dsl.load import load_style
     from stylekit.pipeline import render_frame
     style = load_style("inside-outside", manager.registry)

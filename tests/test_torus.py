@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import make_scene, svg_paths
+from helpers import make_scene, svg_paths
 
 from stylekit.pipeline import render_frame
 from stylekit.style import Choice, check_style, default_style

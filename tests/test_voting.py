@@ -5,7 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import trimesh
-from conftest import DATA, densify, make_scene, seg_dist, svg_paths
+from helpers import DATA, densify, make_scene, seg_dist, svg_paths
 
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext, render_frame

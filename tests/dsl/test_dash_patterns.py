@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import trimesh
-from conftest import make_scene
+from helpers import make_scene
 
 from stylekit.dsl.load import load_style_text
 from stylekit.errors import StyleError

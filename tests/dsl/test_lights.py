@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 import trimesh
-from conftest import make_scene, run_cli
+from helpers import make_scene, run_cli
 
 from stylekit.dsl.load import load_style_text
 from stylekit.pipeline import render_frame

@@ -6,7 +6,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import trimesh
-from conftest import make_scene
+from helpers import make_scene
 
 from stylekit.dsl.load import load_style, load_style_text
 from stylekit.pipeline import render_frame

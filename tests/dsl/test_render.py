@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA, make_scene, run_cli, svg_paths
+from helpers import DATA, make_scene, run_cli, svg_paths
 
 from stylekit.dsl.evaluate import Env, evaluate, value_noise
 from stylekit.dsl.load import builtin_styles, load_style, load_style_text
@@ -231,7 +231,7 @@ def test_depth01_makes_nearer_strokes_wider_without_model_numbers(manager):
 
     import numpy as np
     import trimesh
-    from conftest import make_scene, render
+    from helpers import make_scene, render
 
     from stylekit.dsl.load import load_style_text
     style = load_style_text('layer a { select kind in {silhouette}\n'

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 import trimesh
-from conftest import make_scene
+from helpers import make_scene
 
 from stylekit.dsl.load import load_style, load_style_text
 from stylekit.errors import StyleError

@@ -3,7 +3,7 @@ the style chose, checked like an argument written in the style."""
 from __future__ import annotations
 
 import pytest
-from conftest import run_cli
+from helpers import run_cli
 
 from stylekit.dsl.load import load_style, load_style_text
 from stylekit.errors import StyleError

@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import make_scene, run_cli, svg_paths
+from helpers import make_scene, run_cli, svg_paths
 
 from stylekit.dsl.load import builtin_styles, load_style, load_style_text
 from stylekit.dsl.parser import parse

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from conftest import make_scene
+from helpers import make_scene
 
 from stylekit.dsl.load import load_style_text
 from stylekit.errors import StyleError
