@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from helpers import DATA, SHARED
+from helpers import DATA
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -121,13 +121,12 @@ MODELS = {"fandisk.off": (0, 0, 1), "elephant.off": (1, 0, 0), "cow.obj": (0, 1,
           "bunny00.off": (0, 1, 0), "face000.ply": (0, 1, 0)}
 
 
-@pytest.mark.skipif(not (SHARED / "models").is_dir(), reason="needs ../shared/models")
 @pytest.mark.parametrize("model", sorted(MODELS))
-def test_shared_models_keep_back_references(manager, model):
+def test_shared_models_keep_back_references(manager, shared, model):
     """Every shared model, every contour kind through voting and clean-up (the issue's
     measurement: 38 % of the points were off their face after visibility, 71 % after
     clean-up), and with ray and hidden lines."""
-    scene = _file(SHARED / "models" / model, MODELS[model])
+    scene = _file(shared / "models" / model, MODELS[model])
     cases = [{"contours": ALL_CONTOURS, "visibility": ("voting",), "cleanup": ("pixar",)},
              {"contours": ALL_CONTOURS,
               "visibility": (Choice("ray", {"hidden": True}),)}]

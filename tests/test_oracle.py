@@ -1,5 +1,8 @@
 """Fidelity against the independent oracle (../shared/oracle) on real models.
 
+Needs ../shared (the ``shared`` fixture): skipped without it, a failure in CI
+(STYLEKIT_REQUIRE_SHARED=1).
+
 The full side-by-side table with Freestyle is ``benchmarks/vs_freestyle.py``; this test
 keeps the headline target in CI: F1 >= 0.99 at 1.5 px with the default style.
 """
@@ -10,13 +13,11 @@ import subprocess
 import sys
 
 import pytest
-from helpers import DATA, SHARED, run_cli
-
-ORACLE = SHARED / "oracle"
+from helpers import DATA, run_cli
 
 
-def _autocam(mesh, up):
-    out = subprocess.check_output([sys.executable, str(SHARED / "peers/freestyle/autocam.py"),
+def _autocam(shared, mesh, up):
+    out = subprocess.check_output([sys.executable, str(shared / "peers/freestyle/autocam.py"),
                                    str(mesh), "--up", up, "--fov", "35"], text=True).split()
     return [f"{k}={v}" for k, v in zip(out[0::2], out[1::2])]
 
@@ -25,17 +26,17 @@ def _autocam(mesh, up):
 @pytest.mark.parametrize("model,up", [("fandisk.off", "z"), ("elephant.off", "x"),
                                       ("cow.obj", "y"), ("knot2.off", "y"),
                                       ("bunny00.off", "y")])
-def test_default_style_lines_match_the_oracle(tmp_path, model, up):
-    assert ORACLE.is_dir(), f"the oracle is expected at {ORACLE}"
-    mesh = DATA / model if (DATA / model).exists() else SHARED / "models" / model
-    cam = _autocam(mesh, up)
+def test_default_style_lines_match_the_oracle(tmp_path, shared, model, up):
+    oracle = shared / "oracle"
+    mesh = DATA / model if (DATA / model).exists() else shared / "models" / model
+    cam = _autocam(shared, mesh, up)
     svg = tmp_path / "out.svg"
     r = run_cli("render", mesh, *cam, "--size", "1024x768", "-o", svg)
     assert r.returncode == 0, r.stderr
     ref = tmp_path / "ref"
-    subprocess.run([sys.executable, str(ORACLE / "reference.py"), str(mesh), *cam, "--size",
+    subprocess.run([sys.executable, str(oracle / "reference.py"), str(mesh), *cam, "--size",
                     "1024x768", "--out", str(ref)], check=True, capture_output=True)
-    subprocess.run([sys.executable, str(ORACLE / "score.py"), "--ref", str(ref), "--svg",
+    subprocess.run([sys.executable, str(oracle / "score.py"), "--ref", str(ref), "--svg",
                     str(svg), "--lines-only", "--out", str(tmp_path / "s.json")], check=True,
                    capture_output=True)
     lines = json.loads((tmp_path / "s.json").read_text())["lines"]

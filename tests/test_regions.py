@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from helpers import DATA, SHARED, SVG_NS, run_cli
+from helpers import DATA, SVG_NS, run_cli
 
 import stylekit
 import stylekit.api
@@ -593,14 +593,13 @@ def test_check_command_names_line_column_and_hint(tmp_path):
     assert r.returncode == 0, r.stderr
 
 
-# -- 5. the oracle -------------------------------------------------------------------------
-
-ORACLE = SHARED / "oracle"
+# -- 5. the oracle (../shared/oracle, through the ``shared`` fixture) ----------------------
 
 
-def oracle_scores(tmp_path, mesh, up: str) -> tuple[dict, dict]:
+def oracle_scores(tmp_path, oracle, mesh, up: str) -> tuple[dict, dict]:
     """(bands, merged-lit) region scores of the benchmark's setup on ``mesh``: autocam
-    camera, upper-left light, bands 0.35, 0.75, smooth-normal reference."""
+    camera, upper-left light, bands 0.35, 0.75, smooth-normal reference; ``oracle``: the
+    folder of the oracle's reference.py and score.py."""
     bench = str(DATA.parents[1] / "benchmarks")
     if bench not in sys.path:  # the benchmark's own framing, light and style
         sys.path.insert(0, bench)
@@ -614,13 +613,13 @@ def oracle_scores(tmp_path, mesh, up: str) -> tuple[dict, dict]:
     r = run_cli("render", mesh, *cam, "--size", "1024x1024", f"--light={light}", "--style",
                 style, "-o", svg, "-q")
     assert r.returncode == 0, r.stderr
-    subprocess.run([sys.executable, str(ORACLE / "reference.py"), str(mesh), *cam, "--size",
+    subprocess.run([sys.executable, str(oracle / "reference.py"), str(mesh), *cam, "--size",
                     "1024x1024", f"--light={light}", "--bands", ",".join(map(str, BANDS)),
                     "--smooth-normals", "--out", str(ref)], check=True, capture_output=True)
     out = []
     for merge in ((), ("--merge", "lit-0=lit", "--merge", "lit-1=lit", "--merge", "lit-2=lit")):
         js = tmp_path / f"score{len(merge)}.json"
-        subprocess.run([sys.executable, str(ORACLE / "score.py"), "--ref", str(ref), "--svg",
+        subprocess.run([sys.executable, str(oracle / "score.py"), "--ref", str(ref), "--svg",
                         str(svg), "--regions-only", *merge, "--out", str(js)], check=True,
                        capture_output=True)
         out.append(json.loads(js.read_text())["regions"])
@@ -632,9 +631,8 @@ def iou_of(score: dict, prefix: str) -> float:
 
 
 @pytest.mark.oracle
-def test_elephant_regions_match_the_oracle(tmp_path):
-    assert ORACLE.is_dir(), f"the oracle is expected at {ORACLE}"
-    bands, merged = oracle_scores(tmp_path, DATA / "elephant.off", "x")
+def test_elephant_regions_match_the_oracle(tmp_path, shared):
+    bands, merged = oracle_scores(tmp_path, shared / "oracle", DATA / "elephant.off", "x")
     assert iou_of(merged, "lit") >= 0.97, merged["per_class"]
     assert iou_of(bands, "shaded") >= 0.97, bands["per_class"]
     assert bands["pixel_agreement"] >= 0.98
@@ -644,10 +642,9 @@ def test_elephant_regions_match_the_oracle(tmp_path):
 
 
 @pytest.mark.oracle
-def test_knot_cast_shadows_match_the_oracle(tmp_path):
-    mesh = SHARED / "models" / "knot2.off"
-    assert mesh.is_file(), f"knot2.off is expected at {mesh}"
-    bands, merged = oracle_scores(tmp_path, mesh, "y")
+def test_knot_cast_shadows_match_the_oracle(tmp_path, shared):
+    bands, merged = oracle_scores(tmp_path, shared / "oracle", shared / "models" / "knot2.off",
+                                  "y")
     assert iou_of(bands, "shadow") >= 0.97, bands["per_class"]
     assert iou_of(merged, "lit") >= 0.97 and iou_of(bands, "shaded") >= 0.97
     assert bands["pixel_agreement"] >= 0.98
