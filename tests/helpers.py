@@ -97,3 +97,23 @@ def densify(points, step=0.25):
         t = np.arange(1, n + 1)[:, None] / n
         out.append(a + t * (b - a))
     return np.concatenate(out)
+
+
+def write_plugin_dist(folder, dist, module, ep_name, source):
+    """An installed distribution ``dist`` in ``folder``: ``module``.py holding ``source``
+    and a dist-info whose ``stylekit`` entry point ``ep_name`` names that module."""
+    (folder / f"{module}.py").write_text(source)
+    info = folder / f"{dist}-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text(f"[stylekit]\n{ep_name} = {module}\n")
+
+
+def installed_manager(tmp_path, monkeypatch, *plugins):
+    """A manager that autoloads entry-point plugins, each (dist, module, entry point,
+    source), installed in ``tmp_path`` and put on sys.path (fail-soft: see ``.broken``)."""
+    from stylekit.manager import load_manager
+    for dist, module, ep, source in plugins:
+        write_plugin_dist(tmp_path, dist, module, ep, source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return load_manager(autoload=True)

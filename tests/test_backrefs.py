@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from helpers import DATA
+from helpers import DATA, pipeline_style
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -22,7 +22,7 @@ from stylekit.geometry.surface import back_reference_errors
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import render_frame
 from stylekit.scene import Light, Mesh, Scene
-from stylekit.style import Choice, check_style, default_style
+from stylekit.style import Choice
 
 LIGHT = (-0.45, -0.6, 1.0)
 #: every contour generator (suggestive included), as one style's contours stage
@@ -64,14 +64,6 @@ def _assert_true_everywhere(result, scene, label):
     return checked
 
 
-def _style(manager, **stages):
-    st_ = default_style()
-    pipeline = dict(st_.pipeline)
-    for stage, choices in stages.items():
-        pipeline[stage] = tuple(Choice(c) if isinstance(c, str) else c for c in choices)
-    return check_style(replace(st_, pipeline=pipeline), manager.registry)
-
-
 def _cases(manager):
     """(label, stages) for every built-in algorithm of every curve stage, each alone in
     an otherwise default pipeline (visibility and later stages fed every contour kind)."""
@@ -92,7 +84,7 @@ def _cases(manager):
 def test_every_algorithm_keeps_back_references(manager, scene_name):
     scene = SCENES[scene_name]()
     for label, stages in _cases(manager):
-        style = _style(manager, **stages)
+        style = pipeline_style(manager, **stages)
         checked = _assert_true_everywhere(render_frame(scene, style, manager), scene,
                                           f"{scene_name} {label}")
         # every scene has silhouettes: each case but a missing kind checks points
@@ -134,7 +126,8 @@ def test_shared_models_keep_back_references(manager, shared, model):
         cases.append({"contours": ALL_CONTOURS, "visibility": ("exact",),
                       "cleanup": ("pixar",)})
     for stages in cases:
-        assert _assert_true_everywhere(render_frame(scene, _style(manager, **stages), manager),
+        style = pipeline_style(manager, **stages)
+        assert _assert_true_everywhere(render_frame(scene, style, manager),
                                        scene, f"{model} {stages['visibility']}") > 1000
 
 
@@ -178,14 +171,14 @@ def test_random_scenes_keep_back_references(manager, scene, algo, cleanup):
     vis = Choice("ray", {"hidden": True}) if algo == "hidden" else algo
     stages = {"contours": ALL_CONTOURS, "visibility": (vis,),
               "cleanup": ("pixar",) if cleanup else ()}
-    _assert_true_everywhere(render_frame(scene, _style(manager, **stages), manager), scene,
-                            f"random {algo} cleanup={cleanup}")
+    _assert_true_everywhere(render_frame(scene, pipeline_style(manager, **stages), manager),
+                            scene, f"random {algo} cleanup={cleanup}")
 
 
 def test_checker_finds_wrong_back_references(manager):
     """The invariant test can fail: a point moved off its face is reported."""
     scene = SCENES["fandisk"]()
-    res = render_frame(scene, _style(manager), manager)
+    res = render_frame(scene, pipeline_style(manager), manager)
     c = res.stages["visibility"]
     assert not any(v.any() for v in back_reference_errors(c, scene).values())
     moved = Curves(c.points + np.array([0.0, 0.0, 1e-3]), c.offsets, c.attrs, c.curve_attrs)
@@ -197,7 +190,7 @@ def test_interpolated_points_between_faces_are_relocated(manager):
     """A chained level-set curve crosses faces; points inserted between two of its points
     lie on the later point's face (the segment's own), with barycentrics there."""
     scene = SCENES["demo"]()
-    style = _style(manager, contours=("smooth_silhouette",), visibility=("voting",))
+    style = pipeline_style(manager, contours=("smooth_silhouette",), visibility=("voting",))
     res = render_frame(scene, style, manager)
     vis = res.stages["visibility"]
     assert vis.n_points > 500
@@ -212,7 +205,7 @@ def test_far_and_tiny_scenes_keep_back_references(manager, scale, offset):
     from stylekit.demo import demo_meshes
     meshes = [replace(m, vertices=m.vertices * scale + offset) for m in demo_meshes()]
     scene = _scene(meshes)
-    style = _style(manager, contours=ALL_CONTOURS[:-1], visibility=("voting",),
+    style = pipeline_style(manager, contours=ALL_CONTOURS[:-1], visibility=("voting",),
                    cleanup=("pixar",))
     res = render_frame(scene, style, manager)
     assert _assert_true_everywhere(res, scene, f"scale {scale} offset {offset}") > 1000

@@ -1,20 +1,11 @@
 """Exact visibility: one test per piece after mutual splitting; pieces meet exactly."""
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import trimesh
-from helpers import make_scene, seg_dist
+from helpers import make_scene, pipeline_style, seg_dist
 
 from stylekit.pipeline import render_frame
-from stylekit.style import Choice, check_style, default_style
-
-
-def _style(manager, vis):
-    st = default_style()
-    return check_style(replace(st, pipeline=dict(st.pipeline, visibility=(Choice(vis),))),
-                       manager.registry)
 
 
 def _segments(curves):
@@ -26,8 +17,8 @@ def _segments(curves):
 
 def test_hook_visibility_exact_matches_ray_on_a_cube(manager):
     scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    r = render_frame(scene, _style(manager, "ray"), manager).curves
-    e = render_frame(scene, _style(manager, "exact"), manager).curves
+    r = render_frame(scene, pipeline_style(manager, visibility="ray"), manager).curves
+    e = render_frame(scene, pipeline_style(manager, visibility="exact"), manager).curves
     assert np.isclose(r.screen_lengths().sum(), e.screen_lengths().sum(), rtol=1e-6)
 
 
@@ -36,7 +27,7 @@ def test_a_partly_hidden_edge_ends_exactly_on_the_occluders_outline(manager):
     post = trimesh.creation.box(extents=(0.3, 0.3, 3))
     post.apply_translation((0, -1.5, 0))
     scene = make_scene([("wall", wall), ("post", post)], (0.4, -6, 0.3), (0, 0, 0))
-    res = render_frame(scene, _style(manager, "exact"), manager)
+    res = render_frame(scene, pipeline_style(manager, visibility="exact"), manager)
     c = res.curves
     cam = scene.camera
     (a, b), _ = cam.project(np.array([[-1.5, -0.25, 0.5], [1.5, -0.25, 0.5]]))

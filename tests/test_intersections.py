@@ -1,14 +1,11 @@
 """Surface-intersection contours: analytic circle of two spheres, self-intersections."""
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import trimesh
-from helpers import densify, make_scene, seg_dist
+from helpers import densify, make_scene, pipeline_style, seg_dist
 
 from stylekit.pipeline import FrameContext, render_frame
-from stylekit.style import Choice, check_style, default_style
 
 
 def _two_spheres():
@@ -19,15 +16,9 @@ def _two_spheres():
     return make_scene([("a", a), ("b", b)], (2.0, -4.0, 1.5), (0, 0, 0), fov=40)
 
 
-def _style(manager, *contours):
-    st = default_style()
-    pipe = dict(st.pipeline, contours=tuple(Choice(c) for c in contours))
-    return check_style(replace(st, pipeline=pipe), manager.registry)
-
-
 def test_two_spheres_meet_on_the_analytic_circle(manager):
     scene = _two_spheres()
-    res = render_frame(scene, _style(manager, "intersection"), manager)
+    res = render_frame(scene, pipeline_style(manager, contours="intersection"), manager)
     c = res.curves
     assert c.n_curves >= 1 and set(c.kinds()) == {"intersection"}
     # every point knows both faces, one on each sphere
@@ -55,7 +46,7 @@ def test_self_intersection_within_one_mesh(manager):
     b.apply_translation((0.3, 0.1, 0.2))
     one = trimesh.util.concatenate([a, b])
     scene = make_scene([("cross", one)], (3, -4, 2.5), (0, 0, 0))
-    res = render_frame(scene, _style(manager, "intersection"), manager)
+    res = render_frame(scene, pipeline_style(manager, contours="intersection"), manager)
     assert res.curves.n_curves >= 1 and set(res.curves.kinds()) == {"intersection"}
     assert np.all(scene.face_mesh[res.curves.attrs["face"]] == 0)
 
@@ -63,7 +54,7 @@ def test_self_intersection_within_one_mesh(manager):
 def test_no_intersections_on_a_clean_mesh(manager):
     scene = make_scene([("s", trimesh.creation.icosphere(subdivisions=3))], (0, -4, 0),
                        (0, 0, 0))
-    ctx = FrameContext(scene, _style(manager, "intersection"), manager.registry)
+    ctx = FrameContext(scene, pipeline_style(manager, contours="intersection"), manager.registry)
     c = manager.registry.get("contours", "intersection").fn(ctx, None)
     assert c.n_curves == 0
 
@@ -77,7 +68,7 @@ def test_material_boundaries(manager, tmp_path):
     from stylekit.camera import Camera
     from stylekit.scene import Scene
     scene = Scene(load_mesh(p).meshes, Camera((1, 0.5, 3), (1, 0.5, 0), (0, 1, 0), 40, 400, 300))
-    ctx = FrameContext(scene, _style(manager, "material"), manager.registry)
+    ctx = FrameContext(scene, pipeline_style(manager, contours="material"), manager.registry)
     c = manager.registry.get("contours", "material").fn(ctx, None)
     assert c.n_curves == 1
     assert sorted(map(tuple, c.points.round(6).tolist())) == [(1, 0, 0), (1, 1, 0)]

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from helpers import DATA
+from helpers import DATA, pipeline_style
 
 import stylekit
 from stylekit.api import build_scene
@@ -19,7 +19,7 @@ from stylekit.plugins.orientation.coherence import (far_side_fraction, of_kinds,
                                                     tangents)
 from stylekit.plugins.orientation.mrf import solve_binary_mrf
 from stylekit.scene import Mesh, Scene
-from stylekit.style import Choice, check_style, default_style
+from stylekit.style import Choice
 
 MRF_MODULE = "stylekit.plugins.orientation.mrf"
 
@@ -42,13 +42,8 @@ def _plugins(mgr) -> tuple:
 def _style(mgr, name="mrf", voting=False, **params):
     """The default line style with the given orientation algorithm; ``voting``: with the
     ribbons paper's visibility voting and clean-up (curves sampled every pixel)."""
-    st = default_style()
-    pipeline = dict(st.pipeline)
-    pipeline["orientation"] = (Choice(name, params),)
-    if voting:
-        pipeline["visibility"] = (Choice("voting"),)
-        pipeline["cleanup"] = (Choice("pixar"),)
-    return check_style(replace(st, pipeline=pipeline), mgr.registry)
+    extra = {"visibility": "voting", "cleanup": "pixar"} if voting else {}
+    return pipeline_style(mgr, orientation=Choice(name, params), **extra)
 
 
 def _oriented(result) -> object:

@@ -10,7 +10,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from helpers import DATA, SVG_NS, make_scene, seg_dist, svg_paths
+from helpers import DATA, SVG_NS, installed_manager, make_scene, seg_dist, svg_paths
 
 from stylekit import hookimpl
 from stylekit.curves import BUILTIN_KINDS, KINDS, MAX_KINDS, Kind, use_kinds
@@ -259,22 +259,10 @@ def test_builtin_renders_are_byte_identical_with_the_plugin_loaded(ridged, manag
             assert texts[0] == texts[1] and 'data-kind="silhouette"' in texts[0], style
 
 
-def _installed(tmp_path, monkeypatch, *plugins):
-    """A manager with entry-point plugins (dist, module, entry point, source), fail-soft."""
-    for dist, module, ep, source in plugins:
-        (tmp_path / f"{module}.py").write_text(source)
-        info = tmp_path / f"{dist}-1.0.dist-info"
-        info.mkdir()
-        (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
-        (info / "entry_points.txt").write_text(f"[stylekit]\n{ep} = {module}\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    return load_manager(autoload=True)
-
-
 def test_faulty_kind_declarations_mark_the_plugin_broken(tmp_path, monkeypatch):
     many = "tuple(Kind(f'k{i}', 'one of many') for i in range(%d))" % (
         MAX_KINDS - len(BUILTIN_KINDS) - 1)
-    mgr = _installed(
+    mgr = installed_manager(
         tmp_path, monkeypatch,
         ("aridges", "aridges_mod", "a_ridges", RIDGES),
         ("bridges", "bridges_mod", "b_ridges", _kind_plugin(

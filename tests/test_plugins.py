@@ -7,7 +7,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from helpers import DATA, make_scene, render, run_cli
+from helpers import DATA, installed_manager, make_scene, render, run_cli, write_plugin_dist
 
 from stylekit import hookspecs
 from stylekit.errors import PluginError, StyleError
@@ -33,14 +33,6 @@ def stylekit_register_algorithms():
 '''
 
 
-def _dist(tmp_path, dist, module, ep_name, source):
-    (tmp_path / f"{module}.py").write_text(source)
-    info = tmp_path / f"{dist}-1.0.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n")
-    (info / "entry_points.txt").write_text(f"[stylekit]\n{ep_name} = {module}\n")
-
-
 def test_builtins_register_every_documented_stage(manager):
     names = {(a.stage, a.name) for a in manager.registry.all()}
     assert {("contours", "silhouette"), ("contours", "crease"), ("contours", "border"),
@@ -51,7 +43,7 @@ def test_builtins_register_every_documented_stage(manager):
 
 
 def test_entry_point_plugin_is_loaded_and_listed(tmp_path):
-    _dist(tmp_path, "goodplug", "goodplug_mod", "good", GOOD)
+    write_plugin_dist(tmp_path, "goodplug", "goodplug_mod", "good", GOOD)
     env = {"PYTHONPATH": str(tmp_path), "STYLEKIT_DISABLE_PLUGIN_AUTOLOAD": ""}
     r = run_cli("plugins", "contours", "--json", env=env)
     assert r.returncode == 0, r.stderr
@@ -61,8 +53,8 @@ def test_entry_point_plugin_is_loaded_and_listed(tmp_path):
 
 
 def test_broken_plugin_is_one_warning_and_rendering_goes_on(tmp_path):
-    _dist(tmp_path, "brokenplug", "brokenplug_mod", "broken",
-          "raise ImportError('needs libfoo 2.0')\n")
+    write_plugin_dist(tmp_path, "brokenplug", "brokenplug_mod", "broken",
+                      "raise ImportError('needs libfoo 2.0')\n")
     env = {"PYTHONPATH": str(tmp_path), "STYLEKIT_DISABLE_PLUGIN_AUTOLOAD": ""}
     out = tmp_path / "e.svg"
     r = run_cli("render", DATA / "elephant.off", "--up", "1,0,0", "-o", out, env=env)
@@ -92,7 +84,8 @@ def test_broken_plugin_is_one_warning_and_rendering_goes_on(tmp_path):
 
 
 def test_no_plugin_blocks_an_entry_point(tmp_path):
-    _dist(tmp_path, "brokenplug", "brokenplug_mod", "broken", "raise ImportError('x')\n")
+    write_plugin_dist(tmp_path, "brokenplug", "brokenplug_mod", "broken",
+                      "raise ImportError('x')\n")
     env = {"PYTHONPATH": str(tmp_path), "STYLEKIT_DISABLE_PLUGIN_AUTOLOAD": ""}
     r = run_cli("plugins", "--no-plugin", "broken", env=env)
     assert r.returncode == 0 and "broken" not in r.stdout + r.stderr
@@ -171,26 +164,18 @@ RAISES = ("from stylekit import hookimpl\n@hookimpl\n"
           "def stylekit_register_algorithms():\n    raise KeyError('x')\n")
 
 
-def _installed(tmp_path, monkeypatch, *plugins):
-    """A manager with entry-point plugins (dist, module, entry point, source) on sys.path."""
-    for dist, module, ep, source in plugins:
-        _dist(tmp_path, dist, module, ep, source)
-    monkeypatch.syspath_prepend(str(tmp_path))
-    return load_manager(autoload=True)
-
-
 def _box():
     import trimesh
     return make_scene([("b", trimesh.creation.box())], (3, -4, 2), (0, 0, 0))
 
 
 def test_broken_installed_plugins_are_listed_and_the_rest_loads(tmp_path, monkeypatch):
-    mgr = _installed(tmp_path, monkeypatch,
-                     ("typoplug", "typoplug_mod", "typo", TYPO),
-                     ("halfplug", "halfplug_mod", "half", HALF),
-                     ("argplug", "argplug_mod", "args", ARGS),
-                     ("raiseplug", "raiseplug_mod", "raises", RAISES),
-                     ("goodplug", "goodplug_mod", "good", GOOD))
+    mgr = installed_manager(tmp_path, monkeypatch,
+                            ("typoplug", "typoplug_mod", "typo", TYPO),
+                            ("halfplug", "halfplug_mod", "half", HALF),
+                            ("argplug", "argplug_mod", "args", ARGS),
+                            ("raiseplug", "raiseplug_mod", "raises", RAISES),
+                            ("goodplug", "goodplug_mod", "good", GOOD))
     reasons = {b.name: b.line() for b in mgr.broken}
     assert reasons == {
         "args": "args (argplug==1.0): hook 'stylekit_run_emit': hookimpl definition: "
@@ -216,8 +201,8 @@ def test_broken_installed_plugins_are_listed_and_the_rest_loads(tmp_path, monkey
 
 
 def test_broken_installed_plugin_does_not_stop_the_commands(tmp_path):
-    _dist(tmp_path, "typoplug", "typoplug_mod", "typo", TYPO)
-    _dist(tmp_path, "halfplug", "halfplug_mod", "half", HALF)
+    write_plugin_dist(tmp_path, "typoplug", "typoplug_mod", "typo", TYPO)
+    write_plugin_dist(tmp_path, "halfplug", "halfplug_mod", "half", HALF)
     env = {"PYTHONPATH": str(tmp_path), "STYLEKIT_DISABLE_PLUGIN_AUTOLOAD": ""}
     r = run_cli("plugins", env=env)
     assert r.returncode == 0, r.stderr
@@ -238,7 +223,7 @@ def test_broken_installed_plugin_does_not_stop_the_commands(tmp_path):
 
 
 def test_wrapper_only_plugins_are_in_the_listing_data(tmp_path, monkeypatch):
-    mgr = _installed(tmp_path, monkeypatch, ("timerplug", "timerplug_mod", "timer", WRAPPER))
+    mgr = installed_manager(tmp_path, monkeypatch, ("timerplug", "timerplug_mod", "timer", WRAPPER))
     info = {p.name: p for p in mgr.plugins()}
     timer = info["timer"]
     assert timer.source == "timerplug==1.0" and timer.algorithms == ()

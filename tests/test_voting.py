@@ -1,28 +1,21 @@
 """Voting visibility: probabilities, and parity with the ray test on unambiguous points."""
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import trimesh
-from helpers import DATA, densify, make_scene, seg_dist, svg_paths
+from helpers import DATA, densify, make_scene, pipeline_style, seg_dist, svg_paths
 
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import FrameContext, render_frame
 from stylekit.scene import Scene
-from stylekit.style import Choice, check_style, default_style
-
-
-def _style(manager, vis):
-    st = default_style()
-    return check_style(replace(st, pipeline=dict(st.pipeline, visibility=(Choice(vis),))),
-                       manager.registry)
+from stylekit.style import Choice
 
 
 def test_hook_visibility_voting_draws_the_cube_like_the_ray_test(manager):
     scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    ray = svg_paths(render_frame(scene, _style(manager, "ray"), manager).text)
-    vote = svg_paths(render_frame(scene, _style(manager, "voting"), manager).text)
+    ray = svg_paths(render_frame(scene, pipeline_style(manager, visibility="ray"), manager).text)
+    vote = svg_paths(render_frame(scene, pipeline_style(manager, visibility="voting"),
+                                  manager).text)
     def segments(paths):
         out = []
         for _, p, closed in paths:
@@ -47,7 +40,7 @@ def test_voting_and_ray_agree_on_unambiguous_points(manager):
     cam = Camera((0.979634, 1.22454, -1.95927), (0, 0, 0), (1, 0, 0), 35, 1024, 768)
     scene = Scene(mesh, cam)
     hook = manager.pm.hook
-    ctx = FrameContext(scene, _style(manager, "ray"), manager.registry)
+    ctx = FrameContext(scene, pipeline_style(manager, visibility="ray"), manager.registry)
     cand = hook.stylekit_run_contours(ctx=ctx, choices=ctx.style.choices("contours"))
     ray = hook.stylekit_run_visibility(ctx=ctx, curves=cand, choices=(
         Choice("ray", manager.registry.get("visibility", "ray").resolve({}, "t")),))
@@ -143,7 +136,7 @@ def _vote(manager, scene, monkeypatch, **params):
         rays[0] += len(targets)
         return first_hit(self, origin, targets, tmax)
     monkeypatch.setattr(RayCaster, "first_hit", counting)
-    ctx = FrameContext(scene, _style(manager, "voting"), manager.registry)
+    ctx = FrameContext(scene, pipeline_style(manager, visibility="voting"), manager.registry)
     cand = manager.pm.hook.stylekit_run_contours(ctx=ctx, choices=ctx.style.choices("contours"))
     out = manager.pm.hook.stylekit_run_visibility(ctx=ctx, curves=cand, choices=(
         Choice("voting", manager.registry.get("visibility", "voting").resolve(params, "t")),))

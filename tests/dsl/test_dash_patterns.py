@@ -8,20 +8,12 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-import trimesh
-from helpers import make_scene
+from helpers import render_cube
 
 from stylekit.dsl.load import load_style_text
 from stylekit.errors import StyleError
-from stylekit.pipeline import render_frame
 
 NS = "{http://www.w3.org/2000/svg}"
-
-
-def _cube(manager, style_text):
-    st = load_style_text(style_text, manager.registry, "t.style")
-    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    return render_frame(scene, st, manager)
 
 
 def _paths(text):
@@ -29,8 +21,8 @@ def _paths(text):
 
 
 def test_a_pattern_and_offset_are_written_for_constant_strokes(manager):
-    res = _cube(manager, 'layer a { stroke width 1px dash 6px, 2px, 1px, 2px '
-                         'dashoffset 3px }')
+    res = render_cube(manager, 'layer a { stroke width 1px dash 6px, 2px, 1px, 2px '
+                               'dashoffset 3px }')
     paths = _paths(res.text)
     assert paths and {p.get("stroke-dasharray") for p in paths} == {"6 2 1 2"}
     assert {p.get("stroke-dashoffset") for p in paths} == {"3"}
@@ -58,7 +50,7 @@ def test_variable_width_pieces_follow_the_pattern_and_offset():
 def test_cairo_draws_the_pattern_along_a_line(manager):
     cairosvg = pytest.importorskip("cairosvg")
     from PIL import Image
-    res = _cube(manager, 'layer a { stroke width 3px dash 12px, 4px, 2px, 4px cap butt }')
+    res = render_cube(manager, 'layer a { stroke width 3px dash 12px, 4px, 2px, 4px cap butt }')
     png = cairosvg.svg2png(bytestring=res.text.encode(), background_color="white")
     img = np.asarray(Image.open(io.BytesIO(png)).convert("L")) < 128
     # the longest ink run along any row or column is one 12 px dash (cap butt), and there
@@ -89,5 +81,5 @@ def test_misused_patterns_are_errors_at_their_position(manager, text, message, c
 
 def test_a_minus_after_a_value_is_still_a_subtraction(manager):
     # commas separate a pattern's lengths: `1px - 0.5px` stays one width, not two values
-    res = _cube(manager, 'layer a { stroke width 1px - 0.5px dash 3px, 1px }')
+    res = render_cube(manager, 'layer a { stroke width 1px - 0.5px dash 3px, 1px }')
     assert {p.get("stroke-width") for p in _paths(res.text)} == {"0.5"}

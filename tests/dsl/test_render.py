@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import trimesh
-from helpers import DATA, make_scene, run_cli, svg_paths
+from helpers import DATA, make_scene, render_cube, run_cli, svg_paths
 
 from stylekit.dsl.evaluate import Env, evaluate, value_noise
 from stylekit.dsl.load import builtin_styles, load_style, load_style_text
@@ -55,14 +55,8 @@ def test_noise_is_seeded_smooth_and_per_curve():
     assert not np.allclose(a, b) and not np.allclose(a, c)
 
 
-def _cube_render(manager, style_text):
-    st = load_style_text(style_text, manager.registry, "t.style")
-    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    return render_frame(scene, st, manager)
-
-
 def test_variable_width_is_a_filled_outline(manager):
-    res = _cube_render(manager, 'layer ink { stroke color #204060 width 4px * taper(u, 0.3) }')
+    res = render_cube(manager, 'layer ink { stroke color #204060 width 4px * taper(u, 0.3) }')
     root = ET.fromstring(res.text)
     paths = list(root.iter(f"{NS}path"))
     assert paths and all(p.get("fill") == "#204060" and p.get("stroke") == "none"
@@ -72,13 +66,13 @@ def test_variable_width_is_a_filled_outline(manager):
 
 
 def test_varying_colour_is_drawn_as_segments(manager):
-    res = _cube_render(manager, 'layer ink { stroke color mix(#ff0000, #0000ff, u) width 2px }')
+    res = render_cube(manager, 'layer ink { stroke color mix(#ff0000, #0000ff, u) width 2px }')
     fills = {p.get("fill") for p in ET.fromstring(res.text).iter(f"{NS}path")}
     assert len(fills) > 50  # one averaged colour per short segment
 
 
 def test_constant_paint_is_a_plain_stroke_with_opacity_dash_cap(manager):
-    res = _cube_render(manager, 'layer ink { stroke color #ff8800 width 2px opacity 50% '
+    res = render_cube(manager, 'layer ink { stroke color #ff8800 width 2px opacity 50% '
                                 'dash 3px cap butt join bevel }')
     p = next(ET.fromstring(res.text).iter(f"{NS}path"))
     assert (p.get("stroke"), p.get("stroke-width"), p.get("stroke-opacity")) == \
@@ -88,12 +82,12 @@ def test_constant_paint_is_a_plain_stroke_with_opacity_dash_cap(manager):
 
 
 def test_select_by_kind_and_per_point(manager):
-    only = _cube_render(manager, 'layer a { select kind in {silhouette} stroke width 1px }')
-    full = _cube_render(manager, 'layer a { stroke width 1px }')
+    only = render_cube(manager, 'layer a { select kind in {silhouette} stroke width 1px }')
+    full = render_cube(manager, 'layer a { stroke width 1px }')
     assert {k for k, _, _ in svg_paths(only.text)} == {"silhouette"}
     assert sum(len(p) - 1 for _, p, _ in svg_paths(only.text)) == 6
     assert sum(len(p) - 1 for _, p, _ in svg_paths(full.text)) == 9
-    half = _cube_render(manager, 'layer a { select u < 0.5 stroke width 1px }')
+    half = render_cube(manager, 'layer a { select u < 0.5 stroke width 1px }')
     length = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
                  for _, p, _ in svg_paths(half.text))
     full_len = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
@@ -102,7 +96,7 @@ def test_select_by_kind_and_per_point(manager):
 
 
 def test_division_by_zero_is_skipped_with_a_warning(manager):
-    res = _cube_render(manager, 'layer bad { stroke width 1px / (u - u) }')
+    res = render_cube(manager, 'layer bad { stroke width 1px / (u - u) }')
     assert "<path" not in res.text and "nan" not in res.text.lower()
     assert len(res.warnings) == 1 and re.fullmatch(
         r"warning: layer 'bad': width is not a number at \d+ points \(line 1\); those points are "
@@ -112,7 +106,7 @@ def test_division_by_zero_is_skipped_with_a_warning(manager):
 def test_ribbons_say_they_need_trimming(manager):
     from stylekit.errors import StyleError
     with pytest.raises(StyleError, match="ribbons need the trimming stage"):
-        _cube_render(manager, 'layer r { ribbon outside width 3px }')
+        render_cube(manager, 'layer r { ribbon outside width 3px }')
 
 
 def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_path):

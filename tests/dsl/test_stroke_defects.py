@@ -8,21 +8,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-import trimesh
-from helpers import make_scene, run_cli, svg_paths
+from helpers import render_cube, run_cli, svg_paths
 
 from stylekit.dsl.load import builtin_styles, load_style, load_style_text
 from stylekit.dsl.parser import parse
 from stylekit.errors import StyleError, StyleSyntaxError
-from stylekit.pipeline import render_frame
 
 NS = "{http://www.w3.org/2000/svg}"
-
-
-def _cube(manager, style_text):
-    st = load_style_text(style_text, manager.registry, "t.style")
-    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    return render_frame(scene, st, manager)
 
 
 def _length(pts):
@@ -31,12 +23,12 @@ def _length(pts):
 
 # -- 1: a dash that varies along a stroke ----------------------------------------------
 def test_a_dash_that_varies_is_taken_per_stroke_run(manager):
-    res = _cube(manager, 'layer a { stroke width 1px dash if kind in {silhouette} then 5px '
-                         'else 2px }')
+    res = render_cube(manager, 'layer a { stroke width 1px dash if kind in {silhouette} then 5px '
+                               'else 2px }')
     dashes = {(p.get("data-kind"), p.get("stroke-dasharray"))
               for p in ET.fromstring(res.text).iter(f"{NS}path")}
     assert dashes == {("crease", "2 2"), ("silhouette", "5 5")}
-    res = _cube(manager, 'layer a { stroke width 1px dash 2px + 6px * noise(s / 10px) }')
+    res = render_cube(manager, 'layer a { stroke width 1px dash 2px + 6px * noise(s / 10px) }')
     values = [p.get("stroke-dasharray") for p in ET.fromstring(res.text).iter(f"{NS}path")]
     assert values and all(re.fullmatch(r"[\d.]+ [\d.]+", v) for v in values)
     assert all(0.1 <= float(v.split()[0]) <= 8 for v in values)
@@ -64,8 +56,8 @@ def test_variable_width_dashes_are_outline_pieces(manager):
                           np.ones(2), 2.0)
     assert [(p[0][0, 0], p[0][-1, 0]) for p in pieces] == [(0, 2), (4, 6), (8, 10)]
     assert [p[1][0] for p in pieces] == pytest.approx([1.0, 1.8, 2.6])  # widths follow
-    plain = _cube(manager, 'layer a { stroke width 2px + 2px * u cap butt }')
-    dashed = _cube(manager, 'layer a { stroke width 2px + 2px * u dash 4px cap butt }')
+    plain = render_cube(manager, 'layer a { stroke width 2px + 2px * u cap butt }')
+    dashed = render_cube(manager, 'layer a { stroke width 2px + 2px * u dash 4px cap butt }')
     n_plain = len(list(ET.fromstring(plain.text).iter(f"{NS}path")))
     n_dashed = len(list(ET.fromstring(dashed.text).iter(f"{NS}path")))
     assert n_dashed > 3 * n_plain
@@ -136,14 +128,14 @@ def test_out_of_range_param_shows_the_range(manager):
 
 # -- 5: per-curve quantities in select describe what is drawn --------------------------
 def test_length_in_select_is_the_drawn_pieces_length(manager):
-    full = _cube(manager, 'layer a { stroke width 1px }')
+    full = render_cube(manager, 'layer a { stroke width 1px }')
     longest = max(_length(p) for _, p, _ in svg_paths(full.text))
     # half of the longest stroke is shorter than 0.75 of it: nothing is drawn
-    none = _cube(manager, f'layer a {{ select u < 0.5 and length > {0.75 * longest}px '
-                          f'stroke width 1px }}')
+    none = render_cube(manager, f'layer a {{ select u < 0.5 and length > {0.75 * longest}px '
+                                f'stroke width 1px }}')
     assert svg_paths(none.text) == []
-    some = _cube(manager, f'layer a {{ select u < 0.5 and length > {0.4 * longest}px '
-                          f'stroke width 1px }}')
+    some = render_cube(manager, f'layer a {{ select u < 0.5 and length > {0.4 * longest}px '
+                                f'stroke width 1px }}')
     drawn = [_length(p) for _, p, _ in svg_paths(some.text)]
     assert drawn and all(L > 0.4 * longest for L in drawn)
 
