@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from helpers import make_scene, pipeline_style, seg_dist
+from helpers import densify, make_scene, pipeline_style, seg_dist
 
 from stylekit.pipeline import render_frame
 
@@ -15,11 +15,24 @@ def _segments(curves):
     return s[a], s[a + 1]
 
 
+def _off_by(curves, other):
+    """(n,) distance (px) from points every 0.5 px along each curve of ``curves`` to the
+    nearest segment of ``other``'s polylines."""
+    s = curves.attrs["screen"]
+    p = np.concatenate([densify(s[i:j], 0.5) for i, j in zip(curves.offsets[:-1],
+                                                             curves.offsets[1:])])
+    a, b = _segments(other)
+    return np.min([seg_dist(p, x, y) for x, y in zip(a, b)], axis=0)
+
+
 def test_hook_visibility_exact_matches_ray_on_a_cube(manager):
     scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
     r = render_frame(scene, pipeline_style(manager, visibility="ray"), manager).curves
     e = render_frame(scene, pipeline_style(manager, visibility="exact"), manager).curves
+    assert r.screen_lengths().sum() > 500  # the cube's outline and visible edges, drawn
     assert np.isclose(r.screen_lengths().sum(), e.screen_lengths().sum(), rtol=1e-6)
+    # the same lines, not just as long: every point of each lies on the other's polylines
+    assert _off_by(r, e).max() < 1e-6 and _off_by(e, r).max() < 1e-6
 
 
 def test_a_partly_hidden_edge_ends_exactly_on_the_occluders_outline(manager):
