@@ -4,11 +4,12 @@ at its position."""
 from __future__ import annotations
 
 import io
+import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from helpers import render_cube
+from helpers import render_cube, svg_paths
 
 from stylekit.dsl.load import load_style_text
 from stylekit.errors import StyleError
@@ -83,3 +84,47 @@ def test_a_minus_after_a_value_is_still_a_subtraction(manager):
     # commas separate a pattern's lengths: `1px - 0.5px` stays one width, not two values
     res = render_cube(manager, 'layer a { stroke width 1px - 0.5px dash 3px, 1px }')
     assert {p.get("stroke-width") for p in _paths(res.text)} == {"0.5"}
+
+
+# -- a dash that varies along a stroke (issue 13) -------------------------------------
+def test_a_dash_that_varies_is_taken_per_stroke_run(manager):
+    res = render_cube(manager, 'layer a { stroke width 1px dash if kind in {silhouette} then 5px '
+                               'else 2px }')
+    dashes = {(p.get("data-kind"), p.get("stroke-dasharray"))
+              for p in ET.fromstring(res.text).iter(f"{NS}path")}
+    assert dashes == {("crease", "2 2"), ("silhouette", "5 5")}
+    res = render_cube(manager, 'layer a { stroke width 1px dash 2px + 6px * noise(s / 10px) }')
+    values = [p.get("stroke-dasharray") for p in ET.fromstring(res.text).iter(f"{NS}path")]
+    assert values and all(re.fullmatch(r"[\d.]+ [\d.]+", v) for v in values)
+    assert all(0.1 <= float(v.split()[0]) <= 8 for v in values)
+
+
+# -- dashes and caps on variable-width and variable-opacity strokes (issue 13) --------
+def test_variable_width_outline_has_round_and_square_caps():
+    from stylekit.plugins.stylize.layers import _variable_stroke
+    pts = np.array([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]])
+    w, col, op = np.array([2.0, 3.0, 2.0]), np.tile([0.0, 0, 0, 1], (3, 1)), np.ones(3)
+    xs = {cap: np.vstack([p.points for p in _variable_stroke(pts, w, col, op, "x", cap)])[:, 0]
+          for cap in ("butt", "round", "square")}
+    assert (xs["butt"].min(), xs["butt"].max()) == pytest.approx((0.0, 10.0))
+    assert (xs["round"].min(), xs["round"].max()) == pytest.approx((-1.0, 11.0))
+    assert (xs["square"].min(), xs["square"].max()) == pytest.approx((-1.0, 11.0))
+    # varying opacity: per-segment quads plus one cap polygon at each end
+    quads = _variable_stroke(pts, w, col, np.array([1.0, 0.5, 1.0]), "x", "round")
+    assert len(quads) == 2 + 2
+
+
+def test_variable_width_dashes_are_outline_pieces(manager):
+    from stylekit.plugins.stylize.layers import _dash_pieces
+    pts = np.array([[0.0, 0.0], [10.0, 0.0]])
+    pieces = _dash_pieces(pts, np.array([1.0, 3.0]), np.tile([0.0, 0, 0, 1], (2, 1)),
+                          np.ones(2), 2.0)
+    assert [(p[0][0, 0], p[0][-1, 0]) for p in pieces] == [(0, 2), (4, 6), (8, 10)]
+    assert [p[1][0] for p in pieces] == pytest.approx([1.0, 1.8, 2.6])  # widths follow
+    plain = render_cube(manager, 'layer a { stroke width 2px + 2px * u cap butt }')
+    dashed = render_cube(manager, 'layer a { stroke width 2px + 2px * u dash 4px cap butt }')
+    n_plain = len(list(ET.fromstring(plain.text).iter(f"{NS}path")))
+    n_dashed = len(list(ET.fromstring(dashed.text).iter(f"{NS}path")))
+    assert n_dashed > 3 * n_plain
+    for _, p, _ in svg_paths(dashed.text):  # each piece spans at most one dash (+ width)
+        assert np.ptp(p, axis=0).max() <= 4 + 4 + 1e-3

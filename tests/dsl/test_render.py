@@ -255,3 +255,21 @@ def test_depth01_makes_nearer_strokes_wider_without_model_numbers(manager):
     assert near_w and far_w
     assert min(near_w) > 3.0 and max(far_w) < 1.6
     assert texts[0].count("<path") == texts[1].count("<path")  # the same at 1000x the size
+
+
+def _length(pts):
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+
+# -- per-curve quantities in select describe what is drawn (issue 13) -----------------
+def test_length_in_select_is_the_drawn_pieces_length(manager):
+    full = render_cube(manager, 'layer a { stroke width 1px }')
+    longest = max(_length(p) for _, p, _ in svg_paths(full.text))
+    # half of the longest stroke is shorter than 0.75 of it: nothing is drawn
+    none = render_cube(manager, f'layer a {{ select u < 0.5 and length > {0.75 * longest}px '
+                                f'stroke width 1px }}')
+    assert svg_paths(none.text) == []
+    some = render_cube(manager, f'layer a {{ select u < 0.5 and length > {0.4 * longest}px '
+                                f'stroke width 1px }}')
+    drawn = [_length(p) for _, p, _ in svg_paths(some.text)]
+    assert drawn and all(L > 0.4 * longest for L in drawn)
