@@ -109,10 +109,17 @@ def test_ribbons_say_they_need_trimming(manager):
         render_cube(manager, 'layer r { ribbon outside width 3px }')
 
 
-def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_path):
+def _needs():
     import sys
-    sys.path.insert(0, str(DATA.parent.parent / "docs"))
+    docs = str(DATA.parent.parent / "docs")
+    if docs not in sys.path:
+        sys.path.insert(0, docs)
     from make_images import needs
+    return needs
+
+
+def test_every_builtin_style_checks_and_documents_itself():
+    needs = _needs()
     files = sorted(builtin_styles().values())
     assert len(files) >= 12
     r = run_cli("check", *files)
@@ -121,29 +128,35 @@ def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_pa
     assert r.returncode == (4 if waiting else 0), r.stderr
     assert {f.stem for f in files if f"{f}: ok" in r.stdout} == \
         {f.stem for f in files} - waiting, r.stdout
-    root = DATA.parent.parent
-    gallery = (root / "docs" / "gallery.md").read_text()
+    gallery = (DATA.parent.parent / "docs" / "gallery.md").read_text()
     for f in files:
         head = f.read_text().splitlines()[0]
         assert re.match(rf"// {f.stem} — ", head), head
         assert f"`{f.stem}`" in gallery, f.stem
-        missing = needs(f)
-        out = tmp_path / f"{f.stem}.svg"
-        r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
-        if not missing:
-            assert r.returncode == 0, r.stderr
-            assert out.read_text().count("<path") > 10
-            assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
-            assert f"(styles/{f.stem}.png)" in gallery, f.stem
-            continue
-        # a style waiting for a stage: that stage really has no algorithm yet, and the
-        # render says what is missing instead of drawing something else
-        for stage in missing:
-            assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
-        if "trimming" in missing:
-            assert r.returncode == 4 and "trimming stage" in r.stderr, r.stderr
-        else:
-            assert r.returncode == 0 and "regions block is not drawn" in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(builtin_styles()))
+def test_every_builtin_style_renders_the_demo(manager, tmp_path, name):
+    f = builtin_styles()[name]
+    root = DATA.parent.parent
+    gallery = (root / "docs" / "gallery.md").read_text()
+    missing = _needs()(f)
+    out = tmp_path / f"{f.stem}.svg"
+    r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
+    if not missing:
+        assert r.returncode == 0, r.stderr
+        assert out.read_text().count("<path") > 10
+        assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
+        assert f"(styles/{f.stem}.png)" in gallery, f.stem
+        return
+    # a style waiting for a stage: that stage really has no algorithm yet, and the
+    # render says what is missing instead of drawing something else
+    for stage in missing:
+        assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
+    if "trimming" in missing:
+        assert r.returncode == 4 and "trimming stage" in r.stderr, r.stderr
+    else:
+        assert r.returncode == 0 and "regions block is not drawn" in r.stderr
 
 
 def test_check_reports_errors_and_exit_code(tmp_path):
