@@ -305,6 +305,7 @@ def test_a_plugin_exception_fails_its_model_only(library, tmp_path):
     assert "boom" in report.failed[0].error and "too many faces" in report.failed[0].error
 
 
+@pytest.mark.slow
 def test_acceptance_two_workers_broken_unicode_kill_and_resume(library, tmp_path):
     """The issue's acceptance run, on tests/data models: --jobs 2 over a library with a
     broken file and a name with spaces and unicode; then a second run; then a run

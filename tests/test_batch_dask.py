@@ -14,6 +14,8 @@ from stylekit.cli import main
 from stylekit.errors import UsageError
 
 distributed = pytest.importorskip("distributed")
+# one worker runs them all, in this order, with one cluster (see the last test)
+pytestmark = pytest.mark.xdist_group("dask")
 
 # suggestive contours (and silhouettes) on three real models: the generator that caches
 # curvature and, with pymeshlab, starts processes of its own -- it must work in a worker
@@ -113,6 +115,7 @@ def test_dask_png_through_the_cli(cluster, library, tmp_path):
     assert all(v.startswith(b"\x89PNG") for v in d.values())
 
 
+@pytest.mark.slow  # the client waits 10 s for the scheduler
 def test_dask_without_a_reachable_scheduler_fails_the_batch(library, tmp_path):
     lib, style = library
     with pytest.raises(UsageError, match="scheduler"):

@@ -10,6 +10,9 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
+# sphinx builds the whole site once (the module fixture): on one worker
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("docs_site")]
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

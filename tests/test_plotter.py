@@ -23,6 +23,9 @@ COW = str(DATA / "cow.obj")
 FANDISK = str(DATA / "fandisk.off")
 SIZE = (640, 480)
 
+# the renders fixture: four renders once for the module, so on one worker
+pytestmark = pytest.mark.xdist_group("plotter")
+
 
 @pytest.fixture(scope="module")
 def renders():

@@ -11,6 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "plugin-example"
@@ -38,6 +39,7 @@ def _run(*args, cwd, env, timeout=120):
                           capture_output=True, text=True, timeout=timeout)
 
 
+@pytest.mark.slow  # pip install and three stylekit runs
 def test_the_example_plugin_installs_lists_renders_passes_its_tests_and_uninstalls(tmp_path):
     why = _can_build_without_isolation()
     assert why is None, why + " -- the test extra declares wheel, so the setup is broken"

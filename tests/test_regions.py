@@ -39,6 +39,9 @@ regions {{ bands 0.5  fill lit-1 #ffffff  fill lit-0 #bbbbbb  fill shaded #77777
           fill shadow #333333 }}
 """
 
+# the toon and sphere_renders fixtures: renders once for the module, so on one worker
+pytestmark = pytest.mark.xdist_group("regions")
+
 
 def _registry():
     from stylekit.manager import load_manager

@@ -1,6 +1,7 @@
 """Fuzzing: random text and mutated valid styles only ever raise StyleError, located."""
 from __future__ import annotations
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -42,6 +43,7 @@ def test_random_text(text):
 @given(st.sampled_from(VALID), st.lists(st.tuples(st.integers(0, 10_000),
                                                   st.sampled_from(["del", "ins", "rep"]),
                                                   st.sampled_from(TOKENS)), max_size=4))
+@pytest.mark.slow
 def test_mutated_valid_styles(src, edits):
     text = src
     for pos, kind, tok in edits:
