@@ -206,7 +206,7 @@ def test_far_and_tiny_scenes_keep_back_references(manager, scale, offset):
     meshes = [replace(m, vertices=m.vertices * scale + offset) for m in demo_meshes()]
     scene = _scene(meshes)
     style = pipeline_style(manager, contours=ALL_CONTOURS[:-1], visibility=("voting",),
-                   cleanup=("pixar",))
+                           cleanup=("pixar",))
     res = render_frame(scene, style, manager)
     assert _assert_true_everywhere(res, scene, f"scale {scale} offset {offset}") > 1000
     vis = res.stages["visibility"]
