@@ -136,15 +136,18 @@ def test_every_builtin_style_checks_and_documents_itself():
 
 
 @pytest.mark.parametrize("name", sorted(builtin_styles()))
-def test_every_builtin_style_renders_the_demo(manager, tmp_path, name):
+def test_every_builtin_style_renders_the_demo(manager, tmp_path, capsys, name):
+    # the command line in this process (a subprocess per style cost a second each)
+    from stylekit.cli import main
     f = builtin_styles()[name]
     root = DATA.parent.parent
     gallery = (root / "docs" / "gallery.md").read_text()
     missing = _needs()(f)
     out = tmp_path / f"{f.stem}.svg"
-    r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
+    code = main(["render", "--demo", "--style", f.stem, "-o", str(out)])
+    stderr = capsys.readouterr().err
     if not missing:
-        assert r.returncode == 0, r.stderr
+        assert code == 0, stderr
         assert out.read_text().count("<path") > 10
         assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
         assert f"(styles/{f.stem}.png)" in gallery, f.stem
@@ -154,9 +157,9 @@ def test_every_builtin_style_renders_the_demo(manager, tmp_path, name):
     for stage in missing:
         assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
     if "trimming" in missing:
-        assert r.returncode == 4 and "trimming stage" in r.stderr, r.stderr
+        assert code == 4 and "trimming stage" in stderr, stderr
     else:
-        assert r.returncode == 0 and "regions block is not drawn" in r.stderr
+        assert code == 0 and "regions block is not drawn" in stderr
 
 
 def test_check_reports_errors_and_exit_code(tmp_path):
