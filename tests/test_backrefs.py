@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA, SHARED
+from helpers import DATA, pipeline_style
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -22,8 +22,7 @@ from stylekit.geometry.surface import back_reference_errors
 from stylekit.io.meshes import load_mesh
 from stylekit.pipeline import render_frame
 from stylekit.model.scene import Light, Mesh, Scene
-from stylekit.model.style import Choice, default_style
-from stylekit.dsl.check import check_style
+from stylekit.model.style import Choice
 
 LIGHT = (-0.45, -0.6, 1.0)
 #: every contour generator (suggestive included), as one style's contours stage
@@ -65,14 +64,6 @@ def _assert_true_everywhere(result, scene, label):
     return checked
 
 
-def _style(manager, **stages):
-    st_ = default_style()
-    pipeline = dict(st_.pipeline)
-    for stage, choices in stages.items():
-        pipeline[stage] = tuple(Choice(c) if isinstance(c, str) else c for c in choices)
-    return check_style(replace(st_, pipeline=pipeline), manager.registry)
-
-
 def _cases(manager):
     """(label, stages) for every built-in algorithm of every curve stage, each alone in
     an otherwise default pipeline (visibility and later stages fed every contour kind)."""
@@ -93,7 +84,7 @@ def _cases(manager):
 def test_every_algorithm_keeps_back_references(manager, scene_name):
     scene = SCENES[scene_name]()
     for label, stages in _cases(manager):
-        style = _style(manager, **stages)
+        style = pipeline_style(manager, **stages)
         checked = _assert_true_everywhere(render_frame(scene, style, manager), scene,
                                           f"{scene_name} {label}")
         # every scene has silhouettes: each case but a missing kind checks points
@@ -122,13 +113,12 @@ MODELS = {"fandisk.off": (0, 0, 1), "elephant.off": (1, 0, 0), "cow.obj": (0, 1,
           "bunny00.off": (0, 1, 0), "face000.ply": (0, 1, 0)}
 
 
-@pytest.mark.skipif(not (SHARED / "models").is_dir(), reason="needs ../shared/models")
 @pytest.mark.parametrize("model", sorted(MODELS))
-def test_shared_models_keep_back_references(manager, model):
+def test_shared_models_keep_back_references(manager, shared, model):
     """Every shared model, every contour kind through voting and clean-up (the issue's
     measurement: 38 % of the points were off their face after visibility, 71 % after
     clean-up), and with ray and hidden lines."""
-    scene = _file(SHARED / "models" / model, MODELS[model])
+    scene = _file(shared / "models" / model, MODELS[model])
     cases = [{"contours": ALL_CONTOURS, "visibility": ("voting",), "cleanup": ("pixar",)},
              {"contours": ALL_CONTOURS,
               "visibility": (Choice("ray", {"hidden": True}),)}]
@@ -136,7 +126,8 @@ def test_shared_models_keep_back_references(manager, model):
         cases.append({"contours": ALL_CONTOURS, "visibility": ("exact",),
                       "cleanup": ("pixar",)})
     for stages in cases:
-        assert _assert_true_everywhere(render_frame(scene, _style(manager, **stages), manager),
+        style = pipeline_style(manager, **stages)
+        assert _assert_true_everywhere(render_frame(scene, style, manager),
                                        scene, f"{model} {stages['visibility']}") > 1000
 
 
@@ -180,14 +171,14 @@ def test_random_scenes_keep_back_references(manager, scene, algo, cleanup):
     vis = Choice("ray", {"hidden": True}) if algo == "hidden" else algo
     stages = {"contours": ALL_CONTOURS, "visibility": (vis,),
               "cleanup": ("pixar",) if cleanup else ()}
-    _assert_true_everywhere(render_frame(scene, _style(manager, **stages), manager), scene,
-                            f"random {algo} cleanup={cleanup}")
+    _assert_true_everywhere(render_frame(scene, pipeline_style(manager, **stages), manager),
+                            scene, f"random {algo} cleanup={cleanup}")
 
 
 def test_checker_finds_wrong_back_references(manager):
     """The invariant test can fail: a point moved off its face is reported."""
     scene = SCENES["fandisk"]()
-    res = render_frame(scene, _style(manager), manager)
+    res = render_frame(scene, pipeline_style(manager), manager)
     c = res.stages["visibility"]
     assert not any(v.any() for v in back_reference_errors(c, scene).values())
     moved = Curves(c.points + np.array([0.0, 0.0, 1e-3]), c.offsets, c.attrs, c.curve_attrs)
@@ -199,7 +190,7 @@ def test_interpolated_points_between_faces_are_relocated(manager):
     """A chained level-set curve crosses faces; points inserted between two of its points
     lie on the later point's face (the segment's own), with barycentrics there."""
     scene = SCENES["demo"]()
-    style = _style(manager, contours=("smooth_silhouette",), visibility=("voting",))
+    style = pipeline_style(manager, contours=("smooth_silhouette",), visibility=("voting",))
     res = render_frame(scene, style, manager)
     vis = res.stages["visibility"]
     assert vis.n_points > 500
@@ -214,8 +205,8 @@ def test_far_and_tiny_scenes_keep_back_references(manager, scale, offset):
     from stylekit.demo import demo_meshes
     meshes = [replace(m, vertices=m.vertices * scale + offset) for m in demo_meshes()]
     scene = _scene(meshes)
-    style = _style(manager, contours=ALL_CONTOURS[:-1], visibility=("voting",),
-                   cleanup=("pixar",))
+    style = pipeline_style(manager, contours=ALL_CONTOURS[:-1], visibility=("voting",),
+                           cleanup=("pixar",))
     res = render_frame(scene, style, manager)
     assert _assert_true_everywhere(res, scene, f"scale {scale} offset {offset}") > 1000
     vis = res.stages["visibility"]

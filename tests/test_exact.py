@@ -1,21 +1,11 @@
 """Exact visibility: one test per piece after mutual splitting; pieces meet exactly."""
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import trimesh
-from conftest import make_scene, seg_dist
+from helpers import densify, make_scene, pipeline_style, seg_dist
 
 from stylekit.pipeline import render_frame
-from stylekit.model.style import Choice, default_style
-from stylekit.dsl.check import check_style
-
-
-def _style(manager, vis):
-    st = default_style()
-    return check_style(replace(st, pipeline=dict(st.pipeline, visibility=(Choice(vis),))),
-                       manager.registry)
 
 
 def _segments(curves):
@@ -25,11 +15,24 @@ def _segments(curves):
     return s[a], s[a + 1]
 
 
+def _off_by(curves, other):
+    """(n,) distance (px) from points every 0.5 px along each curve of ``curves`` to the
+    nearest segment of ``other``'s polylines."""
+    s = curves.attrs["screen"]
+    p = np.concatenate([densify(s[i:j], 0.5) for i, j in zip(curves.offsets[:-1],
+                                                             curves.offsets[1:])])
+    a, b = _segments(other)
+    return np.min([seg_dist(p, x, y) for x, y in zip(a, b)], axis=0)
+
+
 def test_hook_visibility_exact_matches_ray_on_a_cube(manager):
     scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    r = render_frame(scene, _style(manager, "ray"), manager).curves
-    e = render_frame(scene, _style(manager, "exact"), manager).curves
+    r = render_frame(scene, pipeline_style(manager, visibility="ray"), manager).curves
+    e = render_frame(scene, pipeline_style(manager, visibility="exact"), manager).curves
+    assert r.screen_lengths().sum() > 500  # the cube's outline and visible edges, drawn
     assert np.isclose(r.screen_lengths().sum(), e.screen_lengths().sum(), rtol=1e-6)
+    # the same lines, not just as long: every point of each lies on the other's polylines
+    assert _off_by(r, e).max() < 1e-6 and _off_by(e, r).max() < 1e-6
 
 
 def test_a_partly_hidden_edge_ends_exactly_on_the_occluders_outline(manager):
@@ -37,7 +40,7 @@ def test_a_partly_hidden_edge_ends_exactly_on_the_occluders_outline(manager):
     post = trimesh.creation.box(extents=(0.3, 0.3, 3))
     post.apply_translation((0, -1.5, 0))
     scene = make_scene([("wall", wall), ("post", post)], (0.4, -6, 0.3), (0, 0, 0))
-    res = render_frame(scene, _style(manager, "exact"), manager)
+    res = render_frame(scene, pipeline_style(manager, visibility="exact"), manager)
     c = res.curves
     cam = scene.camera
     (a, b), _ = cam.project(np.array([[-1.5, -0.25, 0.5], [1.5, -0.25, 0.5]]))

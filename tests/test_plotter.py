@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import shapely
-from conftest import DATA, SVG_NS
+from helpers import DATA, SVG_NS
 
 import stylekit
 from stylekit.cli import main
@@ -22,6 +22,9 @@ from stylekit.plotter import _area, plotter_svg  # noqa: E402
 COW = str(DATA / "cow.obj")
 FANDISK = str(DATA / "fandisk.off")
 SIZE = (640, 480)
+
+# the renders fixture: four renders once for the module, so on one worker
+pytestmark = pytest.mark.xdist_group("plotter")
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ contract checks; a generator the line stages already ran is not run again."""
 from __future__ import annotations
 
 import pytest
-from conftest import DATA
+from helpers import DATA
 
 import stylekit.api as api
 from stylekit import hookimpl

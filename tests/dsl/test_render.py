@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import trimesh
-from conftest import DATA, make_scene, run_cli, svg_paths
+from helpers import DATA, make_scene, render_cube, run_cli, svg_paths
 
 from stylekit.dsl.evaluate import Env, evaluate, value_noise
 from stylekit.dsl.load import builtin_styles, load_style, load_style_text
@@ -55,14 +55,8 @@ def test_noise_is_seeded_smooth_and_per_curve():
     assert not np.allclose(a, b) and not np.allclose(a, c)
 
 
-def _cube_render(manager, style_text):
-    st = load_style_text(style_text, manager.registry, "t.style")
-    scene = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    return render_frame(scene, st, manager)
-
-
 def test_variable_width_is_a_filled_outline(manager):
-    res = _cube_render(manager, 'layer ink { stroke color #204060 width 4px * taper(u, 0.3) }')
+    res = render_cube(manager, 'layer ink { stroke color #204060 width 4px * taper(u, 0.3) }')
     root = ET.fromstring(res.text)
     paths = list(root.iter(f"{NS}path"))
     assert paths and all(p.get("fill") == "#204060" and p.get("stroke") == "none"
@@ -72,13 +66,13 @@ def test_variable_width_is_a_filled_outline(manager):
 
 
 def test_varying_colour_is_drawn_as_segments(manager):
-    res = _cube_render(manager, 'layer ink { stroke color mix(#ff0000, #0000ff, u) width 2px }')
+    res = render_cube(manager, 'layer ink { stroke color mix(#ff0000, #0000ff, u) width 2px }')
     fills = {p.get("fill") for p in ET.fromstring(res.text).iter(f"{NS}path")}
     assert len(fills) > 50  # one averaged colour per short segment
 
 
 def test_constant_paint_is_a_plain_stroke_with_opacity_dash_cap(manager):
-    res = _cube_render(manager, 'layer ink { stroke color #ff8800 width 2px opacity 50% '
+    res = render_cube(manager, 'layer ink { stroke color #ff8800 width 2px opacity 50% '
                                 'dash 3px cap butt join bevel }')
     p = next(ET.fromstring(res.text).iter(f"{NS}path"))
     assert (p.get("stroke"), p.get("stroke-width"), p.get("stroke-opacity")) == \
@@ -88,12 +82,12 @@ def test_constant_paint_is_a_plain_stroke_with_opacity_dash_cap(manager):
 
 
 def test_select_by_kind_and_per_point(manager):
-    only = _cube_render(manager, 'layer a { select kind in {silhouette} stroke width 1px }')
-    full = _cube_render(manager, 'layer a { stroke width 1px }')
+    only = render_cube(manager, 'layer a { select kind in {silhouette} stroke width 1px }')
+    full = render_cube(manager, 'layer a { stroke width 1px }')
     assert {k for k, _, _ in svg_paths(only.text)} == {"silhouette"}
     assert sum(len(p) - 1 for _, p, _ in svg_paths(only.text)) == 6
     assert sum(len(p) - 1 for _, p, _ in svg_paths(full.text)) == 9
-    half = _cube_render(manager, 'layer a { select u < 0.5 stroke width 1px }')
+    half = render_cube(manager, 'layer a { select u < 0.5 stroke width 1px }')
     length = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
                  for _, p, _ in svg_paths(half.text))
     full_len = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
@@ -102,7 +96,7 @@ def test_select_by_kind_and_per_point(manager):
 
 
 def test_division_by_zero_is_skipped_with_a_warning(manager):
-    res = _cube_render(manager, 'layer bad { stroke width 1px / (u - u) }')
+    res = render_cube(manager, 'layer bad { stroke width 1px / (u - u) }')
     assert "<path" not in res.text and "nan" not in res.text.lower()
     assert len(res.warnings) == 1 and re.fullmatch(
         r"warning: layer 'bad': width is not a number at \d+ points \(line 1\); those points are "
@@ -112,13 +106,20 @@ def test_division_by_zero_is_skipped_with_a_warning(manager):
 def test_ribbons_say_they_need_trimming(manager):
     from stylekit.errors import StyleError
     with pytest.raises(StyleError, match="ribbons need the trimming stage"):
-        _cube_render(manager, 'layer r { ribbon outside width 3px }')
+        render_cube(manager, 'layer r { ribbon outside width 3px }')
 
 
-def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_path):
+def _needs():
     import sys
-    sys.path.insert(0, str(DATA.parent.parent / "docs"))
+    docs = str(DATA.parent.parent / "docs")
+    if docs not in sys.path:
+        sys.path.insert(0, docs)
     from make_images import needs
+    return needs
+
+
+def test_every_builtin_style_checks_and_documents_itself():
+    needs = _needs()
     files = sorted(builtin_styles().values())
     assert len(files) >= 12
     r = run_cli("check", *files)
@@ -127,29 +128,38 @@ def test_every_builtin_style_checks_documents_itself_and_renders(manager, tmp_pa
     assert r.returncode == (4 if waiting else 0), r.stderr
     assert {f.stem for f in files if f"{f}: ok" in r.stdout} == \
         {f.stem for f in files} - waiting, r.stdout
-    root = DATA.parent.parent
-    gallery = (root / "docs" / "gallery.md").read_text()
+    gallery = (DATA.parent.parent / "docs" / "gallery.md").read_text()
     for f in files:
         head = f.read_text().splitlines()[0]
         assert re.match(rf"// {f.stem} — ", head), head
         assert f"`{f.stem}`" in gallery, f.stem
-        missing = needs(f)
-        out = tmp_path / f"{f.stem}.svg"
-        r = run_cli("render", "--demo", "--style", f.stem, "-o", out)
-        if not missing:
-            assert r.returncode == 0, r.stderr
-            assert out.read_text().count("<path") > 10
-            assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
-            assert f"(styles/{f.stem}.png)" in gallery, f.stem
-            continue
-        # a style waiting for a stage: that stage really has no algorithm yet, and the
-        # render says what is missing instead of drawing something else
-        for stage in missing:
-            assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
-        if "trimming" in missing:
-            assert r.returncode == 4 and "trimming stage" in r.stderr, r.stderr
-        else:
-            assert r.returncode == 0 and "regions block is not drawn" in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(builtin_styles()))
+def test_every_builtin_style_renders_the_demo(manager, tmp_path, capsys, name):
+    # the command line in this process (a subprocess per style cost a second each)
+    from stylekit.cli import main
+    f = builtin_styles()[name]
+    root = DATA.parent.parent
+    gallery = (root / "docs" / "gallery.md").read_text()
+    missing = _needs()(f)
+    out = tmp_path / f"{f.stem}.svg"
+    code = main(["render", "--demo", "--style", f.stem, "-o", str(out)])
+    stderr = capsys.readouterr().err
+    if not missing:
+        assert code == 0, stderr
+        assert out.read_text().count("<path") > 10
+        assert (root / "docs" / "styles" / f"{f.stem}.png").is_file(), f.stem
+        assert f"(styles/{f.stem}.png)" in gallery, f.stem
+        return
+    # a style waiting for a stage: that stage really has no algorithm yet, and the
+    # render says what is missing instead of drawing something else
+    for stage in missing:
+        assert not manager.registry.stage(stage), (f.stem, stage, "exists now: render it")
+    if "trimming" in missing:
+        assert code == 4 and "trimming stage" in stderr, stderr
+    else:
+        assert code == 0 and "regions block is not drawn" in stderr
 
 
 def test_check_reports_errors_and_exit_code(tmp_path):
@@ -232,7 +242,7 @@ def test_depth01_makes_nearer_strokes_wider_without_model_numbers(manager):
 
     import numpy as np
     import trimesh
-    from conftest import make_scene, render
+    from helpers import make_scene, render
 
     from stylekit.dsl.load import load_style_text
     style = load_style_text('layer a { select kind in {silhouette}\n'
@@ -262,3 +272,21 @@ def test_depth01_makes_nearer_strokes_wider_without_model_numbers(manager):
     assert near_w and far_w
     assert min(near_w) > 3.0 and max(far_w) < 1.6
     assert texts[0].count("<path") == texts[1].count("<path")  # the same at 1000x the size
+
+
+def _length(pts):
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+
+# -- per-curve quantities in select describe what is drawn (issue 13) -----------------
+def test_length_in_select_is_the_drawn_pieces_length(manager):
+    full = render_cube(manager, 'layer a { stroke width 1px }')
+    longest = max(_length(p) for _, p, _ in svg_paths(full.text))
+    # half of the longest stroke is shorter than 0.75 of it: nothing is drawn
+    none = render_cube(manager, f'layer a {{ select u < 0.5 and length > {0.75 * longest}px '
+                                f'stroke width 1px }}')
+    assert svg_paths(none.text) == []
+    some = render_cube(manager, f'layer a {{ select u < 0.5 and length > {0.4 * longest}px '
+                                f'stroke width 1px }}')
+    drawn = [_length(p) for _, p, _ in svg_paths(some.text)]
+    assert drawn and all(L > 0.4 * longest for L in drawn)
