@@ -4,7 +4,8 @@
 :func:`point_attrs` computes them (lazily: only those a layer reads) over a frame's
 curves, :func:`layer_env` builds a layer's :class:`~stylekit.dsl.evaluate.Env` and its
 per-point selection, :func:`requested_widths` evaluates the ribbon widths a style asks
-for (the stylize and the trimming stages both read them) and :func:`fill_values` a
+for (the stylize and the trimming stages both read them), :func:`drawn_points` the points
+some layer draws (the trimming stage's obstacles) and :func:`fill_values` a
 regions fill's per-region width and opacity.  The messages for a layer whose
 environment lacks the 2D normals or ribbon limits live here too, so the checker
 (:func:`stylekit.dsl.load.check_renderable`) and the stylize stage say the same thing.
@@ -16,6 +17,7 @@ import numpy as np
 from stylekit.dsl import ast as A
 from stylekit.dsl.evaluate import Env, evaluate
 from stylekit.errors import StyleError
+from stylekit.model.curves import kind_bit
 
 #: what render says when a layer has ribbons (:func:`stylekit.dsl.load.check_renderable`
 #: and the stylize stage share it, so ``check`` refuses exactly what ``render`` refuses)
@@ -266,6 +268,35 @@ def requested_widths(ctx, curves) -> tuple[np.ndarray, np.ndarray]:
                 target = out if sd == "outside" else ins
                 np.maximum(target, w, out=target)
     return out, ins
+
+
+def drawn_points(ctx, curves) -> np.ndarray:
+    """(N,) bool: the points of ``curves`` some layer of the style draws -- a layer with a
+    stroke or a ribbon whose ``select`` keeps them (a kind layer: one of its kinds, at
+    least its ``min_length`` px long).  The curves the trimming stage takes as obstacles
+    by default (:mod:`stylekit.plugins.trimming`, ``obstacles = drawn``)."""
+    n = curves.n_points
+    drawn = np.zeros(n, bool)
+    if n == 0 or "screen" not in curves.attrs:
+        return drawn
+    cid = curves.curve_of_point()
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
+    lengths = None
+    for layer in ctx.style.layers:
+        prog = layer.program
+        if prog is None:  # a kind layer: whole curves of its kinds
+            bits = 0
+            for k in layer.kinds:
+                bits |= kind_bit(k)
+            if lengths is None:
+                lengths = curves.screen_lengths()
+            sel = ((nature & bits) != 0) & (lengths >= layer.min_length)
+            drawn |= sel[cid]
+            continue
+        if not (prog.stroke or prog.ribbons):
+            continue
+        drawn |= layer_env(ctx, curves, prog)[1]
+    return drawn
 
 
 def fill_values(fill, params: dict, area: np.ndarray, radius: np.ndarray) -> tuple:

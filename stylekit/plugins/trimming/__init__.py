@@ -10,18 +10,37 @@ Limits are distances to the first trim point along the edge, so they do not depe
 the width the style asks for, as long as it is within :func:`reach` (the longest width
 edge looked at: the widest ribbon the style draws, with a margin).  The 2D segment
 library they share is :mod:`stylekit.geometry.segments`.
+
+Obstacles (``obstacles``, a parameter of each algorithm): a width edge is cut by the
+curves some layer of the style draws (``drawn``, the default: a stroke or a ribbon
+selects them, :func:`stylekit.dsl.env.drawn_points`), or by every curve the contour
+stage found (``all``: the behaviour before issue 21, where a crease no layer draws cut a
+silhouette's ribbon on knot2 from 15,425 to 3,636 px^2).  With ``drawn`` the algorithm
+runs on the drawn runs of points alone, each run a curve (a curve's undrawn stretch is
+not there, so the run ends where its stroke ends); the points no layer draws keep the
+limits they had.  The curves trimmed are the same either way: a ribbon's points are
+drawn.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from stylekit.model.curves import Curves
+from stylekit.registry import Param
 
 #: reach (px) when the style draws no ribbons (trimming used by another stylizer)
 DEFAULT_REACH = 16.0
 #: the two sides: attribute name and sign along ``normal``
 SIDES = (("ribbon_outside", 1.0), ("ribbon_inside", -1.0))
 LIMITS = tuple(name for name, _ in SIDES)
+#: the curves a width edge can be cut by (see the module docstring)
+OBSTACLES = ("drawn", "all")
+#: the ``obstacles`` parameter every trimming algorithm declares
+OBSTACLES_PARAM = Param(
+    "obstacles", "choice", "drawn", "",
+    doc="the curves that cut width edges: drawn (those some layer of the style strokes or "
+        "gives a ribbon) or all (every curve found, drawn or not: the behaviour before "
+        "issue 21)", choices=OBSTACLES)
 
 
 def reach(ctx, curves: Curves) -> float:
@@ -46,3 +65,48 @@ def with_limits(ctx, curves: Curves) -> tuple[Curves, float]:
         out.attrs[name] = np.array(curves.attrs[name], np.float64) if name in curves.attrs \
             else np.full(curves.n_points, r)
     return out, r
+
+
+def drawn_runs(curves: Curves, drawn: np.ndarray) -> tuple[Curves | None, np.ndarray]:
+    """The runs of at least two consecutive ``drawn`` (N,) points within a curve, each a
+    curve (closed only when it is a whole closed curve) with every attribute (None if
+    there are none), and (M,) each of their points' index in ``curves``."""
+    cid = curves.curve_of_point()
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~drawn[:-1]] if curves.n_points else \
+        np.zeros(0, bool)
+    run = np.cumsum(brk) - 1
+    idx = np.flatnonzero(drawn)
+    size = np.bincount(run[idx], minlength=int(run[-1]) + 1 if len(run) else 0)
+    idx = idx[size[run[idx]] >= 2]
+    if len(idx) == 0:
+        return None, idx
+    starts = np.r_[0, np.flatnonzero(np.diff(run[idx])) + 1]
+    sizes = np.diff(np.r_[starts, len(idx)])
+    owner = cid[idx[starts]]
+    sub = curves.gather(idx, sizes, owner)
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    sub.curve_attrs["closed"] = closed[owner] & (sizes == curves.sizes()[owner])
+    return sub, idx
+
+
+def on_obstacles(ctx, curves: Curves, obstacles: str, trim) -> Curves:
+    """``trim(curves) -> Curves`` (a trimming algorithm's body) with ``obstacles``
+    (:data:`OBSTACLES`): ``all`` runs it on every curve; ``drawn`` on the
+    :func:`drawn_runs` of the points some layer draws, the limits (px) written back to
+    those points, the others keeping the ones they had (or the reach)."""
+    if obstacles not in OBSTACLES:
+        raise ValueError(f"obstacles must be one of {OBSTACLES}, got {obstacles!r}")
+    if obstacles == "all" or curves.n_points == 0:
+        return trim(curves)
+    from stylekit.dsl.env import drawn_points
+    drawn = drawn_points(ctx, curves)
+    if drawn.all():
+        return trim(curves)
+    out, _ = with_limits(ctx, curves)
+    sub, idx = drawn_runs(curves, drawn)
+    if sub is None:
+        return out
+    done = trim(sub)
+    for name in LIMITS:
+        out.attrs[name][idx] = done.attrs[name]
+    return out

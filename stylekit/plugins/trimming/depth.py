@@ -26,15 +26,25 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from stylekit.plugins.trimming import SIDES, with_limits
+from stylekit.plugins.trimming import OBSTACLES_PARAM, SIDES, on_obstacles, with_limits
 from stylekit.geometry.segments import JOIN, nearest_hit, ray_hits, segment_tree, segments
 
 #: crossings nearer the width edge's start than this are its own point (px)
 START = 1e-6
 
 
-def depth(ctx, curves: Curves, threshold: float, ribbons: bool = True) -> Curves:
-    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed at curves in front.
+def depth(ctx, curves: Curves, threshold: float, ribbons: bool = True,
+          obstacles: str = "drawn") -> Curves:
+    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed at the ``obstacles``
+    curves in front (:data:`~stylekit.plugins.trimming.OBSTACLES`: ``drawn``, the curves
+    some layer draws, or ``all``); the parameters as :func:`_depth`."""
+    return on_obstacles(ctx, curves, obstacles,
+                        lambda c: _depth(ctx, c, threshold, ribbons))
+
+
+def _depth(ctx, curves: Curves, threshold: float, ribbons: bool = True) -> Curves:
+    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed at any of ``curves`` in
+    front.
 
     :param threshold: fraction of the bounding-sphere radius (world units = threshold x
         radius): crossings less than that behind the width edge still cut it.
@@ -134,6 +144,7 @@ def stylekit_register_algorithms():
               "units tall)"),
         Param("ribbons", "bool", True, "",
               doc="also cut width edges entering the ribbons of curves in front"),
+        OBSTACLES_PARAM,
     ), "Ribbons paper depth trimming: width edges end where they cross a curve lying in "
        "front of them (or at about their depth).", ("ribbon_outside", "ribbon_inside"),
         reads=("screen", "depth", "normal"))]

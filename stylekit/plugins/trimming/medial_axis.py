@@ -38,7 +38,7 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from stylekit.plugins.trimming import SIDES, with_limits
+from stylekit.plugins.trimming import OBSTACLES_PARAM, SIDES, on_obstacles, with_limits
 from stylekit.geometry.segments import (JOIN, groups, mitred_pairs, nearest_hit, ray_hits,
                                         remove_peaks, segment_tree, segments)
 
@@ -52,9 +52,20 @@ CORNER = 10.0
 
 
 def medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: float,
-                touch: float, depth: float, coarse: float = 0.8,
-                grade: float = 0.25) -> Curves:
-    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed to the medial axis.
+                touch: float, depth: float, coarse: float = 0.8, grade: float = 0.25,
+                obstacles: str = "drawn") -> Curves:
+    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed to the medial axis of
+    the ``obstacles`` curves (:data:`~stylekit.plugins.trimming.OBSTACLES`: ``drawn``,
+    the curves some layer draws, or ``all``); the parameters as :func:`_medial_axis`."""
+    return on_obstacles(ctx, curves, obstacles, lambda c: _medial_axis(
+        ctx, c, spacing, prune, parallel, touch, depth, coarse, grade))
+
+
+def _medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: float,
+                 touch: float, depth: float, coarse: float = 0.8,
+                 grade: float = 0.25) -> Curves:
+    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, narrowed to the medial axis of
+    all of ``curves``.
 
     :param depth: fraction of the bounding-sphere radius: unconnected curves closer than
         twice the reach on screen and at camera depths this close share one medial axis.
@@ -449,6 +460,7 @@ def stylekit_register_algorithms():
               "unconnected curves within twice the ribbon reach on screen and this close "
               "in camera depth (a fraction of the bounding-sphere radius, as depth's "
               "threshold; 0: off, the paper's connected groups only) share a medial axis"),
+        OBSTACLES_PARAM,
     ), "Ribbons paper medial-axis trimming: each width edge ends where it meets the "
        "filtered Voronoi medial axis of its connected group of curves.",
         ("ribbon_outside", "ribbon_inside"), reads=("screen", "normal"))]

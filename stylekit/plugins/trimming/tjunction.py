@@ -16,12 +16,22 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
-from stylekit.plugins.trimming import SIDES, with_limits
+from stylekit.plugins.trimming import OBSTACLES_PARAM, SIDES, on_obstacles, with_limits
 from stylekit.geometry.segments import JOIN, ray_hits, segments
 
 
-def tjunction(ctx, curves: Curves, points: int, touch: float) -> Curves:
-    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, the ends at T-junctions trimmed."""
+def tjunction(ctx, curves: Curves, points: int, touch: float,
+              obstacles: str = "drawn") -> Curves:
+    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, the ends at T-junctions with the
+    ``obstacles`` curves trimmed (:data:`~stylekit.plugins.trimming.OBSTACLES`:
+    ``drawn``, the curves some layer draws, or ``all``); as :func:`_tjunction`."""
+    return on_obstacles(ctx, curves, obstacles,
+                        lambda c: _tjunction(ctx, c, points, touch))
+
+
+def _tjunction(ctx, curves: Curves, points: int, touch: float) -> Curves:
+    """``ribbon_outside`` / ``ribbon_inside`` (N,) px, the ends of ``curves`` at
+    T-junctions (``touch`` px) trimmed over their last ``points`` points."""
     from scipy.spatial import cKDTree
 
     from stylekit.dsl.env import requested_widths
@@ -106,6 +116,7 @@ def stylekit_register_algorithms():
               "the last points before a T-junction that are trimmed together (Table 1: 3)"),
         Param("touch", "float", JOIN, "px", 0.0, 10.0,
               "a curve end this close to another curve ends on it (a T-junction)"),
+        OBSTACLES_PARAM,
     ), "Ribbons paper T-junction trimming: a curve end lying on another curve, whose last "
        "points are untrimmed, takes the limit of the nearest trimmed point.",
         ("ribbon_outside", "ribbon_inside"), reads=("screen", "normal"))]
