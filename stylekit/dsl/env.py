@@ -5,7 +5,7 @@
 curves, :func:`layer_env` builds a layer's :class:`~stylekit.dsl.evaluate.Env` and its
 per-point selection, :func:`requested_widths` evaluates the ribbon widths a style asks
 for (the stylize and the trimming stages both read them), :func:`drawn_points` the points
-some layer draws (the trimming stage's obstacles) and :func:`fill_values` a
+some layer draws (:func:`line_layers`: the trimming stage's obstacles) and :func:`fill_values` a
 regions fill's per-region width and opacity.  The messages for a layer whose
 environment lacks the 2D normals or ribbon limits live here too, so the checker
 (:func:`stylekit.dsl.load.check_renderable`) and the stylize stage say the same thing.
@@ -270,6 +270,13 @@ def requested_widths(ctx, curves) -> tuple[np.ndarray, np.ndarray]:
     return out, ins
 
 
+def line_layers(style) -> list:
+    """The layers of ``style`` that draw curves: a kind layer, or a .style layer with a
+    stroke or a ribbon statement (a regions fill draws none)."""
+    return [layer for layer in style.layers if layer.program is None or
+            layer.program.stroke or layer.program.ribbons]
+
+
 def drawn_points(ctx, curves) -> np.ndarray:
     """(N,) bool: the points of ``curves`` some layer of the style draws -- a layer with a
     stroke or a ribbon whose ``select`` keeps them (a kind layer: one of its kinds, at
@@ -282,20 +289,17 @@ def drawn_points(ctx, curves) -> np.ndarray:
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     lengths = None
-    for layer in ctx.style.layers:
-        prog = layer.program
-        if prog is None:  # a kind layer: whole curves of its kinds
-            bits = 0
-            for k in layer.kinds:
-                bits |= kind_bit(k)
-            if lengths is None:
-                lengths = curves.screen_lengths()
-            sel = ((nature & bits) != 0) & (lengths >= layer.min_length)
-            drawn |= sel[cid]
+    for layer in line_layers(ctx.style):
+        if layer.program is not None:
+            drawn |= layer_env(ctx, curves, layer.program)[1]
             continue
-        if not (prog.stroke or prog.ribbons):
-            continue
-        drawn |= layer_env(ctx, curves, prog)[1]
+        bits = 0  # a kind layer: whole curves of its kinds
+        for k in layer.kinds:
+            bits |= kind_bit(k)
+        if lengths is None:
+            lengths = curves.screen_lengths()
+        sel = ((nature & bits) != 0) & (lengths >= layer.min_length)
+        drawn |= sel[cid]
     return drawn
 
 

@@ -19,7 +19,8 @@ silhouette's ribbon on knot2 from 15,425 to 3,636 px^2).  With ``drawn`` the alg
 runs on the drawn runs of points alone, each run a curve (a curve's undrawn stretch is
 not there, so the run ends where its stroke ends); the points no layer draws keep the
 limits they had.  The curves trimmed are the same either way: a ribbon's points are
-drawn.
+drawn.  A style without line layers (the trimming used by another stylizer) takes every
+curve as an obstacle.
 """
 from __future__ import annotations
 
@@ -93,12 +94,14 @@ def on_obstacles(ctx, curves: Curves, obstacles: str, trim) -> Curves:
     """``trim(curves) -> Curves`` (a trimming algorithm's body) with ``obstacles``
     (:data:`OBSTACLES`): ``all`` runs it on every curve; ``drawn`` on the
     :func:`drawn_runs` of the points some layer draws, the limits (px) written back to
-    those points, the others keeping the ones they had (or the reach)."""
+    those points, the others keeping the ones they had (or the reach).  A style with no
+    line layers (trimming for another stylizer) draws nothing we can see: every curve
+    counts then."""
     if obstacles not in OBSTACLES:
         raise ValueError(f"obstacles must be one of {OBSTACLES}, got {obstacles!r}")
-    if obstacles == "all" or curves.n_points == 0:
+    from stylekit.dsl.env import drawn_points, line_layers
+    if obstacles == "all" or curves.n_points == 0 or not line_layers(ctx.style):
         return trim(curves)
-    from stylekit.dsl.env import drawn_points
     drawn = drawn_points(ctx, curves)
     if drawn.all():
         return trim(curves)
