@@ -32,7 +32,8 @@ def language_tables() -> str:
     """Markdown: the style language's attributes, functions, stroke properties and curve
     kinds, one example each."""
     from stylekit.model.curves import KINDS
-    from stylekit.dsl.names import ATTRIBUTES, EXAMPLES, FUNCTIONS, KIND_DOCS, PROPS, type_name
+    from stylekit.dsl.names import (ATTRIBUTES, EXAMPLES, FUNCTIONS, KIND_DOCS, PROPS,
+                                    RIBBON_EXAMPLES, RIBBON_PROPS, type_name)
 
     def ex(name):
         return f"`{EXAMPLES[name]}`"
@@ -49,6 +50,11 @@ def language_tables() -> str:
     for name, t in PROPS.items():
         takes = ", ".join(t[1]) if t[0] == "enum" else type_name(t)
         lines.append(f"| `{name}` | {takes} | {ex(name)} |")
+    lines += ["", "### Ribbon properties", "", "| property | takes | example |",
+              "|---|---|---|"]
+    for name, t in RIBBON_PROPS.items():
+        takes = ", ".join(t[1]) + " (default: first)" if t[0] == "enum" else type_name(t)
+        lines.append(f"| `{name}` | {takes} | `{RIBBON_EXAMPLES[name]}` |")
     lines += ["", "### Curve kinds", "", "| kind | what | example |", "|---|---|---|"]
     for name in KINDS:
         lines.append(f"| `{name}` | {KIND_DOCS[name]} | {ex(name)} |")

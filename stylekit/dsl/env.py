@@ -51,6 +51,8 @@ def point_attrs(ctx, curves) -> dict:
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
         "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
         "mask": lambda: _mask(ctx, curves),
+        # across a ribbon (0 at the curve): the ribbon stylizer sets it band by band
+        "v": lambda: np.zeros(n),
     })
     attrs.update(_time_attrs(ctx, curves))
     return attrs

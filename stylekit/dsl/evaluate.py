@@ -33,6 +33,14 @@ class Env:
         self.nature = nature
         self._cache = {}
 
+    def with_attr(self, name, value) -> "Env":
+        """A copy in which attribute ``name`` reads ``value``; the others, and what this
+        environment computed of them already, are shared."""
+        out = Env(dict(self.attrs), self.params, self.curve_id, self.seed, self.nature)
+        out._cache = {k: v for k, v in self._cache.items() if k != name}
+        out.attrs[name] = value
+        return out
+
     def attr(self, name):
         if name not in self._cache:
             v = self.attrs[name]

@@ -19,7 +19,7 @@ from stylekit.dsl.check import (BUILTIN_STYLES, MAX_ERRORS, MAX_INCLUDE_DEPTH, M
 from stylekit.dsl.evaluate import Env, evaluate
 from stylekit.dsl.env import NORMAL_MESSAGE, RIBBON_MESSAGE
 from stylekit.dsl.names import (ATTRIBUTES, NUM, PARAM_UNITS, PROPS, REGION_ATTRS, REGION_NAMES,
-                                type_name)
+                                RIBBON_ONLY, RIBBON_PROPS, type_name)
 from stylekit.dsl.parser import MAX_FILE_BYTES, gc_paused, parse
 
 
@@ -414,6 +414,7 @@ def _expand_layer(lay: A.LayerDecl, rules: dict) -> A.LayerDecl:
 def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
     """A checked layer: its statements in order as a :class:`LayerProgram`."""
     if lay.select is not None:
+        _ribbon_only(lay.select, lay, "select")
         t = checker.type_of(lay.select)
         if t != ("bool", ""):
             raise StyleError(f"select needs a condition (true/false), got {type_name(t)}",
@@ -429,6 +430,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
             repeat = _repeat_count(op, checker)
             continue
         if isinstance(op, A.OffsetOp):
+            _ribbon_only(op.amount, op, "offset")
             t = checker.type_of(op.amount)
             if t != (NUM, "px"):
                 raise StyleError(f"offset takes a number in px, got {type_name(t)}",
@@ -486,12 +488,14 @@ def _op_props(op, checker: Checker) -> dict:
     """A stroke or ribbon statement's properties: name -> expression (a dash pattern's
     further lengths as ``dash.1``, ``dash.2``, ...), each type-checked."""
     props = {}
+    table = PROPS if isinstance(op, A.StrokeOp) else RIBBON_PROPS
     for pr in op.props:
-        want = PROPS[pr.name]
+        if pr.name not in table:
+            raise StyleError(f"{pr.name} applies to strokes, not ribbons (a ribbon takes "
+                             f"{', '.join(RIBBON_PROPS)})", pr.loc)
+        want = table[pr.name]
         if pr.name in props:
             raise StyleError(f"'{pr.name}' is given twice", pr.loc)
-        if pr.name in ("dash", "dashoffset") and not isinstance(op, A.StrokeOp):
-            raise StyleError(f"{pr.name} applies to strokes, not ribbons", pr.loc)
         if want[0] == "enum":
             if not isinstance(pr.value, A.Name) or pr.value.id not in want[1]:
                 got = getattr(pr.value, "id", "this")
@@ -499,6 +503,7 @@ def _op_props(op, checker: Checker) -> dict:
                                  pr.value.loc, did_you_mean(str(got), want[1], sep=""))
         else:
             for v in (pr.value, *pr.more):
+                _ribbon_only(v, op, pr.name)
                 t = checker.type_of(v)
                 if t != want:
                     raise StyleError(f"{pr.name} takes {type_name(want)}, got "
@@ -510,6 +515,15 @@ def _op_props(op, checker: Checker) -> dict:
         # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
         props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
     return props
+
+
+def _ribbon_only(node, op, prop: str) -> None:
+    """StyleError unless the attributes only a ribbon's paint reads (``v``, across the
+    ribbon) are read there: by a ribbon statement's color or opacity."""
+    used = A.names_in(node) & RIBBON_ONLY
+    if used and (isinstance(op, A.StrokeOp) or prop not in ("color", "opacity")):
+        raise StyleError(f"'{sorted(used)[0]}' (across a ribbon) is read only by a ribbon's "
+                         f"color and opacity", node.loc)
 
 
 #: regions block settings -> (unit the value takes, lowest, highest, what it is)

@@ -14,6 +14,9 @@ NUM = "num"
 ATTRIBUTES = {
     "u": ((NUM, ""), "arc-length parameter along the curve, 0 at its start, 1 at its end"),
     "s": ((NUM, "px"), "arc length from the curve's start, px"),
+    "v": ((NUM, ""), "across a ribbon: 0 at the curve, 1 at the ribbon's outer edge (a "
+                     "ribbon's color and opacity only: `opacity 0.6 * (1 - v)` fades it "
+                     "out away from the curve)"),
     "length": ((NUM, "px"), "the curve's projected length, px"),
     "normal": ((NUM, "deg"), "direction of the curve's 2D normal, deg (0 = right, 90 = up "
                              "in the picture), on the side the surface leans to: a "
@@ -75,6 +78,21 @@ PROPS = {"color": ("color", ""), "width": (NUM, "px"), "opacity": (NUM, ""),
          "join": ("enum", ("miter", "round", "bevel")), "dash": (NUM, "px"),
          "dashoffset": (NUM, "px")}
 
+#: ribbon property -> expected type (a ribbon's ends: ``taper`` narrows the width to 0
+#: over the last min(2 x its width, a quarter of its length) px of an open end, ``round``
+#: adds a quarter disc of the end's width, ``butt`` ends square; closed loops have none)
+RIBBON_PROPS = {"color": ("color", ""), "width": (NUM, "px"), "opacity": (NUM, ""),
+                "cap": ("enum", ("taper", "round", "butt"))}
+#: one example per ribbon property (the language reference's ribbon table)
+RIBBON_EXAMPLES = {"color": "ribbon inside width 3px color #6b6b6b",
+                   "width": "ribbon outside width 12px * (1 - 0.75 * depth01)",
+                   "opacity": "ribbon outside width 10px opacity 0.6 * (1 - v)",
+                   "cap": "ribbon outside width 6px cap round"}
+#: a ribbon's cap when its statement gives none
+DEFAULT_RIBBON_CAP = "taper"
+#: attributes only a ribbon's color and opacity may read
+RIBBON_ONLY = frozenset({"v"})
+
 #: colour names accepted where a colour is expected
 COLOR_NAMES = {
     "black": "#000000", "white": "#ffffff", "red": "#ff0000", "green": "#008000",
@@ -104,6 +122,7 @@ EXAMPLES = {
     # attributes
     "u": "stroke width 2px * taper(u, 0.2)",
     "s": "select s > 10px and s < length - 10px",
+    "v": "ribbon outside width 8px color #ffb347 opacity 0.6 * (1 - v)",
     "length": "select length > 20px",
     "normal": "stroke color mix(#222222, #aaaaaa, 0.5 + 0.5 * cos(normal - 45deg))",
     "area": "select area < 0.4%",
@@ -195,8 +214,9 @@ STATEMENTS = (
     ("  stroke PROPERTY VALUE ...", "draw them: `color`, `width`, `opacity`, `cap`, `join`, "
      "`dash`, `dashoffset`", "stroke color #222222 width 1.5px cap round"),
     ("  ribbon inside|outside|both PROPERTY VALUE ...", "a one-sided strip beside the curve "
-     "(`color`, `width`, `opacity`; needs the orientation and trimming stages, see "
-     "*Ribbons*)", "ribbon outside width 4px color #1b1b1b"),
+     "(`color`, `width`, `opacity`, `cap taper|round|butt`; color and opacity may read "
+     "`v`, across the ribbon; needs the orientation and trimming stages, see *Ribbons*)",
+     "ribbon outside width 4px color #1b1b1b cap round"),
     ("  offset along normal by LENGTH", "shift the stroke sideways along the orientation "
      "stage's normal (in its place among the geometry statements)",
      "offset along normal by 1px * noise(s / 20px)"),
