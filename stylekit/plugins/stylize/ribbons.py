@@ -1,36 +1,72 @@
 """Ribbons (ribbons paper §3.3): one-sided strips extruded from the curves along their 2D
 normal, as filled polygons.
 
-A ``ribbon outside|inside|both width W color C opacity O`` statement of a layer extrudes
-every selected point along +``normal`` (outside) or -``normal`` (inside) by its width W
+A ``ribbon outside|inside|both width W color C opacity O cap taper|round|butt``
+statement of a layer draws one ribbon per run of selected points of a curve (a chain):
+every point extruded along +``normal`` (outside) or -``normal`` (inside) by its width W
 (px, an expression evaluated per point like a stroke's), limited by the trimming stage's
-``ribbon_outside`` / ``ribbon_inside``; two curve ends that continue each other share
-their mean position and normal (:func:`stylekit.geometry.segments.mitred_pairs`).  The
-strip's expressions see the curve's attributes as strokes do, u (the arc-length fraction
-along the curve) among them, so colour and opacity may vary along it (one polygon per
-quad then); a parameter across the strip (v) is not a style attribute yet, so there are
-no gradients across.  Points where width, colour or opacity is not a number are not
-drawn.  Every ribbon becomes one or more simple, valid polygons (shapely ``is_valid``):
-the strip's quads are made valid one by one (a quad whose width edges cross folds into
-two triangles) and joined, and a strip that closes on itself (the ribbon of a closed
-curve) is cut into hole-free pieces.  Each polygon is
-tagged ``ribbon-outside`` / ``ribbon-inside`` with the source curve's kind in
-``data-source-kind``.
+``ribbon_outside`` / ``ribbon_inside``.  Width, colour and opacity follow the curve's
+attributes, ``u`` and ``s`` among them, which run along the whole curve (no restart where
+``select`` cuts it); ``v`` runs across the ribbon, 0 at the curve and 1 at its outer
+edge, for colour and opacity only: a statement whose paint reads ``v`` is cut into up to
+:data:`MAX_BANDS` bands across (at least :data:`BAND_WIDTH` px wide), each painted at
+its middle ``v``, and one that does not keeps a single band.
+
+Shape, in order:
+
+- spikes: a width edge much longer than its neighbours' (a limit the medial axis left
+  high between two low ones) is cut to theirs by a grey opening of 3 points along the
+  curve (:func:`_despike`);
+- joins: two curve ends that continue each other share their mean position and normal
+  and the smaller width (:func:`stylekit.geometry.segments.mitred_pairs`), a mitre;
+- caps, at a ribbon's open ends (not at a mitre, not on a closed loop; the two ends of
+  a closed curve's run that wraps past its start are joined): ``taper`` (the default,
+  as the paper's figures) narrows the width linearly to 0 over the last
+  min(:data:`TAPER_WIDTHS` x the widest width near that end, :data:`TAPER_SHARE` of the
+  ribbon's length) px, ``round`` adds the ribbon's side of a round stroke cap (a quarter
+  disc of the end's width beyond the end), ``butt`` ends square;
+- polygons: the strip's quads are made valid (a quad whose width edges cross folds into
+  two triangles) and joined, a ribbon that closes on itself is cut into hole-free pieces;
+  where colour or opacity varies along the ribbon consecutive quads are grouped into
+  pieces of at least :data:`GROUP_AREA` px^2 (area-weighted mean paint), and no polygon
+  under :data:`MIN_AREA` px^2 is drawn (specks).
+
+Points where width, colour or opacity is not a number are not drawn.  Every polygon is
+simple and valid (shapely ``is_valid``), tagged ``ribbon-outside`` / ``ribbon-inside``
+with the source curve's kind in ``data-source-kind``.
 """
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
+from stylekit.dsl import ast as A
 from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSAGE, layer_env,
                               prop_values, ribbon_sides)
+from stylekit.dsl.names import DEFAULT_RIBBON_CAP
 from stylekit.errors import StyleError
 from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
 from stylekit.plugins.stylize.paint import fill_paint, lowest_bit_index
 
-#: polygons smaller than this are dropped, px^2
-MIN_AREA = 1e-6
+#: no ribbon polygon smaller than this is drawn, px^2
+MIN_AREA = 4.0
+#: where paint varies along a ribbon, consecutive quads are grouped to at least this, px^2
+GROUP_AREA = 8.0
+#: a quad below this area (twice it, summed over its two triangles) is degenerate, px^2
+DEGENERATE = 1e-6
+#: a taper is at most this many times the widest width near its end long
+TAPER_WIDTHS = 2.0
+#: ... and at most this share of the ribbon's length
+TAPER_SHARE = 0.25
+#: samples along a taper, and along a round cap's quarter circle
+CAP_STEPS = 8
+#: most bands across a ribbon whose paint reads v
+MAX_BANDS = 8
+#: narrowest band across, px
+BAND_WIDTH = 1.5
 
 
 def ribbon_polygons(ctx, curves, layer) -> list:
@@ -45,55 +81,103 @@ def ribbon_polygons(ctx, curves, layer) -> list:
     if "ribbon_outside" not in curves.attrs or "ribbon_inside" not in curves.attrs:
         raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
     env, keep = layer_env(ctx, curves, prog)
+    fr = _frame(curves)
     n = curves.n_points
+    items = []
+    for side, props, _ in prog.ribbons:
+        width = prop_values(env, props, "width", DEFAULT_RIBBON_WIDTH, n)
+        paint = _Paint(env, props, n)
+        cap = props["cap"].id if "cap" in props else DEFAULT_RIBBON_CAP
+        ok = keep & np.isfinite(width) & paint.ok & \
+            np.all(np.isfinite(fr.screen), axis=1) & np.all(np.isfinite(fr.normal), axis=1)
+        runs = _runs(curves, fr, ok)
+        for sd in ribbon_sides(side):
+            w = np.clip(np.minimum(np.where(ok, width, 0.0), curves.attrs[f"ribbon_{sd}"]),
+                        0.0, 1e4)
+            w = _despike(w, fr)
+            w[fr.ma] = w[fr.mb] = np.minimum(w[fr.ma], w[fr.mb])  # one edge at a mitre
+            sign = 1.0 if sd == "outside" else -1.0
+            kind = f"ribbon-{sd}"
+            for pts, loop, caps in runs:
+                if not np.any(w[pts] > 0):
+                    continue
+                data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
+                for poly, c, o in _ribbon(fr, pts, w, sign, cap if not loop else "butt",
+                                          caps, paint):
+                    items.append(Polygon(poly, kind, fill_paint(c, o), dict(data)))
+    return items
+
+
+def _frame(curves) -> SimpleNamespace:
+    """What every ribbon statement of a layer shares: screen points and normals with the
+    mitred ends merged (``ma``/``mb``, each pair at their mean position and normal: ends
+    a fraction of a pixel apart would overlap, or gap, by that much), the points next to
+    them that the strip skips (:func:`_next_to`), each point's neighbours along its curve
+    (``prev``/``next``; a closed curve wraps, an open one's ends are their own) and each
+    curve's kind and closedness."""
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    kinds = lowest_bit_index(nature)
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    screen, normal = curves.attrs["screen"], curves.attrs["normal"].copy()
+    screen, normal = curves.attrs["screen"].copy(), curves.attrs["normal"].copy()
     ma, mb = mitred_pairs(curves)  # ends continuing each other share one normal
     mean = normal[ma] + normal[mb]
     mean /= np.maximum(np.linalg.norm(mean, axis=1, keepdims=True), 1e-300)
     normal[ma] = normal[mb] = mean
-    # and one point: ends a fraction of a pixel apart would overlap (or gap) by that much
-    screen = screen.copy()
     screen[ma] = screen[mb] = (screen[ma] + screen[mb]) / 2
-    skip = _next_to(curves, np.r_[ma, mb])
-    sizes = curves.sizes()
-    items = []
-    for side, props, _ in prog.ribbons:
-        width = prop_values(env, props, "width", DEFAULT_RIBBON_WIDTH, n)
-        color = np.clip(prop_values(env, props, "color", (0.0, 0.0, 0.0, 1.0), n, (4,)), 0, 1)
-        opacity = np.clip(prop_values(env, props, "opacity", 1.0, n), 0, 1) * color[:, 3]
-        ok = keep & np.isfinite(width) & np.all(np.isfinite(color), axis=1) & \
-            np.isfinite(opacity) & np.all(np.isfinite(screen), axis=1) & \
-            np.all(np.isfinite(normal), axis=1)
-        for sd in ribbon_sides(side):
-            limit = curves.attrs[f"ribbon_{sd}"]
-            w = np.clip(np.minimum(np.where(ok, width, 0.0), limit), 0.0, 1e4)
-            w[ma] = w[mb] = np.minimum(w[ma], w[mb])  # one shared edge at a mitre
-            sign = 1.0 if sd == "outside" else -1.0
-            edge = screen + (sign * w)[:, None] * normal
-            brk = np.r_[True, (cid[1:] != cid[:-1]) | ~ok[:-1]]
-            run = np.cumsum(brk) - 1
-            idx = np.flatnonzero(ok)
-            if len(idx) == 0:
-                continue
-            starts = np.r_[0, np.flatnonzero(np.diff(run[idx])) + 1]
-            ends = np.r_[starts[1:], len(idx)]
-            for a, b in zip(starts.tolist(), ends.tolist()):
-                pts = idx[a:b]
-                pts = pts[~skip[pts]]
-                ci = int(cid[pts[0]])
-                if bool(closed[ci]) and b - a == sizes[ci] and b - a >= 3:
-                    pts = np.r_[pts, pts[0]]  # the whole loop: its closing quad too
-                if len(pts) < 2 or not np.any(w[pts] > 0):
-                    continue
-                data = {"source-kind": KINDS[kinds[ci]]}
-                kind = f"ribbon-{sd}"
-                for poly, c, o in _strip(screen[pts], edge[pts], color[pts], opacity[pts]):
-                    items.append(Polygon(poly, kind, fill_paint(c, o), dict(data)))
-    return items
+    mitred = np.zeros(curves.n_points, bool)
+    mitred[ma] = mitred[mb] = True
+    first, last = curves.offsets[:-1], curves.offsets[1:] - 1
+    prev, nxt = np.arange(curves.n_points) - 1, np.arange(curves.n_points) + 1
+    prev[first] = np.where(closed, last, first)
+    nxt[last] = np.where(closed, first, last)
+    return SimpleNamespace(cid=cid, kinds=lowest_bit_index(nature), closed=closed,
+                           screen=screen, normal=normal, ma=ma, mb=mb, mitred=mitred,
+                           skip=_next_to(curves, np.r_[ma, mb]), prev=prev, next=nxt,
+                           first=first, last=last, sizes=curves.sizes())
+
+
+def _despike(w, fr) -> np.ndarray:
+    """(N,) widths (px) with their spikes cut: a grey opening of 3 points along each
+    curve (min over a point and its neighbours, then max of that), so a width edge above
+    both its neighbours' comes down to the higher of theirs and the rest is kept; it only
+    lowers widths."""
+    e = np.minimum(np.minimum(w[fr.prev], w), w[fr.next])
+    d = np.maximum(np.maximum(e[fr.prev], e), e[fr.next])
+    return np.minimum(w, d)
+
+
+def _runs(curves, fr, ok) -> list:
+    """The ribbons to draw: (point indices (M,), whether it is a whole closed loop (its
+    first point repeated at the end), (capped at its start, capped at its end)) per run
+    of consecutive ``ok`` points of a curve, without the points :func:`_next_to` skips.
+    A closed curve's run through its last point continues into its run from its first,
+    as one ribbon; an end at a mitre has no cap."""
+    cid = fr.cid
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~ok[:-1]]
+    run = np.cumsum(brk) - 1
+    idx = np.flatnonzero(ok)
+    if len(idx) == 0:
+        return []
+    starts = np.r_[0, np.flatnonzero(np.diff(run[idx])) + 1]
+    ends = np.r_[starts[1:], len(idx)]
+    pieces = [idx[a:b] for a, b in zip(starts.tolist(), ends.tolist())]
+    curve = cid[[pts[0] for pts in pieces]]
+    out = []
+    for c in np.unique(curve).tolist():
+        mine = [pieces[k] for k in np.flatnonzero(curve == c).tolist()]
+        if fr.closed[c] and len(mine[0]) == fr.sizes[c]:
+            if len(mine[0]) >= 3:
+                pts = mine[0][~fr.skip[mine[0]]]
+                out.append((np.r_[pts, pts[0]], True, (False, False)))
+            continue
+        if fr.closed[c] and len(mine) > 1 and mine[0][0] == fr.first[c] and \
+                mine[-1][-1] == fr.last[c]:
+            mine = [np.r_[mine[-1], mine[0]]] + mine[1:-1]  # on past the start
+        for pts in mine:
+            pts = pts[~fr.skip[pts]]
+            if len(pts) >= 2:
+                out.append((pts, False, (not fr.mitred[pts[0]], not fr.mitred[pts[-1]])))
+    return out
 
 
 def _next_to(curves, ends) -> np.ndarray:
@@ -120,26 +204,163 @@ def _next_to(curves, ends) -> np.ndarray:
     return skip
 
 
-def _strip(p, q, col, op) -> list:
-    """Valid, hole-free polygons covering the strip between curve points p and their
-    offsets q (M, 2 px each): (points, colour, opacity) triples.  One paint for the whole
-    strip when colour and opacity are constant along it, else one per quad."""
-    import shapely
+class _Paint:
+    """A ribbon statement's colour (N, 4; 0..1) and opacity (N,; 0..1, the colour's alpha
+    folded in) per point, at a given ``v`` across the ribbon: evaluated once per ``v`` it
+    is asked at when the expressions read ``v``, once in all otherwise."""
 
-    quads = np.stack([p[:-1], p[1:], q[1:], q[:-1]], axis=1)
-    area2 = np.abs(_cross(quads[:, 1] - quads[:, 0], quads[:, 3] - quads[:, 0])) + \
-        np.abs(_cross(quads[:, 2] - quads[:, 1], quads[:, 3] - quads[:, 1]))
-    real = area2 > 2 * MIN_AREA
-    if not real.any():
-        return []
-    const = np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6
-    if const:
-        return [(ring, col[0], op[0]) for ring in _rings(_union(p, q, quads, real))]
-    geoms = shapely.make_valid(shapely.polygons(quads[real]))
+    def __init__(self, env, props: dict, n: int):
+        self.env, self.props, self.n = env, props, n
+        self.uses_v = any("v" in A.names_in(props[k]) for k in ("color", "opacity")
+                          if k in props)
+        self._at = {}
+        col, op = self.at(0.0)
+        self.ok = np.all(np.isfinite(col), axis=1) & np.isfinite(op)
+
+    def at(self, v: float) -> tuple:
+        key = round(float(v), 6) if self.uses_v else 0.0
+        if key not in self._at:
+            env = self.env.with_attr("v", np.full(self.n, key)) if self.uses_v else self.env
+            col = np.clip(prop_values(env, self.props, "color", (0.0, 0.0, 0.0, 1.0), self.n,
+                                      (4,)), 0, 1)
+            op = np.clip(prop_values(env, self.props, "opacity", 1.0, self.n), 0, 1)
+            self._at[key] = (col, op * col[:, 3])
+        return self._at[key]
+
+
+def _ribbon(fr, pts, w, sign, cap, caps, paint) -> list:
+    """(points, colour, opacity) triples of one ribbon: the run ``pts`` of curve points
+    with widths ``w`` (px) on side ``sign`` (+1 outside), its ends capped by ``cap``
+    where ``caps`` says, cut into bands across when its paint reads ``v``."""
+    P, N, W = fr.screen[pts], fr.normal[pts], w[pts]
+    t = np.arange(len(pts), dtype=float)  # position along the run, in points
+    if cap in ("taper", "round") and any(caps):
+        P, N, W, t = (_taper if cap == "taper" else _round)(P, N, W, t, caps)
+    k = _bands(P, W) if paint.uses_v else 1
     out = []
-    for k, g in zip(np.flatnonzero(real).tolist(), geoms):
-        c, o = (col[k] + col[k + 1]) / 2, (op[k] + op[k + 1]) / 2
-        out.extend((ring, c, o) for ring in _rings(g))
+    for j in range(k):
+        v0, v1 = j / k, (j + 1) / k
+        col, op = paint.at((v0 + v1) / 2)
+        c = np.stack([np.interp(t, np.arange(len(pts)), col[pts, i]) for i in range(4)], 1)
+        o = np.interp(t, np.arange(len(pts)), op[pts])
+        off = (sign * W)[:, None] * N
+        out.extend(_strip(P + v0 * off, P + v1 * off, c, o))
+    return out
+
+
+def _bands(P, W) -> int:
+    """How many bands across a ribbon through points P (M, 2 px) of widths W (M, px) is
+    cut into: up to :data:`MAX_BANDS`, none narrower than :data:`BAND_WIDTH` px, and few
+    enough that each band of it covers :data:`GROUP_AREA` px^2."""
+    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    area = float(np.sum(seg * (W[1:] + W[:-1]) / 2))
+    return int(max(1, min(MAX_BANDS, np.ceil(W.max() / BAND_WIDTH), area // GROUP_AREA)))
+
+
+def _arc(P) -> np.ndarray:
+    """(M,) arc length along the polyline P (M, 2), px."""
+    return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))]
+
+
+def _resample(P, N, W, t, at) -> tuple:
+    """P, N, W, t at arc lengths ``at`` (px along P, sorted): positions, widths and
+    run positions linearly, normals linearly and renormalised."""
+    s = _arc(P)
+    keep = np.r_[True, np.diff(s) > 1e-9]  # repeated points: one of them
+    s, P, N, W, t = s[keep], P[keep], N[keep], W[keep], t[keep]
+    if len(s) < 2:
+        return P, N, W, t
+    P2 = np.stack([np.interp(at, s, P[:, i]) for i in range(2)], 1)
+    N2 = np.stack([np.interp(at, s, N[:, i]) for i in range(2)], 1)
+    N2 /= np.maximum(np.linalg.norm(N2, axis=1, keepdims=True), 1e-300)
+    return P2, N2, np.interp(at, s, W), np.interp(at, s, t)
+
+
+def _taper(P, N, W, t, caps) -> tuple:
+    """The run narrowed linearly to width 0 at each capped end over min(TAPER_WIDTHS x
+    the widest width within TAPER_SHARE of the length of that end, TAPER_SHARE x the
+    length) px, with CAP_STEPS samples along each taper."""
+    s = _arc(P)
+    total = float(s[-1])
+    if total <= 0:
+        return P, N, W * 0, t
+    near = total * TAPER_SHARE
+    lens = []
+    for capped, mask in zip(caps, (s <= near, s >= total - near)):
+        lens.append(min(TAPER_WIDTHS * float(W[mask].max()), near) if capped else 0.0)
+    extra = [s]
+    if lens[0] > 0:
+        extra.append(np.linspace(0, lens[0], CAP_STEPS + 1))
+    if lens[1] > 0:
+        extra.append(total - np.linspace(0, lens[1], CAP_STEPS + 1))
+    at = np.unique(np.clip(np.concatenate(extra), 0, total))
+    P, N, W, t = _resample(P, N, W, t, at)
+    f = np.ones(len(at))
+    if lens[0] > 0:
+        f = np.minimum(f, at / lens[0])
+    if lens[1] > 0:
+        f = np.minimum(f, (total - at) / lens[1])
+    return P, N, W * np.clip(f, 0, 1), t
+
+
+def _round(P, N, W, t, caps) -> tuple:
+    """The run with the ribbon's side of a round stroke cap at each capped end: a quarter
+    disc of radius the end's width, centred on the end point, beyond it (CAP_STEPS
+    samples: the curve side runs on straight, the outer edge turns down to it)."""
+    a = np.linspace(0, np.pi / 2, CAP_STEPS + 1)[1:]
+    parts = [(P, N, W, t)]
+    for end, capped in zip((0, -1), caps):
+        step = P[end] - P[1 if end == 0 else -2]
+        length = np.linalg.norm(step)
+        if not capped or length <= 0 or W[end] <= 0:
+            continue
+        out = step / length
+        cp = P[end] + (W[end] * np.sin(a))[:, None] * out
+        cap = (cp, np.repeat(N[end][None], len(a), 0), W[end] * np.cos(a),
+               np.full(len(a), t[end]))
+        if end == 0:
+            parts.insert(0, tuple(x[::-1] for x in cap))
+        else:
+            parts.append(cap)
+    return tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
+
+
+def _strip(p, q, col, op) -> list:
+    """Valid, hole-free polygons, none under MIN_AREA px^2, covering the strip between
+    curve points p and their offsets q (M, 2 px each): (points, colour, opacity) triples.
+    One paint for the whole strip when colour and opacity are constant along it, else
+    one per group of consecutive quads of at least GROUP_AREA px^2 (the area-weighted
+    mean of its quads' paint)."""
+    quads = np.stack([p[:-1], p[1:], q[1:], q[:-1]], axis=1)
+    area = (np.abs(_cross(quads[:, 1] - quads[:, 0], quads[:, 3] - quads[:, 0])) +
+            np.abs(_cross(quads[:, 2] - quads[:, 1], quads[:, 3] - quads[:, 1]))) / 2
+    real = area > DEGENERATE
+    if not real.any() or area.sum() < MIN_AREA:
+        return []
+    if np.ptp(col, axis=0).max() < 1e-6 and np.ptp(op) < 1e-6:
+        return [(ring, col[0], op[0]) for ring in _rings(_union(p, q, quads, real))]
+    qc, qo = (col[:-1] + col[1:]) / 2, (op[:-1] + op[1:]) / 2
+    out = []
+    for a, b in _groups(area):
+        wt = area[a:b] / max(area[a:b].sum(), 1e-300)
+        c, o = wt @ qc[a:b], float(wt @ qo[a:b])
+        geom = _union(p[a:b + 1], q[a:b + 1], quads[a:b], real[a:b])
+        out.extend((ring, c, o) for ring in _rings(geom))
+    return out
+
+
+def _groups(area) -> list:
+    """(start, end) quad ranges, consecutive, each of at least GROUP_AREA px^2 (a short
+    last one joins the one before)."""
+    cum = np.cumsum(area)
+    out, a, base = [], 0, 0.0
+    while a < len(area):
+        b = int(np.searchsorted(cum, base + GROUP_AREA)) + 1
+        b = min(max(b, a + 1), len(area))
+        out.append((a, b))
+        base, a = float(cum[b - 1]), b
+    if len(out) > 1 and area[out[-1][0]:].sum() < GROUP_AREA:
+        out[-2:] = [(out[-2][0], len(area))]
     return out
 
 
@@ -174,6 +395,8 @@ def _union(p, q, quads, real):
             loose.extend(range(a, b))
     if loose:
         pieces.extend(shapely.make_valid(shapely.polygons(quads[loose])))
+    if not pieces:
+        return shapely.Polygon()
     return pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
 
 
@@ -183,17 +406,32 @@ def _cross(a, b):
 
 def _rings(geom) -> list:
     """The exterior rings (K, 2 px, not repeating the first point) of the polygonal parts
-    of ``geom``, holes cut away by :func:`_hole_free`."""
+    of ``geom``, holes cut away by :func:`_hole_free`, none under MIN_AREA px^2
+    (:func:`_merge_small`)."""
     import shapely
 
     out = []
     for g in _polygons(geom):
-        for piece in _hole_free(g):
-            if piece.area <= MIN_AREA:
-                continue
+        for piece in _merge_small(_hole_free(g)):
             piece = shapely.geometry.polygon.orient(piece)  # counter-clockwise, y up
             out.append(np.asarray(piece.exterior.coords)[:-1])
     return out
+
+
+def _merge_small(pieces) -> list:
+    """Hole-free polygons with those under MIN_AREA px^2 merged into the neighbour they
+    share the most edge with (where the merged outline is one polygon without holes) or,
+    with none to join, dropped (specks)."""
+    big = [p for p in pieces if p.area >= MIN_AREA]
+    for small in (p for p in pieces if p.area < MIN_AREA):
+        touch = [small.boundary.intersection(b.boundary).length for b in big]
+        if not touch or max(touch) <= 0:
+            continue
+        k = int(np.argmax(touch))
+        merged = big[k].union(small)
+        if merged.geom_type == "Polygon" and not merged.interiors and merged.is_valid:
+            big[k] = merged
+    return big
 
 
 def _polygons(geom) -> list:
@@ -211,19 +449,45 @@ def _polygons(geom) -> list:
 
 
 def _hole_free(poly, depth: int = 0) -> list:
-    """``poly`` cut by vertical lines through its holes into pieces without holes (an SVG
-    path item here is one outline)."""
+    """``poly`` cut by straight lines through its holes into pieces without holes (an SVG
+    path item here is one outline): through the first hole, vertical or horizontal, at
+    its representative point or a quarter, half or three quarters across it, whichever
+    leaves the largest smallest piece (a cut grazing a tip of the outline leaves
+    specks).  Holes under MIN_AREA px^2 (pin-pricks) are filled."""
     import shapely
-    from shapely.geometry import LineString
     from shapely.ops import split
 
+    if any(shapely.Polygon(h).area < MIN_AREA for h in poly.interiors):
+        poly = shapely.Polygon(poly.exterior, [h for h in poly.interiors
+                                               if shapely.Polygon(h).area >= MIN_AREA])
     if not poly.interiors or depth > 64:
         return [poly] if not poly.interiors else [shapely.Polygon(poly.exterior)]
     hole = shapely.Polygon(poly.interiors[0])
-    x = hole.representative_point().x
-    _, y0, _, y1 = poly.bounds
-    pieces = split(poly, LineString([(x, y0 - 1.0), (x, y1 + 1.0)]))
+    best, best_small = None, -1.0
+    for cut in _cuts(poly, hole):
+        parts = _polygons(split(poly, cut))
+        small = min((g.area for g in parts), default=-1.0) if len(parts) > 1 else -1.0
+        if small > best_small:
+            best, best_small = parts, small
+        if best_small >= MIN_AREA:
+            break
     out = []
-    for g in _polygons(pieces):
+    for g in best or [shapely.Polygon(poly.exterior)]:
         out.extend(_hole_free(g, depth + 1))
+    return out
+
+
+def _cuts(poly, hole) -> list:
+    """Candidate cutting lines through ``hole`` across ``poly`` (shapely LineStrings)."""
+    from shapely.geometry import LineString
+
+    x0, y0, x1, y1 = poly.bounds
+    hx0, hy0, hx1, hy1 = hole.bounds
+    rep = hole.representative_point()
+    out = []
+    for f in (None, 0.5, 0.25, 0.75):
+        x = rep.x if f is None else hx0 + f * (hx1 - hx0)
+        y = rep.y if f is None else hy0 + f * (hy1 - hy0)
+        out.append(LineString([(x, y0 - 1.0), (x, y1 + 1.0)]))
+        out.append(LineString([(x0 - 1.0, y), (x1 + 1.0, y)]))
     return out
