@@ -1,0 +1,177 @@
+"""The shape of a ribbon (issue 21): caps at open ends, v across it, no specks, a wave of
+one wavelength in px, u and s along the whole chain."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import stylekit
+
+PIPE = ("pipeline {\n  contours: silhouette\n  cleanup: pixar\n  orientation: projected\n"
+        "  trimming: medial_axis, depth, tjunction\n}\n")
+
+
+def _style(tmp_path, body: str) -> str:
+    p = tmp_path / "shape.style"
+    p.write_text(f'style "shape"\n{PIPE}layer r {{\n{body}\n}}\n')
+    return str(p)
+
+
+def _items(res, kind):
+    return [it for layer in res.frame.drawing.layers for it in layer.items if it.kind == kind]
+
+
+def _union(items):
+    import shapely
+    return shapely.union_all([shapely.Polygon(it.points) for it in items])
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    import trimesh
+    return trimesh.creation.icosphere(subdivisions=4)
+
+
+def _loop(res):
+    """The sphere's silhouette: its screen points (M, 2 px), arc length from its start
+    (M, px), the disc's centre and radius (px)."""
+    curves = res.frame.curves
+    assert curves.n_curves == 1
+    pts = curves.attrs["screen"]
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))]
+    centre = pts.mean(axis=0)
+    return pts, s, centre, float(np.linalg.norm(pts - centre, axis=1).mean())
+
+
+def _thickness(ribbon, centre, point, reach=30.0) -> float:
+    """The ribbon's extent along the ray from the disc's centre through ``point``, px."""
+    from shapely.geometry import LineString
+    d = (point - centre) / np.linalg.norm(point - centre)
+    ray = LineString([point - reach * d, point + reach * d])
+    return float(ray.intersection(ribbon).length)
+
+
+def test_a_tapered_ribbon_is_0_wide_at_its_ends_and_full_width_mid_way(tmp_path, sphere):
+    """An open arc (a part of the sphere's silhouette, by select): the default cap
+    tapers the 6 px ribbon to nothing at both ends, over 2 x 6 px, and leaves it whole
+    in between; cap butt keeps it whole to its ends."""
+    body = "  select u > 0.1 and u < 0.6\n  ribbon outside width 6px color #000000"
+    res = stylekit.render(sphere, _style(tmp_path, body), size=(400, 400))
+    pts, s, centre, _ = _loop(res)
+    ribbon = _union(_items(res, "ribbon-outside"))
+    u = s / s[-1]
+    sel = np.flatnonzero((u > 0.1) & (u < 0.6))
+    a, b = sel[0], sel[-1]
+    assert _thickness(ribbon, centre, pts[a]) < 0.6
+    assert _thickness(ribbon, centre, pts[b]) < 0.6
+    mid = sel[len(sel) // 2]
+    assert _thickness(ribbon, centre, pts[mid]) == pytest.approx(6.0, abs=0.3)
+    inside = sel[(s[sel] > s[a] + 13) & (s[sel] < s[b] - 13)]
+    assert min(_thickness(ribbon, centre, pts[k]) for k in inside) > 5.7
+    # the taper is gradual: about half the width a taper length's half in
+    half = sel[np.argmin(np.abs(s[sel] - (s[a] + 6.0)))]
+    assert 1.5 < _thickness(ribbon, centre, pts[half]) < 4.5
+    butt = stylekit.render(sphere, _style(tmp_path, body + " cap butt"), size=(400, 400))
+    ribbon = _union(_items(butt, "ribbon-outside"))
+    assert _thickness(ribbon, centre, pts[a + 1]) > 5.5  # square from the first point
+    rnd = stylekit.render(sphere, _style(tmp_path, body + " cap round"), size=(400, 400))
+    assert _union(_items(rnd, "ribbon-outside")).area > ribbon.area + 20  # two caps
+
+
+def test_v_fades_opacity_from_the_curve_to_the_edge(tmp_path, sphere):
+    """`opacity 1 - v` on a 12 px ribbon: bands across it, opaque next to the curve and
+    clear at its outer edge, opacity falling with the distance from the curve; together
+    the bands cover the same ring as one ribbon without v."""
+    res = stylekit.render(sphere, _style(tmp_path, "  ribbon outside width 12px "
+                                                   "color #ff8800 opacity 1 - v"),
+                          size=(400, 400))
+    _, _, centre, radius = _loop(res)
+    items = _items(res, "ribbon-outside")
+    dist = np.array([np.linalg.norm(it.points - centre, axis=1).mean() - radius
+                     for it in items])  # how far out the band lies
+    op = np.array([it.paint.get("fill-opacity", 1.0) for it in items])
+    assert len(set(op.round(3))) >= 6
+    assert op[dist < 1.5].min() > 0.8 and op[dist > 10.5].max() < 0.2
+    assert np.corrcoef(dist, op)[0, 1] < -0.95
+    plain = stylekit.render(sphere, _style(tmp_path, "  ribbon outside width 12px "
+                                                     "color #ff8800 opacity 0.5"),
+                            size=(400, 400))
+    one = _items(plain, "ribbon-outside")
+    assert len(one) < len(items) / 4  # no v, no bands
+    assert _union(items).symmetric_difference(_union(one)).area < 0.01 * _union(one).area
+
+
+def test_v_is_only_for_a_ribbons_paint(manager):
+    from stylekit.dsl.load import load_style_text
+    from stylekit.errors import StyleError
+    for body in ("stroke opacity 1 - v", "ribbon outside width 4px * v", "select v < 0.5"):
+        with pytest.raises(StyleError, match="across a ribbon"):
+            load_style_text(f"{PIPE}layer l {{\n  {body}\n}}\n", manager.registry, "t.style")
+    with pytest.raises(StyleError, match="taper, round, butt"):
+        load_style_text(f"{PIPE}layer l {{\n  ribbon outside cap square\n}}\n",
+                        manager.registry, "t.style")
+
+
+def test_no_ribbon_polygon_under_4px2_on_the_bunny(shared):
+    import shapely
+    res = stylekit.render(shared / "models" / "bunny00.off", "inside-outside")
+    items = _items(res, "ribbon-outside") + _items(res, "ribbon-inside")
+    areas = np.array([shapely.Polygon(it.points).area for it in items])
+    assert len(items) > 50 and areas.min() >= 4.0, np.sort(areas)[:5]
+    assert all(shapely.Polygon(it.points).is_valid for it in items)
+
+
+def _wavelengths(res):
+    """Per silhouette loop of the scene: its length (px) and the wavelength (px) of the
+    wave its inside ribbon's width makes (the strongest frequency of the width sampled
+    every 0.5 px along the loop, away from its seam)."""
+    import shapely
+    from shapely.geometry import LineString
+    curves = res.frame.curves
+    ribbon = _union(_items(res, "ribbon-inside"))
+    out = []
+    for c in range(curves.n_curves):
+        pts = curves.attrs["screen"][curves.offsets[c]:curves.offsets[c + 1]]
+        ring = shapely.LinearRing(pts)
+        step = np.arange(0.0, ring.length, 0.5)
+        width = []
+        for d in step:
+            p = np.asarray(ring.interpolate(d).coords[0])
+            t = np.asarray(ring.interpolate(d + 0.5).coords[0]) - p
+            nrm = np.array([-t[1], t[0]]) / max(np.linalg.norm(t), 1e-9)
+            ray = LineString([p - 12 * nrm, p + 12 * nrm])
+            width.append(ray.intersection(ribbon).length)
+        width = np.asarray(width)[len(step) // 10: len(step) - len(step) // 10]
+        # the strongest frequency of the width along the loop, away from its seam
+        power = np.abs(np.fft.rfft((width - width.mean()) * np.hanning(len(width))))
+        freq = np.fft.rfftfreq(len(width), d=0.5)  # cycles per px
+        k = int(np.argmax(power[1:])) + 1
+        out.append((ring.length, 1.0 / freq[k]))
+    return out
+
+
+def test_the_wave_has_one_wavelength_in_px_on_a_long_and_a_short_chain():
+    """The built-in wave style on two spheres, one twice the other's size: both
+    silhouettes carry waves of the style's wavelength (px), whatever their length."""
+    import trimesh
+    big = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    small = trimesh.creation.icosphere(subdivisions=4, radius=0.5)
+    small.apply_translation((2.2, 0, 0))
+    res = stylekit.render([big, small], "wave", overrides={"wavelength": "40px"},
+                          size=(800, 500))
+    got = _wavelengths(res)
+    assert len(got) == 2
+    lengths = sorted(g[0] for g in got)
+    assert lengths[1] > 1.6 * lengths[0]
+    for length, wave in got:
+        assert wave == pytest.approx(40.0, rel=0.12), (length, wave)
+
+
+def test_u_and_s_run_along_the_whole_chain_not_the_selected_piece(tmp_path, sphere):
+    """s is the arc length from the curve's start: a run that select cuts out starts at
+    its s there, not at 0 (the colour along it is that of its place on the chain)."""
+    body = ("  select u > 0.5\n  ribbon outside width 6px cap butt "
+            "color mix(#000000, #ff0000, u)")
+    res = stylekit.render(sphere, _style(tmp_path, body), size=(400, 400))
+    reds = [int(it.paint["fill"][1:3], 16) for it in _items(res, "ribbon-outside")]
+    assert min(reds) >= 120 and max(reds) >= 240
