@@ -91,7 +91,7 @@ def test_v_fades_opacity_from_the_curve_to_the_edge(tmp_path, sphere):
                      for it in items])  # how far out the band lies
     op = np.array([it.paint.get("fill-opacity", 1.0) for it in items])
     assert len(set(op.round(3))) >= 6
-    assert op[dist < 1.5].min() > 0.8 and op[dist > 10.5].max() < 0.2
+    assert op[dist < 2].min() > 0.8 and op[dist > 9.5].max() < 0.2
     assert np.corrcoef(dist, op)[0, 1] < -0.95
     plain = stylekit.render(sphere, _style(tmp_path, "  ribbon outside width 12px "
                                                      "color #ff8800 opacity 0.5"),

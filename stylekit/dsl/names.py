@@ -214,7 +214,7 @@ STATEMENTS = (
     ("  stroke PROPERTY VALUE ...", "draw them: `color`, `width`, `opacity`, `cap`, `join`, "
      "`dash`, `dashoffset`", "stroke color #222222 width 1.5px cap round"),
     ("  ribbon inside|outside|both PROPERTY VALUE ...", "a one-sided strip beside the curve "
-     "(`color`, `width`, `opacity`, `cap taper|round|butt`; color and opacity may read "
+     "(`color`, `width`, `opacity`, `cap` taper, round or butt; color and opacity may read "
      "`v`, across the ribbon; needs the orientation and trimming stages, see *Ribbons*)",
      "ribbon outside width 4px color #1b1b1b cap round"),
     ("  offset along normal by LENGTH", "shift the stroke sideways along the orientation "

@@ -66,7 +66,7 @@ CAP_STEPS = 8
 #: most bands across a ribbon whose paint reads v
 MAX_BANDS = 8
 #: narrowest band across, px
-BAND_WIDTH = 1.5
+BAND_WIDTH = 2.0
 
 
 def ribbon_polygons(ctx, curves, layer) -> list:
