@@ -263,3 +263,38 @@ def _vertex_reach_keys(scene, hops: int) -> np.ndarray:
         reach = reach.tocoo()
         return np.sort(reach.row.astype(np.int64) * nv + reach.col)
     return scene.cached(f"vertex_reach_{hops}", build)
+
+
+def edge_chains(vertices: np.ndarray, edge_vertices: np.ndarray) -> tuple:
+    """Chains of a set of edges: the connected components of the graph the edges make
+    on their vertices (two edges are in one chain when a path of the set's edges joins
+    them, through junctions too).
+
+    :param vertices: (V, 3) vertex positions, world units.
+    :param edge_vertices: (E, 2) int vertex ids of the edges.
+    :returns: ``(chain, length, size)``: (E,) int64 chain id of each edge (0..C-1); (C,)
+        total edge length of each chain and (C,) its size, the diagonal of the chain's
+        axis-aligned bounding box, both world units (a straight chain's size is its
+        length; a tangle of short edges is much smaller than its length).
+    """
+    edge_vertices = np.asarray(edge_vertices, dtype=np.int64).reshape(-1, 2)
+    if len(edge_vertices) == 0:
+        return np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+    used, inverse = np.unique(edge_vertices, return_inverse=True)
+    inverse = inverse.reshape(-1, 2)
+    n = len(used)
+    graph = sp.coo_matrix((np.ones(len(inverse), bool), (inverse[:, 0], inverse[:, 1])),
+                          shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    chain = np.unique(label[inverse[:, 0]], return_inverse=True)[1].astype(np.int64)
+    count = int(chain.max()) + 1
+    a, b = vertices[edge_vertices[:, 0]], vertices[edge_vertices[:, 1]]
+    length = np.bincount(chain, weights=np.linalg.norm(b - a, axis=1), minlength=count)
+    lo = np.full((count, 3), np.inf)
+    hi = np.full((count, 3), -np.inf)
+    for p in (a, b):
+        np.minimum.at(lo, chain, p)
+        np.maximum.at(hi, chain, p)
+    return chain, length, np.linalg.norm(hi - lo, axis=1)

@@ -17,7 +17,13 @@ from stylekit import hookimpl
 from stylekit.registry import Algorithm, Param
 from stylekit.geometry.edgecurves import EDGE_ATTRS, edge_curves
 from stylekit.model.curves import Curves
-from stylekit.geometry.topology import edges, face_normals
+from stylekit.geometry.topology import edge_chains, edges, face_normals
+
+
+#: ``crease``'s default ``min_length``: fraction of the bounding-box diagonal.
+MIN_LENGTH = 0.02
+#: ``crease``'s default ``sharp``: degrees of dihedral angle.
+SHARP = 100.0
 
 
 def _facing(scene) -> np.ndarray:
@@ -47,26 +53,69 @@ def silhouette(ctx, _data):
     return edge_curves(scene, sel, "silhouette", face, face2)
 
 
-def crease(ctx, _data, angle: float, which: str):
-    """Edges whose dihedral angle is below ``angle`` (180 = flat): face normals more than
-    180 - angle degrees apart.  Blender's default crease angle is 134 degrees."""
+def _normal_cos(scene, man: np.ndarray) -> np.ndarray:
+    """(M,) cosine of the angle between the face normals of the manifold edges ``man``
+    (the dihedral angle is 180 degrees minus that angle)."""
+    et = edges(scene)
+    n = face_normals(scene)
+    return np.clip(np.einsum("ij,ij->i", n[et.face0[man]], n[et.face1[man]]), -1.0, 1.0)
+
+
+def _convex(scene, man: np.ndarray) -> np.ndarray:
+    """(M,) bool: the manifold edges ``man`` that are convex (face1's far corner lies
+    behind or on face0's plane)."""
+    et = edges(scene)
+    f1 = scene.faces[et.face1[man]]
+    ev = et.vertices[man]
+    far = np.where((f1 != ev[:, :1]) & (f1 != ev[:, 1:]), f1, -1).max(axis=1)
+    n0 = face_normals(scene)[et.face0[man]]
+    side = np.einsum("ij,ij->i", scene.vertices[far] - scene.vertices[ev[:, 0]], n0)
+    return side <= 0
+
+
+def significant(scene, sel: np.ndarray, dihedral: np.ndarray, min_length: float,
+                sharp: float) -> np.ndarray:
+    """(len(sel),) bool: the crease edges ``sel`` (EdgeTable rows, with their dihedral
+    angles in degrees) that lie on a significant crease.  The edges are joined into
+    chains (connected through shared vertices, junctions included); a chain is kept when
+    its size (the diagonal of its bounding box, world units) is at least ``min_length``
+    times the scene's bounding-box diagonal (a fraction: the rule depends neither on the
+    model's scale nor on the camera), or when its length-weighted mean dihedral angle is
+    below ``sharp`` degrees (a short but clearly folded edge).  Scan noise makes short
+    chains and small tangles of them, just sharper than the crease angle.
+    ``min_length`` 0 keeps every edge."""
+    if min_length <= 0 or len(sel) == 0:
+        return np.ones(len(sel), bool)
+    ev = edges(scene).vertices[sel]
+    chain, length, size = edge_chains(scene.vertices, ev)
+    lo, hi = scene.bounds()
+    diag = float(np.linalg.norm(hi - lo))
+    seg = np.linalg.norm(scene.vertices[ev[:, 1]] - scene.vertices[ev[:, 0]], axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.bincount(chain, seg * dihedral, len(length)) / length
+    keep = (size >= min_length * diag) | (mean < sharp)
+    return keep[chain]
+
+
+def crease(ctx, _data, angle: float, which: str, min_length: float, sharp: float):
+    """Edges whose dihedral angle is below ``angle`` degrees (180 = flat): face normals
+    more than 180 - angle degrees apart (Blender's default crease angle is 134 degrees),
+    ``which`` convex, concave or both; of those, the edges of significant chains
+    (:func:`significant`: ``min_length`` a fraction of the bounding-box diagonal,
+    ``sharp`` degrees)."""
     scene = ctx.scene
     et = edges(scene)
     man = np.flatnonzero(et.face_count == 2)
     if len(man) == 0:
         return Curves.empty()
-    n = face_normals(scene)
-    n0, n1 = n[et.face0[man]], n[et.face1[man]]
-    cos = np.clip(np.einsum("ij,ij->i", n0, n1), -1.0, 1.0)
-    sharp = cos < np.cos(np.radians(180.0 - angle))
+    cos = _normal_cos(scene, man)
+    sel = cos < np.cos(np.radians(180.0 - angle))
     if which != "both":
-        # Concave where face1's far corner lies in front of face0's plane.
-        f1 = scene.faces[et.face1[man]]
-        ev = et.vertices[man]
-        far = np.where((f1 != ev[:, :1]) & (f1 != ev[:, 1:]), f1, -1).max(axis=1)
-        side = np.einsum("ij,ij->i", scene.vertices[far] - scene.vertices[ev[:, 0]], n0)
-        sharp &= (side > 0) if which == "concave" else (side <= 0)
-    return edge_curves(scene, man[sharp], "crease")
+        sel &= _convex(scene, man) == (which == "convex")
+    sel = np.flatnonzero(sel)
+    dihedral = 180.0 - np.degrees(np.arccos(cos[sel]))
+    keep = significant(scene, man[sel], dihedral, min_length, sharp)
+    return edge_curves(scene, man[sel[keep]], "crease")
 
 
 def border(ctx, _data):
@@ -99,7 +148,15 @@ def stylekit_register_algorithms():
                   "an edge is a crease when its dihedral angle is below this (180 = flat)"),
             Param("which", "choice", "both", "", doc="convex, concave or both creases",
                   choices=("both", "convex", "concave")),
-        ), "Sharp mesh edges by dihedral angle, as Blender's crease angle.", EDGE_ATTRS,
+            Param("min_length", "float", MIN_LENGTH, "fraction", 0.0, 10.0,
+                  "a chain of connected crease edges smaller than this fraction of the "
+                  "model's bounding-box diagonal (its own box's diagonal) is dropped as "
+                  "scan noise unless sharper than sharp; 0 keeps every crease edge"),
+            Param("sharp", "float", SHARP, "deg", 0.0, 180.0,
+                  "a chain shorter than min_length is kept when its mean dihedral angle "
+                  "is below this (a short but clearly folded edge; 0: never)"),
+        ), "Sharp mesh edges by dihedral angle, as Blender's crease angle, in chains of "
+           "significant length (scan noise dropped).", EDGE_ATTRS,
            concurrent=True),
         Algorithm("contours", "border", border, (),
                   "Open boundary edges (used by one face).", EDGE_ATTRS, concurrent=True),
