@@ -253,7 +253,8 @@ def test_style_checker_names_the_nearest_algorithm_and_checks_params(manager):
     with pytest.raises(StyleError, match="did you mean 'visibility'"):
         check_style(bad, manager.registry)
     ok = check_style(st, manager.registry)
-    assert ok.choices("contours")[1].params == {"angle": 134.0, "which": "both"}
+    assert ok.choices("contours")[1].params == {"angle": 134.0, "which": "both",
+                                                "min_length": 0.004, "sharp": 100.0}
 
 
 # -- the hook contract (datasette-style meta-tests) --------------------------------------

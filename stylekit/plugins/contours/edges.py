@@ -21,7 +21,7 @@ from stylekit.geometry.topology import edge_chains, edges, face_normals
 
 
 #: ``crease``'s default ``min_length``: fraction of the bounding-box diagonal.
-MIN_LENGTH = 0.02
+MIN_LENGTH = 0.004
 #: ``crease``'s default ``sharp``: degrees of dihedral angle.
 SHARP = 100.0
 
@@ -149,14 +149,15 @@ def stylekit_register_algorithms():
             Param("which", "choice", "both", "", doc="convex, concave or both creases",
                   choices=("both", "convex", "concave")),
             Param("min_length", "float", MIN_LENGTH, "fraction", 0.0, 10.0,
-                  "a chain of connected crease edges smaller than this fraction of the "
-                  "model's bounding-box diagonal (its own box's diagonal) is dropped as "
-                  "scan noise unless sharper than sharp; 0 keeps every crease edge"),
+                  "a chain of connected crease edges whose size (its bounding box's "
+                  "diagonal) is below this fraction of the model's bounding-box diagonal "
+                  "is dropped as scan noise, unless sharper than sharp; 0 keeps every "
+                  "crease edge"),
             Param("sharp", "float", SHARP, "deg", 0.0, 180.0,
-                  "a chain shorter than min_length is kept when its mean dihedral angle "
-                  "is below this (a short but clearly folded edge; 0: never)"),
+                  "a chain smaller than min_length is kept when its mean dihedral angle "
+                  "is below this (a small but clearly folded detail; 0: never)"),
         ), "Sharp mesh edges by dihedral angle, as Blender's crease angle, in chains of "
-           "significant length (scan noise dropped).", EDGE_ATTRS,
+           "significant size (the short, just-sharp chains of scan noise dropped).", EDGE_ATTRS,
            concurrent=True),
         Algorithm("contours", "border", border, (),
                   "Open boundary edges (used by one face).", EDGE_ATTRS, concurrent=True),
