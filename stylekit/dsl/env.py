@@ -51,6 +51,8 @@ def point_attrs(ctx, curves) -> dict:
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
         "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
         "mask": lambda: _mask(ctx, curves),
+        "outline": lambda: curves.curve_attrs.get("outline",
+                                                  np.zeros(curves.n_curves, bool))[cid],
     })
     attrs.update(_time_attrs(ctx, curves))
     return attrs
@@ -190,16 +192,30 @@ def _curve_identity(curves) -> np.ndarray:
     return mesh * (2 ** 41) + low
 
 
+def point_natures(curves) -> np.ndarray:
+    """(N,) int32 kind bitmask of every point, what ``kind in {...}`` tests: its curve's
+    ``nature``, except on an outline chain (which crosses kinds), where each point has
+    its own kind (``point_kind``)."""
+    cid = curves.curve_of_point()
+    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))[cid]
+    outline = curves.curve_attrs.get("outline")
+    own = curves.attrs.get("point_kind")
+    if outline is None or own is None:
+        return nature
+    on = outline[cid]
+    return np.where(on, np.left_shift(1, own.astype(np.int32)), nature).astype(np.int32)
+
+
 def layer_env(ctx, curves, prog, pass_index: int = 0):
     """A .style layer's evaluation environment over ``curves`` and its per-point
     selection (N,) bool (``select``, evaluated twice when it reads run measures).
     ``pass_index`` (a ``repeat`` pass) sets ``pass`` and gives the pass its own noise."""
     cid = curves.curve_of_point()
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     attrs = point_attrs(ctx, curves)
     attrs["pass"] = np.full(curves.n_points, float(pass_index))
     seed = ctx.style.seed if pass_index == 0 else ctx.style.seed * 1_000_003 + pass_index
-    env = Env(attrs, ctx.style.params, _curve_identity(curves)[cid], seed, nature[cid])
+    env = Env(attrs, ctx.style.params, _curve_identity(curves)[cid], seed,
+              point_natures(curves))
     n = curves.n_points
     keep = np.ones(n, bool) if prog.select is None else \
         np.broadcast_to(np.asarray(evaluate(prog.select, env), bool), (n,)).copy()

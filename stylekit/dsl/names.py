@@ -45,7 +45,12 @@ ATTRIBUTES = {
     "motion": ((NUM, "deg"), "direction of the point's screen velocity, deg (0 = right, "
                              "90 = up; 0 for a still)"),
     "speed": ((NUM, "px"), "screen speed of the point, px per frame (0 for a still)"),
-    "kind": (("kind", ""), "the curve's kinds; test with `kind in {silhouette, crease}`"),
+    "kind": (("kind", ""), "the point's kinds (its curve's; on an outline chain, which "
+                           "crosses kinds, the point's own); test with "
+                           "`kind in {silhouette, crease}`"),
+    "outline": (("bool", ""), "the point lies on the image's outline (the boundary of "
+                              "what the object covers, one closed chain per loop): "
+                              "`select outline`"),
 }
 
 #: function -> (minimum args, maximum args, description)
@@ -116,6 +121,7 @@ EXAMPLES = {
     "visibility": "select visibility > 0.8",
     "qi": "select qi == 0",
     "mask": "select mask < 0.5",
+    "outline": "select outline or kind in {silhouette, intersection}",
     "frame": "stroke width 1px + 0.5px * sin(frame * 15deg)",
     "pass": "stroke opacity 1 - 0.3 * pass",
     "time": "stroke width 1px + 0.5px * sin(time * 360deg)",

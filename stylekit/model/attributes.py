@@ -137,10 +137,16 @@ ATTRIBUTES: dict = {a.name: a for a in (
         "world velocity of the surface point, world units per frame (animations only)"),
     _pt("time", (), "f8", "", "linear",
         "the frame's time in seconds, frame / fps (animations only)"),
+    _pt("point_kind", (), "i1", "", "owner",
+        "the point's own kind, index into `stylekit.model.kinds.KINDS`: an outline chain "
+        "crosses kinds (its curve `kind` is the one most of its points have)"),
     _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.model.kinds.KINDS`"),
     _cv("nature", "i4", "bitmask", "or", "every kind of the curve's edges (bit i = `KINDS[i]`)"),
     _cv("mesh", "i4", "", "first", "mesh index in the scene"),
     _cv("closed", "?", "", "computed", "closed loop (the last point joins the first)"),
+    _cv("outline", "?", "", "first",
+        "the curve is (part of) the image's outline: the boundary of what the object "
+        "covers, chained across kinds and T-junctions by `chain`"),
     _cv("smooth", "?", "", "first",
         "an interpolated silhouette (`smooth_silhouette`): it lies on the front surface, so "
         "visibility does not ask it to be a depth step"),

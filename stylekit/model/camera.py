@@ -263,3 +263,13 @@ def bounding_sphere(meshes) -> tuple[np.ndarray, float]:
     if not np.all(np.isfinite(lo)):
         lo = hi = np.zeros(3)
     return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
+
+
+def pixel_targets(camera, screen: np.ndarray, depth) -> np.ndarray:
+    """(N, 3) world points on the camera rays through pixels ``screen`` (N, 2) px, at
+    camera depth ``depth`` ((N,) or scalar, world units)."""
+    z = np.broadcast_to(np.asarray(depth, float), (len(screen),))
+    x = (screen[:, 0] - camera.width / 2.0) / camera.focal * z
+    y = (camera.height / 2.0 - screen[:, 1]) / camera.focal * z
+    return (camera.eye_array + np.outer(x, camera.right) + np.outer(y, camera.true_up)
+            + np.outer(z, camera.forward))

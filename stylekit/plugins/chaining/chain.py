@@ -14,6 +14,7 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
+from stylekit.plugins.chaining.outline import no_outline, outline_chains
 from stylekit.registry import Algorithm, Param
 
 
@@ -30,6 +31,8 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
     interior = (prev >= 0) & (nxt >= 0)
     cos = interior_cosines(s, np.arange(n), np.maximum(prev, 0), np.maximum(nxt, 0))
     sharp = interior & (cos > np.cos(np.radians(split_angle)))  # NaN (a zero edge): never
+    if "outline" in curves.curve_attrs:  # the outline is one curve, corners and all
+        sharp &= ~curves.curve_attrs["outline"][curves.curve_of_point()]
     if not sharp.any():
         return curves
     # Rebuild point index runs: an open curve breaks at each sharp point (the point ends one
@@ -69,11 +72,15 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
     return out
 
 
-def chain(ctx, curves: Curves, split_angle: float) -> Curves:
-    """Join pieces into maximal strokes and split them at sharp angles."""
+def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
+          probe: float = 1.5, gap: float = 8.0) -> Curves:
+    """Join pieces into maximal strokes, chain the image's outline into closed loops
+    (:mod:`stylekit.plugins.chaining.outline`), and split the other strokes at sharp
+    angles."""
     if curves.n_curves == 0:
         return curves
     out = join(curves)
+    out = outline_chains(ctx, out, probe, gap) if outline else no_outline(out)
     if split_angle > 0:
         out = _split_sharp(out, split_angle)
     return out
@@ -84,7 +91,15 @@ def stylekit_register_algorithms():
     return [
         Algorithm("chaining", "chain", chain, (
             Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
-                  "split a stroke where its interior angle is below this (0: never)"),
+                  "split a stroke where its interior angle is below this (0: never; outline "
+                  "chains are never split)"),
+            Param("outline", "bool", True, "", doc="chain the image's outline (the boundary "
+                  "of what the object covers) into closed loops across kinds and T-junctions"),
+            Param("probe", "float", 1.5, "px", 0.25, 20.0,
+                  "how far beside a segment the outline test looks for the background"),
+            Param("gap", "float", 8.0, "px", 0.0, 50.0,
+                  "the widest gap an outline chain steps over (T-junctions, visibility noise)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
-           "split at sharp screen-space angles.", ("closed",), reads=("screen",)),
+           "chain the outline into closed loops; split at sharp screen-space angles.",
+            ("closed", "outline", "point_kind"), reads=("screen",)),
     ]

@@ -28,6 +28,7 @@ from scipy.spatial import cKDTree
 from stylekit.model.curves import Curves, kind_bit
 from stylekit.geometry.polyline import perpendicular
 from stylekit.geometry.raycast import caster
+from stylekit.model.camera import pixel_targets
 
 #: Carried points match current points at most this far apart on screen, px.
 MATCH_DISTANCE = 2.0
@@ -54,6 +55,22 @@ def tangents(screen: np.ndarray, offsets: np.ndarray, closed=None) -> np.ndarray
     t[flat] = np.where(np.any(d_in[flat] != 0, axis=1, keepdims=True), d_in[flat],
                        d_out[flat])
     return t
+
+
+def outline_sides(curves: Curves, normal: np.ndarray) -> np.ndarray:
+    """(N,) +1 where ``normal`` (N, 2) points to the background side of an outline chain
+    (``outline`` curves, oriented by chaining with the background along ``(-dy, dx)`` of
+    their direction, screen px, y down), -1 where it points into the object, 0 off the
+    outline: the outline's outside is known, no vote needed."""
+    out = np.zeros(curves.n_points)
+    outline = curves.curve_attrs.get("outline")
+    if outline is None or not outline.any():
+        return out
+    t = tangents(curves.attrs["screen"], curves.offsets, curves.curve_attrs.get("closed"))
+    on = outline[curves.curve_of_point()]
+    lean = -t[:, 1] * normal[:, 0] + t[:, 0] * normal[:, 1]
+    out[on] = np.sign(lean[on])
+    return out
 
 
 def neighbours(offsets: np.ndarray, closed, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -268,16 +285,6 @@ def of_kinds(curves: Curves, kinds) -> np.ndarray:
         bits |= kind_bit(k)
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     return ((nature & bits) != 0)[curves.curve_of_point()]
-
-
-def pixel_targets(camera, screen: np.ndarray, depth) -> np.ndarray:
-    """(N, 3) world points on the camera rays through pixels ``screen`` (N, 2) px, at
-    camera depth ``depth`` ((N,) or scalar, world units)."""
-    z = np.broadcast_to(np.asarray(depth, float), (len(screen),))
-    x = (screen[:, 0] - camera.width / 2.0) / camera.focal * z
-    y = (camera.height / 2.0 - screen[:, 1]) / camera.focal * z
-    return (camera.eye_array + np.outer(x, camera.right) + np.outer(y, camera.true_up)
-            + np.outer(z, camera.forward))
 
 
 def far_side(scene, curves: Curves, offset: float = 2.0, gap: float = 0.01,

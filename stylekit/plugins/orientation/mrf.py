@@ -78,8 +78,9 @@ from stylekit.geometry.binary_mrf import solve_binary_mrf
 from stylekit.geometry.polyline import perpendicular
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import face_normals, point_barycentric, vertex_normals
+from stylekit.model.camera import pixel_targets
 from stylekit.plugins.orientation.coherence import (of_kinds, neighbours, oriented_curves,
-                                                    pixel_targets, point_kinds,
+                                                    outline_sides, point_kinds,
                                                     previous_sides, tangents)
 from stylekit.plugins.orientation.projected import oriented_copy
 from stylekit.registry import Algorithm, Param
@@ -99,6 +100,8 @@ EMPTY_STEPS = (0.5, 1.0, 2.0, 4.0)
 #: point by more than this fraction of the scene's bounding radius is the outside (the
 #: near side is the silhouette's own surface, at about its depth).
 FARTHER = 0.005
+#: score of an outline point's known side (the background): it outweighs every vote
+OUTLINE_WEIGHT = 8.0
 
 
 def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, normals: str,
@@ -134,8 +137,11 @@ def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, norm
         use = sil & (empty != 0)
         plus[use] = (empty[use] > 0).astype(float)
     side = np.where(plus >= 0.5, 1.0, -1.0)  # estimated side, relative to ``base``
+    known = outline_sides(curves, base)  # an outline's outside is the background: certain
+    side = np.where(known != 0, known, side)
     margin = np.abs(2.0 * plus - 1.0)  # 0 (split) .. 1 (unanimous); 0 without votes
     prob = np.where((np.maximum(plus, 1.0 - plus) > threshold) & (margin > 0), 1.0, 0.5)
+    prob[known != 0] = 1.0
     painted = _painted_sides(ctx.scene, curves, base)
     use = (prob < 1.0) & (painted != 0)
     side[use], prob[use] = painted[use], 1.0
@@ -148,6 +154,7 @@ def mrf(ctx, curves: Curves, samples: int, radius: float, threshold: float, norm
     strong = of_kinds(curves, ("silhouette",)) & (prob >= 1.0)
     strong[wide[empty[wide] != 0]] = False
     cost[strong] *= silhouette_weight
+    cost[known != 0] = known[known != 0] * OUTLINE_WEIGHT
     prev = np.zeros(n)
     if temporal and ctx.previous is not None:
         prev = previous_sides(oriented_curves(ctx.previous), ctx.scene, screen, tangent, base,

@@ -15,6 +15,7 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.geometry.polyline import point_normals
 from stylekit.geometry.topology import face_normals
+from stylekit.plugins.orientation.coherence import outline_sides
 from stylekit.registry import Algorithm, Param
 
 
@@ -51,6 +52,9 @@ def projected(ctx, curves: Curves, ambiguous: float) -> Curves:
         ln = np.linalg.norm(lean, axis=1)
         clear = np.abs(along) > ambiguous * np.maximum(ln, 1e-300)
         prob[idx] = np.where(clear, 1.0, 0.5)
+    known = outline_sides(curves, perp)  # an outline's outside is the background
+    perp[known < 0] *= -1
+    prob[known != 0] = 1.0
     out.attrs["normal"] = perp
     out.attrs["normal_probability"] = prob
     return out

@@ -188,12 +188,28 @@ def _rings(geom) -> list:
 
     out = []
     for g in _polygons(geom):
-        for piece in _hole_free(g):
+        for piece in _hole_free(_folds_filled(g)):
             if piece.area <= MIN_AREA:
                 continue
             piece = shapely.geometry.polygon.orient(piece)  # counter-clockwise, y up
             out.append(np.asarray(piece.exterior.coords)[:-1])
     return out
+
+
+#: holes of a ribbon smaller than this are folds of the strip (where it turns tighter than
+#: its width), not gaps between ribbons: filled, px^2
+FOLD_AREA = 64.0
+
+
+def _folds_filled(poly):
+    """``poly`` without its holes smaller than :data:`FOLD_AREA`: a strip that folds over
+    itself at a tight turn encloses slivers that would otherwise cut it into confetti."""
+    import shapely
+
+    keep = [r for r in poly.interiors if shapely.Polygon(r).area >= FOLD_AREA]
+    if len(keep) == len(poly.interiors):
+        return poly
+    return shapely.Polygon(poly.exterior, keep)
 
 
 def _polygons(geom) -> list:

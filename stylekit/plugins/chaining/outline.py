@@ -1,0 +1,383 @@
+"""Outline chains: the boundary of the region the object covers in the image, drawn as the
+closed curve it is.
+
+The outline is made of pieces of silhouettes, borders and intersection curves, joined at
+T-junctions (where the occluding curve passes in front of the occluded one, which ends).
+Chaining by mesh connectivity stops at every such junction and at every change of kind,
+so the outline came out as one stroke every 15–45 px.  Here, on the visible curves:
+
+1. **T-junctions.** A free curve end within ``gap`` px of another outline-kind curve is
+   a T-junction: that curve gets a point where the end meets it, so the outline can
+   turn there exactly.
+2. **Outline segments.** A segment lies on the outline when the camera ray ``probe`` px
+   to one side of its midpoint (along its 2D normal) misses the scene and the ray to the
+   other side hits it.  Runs of consecutive outline segments of one curve with the
+   background on one side are oriented so that the background lies along
+   ``(-dy, dx)`` of their direction (screen px, y down), the same side for every run.
+3. **Linking.** A run's end continues into the run whose start is nearest, within
+   ``gap`` px (nearest pairs first, each end and start used once): across T-junctions,
+   across kinds, across the small gaps visibility noise leaves.  Linked runs are one
+   chain; a chain whose last run continues into its first is closed.
+
+Every point keeps its own kind (``point_kind``); a chain's ``kind`` is the one most of
+its points have, its ``nature`` every kind it crosses, and ``outline`` marks it.  What is
+left of a curve off the outline stays a curve of its own.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from stylekit.geometry.raycast import caster
+from stylekit.model.attributes import interpolate
+from stylekit.model.camera import pixel_targets
+from stylekit.model.curves import KIND_CODE, Curves
+
+#: the kinds whose curves can bound the object's image
+OUTLINE_KINDS = ("silhouette", "border", "intersection")
+
+
+def outline_chains(ctx, curves: Curves, probe: float, gap: float) -> Curves:
+    """``curves`` with the outline's pieces chained into outline chains (see the module
+    docstring); the other curves unchanged.
+
+    :param probe: px beside a segment's midpoint where the background is looked for.
+    :param gap: px: the farthest a run's end and the next run's start may be apart.
+    """
+    curves = _with_point_kinds(curves)
+    cand = _candidates(curves)
+    if not cand.any():
+        return _marked(curves, np.zeros(curves.n_curves, bool))
+    curves = _split_at_tees(ctx, curves, cand, gap)
+    side = _segment_sides(ctx, curves, _candidates(curves), probe)
+    runs = _runs(curves, side)
+    if not runs:
+        return _marked(curves, np.zeros(curves.n_curves, bool))
+    chains = _linked(curves, runs, gap)
+    return _assembled(curves, runs, chains, side)
+
+
+def no_outline(curves: Curves) -> Curves:
+    """``curves`` with what outline chaining adds, but no outline chain: ``point_kind``
+    (each point's curve's kind) and ``outline`` False."""
+    return _marked(_with_point_kinds(curves), np.zeros(curves.n_curves, bool))
+
+
+def _with_point_kinds(curves: Curves) -> Curves:
+    """``point_kind`` on every point: its curve's kind, unless it has one already."""
+    if "point_kind" in curves.attrs:
+        return curves
+    kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8))
+    attrs = dict(curves.attrs)
+    attrs["point_kind"] = kind[curves.curve_of_point()].astype(np.int8)
+    return Curves(curves.points, curves.offsets, attrs, dict(curves.curve_attrs))
+
+
+def _marked(curves: Curves, outline: np.ndarray) -> Curves:
+    curve_attrs = dict(curves.curve_attrs)
+    curve_attrs["outline"] = np.asarray(outline, bool)
+    return Curves(curves.points, curves.offsets, dict(curves.attrs), curve_attrs)
+
+
+def _candidates(curves: Curves) -> np.ndarray:
+    """(C,) curves that may bound the image: outline kinds, visible, two points or more."""
+    kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8))
+    codes = [KIND_CODE[k] for k in OUTLINE_KINDS]
+    ok = np.isin(kind, codes) & (curves.sizes() >= 2)
+    qi = curves.attrs.get("qi")
+    if qi is not None and curves.n_points:
+        hidden = np.bincount(curves.curve_of_point(), weights=(qi > 0).astype(float),
+                             minlength=curves.n_curves)
+        ok &= hidden == 0
+    return ok
+
+
+def _segments(curves: Curves, cand: np.ndarray):
+    """Start point index (S,) of every segment of a candidate curve, and its end's index
+    (the first point, for a closed curve's closing segment)."""
+    cid = curves.curve_of_point()
+    n = curves.n_points
+    start = np.arange(n - 1)
+    inner = (cid[:-1] == cid[1:]) & cand[cid[:-1]]
+    a, b = start[inner], start[inner] + 1
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    loops = np.flatnonzero(closed & cand & (curves.sizes() >= 3))
+    a = np.r_[a, curves.offsets[loops + 1] - 1]
+    b = np.r_[b, curves.offsets[loops]]
+    return a.astype(np.int64), b.astype(np.int64)
+
+
+def _split_at_tees(ctx, curves: Curves, cand: np.ndarray, gap: float) -> Curves:
+    """Curves with a point inserted where a candidate curve's free end meets another
+    candidate curve's segment within ``gap`` px (the T-junctions of the outline)."""
+    import shapely
+    screen = curves.attrs["screen"]
+    a, b = _segments(curves, cand)
+    if len(a) == 0:
+        return curves
+    ends = np.r_[curves.offsets[:-1], curves.offsets[1:] - 1][np.r_[cand, cand]]
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    ends = ends[~closed[curves.curve_of_point()[ends]]]
+    near = cKDTree(screen[ends]).query_pairs(1e-6, output_type="ndarray")
+    free = np.setdiff1d(np.arange(len(ends)), near.ravel())
+    ends = ends[free]
+    if len(ends) == 0:
+        return curves
+    cid = curves.curve_of_point()
+    tree = shapely.STRtree(shapely.linestrings(np.stack([screen[a], screen[b]], axis=1)))
+    qe, qs = tree.query(shapely.points(screen[ends]), predicate="dwithin", distance=gap)
+    keep = cid[a[qs]] != cid[ends[qe]]
+    qe, qs = qe[keep], qs[keep]
+    p, sa, sb = screen[ends[qe]], screen[a[qs]], screen[b[qs]]
+    ab = sb - sa
+    w = np.einsum("ij,ij->i", p - sa, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    dist = np.linalg.norm(sa + np.clip(w, 0, 1)[:, None] * ab - p, axis=1)
+    inner = (w > 1e-6) & (w < 1 - 1e-6)
+    qe, qs, w, dist = qe[inner], qs[inner], w[inner], dist[inner]
+    if len(qe) == 0:
+        return curves
+    # each free end meets its nearest segment only
+    order = np.lexsort((qs, dist, qe))
+    first = np.r_[True, qe[order][1:] != qe[order][:-1]]
+    pick = order[first]
+    return _inserted(ctx, curves, a[qs[pick]], b[qs[pick]], w[pick])
+
+
+def _inserted(ctx, curves: Curves, a: np.ndarray, b: np.ndarray, w: np.ndarray) -> Curves:
+    """Curves with one new point at fraction ``w`` of each segment ``a -> b``, right after
+    point ``a`` (attributes by the schema; ``node`` -1: it is no curve end)."""
+    pts, attrs = interpolate(curves, a, b, w, ctx.scene)
+    order = np.lexsort((w, a))
+    after, pts = a[order], pts[order]
+    n, m = curves.n_points, len(after)
+    pos = np.arange(n) + np.searchsorted(after, np.arange(n), side="left")
+    new_pos = after + 1 + np.arange(m)
+    points = np.empty((n + m, 3))
+    points[pos], points[new_pos] = curves.points, pts
+    out = {}
+    for k, v in curves.attrs.items():
+        arr = np.empty((n + m,) + v.shape[1:], v.dtype)
+        arr[pos] = v
+        arr[new_pos] = attrs[k][order] if k in attrs else v[after]
+        out[k] = arr
+    if "node" in out:
+        out["node"][new_pos] = -1
+    sizes = curves.sizes() + np.bincount(curves.curve_of_point()[after],
+                                         minlength=curves.n_curves)
+    return Curves(points, np.r_[0, np.cumsum(sizes)].astype(np.int64), out,
+                  dict(curves.curve_attrs))
+
+
+def covered(ctx, screen: np.ndarray) -> np.ndarray:
+    """(M,) bool: the camera ray through each screen point (M, 2) px hits the scene."""
+    cam = ctx.scene.camera
+    ok = np.all(np.isfinite(screen), axis=1)
+    out = np.zeros(len(screen), bool)
+    if ok.any():
+        face, _ = caster(ctx.scene).first_hit(cam.eye, pixel_targets(cam, screen[ok], 1.0),
+                                              tmax=np.inf)
+        out[ok] = face >= 0
+    return out
+
+
+def _segment_sides(ctx, curves: Curves, cand: np.ndarray, probe: float) -> dict:
+    """Per segment of a candidate curve, ``a``, ``b`` (point indices) and ``side``: +1
+    when the background lies along ``n = (-dy, dx)`` of a -> b (screen px, y down), -1
+    when it lies along ``-n``, 0 off the outline."""
+    a, b = _segments(curves, cand)
+    s = curves.attrs["screen"]
+    d = s[b] - s[a]
+    length = np.linalg.norm(d, axis=1)
+    nrm = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.maximum(length, 1e-300)[:, None]
+    mid = (s[a] + s[b]) / 2
+    hit = covered(ctx, np.r_[mid + probe * nrm, mid - probe * nrm])
+    plus, minus = hit[:len(a)], hit[len(a):]
+    side = np.where(~plus & minus, 1, np.where(plus & ~minus, -1, 0))
+    side[~(length > 0)] = 0
+    return {"a": a, "b": b, "side": side.astype(np.int8)}
+
+
+def _runs(curves: Curves, seg: dict) -> list:
+    """Oriented outline runs: ``(curve, points, closed)`` with ``points`` the run's point
+    indices in order (background along ``(-dy, dx)``); a closed curve all of whose
+    segments are outline with one side is one closed run."""
+    cid = curves.curve_of_point()
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    order = np.lexsort((seg["a"] >= seg["b"], seg["a"]))  # a closing segment comes last
+    a, b, side = seg["a"][order], seg["b"][order], seg["side"][order]
+    owner = cid[a]
+    bounds = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1], True])
+    runs = []
+    for lo, hi in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+        c = int(owner[lo])
+        runs += _curve_runs(c, a[lo:hi], b[lo:hi], side[lo:hi], bool(closed[c]))
+    return runs
+
+
+def _curve_runs(c: int, a, b, side, closed: bool) -> list:
+    """The runs of one curve's segments (in order) of one nonzero side."""
+    if closed and np.all(side == side[0]) and side[0] != 0:
+        pts = a if side[0] > 0 else a[::-1]
+        return [(c, np.asarray(pts, np.int64), True)]
+    k = len(side)
+    start = 0
+    if closed:  # begin after a change of side, so no run wraps around the loop's start
+        change = np.flatnonzero(side != np.roll(side, 1))
+        start = int(change[0]) if len(change) else 0
+    idx = (np.arange(k) + start) % k
+    s = side[idx]
+    cut = np.flatnonzero(np.r_[True, s[1:] != s[:-1], True])
+    out = []
+    for lo, hi in zip(cut[:-1].tolist(), cut[1:].tolist()):
+        if s[lo] == 0:
+            continue
+        pts = np.r_[a[idx[lo:hi]], b[idx[hi - 1]]]
+        out.append((c, pts[::-1] if s[lo] < 0 else pts, False))
+    return out
+
+
+def _linked(curves: Curves, runs: list, gap: float) -> list:
+    """Chains of runs: ``(run indices, closed)``.  Each open run's end continues into the
+    nearest open run start within ``gap`` px (nearest pairs first; a run may close on
+    itself when it is longer than three gaps)."""
+    screen = curves.attrs["screen"]
+    open_ = [i for i, r in enumerate(runs) if not r[2]]
+    chains = [([i], True) for i, r in enumerate(runs) if r[2]]
+    if not open_:
+        return chains
+    ends = np.array([screen[runs[i][1][-1]] for i in open_])
+    starts = np.array([screen[runs[i][1][0]] for i in open_])
+    length = np.array([_length(screen, runs[i][1]) for i in open_])
+    pairs = cKDTree(starts).query_ball_point(ends, gap)
+    cand = [(float(np.linalg.norm(ends[i] - starts[j])), i, j)
+            for i, js in enumerate(pairs) for j in js if i != j or length[i] > 3 * gap]
+    nxt, prv = {}, {}
+    for _, i, j in sorted(cand):
+        if i not in nxt and j not in prv:
+            nxt[i], prv[j] = j, i
+    seen = set()
+    for k in range(len(open_)):  # paths, from their heads
+        if k in prv:
+            continue
+        path = []
+        while k is not None and k not in seen:
+            seen.add(k)
+            path.append(open_[k])
+            k = nxt.get(k)
+        chains.append((path, False))
+    for k in range(len(open_)):  # what is left are cycles
+        if k in seen:
+            continue
+        path = []
+        while k not in seen:
+            seen.add(k)
+            path.append(open_[k])
+            k = nxt[k]
+        chains.append((path, True))
+    return chains
+
+
+def _length(screen: np.ndarray, pts: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(screen[pts], axis=0), axis=1).sum())
+
+
+def _assembled(curves: Curves, runs: list, chains: list, seg: dict) -> Curves:
+    """The outline chains, then every other curve (what is left of a candidate curve off
+    its runs as open curves of its own), as one Curves with ``outline`` and ``kind``,
+    ``nature``, ``closed`` of each chain."""
+    screen = curves.attrs["screen"]
+    idx, sizes, owner, closed, outline = [], [], [], [], []
+    used = np.zeros(len(seg["a"]), bool)
+    run_of_seg = {}
+    for r, (_, pts, _) in enumerate(runs):
+        for p, q in zip(pts[:-1].tolist(), pts[1:].tolist()):
+            run_of_seg[(min(p, q), max(p, q))] = r
+    for path, is_closed in chains:
+        pts = _chain_points(screen, [runs[r][1] for r in path], is_closed)
+        idx.append(pts)
+        sizes.append(len(pts))
+        owner.append(runs[path[0]][0])
+        closed.append(is_closed)
+        outline.append(True)
+    for k, (p, q) in enumerate(zip(seg["a"].tolist(), seg["b"].tolist())):
+        used[k] = (min(p, q), max(p, q)) in run_of_seg
+    rest = _leftovers(curves, seg, used)
+    for c, pts, is_closed in rest:
+        idx.append(pts)
+        sizes.append(len(pts))
+        owner.append(c)
+        closed.append(is_closed)
+        outline.append(False)
+    out = curves.gather(np.concatenate(idx).astype(np.int64), np.asarray(sizes),
+                        np.asarray(owner, np.int64))
+    out.curve_attrs["closed"] = np.asarray(closed, bool)
+    out.curve_attrs["outline"] = np.asarray(outline, bool)
+    _chain_kinds(curves, out, chains, runs)
+    return out
+
+
+def _chain_points(screen, parts: list, closed: bool) -> np.ndarray:
+    """One chain's point indices: its runs in order, a junction point that two runs
+    share on screen given once, and a closed chain not repeating its first point."""
+    out = [parts[0]]
+    for p in parts[1:]:
+        same = np.array_equal(screen[out[-1][-1]], screen[p[0]])
+        out.append(p[1:] if same else p)
+    pts = np.concatenate(out)
+    if closed and len(pts) > 2 and np.array_equal(screen[pts[-1]], screen[pts[0]]):
+        pts = pts[:-1]
+    return pts
+
+
+def _leftovers(curves: Curves, seg: dict, used: np.ndarray) -> list:
+    """``(curve, points, closed)`` of every curve off the outline: non-candidate curves
+    whole, and each stretch of a candidate curve's segments that no run took."""
+    cid = curves.curve_of_point()
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    touched = np.zeros(curves.n_curves, bool)
+    touched[cid[seg["a"]]] = True
+    any_used = np.zeros(curves.n_curves, bool)
+    any_used[cid[seg["a"][used]]] = True
+    out = []
+    off = curves.offsets
+    for c in range(curves.n_curves):
+        pts = np.arange(off[c], off[c + 1])
+        if not touched[c] or not any_used[c]:
+            out.append((c, pts, bool(closed[c])))
+            continue
+        mine = np.flatnonzero(cid[seg["a"]] == c)
+        order = mine[np.lexsort((seg["a"][mine] >= seg["b"][mine], seg["a"][mine]))]
+        free = ~used[order]
+        if closed[c] and free.all():
+            out.append((c, pts, True))
+            continue
+        k = len(order)
+        start = int(np.flatnonzero(~free)[0]) + 1 if closed[c] else 0
+        ring = (np.arange(k) + start) % k if closed[c] else np.arange(k)
+        f = free[ring]
+        cut = np.flatnonzero(np.r_[True, f[1:] != f[:-1], True])
+        for lo, hi in zip(cut[:-1].tolist(), cut[1:].tolist()):
+            if f[lo]:
+                s = order[ring[lo:hi]]
+                out.append((c, np.r_[seg["a"][s], seg["b"][s[-1]]], False))
+    return out
+
+
+def _chain_kinds(curves: Curves, out: Curves, chains: list, runs: list) -> None:
+    """A chain's ``nature``: every kind of its runs' curves; its ``kind``: the kind most
+    of its points have; its inner points are no curve ends (``node`` -1)."""
+    nature = curves.curve_attrs.get("nature")
+    pk = out.attrs["point_kind"]
+    ocid = out.curve_of_point()
+    for k, (path, _) in enumerate(chains):
+        if nature is not None:
+            out.curve_attrs["nature"][k] = np.bitwise_or.reduce(
+                nature[[runs[r][0] for r in path]])
+        kinds = pk[ocid == k]
+        out.curve_attrs["kind"][k] = np.bincount(kinds.astype(np.int64)).argmax()
+    if "node" in out.attrs and chains:
+        node = out.attrs["node"]
+        for k, (_, is_closed) in enumerate(chains):
+            a, b = out.offsets[k], out.offsets[k + 1]
+            inner = slice(a, b) if is_closed else slice(a + 1, b - 1)
+            node[inner] = -1

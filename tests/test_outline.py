@@ -1,0 +1,101 @@
+"""Outline chains: the boundary of what the object covers in the image is drawn as the closed
+curve it is, one chain per loop, across kinds and T-junctions."""
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+from helpers import make_scene, render, svg_paths
+
+from stylekit.dsl.check import check_style
+from stylekit.dsl.load import load_style_text
+from stylekit.model.curves import KIND_CODE
+from stylekit.model.style import default_style
+from stylekit.pipeline import render_frame
+
+
+def _chains(scene, manager, style=None):
+    st = check_style(style or default_style(), manager.registry)
+    return render_frame(scene, st, manager).stages["chaining"]
+
+
+def _outline(c):
+    return np.flatnonzero(c.curve_attrs["outline"])
+
+
+def test_a_sphere_outline_is_one_closed_chain_on_its_image_circle(manager):
+    sphere = trimesh.creation.icosphere(4, radius=1.0)
+    eye = np.array([0.0, -5.0, 0.0])
+    scene = make_scene([("s", sphere)], eye, (0, 0, 0), fov=40, size=(640, 480))
+    c = _chains(scene, manager)
+    out = _outline(c)
+    assert len(out) == 1 and c.curve_attrs["closed"][out[0]]
+    pts = c.attrs["screen"][c.offsets[out[0]]:c.offsets[out[0] + 1]]
+    f = 240 / np.tan(np.radians(20))
+    radius = f * 1.0 / np.sqrt(25.0 - 1.0)  # the tangent cone's image circle
+    r = np.linalg.norm(pts - [320, 240], axis=1)
+    assert np.all(np.abs(r - radius) < 1.5), (r.min(), r.max(), radius)
+    # the whole circle, not an arc of it
+    assert c.screen_lengths()[out[0]] > 0.97 * 2 * np.pi * radius
+
+
+def test_a_torus_from_above_has_two_loops_its_rim_and_its_hole(manager):
+    torus = trimesh.creation.torus(1.0, 0.35, major_sections=64, minor_sections=24)
+    scene = make_scene([("t", torus)], (0, 0.01, 6.0), (0, 0, 0), up=(0, 1, 0))
+    c = _chains(scene, manager)
+    out = _outline(c)
+    assert len(out) == 2 and c.curve_attrs["closed"][out].all()
+    radii = sorted(np.linalg.norm(c.attrs["screen"][c.offsets[k]:c.offsets[k + 1]]
+                                  - [320, 240], axis=1).mean() for k in out)
+    assert radii[0] < 0.6 * radii[1]  # the hole and the rim
+
+
+def test_two_overlapping_spheres_make_one_loop_through_both_t_junctions(manager):
+    near = trimesh.creation.icosphere(4, radius=1.0)
+    far = trimesh.creation.icosphere(4, radius=1.0)
+    far.apply_translation((1.3, 2.5, 0.2))
+    scene = make_scene([("near", near), ("far", far)], (0, -6, 0), (0.6, 0, 0))
+    c = _chains(scene, manager)
+    out = _outline(c)
+    assert len(out) == 1 and c.curve_attrs["closed"][out[0]]
+    a, b = c.offsets[out[0]], c.offsets[out[0] + 1]
+    mesh_of_face = scene.face_mesh[c.attrs["face"][a:b]]
+    assert set(mesh_of_face.tolist()) == {0, 1}  # the loop crosses from one to the other
+    # every other visible curve is an inner one: the front sphere's silhouette over the far
+    assert c.n_curves <= 2
+
+
+def test_an_open_tube_outline_crosses_kinds_and_each_point_keeps_its_own(manager):
+    tube = trimesh.creation.cylinder(0.6, 2.0, sections=48)
+    keep = np.abs(tube.face_normals[:, 2]) < 0.5  # the side only: two border rims
+    tube = trimesh.Trimesh(tube.vertices, tube.faces[keep])
+    scene = make_scene([("tube", tube)], (3.0, -3.5, 2.5), (0, 0, 0))
+    c = _chains(scene, manager)
+    out = _outline(c)
+    assert len(out) == 1 and c.curve_attrs["closed"][out[0]]
+    kinds = set(c.attrs["point_kind"][c.offsets[out[0]]:c.offsets[out[0] + 1]].tolist())
+    assert kinds == {KIND_CODE["silhouette"], KIND_CODE["border"]}
+
+
+def test_a_style_can_select_the_outline_alone(manager):
+    box = trimesh.creation.box()
+    sphere = trimesh.creation.icosphere(3, radius=0.3)
+    sphere.apply_translation((0.9, -0.9, 0.9))  # in front of the box's corner
+    scene = make_scene([("b", box), ("s", sphere)], (2.6, -3.4, 2.2), (0, 0, 0))
+    st = load_style_text('style "o"\nlayer o {\n  select outline\n  stroke width 2px\n}\n',
+                         manager.registry, "o.style")
+    paths = svg_paths(render(scene, manager, st))
+    assert len(paths) == 1 and paths[0][2]  # one closed path: the outline of both
+    everything = svg_paths(render(scene, manager))
+    assert len(everything) > 3  # creases and the inner part of the sphere's silhouette too
+
+
+def test_outline_off_keeps_the_old_chains(manager):
+    from dataclasses import replace
+
+    from stylekit.model.style import Choice
+    sphere = trimesh.creation.icosphere(4, radius=1.0)
+    scene = make_scene([("s", sphere)], (0, -5, 0), (0, 0, 0))
+    st = default_style()
+    st = replace(st, pipeline=dict(st.pipeline, chaining=(Choice("chain", {"outline": False}),)))
+    c = _chains(scene, manager, st)
+    assert not c.curve_attrs.get("outline", np.zeros(c.n_curves, bool)).any()
