@@ -54,7 +54,7 @@ def outline_chains(ctx, curves: Curves, probe: float, gap: float) -> Curves:
     if not runs:
         return _marked(curves, np.zeros(curves.n_curves, bool))
     chains = _linked(curves, runs, gap)
-    return _assembled(curves, runs, chains, side)
+    return _assembled(curves, runs, chains, side, gap)
 
 
 def no_outline(curves: Curves) -> Curves:
@@ -281,7 +281,7 @@ def _length(screen: np.ndarray, pts: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(screen[pts], axis=0), axis=1).sum())
 
 
-def _assembled(curves: Curves, runs: list, chains: list, seg: dict) -> Curves:
+def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) -> Curves:
     """The outline chains, then every other curve (what is left of a candidate curve off
     its runs as open curves of its own), as one Curves with ``outline`` and ``kind``,
     ``nature``, ``closed`` of each chain."""
@@ -293,7 +293,7 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict) -> Curves:
         for p, q in zip(pts[:-1].tolist(), pts[1:].tolist()):
             run_of_seg[(min(p, q), max(p, q))] = r
     for path, is_closed in chains:
-        pts = _chain_points(screen, [runs[r][1] for r in path], is_closed)
+        pts = _chain_points(screen, [runs[r][1] for r in path], is_closed, gap)
         idx.append(pts)
         sizes.append(len(pts))
         owner.append(runs[path[0]][0])
@@ -316,9 +316,14 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict) -> Curves:
     return out
 
 
-def _chain_points(screen, parts: list, closed: bool) -> np.ndarray:
-    """One chain's point indices: its runs in order, a junction point that two runs
-    share on screen given once, and a closed chain not repeating its first point."""
+def _chain_points(screen, parts: list, closed: bool, gap: float) -> np.ndarray:
+    """One chain's point indices: its runs in order, each junction cut where the two runs
+    come nearest (:func:`_junction`), and a closed chain not repeating its first point."""
+    parts = [np.asarray(p) for p in parts]
+    k = len(parts)
+    for i in range(k - 1 + int(closed and k > 1)):
+        j = (i + 1) % k
+        parts[i], parts[j] = _junction(screen, parts[i], parts[j], gap)
     out = [parts[0]]
     for p in parts[1:]:
         same = np.array_equal(screen[out[-1][-1]], screen[p[0]])
@@ -327,6 +332,22 @@ def _chain_points(screen, parts: list, closed: bool) -> np.ndarray:
     if closed and len(pts) > 2 and np.array_equal(screen[pts[-1]], screen[pts[0]]):
         pts = pts[:-1]
     return pts
+
+
+def _junction(screen, first: np.ndarray, second: np.ndarray, gap: float) -> tuple:
+    """``first`` ending and ``second`` starting where the two come nearest within
+    ``2 gap`` px of their junction: a run that overshoots a T-junction, or starts back
+    from it, would otherwise fold the chain back on itself there."""
+    end, start = screen[first[-1]], screen[second[0]]
+    tail = np.flatnonzero(np.linalg.norm(screen[first] - end, axis=1) <= 2 * gap)
+    head = np.flatnonzero(np.linalg.norm(screen[second] - start, axis=1) <= 2 * gap)
+    tail = tail[tail >= 1] if len(first) > 2 else tail[tail == len(first) - 1]
+    head = head[head <= len(second) - 2] if len(second) > 2 else head[head == 0]
+    if len(tail) == 0 or len(head) == 0:
+        return first, second
+    d = np.linalg.norm(screen[first[tail]][:, None] - screen[second[head]][None], axis=2)
+    i, j = np.unravel_index(np.argmin(d), d.shape)
+    return first[:tail[i] + 1], second[head[j]:]
 
 
 def _leftovers(curves: Curves, seg: dict, used: np.ndarray) -> list:
