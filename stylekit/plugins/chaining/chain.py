@@ -14,7 +14,7 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
-from stylekit.plugins.chaining.outline import no_outline, outline_chains
+from stylekit.plugins.chaining.outline import no_outline, outline_chains, without_duplicates
 from stylekit.registry import Algorithm, Param
 
 
@@ -73,14 +73,19 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
 
 
 def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
-          probe: float = 1.5, gap: float = 8.0) -> Curves:
+          probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5) -> Curves:
     """Join pieces into maximal strokes, chain the image's outline into closed loops
     (:mod:`stylekit.plugins.chaining.outline`), and split the other strokes at sharp
     angles."""
     if curves.n_curves == 0:
         return curves
     out = join(curves)
-    out = outline_chains(ctx, out, probe, gap) if outline else no_outline(out)
+    if outline:  # the outline, and nothing drawn twice along it
+        out = outline_chains(ctx, out, probe, gap)
+        if duplicate > 0:
+            out = without_duplicates(out, duplicate, 2.0 * duplicate)
+    else:
+        out = no_outline(out)
     if split_angle > 0:
         out = _split_sharp(out, split_angle)
     return out
@@ -99,6 +104,9 @@ def stylekit_register_algorithms():
                   "how far beside a segment the outline test looks for the background"),
             Param("gap", "float", 8.0, "px", 0.0, 50.0,
                   "the widest gap an outline chain steps over (T-junctions, visibility noise)"),
+            Param("duplicate", "float", 1.5, "px", 0.0, 10.0,
+                  "a curve within this of the outline for twice this length is a second line "
+                  "along it and is left out (0: kept)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
             ("closed", "outline", "point_kind"), reads=("screen",)),

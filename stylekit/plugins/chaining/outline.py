@@ -402,3 +402,56 @@ def _chain_kinds(curves: Curves, out: Curves, chains: list, runs: list) -> None:
             a, b = out.offsets[k], out.offsets[k + 1]
             inner = slice(a, b) if is_closed else slice(a + 1, b - 1)
             node[inner] = -1
+
+
+def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
+    """``curves`` without the stretches of other curves that run along an outline chain
+    within ``tol`` px for at least ``min_run`` px (a crease on the outline's edge, a
+    second silhouette beside it: the outline draws them already).  A curve that only
+    crosses or ends on the outline keeps every point."""
+    outline = curves.curve_attrs.get("outline")
+    if outline is None or not outline.any() or outline.all():
+        return curves
+    s = curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    on = outline[cid]
+    tree = cKDTree(_dense(curves, outline))
+    near = np.zeros(curves.n_points, bool)
+    near[~on] = tree.query(s[~on], distance_upper_bound=tol)[0] <= tol
+    seg = np.r_[0.0, np.linalg.norm(np.diff(s, axis=0), axis=1)]
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | (near[1:] != near[:-1])]
+    run = np.cumsum(brk) - 1
+    run_len = np.bincount(run, weights=np.where(brk, 0.0, seg), minlength=run[-1] + 1)
+    drop = near & (run_len[run] >= min_run)
+    if not drop.any():
+        return curves
+    keep = ~drop
+    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
+    piece = (np.cumsum(brk) - 1)[keep]
+    idx = np.flatnonzero(keep)
+    sizes = np.bincount(piece - piece.min()) if len(piece) else np.zeros(0, np.int64)
+    starts = np.r_[0, np.cumsum(sizes)[:-1]].astype(np.int64)
+    good = sizes >= 2
+    owner = cid[idx[starts[good]]]
+    idx = np.concatenate([idx[a:a + n] for a, n in zip(starts[good], sizes[good])]) \
+        if good.any() else np.zeros(0, np.int64)
+    out = curves.gather(idx, sizes[good], owner)
+    whole = sizes[good] == curves.sizes()[owner]
+    out.curve_attrs["closed"] = curves.curve_attrs["closed"][owner] & whole
+    return out
+
+
+def _dense(curves: Curves, which: np.ndarray, step: float = 0.5) -> np.ndarray:
+    """Points every ``step`` px along the ``which`` (C,) curves' screen polylines."""
+    s = curves.attrs["screen"]
+    out = []
+    for c in np.flatnonzero(which).tolist():
+        p = s[curves.offsets[c]:curves.offsets[c + 1]]
+        if curves.curve_attrs["closed"][c]:
+            p = np.r_[p, p[:1]]
+        d = np.diff(p, axis=0)
+        n = np.maximum(np.ceil(np.linalg.norm(d, axis=1) / step), 1).astype(int)
+        t = np.concatenate([np.arange(k) / k for k in n])
+        out.append(np.repeat(p[:-1], n, axis=0) + t[:, None] * np.repeat(d, n, axis=0))
+        out.append(p[-1:])
+    return np.concatenate(out)
