@@ -55,6 +55,8 @@ def point_attrs(ctx, curves) -> dict:
         "mask": lambda: _mask(ctx, curves),
         "outline": lambda: curves.curve_attrs.get("outline",
                                                   np.zeros(curves.n_curves, bool))[cid],
+        # across a ribbon (0 at the curve): the ribbon stylizer sets it band by band
+        "v": lambda: np.zeros(n),
     })
     attrs.update(_time_attrs(ctx, curves))
     return attrs
