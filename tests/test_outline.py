@@ -2,6 +2,8 @@
 curve it is, one chain per loop, across kinds and T-junctions."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import trimesh
 from helpers import make_scene, render, svg_paths
@@ -9,12 +11,18 @@ from helpers import make_scene, render, svg_paths
 from stylekit.dsl.check import check_style
 from stylekit.dsl.load import load_style_text
 from stylekit.model.curves import KIND_CODE
-from stylekit.model.style import default_style
+from stylekit.model.style import Choice, default_style
 from stylekit.pipeline import render_frame
 
 
+def _outline_style():
+    """The default style with the outline chained (``chain(outline = on)``)."""
+    st = default_style()
+    return replace(st, pipeline=dict(st.pipeline, chaining=(Choice("chain", {"outline": True}),)))
+
+
 def _chains(scene, manager, style=None):
-    st = check_style(style or default_style(), manager.registry)
+    st = check_style(style or _outline_style(), manager.registry)
     return render_frame(scene, st, manager).stages["chaining"]
 
 
@@ -81,21 +89,17 @@ def test_a_style_can_select_the_outline_alone(manager):
     sphere = trimesh.creation.icosphere(3, radius=0.3)
     sphere.apply_translation((0.9, -0.9, 0.9))  # in front of the box's corner
     scene = make_scene([("b", box), ("s", sphere)], (2.6, -3.4, 2.2), (0, 0, 0))
-    st = load_style_text('style "o"\nlayer o {\n  select outline\n  stroke width 2px\n}\n',
+    st = load_style_text('style "o"\npipeline {\n  chaining: chain(outline = on)\n}\n'
+                         'layer o {\n  select outline\n  stroke width 2px\n}\n',
                          manager.registry, "o.style")
     paths = svg_paths(render(scene, manager, st))
     assert len(paths) == 1 and paths[0][2]  # one closed path: the outline of both
-    everything = svg_paths(render(scene, manager))
+    everything = svg_paths(render(scene, manager, _outline_style()))
     assert len(everything) > 3  # creases and the inner part of the sphere's silhouette too
 
 
 def test_outline_off_keeps_the_old_chains(manager):
-    from dataclasses import replace
-
-    from stylekit.model.style import Choice
     sphere = trimesh.creation.icosphere(4, radius=1.0)
     scene = make_scene([("s", sphere)], (0, -5, 0), (0, 0, 0))
-    st = default_style()
-    st = replace(st, pipeline=dict(st.pipeline, chaining=(Choice("chain", {"outline": False}),)))
-    c = _chains(scene, manager, st)
+    c = _chains(scene, manager, default_style())  # chain's default: outline = off
     assert not c.curve_attrs.get("outline", np.zeros(c.n_curves, bool)).any()

@@ -204,7 +204,7 @@ STATEMENTS = (
      "param weight = 1.5px range 0.1px to 10px"),
     ("rule NAME = EXPRESSION", "a shared rule: a named selection or value any layer uses by "
      "name; it may read curve attributes, travels with `use`/`extends` like params, and may "
-     "use other rules (not itself)", "rule outline = kind in {silhouette, border}"),
+     "use other rules (not itself)", "rule rim = kind in {silhouette, border}"),
     ("light from WORDS / light world X, Y, Z", "a directional light when the scene has none "
      "(`--light` wins): camera-relative words joined by `-` (`upper-left`, `right`, "
      "`upper-left-behind`; without `front`/`behind` it also comes from the viewer's side), "

@@ -10,14 +10,14 @@ from stylekit.errors import StyleError
 from stylekit.pipeline import render_frame
 
 WITH_RULES = '''style "r"
-rule outline = kind in {silhouette, border}
+rule rim = kind in {silhouette, border}
 rule weight = 1px + 1px * (1 - depth01)
 layer a {
-  select outline and length > 5px
+  select rim and length > 5px
   stroke width weight
 }
 layer b {
-  select not outline
+  select not rim
   stroke width weight / 2 color #888888
 }
 '''
@@ -45,10 +45,10 @@ def test_a_rule_draws_exactly_what_its_expression_written_out_draws(manager):
 
 
 def test_rules_come_with_a_mixin(manager, tmp_path):
-    (tmp_path / "shared.style").write_text('style "shared"\nrule outline = kind in '
+    (tmp_path / "shared.style").write_text('style "shared"\nrule rim = kind in '
                                            '{silhouette}\n')
     st = tmp_path / "user.style"
-    st.write_text('style "user"\nuse "shared.style"\nlayer a { select outline '
+    st.write_text('style "user"\nuse "shared.style"\nlayer a { select rim '
                   'stroke width 2px }\n')
     assert _svg(manager, load_style(str(st), manager.registry)).count("<path") > 0
 
