@@ -74,7 +74,7 @@ def test_an_override_wins_over_the_style_argument_and_may_name_a_style_param(man
     ({"a.b.c.d": "1"}, "an algorithm parameter is STAGE.PARAM or STAGE.ALGORITHM.PARAM"),
     ({"visibility.tolerance": "2px +"}, "--set visibility.tolerance=2px +: "),
     ({"tolerance": "2px"}, "the style has no parameter 'tolerance' (parameters: ink, width, "
-                           "crease_angle); an algorithm's parameter is --set "
+                           "crease_angle, crease_size); an algorithm's parameter is --set "
                            "visibility.tolerance=..."),
 ])
 def test_bad_overrides_say_what_and_where(manager, override, message):
