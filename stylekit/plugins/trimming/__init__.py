@@ -101,10 +101,10 @@ def on_obstacles(ctx, curves: Curves, obstacles: str, trim) -> Curves:
         raise ValueError(f"obstacles must be one of {OBSTACLES}, got {obstacles!r}")
     from stylekit.dsl.env import drawn_points, line_layers
     if obstacles == "all" or curves.n_points == 0 or not line_layers(ctx.style):
-        return _outline_outside(curves, trim(curves), trim)
+        return trim(curves)
     drawn = drawn_points(ctx, curves)
     if drawn.all():
-        return _outline_outside(curves, trim(curves), trim)
+        return trim(curves)
     out, _ = with_limits(ctx, curves)
     sub, idx = drawn_runs(curves, drawn)
     if sub is None:
@@ -112,17 +112,4 @@ def on_obstacles(ctx, curves: Curves, obstacles: str, trim) -> Curves:
     done = trim(sub)
     for name in LIMITS:
         out.attrs[name][idx] = done.attrs[name]
-    return _outline_outside(curves, out, trim)
-
-
-def _outline_outside(curves: Curves, out: Curves, trim) -> Curves:
-    """``out`` with the outside limit (px) of the outline chains trimmed by the outline
-    alone: their outside is the background, where no other curve lies; an inner curve
-    ending on the outline (a T-junction) would otherwise notch it to nothing."""
-    outline = curves.curve_attrs.get("outline")
-    if outline is None or not outline.any():
-        return out
-    mine = outline[curves.curve_of_point()]
-    alone = trim(curves.select_curves(outline))
-    out.attrs["ribbon_outside"][mine] = alone.attrs["ribbon_outside"]
     return out
