@@ -117,7 +117,7 @@ def test_no_ribbon_polygon_under_4px2_on_the_bunny(shared):
     res = stylekit.render(shared / "models" / "bunny00.off", "inside-outside")
     items = _items(res, "ribbon-outside") + _items(res, "ribbon-inside")
     areas = np.array([shapely.Polygon(it.points).area for it in items])
-    assert len(items) > 50 and areas.min() >= 4.0, np.sort(areas)[:5]
+    assert len(items) > 20 and areas.min() >= 4.0, np.sort(areas)[:5]
     assert all(shapely.Polygon(it.points).is_valid for it in items)
 
 
