@@ -70,7 +70,8 @@ def test_a_tapered_ribbon_is_0_wide_at_its_ends_and_full_width_mid_way(tmp_path,
     assert min(_thickness(ribbon, centre, pts[k]) for k in inside) > 5.7
     # the taper is gradual: about half the width a taper length's half in
     half = sel[np.argmin(np.abs(s[sel] - (s[a] + 6.0)))]
-    assert 1.5 < _thickness(ribbon, centre, pts[half]) < 4.5
+    mid = _thickness(ribbon, centre, pts[half])
+    assert mid > 1.5 and mid < 4.5, mid
     butt = stylekit.render(sphere, _style(tmp_path, body + " cap butt"), size=(400, 400))
     ribbon = _union(_items(butt, "ribbon-outside"))
     assert _thickness(ribbon, centre, pts[a + 1]) > 5.5  # square from the first point
