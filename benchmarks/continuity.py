@@ -20,7 +20,9 @@ below whose docstring says exactly what it counts):
   outline length that keeps its chain from one frame to the next.
 
 Oracle references and Freestyle SVGs are cached under ``benchmarks/out/continuity/``
-(keyed by camera, and for frames by mesh + camera); stylekit is rendered every run.
+(or ``$SK_CONTINUITY_CACHE``, which several checkouts may share; keyed by camera, and for
+frames by mesh + camera); stylekit is rendered every run, into
+``benchmarks/out/continuity-renders/``.
 Writes ``benchmarks/out/continuity.json`` and prints one Markdown table per measure.
 
     python benchmarks/continuity.py [--models a.off,b.obj] [--no-freestyle] [--style NAME]
@@ -54,7 +56,10 @@ from ribbon_overlap import overlap  # noqa: E402
 from vs_freestyle import HARNESS, ORACLE, SIZE, run  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "out"
-CACHE = OUT / "continuity"
+#: oracle references and Freestyle SVGs (slow to make; may be shared by several checkouts)
+CACHE = Path(os.environ.get("SK_CONTINUITY_CACHE", OUT / "continuity"))
+#: stylekit's renders, made every run (never shared: each checkout draws its own)
+RENDERS = OUT / "continuity-renders"
 TOL = 1.5          # px: "lies within 1.5 px of the outline pixels"
 MIN_ALONG = 5.0    # px: a piece counts along the outline with at least this much there
 SHORT = 20.0       # px: "strokes shorter than 20 px"
@@ -381,12 +386,12 @@ def measure_view(model: str, d, a, env: dict) -> dict:
     outline = Outline(ref)
     olen = outline_length(ref)
     row = {"camera": cam, "outline": olen}
-    sk = read_svg(render(path, cam, a.style, CACHE / f"{name}.sk.svg", env))
+    sk = read_svg(render(path, cam, a.style, RENDERS / f"{name}.sk.svg", env))
     row["stylekit"] = dict(stroke_stats(sk), along=strokes_along_outline(sk, outline))
     if not a.no_freestyle:
         fs = read_svg(freestyle_svg(path, cam, CACHE / f"{name}.freestyle", env))
         row["freestyle"] = dict(stroke_stats(fs), along=strokes_along_outline(fs, outline))
-    rb = read_svg(render(path, cam, a.ribbon_style, CACHE / f"{name}.ribbons.svg", env))
+    rb = read_svg(render(path, cam, a.ribbon_style, RENDERS / f"{name}.ribbons.svg", env))
     contour = ribboned_contour(rb)
     row["ribbons"] = {"along": ribbons_along_outline(rb, outline), "pieces": ribbon_pieces(rb),
                       "contour": contour, "small": small_polygons(rb),
@@ -533,7 +538,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
     def on_frame(i, scene, result):
         meshes.append(_frame_mesh(scene))
     t0 = time.perf_counter()
-    res = stylekit.animate(out_dir=folder / "svg", style=style, lights=[(-1, 1, 1)],
+    res = stylekit.animate(out_dir=RENDERS / "temporal" / name, style=style, lights=[(-1, 1, 1)],
                            size=TEMPORAL_SIZE, on_frame=on_frame, **kw)
     render_s = time.perf_counter() - t0
 
@@ -712,6 +717,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     t_start = time.perf_counter()
     CACHE.mkdir(parents=True, exist_ok=True)
+    RENDERS.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
     views = dict(measure_view(m, d, a, env) for m in a.models.split(",") for d in DIRS)
