@@ -103,3 +103,28 @@ def test_outline_off_keeps_the_old_chains(manager):
     scene = make_scene([("s", sphere)], (0, -5, 0), (0, 0, 0))
     c = _chains(scene, manager, default_style())  # chain's default: outline = off
     assert not c.curve_attrs.get("outline", np.zeros(c.n_curves, bool)).any()
+
+
+def _model_scene(name, eye, target, up):
+    from helpers import DATA
+    from stylekit.build import build_scene
+    from stylekit.model.camera import Camera
+    scene, _ = build_scene([DATA / name], Camera(eye, target, up, 35.0, 1024, 768))
+    return scene
+
+
+def test_the_cows_and_elephants_outlines_are_closed_loops_with_nothing_doubling_them(manager):
+    """Two silhouettes on one image line are one outline, and a run that overshoots the
+    start of the next (they overlap along the outline, their ends 9 px apart) joins it:
+    before, the cow's view drew its outline in 7 chains, 6 of them open (2-12 px stubs
+    doubling the long ones, whose ribbons the stubs cut)."""
+    views = [("cow.obj", (-3.04603, 1.44568, 1.90656), (0.0044775, -0.079573, 0), (0, 1, 0)),
+             ("elephant.off", (0.979634, 1.22454, -1.95927), (0, 0, 0), (1, 0, 0)),
+             ("elephant.off", (0.979634, -1.22454, 1.95927), (0, 0, 0), (1, 0, 0))]
+    for name, eye, target, up in views:
+        c = _chains(_model_scene(name, eye, target, up), manager)
+        out = _outline(c)
+        assert len(out) >= 1 and c.curve_attrs["closed"][out].all(), name
+        # no stub runs along a longer chain (a loop of a pixel or two is a pinhole)
+        lengths = c.screen_lengths()[out]
+        assert not np.any((lengths > 3.0) & (lengths < 20.0)), (name, lengths)

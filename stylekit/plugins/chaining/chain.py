@@ -14,7 +14,8 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
-from stylekit.plugins.chaining.outline import no_outline, outline_chains, without_duplicates
+from stylekit.plugins.chaining.outline import (no_outline, outline_chains, without_doubles,
+                                               without_duplicates)
 from stylekit.registry import Algorithm, Param
 
 
@@ -83,6 +84,7 @@ def chain(ctx, curves: Curves, split_angle: float, outline: bool = False,
     if outline:  # the outline, and nothing drawn twice along it
         out = outline_chains(ctx, out, probe, gap)
         if duplicate > 0:
+            out = without_doubles(out, 2.0 * duplicate)
             out = without_duplicates(out, duplicate, 2.0 * duplicate)
     else:
         out = no_outline(out)
@@ -106,7 +108,8 @@ def stylekit_register_algorithms():
                   "the widest gap an outline chain steps over (T-junctions, visibility noise)"),
             Param("duplicate", "float", 1.5, "px", 0.0, 10.0,
                   "a curve within this of the outline for twice this length is a second line "
-                  "along it and is left out (0: kept)"),
+                  "along it and is left out, as is an outline chain within twice this of a "
+                  "longer one all along (0: kept)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
             ("closed", "outline", "point_kind"), reads=("screen",)),

@@ -251,6 +251,7 @@ def _linked(curves: Curves, runs: list, gap: float) -> list:
     pairs = cKDTree(starts).query_ball_point(ends, gap)
     cand = [(float(np.linalg.norm(ends[i] - starts[j])), i, j)
             for i, js in enumerate(pairs) for j in js if i != j or length[i] > 3 * gap]
+    cand += _overlapping(screen, [runs[i][1] for i in open_], length, gap)
     nxt, prv = {}, {}
     for _, i, j in sorted(cand):
         if i not in nxt and j not in prv:
@@ -275,6 +276,40 @@ def _linked(curves: Curves, runs: list, gap: float) -> list:
             k = nxt[k]
         chains.append((path, True))
     return chains
+
+
+#: px: a run's end this close to the first (or last) 2 gap px of another run overlaps it
+OVERLAP = 1.5
+
+
+def _overlapping(screen, parts: list, length: np.ndarray, gap: float) -> list:
+    """``(distance, i, j)`` link candidates where run i's end lies within :data:`OVERLAP`
+    px of run j's first ``2 gap`` px, or j's start within it of i's last ``2 gap`` px: runs
+    that overlap along the outline (one overshoots the junction), however far their end
+    points are apart; the distance is the overlap's, so these link first."""
+    heads, tails = [], []
+    for k, pts in enumerate(parts):
+        p = screen[pts]
+        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+        heads.append(p[arc <= 2 * gap])
+        tails.append(p[arc >= arc[-1] - 2 * gap])
+    if not parts:
+        return []
+    owner_h = np.concatenate([np.full(len(h), k) for k, h in enumerate(heads)])
+    owner_t = np.concatenate([np.full(len(t), k) for k, t in enumerate(tails)])
+    th, tt = cKDTree(np.concatenate(heads)), cKDTree(np.concatenate(tails))
+    out = []
+    for i, pts in enumerate(parts):
+        for tree, owner, q, forward in ((th, owner_h, screen[pts[-1]], True),
+                                        (tt, owner_t, screen[pts[0]], False)):
+            d, j = tree.query(q, k=16, distance_upper_bound=OVERLAP)
+            for dd, jj in zip(np.atleast_1d(d), np.atleast_1d(j)):
+                if not np.isfinite(dd):
+                    break
+                o = int(owner[jj])
+                if o != i or length[i] > 3 * gap:
+                    out.append((float(dd), i, o) if forward else (float(dd), o, i))
+    return out
 
 
 def _length(screen: np.ndarray, pts: np.ndarray) -> float:
@@ -455,3 +490,36 @@ def _dense(curves: Curves, which: np.ndarray, step: float = 0.5) -> np.ndarray:
         out.append(np.repeat(p[:-1], n, axis=0) + t[:, None] * np.repeat(d, n, axis=0))
         out.append(p[-1:])
     return np.concatenate(out)
+
+
+def without_doubles(curves: Curves, tol: float) -> Curves:
+    """``curves`` without the open outline chains that double a longer outline chain: every
+    point within ``tol`` px of it (two silhouettes on one image line, each an outline run:
+    the shorter one's ribbon would lie on the longer one's and the medial axis between
+    them would cut both to nothing)."""
+    outline = curves.curve_attrs.get("outline")
+    if outline is None or outline.sum() < 2:
+        return curves
+    s = curves.attrs["screen"]
+    length = curves.screen_lengths()
+    chains = np.flatnonzero(outline)
+    dense = [_dense(curves, np.arange(curves.n_curves) == c) for c in chains.tolist()]
+    owner = np.concatenate([np.full(len(d), c) for d, c in zip(dense, chains.tolist())])
+    tree = cKDTree(np.concatenate(dense))
+    drop = np.zeros(curves.n_curves, bool)
+    closed = curves.curve_attrs["closed"]
+    for c in np.flatnonzero(outline & ~closed).tolist():
+        pts = s[curves.offsets[c]:curves.offsets[c + 1]]
+        near = tree.query_ball_point(pts, tol)
+        # the longer chains (not dropped) that come within tol of each point
+        hosts = [{int(owner[j]) for j in js if owner[j] != c and length[owner[j]] > length[c]
+                  and not drop[owner[j]]} for js in near]
+        if hosts and all(hosts) and set.intersection(*hosts):
+            drop[c] = True
+    if not drop.any():
+        return curves
+    keep = np.flatnonzero(~drop)
+    idx = np.concatenate([np.arange(curves.offsets[c], curves.offsets[c + 1]) for c in keep])
+    out = curves.gather(idx.astype(np.int64), curves.sizes()[keep], keep)
+    out.curve_attrs["closed"] = closed[keep]
+    return out
