@@ -128,3 +128,15 @@ def test_the_cows_and_elephants_outlines_are_closed_loops_with_nothing_doubling_
         # no stub runs along a longer chain (a loop of a pixel or two is a pinhole)
         lengths = c.screen_lengths()[out]
         assert not np.any((lengths > 3.0) & (lengths < 20.0)), (name, lengths)
+
+
+def test_a_part_thinner_than_the_probe_still_has_its_outline(manager):
+    """A rod 1.2 px wide in the image: the probes 1.5 px either side of its edges both
+    miss it, so the test looks again closer; its outline is one closed loop round it."""
+    rod = trimesh.creation.cylinder(0.0045, 2.0, sections=16)
+    rod.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (0, 1, 0)))
+    scene = make_scene([("rod", rod)], (0, -5, 0), (0, 0, 0))
+    c = _chains(scene, manager)
+    out = _outline(c)
+    assert len(out) == 1 and c.curve_attrs["closed"][out[0]]
+    assert c.screen_lengths()[out[0]] > 2 * 0.9 * 2.0 * 240 / np.tan(np.radians(20)) / 5

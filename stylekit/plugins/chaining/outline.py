@@ -180,10 +180,16 @@ def covered(ctx, screen: np.ndarray) -> np.ndarray:
     return out
 
 
+#: where both probes miss (a part narrower than twice the probe), it looks again this much
+#: closer
+THIN = 1.0 / 3.0
+
+
 def _segment_sides(ctx, curves: Curves, cand: np.ndarray, probe: float) -> dict:
     """Per segment of a candidate curve, ``a``, ``b`` (point indices) and ``side``: +1
     when the background lies along ``n = (-dy, dx)`` of a -> b (screen px, y down), -1
-    when it lies along ``-n``, 0 off the outline."""
+    when it lies along ``-n``, 0 off the outline.  Where both probes miss, the part is
+    thinner than ``2 probe`` px there and the test is repeated :data:`THIN` x closer."""
     a, b = _segments(curves, cand)
     s = curves.attrs["screen"]
     d = s[b] - s[a]
@@ -192,6 +198,11 @@ def _segment_sides(ctx, curves: Curves, cand: np.ndarray, probe: float) -> dict:
     mid = (s[a] + s[b]) / 2
     hit = covered(ctx, np.r_[mid + probe * nrm, mid - probe * nrm])
     plus, minus = hit[:len(a)], hit[len(a):]
+    thin = np.flatnonzero(~plus & ~minus & (length > 0))
+    if len(thin):  # a part narrower than the probe (a finger, an ear tip): look closer
+        q = THIN * probe * nrm[thin]
+        hit = covered(ctx, np.r_[mid[thin] + q, mid[thin] - q])
+        plus[thin], minus[thin] = hit[:len(thin)], hit[len(thin):]
     side = np.where(~plus & minus, 1, np.where(plus & ~minus, -1, 0))
     side[~(length > 0)] = 0
     return {"a": a, "b": b, "side": side.astype(np.int8)}
@@ -279,7 +290,8 @@ def _linked(curves: Curves, runs: list, gap: float) -> list:
 
 
 #: px: a run's end this close to the first (or last) 2 gap px of another run overlaps it
-OVERLAP = 1.5
+#: (two silhouettes of a fold both bound the image for a few px, 1-3 px apart)
+OVERLAP = 3.0
 
 
 def _overlapping(screen, parts: list, length: np.ndarray, gap: float) -> list:
