@@ -23,8 +23,9 @@ from dataclasses import replace
 import numpy as np
 
 from stylekit import hookimpl
-from stylekit.model.attributes import use_attributes
-from stylekit.model.curves import Curves, use_kinds
+from stylekit.model.attributes import declared, use_attributes
+from stylekit.model.checks import structure_problems
+from stylekit.model.curves import Curves, active_kinds, use_kinds
 from stylekit.errors import PluginError, PluginFailed, StylekitError
 from stylekit.geometry.chains import end_nodes
 from stylekit.parallel import workers
@@ -119,6 +120,8 @@ def _failed(algo, step: str, exc: BaseException) -> BaseException:
 
 #: Attributes the dispatcher itself adds to the generators' curves.
 DISPATCH_ADDS = frozenset({"screen", "depth", "node"})
+#: Attributes the Curves operations a plugin may call add (``Curves.resample``)
+OPERATION_ADDS = frozenset({"inserted"})
 #: What every contour generator may write without declaring it: the back-references and
 #: per-curve tags of the contours hookspec (``edge_curves`` writes all of them).
 GENERATOR_ATTRS = frozenset({"face", "face2", "edge", "t", "vertex", "bary", "kind",
@@ -138,14 +141,40 @@ def check_reads(algo, data) -> None:
                               f"{', '.join(missing)}, which no earlier stage wrote")
 
 
+#: the stages whose algorithms return Curves
+CURVE_STAGES = frozenset({"contours", "visibility", "cleanup", "chaining", "orientation",
+                          "trimming"})
+
+
+def check_returned(algo, out) -> None:
+    """A plugin's return value, where the dispatcher receives it: Curves for a curve
+    stage, well formed (:func:`stylekit.model.checks.structure_problems`: offsets, every
+    attribute's rows, trailing shape and dtype against the schema, kinds).  A fault is
+    a :class:`PluginError` naming the plugin (distribution, version, module), the
+    algorithm and the stage, not a failure of the next built-in stage.  Built-in
+    algorithms are not checked here (the contract suite tests them)."""
+    if algo.source.startswith("built-in") or algo.stage not in CURVE_STAGES:
+        return
+    who = f"{algo.source}: {algo.stage} algorithm '{algo.name}'"
+    if not isinstance(out, Curves):
+        raise PluginError(f"{who} returned {type(out).__name__}, not stylekit Curves")
+    problems = structure_problems(out, declared(), active_kinds())
+    if problems:
+        more = f" (and {len(problems) - 3} more)" if len(problems) > 3 else ""
+        raise PluginError(f"{who} returned malformed curves: "
+                          f"{'; '.join(m for _, m in problems[:3])}{more}")
+
+
 def check_adds(algo, data, out):
-    """The contract check: a Curves output has exactly its input's attributes plus the
-    algorithm's declared ``adds`` (an empty output may lack them)."""
+    """The contract check: a plugin's output is well formed (:func:`check_returned`) and
+    a Curves output has exactly its input's attributes plus the algorithm's declared
+    ``adds`` (an empty output may lack them)."""
+    check_returned(algo, out)
     if not isinstance(out, Curves):
         return out
     before = _names(data) if isinstance(data, Curves) else set(GENERATOR_ATTRS)
     after = _names(out)
-    extra = sorted(after - before - set(algo.adds) - DISPATCH_ADDS)
+    extra = sorted(after - before - set(algo.adds) - DISPATCH_ADDS - OPERATION_ADDS)
     if extra:
         raise PluginError(f"{algo.stage} algorithm '{algo.name}' ({algo.source}) wrote "
                           f"undeclared attribute(s) {', '.join(extra)}: name them in its "

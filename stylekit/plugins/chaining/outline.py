@@ -300,7 +300,7 @@ def _overlapping(screen, parts: list, length: np.ndarray, gap: float) -> list:
     that overlap along the outline (one overshoots the junction), however far their end
     points are apart; the distance is the overlap's, so these link first."""
     heads, tails = [], []
-    for k, pts in enumerate(parts):
+    for pts in parts:
         p = screen[pts]
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
         heads.append(p[arc <= 2 * gap])
