@@ -71,7 +71,34 @@ _NUM = re.compile(r"[-+]?(?:\d*\.\d+|\d+\.?)(?:[eE][-+]?\d+)?")
 
 #: The ribbons page's before/after crops: (style, model, (x, y) centre in px of the
 #: 1024x768 drawing, file name, caption).  Chosen by looking (see the page).
-DOC_PAIRS: list = []
+DOC_PAIRS = [
+    ("inside-outside", "cow.obj", (497, 272), "io-cow-back",
+     "cow's back: butt-ended pieces with steps become one strip, but a pinched notch "
+     "(two tapers meeting) stays where two chains join"),
+    ("inside-outside", "bunny00.off", (298, 239), "io-bunny-ear",
+     "bunny's ear tip: the broken, shingled tip closes into one strip"),
+    ("inside-outside", "bunny00.off", (561, 413), "io-bunny-pinch",
+     "bunny's neck: a continuous strip before, pinched to nothing at a run boundary after"),
+    ("inside-outside", "man.off", (449, 205), "io-man-shoulder",
+     "man's shoulder: a dozen stepped pieces become a few long ones"),
+    ("inside-outside", "man.off", (453, 319), "io-man-armpit",
+     "man's arm against the torso: the inner ribbon now fills the narrow gap as a black wedge"),
+    ("inside-outside", "face000.ply", (603, 179), "io-face-border",
+     "face000's scan border: bare ink before (borders drew no ribbon), a saw-toothed chain "
+     "of blocks after"),
+    ("inside-outside", "elephant.off", (297, 499), "io-elephant-foot",
+     "elephant's foot: still notched along the sole's outline"),
+    ("outside-ribbon", "man.off", (537, 345), "or-man-lens",
+     "outside-ribbon, man's arm: a straight strip becomes a lens pinched at both ends"),
+    ("camera-glow", "bunny00.off", (427, 307), "cg-bunny-chin",
+     "camera-glow: solid butt-ended slabs become a fade, still in separate wedge-cut pieces"),
+    ("wave", "bunny00.off", (387, 274), "wave-bunny",
+     "wave: a saw-tooth (a wave per chain's u) becomes a 60 px swell"),
+    ("shadow-edges", "elephant.off", (297, 499), "se-elephant-foot",
+     "shadow-edges: zig-zag shadow boundary and stray lozenges, before and after alike"),
+    ("inside-outside", "demo05", (417, 345), "io-demo-knot",
+     "demo, frame 5: the torus hole fills with a black knot of inner ribbons"),
+]
 
 
 # -- rendering ----------------------------------------------------------------------------
@@ -85,7 +112,7 @@ def ribbon_styles(code: Path) -> list:
 
 def stylekit(code: Path, *args):
     env = dict(os.environ, PYTHONPATH=str(code))
-    r = subprocess.run([sys.executable, "-m", "stylekit", *args], env=env,
+    r = subprocess.run([sys.executable, "-m", "stylekit", *args], env=env, cwd=code,
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"stylekit {' '.join(args[:3])} failed: {r.stderr[-600:]}")
