@@ -266,8 +266,9 @@ def load_manager(plugins=(), blocked=(), autoload: bool | None = None,
                  extra_objects=()) -> Manager:
     """Build the plugin manager and the registry.
 
-    :param plugins: ``--plugin`` specs (module names or ``.py`` paths); loaded strictly:
-        any fault is a :class:`~stylekit.errors.PluginError`.
+    :param plugins: ``--plugin`` specs (module names or ``.py`` paths) or imported
+        modules; loaded strictly: any fault is a :class:`~stylekit.errors.PluginError`.
+        One already loaded (an installed plugin named again) is not loaded twice.
     :param blocked: plugin or entry-point names not to load (``--no-plugin``).
     :param autoload: load ``stylekit`` entry points (fail-soft: a faulty one becomes a
         :class:`BrokenPlugin`); default: unless ``STYLEKIT_DISABLE_PLUGIN_AUTOLOAD`` is set.
@@ -310,6 +311,10 @@ def load_manager(plugins=(), blocked=(), autoload: bool | None = None,
             if reason is not None:
                 load.drop(ep.name, dist, reason)
     for spec in plugins:
+        if not isinstance(spec, (str, os.PathLike)):  # an imported module (the API's)
+            extra_objects = (*extra_objects, spec)
+            continue
+        spec = str(spec)
         try:
             obj = _import_local(spec)
         except PluginError:
@@ -317,9 +322,13 @@ def load_manager(plugins=(), blocked=(), autoload: bool | None = None,
         except Exception as exc:
             raise PluginError(f"--plugin {spec}: could not import: "
                               f"{type(exc).__name__}: {exc}") from exc
+        if pm.is_registered(obj):  # an installed plugin, named again: it is loaded
+            continue
         name = getattr(obj, "__name__", spec)
         strict(obj, name, f"local {spec}", f"--plugin {spec} ({name})")
     for i, obj in enumerate(extra_objects):
+        if pm.is_registered(obj):
+            continue
         name = getattr(obj, "__name__", f"extra{i}")
         strict(obj, name, "local object", f"plugin {name}")
     mgr.registry.broken = [b.line() for b in mgr.broken]

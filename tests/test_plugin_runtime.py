@@ -13,6 +13,7 @@ from stylekit.errors import ExitCode, PluginError
 from stylekit.model.style import Choice, default_style
 
 VISIBILITY = '''
+import numpy as np
 from stylekit.plugin import Algorithm, Curves, hookimpl
 
 def run(ctx, curves):
@@ -96,3 +97,29 @@ def test_the_cli_exits_5_with_one_line_naming_the_plugin(tmp_path):
     lines = r.stderr.strip().splitlines()
     assert "shaky-vis==1.0" in lines[-1] and "Traceback" not in r.stderr, r.stderr
     assert not (tmp_path / "o.svg").exists()
+
+
+def test_the_api_takes_an_imported_plugin_module(tmp_path, monkeypatch):
+    """``stylekit.render(plugins=[module])``, as its docstring says (was a TypeError)."""
+    import importlib
+
+    import stylekit
+    (tmp_path / "api_vis.py").write_text(VISIBILITY.format(fault="np.ones(n)"))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("api_vis")
+    style = tmp_path / "api.style"
+    style.write_text('style "api"\npipeline {\n  visibility: shaky\n}\n'
+                     'layer ink { stroke width 1px }\n')
+    res = stylekit.render([trimesh.creation.icosphere(3)], style=str(style), plugins=[module])
+    assert "<path" in res.svg
+
+
+def test_naming_an_installed_plugin_with_plugin_is_the_quickest_check(tmp_path):
+    """``--plugin NAME`` for a plugin the entry points loaded already lists it (was a
+    3.7 KB pluggy dump: the module registered twice)."""
+    write_plugin_dist(tmp_path, "shaky-vis", "shaky_vis_cli", "shaky",
+                      VISIBILITY.format(fault="np.ones(n)"))
+    env = {"PYTHONPATH": str(tmp_path), "STYLEKIT_DISABLE_PLUGIN_AUTOLOAD": ""}
+    r = run_cli("plugins", "--plugin", "shaky_vis_cli", "visibility", env=env)
+    assert r.returncode == 0, r.stderr
+    assert "shaky" in r.stdout and len(r.stderr) < 200, r.stderr
