@@ -199,7 +199,7 @@ def points_of_interest(svg_text: str) -> list:
     end_owner = np.repeat(np.arange(len(lines)), 2)
     etree = cKDTree(ends)
     found = []
-    for e, (xy, i) in enumerate(zip(ends, end_owner)):
+    for _e, (xy, i) in enumerate(zip(ends, end_owner)):
         near = [j for j in tree.query_ball_point(xy, 1.5) if owner[j] != i]
         interior = [j for j in near if end_dist[j] >= 4]
         meeting = {end_owner[j] for j in etree.query_ball_point(xy, 1.5)} - {i}
@@ -242,7 +242,7 @@ def notches(svg_text: str, strokes_svg: str) -> list:
     im = np.asarray(raster(ribbons_only(svg_text)).convert("L"), float)
     ink = im < 200
     samples = []
-    for kind, p in polylines(strokes_svg, {"silhouette"}):
+    for _kind, p in polylines(strokes_svg, {"silhouette"}):
         q = resample(p, 1.0)
         if len(q) < 8:
             continue
