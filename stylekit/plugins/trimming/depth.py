@@ -113,13 +113,7 @@ def _front_ribbons(ctx, out: Curves, sa, sb, thr: float, reach: float) -> None:
     q_owner, q_z = np.concatenate(q_owner), np.concatenate(q_z)
     ok = np.all(np.isfinite(quads.reshape(len(quads), -1)), axis=1)
     quads, q_owner, q_z = quads[ok], q_owner[ok], q_z[ok]
-    polys = shapely.make_valid(shapely.polygons(quads))
-    tree = shapely.STRtree(polys)
-    # points already under a front ribbon: nothing to draw from them on either side
-    pi, qj = tree.query(shapely.points(np.nan_to_num(screen)), predicate="intersects")
-    under = (cid[pi] != q_owner[qj]) & (z[pi] > q_z[qj] + thr)
-    covered = np.zeros(out.n_points, bool)
-    covered[pi[under]] = True
+    covered = _under_front(shapely.polygons(quads), q_owner, q_z, screen, z, cid, thr)
     # edges entering one: the far edge of each quad and its two sides
     edges_a = np.concatenate([quads[:, 3], quads[:, 0], quads[:, 1]])
     edges_b = np.concatenate([quads[:, 2], quads[:, 3], quads[:, 2]])
@@ -133,6 +127,30 @@ def _front_ribbons(ctx, out: Curves, sa, sb, thr: float, reach: float) -> None:
         hit = nearest_hit(out.n_points, ray[cut], t[cut], reach)
         hit[covered] = 0.0
         out.attrs[name] = np.minimum(limit, hit)
+
+
+def _under_front(quads, q_owner, q_z, screen, z, cid, thr: float) -> np.ndarray:
+    """(N,) True for the points lying in a quad (shapely polygons, made valid: a quad
+    whose width edges cross is two triangles) of another curve more than ``thr`` in
+    front.  Only the quads some such point's box query finds are made valid (GEOS's
+    MakeValid, costly on folded quads; it keeps every vertex, so the boxes are the
+    same), and the test is the one STRtree's ``intersects`` query makes: GEOS's
+    prepared-point intersects."""
+    import shapely
+
+    covered = np.zeros(len(screen), bool)
+    pts = shapely.points(np.nan_to_num(screen))
+    pi, qj = shapely.STRtree(quads).query(pts)
+    front = (cid[pi] != q_owner[qj]) & (z[pi] > q_z[qj] + thr)
+    pi, qj = pi[front], qj[front]
+    if len(pi) == 0:
+        return covered
+    need, which = np.unique(qj, return_inverse=True)
+    near = pts[pi]
+    shapely.prepare(near)
+    inside = shapely.intersects(near, shapely.make_valid(quads[need])[which.ravel()])
+    covered[pi[inside]] = True
+    return covered
 
 
 @hookimpl
