@@ -287,11 +287,6 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) 
     ``nature``, ``closed`` of each chain."""
     screen = curves.attrs["screen"]
     idx, sizes, owner, closed, outline = [], [], [], [], []
-    used = np.zeros(len(seg["a"]), bool)
-    run_of_seg = {}
-    for r, (_, pts, _) in enumerate(runs):
-        for p, q in zip(pts[:-1].tolist(), pts[1:].tolist()):
-            run_of_seg[(min(p, q), max(p, q))] = r
     for path, is_closed in chains:
         pts = _chain_points(screen, [runs[r][1] for r in path], is_closed, gap)
         idx.append(pts)
@@ -299,9 +294,7 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) 
         owner.append(runs[path[0]][0])
         closed.append(is_closed)
         outline.append(True)
-    for k, (p, q) in enumerate(zip(seg["a"].tolist(), seg["b"].tolist())):
-        used[k] = (min(p, q), max(p, q)) in run_of_seg
-    rest = _leftovers(curves, seg, used)
+    rest = _leftovers(curves, seg, _in_runs(curves.n_points, runs, seg))
     for c, pts, is_closed in rest:
         idx.append(pts)
         sizes.append(len(pts))
@@ -314,6 +307,16 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) 
     out.curve_attrs["outline"] = np.asarray(outline, bool)
     _chain_kinds(curves, out, chains, runs)
     return out
+
+
+def _in_runs(n: int, runs: list, seg: dict) -> np.ndarray:
+    """(S,) bool: the segments ``seg`` (``a`` -> ``b``) some run goes along, either way
+    (each segment a key ``min * n + max`` of its two point indices, ``n`` points)."""
+    def keys(p, q):
+        return np.minimum(p, q).astype(np.int64) * n + np.maximum(p, q)
+    run_keys = [keys(pts[:-1], pts[1:]) for _, pts, _ in runs]
+    taken = np.concatenate(run_keys) if run_keys else np.zeros(0, np.int64)
+    return np.isin(keys(seg["a"], seg["b"]), taken)
 
 
 def _chain_points(screen, parts: list, closed: bool, gap: float) -> np.ndarray:
@@ -360,17 +363,19 @@ def _leftovers(curves: Curves, seg: dict, used: np.ndarray) -> list:
     any_used = np.zeros(curves.n_curves, bool)
     any_used[cid[seg["a"][used]]] = True
     out = []
-    off = curves.offsets
+    off = curves.offsets.tolist()
+    # each curve's segments in order along it (a closed curve's closing one last)
+    sa = seg["a"]
+    order_all = np.lexsort((sa >= seg["b"], sa, cid[sa]))
+    seg_bounds = np.searchsorted(cid[sa[order_all]], np.arange(curves.n_curves + 1))
     for c in range(curves.n_curves):
-        pts = np.arange(off[c], off[c + 1])
         if not touched[c] or not any_used[c]:
-            out.append((c, pts, bool(closed[c])))
+            out.append((c, np.arange(off[c], off[c + 1]), bool(closed[c])))
             continue
-        mine = np.flatnonzero(cid[seg["a"]] == c)
-        order = mine[np.lexsort((seg["a"][mine] >= seg["b"][mine], seg["a"][mine]))]
+        order = order_all[seg_bounds[c]:seg_bounds[c + 1]]
         free = ~used[order]
         if closed[c] and free.all():
-            out.append((c, pts, True))
+            out.append((c, np.arange(off[c], off[c + 1]), True))
             continue
         k = len(order)
         start = int(np.flatnonzero(~free)[0]) + 1 if closed[c] else 0
@@ -389,12 +394,11 @@ def _chain_kinds(curves: Curves, out: Curves, chains: list, runs: list) -> None:
     of its points have; its inner points are no curve ends (``node`` -1)."""
     nature = curves.curve_attrs.get("nature")
     pk = out.attrs["point_kind"]
-    ocid = out.curve_of_point()
     for k, (path, _) in enumerate(chains):
         if nature is not None:
             out.curve_attrs["nature"][k] = np.bitwise_or.reduce(
                 nature[[runs[r][0] for r in path]])
-        kinds = pk[ocid == k]
+        kinds = pk[out.offsets[k]:out.offsets[k + 1]]  # chain k's points
         out.curve_attrs["kind"][k] = np.bincount(kinds.astype(np.int64)).argmax()
     if "node" in out.attrs and chains:
         node = out.attrs["node"]
@@ -451,7 +455,8 @@ def _dense(curves: Curves, which: np.ndarray, step: float = 0.5) -> np.ndarray:
             p = np.r_[p, p[:1]]
         d = np.diff(p, axis=0)
         n = np.maximum(np.ceil(np.linalg.norm(d, axis=1) / step), 1).astype(int)
-        t = np.concatenate([np.arange(k) / k for k in n])
+        k = np.repeat(n, n)  # j / k, j = 0 .. k - 1 along each segment
+        t = (np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)) / k
         out.append(np.repeat(p[:-1], n, axis=0) + t[:, None] * np.repeat(d, n, axis=0))
         out.append(p[-1:])
     return np.concatenate(out)

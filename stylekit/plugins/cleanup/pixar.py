@@ -153,25 +153,57 @@ def delete_small_loops(curves: Curves, fraction: float, width: int, height: int)
 
 
 def drop_short_edges(curves: Curves, min_edge: float) -> Curves:
-    """Step 4: no edge shorter than ``min_edge`` px; curves shorter than it go."""
+    """Step 4: no edge shorter than ``min_edge`` px; curves shorter than it go.
+
+    A greedy walk along each curve: from the last point kept (the anchor), the inner
+    points closer than ``min_edge`` to it are dropped and the first one farther becomes
+    the next anchor; the curve's end stays, and its too-close predecessor goes.  Each
+    point's next anchor is found for all points at once (:func:`_next_anchors`); the walk
+    then only follows them."""
     lengths = curves.screen_lengths()
     curves = curves.select_curves(lengths >= min_edge)
     if curves.n_points == 0:
         return curves
     s = curves.attrs["screen"]
-    keep = np.ones(curves.n_points, bool)
-    off = curves.offsets.tolist()
-    for c in range(curves.n_curves):  # a greedy walk per curve; points are few after 1-3
-        a, b = off[c], off[c + 1]
+    off = curves.offsets
+    inner = np.ones(curves.n_points, bool)
+    inner[off[:-1]] = inner[off[1:] - 1] = False
+    keep = ~inner
+    nxt = _next_anchors(curves, s, min_edge).tolist()
+    anchors, last = [], []
+    for a in off[:-1].tolist():
         anchor = a
-        for i in range(a + 1, b - 1):
-            if np.hypot(*(s[i] - s[anchor])) < min_edge:
-                keep[i] = False
-            else:
-                anchor = i
-        if b - a > 2 and np.hypot(*(s[b - 1] - s[anchor])) < min_edge and anchor != a:
-            keep[anchor] = False  # the end point stays; its too-close predecessor goes
+        while nxt[anchor] >= 0:
+            anchor = nxt[anchor]
+            anchors.append(anchor)
+        last.append(anchor)
+    keep[anchors] = True
+    # the end point stays; its too-close predecessor goes
+    last = np.asarray(last, np.int64)
+    d = s[off[1:] - 1] - s[last]
+    near = (curves.sizes() > 2) & (last != off[:-1]) & (np.hypot(d[:, 0], d[:, 1]) < min_edge)
+    keep[last[near]] = False
     return _keep_points(curves, keep)
+
+
+def _next_anchors(curves: Curves, s: np.ndarray, min_edge: float) -> np.ndarray:
+    """(N,) for each point, the first inner point after it on its curve that is not
+    closer than ``min_edge`` px to it (-1: none), searched for all points at once one
+    step farther at a time (screen points ``s`` (N, 2))."""
+    n = curves.n_points
+    cid = curves.curve_of_point()
+    lim = curves.offsets[1:][cid] - 2  # the last inner point of each point's curve
+    nxt = np.full(n, -1, np.int64)
+    pending = np.flatnonzero(np.arange(n) + 1 <= lim)
+    k = 1
+    while len(pending):
+        j = pending + k
+        d = s[j] - s[pending]
+        far = ~(np.hypot(d[:, 0], d[:, 1]) < min_edge)
+        nxt[pending[far]] = j[far]
+        pending = pending[~far & (j + 1 <= lim[pending])]
+        k += 1
+    return nxt
 
 
 def pixar(ctx, curves: Curves, merge_distance: float, merge_depth: float,
