@@ -118,6 +118,10 @@ class Algorithm:
         is loaded, and its paths are tagged ``data-kind="NAME"``.  A name must not be a
         built-in kind or another plugin's, and all kinds together fit the ``nature``
         bitmask (:data:`stylekit.model.kinds.MAX_KINDS`).
+    :param emits: the kinds a contour generator's curves have (``("silhouette",)`` for
+        ``smooth_silhouette``), so a style selecting a kind no generator of its pipeline
+        makes is warned about; empty (unknown) for a plugin's generator that does not say,
+        which turns the warning off.
     :param source: filled in by the registry: "built-in MODULE" or "DIST==VERSION (MODULE)".
     :param implied: chosen for its stage when a style needs the stage without naming an
         algorithm for it (a regions block and no ``regions:`` stage); the first registered
@@ -136,6 +140,7 @@ class Algorithm:
     reads: tuple = field(default=(), compare=False)
     attributes: tuple = field(default=(), compare=False)
     kinds: tuple = field(default=(), compare=False)
+    emits: tuple = field(default=(), compare=False)
     source: str = field(default="", compare=False)
     implied: bool = field(default=False, compare=False)
 

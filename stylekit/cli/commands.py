@@ -113,7 +113,7 @@ def _overrides(pairs) -> dict:
 def cmd_check(args) -> int:
     """Check every file as ``render`` would (with the ``--set`` values, against the
     installed algorithms); print each error; exit 4 when any failed."""
-    from stylekit.dsl.load import check_renderable, load_style
+    from stylekit.dsl.load import check_renderable, check_warnings, load_style
     from stylekit.errors import StyleError
     mgr = _manager(args)
     overrides = _overrides(args.set)
@@ -129,6 +129,8 @@ def cmd_check(args) -> int:
             style = load_style(f, mgr.registry, overrides)
             for w in check_renderable(style, mgr.registry):
                 print(f"{f}: {w}", file=sys.stderr)
+            for w in check_warnings(style, mgr.registry):  # positioned: FILE:LINE:COL
+                print(w, file=sys.stderr)
             print(f"{f}: ok")
         except StyleError as exc:
             if args.debug:

@@ -593,6 +593,11 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
                                                      or str(int(band)) != band)):
             raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
                              did_you_mean(base, REGION_CLASSES, sep=""))
+        if band and int(band) > len(bands):  # it would paint nothing, yet lend its fill
+            n = len(bands)
+            have = f"lit-0 .. lit-{n}" if n else "lit-0 only"
+            raise StyleError(f"no region class '{f.region_class}': {n} band threshold"
+                             f"{'s make' if n != 1 else ' makes'} {have}", f.loc)
         color = ""
         if f.color is not None:
             t = checker.type_of(f.color, allow_attrs=False)
@@ -719,3 +724,50 @@ def check_renderable(style: Style, registry) -> list:
         return [f"warning: style '{style.name}': its regions block is not drawn: no regions "
                 f"algorithm is installed yet"]
     return []
+
+
+def check_warnings(style: Style, registry) -> list:
+    """What ``check`` warns about besides :func:`check_renderable`'s: kinds a layer
+    selects that no generator of the pipeline makes (:func:`unmade_kinds`), and a
+    generator that needs a light when the style gives none (render then needs
+    ``--light``; without one it refuses, exit 2).  Positioned one-line messages."""
+    return unmade_kinds(style, registry) + [
+        f"{_where(c.loc, style)}warning: contours '{c.name}' needs a light and the style "
+        f"gives none: render needs --light X,Y,Z (or `light from upper-left` in the style)"
+        for c in style.choices("contours")
+        if not style.lights and registry.get("contours", c.name).needs_light]
+
+
+def _where(loc, style) -> str:
+    """``FILE:LINE:COL: `` of a style location, or ``style 'NAME': `` without one."""
+    return f"{loc.file}:{loc.line}:{loc.col}: " if loc is not None else \
+        f"style '{style.name}': "
+
+
+def unmade_kinds(style: Style, registry) -> list:
+    """One-line warnings for each kind a layer selects that no contour generator of the
+    style's pipeline makes (a layer ``select kind in {suggestive}`` while ``contours:``
+    has no ``suggestive``: it draws nothing), naming the generators that would.  None
+    when a generator of the pipeline does not say what it emits (a plugin's)."""
+    from stylekit.dsl.check import kind_tags
+    gens = [registry.get("contours", c.name) for c in style.choices("contours")]
+    if any(not (g.emits or g.kinds) for g in gens):
+        return []
+    made = {k for g in gens for k in g.emits} | {k.name for g in gens for k in g.kinds}
+    makers: dict = {}
+    for name, g in registry.stage("contours").items():
+        for k in (*g.emits, *(k.name for k in g.kinds)):
+            makers.setdefault(k, []).append(name)
+    out, seen = [], set()
+    for layer in style.layers:
+        prog = layer.program
+        if prog is None:
+            continue
+        for tag, loc in kind_tags(prog.select, prog.stroke, prog.ribbons, prog.offset):
+            if tag in made or tag not in makers or (layer.name, tag) in seen:
+                continue  # drawn, or no generator's kind (a ribbon side)
+            seen.add((layer.name, tag))
+            out.append(f"{_where(loc, style)}warning: layer '{layer.name}' selects kind "
+                       f"'{tag}', which no contour generator of the pipeline makes: add "
+                       f"{' or '.join(makers[tag])} to `contours:`")
+    return out

@@ -142,7 +142,8 @@ def stylekit_register_algorithms():
         Algorithm("contours", "silhouette", silhouette, (),
                   "Face-normal visual contour (Eisemann et al. 3.1): mesh edges between a "
                   "front- and a back-facing face. Exact for the polyhedral mesh and closes "
-                  "regions; jagged on coarse meshes.", EDGE_ATTRS, concurrent=True),
+                  "regions; jagged on coarse meshes.", EDGE_ATTRS, concurrent=True,
+                  emits=("silhouette",)),
         Algorithm("contours", "crease", crease, (
             Param("angle", "float", 134.0, "deg", 0.0, 180.0,
                   "an edge is a crease when its dihedral angle is below this (180 = flat)"),
@@ -158,11 +159,12 @@ def stylekit_register_algorithms():
                   "is below this (a small but clearly folded detail; 0: never)"),
         ), "Sharp mesh edges by dihedral angle, as Blender's crease angle, in chains of "
            "significant size (the short, just-sharp chains of scan noise dropped).", EDGE_ATTRS,
-           concurrent=True),
+           concurrent=True, emits=("crease",)),
         Algorithm("contours", "border", border, (),
-                  "Open boundary edges (used by one face).", EDGE_ATTRS, concurrent=True),
+                  "Open boundary edges (used by one face).", EDGE_ATTRS, concurrent=True,
+                  emits=("border",)),
         Algorithm("contours", "material", material, (),
                   "Edges where the material changes between the two faces (OBJ usemtl, "
                   "glTF materials; objects are materials of their own).", EDGE_ATTRS,
-                  concurrent=True),
+                  concurrent=True, emits=("material",)),
     ]

@@ -181,4 +181,5 @@ def stylekit_register_algorithms():
                       "Curves where surfaces cross, between objects and within one mesh "
                       "(self-intersections); each point knows both faces. Candidate pairs "
                       "from Embree rays along every mesh edge.",
-                      EDGE_ATTRS, concurrent=True)]
+                      EDGE_ATTRS, concurrent=True,
+                      emits=("intersection",))]

@@ -98,7 +98,7 @@ def stylekit_register_algorithms():
                   "Zero set of interpolated n.v (Hertzmann-Zorin): smooth contours that cross "
                   "faces; for looks, since it does not bound the projected mesh.",
                   _ATTRS + ("smooth",),
-                  concurrent=True),
+                  concurrent=True, emits=("silhouette",)),
         Algorithm("contours", "isophote", isophote, (
             Param("value", "float", 0.5, "", -1.0, 1.0, "the N.L value the curve follows"),
             Param("normals", "choice", "creased", "", doc="smooth (vertex normals blended "
@@ -108,7 +108,8 @@ def stylekit_register_algorithms():
                   "with normals = creased, an edge splits the normals when its dihedral "
                   "angle is below this (180 = flat)"),
         ), "Lambertian isophote N.L = value with interpolated normals (needs --light).",
-            _ATTRS, concurrent=True, needs_light=True),
+            _ATTRS, concurrent=True, needs_light=True,
+            emits=("isophote",)),
         Algorithm("contours", "shadow_boundary", shadow_boundary, (
             Param("normals", "choice", "creased", "", doc="smooth (adjusted over all the "
                   "faces round a vertex, as the paper) or creased (only up to sharp edges, "
@@ -119,7 +120,7 @@ def stylekit_register_algorithms():
         ),
                   "N.L = 0 with Eisemann's adjusted vertex normals, so the curve encloses the "
                   "mesh's real jagged self-shadow (needs --light).", _ATTRS, concurrent=True,
-                  needs_light=True),
+                  needs_light=True, emits=("shadow-boundary",)),
     ]
 
 

@@ -27,4 +27,5 @@ def stylekit_register_algorithms():
               "consecutive landing points further apart than this are not joined"),
     ), "Outline of the shadows cast on other surfaces by a directional light (needs "
        "--light): the light's silhouette edges projected along the light.",
-        EDGE_ATTRS, concurrent=True, needs_light=True)]
+        EDGE_ATTRS, concurrent=True, needs_light=True,
+        emits=("cast-shadow",))]

@@ -291,5 +291,5 @@ def stylekit_register_algorithms():
         ), "Suggestive contours (DeCarlo et al.): zero crossings of radial curvature with "
            "positive derivative along the view, on front-facing surface; principal "
            "curvatures by Rusinkiewicz's estimator (or pymeshlab's quadric fit).",
-           EDGE_ATTRS, concurrent=True),
+           EDGE_ATTRS, concurrent=True, emits=("suggestive",)),
     ]

@@ -19,6 +19,7 @@ from stylekit.plugins.stylize import strokegeometry
 from stylekit.plugins.stylize.paint import fill_paint, hex_rgb, lowest_bit_index
 from stylekit.plugins.stylize.regionfill import region_layers
 from stylekit.plugins.stylize.ribbons import ribbon_polygons
+from stylekit.dsl.load import unmade_kinds
 from stylekit.registry import Algorithm, Param
 
 
@@ -29,6 +30,8 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
     if ctx.style.regions is not None and regions is None:
         ctx.warn(f"warning: style '{ctx.style.name}': its regions block is not drawn: the "
                  f"style's regions stage is empty")
+    for w in unmade_kinds(ctx.style, ctx.registry):  # a layer that can draw nothing
+        ctx.warn(w)
     # filled regions first: the line layers are drawn over them
     drawing.layers, drawing.defs = region_layers(ctx, regions)
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))

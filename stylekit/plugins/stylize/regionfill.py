@@ -139,7 +139,25 @@ def region_layers(ctx, regions) -> tuple[list, list]:
                  {fi: _feather_of(spec.fills[fi]) for fi in order}, inset, fit, sloppy)
     defs: list = []
     layers = [_fill_layer(ctx, spec.fills, fi, pos, plan, defs) for pos, fi in enumerate(order)]
-    return layers, defs
+    return _background(ctx, spec.fills) + layers, defs
+
+
+def _background(ctx, fills) -> list:
+    """The ``fill background`` layer: the whole frame in the fill's colour, under every
+    region and line (what shows round the model and through its holes); [] without one.
+    Only its colour and opacity are used (a pattern there would cover the picture)."""
+    fill = next((f for f in fills if f.region_class == "background"), None)
+    if fill is None or not fill.color:
+        return []
+    cam = ctx.scene.camera
+    color, alpha = _paint_color(fill.color)
+    paint = {"fill": color, "stroke": "none"}
+    opacity = float(fill.opacity) if isinstance(fill.opacity, (int, float)) else 1.0
+    if alpha * opacity < 1:
+        paint["fill-opacity"] = round(alpha * opacity, 4)
+    frame = f"M0,0 H{cam.width} V{cam.height} H0 Z"
+    return [DrawingLayer("regions-background", {}, [
+        Shape(frame, "region", paint, {"region-class": "background", "material": ""})])]
 
 
 def _drawn_regions(regions, settings) -> tuple:
