@@ -1,7 +1,7 @@
 """Temporal coherence and speed of ribbon orientation: ``mrf`` against ``projected``.
 
-Sequences (issue 10): the shared faerie run (6 frames, looped to 12), the elephant
-twisting and bending 60 frames each (procedural, eased), and a knot2 turntable (60
+Sequences (issue 10): the shared faerie run (6 frames, played forth and back: 12), the
+elephant twisting and bending 60 frames each (procedural, eased), and a knot2 turntable (60
 frames).  Both orientations render the same frames side by side in one run with
 ``voting`` visibility and the three trims; per sequence:
 
@@ -49,9 +49,8 @@ layer ribbons {{
 def sequences(n: int) -> dict:
     """name -> keyword arguments of stylekit.animate."""
     from stylekit.animation.motion import Bend, Turntable, Twist
-    faerie = sorted((MODELS / "sequences" / "faerie_run").glob("faerie_*.obj"))
     return {
-        "faerie": {"frames_or_model": faerie + faerie[::-1], "up": (0, 0, 1)},  # MANIFEST: z
+        "faerie": {"frames_or_model": faerie_frames(), "up": (0, 0, 1)},  # MANIFEST: z
         "elephant-twist": {"frames_or_model": str(MODELS / "elephant.off"),
                            "motion": Twist(90), "frames": n, "up": (0, 0, 1)},
         "elephant-bend": {"frames_or_model": str(MODELS / "elephant.off"),
@@ -59,6 +58,18 @@ def sequences(n: int) -> dict:
         "knot2-turntable": {"frames_or_model": str(MODELS / "knot2.off"),
                             "motion": Turntable(360), "frames": n, "up": (0, 1, 0)},
     }
+
+
+def faerie_frames() -> list:
+    """The faerie's six run keyframes played forth and back (0 1 .. 5 5 .. 1 0), as
+    in-memory frames (each a list of meshes, read as the loader reads files: not welded).
+    A list of file paths would be put in the order of the numbers in their names
+    (``stylekit.animate``'s documented order), which plays every keyframe twice in a row
+    (0 0 1 1 ..) instead of the loop."""
+    from stylekit.io.meshes import load_mesh
+    files = sorted((MODELS / "sequences" / "faerie_run").glob("faerie_*.obj"))
+    frames = [list(load_mesh(f, weld=False).meshes) for f in files]
+    return frames + frames[::-1]
 
 
 def neighbour_disagreement(curves) -> float:

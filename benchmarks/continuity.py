@@ -523,9 +523,9 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
     and chain keeping (:func:`chain_keeping`, over consecutive frame pairs) of
     one coherence.py sequence, rendered with ``style`` at 1024x1024 (coherence.py's
     size and light); the oracle's reference per frame at ``--ss 1``.  Pairs of identical
-    consecutive frames (same mesh and camera: coherence.py's faerie loop gives each
-    keyframe twice, as the loader orders its list by the numbers in the file names) are
-    left out of chain keeping and counted as ``static_pairs``."""
+    consecutive frames (same mesh and camera: coherence.py's faerie loop plays its last
+    keyframe twice where it turns back) are left out of chain keeping and counted as
+    ``static_pairs``."""
     import stylekit
     folder = CACHE / "temporal" / name
     meshes = []
