@@ -129,7 +129,9 @@ def parse_d(d: str) -> list:
 
 def read_svg(path) -> list:
     """Every drawn element of an SVG as a SimpleNamespace: ``kind`` (data-kind, "" if
-    none), ``source`` (data-source-kind), ``layer`` (the enclosing ``<g id>``, without
+    none), ``source`` (data-source-kind), ``chain`` (data-chain as an int, None if none:
+    stylekit tags an animation's strokes and ribbons with the chain they are drawn
+    from), ``layer`` (the enclosing ``<g id>``, without
     stylekit's ``layer-`` prefix), ``subpaths`` ([(points, closed)]), and ``role``:
     ``ribbon`` (data-kind ribbon-*), ``region`` (data-kind region or Freestyle's
     ``fills`` group) or ``stroke`` (everything else: stylekit's contour kinds, Freestyle's
@@ -157,7 +159,9 @@ def read_svg(path) -> list:
             kind = ch.get("data-kind", "")
             role = ("ribbon" if kind.startswith("ribbon-") else
                     "region" if kind == "region" or layer == "fills" else "stroke")
+            chain = ch.get("data-chain")
             out.append(SimpleNamespace(kind=kind, source=ch.get("data-source-kind", ""),
+                                       chain=None if chain is None else int(chain),
                                        layer=layer, subpaths=subs, role=role))
     walk(ET.parse(path).getroot(), "")
     return out
@@ -459,15 +463,19 @@ class FrameRef:
 
 def outline_samples(elements, outline: Outline):
     """The outline part of each stroke: pieces (<= 0.25 px) of role-``stroke`` elements
-    within 1.5 px of outline pixels; (midpoints, lengths, stroke index)."""
-    pts, ws, ids = [np.zeros((0, 2))], [np.zeros(0)], [np.zeros(0, int)]
+    within 1.5 px of outline pixels; (midpoints, lengths, stroke index, chain id: the
+    stroke's data-chain, -1 where it has none)."""
+    pts, ws, ids, chains = [np.zeros((0, 2))], [np.zeros(0)], [np.zeros(0, int)], \
+        [np.zeros(0, int)]
     for k, el in enumerate(e for e in elements if e.role == "stroke"):
         m, w = pieces(_rings(el))
         near = outline.near(m)
         pts.append(m[near])
         ws.append(w[near])
         ids.append(np.full(int(near.sum()), k))
-    return np.concatenate(pts), np.concatenate(ws), np.concatenate(ids)
+        chains.append(np.full(int(near.sum()), -1 if el.chain is None else el.chain))
+    return (np.concatenate(pts), np.concatenate(ws), np.concatenate(ids),
+            np.concatenate(chains))
 
 
 def advect(pts: np.ndarray, a: FrameRef, b: FrameRef) -> np.ndarray:
@@ -493,11 +501,16 @@ def chain_keeping(prev, prev_adv: np.ndarray, cur) -> dict:
     (largest first), so a chain that splits keeps only its largest continuation and
     two chains that merge keep only the larger.  ``kept`` = shared length of the
     matched pairs / tracked length; ``tracked`` = tracked length / t+1's outline sample
-    length (outline that appears, e.g. disoccluded, has no predecessor).  stylekit
-    writes no chain id today, so the stroke (SVG path) stands for the chain."""
-    pts, w, ids = cur
+    length (outline that appears, e.g. disoccluded, has no predecessor).  That is
+    ``kept_strokes``: the stroke (SVG path) stands for the chain.  Where every sample of
+    both frames has a chain id (stylekit's data-chain), ``kept`` is instead the tracked
+    length of t+1 whose predecessor has the sample's own chain id / tracked length (the
+    id says which chain continues which; several strokes of one chain count as one);
+    otherwise ``kept`` = ``kept_strokes``."""
+    pts, w, ids, chains = cur
     if len(pts) == 0 or len(prev_adv) == 0:
-        return {"kept": float("nan"), "tracked": 0.0, "length_px": float(w.sum())}
+        return {"kept": float("nan"), "kept_strokes": float("nan"), "tracked": 0.0,
+                "length_px": float(w.sum())}
     d, j = cKDTree(prev_adv).query(pts, distance_upper_bound=MATCH_TOL)
     ok = np.isfinite(d)
     pair = prev[2][j[ok]].astype(np.int64) * (ids.max() + 1) + ids[ok]
@@ -511,9 +524,14 @@ def chain_keeping(prev, prev_adv: np.ndarray, cur) -> dict:
             used_b.add(sb)
             kept += shared[k]
     tracked = float(w[ok].sum())
-    return {"kept": kept / tracked if tracked else float("nan"),
+    by_id = kept
+    if np.all(chains >= 0) and np.all(prev[3] >= 0):
+        by_id = float(w[ok][prev[3][j[ok]] == chains[ok]].sum())
+    return {"kept": by_id / tracked if tracked else float("nan"),
+            "kept_strokes": kept / tracked if tracked else float("nan"),
             "tracked": tracked / float(w.sum()), "length_px": float(w.sum()),
-            "kept_px": kept, "tracked_px": tracked}
+            "kept_px": by_id, "kept_strokes_px": kept, "tracked_px": tracked,
+            "by_chain_id": bool(np.all(chains >= 0) and np.all(prev[3] >= 0))}
 
 
 def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
@@ -575,6 +593,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
         m = statistics.fmean(xs)
         return statistics.pstdev(xs) / m if m else float("nan")
     kept = sum(p.get("kept_px", 0.0) for p in pairs)
+    kept_strokes = sum(p.get("kept_strokes_px", 0.0) for p in pairs)
     tracked = sum(p.get("tracked_px", 0.0) for p in pairs)
     total = sum(p["length_px"] for p in pairs)
     per_pair = [p["kept"] for p in pairs if not math.isnan(p["kept"])]
@@ -583,6 +602,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
             "outside_cv": cv(outside),
             "step_change": statistics.fmean(steps) / statistics.fmean(counts) if steps
             else float("nan"), "kept": kept / tracked if tracked else float("nan"),
+            "kept_strokes": kept_strokes / tracked if tracked else float("nan"),
             "kept_min": min(per_pair) if per_pair else float("nan"),
             "tracked": tracked / total if total else float("nan"), "pairs": pairs,
             "static_pairs": static,
@@ -686,15 +706,16 @@ def view_tables(views: dict, freestyle: bool) -> None:
 
 def temporal_table(temporal: dict) -> None:
     rows = [[n, t["frames"], t["pieces_mean"], 100 * t["pieces_cv"], 100 * t["outside_cv"],
-             100 * t["step_change"], 100 * t["kept"], 100 * t["kept_min"], 100 * t["tracked"]]
-            for n, t in temporal.items()]
+             100 * t["step_change"], 100 * t["kept"], 100 * t["kept_min"],
+             100 * t["kept_strokes"], 100 * t["tracked"]] for n, t in temporal.items()]
     print_table("Temporal (stylekit ribbon style, coherence.py sequences, 1024x1024): ribbon "
                 "pieces per frame, their coefficient of variation and mean change from frame "
-                "to frame; % of tracked outline length keeping its chain (all frame pairs; "
-                "worst pair); % of outline tracked:",
+                "to frame; % of tracked outline length keeping its chain (data-chain where "
+                "the SVG has it; all frame pairs; worst pair), the same with the stroke as "
+                "the chain; % of outline tracked:",
                 ["sequence", "frames", "pieces/frame", "CV %", "CV % outside", "step change %",
-                 "keeps chain %", "worst pair %", "tracked %"],
-                rows, ["d", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f"])
+                 "keeps chain %", "worst pair %", "keeps stroke %", "tracked %"],
+                rows, ["d", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f"])
 
 
 def main(argv=None) -> int:

@@ -147,6 +147,9 @@ ATTRIBUTES: dict = {a.name: a for a in (
     _cv("outline", "?", "", "first",
         "the curve is (part of) the image's outline: the boundary of what the object "
         "covers, chained across kinds and T-junctions by `chain`"),
+    _cv("chain", "i8", "", "first",
+        "the stroke's identity, kept from frame to frame of an animation where its curve "
+        "continues (`chain`; 0, 1, ... in a single render)"),
     _cv("smooth", "?", "", "first",
         "an interpolated silhouette (`smooth_silhouette`): it lies on the front surface, so "
         "visibility does not ask it to be a depth step"),

@@ -4,7 +4,9 @@
 (pieces sharing an end node and a kind; strokes stop at junctions and free ends, a path
 that returns to its start is a closed stroke), then splits strokes where the interior
 angle between consecutive segments, in screen space, is below ``split_angle`` (ribbons
-paper section 3.1: 100 degrees).
+paper section 3.1: 100 degrees).  Every stroke gets a ``chain`` identity, kept from frame
+to frame of an animation where its curve continues
+(:mod:`stylekit.plugins.chaining.tracking`).
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
 from stylekit.plugins.chaining.outline import no_outline, outline_chains, without_duplicates
+from stylekit.plugins.chaining.tracking import with_chain_ids
 from stylekit.registry import Algorithm, Param
 
 
@@ -75,10 +78,10 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
 def chain(ctx, curves: Curves, split_angle: float, outline: bool = False,
           probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5) -> Curves:
     """Join pieces into maximal strokes, chain the image's outline into closed loops
-    (:mod:`stylekit.plugins.chaining.outline`), and split the other strokes at sharp
-    angles."""
+    (:mod:`stylekit.plugins.chaining.outline`), split the other strokes at sharp angles,
+    and give each stroke its ``chain`` identity."""
     if curves.n_curves == 0:
-        return curves
+        return with_chain_ids(ctx, curves)
     out = join(curves)
     if outline:  # the outline, and nothing drawn twice along it
         out = outline_chains(ctx, out, probe, gap)
@@ -88,7 +91,7 @@ def chain(ctx, curves: Curves, split_angle: float, outline: bool = False,
         out = no_outline(out)
     if split_angle > 0:
         out = _split_sharp(out, split_angle)
-    return out
+    return with_chain_ids(ctx, out)
 
 
 @hookimpl
@@ -109,5 +112,5 @@ def stylekit_register_algorithms():
                   "along it and is left out (0: kept)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
-            ("closed", "outline", "point_kind"), reads=("screen",)),
+            ("closed", "outline", "point_kind", "chain"), reads=("screen",)),
     ]

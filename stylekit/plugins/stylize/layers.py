@@ -16,7 +16,8 @@ from stylekit.model.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
 from stylekit.geometry.polyline import perpendicular
 from stylekit.plugins.stylize import strokegeometry
-from stylekit.plugins.stylize.paint import fill_paint, hex_rgb, lowest_bit_index
+from stylekit.plugins.stylize.paint import (chain_tags, fill_paint, hex_rgb, lowest_bit_index,
+                                            tag_chain)
 from stylekit.plugins.stylize.regionfill import region_layers
 from stylekit.plugins.stylize.ribbons import ribbon_polygons
 from stylekit.registry import Algorithm, Param
@@ -57,11 +58,13 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
         out = DrawingLayer(layer.name, paint)
         idx = np.flatnonzero(sel)
         kind_idx = lowest_bit_index(nature[idx] & bits)
+        chains = chain_tags(ctx, curves)
         for ci, kc in zip(idx.tolist(), kind_idx.tolist()):
             pts = screen[off[ci]:off[ci + 1]]
             if not np.all(np.isfinite(pts)):
                 continue
-            out.items.append(Path(pts, bool(closed[ci]), KINDS[kc], {}))
+            out.items.extend(tag_chain([Path(pts, bool(closed[ci]), KINDS[kc], {})], chains,
+                                       ci))
         drawing.layers.append(out)
     return drawing
 
@@ -103,11 +106,13 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     constant = _constant_runs(kidx, starts, paint)
     sizes = curves.sizes()
     inserted = curves.attrs.get("inserted")
+    marks = []  # (first item, curve) of every run
     for a, b, const in zip(starts.tolist(), ends.tolist(), constant.tolist()):
         if b - a < 2:
             continue
         idx = kidx[a:b]
         ci = int(cid[idx[0]])
+        marks.append((len(items), ci))
         whole = b - a == sizes[ci]
         pts = screen[idx]
         w, col, op = paint["width"][idx], paint["color"][idx], paint["opacity"][idx]
@@ -133,6 +138,9 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
             pts = pts[~ins]
         items.append(Path(pts, bool(closed[ci]) and whole, kind,
                           _path_paint(paint, col[0], w[0], op[0], pattern, shift)))
+    chains = chain_tags(ctx, curves)
+    for (first, ci), (last, _) in zip(marks, marks[1:] + [(len(items), -1)]):
+        tag_chain(items[first:last], chains, ci)
     return items
 
 

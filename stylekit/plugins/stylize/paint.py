@@ -1,5 +1,5 @@
-"""Paint shared by the stylize stage's strokes and ribbons: SVG colours, fill paint, and
-the kind a drawn item is tagged with."""
+"""Paint shared by the stylize stage's strokes and ribbons: SVG colours, fill paint, the
+kind a drawn item is tagged with, and the chain it is drawn from."""
 from __future__ import annotations
 
 import numpy as np
@@ -25,3 +25,23 @@ def fill_paint(rgba, opacity) -> dict:
     if opacity < 1:
         paint["fill-opacity"] = round(float(opacity), 4)
     return paint
+
+
+def chain_tags(ctx, curves):
+    """(C,) the ``chain`` identity each curve's drawn items are tagged with
+    (``data-chain``) in an animation (``ctx.fps`` set), where it tells which items of
+    consecutive frames draw the same chain; None in a single render (nothing to tell
+    apart) or without ``chain``."""
+    chain = curves.curve_attrs.get("chain")
+    if getattr(ctx, "fps", None) is None or chain is None:
+        return None
+    return chain
+
+
+def tag_chain(items: list, chains, curve: int) -> list:
+    """``items`` (drawn from curve ``curve``) with ``data-chain`` set when ``chains``
+    (:func:`chain_tags`) is not None."""
+    if chains is not None:
+        for item in items:
+            item.data["chain"] = int(chains[curve])
+    return items

@@ -33,7 +33,8 @@ Shape, in order:
 
 Points where width, colour or opacity is not a number are not drawn.  Every polygon is
 simple and valid (shapely ``is_valid``), tagged ``ribbon-outside`` / ``ribbon-inside``
-with the source curve's kind in ``data-source-kind``.
+with the source curve's kind in ``data-source-kind`` (and, in an animation, its chain in
+``data-chain``).
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ from stylekit.errors import StyleError
 from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
-from stylekit.plugins.stylize.paint import fill_paint, lowest_bit_index
+from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_index
 
 #: no ribbon polygon smaller than this is drawn, px^2
 MIN_AREA = 4.0
@@ -82,6 +83,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
         raise StyleError(RIBBON_MESSAGE.format(layer=layer.name), prog.ribbons[0][2])
     env, keep = layer_env(ctx, curves, prog)
     fr = _frame(curves)
+    chains = chain_tags(ctx, curves)
     n = curves.n_points
     items = []
     for side, props, _ in prog.ribbons:
@@ -102,6 +104,8 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                 if not np.any(w[pts] > 0):
                     continue
                 data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
+                if chains is not None:
+                    data["chain"] = int(chains[fr.cid[pts[0]]])
                 for poly, c, o in _ribbon(fr, pts, w, sign, cap if not loop else "butt",
                                           caps, paint):
                     items.append(Polygon(poly, kind, fill_paint(c, o), dict(data)))
