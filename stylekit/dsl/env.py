@@ -59,7 +59,19 @@ def point_attrs(ctx, curves) -> dict:
         "v": lambda: np.zeros(n),
     })
     attrs.update(_time_attrs(ctx, curves))
+    held = held_length(ctx, curves)
+    if held is not None:
+        attrs["length"] = lambda: held[cid]
     return attrs
+
+
+def held_length(ctx, curves):
+    """(C,) px: in an animation (``ctx.fps`` set), each chain's ``held_length`` (its
+    length held through frame-to-frame jitter, by chaining), which ``length`` reads for
+    a whole curve; None in a single render or without it."""
+    if getattr(ctx, "fps", None) is None:
+        return None
+    return curves.curve_attrs.get("held_length")
 
 
 def _arc_attrs(curves) -> dict:
@@ -249,7 +261,11 @@ def _run_measures(ctx, curves, cid, keep) -> dict:
     run_size = np.bincount(run)
     whole = run_size[run] == curves.sizes()[cid]
     area = np.where(whole & keep, enclosed_area(ctx, curves, screen)[cid], 0.0)
-    return {"length": run_len[run] if n else np.zeros(0), "area": area}
+    length = run_len[run] if n else np.zeros(0)
+    held = held_length(ctx, curves)
+    if held is not None and n:
+        length = np.where(whole, held[cid], length)
+    return {"length": length, "area": area}
 
 
 def prop_values(env, props: dict, name: str, default, n: int, shape=()) -> np.ndarray:

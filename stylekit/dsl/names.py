@@ -17,7 +17,8 @@ ATTRIBUTES = {
     "v": ((NUM, ""), "across a ribbon: 0 at the curve, 1 at the ribbon's outer edge (a "
                      "ribbon's color and opacity only: `opacity 0.6 * (1 - v)` fades it "
                      "out away from the curve)"),
-    "length": ((NUM, "px"), "the curve's projected length, px"),
+    "length": ((NUM, "px"), "the curve's projected length, px (in an animation held "
+                            "through frame-to-frame jitter: `held_length`)"),
     "normal": ((NUM, "deg"), "direction of the curve's 2D normal, deg (0 = right, 90 = up "
                              "in the picture), on the side the surface leans to: a "
                              "silhouette's normal points away from the object; "

@@ -150,6 +150,10 @@ ATTRIBUTES: dict = {a.name: a for a in (
     _cv("chain", "i8", "", "first",
         "the stroke's identity, kept from frame to frame of an animation where its curve "
         "continues (`chain`; 0, 1, ... in a single render)"),
+    _cv("held_length", "f8", "px", "first",
+        "the chain's screen length held through frame-to-frame jitter (`chain`: it keeps "
+        "the previous frame's while it moves by at most 1.5 px or 15 %); the style "
+        "language's `length` of a whole curve"),
     _cv("smooth", "?", "", "first",
         "an interpolated silhouette (`smooth_silhouette`): it lies on the front surface, so "
         "visibility does not ask it to be a depth step"),

@@ -112,5 +112,5 @@ def stylekit_register_algorithms():
                   "along it and is left out (0: kept)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
-            ("closed", "outline", "point_kind", "chain"), reads=("screen",)),
+            ("closed", "outline", "point_kind", "chain", "held_length"), reads=("screen",)),
     ]

@@ -15,6 +15,13 @@ every id of the previous frame.  The first frame numbers its chains 0, 1, ... in
 
 Identities are written to the SVG as ``data-chain`` on every stroke and ribbon piece
 drawn from the chain.  Single renders (no animation) carry none.
+
+A chain's length also holds (``held_length``): a matched chain keeps its previous
+frame's held length while its screen length stays within :data:`HOLD_PX` px or
+:data:`HOLD_SHARE` of it, and takes its new length when it moves farther (a dead band).
+The style language's ``length`` of a whole chain is its held length, so a threshold such
+as ``length > min_ribbon`` does not toggle a ribbon on and off on a chain whose length
+jitters around it from frame to frame; a chain that really grows or shrinks crosses it.
 """
 from __future__ import annotations
 
@@ -30,6 +37,10 @@ from stylekit.model.curves import Curves
 RADIUS = 4.0
 #: a matched pair shares at least this share of the shorter chain's length
 SHARE = 0.25
+#: a matched chain's held length stays while its length moves by at most this, px ...
+HOLD_PX = 1.5
+#: ... or this share of its held length, whichever is more
+HOLD_SHARE = 0.15
 
 
 def with_chain_ids(ctx, curves: Curves, radius: float = RADIUS) -> Curves:
@@ -37,15 +48,32 @@ def with_chain_ids(ctx, curves: Curves, radius: float = RADIUS) -> Curves:
     to ``ctx.previous``'s chains in an animation, 0, 1, ... otherwise."""
     prev = previous_chains(ctx)
     ids = np.full(curves.n_curves, -1, np.int64)
+    length = curves.screen_lengths() if curves.n_points else np.zeros(curves.n_curves)
+    held = length.copy()
     start = 0
     if prev is not None:
         start = int(prev.curve_attrs["chain"].max()) + 1 if prev.n_curves else 0
-        ids = matched_ids(prev, curves, ctx.scene, radius)
+        of = matched(prev, curves, ctx.scene, radius)
+        ids[of >= 0] = prev.curve_attrs["chain"][of[of >= 0]]
+        held = held_lengths(length, of, prev.curve_attrs.get("held_length"))
     fresh = ids < 0
     ids[fresh] = start + np.arange(int(fresh.sum()))
     curve_attrs = dict(curves.curve_attrs)
     curve_attrs["chain"] = ids
+    curve_attrs["held_length"] = held
     return Curves(curves.points, curves.offsets, dict(curves.attrs), curve_attrs)
+
+
+def held_lengths(length: np.ndarray, of: np.ndarray, prev_held) -> np.ndarray:
+    """(C,) px: each chain's held length (see the module docstring), from its length
+    (C,), the previous chain it continues (``of``, -1: none) and the previous frame's
+    held lengths."""
+    if prev_held is None:
+        return length.copy()
+    was = np.where(of >= 0, prev_held[np.maximum(of, 0)], np.nan)
+    band = np.maximum(HOLD_PX, HOLD_SHARE * was)
+    keep = (of >= 0) & (np.abs(length - was) <= band)
+    return np.where(keep, was, length)
 
 
 def previous_chains(ctx) -> Curves | None:
@@ -101,10 +129,10 @@ def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS) 
     return keys // curves.n_curves, keys % curves.n_curves, shared
 
 
-def matched_ids(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> np.ndarray:
-    """(C,) the previous chain id each current chain continues, -1 where none: pairs
-    one to one, largest shared length first (ties: lower indices first), each sharing
-    at least :data:`SHARE` of the shorter chain."""
+def matched(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> np.ndarray:
+    """(C,) the previous chain (index into ``prev``) each current chain continues, -1
+    where none: pairs one to one, largest shared length first (ties: lower indices
+    first), each sharing at least :data:`SHARE` of the shorter chain."""
     ids = np.full(curves.n_curves, -1, np.int64)
     p, c, shared = shared_lengths(prev, curves, scene, radius)
     if len(p) == 0:
@@ -116,9 +144,8 @@ def matched_ids(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> 
     good = shared >= SHARE * np.minimum(lp[p], lc[c])
     p, c, shared = p[good], c[good], shared[good]
     used = np.zeros(prev.n_curves, bool)
-    prev_ids = prev.curve_attrs["chain"]
     for k in np.lexsort((c, p, -shared)).tolist():
         if not used[p[k]] and ids[c[k]] < 0:
             used[p[k]] = True
-            ids[c[k]] = prev_ids[p[k]]
+            ids[c[k]] = p[k]
     return ids
