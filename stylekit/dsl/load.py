@@ -554,6 +554,21 @@ def _plain_number(node, checker, env, what: str, unit: str = "") -> float:
     return float(evaluate(node, env))
 
 
+def _check_fill_class(f, bands: list) -> None:
+    """A fill's region class must be one the regions make: ``lit-N`` only up to the
+    number of band thresholds (it would paint nothing, yet lend its fill)."""
+    base, _, band = f.region_class.partition("-")
+    if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit()
+                                                 or str(int(band)) != band)):
+        raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
+                         did_you_mean(base, REGION_CLASSES, sep=""))
+    if band and int(band) > len(bands):  # it would paint nothing, yet lend its fill
+        n = len(bands)
+        have = f"lit-0 .. lit-{n}" if n else "lit-0 only"
+        raise StyleError(f"no region class '{f.region_class}': {n} band threshold"
+                         f"{'s make' if n != 1 else ' makes'} {have}", f.loc)
+
+
 def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyle:
     """The checked, evaluated regions block."""
     env = env if env is not None else Env(params={k: v[1] for k, v in checker.params.items()})
@@ -588,16 +603,7 @@ def _check_regions(reg: A.RegionsDecl, checker: Checker, env=None) -> RegionStyl
     region_checker = Checker({**checker.params, **{k: (t, None) for k, (t, _) in
                                                    REGION_ATTRS.items()}})
     for f in reg.fills:
-        base, _, band = f.region_class.partition("-")
-        if base not in REGION_CLASSES or (band and (base != "lit" or not band.isdigit()
-                                                     or str(int(band)) != band)):
-            raise StyleError(f"unknown region class '{f.region_class}'", f.loc,
-                             did_you_mean(base, REGION_CLASSES, sep=""))
-        if band and int(band) > len(bands):  # it would paint nothing, yet lend its fill
-            n = len(bands)
-            have = f"lit-0 .. lit-{n}" if n else "lit-0 only"
-            raise StyleError(f"no region class '{f.region_class}': {n} band threshold"
-                             f"{'s make' if n != 1 else ' makes'} {have}", f.loc)
+        _check_fill_class(f, bands)
         color = ""
         if f.color is not None:
             t = checker.type_of(f.color, allow_attrs=False)

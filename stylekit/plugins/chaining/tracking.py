@@ -1,0 +1,151 @@
+"""Chain identity across the frames of an animation: the ``chain`` curve attribute.
+
+A chain keeps its identity from frame to frame where its curve does (ribbons paper
+section 3.2 carries curves between frames the same way): the previous frame's chains
+(its chaining stage's output) are carried into this frame by the mesh motion
+(:func:`stylekit.geometry.advection.advect`: each point's ``face`` + ``bary`` on this
+frame's vertices, projected, points now hidden dropped).  Every point of a current chain
+takes the nearest carried point within ``radius`` px as its predecessor, and the length
+of the chain (px, half of each point's two segments) whose predecessors lie on a
+previous chain is what the two share.  Pairs are matched one to one, largest shared
+length first, and a pair counts when it shares at least :data:`SHARE` of the shorter of
+the two chains: a chain that splits keeps its identity in its larger continuation, two
+that merge in the larger.  A chain without a match is new: it takes the next id above
+every id of the previous frame.  The first frame numbers its chains 0, 1, ... in order.
+
+Identities are written to the SVG as ``data-chain`` on every stroke and ribbon piece
+drawn from the chain.  Single renders (no animation) carry none.
+
+A chain's length also holds (``held_length``): a matched chain keeps its previous
+frame's held length while its screen length stays within :data:`HOLD_PX` px or
+:data:`HOLD_SHARE` of it, and takes its new length when it moves farther (a dead band).
+The style language's ``length`` of a whole chain is its held length, so a threshold such
+as ``length > min_ribbon`` does not toggle a ribbon on and off on a chain whose length
+jitters around it from frame to frame; a chain that really grows or shrinks crosses it.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from stylekit.geometry.advection import advect
+from stylekit.model.curves import Curves
+
+#: px: a current point's predecessor is the nearest carried point at most this far away
+#: (silhouettes slide over the surface as the view turns: a carried silhouette point
+#: lands a few px inside the new one)
+RADIUS = 4.0
+#: a matched pair shares at least this share of the shorter chain's length
+SHARE = 0.25
+#: a matched chain's held length stays while its length moves by at most this, px ...
+HOLD_PX = 1.5
+#: ... or this share of its held length, whichever is more
+HOLD_SHARE = 0.15
+
+
+def with_chain_ids(ctx, curves: Curves, radius: float = RADIUS) -> Curves:
+    """``curves`` with the ``chain`` curve attribute (see the module docstring): matched
+    to ``ctx.previous``'s chains in an animation, 0, 1, ... otherwise."""
+    prev = previous_chains(ctx)
+    ids = np.full(curves.n_curves, -1, np.int64)
+    length = curves.screen_lengths() if curves.n_points else np.zeros(curves.n_curves)
+    held = length.copy()
+    start = 0
+    if prev is not None:
+        start = int(prev.curve_attrs["chain"].max()) + 1 if prev.n_curves else 0
+        of = matched(prev, curves, ctx.scene, radius)
+        ids[of >= 0] = prev.curve_attrs["chain"][of[of >= 0]]
+        held = held_lengths(length, of, prev.curve_attrs.get("held_length"))
+    fresh = ids < 0
+    ids[fresh] = start + np.arange(int(fresh.sum()))
+    curve_attrs = dict(curves.curve_attrs)
+    curve_attrs["chain"] = ids
+    curve_attrs["held_length"] = held
+    return Curves(curves.points, curves.offsets, dict(curves.attrs), curve_attrs)
+
+
+def held_lengths(length: np.ndarray, of: np.ndarray, prev_held) -> np.ndarray:
+    """(C,) px: each chain's held length (see the module docstring), from its length
+    (C,), the previous chain it continues (``of``, -1: none) and the previous frame's
+    held lengths."""
+    if prev_held is None:
+        return length.copy()
+    was = np.where(of >= 0, prev_held[np.maximum(of, 0)], np.nan)
+    band = np.maximum(HOLD_PX, HOLD_SHARE * was)
+    keep = (of >= 0) & (np.abs(length - was) <= band)
+    return np.where(keep, was, length)
+
+
+def previous_chains(ctx) -> Curves | None:
+    """The previous frame's chaining-stage curves, when they carry ``chain``."""
+    stages = getattr(getattr(ctx, "previous", None), "stages", None) or {}
+    prev = stages.get("chaining")
+    if isinstance(prev, Curves) and "chain" in prev.curve_attrs:
+        return prev
+    return None
+
+
+def point_lengths(curves: Curves) -> np.ndarray:
+    """(N,) px of curve each point stands for: half of each of its two screen segments
+    (a closed curve's closing segment included)."""
+    s = curves.attrs["screen"]
+    n = curves.n_points
+    out = np.zeros(n)
+    if n < 2:
+        return out
+    cid = curves.curve_of_point()
+    seg = np.linalg.norm(np.diff(s, axis=0), axis=1)
+    seg = np.where((cid[1:] == cid[:-1]) & np.isfinite(seg), seg, 0.0)
+    out[:-1] += seg / 2
+    out[1:] += seg / 2
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    loops = np.flatnonzero(closed & (curves.sizes() >= 3))
+    a, b = curves.offsets[loops], curves.offsets[loops + 1] - 1
+    gap = np.linalg.norm(s[a] - s[b], axis=1)
+    gap = np.where(np.isfinite(gap), gap, 0.0)
+    out[a] += gap / 2
+    out[b] += gap / 2
+    return out
+
+
+def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> tuple:
+    """``(prev curve (K,), current curve (K,), shared px (K,))`` of every pair of a
+    previous and a current chain some current point's predecessor links (see the
+    module docstring)."""
+    none = (np.zeros(0, np.int64),) * 2 + (np.zeros(0),)
+    if prev.n_points == 0 or curves.n_points == 0:
+        return none
+    carried, ok = advect(prev, scene)
+    if not ok.any():
+        return none
+    idx = np.flatnonzero(ok)
+    d, j = cKDTree(carried[idx]).query(curves.attrs["screen"], distance_upper_bound=radius)
+    hit = np.isfinite(d)
+    p = prev.curve_of_point()[idx[j[hit]]]
+    c = curves.curve_of_point()[hit]
+    key = p * np.int64(curves.n_curves) + c
+    keys, inv = np.unique(key, return_inverse=True)
+    shared = np.bincount(inv, weights=point_lengths(curves)[hit])
+    return keys // curves.n_curves, keys % curves.n_curves, shared
+
+
+def matched(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> np.ndarray:
+    """(C,) the previous chain (index into ``prev``) each current chain continues, -1
+    where none: pairs one to one, largest shared length first (ties: lower indices
+    first), each sharing at least :data:`SHARE` of the shorter chain."""
+    ids = np.full(curves.n_curves, -1, np.int64)
+    p, c, shared = shared_lengths(prev, curves, scene, radius)
+    if len(p) == 0:
+        return ids
+    lp = np.bincount(prev.curve_of_point(), weights=point_lengths(prev),
+                     minlength=prev.n_curves)
+    lc = np.bincount(curves.curve_of_point(), weights=point_lengths(curves),
+                     minlength=curves.n_curves)
+    good = shared >= SHARE * np.minimum(lp[p], lc[c])
+    p, c, shared = p[good], c[good], shared[good]
+    used = np.zeros(prev.n_curves, bool)
+    for k in np.lexsort((c, p, -shared)).tolist():
+        if not used[p[k]] and ids[c[k]] < 0:
+            used[p[k]] = True
+            ids[c[k]] = p[k]
+    return ids
