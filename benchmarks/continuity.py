@@ -741,7 +741,8 @@ def main(argv=None) -> int:
     RENDERS.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
-    views = dict(measure_view(m, d, a, env) for m in a.models.split(",") for d in DIRS)
+    models = [m for m in a.models.split(",") if m]  # --models '': the temporal part only
+    views = dict(measure_view(m, d, a, env) for m in models for d in DIRS)
     views_s = time.perf_counter() - t_start
     temporal = {}
     if a.temporal:
@@ -763,7 +764,8 @@ def main(argv=None) -> int:
     print(f"Continuity (issue 21): {len(views)} views ({SIZE}, camera '_b' is --dir "
           f"-1,1.6,0.8), stylekit style '{a.style or 'default'}', ribbons '{a.ribbon_style}'"
           + ("" if not a.no_freestyle else ", without Freestyle"))
-    view_tables(views, not a.no_freestyle)
+    if views:
+        view_tables(views, not a.no_freestyle)
     if temporal:
         temporal_table(temporal)
     print(f"\nRun time: {total_s:.0f} s (views {views_s:.0f} s).")
