@@ -12,6 +12,7 @@ move between releases; the names here stay.
   :func:`interpolate`: points between two others with every attribute by its rule;
   :func:`back_reference_errors`: the invariant check every stage keeps;
 - :func:`edge_curves`: two-point curves along mesh edges, with every back-reference;
+  :func:`position_nodes`: the ``node`` ids of new curve ends (a visibility cut);
 - :func:`caster` / :class:`RayCaster`: first-hit rays against the scene (Embree);
 - :func:`edges`, :func:`face_normals`, :func:`vertex_normals`: cached mesh topology;
 - :class:`FrameContext`: what ``ctx`` holds (``scene``, ``style``, ``registry``, ``tol``,
@@ -29,6 +30,7 @@ from stylekit.geometry.raycast import RayCaster, caster
 from stylekit.geometry.surface import back_reference_errors
 from stylekit.geometry.topology import edges, face_normals, vertex_normals
 from stylekit.pipeline import FrameContext
+from stylekit.geometry.chains import position_nodes
 from stylekit.geometry.edgecurves import edge_curves
 from stylekit.model.regions import Regions
 from stylekit.registry import STAGES, Algorithm, Param
@@ -38,4 +40,4 @@ __all__ = ["ATTRIBUTES", "Attribute", "KINDS", "STAGES", "Algorithm", "Camera", 
            "FrameContext", "Kind", "Light", "Mesh", "MeshError", "Param", "RayCaster",
            "Regions", "Scene", "StyleError", "StylekitError", "back_reference_errors",
            "caster", "edge_curves", "edges", "face_normals", "hookimpl", "interpolate",
-           "kind_bit", "kind_curve_attrs", "vertex_normals"]
+           "kind_bit", "kind_curve_attrs", "position_nodes", "vertex_normals"]

@@ -38,7 +38,8 @@ POSITION_NODES = 1 << 62
 
 def position_nodes(points: np.ndarray) -> np.ndarray:
     """(M,) int64 node ids of points (M, 3) that are no mesh vertex: a hash of the exact
-    position bits (splitmix64), >= :data:`POSITION_NODES`.  Given once, when a point
+    position bits (splitmix64), >= ``POSITION_NODES`` (2**62; vertex ids are below).
+    Given once, when a point
     becomes a curve end (a generator's end point, a visibility cut), and carried from
     then on in the ``node`` attribute, so a later stage that moves the point keeps it."""
     bits = np.ascontiguousarray(points, np.float64).reshape(-1, 3).view(np.uint64)

@@ -13,8 +13,9 @@ long strokes.  Every point carries its back-references (the face it crosses, the
 face of the edge, the edge and its parameter, barycentric coordinates), which the
 visibility stage and the contract suite rely on.
 
-A plugin cannot add a curve kind yet (``KINDS`` is fixed), so the curves are of kind
-``isophote``, the kind of level sets on the surface; the per-curve attribute
+A plugin may add a curve kind of its own (``Algorithm(kinds=(Kind("name", "doc"),))``);
+this one keeps the built-in kind ``isophote``, the kind of level sets on the surface, so
+styles that select isophotes draw its lines too; the per-curve attribute
 ``elevation_level`` (declared below) tells which level a curve belongs to.
 
 The plugin imports only :mod:`stylekit.plugin`, the module stylekit keeps stable for
@@ -101,7 +102,7 @@ ELEVATION = Algorithm(
     ),
     "Elevation contour lines (a topographic map's lines): where the surface crosses evenly "
     "spaced heights along the camera's up or a world axis; kind isophote.",
-    adds=("elevation_level",), attributes=(LEVEL,), concurrent=True)
+    adds=("elevation_level",), attributes=(LEVEL,), concurrent=True, emits=("isophote",))
 
 
 @hookimpl
