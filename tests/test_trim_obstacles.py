@@ -1,6 +1,7 @@
 """Which curves trim which ribbons (issue 21): the trimming stage's obstacles are the
-curves some layer of the style draws (``obstacles = drawn``, the default), or every curve
-found (``obstacles = all``, the old behaviour, selectable).
+curves some layer of the style gives a ribbon (``obstacles = ribboned``, the default:
+ribbons are trimmed against ribbons only), the curves some layer draws at all
+(``obstacles = drawn``), or every curve found (``obstacles = all``, the old behaviour).
 
 The scene is the unit cube from ``CUBE_EYE``: its silhouette is a hexagon, its three
 front edges are creases meeting at the near corner, inside the hexagon.  A wide inside
@@ -28,10 +29,17 @@ layer ribbon {{
   ribbon inside width 60px color #222222
 }}
 {extra}"""
-#: a second layer that strokes the creases: they are drawn, so they trim
+#: a second layer that strokes the creases: drawn (they trim with obstacles = drawn), but
+#: with no ribbon (the default lets the silhouette's ribbon pass under them)
 CREASE_STROKE = """layer creases {
   select kind in {crease}
   stroke color #000000 width 1px
+}
+"""
+#: a second layer that gives the creases a ribbon: then they trim by default too
+CREASE_RIBBON = """layer creases {
+  select kind in {crease}
+  ribbon outside width 2px color #000000
 }
 """
 
@@ -52,7 +60,9 @@ def areas(manager) -> dict:
             "drawn": _ribbon_area(manager, "drawn"),
             "all": _ribbon_area(manager, "all"),
             "stroked": _ribbon_area(manager, extra=CREASE_STROKE),
-            "stroked-all": _ribbon_area(manager, "all", extra=CREASE_STROKE)}
+            "stroked-drawn": _ribbon_area(manager, "drawn", extra=CREASE_STROKE),
+            "stroked-all": _ribbon_area(manager, "all", extra=CREASE_STROKE),
+            "ribboned": _ribbon_area(manager, extra=CREASE_RIBBON)}
 
 
 def test_a_crease_no_layer_draws_does_not_cut_the_silhouette_ribbon(areas):
@@ -62,24 +72,33 @@ def test_a_crease_no_layer_draws_does_not_cut_the_silhouette_ribbon(areas):
     assert areas["drawn"] > 1.2 * areas["all"], areas
 
 
+def test_a_stroked_crease_is_drawn_over_the_ribbon_not_cut_into_it(areas):
+    """A 1 px stroke crossing a ribbon does not cut it by default (ribbons trim against
+    ribbons); with ``obstacles = drawn`` it does."""
+    assert areas["stroked"] == pytest.approx(areas["default"])
+    assert areas["stroked-drawn"] < areas["default"] / 1.2, areas
+
+
 def test_obstacles_all_keeps_the_old_trim(areas):
     """``obstacles = all``: every curve found cuts, drawn or not, as a drawn crease does."""
-    assert areas["all"] == pytest.approx(areas["stroked"], rel=1e-6)
-    assert areas["stroked-all"] == pytest.approx(areas["stroked"], rel=1e-6)
+    assert areas["all"] == pytest.approx(areas["stroked-drawn"], rel=1e-6)
+    assert areas["stroked-all"] == pytest.approx(areas["stroked-drawn"], rel=1e-6)
 
 
-def test_a_drawn_crease_still_trims(areas):
-    """A layer stroking the creases makes them obstacles again: the ribbon stops at them."""
-    assert areas["stroked"] < areas["drawn"] / 1.2, areas
+def test_a_ribboned_crease_trims(areas):
+    """A layer giving the creases a ribbon makes them obstacles: the ribbon stops at
+    them."""
+    assert areas["ribboned"] < areas["default"] / 1.2, areas
 
 
 def test_obstacles_is_a_typed_choice(manager):
-    """Each trimming algorithm declares ``obstacles`` (drawn | all, default drawn), and a
-    value outside the choice is refused with the choices named."""
+    """Each trimming algorithm declares ``obstacles`` (ribboned | drawn | all, default
+    ribboned), and a value outside the choice is refused with the choices named."""
     from stylekit.errors import StyleError
     for name in ("medial_axis", "depth", "tjunction"):
         p = {q.name: q for q in manager.registry.get("trimming", name).params}["obstacles"]
-        assert (p.type, p.default, tuple(p.choices)) == ("choice", "drawn", ("drawn", "all"))
+        assert (p.type, p.default, tuple(p.choices)) == ("choice", "ribboned",
+                                                         ("ribboned", "drawn", "all"))
     with pytest.raises(StyleError, match="drawn"):
         render_cube(manager, STYLE.format(args="(obstacles = some)", extra=""))
 

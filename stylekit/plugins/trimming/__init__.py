@@ -12,15 +12,18 @@ edge looked at: the widest ribbon the style draws, with a margin).  The 2D segme
 library they share is :mod:`stylekit.geometry.segments`.
 
 Obstacles (``obstacles``, a parameter of each algorithm): a width edge is cut by the
-curves some layer of the style draws (``drawn``, the default: a stroke or a ribbon
-selects them, :func:`stylekit.dsl.env.drawn_points`), or by every curve the contour
-stage found (``all``: the behaviour before issue 21, where a crease no layer draws cut a
-silhouette's ribbon on knot2 from 15,425 to 3,636 px^2).  With ``drawn`` the algorithm
-runs on the drawn runs of points alone, each run a curve (a curve's undrawn stretch is
-not there, so the run ends where its stroke ends); the points no layer draws keep the
-limits they had.  The curves trimmed are the same either way: a ribbon's points are
-drawn.  A style without line layers (the trimming used by another stylizer) takes every
-curve as an obstacle.
+curves some layer of the style gives a ribbon (``ribboned``, the default: trimming cuts
+only where a ribbon would overlap another ribbon; a 1 px crease crossing a silhouette's
+ribbon is drawn over it, not cut into it), by the curves some layer draws at all
+(``drawn``: a stroke or a ribbon selects them, :func:`stylekit.dsl.env.drawn_points`),
+or by every curve the contour stage found (``all``: the behaviour before issue 21, where
+a crease no layer draws cut a silhouette's ribbon on knot2 from 15,425 to 3,636 px^2).
+Otherwise than with ``all`` the algorithm runs on the runs of such points alone, each
+run a curve (a curve's other stretch is not there, so the run ends where its ribbon or
+stroke ends); the other points keep the limits they had.  The curves trimmed are the
+same either way: a ribbon's points are ribboned.  A style without line layers (the
+trimming used by another stylizer) takes every curve as an obstacle, and one without
+ribbons every drawn curve.
 """
 from __future__ import annotations
 
@@ -35,11 +38,12 @@ DEFAULT_REACH = 16.0
 SIDES = (("ribbon_outside", 1.0), ("ribbon_inside", -1.0))
 LIMITS = tuple(name for name, _ in SIDES)
 #: the curves a width edge can be cut by (see the module docstring)
-OBSTACLES = ("drawn", "all")
+OBSTACLES = ("ribboned", "drawn", "all")
 #: the ``obstacles`` parameter every trimming algorithm declares
 OBSTACLES_PARAM = Param(
-    "obstacles", "choice", "drawn", "",
-    doc="the curves that cut width edges: drawn (those some layer of the style strokes or "
+    "obstacles", "choice", "ribboned", "",
+    doc="the curves that cut width edges: ribboned (those some layer gives a ribbon: "
+        "ribbons are trimmed only against ribbons), drawn (those some layer strokes or "
         "gives a ribbon) or all (every curve found, drawn or not: the behaviour before "
         "issue 21)", choices=OBSTACLES)
 
@@ -92,17 +96,24 @@ def drawn_runs(curves: Curves, drawn: np.ndarray) -> tuple[Curves | None, np.nda
 
 def on_obstacles(ctx, curves: Curves, obstacles: str, trim) -> Curves:
     """``trim(curves) -> Curves`` (a trimming algorithm's body) with ``obstacles``
-    (:data:`OBSTACLES`): ``all`` runs it on every curve; ``drawn`` on the
-    :func:`drawn_runs` of the points some layer draws, the limits (px) written back to
-    those points, the others keeping the ones they had (or the reach).  A style with no
-    line layers (trimming for another stylizer) draws nothing we can see: every curve
-    counts then."""
+    (:data:`OBSTACLES`): ``all`` runs it on every curve; ``ribboned`` on the
+    :func:`drawn_runs` of the points some layer gives a ribbon (``drawn``: the points some
+    layer draws), the limits (px) written back to those points, the others keeping the
+    ones they had (or the reach).  A style with no line layers (trimming for another
+    stylizer) draws nothing we can see: every curve counts then; one with no ribbons
+    takes its drawn curves."""
     if obstacles not in OBSTACLES:
         raise ValueError(f"obstacles must be one of {OBSTACLES}, got {obstacles!r}")
-    from stylekit.dsl.env import drawn_points, line_layers
+    from stylekit.dsl.env import drawn_points, line_layers, requested_widths
     if obstacles == "all" or curves.n_points == 0 or not line_layers(ctx.style):
         return trim(curves)
-    drawn = drawn_points(ctx, curves)
+    drawn = None
+    if obstacles == "ribboned":
+        wide = requested_widths(ctx, curves)
+        drawn = (wide[0] > 0) | (wide[1] > 0)
+        drawn = drawn if drawn.any() else None  # no ribbons: the drawn curves count
+    if drawn is None:
+        drawn = drawn_points(ctx, curves)
     if drawn.all():
         return trim(curves)
     out, _ = with_limits(ctx, curves)
