@@ -129,7 +129,12 @@ def _render_command(sub, common) -> None:
 
 def _check_command(sub, common) -> None:
     """``stylekit check``: validate .style files."""
-    ck = sub.add_parser("check", parents=[common], help="validate .style files")
+    ck = sub.add_parser(
+        "check", parents=[common], help="validate .style files",
+        description="Check .style files as render would: an error (exit 4) for what render "
+                    "refuses, a positioned warning for what it would leave undrawn or need "
+                    "from the command line (a kind no contour generator of the pipeline "
+                    "makes; a generator that needs a light the style does not give).")
     ck.add_argument("files", nargs="+", metavar="FILE.style")
     ck.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="check with a style parameter overridden, as render would; "
