@@ -87,7 +87,13 @@ def run_stage(ctx, stage: str, data, choice):
 def _call(ctx, stage, data, choice):
     algo = ctx.registry.get(stage, choice.name)
     check_reads(algo, data)
-    return check_adds(algo, data, _guarded(algo, "run", algo.fn, ctx, data, **choice.params))
+    return check_adds(algo, data, _guarded(algo, "run", algo.fn, ctx, data, **choice.params),
+                      _kinds(ctx))
+
+
+def _kinds(ctx):
+    """The kind table of ``ctx``'s registry (None: the running render's)."""
+    return getattr(getattr(ctx, "registry", None), "kinds", None)
 
 
 def _guarded(algo, step, fn, *args, **kwargs):
@@ -146,30 +152,34 @@ CURVE_STAGES = frozenset({"contours", "visibility", "cleanup", "chaining", "orie
                           "trimming"})
 
 
-def check_returned(algo, out) -> None:
+def check_returned(algo, out, kinds=None) -> None:
     """A plugin's return value, where the dispatcher receives it: Curves for a curve
     stage, well formed (:func:`stylekit.model.checks.structure_problems`: offsets, every
     attribute's rows, trailing shape and dtype against the schema, kinds).  A fault is
     a :class:`PluginError` naming the plugin (distribution, version, module), the
     algorithm and the stage, not a failure of the next built-in stage.  Built-in
-    algorithms are not checked here (the contract suite tests them)."""
+    algorithms are not checked here (the contract suite tests them).  ``kinds``: the
+    kind table ``kind`` indexes (the registry's; default the running render's)."""
     if algo.source.startswith("built-in") or algo.stage not in CURVE_STAGES:
         return
     who = f"{algo.source}: {algo.stage} algorithm '{algo.name}'"
     if not isinstance(out, Curves):
         raise PluginError(f"{who} returned {type(out).__name__}, not stylekit Curves")
-    problems = structure_problems(out, declared(), active_kinds())
+    problems = structure_problems(out, declared(), kinds if kinds is not None
+                                  else active_kinds())
     if problems:
         more = f" (and {len(problems) - 3} more)" if len(problems) > 3 else ""
         raise PluginError(f"{who} returned malformed curves: "
                           f"{'; '.join(m for _, m in problems[:3])}{more}")
 
 
-def check_adds(algo, data, out):
-    """The contract check: a plugin's output is well formed (:func:`check_returned`) and
-    a Curves output has exactly its input's attributes plus the algorithm's declared
-    ``adds`` (an empty output may lack them)."""
-    check_returned(algo, out)
+def check_adds(algo, data, out, kinds=None, structure: bool = True):
+    """The contract check: a plugin's output is well formed (:func:`check_returned`,
+    unless not ``structure``: the contract suite checks that itself) and a Curves output
+    has exactly its input's attributes plus the algorithm's declared ``adds`` (an empty
+    output may lack them)."""
+    if structure:
+        check_returned(algo, out, kinds)
     if not isinstance(out, Curves):
         return out
     before = _names(data) if isinstance(data, Curves) else set(GENERATOR_ATTRS)
@@ -221,7 +231,8 @@ def _generate(ctx, choices) -> list:
             _guarded(algos[i], "prepare", algos[i].prepare, ctx, **choices[i].params)
     for i in alone:
         a, c = algos[i], choices[i]
-        parts[i] = check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params))
+        parts[i] = check_adds(a, None, _guarded(a, "run", a.fn, ctx, None, **c.params),
+                              _kinds(ctx))
     if together:
         _run_together(ctx, algos, choices, together, parts)
     for i in pending:
@@ -251,7 +262,7 @@ def _run_together(ctx, algos, choices, together, parts) -> None:
                 if failed is exc:
                     raise
                 raise failed from exc
-            parts[i] = check_adds(algos[i], None, out)
+            parts[i] = check_adds(algos[i], None, out, _kinds(ctx))
     for i in together:
         ctx.warnings.extend(subs[i].warnings)
 

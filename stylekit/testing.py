@@ -408,7 +408,7 @@ def _output_problems(algo, out, data, scene, registry=None) -> list:
         found = []
     if stage in CURVE_STAGES and isinstance(out, Curves):
         try:
-            check_adds(algo, data if stage != "contours" else None, out)
+            check_adds(algo, data if stage != "contours" else None, out, structure=False)
         except PluginError as exc:
             found.append(("contract", str(exc)))
     return found
