@@ -130,3 +130,11 @@ class OutputError(StylekitError):
     """An output file could not be written."""
 
     exit_code = ExitCode.OUTPUT_ERROR
+
+
+def report_text(exc: StylekitError) -> str:
+    """What ``stylekit`` prints for ``exc`` on stderr: ``stylekit: error: MESSAGE``, or for a
+    positioned style error ``stylekit: FILE:LINE:COL: error: MESSAGE`` with the source line
+    and a caret under the span (``stylekit watch`` shows the same text on its page)."""
+    positioned = isinstance(exc, StyleError) and exc.loc is not None
+    return f"stylekit: {exc}" if positioned else f"stylekit: error: {exc}"

@@ -54,10 +54,9 @@ def main(argv=None) -> int:
     except StylekitError as exc:
         if debug:
             raise
-        from stylekit.errors import StyleError
+        from stylekit.errors import report_text
         # a positioned style error already reads "FILE:LINE:COL: error: ..."
-        positioned = isinstance(exc, StyleError) and exc.loc is not None
-        print(f"stylekit: {exc}" if positioned else f"stylekit: error: {exc}", file=sys.stderr)
+        print(report_text(exc), file=sys.stderr)
         return int(exc.exit_code)
     except KeyboardInterrupt:  # outputs not yet committed were removed on the way here
         if debug:

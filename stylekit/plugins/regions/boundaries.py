@@ -182,7 +182,10 @@ def _facing_part(scene, curves: Curves, front: bool) -> Curves:
     or off the faces (no ``face`` back-reference)."""
     if "face" not in curves.attrs or len(scene.faces) == 0:
         return curves
-    facing = scene.cached("regions_front_faces", lambda: scene.camera.facing(
+    # keyed by the eye: a scene re-rendered from another view (stylekit watch's orbit)
+    # must not reuse the first view's front faces
+    key = "regions_front_faces-" + repr(tuple(float(x) for x in scene.camera.eye))
+    facing = scene.cached(key, lambda: scene.camera.facing(
         scene.vertices[scene.faces[:, 0]], face_normals(scene)) > 0)
     side = facing if front else ~facing
     f, f2 = curves.attrs["face"], curves.attrs.get("face2", np.full(curves.n_points, -1))
