@@ -3,7 +3,8 @@
 The library API: :func:`render` (``stylekit render`` as a function), :class:`Camera`,
 :class:`RenderResult`, :func:`load` (a mesh file into a list of Mesh), and
 :class:`RenderJob` / :func:`render_job` to render on any process pool, :func:`batch` for a
-whole model library, :func:`animate` for a mesh sequence or a moving model.
+whole model library, :func:`animate` for a mesh sequence or a moving model, :func:`watch`
+for a live style editor in the browser.
 
 Plugin authors need only :data:`hookimpl` and the descriptors in :mod:`stylekit.registry`.
 Heavy modules (numpy geometry, embree, svgwrite) are imported by the commands that need
@@ -31,6 +32,8 @@ _LAZY = {
     "BatchReport": "stylekit.batching",
     "animate": "stylekit.animation",
     "AnimationResult": "stylekit.animation",
+    "watch": "stylekit.live",
+    "Watch": "stylekit.live",
 }
 
 __all__ = ["__version__", "hookimpl", *_LAZY]

@@ -39,8 +39,9 @@ LAYERS = (
     ("output", "output formats, the pen-plotter pass, the demo scene",
      ("formats", "plotter", "demo")),
     ("library", "the public library: scene building, render, jobs, batch, animation, the "
-                "contract suite", ("build", "api", "jobs", "executors", "batching",
-                                   "animation", "animation.*", "testing")),
+                "live editor, the contract suite",
+     ("build", "api", "jobs", "executors", "batching", "animation", "animation.*", "live",
+      "live.*", "testing")),
     ("interface", "the command line and the generated docs",
      ("cli", "cli.*", "docs", "listing", "modulemap", "__main__")),
 )

@@ -17,7 +17,7 @@ import warnings
 from pathlib import Path
 
 from stylekit.cli.commands import (cmd_animate, cmd_batch, cmd_check, cmd_plugins,
-                                   cmd_render, cmd_styles, load_scene)
+                                   cmd_render, cmd_styles, cmd_watch, load_scene)
 from stylekit.cli.parser import ArgumentError, build_parser, join_negative_vectors
 from stylekit.errors import ExitCode, StylekitError
 
@@ -41,8 +41,8 @@ def main(argv=None) -> int:
             return int(ExitCode.USAGE_ERROR)
         debug = getattr(args, "debug", False)  # the bare command has no --debug
         if args.command is None:
-            print("stylekit: error: missing COMMAND (render, batch, check, styles or plugins; see "
-                  "'stylekit --help')", file=sys.stderr)
+            print("stylekit: error: missing COMMAND (render, animate, batch, watch, check, styles "
+                  "or plugins; see 'stylekit --help')", file=sys.stderr)
             return int(ExitCode.USAGE_ERROR)
         if debug:  # Python's own warnings, with their source lines
             return _run(args)
@@ -86,6 +86,8 @@ def _run(args) -> int:
         return cmd_batch(args)
     if args.command == "animate":
         return cmd_animate(args)
+    if args.command == "watch":
+        return cmd_watch(args)
     return cmd_plugins(args)
 
 

@@ -247,3 +247,39 @@ def cmd_animate(args) -> int:
         print(f"{len(t)} frames in {result.seconds:.2f} s (frame 1 {t[0]:.2f} s{median}): "
               f"{result.index}{video}", file=sys.stderr)
     return int(ExitCode.OK)
+
+
+def cmd_watch(args) -> int:
+    """``stylekit watch``: :func:`stylekit.watch` until Ctrl-C (exit 0).  Prints the URL,
+    then (unless ``-q``) one line per render on stderr: its time, or the style error."""
+    from stylekit.live import watch
+    if not args.style.strip():
+        raise UsageError("--style needs a built-in style name or a .style file, got ''")
+    if not 0 <= args.port <= 65535:
+        raise UsageError(f"--port must be 0..65535, got {args.port}")
+
+    def report(state):
+        if state["error"]:
+            print(state["error"], file=sys.stderr)
+        else:
+            total = state["timings"][-1][1]
+            print(f"stylekit: render {state['version']}: {total:.2f} s", file=sys.stderr)
+    try:
+        w = watch(args.mesh, args.style, eye=args.eye, target=args.target, up=args.up,
+                  fov=args.fov, size=args.size, lights=args.light or None,
+                  overrides=_overrides(args.set), plugins=args.plugin,
+                  weld=not args.no_weld, repair=not args.no_repair, port=args.port,
+                  open_browser=args.open, on_render=None if args.quiet else report)
+    except OSError as exc:  # the port is taken
+        raise UsageError(f"cannot listen on 127.0.0.1:{args.port}: "
+                         f"{exc.strerror or exc}") from None
+    print(f"stylekit: watching {args.style} and {args.mesh} at {w.url} (Ctrl-C stops)",
+          flush=True)
+    try:
+        while True:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    w.stop()
+    print("stylekit: stopped", file=sys.stderr)
+    return int(ExitCode.OK)

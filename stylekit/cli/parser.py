@@ -84,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--no-plugin", action="append", default=[], metavar="NAME",
                         help="do not load this plugin or entry point; repeatable")
     for add in (_render_command, _check_command, _styles_command, _plugins_command,
-                _batch_command, _animate_command):
+                _batch_command, _animate_command, _watch_command):
         add(sub, common)
     return p
 
@@ -97,20 +97,7 @@ def _render_command(sub, common) -> None:
     r.add_argument("--demo", action="store_true", help="render the embedded demo scene")
     r.add_argument("-o", "--output", metavar="FILE.svg",
                    help="output file (default: FIRST_MESH_NAME.svg, or demo.svg; - = stdout)")
-    r.add_argument("--eye", type=_vector, metavar="X,Y,Z")
-    r.add_argument("--target", type=_vector, metavar="X,Y,Z")
-    r.add_argument("--up", type=_vector, metavar="X,Y,Z",
-                   help="world up (default 0,1,0, or 0,0,1 for the demo)")
-    r.add_argument("--fov", type=_fov, default=None, metavar="DEG",
-                   help="vertical field of view, degrees (default 35)")
-    r.add_argument("--size", type=_size, default=(1024, 768), metavar="WxH",
-                   help="image size in pixels (default 1024x768)")
-    r.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
-                   help="directional light, pointing towards the light; repeatable")
-    r.add_argument("--no-weld", action="store_true",
-                   help="keep the file's vertices (do not merge bit-identical ones)")
-    r.add_argument("--no-repair", action="store_true",
-                   help="fail on inconsistent winding instead of re-orienting faces")
+    _camera_arguments(r, "world up (default 0,1,0, or 0,0,1 for the demo)")
     r.add_argument("--profile", action="store_true", help="print per-stage timings to stderr")
     r.add_argument("--dump", metavar="FILE.json",
                    help="write every stage's curves as JSON (- = stdout)")
@@ -125,6 +112,46 @@ def _render_command(sub, common) -> None:
                    help="pen-plotter SVG: strokes only (fills hatched), one layer per pen, "
                         "duplicates removed, paths joined and sorted by vpype; reports "
                         "pen-up travel (pip install 'stylekit[plotter]')")
+
+
+def _camera_arguments(p, up_help: str) -> None:
+    """The default camera's options, lights and mesh loading: the same for ``render`` and
+    ``watch``."""
+    p.add_argument("--eye", type=_vector, metavar="X,Y,Z")
+    p.add_argument("--target", type=_vector, metavar="X,Y,Z")
+    p.add_argument("--up", type=_vector, metavar="X,Y,Z", help=up_help)
+    p.add_argument("--fov", type=_fov, default=None, metavar="DEG",
+                   help="vertical field of view, degrees (default 35)")
+    p.add_argument("--size", type=_size, default=(1024, 768), metavar="WxH",
+                   help="image size in pixels (default 1024x768)")
+    p.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
+                   help="directional light, pointing towards the light; repeatable")
+    p.add_argument("--no-weld", action="store_true",
+                   help="keep the file's vertices (do not merge bit-identical ones)")
+    p.add_argument("--no-repair", action="store_true",
+                   help="fail on inconsistent winding instead of re-orienting faces")
+
+
+def _watch_command(sub, common) -> None:
+    """``stylekit watch``: a live style editor in the browser."""
+    w = sub.add_parser("watch", parents=[common],
+                       help="live style editor: a local page re-rendered on every save",
+                       description="Serve a page on 127.0.0.1 showing MESH rendered with "
+                                   "--style, rendered again whenever the style file, a file "
+                                   "it extends or uses, or MESH changes.  Style errors show "
+                                   "on the page; the last good picture stays.  Ctrl-C stops.")
+    w.add_argument("mesh", metavar="MESH", help="OBJ, PLY, STL, OFF, GLB or glTF")
+    w.add_argument("--style", required=True, metavar="NAME_OR_PATH",
+                   help="the .style file to edit (or a built-in style)")
+    w.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a style parameter, e.g. --set width=2px; repeatable")
+    _camera_arguments(w, "world up (default 0,1,0)")
+    w.add_argument("--port", type=int, default=0, metavar="N",
+                   help="TCP port on 127.0.0.1 (default: a free one)")
+    w.add_argument("--open", action="store_true",
+                   help="open the page in the web browser, where there is one")
+    w.add_argument("-q", "--quiet", action="store_true",
+                   help="print only the URL, not a line per render")
 
 
 def _check_command(sub, common) -> None:
