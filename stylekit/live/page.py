@@ -60,6 +60,7 @@ PAGE = """<!DOCTYPE html>
 <script>
 "use strict";
 let version = 0;
+const seen = [];  // every version shown, for tests: the page followed the edits
 const $ = (id) => document.getElementById(id);
 
 function show(st) {
@@ -72,7 +73,9 @@ function show(st) {
   else { err.textContent = ""; err.style.display = "none"; }
   $("status").textContent = st.error ? "error" : "ok";
   $("status").className = st.error ? "error" : "ok";
+  seen.push(st.version);
   $("render-count").dataset.version = st.version;
+  $("render-count").dataset.seen = seen.join(",");
   $("render-count").textContent = "render " + st.version + ", " + st.faces + " faces";
   $("flags").textContent = st.flags;
   const rows = (st.timings || []).map(([name, s]) =>

@@ -54,6 +54,7 @@ class _Handler(BaseHTTPRequestHandler):
         if url.path in ("/", "/index.html"):
             self._send(200, PAGE.encode("utf-8"), "text/html; charset=utf-8")
         elif url.path == "/state":
+            self.server.polls += 1
             st = self.session.state()
             since = parse_qs(url.query).get("since", [""])[0]
             if since.isdigit() and int(since) == st["version"]:
@@ -95,10 +96,16 @@ class LiveServer:
         handler = type("Handler", (_Handler,), {"session": session})
         self.httpd = ThreadingHTTPServer((HOST, port), handler)
         self.httpd.daemon_threads = True
+        self.httpd.polls = 0  # /state requests served: a page is following
         self.port = self.httpd.server_address[1]
-        self.url = f"http://{HOST}:{self.port}/"
+        self.url = f"http://{HOST}:{self.port}/"  #: the page's address
         self._thread = threading.Thread(target=self.httpd.serve_forever, kwargs={
             "poll_interval": 0.1}, name="stylekit-http", daemon=True)
+
+    @property
+    def polls(self) -> int:
+        """How many ``/state`` requests were served (a page is following when it grows)."""
+        return self.httpd.polls
 
     def start(self) -> None:
         """Serve requests from now on."""

@@ -22,15 +22,24 @@ from stylekit.model.camera import Camera
 
 #: watchfiles' wait for further changes after one, ms (an editor's save is several events)
 STEP_MS = 20
+#: without file events, compare the watched files' stamps this often, ms
+POLL_MS = 500
+
+
+def _number(x: float) -> str:
+    """The shortest text that reads back as exactly ``x`` (``1`` for 1.0)."""
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
 
 
 def camera_flags(camera: Camera) -> str:
     """The ``stylekit render`` options that give ``camera``: ``--eye X,Y,Z --target X,Y,Z
-    --up X,Y,Z --fov DEG --size WxH`` (world units, degrees, px)."""
+    --up X,Y,Z --fov DEG --size WxH`` (world units, degrees, px), exact: ``stylekit render``
+    with them draws the same SVG."""
     def vec(v):
-        return ",".join(format(float(x), ".6g") for x in v)
+        return ",".join(_number(x) for x in v)
     return (f"--eye {vec(camera.eye)} --target {vec(camera.target)} --up {vec(camera.up)} "
-            f"--fov {format(float(camera.fov), '.6g')} --size {camera.width}x{camera.height}")
+            f"--fov {_number(camera.fov)} --size {camera.width}x{camera.height}")
 
 
 def _rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
@@ -124,6 +133,7 @@ class LiveSession:
         self._failing = False
         self._files = style_files(self.style_path) | {self.model}
         self._watched = self._files
+        self._seen: dict = {}  # the files' stamps when the last render started
         self._threads: list = []
         self._state = {"version": 0, "svg": None, "error": None, "warnings": [],
                        "timings": [], "rendering": True, "faces": int(len(self._scene.faces)),
@@ -216,6 +226,9 @@ class LiveSession:
                 changed_at, self._changed_at = self._changed_at, None
                 camera = self.camera
                 self._state["rendering"] = True
+            seen = self._stamps()  # before reading: a write during the render is new
+            with self._lock:
+                self._seen = seen
             self._render(reload, camera, changed_at)
 
     def _render(self, reload: bool, camera: Camera, changed_at) -> None:
@@ -264,7 +277,26 @@ class LiveSession:
         path = os.path.realpath(path)
         return path in self._files or (self._failing and path.endswith(".style"))
 
+    def _stamps(self) -> dict:
+        """(mtime ns, size) of every watched file and every ``.style`` file beside them;
+        None for a missing file."""
+        with self._lock:
+            files = set(self._files)
+        for folder in {os.path.dirname(f) for f in files}:
+            files.update(os.path.realpath(p) for p in Path(folder).glob("*.style"))
+        out = {}
+        for f in files:
+            try:
+                st = os.stat(f)
+                out[f] = (st.st_mtime_ns, st.st_size)
+            except OSError:
+                out[f] = None
+        return out
+
     def _watch_loop(self) -> None:
+        """watchfiles over the watched files' folders; every ``POLL_MS`` without an event,
+        the files' stamps are compared too (a change made while the folders were being
+        watched anew, or one the OS did not report)."""
         import watchfiles
         while not self._stopping.is_set():
             with self._lock:
@@ -273,7 +305,15 @@ class LiveSession:
             folders = sorted({os.path.dirname(f) for f in self._watched})
             for changes in watchfiles.watch(*folders, watch_filter=self._relevant,
                                             stop_event=self._rewatch, recursive=False,
-                                            step=STEP_MS, debounce=400,
-                                            raise_interrupt=False):
-                paths = {os.path.realpath(p) for _, p in changes}
-                self.request(reload=self.model in paths)
+                                            step=STEP_MS, debounce=400, rust_timeout=POLL_MS,
+                                            yield_on_timeout=True, raise_interrupt=False):
+                if changes:
+                    paths = {os.path.realpath(p) for _, p in changes}
+                    self.request(reload=self.model in paths)
+                    continue
+                stamps = self._stamps()
+                with self._lock:
+                    changed = {f for f, v in stamps.items() if self._seen.get(f) != v
+                               and self._relevant(None, f)}
+                if changed:
+                    self.request(reload=self.model in changed)
