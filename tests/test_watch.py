@@ -143,6 +143,8 @@ def test_orbit_moves_the_camera_and_its_flags_render_the_same_svg(live):
     start = get(w)
     cam = post(w, "orbit?yaw=30&pitch=10&zoom=0.8")
     assert cam["flags"] != start["flags"] and cam["flags"].startswith("--eye ")
+    eye = cam["flags"].split()[1].split(",")  # an orbited eye: 6 significant digits
+    assert all(len(x.lstrip("-").replace(".", "").lstrip("0")) <= 6 for x in eye), eye
     st = until(w, lambda s: s["version"] > start["version"] and s["flags"] == cam["flags"])
     assert st["svg"] != start["svg"]
     # copy the flags to `stylekit render`: the same picture
@@ -163,8 +165,8 @@ def test_orbit_camera_keeps_the_target_and_distance():
     c = orbit_camera(cam, yaw=90)
     assert np.allclose(c.eye, (5, 0, 0)) and c.target == cam.target
     c = orbit_camera(cam, pitch=89.5)  # stops 1 degree short of straight above
-    assert np.isclose(np.linalg.norm(c.eye), 5)
-    assert np.isclose(np.degrees(np.arccos(c.eye[1] / 5)), 1.0)
+    assert np.isclose(np.linalg.norm(c.eye), 5, rtol=1e-5)
+    assert np.isclose(np.degrees(np.arccos(c.eye[1] / 5)), 1.0, atol=0.01)
     assert np.allclose(orbit_camera(cam, zoom=0.5).eye, (0, 0, 2.5))
     with pytest.raises(stylekit.errors.UsageError):
         orbit_camera(cam, zoom=0)

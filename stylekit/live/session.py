@@ -27,9 +27,14 @@ POLL_MS = 500
 
 
 def _number(x: float) -> str:
-    """The shortest text that reads back as exactly ``x`` (``1`` for 1.0)."""
-    text = repr(float(x))
-    return text[:-2] if text.endswith(".0") else text
+    """Short text that reads back as exactly ``x``: 6 significant digits when they do
+    (``1`` for 1.0), more only when needed."""
+    x = float(x)
+    for digits in range(6, 18):
+        text = format(x, f".{digits}g")
+        if float(text) == x:
+            return text
+    return repr(x)
 
 
 def camera_flags(camera: Camera) -> str:
@@ -72,8 +77,9 @@ def orbit_camera(camera: Camera, yaw: float = 0.0, pitch: float = 0.0,
     if turn and np.linalg.norm(side) > 0:
         d = _rotate(d, side / np.linalg.norm(side), math.radians(turn))
     d = d * zoom
-    return Camera(tuple(target + d), camera.target, camera.up, camera.fov, camera.width,
-                  camera.height)
+    # 6 significant digits: the new eye's flags stay short and still give it exactly
+    eye = tuple(float(format(float(v), ".6g")) for v in target + d)
+    return Camera(eye, camera.target, camera.up, camera.fov, camera.width, camera.height)
 
 
 def style_files(path: Path) -> set:
