@@ -17,14 +17,14 @@ class Watch:
     """A running live editor: :attr:`url` to open, :meth:`state` to read, :meth:`stop` to
     end it (also as a context manager: ``with stylekit.watch(...) as w:``)."""
 
-    def __init__(self, session: LiveSession, server: LiveServer):
+    def __init__(self, session, server):
         self.session = session  #: the :class:`~stylekit.live.session.LiveSession`
-        self.server = server
+        self.server = server  #: the :class:`~stylekit.live.server.LiveServer`
         self.url = server.url  #: ``http://127.0.0.1:PORT/``
         self.port = server.port  #: the TCP port
 
     def state(self) -> dict:
-        """What the page shows now (see :meth:`LiveSession.state`)."""
+        """What the page shows now (see :meth:`~stylekit.live.session.LiveSession.state`)."""
         return self.session.state()
 
     def wait(self, version: int = 0, timeout: float = 10.0) -> dict:
