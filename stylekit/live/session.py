@@ -275,7 +275,10 @@ class LiveSession:
                 st.update(svg=svg, warnings=warnings, faces=int(len(self._scene.faces)))
             snapshot = dict(st)
         if self._on_render is not None:
-            self._on_render(snapshot)
+            try:
+                self._on_render(snapshot)
+            except Exception:  # noqa: BLE001 - a caller's bug must not stop the renders
+                pass
 
     def _relevant(self, _change, path: str) -> bool:
         """A watched file, or while the style fails any ``.style`` file beside it (the
@@ -309,17 +312,25 @@ class LiveSession:
                 self._watched = set(self._files)
                 self._rewatch.clear()
             folders = sorted({os.path.dirname(f) for f in self._watched})
-            for changes in watchfiles.watch(*folders, watch_filter=self._relevant,
-                                            stop_event=self._rewatch, recursive=False,
-                                            step=STEP_MS, debounce=400, rust_timeout=POLL_MS,
-                                            yield_on_timeout=True, raise_interrupt=False):
-                if changes:
-                    paths = {os.path.realpath(p) for _, p in changes}
-                    self.request(reload=self.model in paths)
-                    continue
-                stamps = self._stamps()
-                with self._lock:
-                    changed = {f for f, v in stamps.items() if self._seen.get(f) != v
-                               and self._relevant(None, f)}
-                if changed:
-                    self.request(reload=self.model in changed)
+            try:
+                for changes in watchfiles.watch(
+                        *folders, watch_filter=self._relevant, stop_event=self._rewatch,
+                        recursive=False, step=STEP_MS, debounce=400, rust_timeout=POLL_MS,
+                        yield_on_timeout=True, raise_interrupt=False):
+                    if changes:
+                        paths = {os.path.realpath(p) for _, p in changes}
+                        self.request(reload=self.model in paths)
+                    else:
+                        self._check_stamps()
+            except (OSError, RuntimeError):  # a folder went away: stamps until it is back
+                self._stopping.wait(POLL_MS / 1000)
+                self._check_stamps()
+
+    def _check_stamps(self) -> None:
+        """Ask for a render when a relevant file's stamp differs from the last render's."""
+        stamps = self._stamps()
+        with self._lock:
+            changed = {f for f, v in stamps.items() if self._seen.get(f) != v
+                       and self._relevant(None, f)}
+        if changed:
+            self.request(reload=self.model in changed)
