@@ -385,3 +385,14 @@ class _Plugin:
         return [Algorithm("contours", n, lambda ctx, data: Curves.empty(), (), "kinds",
                           kinds=self.kinds) for n in names]
 
+
+
+def test_kinds_of_a_plugins_curves_outside_its_render_say_what_to_pass(ridged):
+    """``run_algorithm``'s output read with ``Curves.kinds()`` after the render: a plugin's
+    kind is no bare IndexError, and the registry's table names it."""
+    from stylekit.testing import run_algorithm
+    out = run_algorithm(ridged.registry.get("contours", "ridges"), _fandisk(), manager=ridged)
+    assert out.n_curves
+    with pytest.raises(ValueError, match=r"curves.kinds\(manager.registry.kinds\)"):
+        out.kinds()
+    assert {"ridge", "valley"} & set(out.kinds(ridged.registry.kinds))

@@ -76,9 +76,18 @@ class Curves:
         """Kind name of each curve.
 
         :param table: the kinds the curves were made with (a registry's ``kinds``);
-            default: those of the running render (:data:`KINDS`)."""
+            default: those of the running render (:data:`KINDS`).
+        :raises ValueError: a kind the table does not have (a plugin's, read outside
+            its render without ``table``), with what to pass instead."""
         names = (table if table is not None else active_kinds()).names
-        return [names[k] for k in self.curve_attrs.get("kind", np.zeros(0, np.int8))]
+        kind = self.curve_attrs.get("kind", np.zeros(0, np.int8))
+        bad = (kind < 0) | (kind >= len(names))
+        if bad.any():  # a plugin's kind, read outside its render
+            which = "given" if table is not None else "of the running render"
+            raise ValueError(f"curve kind index {int(kind[bad][0])} is not one of the "
+                             f"{len(names)} kinds {which}: pass the registry's, "
+                             f"curves.kinds(manager.registry.kinds)")
+        return [names[k] for k in kind]
 
     # -- construction ----------------------------------------------------------------------
     @classmethod
