@@ -18,8 +18,11 @@ what visibility breaks; with F1 @1.5 px (against the oracle's face-normal refere
 for smooth silhouettes only the comparison between the two is meaningful).  Writes
 ``benchmarks/out/fragmentation.json``.
 
+The oracle's references and Freestyle's SVGs are those of ``continuity.py`` (same
+arguments), cached there (``benchmarks/out/continuity/`` or ``$SK_CONTINUITY_CACHE``).
+
     python benchmarks/fidelity.py [--models a.off,b.obj] [--no-freestyle] [--fragmentation]
-        [--voting-early 0,4]
+        [--voting-early 0,4] [--columns ray,voting,exact]
 """
 from __future__ import annotations
 
@@ -32,7 +35,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from common import MODELS, ROOT, UP, autocam, table  # noqa: E402
-from vs_freestyle import HARNESS, ORACLE, SIZE, run, score  # noqa: E402
+from vs_freestyle import ORACLE, SIZE, run, score  # noqa: E402
 
 DIRS = (None, "-1,1.6,0.8")
 STYLE = ('style "fidelity-{name}"\npipeline {{\n  contours: silhouette, crease, border, '
@@ -115,10 +118,14 @@ def main():
     ap.add_argument("--voting-early", metavar="N,N",
                     help="one voting column per early-stop sample count (0: off), side by "
                          "side; default: one column with voting's default")
+    ap.add_argument("--columns", default="ray,voting,exact",
+                    help="the visibility columns to render (comma-separated)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out"))
     a = ap.parse_args()
     voting = voting_columns(a.voting_early)
-    algos = [("ray", "ray"), *voting, ("exact", "exact")]
+    want = set(a.columns.split(","))
+    algos = [c for c in [("ray", "ray"), *voting, ("exact", "exact")]
+             if c[0] in want or (c[0].startswith("voting") and "voting" in want)]
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
@@ -136,9 +143,11 @@ def main():
             name = path.stem + ("" if d is None else "_b")
             cam = autocam(path, UP[model], d)
             base = out / f"fid_{name}"
-            ref = out / f"fidref_{name}"
-            run([sys.executable, str(ORACLE / "reference.py"), str(path), *cam, "--size",
-                 SIZE, "--out", str(ref)])
+            # the oracle's reference and Freestyle's SVG: continuity.py's cache (the same
+            # arguments), made once per camera
+            from continuity import CACHE, freestyle_svg, reference
+            CACHE.mkdir(parents=True, exist_ok=True)
+            ref = reference(path, cam, CACHE / f"ref_{name}")
             row = {}
             for col, _ in algos:
                 svg = f"{base}.{col}.svg"
@@ -146,8 +155,8 @@ def main():
                      str(styles[col]), "-o", svg, "-q"], env=env)
                 row[col] = measure(ref, svg, f"{base}.{col}")
             if not a.no_freestyle:
-                run(["bash", str(HARNESS), str(path), f"{base}.freestyle", *cam, "--size", SIZE])
-                row["freestyle"] = measure(ref, f"{base}.freestyle.svg", f"{base}.fs")
+                fs = freestyle_svg(path, cam, CACHE / f"{name}.freestyle", env)
+                row["freestyle"] = measure(ref, fs, f"{base}.fs")
             results[name] = row
             print(name, json.dumps(row), file=sys.stderr)
     (out / "fidelity.json").write_text(json.dumps(results, indent=2, sort_keys=True))
