@@ -50,6 +50,9 @@ class Checker:
 
     def __init__(self, params: dict):
         self.params = params  # name -> (type, value)
+        #: the type the expression being checked must have (a property's), or None: an
+        #: unknown name is not offered a colour name where a number is wanted
+        self.expecting = None
 
     def err(self, msg, node, hint=None):
         return StyleError(msg, getattr(node, "loc", node), hint)
@@ -72,8 +75,9 @@ class Checker:
                 return ATTRIBUTES[n.id][0]
             if n.id in COLOR_NAMES:
                 return ("color", "")
+            colours = self.expecting is None or self.expecting[0] == "color"
             names = list(self.params) + (list(ATTRIBUTES) if allow_attrs else []) + \
-                list(COLOR_NAMES)
+                (list(COLOR_NAMES) if colours else [])
             what = "name" if allow_attrs else "name (only params and constants here)"
             raise self.err(f"unknown {what} '{n.id}'", n, did_you_mean(n.id, names, sep=""))
         if isinstance(n, A.Unary):

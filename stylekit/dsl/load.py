@@ -504,7 +504,11 @@ def _op_props(op, checker: Checker) -> dict:
         else:
             for v in (pr.value, *pr.more):
                 _ribbon_only(v, op, pr.name)
-                t = checker.type_of(v)
+                checker.expecting = want
+                try:
+                    t = checker.type_of(v)
+                finally:
+                    checker.expecting = None
                 if t != want:
                     raise StyleError(f"{pr.name} takes {type_name(want)}, got "
                                      f"{type_name(t)}", v.loc)

@@ -688,12 +688,34 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str) -> StyleSyntaxError:
             f"of file)"
         return StyleSyntaxError(f"{label}: {detail}" if label else f"unclosed block: {detail}",
                                 A.Loc(file, line, col, line, col + 1))
+    if opened and opened[-1][0] == "{" and str(tok) in TOP_LEVEL:
+        # a block left open before the next top-level statement: name its '{'
+        _, oline, ocol = opened[-1]
+        detail = f"the '{{' at line {oline}, column {ocol} is not closed before {found}"
+        return StyleSyntaxError(f"{label}: {detail}" if label else f"unclosed block: {detail}",
+                                A.Loc(file, line, col, line, col + width))
+    if label and label.startswith("stroke needs at least one property") and str(tok) == ":":
+        # `stroke: width 1px ...` has properties: the colon is the mistake
+        return StyleSyntaxError("no ':' after stroke: its properties follow it directly "
+                                "(stroke width 1px color #000000)",
+                                A.Loc(file, line, col, line, col + width))
     shown = [_terminal_repr(t) for t in expected][:12]
     detail = f"unexpected {found}" + (f"; expected {', '.join(shown)}" if shown else "")
     msg = f"{label}: {detail}" if label else detail
     hint = _did_you_mean(str(tok), expected) if getattr(tok, "type", "") in ("NAME", "TAG") \
         else None
+    if label == "two values without an operator between them" and _after_dash(text, pos):
+        hint = "dash lengths are separated by commas: dash 4px, 2px"
     return StyleSyntaxError(msg, A.Loc(file, line, col, line, col + width), hint)
+
+
+def _after_dash(text: str, pos: int) -> bool:
+    """Whether the value at offset ``pos`` follows a ``dash`` property on its line (the
+    last property word before it)."""
+    start = text.rfind("\n", 0, pos) + 1
+    words = re.findall(r"[A-Za-z_]+", text[start:pos])
+    props = [w for w in words if w in _SPELLINGS["PROP"]]
+    return bool(props) and props[-1] == "dash"
 
 
 #: what a keyword-like terminal may be spelled as, for did-you-mean hints
@@ -752,7 +774,12 @@ def _unclosed(text: str, upto: int) -> list:
     return stack
 
 
-_TERMINALS = {"LBRACE": "'{'", "RBRACE": "'}'", "LPAR": "'('", "RPAR": "')'", "COLON": "':'",
+#: the words that start a top-level statement (a '{' still open before one is unclosed)
+TOP_LEVEL = ("style", "description", "extends", "use", "seed", "param", "pipeline", "layer",
+             "regions")
+
+_TERMINALS = {"GEOM": "smooth/polygonize/stretch/chord",
+              "LBRACE": "'{'", "RBRACE": "'}'", "LPAR": "'('", "RPAR": "')'", "COLON": "':'",
               "COMMA": "','", "EQUAL": "'='", "NAME": "a name", "TAG": "a name",
               "NUMBER": "a number", "STRING": "a \"string\"", "COLOR": "a #colour",
               "PROP": "a property (color, width, opacity, cap, join, dash, dashoffset)",

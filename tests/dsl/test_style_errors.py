@@ -122,3 +122,34 @@ def test_independent_layer_errors_are_all_reported(manager):
     assert found == [(3, 16), (6, 16), (9, 10)]
     shown = str(e.value)
     assert shown.count(": error: ") == 3 and "      stroke color 3px" in shown
+
+
+# -- the style writer's messages (issue 22) -----------------------------------------
+def test_an_unclosed_brace_mid_file_names_that_brace():
+    e = _syntax('style "b"\nlayer ink {\n  stroke width 1px\n\nlayer two {\n'
+                '  stroke width 2px\n}\n')
+    assert "the '{' at line 2, column 11 is not closed before 'layer'" in e.message
+    assert "geom" not in e.message and (e.loc.line, e.loc.col) == (5, 1)
+
+
+def test_a_dash_pattern_without_commas_says_to_use_commas():
+    e = _syntax("layer a {\n  stroke width 1px dash 4px 2px\n}\n")
+    assert e.hint == "dash lengths are separated by commas: dash 4px, 2px"
+    assert _syntax("layer a { stroke width 2px 3px }").hint is None
+
+
+def test_a_stroke_with_a_colon_is_not_told_it_has_no_property():
+    e = _syntax("layer a {\n  stroke: width 1px color #000 opacity 1\n}\n")
+    assert e.message.startswith("no ':' after stroke") and "at least one" not in e.message
+    assert (e.loc.line, e.loc.col) == (2, 9)
+
+
+def test_a_number_is_not_offered_a_colour_name(manager):
+    text = 'style "w"\nlayer ink {\n  stroke width value color #000000\n}\n'
+    with pytest.raises(StyleError) as e:
+        load_style_text(text, manager.registry)
+    assert "unknown name 'value'" in e.value.message and "blue" not in str(e.value.hint)
+    with pytest.raises(StyleError) as e:
+        load_style_text(text.replace("width value color #000000", "color bleu"),
+                        manager.registry)
+    assert e.value.hint == "did you mean 'blue'?"
