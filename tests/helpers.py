@@ -91,6 +91,11 @@ def seg_dist(p, a, b):
     return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
 
 
+def ring(points, closed):
+    """A path's polyline with a closed path's closing segment: its first point repeated."""
+    return np.concatenate([points, points[:1]]) if closed else points
+
+
 def densify(points, step=0.25):
     """Polyline points resampled every ``step`` px (both ends kept)."""
     out = [points[:1]]

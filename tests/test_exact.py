@@ -8,11 +8,18 @@ from helpers import densify, make_scene, pipeline_style, seg_dist
 from stylekit.pipeline import render_frame
 
 
-def _segments(curves):
+def _segments(curves, on=None):
+    """Both ends (screen px) of every segment of ``curves`` (of those with both points
+    ``on``, when given), a closed curve's closing segment too."""
     s = curves.attrs["screen"]
     cid = curves.curve_of_point()
     a = np.flatnonzero(cid[1:] == cid[:-1])
-    return s[a], s[a + 1]
+    b = a + 1
+    loops = np.flatnonzero(curves.curve_attrs["closed"])
+    a, b = np.r_[a, curves.offsets[loops + 1] - 1], np.r_[b, curves.offsets[loops]]
+    if on is not None:
+        a, b = a[on[a] & on[b]], b[on[a] & on[b]]
+    return s[a], s[b]
 
 
 def _off_by(curves, other):
@@ -44,12 +51,15 @@ def test_a_partly_hidden_edge_ends_exactly_on_the_occluders_outline(manager):
     c = res.curves
     cam = scene.camera
     (a, b), _ = cam.project(np.array([[-1.5, -0.25, 0.5], [1.5, -0.25, 0.5]]))
-    ends = np.r_[c.offsets[:-1], c.offsets[1:] - 1]
-    s = c.attrs["screen"][ends]  # stroke ends: where visibility changed
-    on_top = s[seg_dist(s, a, b) < 1e-6]
-    inner = on_top[np.abs(on_top[:, 0] - cam.width / 2) < 60]
+    # where the drawn lines leave the top edge (visibility changed there; on the outline
+    # chain the line turns onto the post's side at that point)
+    a0, a1 = _segments(c)
+    along = (seg_dist(a0, a, b) < 1e-6) & (seg_dist(a1, a, b) < 1e-6)
+    ends = np.r_[a0[along], a1[along]]
+    ends = ends[np.unique(np.round(ends, 6), axis=0, return_index=True)[1]]
+    inner = ends[np.abs(ends[:, 0] - cam.width / 2) < 60]
     # the post's outline segments, as drawn
-    post_faces = scene.face_mesh[c.attrs["face"]] == 1
-    p0, p1 = _segments(c.select_curves(post_faces[c.offsets[:-1]]))
-    d = np.min([seg_dist(inner, x, y) for x, y in zip(p0, p1)], axis=0)
+    on_post = scene.face_mesh[c.attrs["face"]] == 1
+    a, b = _segments(c, on_post)
+    d = np.min([seg_dist(inner, x, y) for x, y in zip(a, b)], axis=0)
     assert len(inner) == 2 and d.max() < 1e-6

@@ -236,8 +236,10 @@ def _smooth_circle(manager, vis):
     sphere = make_scene([("s", trimesh.creation.icosphere(subdivisions=4))], (0, -5, 0),
                         (0, 0, 0), size=(400, 400))
     st = default_style()
+    # the pieces visibility leaves, not linked into an outline chain
     st = check_style(replace(st, pipeline=dict(st.pipeline, contours=(
-        Choice("smooth_silhouette"),), visibility=(Choice(vis),))), manager.registry)
+        Choice("smooth_silhouette"),), visibility=(Choice(vis),), chaining=(
+        Choice("chain", {"outline": False}),))), manager.registry)
     paths = svg_paths(render_frame(sphere, st, manager).text)
     pts = np.vstack([p for _, p, _ in paths])
     radius = np.linalg.norm(pts - [200, 200], axis=1)
@@ -266,8 +268,10 @@ def _coarse_sphere_outline(manager, vis, blocker=False):
         meshes.append(("plate", plate))
     scene = make_scene(meshes, (0, -5, 0), (0, 0, 0), size=(400, 400))
     st = default_style()
+    # the pieces visibility leaves, not linked into an outline chain
     st = check_style(replace(st, pipeline=dict(st.pipeline, contours=(
-        Choice("smooth_silhouette"),), visibility=(Choice(*vis),))), manager.registry)
+        Choice("smooth_silhouette"),), visibility=(Choice(*vis),), chaining=(
+        Choice("chain", {"outline": False}),))), manager.registry)
     res = render_frame(scene, st, manager)
     paths = [p for p in svg_paths(res.text)]
     return scene, paths

@@ -41,9 +41,13 @@ def _plugins(mgr) -> tuple:
 
 def _style(mgr, name="mrf", voting=False, **params):
     """The default line style with the given orientation algorithm; ``voting``: with the
-    ribbons paper's visibility voting and clean-up (curves sampled every pixel)."""
+    ribbons paper's visibility voting and clean-up (curves sampled every pixel).  Chained
+    without outline chains: these tests measure the MRF's own sides along chains that
+    end at junctions and changes of kind (an outline chain's outside is the outline
+    test's, and its corners turn past 90 degrees, where neighbouring normals differ)."""
     extra = {"visibility": "voting", "cleanup": "pixar"} if voting else {}
-    return pipeline_style(mgr, orientation=Choice(name, params), **extra)
+    return pipeline_style(mgr, orientation=Choice(name, params),
+                          chaining=Choice("chain", {"outline": False}), **extra)
 
 
 def _oriented(result) -> object:

@@ -157,7 +157,7 @@ def test_the_wave_has_one_wavelength_in_px_on_a_long_and_a_short_chain():
     import trimesh
     big = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
     small = trimesh.creation.icosphere(subdivisions=4, radius=0.5)
-    small.apply_translation((2.2, 0, 0))
+    small.apply_translation((2.8, 0, 0))  # apart on screen: two outline loops
     res = stylekit.render([big, small], "wave", overrides={"wavelength": "40px"},
                           size=(800, 500))
     got = _wavelengths(res)

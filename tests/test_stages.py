@@ -108,8 +108,9 @@ def test_hook_cleanup_can_be_replaced_by_a_plugin(manager):
             return curves.select_curves(lengths > np.median(lengths))
     mgr = load_manager(extra_objects=[DropShort()])
     scene, _ = _cube(manager)
-    full = sum(len(p) - 1 for _, p, _ in svg_paths(render(scene, manager)))
-    kept = sum(len(p) - 1 for _, p, _ in svg_paths(render(scene, mgr)))
+    # segments drawn, a closed path's closing one too (the outline is one closed path)
+    full = sum(len(p) - 1 + c for _, p, c in svg_paths(render(scene, manager)))
+    kept = sum(len(p) - 1 + c for _, p, c in svg_paths(render(scene, mgr)))
     assert (full, kept) == (9, 4)
 
 
@@ -134,7 +135,8 @@ def test_hook_stylize_selects_by_nature_and_length(manager):
     creases = replace(st, layers=(Layer("creases", ("crease",), Stroke("#ff0000", 2.0)),))
     paths = svg_paths(render(scene, manager, creases))
     # every visible cube edge is a crease, the outline ones too; tagged by the layer's kind
-    assert sum(len(p) - 1 for _, p, _ in paths) >= 9 and {k for k, _, _ in paths} == {"crease"}
+    assert sum(len(p) - 1 + c for _, p, c in paths) >= 9 and \
+        {k for k, _, _ in paths} == {"crease"}
     sil = replace(st, layers=(Layer("outline", ("silhouette",)),
                               Layer("inner", ("crease",), Stroke("#888888", 1.0), 1e4)))
     text = render(scene, manager, sil)

@@ -199,15 +199,17 @@ def _curve_identity(curves) -> np.ndarray:
 def point_natures(curves) -> np.ndarray:
     """(N,) int32 kind bitmask of every point, what ``kind in {...}`` tests: its curve's
     ``nature``, except on an outline chain (which crosses kinds), where each point has
-    its own kind (``point_kind``)."""
+    its own curve's kinds (``point_nature``; or its own kind, ``point_kind``)."""
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))[cid]
     outline = curves.curve_attrs.get("outline")
-    own = curves.attrs.get("point_kind")
+    own = curves.attrs.get("point_nature")
+    if own is None and "point_kind" in curves.attrs:
+        own = np.left_shift(1, curves.attrs["point_kind"].astype(np.int32))
     if outline is None or own is None:
         return nature
     on = outline[cid]
-    return np.where(on, np.left_shift(1, own.astype(np.int32)), nature).astype(np.int32)
+    return np.where(on, own, nature).astype(np.int32)
 
 
 def layer_env(ctx, curves, prog, pass_index: int = 0):

@@ -140,6 +140,9 @@ ATTRIBUTES: dict = {a.name: a for a in (
     _pt("point_kind", (), "i1", "", "owner",
         "the point's own kind, index into `stylekit.model.kinds.KINDS`: an outline chain "
         "crosses kinds (its curve `kind` is the one most of its points have)"),
+    _pt("point_nature", (), "i4", "bitmask", "owner",
+        "every kind of the point's own curve (bit i = `KINDS[i]`): what `kind in {...}` "
+        "tests on an outline chain, so an outline edge that is a crease too is both"),
     _cv("kind", "i1", "", "first", "primary kind, index into `stylekit.model.kinds.KINDS`"),
     _cv("nature", "i4", "bitmask", "or", "every kind of the curve's edges (bit i = `KINDS[i]`)"),
     _cv("mesh", "i4", "", "first", "mesh index in the scene"),

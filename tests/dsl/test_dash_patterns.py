@@ -51,7 +51,10 @@ def test_variable_width_pieces_follow_the_pattern_and_offset():
 def test_cairo_draws_the_pattern_along_a_line(manager):
     cairosvg = pytest.importorskip("cairosvg")
     from PIL import Image
-    res = render_cube(manager, 'layer a { stroke width 3px dash 12px, 4px, 2px, 4px cap butt }')
+    # on the cube's inner edges, straight lines (on the outline, one closed path, a dash
+    # runs on round a corner)
+    res = render_cube(manager, 'layer a { select not outline stroke width 3px '
+                               'dash 12px, 4px, 2px, 4px cap butt }')
     png = cairosvg.svg2png(bytestring=res.text.encode(), background_color="white")
     img = np.asarray(Image.open(io.BytesIO(png)).convert("L")) < 128
     # the longest ink run along any row or column is one 12 px dash (cap butt), and there

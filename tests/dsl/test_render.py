@@ -85,8 +85,9 @@ def test_select_by_kind_and_per_point(manager):
     only = render_cube(manager, 'layer a { select kind in {silhouette} stroke width 1px }')
     full = render_cube(manager, 'layer a { stroke width 1px }')
     assert {k for k, _, _ in svg_paths(only.text)} == {"silhouette"}
-    assert sum(len(p) - 1 for _, p, _ in svg_paths(only.text)) == 6
-    assert sum(len(p) - 1 for _, p, _ in svg_paths(full.text)) == 9
+    # segments, a closed path's closing one too: the outline is one closed hexagon
+    assert sum(len(p) - 1 + c for _, p, c in svg_paths(only.text)) == 6
+    assert sum(len(p) - 1 + c for _, p, c in svg_paths(full.text)) == 9
     half = render_cube(manager, 'layer a { select u < 0.5 stroke width 1px }')
     length = sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()
                  for _, p, _ in svg_paths(half.text))

@@ -72,7 +72,7 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
     return out
 
 
-def chain(ctx, curves: Curves, split_angle: float, outline: bool = False,
+def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
           probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5) -> Curves:
     """Join pieces into maximal strokes, chain the image's outline into closed loops
     (:mod:`stylekit.plugins.chaining.outline`), and split the other strokes at sharp
@@ -98,7 +98,7 @@ def stylekit_register_algorithms():
             Param("split_angle", "float", 100.0, "deg", 0.0, 180.0,
                   "split a stroke where its interior angle is below this (0: never; outline "
                   "chains are never split)"),
-            Param("outline", "bool", False, "", doc="chain the image's outline (the boundary "
+            Param("outline", "bool", True, "", doc="chain the image's outline (the boundary "
                   "of what the object covers) into closed loops across kinds and T-junctions"),
             Param("probe", "float", 1.5, "px", 0.25, 20.0,
                   "how far beside a segment the outline test looks for the background"),
@@ -109,5 +109,5 @@ def stylekit_register_algorithms():
                   "along it and is left out (0: kept)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
-            ("closed", "outline", "point_kind"), reads=("screen",)),
+            ("closed", "outline", "point_kind", "point_nature"), reads=("screen",)),
     ]

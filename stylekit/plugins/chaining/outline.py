@@ -19,9 +19,10 @@ so the outline came out as one stroke every 15–45 px.  Here, on the visible cu
    across kinds, across the small gaps visibility noise leaves.  Linked runs are one
    chain; a chain whose last run continues into its first is closed.
 
-Every point keeps its own kind (``point_kind``); a chain's ``kind`` is the one most of
-its points have, its ``nature`` every kind it crosses, and ``outline`` marks it.  What is
-left of a curve off the outline stays a curve of its own.
+Every point keeps its own kind (``point_kind``) and its curve's kinds (``point_nature``);
+a chain's ``kind`` is the one most of its points have, its ``nature`` every kind it
+crosses, and ``outline`` marks it.  What is left of a curve off the outline stays a curve
+of its own.
 """
 from __future__ import annotations
 
@@ -59,17 +60,21 @@ def outline_chains(ctx, curves: Curves, probe: float, gap: float) -> Curves:
 
 def no_outline(curves: Curves) -> Curves:
     """``curves`` with what outline chaining adds, but no outline chain: ``point_kind``
-    (each point's curve's kind) and ``outline`` False."""
+    and ``point_nature`` (each point's curve's kind and nature) and ``outline`` False."""
     return _marked(_with_point_kinds(curves), np.zeros(curves.n_curves, bool))
 
 
 def _with_point_kinds(curves: Curves) -> Curves:
-    """``point_kind`` on every point: its curve's kind, unless it has one already."""
-    if "point_kind" in curves.attrs:
+    """``point_kind`` and ``point_nature`` on every point: its curve's kind and nature,
+    unless it has them already."""
+    if "point_kind" in curves.attrs and "point_nature" in curves.attrs:
         return curves
+    cid = curves.curve_of_point()
     kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8))
     attrs = dict(curves.attrs)
-    attrs["point_kind"] = kind[curves.curve_of_point()].astype(np.int8)
+    attrs.setdefault("point_kind", kind[cid].astype(np.int8))
+    nature = curves.curve_attrs.get("nature", np.left_shift(1, kind.astype(np.int32)))
+    attrs.setdefault("point_nature", nature[cid].astype(np.int32))
     return Curves(curves.points, curves.offsets, attrs, dict(curves.curve_attrs))
 
 
@@ -407,37 +412,98 @@ def _chain_kinds(curves: Curves, out: Curves, chains: list, runs: list) -> None:
 def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     """``curves`` without the stretches of other curves that run along an outline chain
     within ``tol`` px for at least ``min_run`` px (a crease on the outline's edge, a
-    second silhouette beside it: the outline draws them already).  A curve that only
-    crosses or ends on the outline keeps every point."""
+    second silhouette beside it: the outline draws them already), and the curves that lie
+    within ``tol`` px of it from end to end.  A segment counts as along the outline when
+    every point of it (sampled every 0.5 px) is that near, so a curve that only crosses
+    the outline, ends on it, or joins two of its points across the inside keeps every
+    segment."""
     outline = curves.curve_attrs.get("outline")
     if outline is None or not outline.any() or outline.all():
         return curves
     s = curves.attrs["screen"]
-    cid = curves.curve_of_point()
-    on = outline[cid]
-    tree = cKDTree(_dense(curves, outline))
-    near = np.zeros(curves.n_points, bool)
-    near[~on] = tree.query(s[~on], distance_upper_bound=tol)[0] <= tol
-    seg = np.r_[0.0, np.linalg.norm(np.diff(s, axis=0), axis=1)]
-    brk = np.r_[True, (cid[1:] != cid[:-1]) | (near[1:] != near[:-1])]
+    closed = curves.curve_attrs["closed"]
+    a, b, owner = _other_segments(curves, ~outline)
+    dup = _near_segments(s, a, b, cKDTree(_dense(curves, outline)), tol)
+    if not dup.any():
+        return curves
+    seg = np.linalg.norm(s[b] - s[a], axis=1)
+    brk = np.r_[True, (owner[1:] != owner[:-1]) | (dup[1:] != dup[:-1])]
     run = np.cumsum(brk) - 1
-    run_len = np.bincount(run, weights=np.where(brk, 0.0, seg), minlength=run[-1] + 1)
-    drop = near & (run_len[run] >= min_run)
+    run_len = np.bincount(run, weights=seg)
+    run_n = np.bincount(run)
+    per_curve = np.bincount(owner, minlength=curves.n_curves)
+    drop = dup & ((run_len[run] >= min_run) | (run_n[run] == per_curve[owner]))
     if not drop.any():
         return curves
-    keep = ~drop
-    brk = np.r_[True, (cid[1:] != cid[:-1]) | ~keep[:-1]]
-    piece = (np.cumsum(brk) - 1)[keep]
-    idx = np.flatnonzero(keep)
-    sizes = np.bincount(piece - piece.min()) if len(piece) else np.zeros(0, np.int64)
-    starts = np.r_[0, np.cumsum(sizes)[:-1]].astype(np.int64)
-    good = sizes >= 2
-    owner = cid[idx[starts[good]]]
-    idx = np.concatenate([idx[a:a + n] for a, n in zip(starts[good], sizes[good])]) \
-        if good.any() else np.zeros(0, np.int64)
-    out = curves.gather(idx, sizes[good], owner)
-    whole = sizes[good] == curves.sizes()[owner]
-    out.curve_attrs["closed"] = curves.curve_attrs["closed"][owner] & whole
+    idx, sizes, own, shut = [], [], [], []
+    first = np.r_[0, np.cumsum(per_curve)[:-1]]
+    dropped = np.bincount(owner[drop], minlength=curves.n_curves)
+    for c in range(curves.n_curves):
+        if not dropped[c]:  # untouched, outline chains included
+            idx.append(np.arange(curves.offsets[c], curves.offsets[c + 1]))
+            sizes.append(len(idx[-1]))
+            own.append(c)
+            shut.append(bool(closed[c]))
+            continue
+        k = slice(first[c], first[c] + per_curve[c])
+        for pts in _kept_pieces(a[k], b[k], ~drop[k], bool(closed[c])):
+            idx.append(pts)
+            sizes.append(len(pts))
+            own.append(c)
+            shut.append(False)
+    sizes = np.asarray(sizes, np.int64)
+    out = curves.gather(np.concatenate(idx).astype(np.int64) if idx else
+                        np.zeros(0, np.int64), sizes, np.asarray(own, np.int64))
+    out.curve_attrs["closed"] = np.asarray(shut, bool)
+    return out
+
+
+def _other_segments(curves: Curves, which: np.ndarray):
+    """Every segment of the ``which`` (C,) curves, in order along each curve (a closed
+    curve's closing segment last): start and end point indices and the curve (S,)."""
+    cid = curves.curve_of_point()
+    n = curves.n_points
+    inner = np.flatnonzero((cid[:-1] == cid[1:]) & which[cid[:-1]]) if n else \
+        np.zeros(0, np.int64)
+    closed = curves.curve_attrs["closed"]
+    loops = np.flatnonzero(closed & which & (curves.sizes() >= 3))
+    a = np.r_[inner, curves.offsets[loops + 1] - 1].astype(np.int64)
+    b = np.r_[inner + 1, curves.offsets[loops]].astype(np.int64)
+    owner = cid[a]
+    order = np.lexsort((a >= b, a))  # by curve and position; a closing segment last
+    return a[order], b[order], owner[order]
+
+
+def _near_segments(s: np.ndarray, a: np.ndarray, b: np.ndarray, tree, tol: float,
+                   step: float = 0.5) -> np.ndarray:
+    """(S,) bool: every point of segment ``a -> b`` (sampled every ``step`` px, ends
+    included) lies within ``tol`` px of ``tree``'s points."""
+    if len(a) == 0:
+        return np.zeros(0, bool)
+    d = s[b] - s[a]
+    n = np.maximum(np.ceil(np.nan_to_num(np.linalg.norm(d, axis=1), nan=0.0) / step),
+                   1).astype(np.int64)
+    sid = np.repeat(np.arange(len(a)), n + 1)
+    t = np.arange(len(sid)) - np.repeat(np.r_[0, np.cumsum(n + 1)[:-1]], n + 1)
+    p = s[a][sid] + (t / n[sid])[:, None] * d[sid]
+    far = ~(tree.query(p, distance_upper_bound=tol)[0] <= tol)
+    return np.bincount(sid, weights=far, minlength=len(a)) == 0
+
+
+def _kept_pieces(a: np.ndarray, b: np.ndarray, keep: np.ndarray, closed: bool) -> list:
+    """Point index arrays of the runs of kept segments ``a -> b`` of one curve (in order;
+    a closed curve's runs are read from just after a left-out segment, so none is cut
+    at the curve's start)."""
+    k = len(a)
+    start = int(np.flatnonzero(~keep)[0]) + 1 if closed else 0
+    ring = (np.arange(k) + start) % k
+    f = keep[ring]
+    cut = np.flatnonzero(np.r_[True, f[1:] != f[:-1], True])
+    out = []
+    for lo, hi in zip(cut[:-1].tolist(), cut[1:].tolist()):
+        if f[lo]:
+            seg = ring[lo:hi]
+            out.append(np.r_[a[seg], b[seg[-1]]])
     return out
 
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.model.curves import KINDS, kind_bit
-from stylekit.dsl.env import NORMAL_MESSAGE, layer_env
+from stylekit.dsl.env import NORMAL_MESSAGE, layer_env, point_natures
 from stylekit.dsl.evaluate import evaluate
 from stylekit.model.drawing import Drawing, DrawingLayer, Path, Polygon
 from stylekit.errors import StyleError
@@ -31,11 +31,6 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
                  f"style's regions stage is empty")
     # filled regions first: the line layers are drawn over them
     drawing.layers, drawing.defs = region_layers(ctx, regions)
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
-    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    screen = curves.attrs.get("screen", np.zeros((0, 2)))
-    lengths = curves.screen_lengths() if curves.n_curves else np.zeros(0)
-    off = curves.offsets
     dense = None
     for layer in ctx.style.layers:
         if layer.program is not None:
@@ -43,27 +38,48 @@ def layers(ctx, curves, regions=None, sample: float = 2.0) -> Drawing:
                 dense = curves.resample(sample, ctx.scene) if curves.n_curves else curves
             drawing.layers.append(program_layer(ctx, dense, layer))
             continue
-        bits = 0
-        for k in layer.kinds:
-            bits |= kind_bit(k)
-        sel = (nature & bits) != 0
-        sel &= lengths >= layer.min_length
-        sel &= curves.sizes() >= 2
-        s = layer.stroke
-        paint = {"fill": "none", "stroke": s.color, "stroke-width": s.width,
-                 "stroke-linecap": s.linecap, "stroke-linejoin": s.linejoin}
-        if s.opacity < 1:
-            paint["stroke-opacity"] = s.opacity
-        out = DrawingLayer(layer.name, paint)
-        idx = np.flatnonzero(sel)
-        kind_idx = lowest_bit_index(nature[idx] & bits)
-        for ci, kc in zip(idx.tolist(), kind_idx.tolist()):
-            pts = screen[off[ci]:off[ci + 1]]
-            if not np.all(np.isfinite(pts)):
-                continue
-            out.items.append(Path(pts, bool(closed[ci]), KINDS[kc], {}))
-        drawing.layers.append(out)
+        drawing.layers.append(kind_layer(curves, layer))
     return drawing
+
+
+def kind_layer(curves, layer) -> DrawingLayer:
+    """A layer that selects kinds: every curve with a selected kind, whole, as one path;
+    on an outline chain (which crosses kinds) the runs of points of a selected kind.  A
+    path is tagged with the selected kind most of its points have (the first in
+    :data:`~stylekit.model.kinds.KINDS` order on a tie)."""
+    bits = 0
+    for k in layer.kinds:
+        bits |= kind_bit(k)
+    s = layer.stroke
+    paint = {"fill": "none", "stroke": s.color, "stroke-width": s.width,
+             "stroke-linecap": s.linecap, "stroke-linejoin": s.linejoin}
+    if s.opacity < 1:
+        paint["stroke-opacity"] = s.opacity
+    out = DrawingLayer(layer.name, paint)
+    if curves.n_curves == 0:
+        return out
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    screen = curves.attrs["screen"]
+    cid = curves.curve_of_point()
+    nature = point_natures(curves) & bits
+    tag = lowest_bit_index(nature)
+    kidx, starts, ends = _runs(cid, nature != 0)
+    sizes, lengths = curves.sizes(), curves.screen_lengths()
+    for a, b in zip(starts.tolist(), ends.tolist()):
+        idx = kidx[a:b]
+        pts = screen[idx]
+        ci = int(cid[idx[0]])
+        whole = len(idx) == sizes[ci]  # its length with a closed curve's closing segment
+        length = lengths[ci] if whole else _polyline_length(pts)
+        if len(idx) < 2 or not np.all(np.isfinite(pts)) or length < layer.min_length:
+            continue
+        kind = np.bincount(tag[idx], minlength=len(KINDS)).argmax()
+        out.items.append(Path(pts, bool(closed[ci]) and whole, KINDS[int(kind)], {}))
+    return out
+
+
+def _polyline_length(pts) -> float:
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
 
 def program_layer(ctx, curves, layer) -> DrawingLayer:
@@ -91,12 +107,11 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
     prog = layer.program
     items = []
     cid = curves.curve_of_point()
-    nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     env, keep = layer_env(ctx, curves, prog, pass_index)
     paint = _stroke_paint(ctx, layer, env, keep)
     screen, by, in_place = _offset_points(curves, layer, env)
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
-    kinds = lowest_bit_index(nature)
+    kinds = lowest_bit_index(env.nature)  # per point: an outline chain's points' own
     kidx, starts, ends = _runs(cid, keep)
     if len(kidx) == 0:
         return items
@@ -111,7 +126,7 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
         whole = b - a == sizes[ci]
         pts = screen[idx]
         w, col, op = paint["width"][idx], paint["color"][idx], paint["opacity"][idx]
-        kind = KINDS[kinds[ci]]
+        kind = KINDS[int(np.bincount(kinds[idx]).argmax())]  # the most points' kind
         reshaped = bool(prog.geometry)
         if reshaped:  # smooth, polygonize, stretch, chord (and offset): in the layer's order
             extra = {"by": by[idx], "nrm": curves.attrs["normal"][idx]} if in_place else {}
