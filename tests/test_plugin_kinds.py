@@ -180,7 +180,7 @@ def test_style_selecting_a_plugin_kind_draws_exactly_its_curves(ridged, tmp_path
     nature = result.stages["trimming"].curve_attrs["nature"]
     convex, concave = _sides(tmp_path, scene)
     assert len(convex) > 50 and len(concave) > 10
-    for layer, kind, ids, least in (("r", "ridge", convex, 20), ("v", "valley", concave, 1)):
+    for layer, kind, ids, least in (("r", "ridge", convex, 10), ("v", "valley", concave, 1)):
         paths = _layer_paths(result.text, layer)
         want = int(np.sum((nature & kinds.bit(kind)) != 0))
         assert want >= least and len(paths) == want, (layer, want, len(paths))

@@ -88,11 +88,13 @@ def test_hook_chaining_joins_loops_junctions_and_splits_sharp_angles(manager):
     octo = [(tuple(ring[i]), tuple(ring[(i + 1) % 8])) for i in range(8)]
     out = hook.stylekit_run_chaining(ctx=ctx, curves=_segments(octo), choices=chain)
     assert out.n_curves == 1 and out.curve_attrs["closed"][0]
-    # a Y junction: three strokes meeting at a degree-3 node; a chain of 3 collinear pieces
+    # a Y junction: three strokes meeting at a degree-3 node, the stem continuing into
+    # one arm (135 degrees; the arms meet at 90, under junction_angle); a chain of 3
+    # collinear pieces
     y = [((0, 0), (0, 5)), ((0, 5), (-4, 9)), ((4, 9), (0, 5)),
          ((20, 0), (21, 0)), ((22, 0), (21, 0)), ((22, 0), (23, 0))]
     out = hook.stylekit_run_chaining(ctx=ctx, curves=_segments(y), choices=chain)
-    assert sorted(out.sizes().tolist()) == [2, 2, 2, 4]
+    assert sorted(out.sizes().tolist()) == [2, 3, 4]
     # same point, different kinds: not joined
     two = _segments([((0, 0), (1, 0)), ((1, 0), (2, 0))], kinds=["silhouette", "border"])
     out = hook.stylekit_run_chaining(ctx=ctx, curves=two, choices=chain)

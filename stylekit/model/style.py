@@ -185,7 +185,8 @@ def style_lights(style: "Style", camera) -> list:
 
 def default_style() -> Style:
     """Visible silhouettes, creases (Blender's 134 degree crease angle), borders and
-    surface intersections, drawn in black at 1 px."""
+    surface intersections, drawn in black at 1 px; chained with the outline as closed
+    loops and no split at sharp corners."""
     return Style(
         name="default",
         description="visible silhouettes, creases, borders and intersections in black, "
@@ -194,7 +195,8 @@ def default_style() -> Style:
             "contours": (Choice("silhouette"), Choice("crease"), Choice("border"),
                          Choice("intersection")),
             "visibility": (Choice("ray"),),
-            "chaining": (Choice("chain"),),
+            # one stroke round a corner: a constant-width line needs no split there
+            "chaining": (Choice("chain", {"split_angle": 0.0}),),
             "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),

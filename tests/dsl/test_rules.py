@@ -41,7 +41,7 @@ def _svg(manager, style):
 def test_a_rule_draws_exactly_what_its_expression_written_out_draws(manager):
     a = _svg(manager, load_style_text(WITH_RULES, manager.registry, "r.style"))
     b = _svg(manager, load_style_text(INLINE, manager.registry, "r.style"))
-    assert a == b and a.count("<path") >= 4
+    assert a == b and a.count("<path") >= 3  # the outline, the inner edges (2 strokes)
 
 
 def test_rules_come_with_a_mixin(manager, tmp_path):

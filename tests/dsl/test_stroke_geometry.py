@@ -57,7 +57,8 @@ def test_stretch_lengthens_and_shortens_straight_strokes_by_twice_the_amount(man
     longer = _strokes(manager, "select not outline stretch 5px stroke width 1px")
     shorter = _strokes(manager, "select not outline stretch -5px stroke width 1px")
     loop = _strokes(manager, "select outline stretch 5px stroke width 1px")
-    assert len(plain) == 3 and len(loop) == 1
+    # the three inner edges meet at the front corner: two continue into one stroke
+    assert len(plain) == 2 and len(loop) == 1
     assert _length(loop[0]) == pytest.approx(_length(_strokes(manager, "select outline "
                                                               "stroke width 1px")[0]))
     for a, b, c in zip(plain, longer, shorter):

@@ -1,10 +1,11 @@
 """Chaining (stage 4): join pieces into strokes, then split strokes at sharp angles.
 
 ``chain`` joins the pieces into maximal strokes with :func:`stylekit.geometry.chains.join`
-(pieces sharing an end node and a kind; strokes stop at junctions and free ends, a path
-that returns to its start is a closed stroke), then splits strokes where the interior
-angle between consecutive segments, in screen space, is below ``split_angle`` (ribbons
-paper section 3.1: 100 degrees).
+(pieces sharing an end node and a kind; a path that returns to its start is a closed
+stroke), free ends within ``snap`` px joined and junctions continued through by their
+straightest pairs (:mod:`stylekit.plugins.chaining.continuation`), then splits strokes
+where the interior angle between consecutive segments, in screen space, is below
+``split_angle`` (ribbons paper section 3.1: 100 degrees; the default style: 0, never).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from stylekit import hookimpl
 from stylekit.model.curves import Curves
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
+from stylekit.plugins.chaining.continuation import continued
 from stylekit.plugins.chaining.outline import no_outline, outline_chains, without_duplicates
 from stylekit.registry import Algorithm, Param
 
@@ -73,13 +75,15 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
 
 
 def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
-          probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5) -> Curves:
-    """Join pieces into maximal strokes, chain the image's outline into closed loops
-    (:mod:`stylekit.plugins.chaining.outline`), and split the other strokes at sharp
-    angles."""
+          probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5, snap: float = 1.0,
+          junction_angle: float = 100.0) -> Curves:
+    """Join pieces into maximal strokes (snapped across small gaps and continued through
+    junctions: :mod:`stylekit.plugins.chaining.continuation`), chain the image's outline
+    into closed loops (:mod:`stylekit.plugins.chaining.outline`), and split the other
+    strokes at sharp angles."""
     if curves.n_curves == 0:
         return curves
-    out = join(curves)
+    out = join(continued(curves, snap, junction_angle))
     if outline:  # the outline, and nothing drawn twice along it
         out = outline_chains(ctx, out, probe, gap)
         if duplicate > 0:
@@ -107,6 +111,12 @@ def stylekit_register_algorithms():
             Param("duplicate", "float", 1.5, "px", 0.0, 10.0,
                   "a curve within this of the outline for twice this length is a second line "
                   "along it and is left out (0: kept)"),
+            Param("snap", "float", 1.0, "px", 0.0, 20.0,
+                  "free ends of one kind this close are joined (the gaps visibility noise "
+                  "leaves; 0: never)"),
+            Param("junction_angle", "float", 100.0, "deg", 0.0, 180.0,
+                  "at a junction of three pieces or more, two that meet at this angle or "
+                  "wider continue into one stroke, straightest first (180: none)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
             ("closed", "outline", "point_kind", "point_nature"), reads=("screen",)),
