@@ -24,6 +24,7 @@ def test_a_gap_under_the_snap_tolerance_is_joined(manager):
     assert _chain(manager, cut).n_curves == 1
     assert _chain(manager, cut, snap=0.0).n_curves == 2  # 0: never
     assert _chain(manager, cut, snap=0.5).n_curves == 2  # the tolerance is px
+    assert _chain(manager, [((0, 0), (20, 0)), ((21.8, 0), (40, 0))]).n_curves == 1
     # a real gap stays: 3 px
     assert _chain(manager, [((0, 0), (20, 0)), ((23, 0), (40, 0))]).n_curves == 2
     # and kinds are not mixed
@@ -40,7 +41,7 @@ def test_a_junction_is_passed_straight_through(manager):
         p = out.attrs["screen"][out.offsets[c]:out.offsets[c + 1]]
         assert np.dot(p[1] - p[0], p[2] - p[1]) > 0
     assert _chain(manager, x, vertex=ends, junction_angle=180.0).n_curves == 4  # 180: none
-    # a T whose bar meets the stem at 90 degrees: the bar continues, the stem ends
+    # a T: the bar continues (180 degrees, before the stem's 90), the stem ends
     t = [((0, 0), (10, 0)), ((10, 0), (20, 0)), ((10, 0), (10, 10))]
     out = _chain(manager, t, vertex=(np.array([1, 7, 7]), np.array([7, 2, 3])))
     assert sorted(out.sizes().tolist()) == [2, 3]

@@ -89,8 +89,7 @@ def test_hook_chaining_joins_loops_junctions_and_splits_sharp_angles(manager):
     out = hook.stylekit_run_chaining(ctx=ctx, curves=_segments(octo), choices=chain)
     assert out.n_curves == 1 and out.curve_attrs["closed"][0]
     # a Y junction: three strokes meeting at a degree-3 node, the stem continuing into
-    # one arm (135 degrees; the arms meet at 90, under junction_angle); a chain of 3
-    # collinear pieces
+    # one arm (135 degrees, straighter than the arms' 90); a chain of 3 collinear pieces
     y = [((0, 0), (0, 5)), ((0, 5), (-4, 9)), ((4, 9), (0, 5)),
          ((20, 0), (21, 0)), ((22, 0), (21, 0)), ((22, 0), (23, 0))]
     out = hook.stylekit_run_chaining(ctx=ctx, curves=_segments(y), choices=chain)

@@ -195,8 +195,10 @@ def default_style() -> Style:
             "contours": (Choice("silhouette"), Choice("crease"), Choice("border"),
                          Choice("intersection")),
             "visibility": (Choice("ray"),),
-            # one stroke round a corner: a constant-width line needs no split there
-            "chaining": (Choice("chain", {"split_angle": 0.0}),),
+            # one stroke round a corner: a constant-width line needs no split there; a
+            # second line is one within half a pixel of the outline (the oracle's fine
+            # tolerance: a crease 1 px inside the outline is a line of its own)
+            "chaining": (Choice("chain", {"split_angle": 0.0, "duplicate": 0.5}),),
             "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),

@@ -75,8 +75,8 @@ def _split_sharp(curves: Curves, split_angle: float) -> Curves:
 
 
 def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
-          probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5, snap: float = 1.0,
-          junction_angle: float = 100.0) -> Curves:
+          probe: float = 1.5, gap: float = 8.0, duplicate: float = 1.5, snap: float = 2.0,
+          junction_angle: float = 90.0) -> Curves:
     """Join pieces into maximal strokes (snapped across small gaps and continued through
     junctions: :mod:`stylekit.plugins.chaining.continuation`), chain the image's outline
     into closed loops (:mod:`stylekit.plugins.chaining.outline`), and split the other
@@ -111,10 +111,10 @@ def stylekit_register_algorithms():
             Param("duplicate", "float", 1.5, "px", 0.0, 10.0,
                   "a curve within this of the outline for twice this length is a second line "
                   "along it and is left out (0: kept)"),
-            Param("snap", "float", 1.0, "px", 0.0, 20.0,
+            Param("snap", "float", 2.0, "px", 0.0, 20.0,
                   "free ends of one kind this close are joined (the gaps visibility noise "
                   "leaves; 0: never)"),
-            Param("junction_angle", "float", 100.0, "deg", 0.0, 180.0,
+            Param("junction_angle", "float", 90.0, "deg", 0.0, 180.0,
                   "at a junction of three pieces or more, two that meet at this angle or "
                   "wider continue into one stroke, straightest first (180: none)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "

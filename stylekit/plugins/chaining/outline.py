@@ -293,10 +293,7 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) 
     screen = curves.attrs["screen"]
     idx, sizes, owner, closed, outline = [], [], [], [], []
     used = np.zeros(len(seg["a"]), bool)
-    run_of_seg = {}
-    for r, (_, pts, _) in enumerate(runs):
-        for p, q in zip(pts[:-1].tolist(), pts[1:].tolist()):
-            run_of_seg[(min(p, q), max(p, q))] = r
+    drawn = set()  # the segments the chains draw (a run's end cut at a junction is not)
     for path, is_closed in chains:
         pts = _chain_points(screen, [runs[r][1] for r in path], is_closed, gap)
         idx.append(pts)
@@ -304,8 +301,11 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) 
         owner.append(runs[path[0]][0])
         closed.append(is_closed)
         outline.append(True)
+        ring = np.r_[pts, pts[:1]] if is_closed else pts
+        drawn.update(zip(np.minimum(ring[:-1], ring[1:]).tolist(),
+                         np.maximum(ring[:-1], ring[1:]).tolist()))
     for k, (p, q) in enumerate(zip(seg["a"].tolist(), seg["b"].tolist())):
-        used[k] = (min(p, q), max(p, q)) in run_of_seg
+        used[k] = (min(p, q), max(p, q)) in drawn
     rest = _leftovers(curves, seg, used)
     for c, pts, is_closed in rest:
         idx.append(pts)
