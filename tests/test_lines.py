@@ -131,9 +131,9 @@ def test_open_tube_rims_are_borders(manager):
     scene = make_scene([("tube", tube)], (2.5, -3.0, 2.5), (0, 0, 0))
     paths = svg_paths(render(scene, manager))
     assert "border" in {k for k, _, _ in paths}
-    # the top rim is fully visible and drawn end to end, in two strokes: its far half on
-    # the outline (one closed chain with the sides and the bottom rim's near half), its
-    # near half in front of the tube's inside
+    # the top rim is fully visible and drawn end to end: its far half on the outline (a
+    # chain with the sides and the bottom rim's near half), its near half in front of the
+    # tube's inside
     rim = np.array([[0.5 * np.cos(t), 0.5 * np.sin(t), 0.75]
                     for t in np.linspace(0, 2 * np.pi, 64, endpoint=False)])
     screen, _ = scene.camera.project(rim)
@@ -143,7 +143,7 @@ def test_open_tube_rims_are_borders(manager):
     near = np.min([seg_dist(probe, s, t) for s, t in segs], axis=0)
     assert np.mean(near < 0.05) > 0.95  # on the rim, but where the outline turns from
     assert near.max() < 1.0  # the rim onto the side: the chain cuts that corner
-    assert len(paths) == 2 and any(closed for _, _, closed in paths)
+    assert len(paths) <= 3  # the outline (open where it steps over more than gap px)
 
 
 def test_same_input_gives_identical_svg(manager):

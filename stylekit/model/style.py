@@ -197,8 +197,10 @@ def default_style() -> Style:
             "visibility": (Choice("ray"),),
             # one stroke round a corner: a constant-width line needs no split there; a
             # second line is one within half a pixel of the outline (the oracle's fine
-            # tolerance: a crease 1 px inside the outline is a line of its own)
-            "chaining": (Choice("chain", {"split_angle": 0.0, "duplicate": 0.5}),),
+            # tolerance: a crease 1 px inside the outline is a line of its own); the
+            # outline steps over gaps of 2 px (a wider bridge draws a line that is not)
+            "chaining": (Choice("chain", {"split_angle": 0.0, "duplicate": 0.5,
+                                          "gap": 2.0}),),
             "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),

@@ -35,8 +35,7 @@ def continued(curves: Curves, snap: float, angle: float, reach: float = 3.0) -> 
     e = _ends(curves)
     new = np.full(len(e["pt"]), -1, np.int64)
     fresh = [_FRESH]
-    if snap > 0:
-        _snap(curves, e, new, fresh, snap)
+    moved = _snap(curves, e, new, fresh, snap) if snap > 0 else []
     if angle < 180:
         _continue(curves, e, new, fresh, np.cos(np.radians(angle)), reach)
     if not (new >= 0).any():
@@ -49,7 +48,17 @@ def continued(curves: Curves, snap: float, angle: float, reach: float = 3.0) -> 
         node[inner] = -1
     node[e["pt"][new >= 0]] = new[new >= 0]
     attrs = dict(curves.attrs, node=node)
-    return Curves(curves.points, curves.offsets, attrs, dict(curves.curve_attrs))
+    points = curves.points
+    if moved:  # a snapped end becomes its partner, back-references and all, so joining
+        # (which keeps one of two shared points) loses no segment
+        src, dst = np.array(moved, np.int64).T
+        points = points.copy()
+        points[dst] = points[src]
+        for k, v in attrs.items():
+            if k != "node":
+                attrs[k] = v.copy()
+                attrs[k][dst] = v[src]
+    return Curves(points, curves.offsets, attrs, dict(curves.curve_attrs))
 
 
 def _ends(curves: Curves) -> dict:
@@ -71,26 +80,30 @@ def _ends(curves: Curves) -> dict:
             "group": group[ok], "degree": degree[ok], "kind": kind[cur][ok]}
 
 
-def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> None:
-    """Pair free ends of one kind within ``tol`` px, nearest first (``new`` node ids)."""
+def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> list:
+    """Pair free ends of one kind within ``tol`` px, nearest first (``new`` node ids);
+    ``[(point, point moved onto it)]``."""
     s = curves.attrs["screen"]
     free = np.flatnonzero((e["degree"] == 1) & np.all(np.isfinite(s[e["pt"]]), axis=1))
     if len(free) < 2:
-        return
+        return []
     pairs = cKDTree(s[e["pt"][free]]).query_pairs(tol, output_type="ndarray")
     if len(pairs) == 0:
-        return
+        return []
     i, j = free[pairs[:, 0]], free[pairs[:, 1]]
     length = curves.screen_lengths()
     ok = (e["kind"][i] == e["kind"][j]) & \
         ((e["curve"][i] != e["curve"][j]) | (length[e["curve"][i]] > 3 * tol))
     i, j = i[ok], j[ok]
     d = np.linalg.norm(s[e["pt"][i]] - s[e["pt"][j]], axis=1)
+    moved = []
     for k in np.lexsort((j, i, d)).tolist():
         a, b = int(i[k]), int(j[k])
         if new[a] < 0 and new[b] < 0:
             new[a] = new[b] = fresh[0]
             fresh[0] += 1
+            moved.append((int(e["pt"][a]), int(e["pt"][b])))
+    return moved
 
 
 def _continue(curves: Curves, e: dict, new: np.ndarray, fresh: list, cos_max: float,
