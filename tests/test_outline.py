@@ -98,10 +98,15 @@ def test_a_style_can_select_the_outline_alone(manager):
     assert len(everything) > 3  # creases and the inner part of the sphere's silhouette too
 
 
-def test_outline_off_keeps_the_old_chains(manager):
+def test_the_outline_is_chained_by_default_and_off_keeps_the_old_chains(manager):
     sphere = trimesh.creation.icosphere(4, radius=1.0)
     scene = make_scene([("s", sphere)], (0, -5, 0), (0, 0, 0))
-    c = _chains(scene, manager, default_style())  # chain's default: outline = off
+    on = _chains(scene, manager, default_style())  # chain's default: outline = on
+    assert on.n_curves == 1 and on.curve_attrs["outline"][0] and on.curve_attrs["closed"][0]
+    st = default_style()
+    off = replace(st, pipeline=dict(st.pipeline, chaining=(
+        Choice("chain", {"outline": False}),)))
+    c = _chains(scene, manager, off)
     assert not c.curve_attrs.get("outline", np.zeros(c.n_curves, bool)).any()
 
 
@@ -125,9 +130,14 @@ def test_the_cows_and_elephants_outlines_are_closed_loops_with_nothing_doubling_
         c = _chains(_model_scene(name, eye, target, up), manager)
         out = _outline(c)
         assert len(out) >= 1 and c.curve_attrs["closed"][out].all(), name
-        # no stub runs along a longer chain (a loop of a pixel or two is a pinhole)
+        # no short chain runs along a longer one (a tiny closed loop is a pinhole)
+        from scipy.spatial import cKDTree
         lengths = c.screen_lengths()[out]
-        assert not np.any((lengths > 3.0) & (lengths < 20.0)), (name, lengths)
+        s = c.attrs["screen"]
+        for k in out[lengths < 20.0]:
+            others = np.concatenate([s[c.offsets[j]:c.offsets[j + 1]] for j in out if j != k])
+            d, _ = cKDTree(others).query(s[c.offsets[k]:c.offsets[k + 1]])
+            assert d.max() > 3.0, (name, k, lengths)
 
 
 def test_a_part_thinner_than_the_probe_still_has_its_outline(manager):

@@ -15,7 +15,10 @@ TRIMS = "trimming: medial_axis, depth, tjunction"
 
 def _style(tmp_path, body: str, contours: str = "silhouette", name: str = "rib") -> Path:
     p = tmp_path / f"{name}.style"
+    # chained as the ribbon styles chain (split at sharp corners, ribbons paper 3.1; the
+    # default line style does not split)
     p.write_text(f'style "{name}"\npipeline {{\n  contours: {contours}\n  cleanup: pixar\n'
+                 f'  chaining: chain(split_angle = 100deg)\n'
                  f'  orientation: projected\n  {TRIMS}\n}}\nlayer r {{\n{body}\n}}\n')
     return p
 

@@ -88,11 +88,12 @@ def test_hook_chaining_joins_loops_junctions_and_splits_sharp_angles(manager):
     octo = [(tuple(ring[i]), tuple(ring[(i + 1) % 8])) for i in range(8)]
     out = hook.stylekit_run_chaining(ctx=ctx, curves=_segments(octo), choices=chain)
     assert out.n_curves == 1 and out.curve_attrs["closed"][0]
-    # a Y junction: three strokes meeting at a degree-3 node; a chain of 3 collinear pieces
+    # a Y junction: three strokes meeting at a degree-3 node, the stem continuing into
+    # one arm (135 degrees, straighter than the arms' 90); a chain of 3 collinear pieces
     y = [((0, 0), (0, 5)), ((0, 5), (-4, 9)), ((4, 9), (0, 5)),
          ((20, 0), (21, 0)), ((22, 0), (21, 0)), ((22, 0), (23, 0))]
     out = hook.stylekit_run_chaining(ctx=ctx, curves=_segments(y), choices=chain)
-    assert sorted(out.sizes().tolist()) == [2, 2, 2, 4]
+    assert sorted(out.sizes().tolist()) == [2, 3, 4]
     # same point, different kinds: not joined
     two = _segments([((0, 0), (1, 0)), ((1, 0), (2, 0))], kinds=["silhouette", "border"])
     out = hook.stylekit_run_chaining(ctx=ctx, curves=two, choices=chain)
@@ -108,8 +109,9 @@ def test_hook_cleanup_can_be_replaced_by_a_plugin(manager):
             return curves.select_curves(lengths > np.median(lengths))
     mgr = load_manager(extra_objects=[DropShort()])
     scene, _ = _cube(manager)
-    full = sum(len(p) - 1 for _, p, _ in svg_paths(render(scene, manager)))
-    kept = sum(len(p) - 1 for _, p, _ in svg_paths(render(scene, mgr)))
+    # segments drawn, a closed path's closing one too (the outline is one closed path)
+    full = sum(len(p) - 1 + c for _, p, c in svg_paths(render(scene, manager)))
+    kept = sum(len(p) - 1 + c for _, p, c in svg_paths(render(scene, mgr)))
     assert (full, kept) == (9, 4)
 
 
@@ -134,7 +136,8 @@ def test_hook_stylize_selects_by_nature_and_length(manager):
     creases = replace(st, layers=(Layer("creases", ("crease",), Stroke("#ff0000", 2.0)),))
     paths = svg_paths(render(scene, manager, creases))
     # every visible cube edge is a crease, the outline ones too; tagged by the layer's kind
-    assert sum(len(p) - 1 for _, p, _ in paths) >= 9 and {k for k, _, _ in paths} == {"crease"}
+    assert sum(len(p) - 1 + c for _, p, c in paths) >= 9 and \
+        {k for k, _, _ in paths} == {"crease"}
     sil = replace(st, layers=(Layer("outline", ("silhouette",)),
                               Layer("inner", ("crease",), Stroke("#888888", 1.0), 1e4)))
     text = render(scene, manager, sil)
