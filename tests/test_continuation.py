@@ -47,12 +47,21 @@ def test_a_junction_is_passed_straight_through(manager):
     assert sorted(out.sizes().tolist()) == [2, 3]
 
 
-def test_the_default_style_draws_a_sphere_in_one_stroke_and_a_cube_in_three(manager):
+def test_chained_outline_draws_a_sphere_in_one_stroke_and_a_cube_in_three(manager):
+    """The default style with chain's own defaults (the outline chained) and no split at
+    corners: a line style that wants the outline in one stroke (the default style keeps
+    it unchained, see model/style.py)."""
+    from dataclasses import replace
+
+    from stylekit.model.style import Choice, default_style
+    st = default_style()
+    st = replace(st, pipeline=dict(st.pipeline, chaining=(
+        Choice("chain", {"split_angle": 0.0, "duplicate": 0.5, "gap": 2.0}),)))
     sphere = make_scene([("s", trimesh.creation.icosphere(4))], (0, -5, 0), (0, 0, 0))
-    paths = svg_paths(render(sphere, manager))
+    paths = svg_paths(render(sphere, manager, st))
     assert len(paths) == 1 and paths[0][2]  # the outline, closed
     cube = make_scene([("c", trimesh.creation.box())], (2.6, -3.4, 2.2), (0, 0, 0))
-    paths = svg_paths(render(cube, manager))
+    paths = svg_paths(render(cube, manager, st))
     # the outline, and the three inner edges meeting at the front corner: two of them
     # continue into one stroke there
     assert len(paths) == 3 and sum(closed for _, _, closed in paths) == 1

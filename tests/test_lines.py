@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import trimesh
-from helpers import densify, make_scene, render, ring, seg_dist, svg_paths
+from helpers import densify, make_scene, render, seg_dist, svg_paths
 
 
 def test_sphere_silhouette_is_the_projected_circle(manager):
@@ -63,8 +63,7 @@ def test_cube_draws_exactly_its_visible_edges(manager):
     visible = [e for e in edges if not any(np.allclose(corners[k], hidden_corner) for k in e)]
     hidden = [e for e in edges if e not in visible]
     assert len(visible) == 9 and len(hidden) == 3 and eye[0] > 0 > eye[1]
-    # closed paths (the outline is one) with their closing segment
-    paths = [(k, ring(p, c), c) for k, p, c in svg_paths(render(scene, manager))]
+    paths = svg_paths(render(scene, manager))
     drawn = np.concatenate([densify(p) for _, p, _ in paths])
     # every drawn point lies on a visible edge
     d_vis = np.min([seg_dist(drawn, screen[i], screen[j]) for i, j in visible], axis=0)
@@ -108,17 +107,9 @@ def test_partly_hidden_edge_stops_at_the_occluder(manager):
     top = np.array([[-1.5, -0.25, 0.5], [1.5, -0.25, 0.5]])
     (a, b), _ = cam.project(top)
     sides, _ = cam.project(np.array([[-0.15, -1.65, 0.5], [0.15, -1.65, 0.5]]))
-    # the ends of the drawn segments that run along the top edge (a T-junction point on
-    # the post's vertical outline lies on the edge's line too, but its segments do not)
-    ends = []
-    for _, p, closed in svg_paths(render(scene, manager)):
-        p = ring(p, closed)
-        on = seg_dist(p, a, b) < 0.05
-        along = on[:-1] & on[1:] & (np.abs(p[1:, 1] - p[:-1, 1]) < 0.05)
-        ends += [p[:-1][along], p[1:][along]]
-    pts = np.unique(np.round(np.concatenate(ends), 6), axis=0)
-    inner = pts[np.abs(pts[:, 0] - cam.width / 2) < 40]
-    inner = inner[np.r_[True, np.diff(inner[:, 0]) > 1e-2]]  # one per end
+    pts = np.concatenate([p for _, p, _ in svg_paths(render(scene, manager))])
+    on_top = pts[seg_dist(pts, a, b) < 0.05]
+    inner = on_top[np.abs(on_top[:, 0] - cam.width / 2) < 40]
     assert len(inner) == 2
     xs = sorted(inner[:, 0])
     assert abs(xs[0] - sides[0, 0]) < 0.25 and abs(xs[1] - sides[1, 0]) < 0.25
@@ -130,20 +121,11 @@ def test_open_tube_rims_are_borders(manager):
     tube.remove_unreferenced_vertices()
     scene = make_scene([("tube", tube)], (2.5, -3.0, 2.5), (0, 0, 0))
     paths = svg_paths(render(scene, manager))
-    assert "border" in {k for k, _, _ in paths}
-    # the top rim is fully visible and drawn end to end: its far half on the outline (a
-    # chain with the sides and the bottom rim's near half), its near half in front of the
-    # tube's inside
-    rim = np.array([[0.5 * np.cos(t), 0.5 * np.sin(t), 0.75]
-                    for t in np.linspace(0, 2 * np.pi, 64, endpoint=False)])
-    screen, _ = scene.camera.project(rim)
-    probe = densify(np.concatenate([screen, screen[:1]]), 1.0)
-    segs = [(p[k], p[k + 1]) for _, q, c in paths for p in [ring(q, c)]
-            for k in range(len(p) - 1)]
-    near = np.min([seg_dist(probe, s, t) for s, t in segs], axis=0)
-    assert np.mean(near < 0.05) > 0.95  # on the rim, but where the outline turns from
-    assert near.max() < 1.0  # the rim onto the side: the chain cuts that corner
-    assert len(paths) <= 3  # the outline (open where it steps over more than gap px)
+    kinds = [k for k, _, _ in paths]
+    assert "border" in kinds and "silhouette" in kinds
+    # the top rim is fully visible and chains into one closed loop
+    loops = [p for k, p, closed in paths if k == "border" and closed]
+    assert len(loops) == 1 and len(loops[0]) == 64
 
 
 def test_same_input_gives_identical_svg(manager):

@@ -98,15 +98,14 @@ def test_a_style_can_select_the_outline_alone(manager):
     assert len(everything) > 3  # creases and the inner part of the sphere's silhouette too
 
 
-def test_the_outline_is_chained_by_default_and_off_keeps_the_old_chains(manager):
+def test_chain_chains_the_outline_by_default_and_the_default_style_does_not(manager):
     sphere = trimesh.creation.icosphere(4, radius=1.0)
     scene = make_scene([("s", sphere)], (0, -5, 0), (0, 0, 0))
-    on = _chains(scene, manager, default_style())  # chain's default: outline = on
-    assert on.n_curves == 1 and on.curve_attrs["outline"][0] and on.curve_attrs["closed"][0]
     st = default_style()
-    off = replace(st, pipeline=dict(st.pipeline, chaining=(
-        Choice("chain", {"outline": False}),)))
-    c = _chains(scene, manager, off)
+    on = _chains(scene, manager, replace(st, pipeline=dict(st.pipeline, chaining=(
+        Choice("chain"),))))  # chain's own default: outline = on
+    assert on.n_curves == 1 and on.curve_attrs["outline"][0] and on.curve_attrs["closed"][0]
+    c = _chains(scene, manager, st)  # the default style: outline = off (accuracy first)
     assert not c.curve_attrs.get("outline", np.zeros(c.n_curves, bool)).any()
 
 

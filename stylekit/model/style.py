@@ -185,8 +185,8 @@ def style_lights(style: "Style", camera) -> list:
 
 def default_style() -> Style:
     """Visible silhouettes, creases (Blender's 134 degree crease angle), borders and
-    surface intersections, drawn in black at 1 px; chained with the outline as closed
-    loops and no split at sharp corners."""
+    surface intersections, drawn in black at 1 px; pieces snapped and continued through
+    junctions, the outline not chained (see the comment below)."""
     return Style(
         name="default",
         description="visible silhouettes, creases, borders and intersections in black, "
@@ -195,12 +195,11 @@ def default_style() -> Style:
             "contours": (Choice("silhouette"), Choice("crease"), Choice("border"),
                          Choice("intersection")),
             "visibility": (Choice("ray"),),
-            # one stroke round a corner: a constant-width line needs no split there; a
-            # second line is one within half a pixel of the outline (the oracle's fine
-            # tolerance: a crease 1 px inside the outline is a line of its own); the
-            # outline steps over gaps of 2 px (a wider bridge draws a line that is not)
-            "chaining": (Choice("chain", {"split_angle": 0.0, "duplicate": 0.5,
-                                          "gap": 2.0}),),
+            # the outline is not chained here: chained (chain's default, the ribbon styles
+            # use it) the views of benchmarks/continuity.py draw it in 2.5x fewer strokes,
+            # but the oracle scores the joined lines lower (F1 @0.5 px face000 0.968 ->
+            # 0.964, below Freestyle's 0.966); accuracy first until that is understood
+            "chaining": (Choice("chain", {"outline": False}),),
             "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),

@@ -51,16 +51,9 @@ def test_chord_makes_every_stroke_its_straight_chord(manager):
 
 
 def test_stretch_lengthens_and_shortens_straight_strokes_by_twice_the_amount(manager):
-    # the cube's inner edges (open strokes); its outline is one closed stroke, which
-    # stretch leaves as it is
-    plain = _strokes(manager, "select not outline stroke width 1px")
-    longer = _strokes(manager, "select not outline stretch 5px stroke width 1px")
-    shorter = _strokes(manager, "select not outline stretch -5px stroke width 1px")
-    loop = _strokes(manager, "select outline stretch 5px stroke width 1px")
-    # the three inner edges meet at the front corner: two continue into one stroke
-    assert len(plain) == 2 and len(loop) == 1
-    assert _length(loop[0]) == pytest.approx(_length(_strokes(manager, "select outline "
-                                                              "stroke width 1px")[0]))
+    plain = _strokes(manager, "stroke width 1px")
+    longer = _strokes(manager, "stretch 5px stroke width 1px")
+    shorter = _strokes(manager, "stretch -5px stroke width 1px")
     for a, b, c in zip(plain, longer, shorter):
         if _length(a) > 30:
             assert _length(b) == pytest.approx(_length(a) + 10, abs=0.05)
