@@ -283,10 +283,17 @@ def ribbons_along_outline(elements, outline: Outline, kind: str = "ribbon-outsid
     counts along the outline when at least 5 px of its boundary (the closed ring, core
     edge, offset edge and end caps) lies within 1.5 px of an outline pixel centre.  Since
     the offset edge is the ribbon width away (6 px), this is in practice the core edge
-    lying on the outline.  Returns the pieces so counted and all pieces of ``kind``."""
+    lying on the outline.  Returns the pieces so counted and all pieces of ``kind``, and
+    (``outline_own``, a diagnostic) those of them with at least a quarter of their
+    boundary -- half the core edge -- along the outline (the rest only touch it)."""
     els = [el for el in elements if el.kind == kind]
-    n = sum(outline.along(_rings(el)) >= MIN_ALONG for el in els)
-    return {"pieces": int(n), "all": len(els)}
+    along = [(outline.along(_rings(el)), length(el)) for el in els]
+    n = sum(a >= MIN_ALONG for a, _ in along)
+    # a diagnostic, not the measure: pieces drawn along the outline (their core edge, about
+    # half their boundary, on it), as against pieces that only touch it (an inner ribbon's
+    # end at a T-junction, a few px of its cap on the outline)
+    own = sum(a >= MIN_ALONG and a >= 0.25 * per for a, per in along)
+    return {"pieces": int(n), "all": len(els), "outline_own": int(own)}
 
 
 def ribboned_contour(elements) -> dict:
@@ -679,13 +686,18 @@ def view_tables(views: dict, freestyle: bool) -> None:
     rows = []
     for name, v in views.items():
         r = v["ribbons"]
+        own = r["along"].get("outline_own", nan)
         rows.append([name, r["along"]["pieces"], r["along"]["all"],
                      per1000(r["along"]["pieces"], v["outline"]["length"]),
-                     per1000(r["along"]["pieces"], v["outline"]["pixels"])])
+                     per1000(r["along"]["pieces"], v["outline"]["pixels"]), own,
+                     per1000(own, v["outline"]["length"])])
     print_table("Outside-ribbon pieces along the outline per 1000 px of outline (stylekit "
-                "ribbon style; Freestyle draws no ribbons):",
+                "ribbon style; Freestyle draws no ribbons; 'drawn along' (a diagnostic): "
+                "pieces with a quarter of their boundary on the outline, not just touching "
+                "it):",
                 ["view", "pieces along outline", "outside pieces", "/1000 px length",
-                 "/1000 pixels"], rows, ["d", "d", ".1f", ".1f"])
+                 "/1000 pixels", "drawn along", "drawn along /1000 px"], rows,
+                ["d", "d", ".1f", ".1f", "d", ".1f"])
     rows = []
     for name, v in views.items():
         r = v["ribbons"]
