@@ -31,11 +31,13 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import MODELS, ROOT, table  # noqa: E402
 
+#: the measured setup, fixed: chain's defaults have changed (issue 21: the outline chained,
+#: pieces snapped); the table compares orientations on the chaining it always had
 STYLE = """style "coherence-{orientation}"
 pipeline {{
   contours: silhouette, border, intersection
   visibility: voting
-  chaining: chain
+  chaining: chain(outline = off, snap = 0px, junction_angle = 180deg)
   orientation: {orientation}
   trimming: medial_axis, depth, tjunction
 }}
