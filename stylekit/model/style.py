@@ -198,8 +198,10 @@ def default_style() -> Style:
             # the outline is not chained here: chained (chain's default, the ribbon styles
             # use it) the views of benchmarks/continuity.py draw it in 2.5x fewer strokes,
             # but the oracle scores the joined lines lower (F1 @0.5 px face000 0.968 ->
-            # 0.964, below Freestyle's 0.966); accuracy first until that is understood
-            "chaining": (Choice("chain", {"outline": False}),),
+            # 0.964, below Freestyle's 0.966); accuracy first until that is understood.
+            # Ends snap within 0.5 px only: a 2 px snap moves them off the true line
+            # (F1 @0.5 px cow 0.9887 -> 0.9853, bones 0.9912 -> 0.9852)
+            "chaining": (Choice("chain", {"outline": False, "snap": 0.5}),),
             "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),
