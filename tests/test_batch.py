@@ -212,6 +212,17 @@ def test_changing_the_style_file_renders_again(library, tmp_path):
     assert 'stroke-width="2"' in (out / "cow.obj.svg").read_text()
 
 
+def _recorded(out) -> bool:
+    """Whether ``out``'s manifest records a model rendered (readable mid-run: it is
+    written atomically)."""
+    import json
+    try:
+        entries = json.loads((out / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return any(e.get("status") == "ok" for e in entries.get("models", []))
+
+
 def test_a_killed_run_resumes_to_the_same_outputs(library, tmp_path):
     (library / "broken.off").unlink()
     for i in range(4):  # enough work that the kill lands midway
@@ -224,8 +235,11 @@ def test_a_killed_run_resumes_to_the_same_outputs(library, tmp_path):
                              "ink", "-o", str(out), "--jobs", "1", "-q"], env=env,
                             stderr=subprocess.DEVNULL)
     try:
+        # killed once the manifest records a finished model (an SVG written but not yet
+        # in the manifest is rendered again on resume, as it should be: that race made
+        # this test fail under load when it killed at the first SVG)
         deadline = time.monotonic() + 60
-        while not list(out.rglob("*.svg")) and time.monotonic() < deadline:
+        while not _recorded(out) and time.monotonic() < deadline:
             time.sleep(0.01)
         proc.send_signal(signal.SIGKILL)
     finally:
