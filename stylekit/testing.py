@@ -232,6 +232,16 @@ def _lit_contours(registry):
     return _base_style().pipeline["contours"] + tuple(Choice(n) for n in lit)
 
 
+def _written(algo, params: dict) -> dict:
+    """``params`` with the values given as a style writes them (``"4px"``) converted, as a
+    style's are: units and ranges checked (:func:`stylekit.dsl.load.param_value`)."""
+    from stylekit.dsl.load import param_value
+    decl = {p.name: p for p in algo.params}
+    return {k: param_value(decl[k], v, f"{algo.stage} algorithm '{algo.name}' {k}")
+            if isinstance(v, str) and k in decl and decl[k].type in ("float", "int", "bool")
+            else v for k, v in params.items()}
+
+
 def _style_for(manager, scene, algo=None, params=None):
     """The checked suite style for ``scene`` with ``algo`` (and ``params``) as its stage's
     only algorithm."""
@@ -242,7 +252,7 @@ def _style_for(manager, scene, algo=None, params=None):
     if scene.lights:
         pipeline["contours"] = _lit_contours(manager.registry)
     if algo is not None:
-        pipeline[algo.stage] = (Choice(algo.name, dict(params or {})),)
+        pipeline[algo.stage] = (Choice(algo.name, _written(algo, params or {})),)
     return check_style(replace(st, pipeline=pipeline), manager.registry)
 
 

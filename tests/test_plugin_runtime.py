@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 import pytest
 import trimesh
 from helpers import installed_manager, make_scene, render, run_cli, write_plugin_dist
@@ -123,3 +125,18 @@ def test_naming_an_installed_plugin_with_plugin_is_the_quickest_check(tmp_path):
     r = run_cli("plugins", "--plugin", "shaky_vis_cli", "visibility", env=env)
     assert r.returncode == 0, r.stderr
     assert "shaky" in r.stdout and len(r.stderr) < 200, r.stderr
+
+
+def test_run_algorithm_takes_values_written_as_in_a_style():
+    """``run_algorithm(params={"spacing": "4px"})``: units checked as a style's (was
+    refused: a string is no number)."""
+    from stylekit.manager import load_manager
+    from stylekit.errors import StyleError
+    from stylekit.testing import run_algorithm
+    mgr = load_manager()
+    algo = mgr.registry.get("trimming", "medial_axis")
+    a = run_algorithm(algo, "box", params={"spacing": "0.2px"}, manager=mgr)
+    b = run_algorithm(algo, "box", params={"spacing": 0.2}, manager=mgr)
+    assert np.array_equal(a.attrs["ribbon_outside"], b.attrs["ribbon_outside"])
+    with pytest.raises(StyleError, match="takes a number in px, got a number in deg"):
+        run_algorithm(algo, "box", params={"spacing": "4deg"}, manager=mgr)

@@ -362,6 +362,19 @@ def _override_algorithm(pipeline: dict, key: str, text: str, registry, checker, 
     pipeline[stage] = tuple(stage_choices)
 
 
+def param_value(param, text: str, where: str):
+    """``text`` written as a style writes an algorithm argument (``"4px"``, ``"30deg"``,
+    ``"on"``, a choice's name) as the value ``param`` (a
+    :class:`~stylekit.registry.Param`) takes: parsed, and type-, unit- and range-checked
+    as in a .style file (a StyleError naming ``where`` otherwise)."""
+    try:
+        node = parse(f"param x = {text}", where).params[0].default
+        return _arg_value(param, A.Arg(node.loc, param.name, node), Checker({}),
+                          Env(params={}))
+    except StyleError as e:
+        raise StyleError(f"{where}: {e.message}") from None
+
+
 def _arg_value(p, arg, checker, env):
     node = arg.value
     if p.type == "choice" and isinstance(node, A.Name) and node.id not in checker.params:
