@@ -26,6 +26,8 @@ of its own.
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -596,18 +598,22 @@ def without_doubles(curves: Curves, tol: float) -> Curves:
     tree = cKDTree(np.concatenate(dense))
     drop = np.zeros(curves.n_curves, bool)
     closed = curves.curve_attrs["closed"]
-    for c in np.flatnonzero(outline).tolist():
-        pts = s[curves.offsets[c]:curves.offsets[c + 1]]
-        near = tree.query_ball_point(pts, tol)
-        # the longer chains (not dropped) that come within tol of each point
-        hosts = [{int(owner[j]) for j in js if owner[j] != c and length[owner[j]] > length[c]
-                  and not drop[owner[j]]} for js in near]
-        if hosts and all(hosts) and set.intersection(*hosts):
-            drop[c] = True
+    m = curves.n_curves
+    for c in chains.tolist():
+        near = tree.query_ball_point(s[curves.offsets[c]:curves.offsets[c + 1]], tol)
+        counts = np.fromiter(map(len, near), np.int64, len(near))
+        if len(near) == 0 or not counts.all():
+            continue
+        o = owner[np.fromiter(itertools.chain.from_iterable(near), np.int64, counts.sum())]
+        point = np.repeat(np.arange(len(near)), counts)
+        # the longer chains (not dropped) within tol of a point; one near every point hosts c
+        ok = (o != c) & (length[o] > length[c]) & ~drop[o]
+        pairs = np.unique(point[ok] * m + o[ok])
+        drop[c] = bool((np.bincount(pairs % m, minlength=m) == len(near)).any())
     if not drop.any():
         return curves
     keep = np.flatnonzero(~drop)
-    idx = np.concatenate([np.arange(curves.offsets[c], curves.offsets[c + 1]) for c in keep])
-    out = curves.gather(idx.astype(np.int64), curves.sizes()[keep], keep)
+    idx = np.flatnonzero(~drop[curves.curve_of_point()])
+    out = curves.gather(idx, curves.sizes()[keep], keep)
     out.curve_attrs["closed"] = closed[keep]
     return out
