@@ -26,6 +26,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.model.camera import Camera
+from stylekit.model.curves import fill_along_curves
 from stylekit.errors import BackendUnavailable, OutputError, UsageError
 from stylekit.animation.motion import CameraPath, Motion, Turntable, load_camera_json
 
@@ -81,31 +82,6 @@ def _surface_points(positions: np.ndarray, faces: np.ndarray, face: np.ndarray,
     return np.einsum("ij,ijk->ik", bary, positions[faces[face]])
 
 
-def _fill_along_curves(curves, values: np.ndarray, ok: np.ndarray) -> np.ndarray:
-    """Points without a value (``~ok``) take it interpolated by point index from the valid
-    points of their curve (0 on a curve with none)."""
-    out = np.where(ok.reshape((-1,) + (1,) * (values.ndim - 1)), values, 0.0)
-    if ok.all():
-        return out
-    offs = curves.offsets
-    cid = curves.curve_of_point()
-    for c in np.unique(cid[~ok]):  # only curves that miss values: few
-        lo, hi = offs[c], offs[c + 1]
-        idx = np.arange(lo, hi)
-        good = ok[lo:hi]
-        if not good.any():
-            continue
-        bad = idx[~good]
-        for k in range(values.shape[1] if values.ndim > 1 else 1):
-            col = out[lo:hi, k] if values.ndim > 1 else out[lo:hi]
-            filled = np.interp(bad, idx[good], col[good])
-            if values.ndim > 1:
-                out[bad, k] = filled
-            else:
-                out[bad] = filled
-    return out
-
-
 def motion_attributes(curves, faces: np.ndarray, before: tuple, after: tuple, span: float,
                       time_s: float) -> dict:
     """Per-point motion attributes of a frame's curves.
@@ -142,8 +118,8 @@ def motion_attributes(curves, faces: np.ndarray, before: tuple, after: tuple, sp
     with np.errstate(invalid="ignore", over="ignore"):
         vel = (sb - sa) / span
     ok &= np.all(np.isfinite(vel), axis=1)
-    world = _fill_along_curves(curves, (pb - pa) / span, ok)
-    vel = _fill_along_curves(curves, np.where(ok[:, None], vel, 0.0), ok)
+    world = fill_along_curves(curves, (pb - pa) / span, ok)
+    vel = fill_along_curves(curves, np.where(ok[:, None], vel, 0.0), ok)
     out.update(velocity=vel, speed=np.linalg.norm(vel, axis=1), world_velocity=world)
     return out
 

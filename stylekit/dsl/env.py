@@ -17,7 +17,8 @@ import numpy as np
 from stylekit.dsl import ast as A
 from stylekit.dsl.evaluate import Env, evaluate
 from stylekit.errors import StyleError
-from stylekit.model.curves import kind_bit
+from stylekit.geometry.shading import surface_ndotl
+from stylekit.model.curves import fill_along_curves, kind_bit
 
 #: what render says when a layer has ribbons (:func:`stylekit.dsl.load.check_renderable`
 #: and the stylize stage share it, so ``check`` refuses exactly what ``render`` refuses)
@@ -53,6 +54,7 @@ def point_attrs(ctx, curves) -> dict:
         "visibility": lambda: curves.attrs.get("visibility", np.ones(n)),
         "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
         "mask": lambda: _mask(ctx, curves),
+        "ndotl": lambda: _ndotl(ctx, curves),
         "outline": lambda: curves.curve_attrs.get("outline",
                                                   np.zeros(curves.n_curves, bool))[cid],
         # across a ribbon (0 at the curve): the ribbon stylizer sets it band by band
@@ -155,6 +157,17 @@ def _mask(ctx, curves) -> np.ndarray:
         f2 = curves.attrs.get("face2", np.full(n, -1))[ok]
         out[ok] = np.maximum(out[ok], np.where(f2 >= 0, fmask[np.maximum(f2, 0)], 0))
     return out
+
+
+def _ndotl(ctx, curves) -> np.ndarray:
+    """(N,) n . l at each point, -1..1 (:func:`stylekit.geometry.shading.surface_ndotl`:
+    the regions' light and creased normals); a point on no face takes it along its curve
+    from its neighbours'."""
+    n = curves.n_points
+    face = curves.attrs.get("face", np.full(n, -1))
+    bary = curves.attrs.get("bary", np.full((n, 3), 1 / 3))
+    v = surface_ndotl(ctx.scene, face, bary, curves.points)
+    return fill_along_curves(curves, v, np.isfinite(v))
 
 
 def _screen_size(ctx, curves) -> np.ndarray:

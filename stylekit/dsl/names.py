@@ -42,6 +42,11 @@ ATTRIBUTES = {
                       "visible; hidden lines need `visibility: ray(hidden = on)`)"),
     "mask": ((NUM, ""), "painted line mask, 0..1: 1 on faces of an OBJ group named mask..., "
                         "else the vertex colours' red channel (select mask < 0.5)"),
+    "ndotl": ((NUM, ""), "Lambertian shading n . l at the point, -1..1 (1 faces the light, "
+                         "0 or less is self-shaded): the regions' light (the scene's, or "
+                         "else from the viewer's upper left) and creased normals, on the "
+                         "side the eye sees (`width 0.5px + 2.5px * (1 - "
+                         "max(ndotl, 0))`: thicker where darker)"),
     "frame": ((NUM, ""), "frame number (0 for a still)"),
     "pass": ((NUM, ""), "which pass of a layer's `repeat N` is drawn: 0, 1, ... N-1 (each "
                         "pass has its own noise; 0 without repeat)"),
@@ -141,6 +146,7 @@ EXAMPLES = {
     "visibility": "select visibility > 0.8",
     "qi": "select qi == 0",
     "mask": "select mask < 0.5",
+    "ndotl": "stroke width 0.5px + 2.5px * (1 - max(ndotl, 0))",
     "outline": "select outline or kind in {silhouette, intersection}",
     "frame": "stroke width 1px + 0.5px * sin(frame * 15deg)",
     "pass": "stroke opacity 1 - 0.3 * pass",

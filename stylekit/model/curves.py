@@ -214,3 +214,29 @@ def _ranges(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
     ends = np.cumsum(sizes)
     shift = np.repeat(np.asarray(starts, np.int64) - (ends - sizes), sizes)
     return np.arange(total, dtype=np.int64) + shift
+
+
+def fill_along_curves(curves, values: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """``values`` (N, ...) with the points without one (``~ok``, (N,) bool) given it
+    interpolated by point index from the valid points of their curve (0 on a curve with
+    none)."""
+    out = np.where(ok.reshape((-1,) + (1,) * (values.ndim - 1)), values, 0.0)
+    if ok.all():
+        return out
+    offs = curves.offsets
+    cid = curves.curve_of_point()
+    for c in np.unique(cid[~ok]):  # only curves that miss values: few
+        lo, hi = offs[c], offs[c + 1]
+        idx = np.arange(lo, hi)
+        good = ok[lo:hi]
+        if not good.any():
+            continue
+        bad = idx[~good]
+        for k in range(values.shape[1] if values.ndim > 1 else 1):
+            col = out[lo:hi, k] if values.ndim > 1 else out[lo:hi]
+            filled = np.interp(bad, idx[good], col[good])
+            if values.ndim > 1:
+                out[bad, k] = filled
+            else:
+                out[bad] = filled
+    return out

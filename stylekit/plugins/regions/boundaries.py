@@ -34,21 +34,11 @@ from stylekit.dispatch import DISPATCH_ADDS, finish_contours, run_stage
 from stylekit.geometry.castshadows import cast_shadow_segments
 from stylekit.geometry.edgecurves import edge_curves
 from stylekit.geometry.levelsets import shading_level_set
+from stylekit.geometry.shading import scene_light
 from stylekit.geometry.topology import corner_normals, edges, face_normals, sharp_edges
 from stylekit.model.curves import Curves
 from stylekit.model.scene import Light
 from stylekit.model.style import Choice
-
-
-def scene_light(scene) -> np.ndarray:
-    """(3,) unit direction towards the light: the scene's first light, or else a light
-    from the viewer's upper left and in front (camera-relative, so every view is lit)."""
-    if scene.lights:
-        d = np.asarray(scene.lights[0].direction, float)
-    else:
-        cam = scene.camera
-        d = -cam.right + cam.true_up - cam.forward
-    return d / np.linalg.norm(d)
 
 
 def half_vector(scene, light: np.ndarray) -> np.ndarray:

@@ -25,7 +25,8 @@ import shapely
 
 from stylekit import hookimpl
 from stylekit.dispatch import run_stage
-from stylekit.plugins.regions.boundaries import boundary_curves, scene_light
+from stylekit.geometry.shading import scene_light
+from stylekit.plugins.regions.boundaries import boundary_curves
 from stylekit.plugins.regions.planarmap import boundary_segments, faces, nearest_segments
 from stylekit.plugins.regions.shading import Lighting, shade
 from stylekit.model.regions import Regions, absorb
