@@ -8,6 +8,7 @@ the algorithm reference.
 from __future__ import annotations
 
 from stylekit.modulemap import layer_table, module_table
+from stylekit.patterns import PATTERNS
 
 
 def algorithm_table(registry) -> str:
@@ -21,11 +22,16 @@ def algorithm_table(registry) -> str:
             continue
         lines.append(f"{first}| | | | | {a.doc} |")
         for p in a.params:
-            lo = "" if p.min is None else f"{p.min:g}"
-            hi = "" if p.max is None else f"{p.max:g}"
-            rng = f"{lo}..{hi}" if (lo or hi) else (", ".join(p.choices) if p.choices else "")
-            lines.append(f"| | | `{p.name}` | {p.type} | {p.default_text()} | {rng} | {p.doc} |")
+            lines.append(f"| | | `{p.name}` | {p.type} | {p.default_text()} | {_range(p)} | "
+                         f"{p.doc} |")
     return "\n".join(lines)
+
+
+def _range(p) -> str:
+    """A parameter's range as the reference tables show it: ``lo..hi`` or its choices."""
+    lo = "" if p.min is None else f"{p.min:g}"
+    hi = "" if p.max is None else f"{p.max:g}"
+    return f"{lo}..{hi}" if (lo or hi) else (", ".join(p.choices) if p.choices else "")
 
 
 def language_tables() -> str:
@@ -58,6 +64,16 @@ def language_tables() -> str:
     lines += ["", "### Curve kinds", "", "| kind | what | example |", "|---|---|---|"]
     for name in KINDS:
         lines.append(f"| `{name}` | {KIND_DOCS[name]} | {ex(name)} |")
+    lines += ["", "### Fill patterns", "",
+              "A regions block's `fill CLASS ... pattern NAME(PARAM = VALUE, ...)`; each "
+              "parameter is checked against its type, unit and range where the style is "
+              "loaded.", "", "| pattern | parameter | type | default | range | meaning |",
+              "|---|---|---|---|---|---|"]
+    for name, (params, doc) in PATTERNS.items():
+        lines.append(f"| `{name}` | | | | | {doc} |")
+        for p in params:
+            lines.append(f"| | `{p.name}` | {p.type} | {p.default_text() or '—'} | "
+                         f"{_range(p)} | {p.doc} |")
     return "\n".join(lines)
 
 

@@ -99,3 +99,13 @@ def test_every_attribute_written_is_documented(manager):
     assert isinstance(res.curves, Curves)
     for name in list(res.curves.attrs) + list(res.curves.curve_attrs):
         assert f"| `{name}` |" in (DOCS / "attributes.md").read_text(), name
+
+
+def test_language_reference_lists_every_fill_pattern_parameter():
+    from stylekit.patterns import PATTERNS
+    text = (DOCS / "language.md").read_text()
+    section = text[text.index("### Fill patterns"):]
+    for name, (params, _) in PATTERNS.items():
+        assert f"| `{name}` |" in section, name
+        for p in params:
+            assert f"| | `{p.name}` |" in section, (name, p.name)

@@ -16,7 +16,7 @@ from helpers import DATA, SVG_NS
 import stylekit
 from stylekit.model.camera import Camera
 from stylekit.errors import StyleError
-from stylekit.plugins.stylize.strokeshape import parse_path
+from stylekit.io.strokeshapes import parse_path
 
 COW = str(DATA / "cow.obj")
 SIZE = (480, 360)

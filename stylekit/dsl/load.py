@@ -1,6 +1,7 @@
 """Load a ``.style`` file (or a built-in style by name) into a checked Style."""
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -8,6 +9,7 @@ import numpy as np
 from stylekit.model.curves import BUILTIN_TABLE
 from stylekit.errors import StyleError
 from stylekit.hints import did_you_mean
+from stylekit.io.strokeshapes import stroke_shape
 from stylekit.patterns import PATTERNS
 from stylekit.registry import MULTI_STAGES, STAGES
 from stylekit.model.style import (Choice, Layer, RegionFill, RegionStyle, Style, Stroke,
@@ -456,7 +458,7 @@ def _layer(lay: A.LayerDecl, checker: Checker) -> Layer:
         if isinstance(op, A.StrokeOp):
             if stroke:
                 raise StyleError("a layer has one stroke statement", op.loc)
-            stroke = props
+            stroke = _stroke_shape(props, op)
         else:
             ribbons.append((op.side, props, op.loc))
     prog = LayerProgram(lay.select, stroke, tuple(ribbons), offset, lay.loc, repeat or 1,
@@ -532,6 +534,26 @@ def _op_props(op, checker: Checker) -> dict:
         # a dash pattern's further lengths, as dash.1, dash.2, ... (each an expression)
         props.update({f"{pr.name}.{k}": v for k, v in enumerate(pr.more, 1)})
     return props
+
+
+def _stroke_shape(props: dict, op) -> dict:
+    """A stroke statement's properties with ``shape "file.svg"`` (a skeletal stroke)
+    resolved beside the style and read (a bad file is an error here, at its place);
+    ``period`` without ``shape`` is an error."""
+    if "shape" not in props:
+        if "period" in props:
+            raise StyleError("period is the length of one copy of a stroke shape: give "
+                             "shape \"file.svg\" too", props["period"].loc)
+        return props
+    node = props["shape"]
+    if not isinstance(node, A.Str):
+        raise StyleError("shape takes a file name in quotes: shape \"brush.svg\"", node.loc)
+    path = _stroke_shape_file(node.value, node.loc)
+    try:
+        stroke_shape(path)
+    except StyleError as e:
+        raise StyleError(e.message, node.loc) from None
+    return {**props, "shape": replace(node, value=path)}
 
 
 def _ribbon_only(node, op, prop: str) -> None:
@@ -682,19 +704,23 @@ def _pattern(call: A.AlgoCall, checker, env) -> tuple:
             raise StyleError(e.message.split(": ", 1)[-1], arg.loc) from None
     params = {p.name: given.get(p.name, p.default) for p in decl.values()}
     if call.name == "skeletal":
-        params["path"] = _stroke_shape_file(params["path"], call)
+        if not params["path"]:
+            raise StyleError("pattern 'skeletal' needs path = \"shape.svg\"", call.loc)
+        params["path"] = _stroke_shape_file(params["path"], call.loc)
     return (call.name, params)
 
 
-def _stroke_shape_file(path: str, call: A.AlgoCall) -> str:
-    """A skeletal stroke's shape file, resolved beside the style like an include."""
-    if not path:
-        raise StyleError("pattern 'skeletal' needs path = \"shape.svg\"", call.loc)
+def _stroke_shape_file(path: str, loc) -> str:
+    """A skeletal stroke's shape file, resolved like an include: beside the style (at
+    ``loc``), else among the built-in styles (``shapes/brush.svg`` is theirs)."""
     p = Path(path)
     if not p.is_absolute():
-        p = Path(call.loc.file).resolve().parent / p
+        p = Path(loc.file).resolve().parent / p
+        if not p.is_file() and (BUILTIN_STYLES / path).is_file():
+            p = BUILTIN_STYLES / path
     if p.suffix.lower() != ".svg" or not p.is_file():
-        raise StyleError(f"stroke shape '{path}' is not an .svg file beside the style", call.loc)
+        raise StyleError(f"stroke shape '{path}' is not an .svg file beside the style "
+                         f"(or a built-in shape, such as shapes/brush.svg)", loc)
     return str(p)
 
 

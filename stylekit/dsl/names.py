@@ -87,7 +87,9 @@ FUNCTIONS = {
 PROPS = {"color": ("color", ""), "width": (NUM, "px"), "opacity": (NUM, ""),
          "cap": ("enum", ("butt", "round", "square")),
          "join": ("enum", ("miter", "round", "bevel")), "dash": (NUM, "px"),
-         "dashoffset": (NUM, "px")}
+         "dashoffset": (NUM, "px"), "shape": ("str", ""), "period": (NUM, "px")}
+#: stroke properties a ribbon-less stroke reads only with ``shape`` (a skeletal stroke)
+SHAPE_PROPS = frozenset({"period"})
 
 #: ribbon property -> expected type (a ribbon's ends: ``taper`` narrows the width to 0
 #: over the last min(2 x its width, a quarter of its length) px of an open end, ``round``
@@ -177,6 +179,8 @@ EXAMPLES = {
     "join": "stroke width 2px join miter",
     "dash": "stroke width 1px dash 6px, 2px, 1px, 2px",
     "dashoffset": "stroke width 1px dash 4px dashoffset 2px",
+    "shape": 'stroke shape "shapes/brush.svg" width 5px',
+    "period": 'stroke shape "shapes/brush.svg" width 3px period 40px',
     # curve kinds
     "silhouette": "select kind in {silhouette}",
     "border": "select kind in {border}",

@@ -20,6 +20,8 @@ from stylekit.plugins.stylize.paint import (chain_tags, fill_paint, hex_rgb, low
                                             tag_chain)
 from stylekit.plugins.stylize.regionfill import region_layers
 from stylekit.plugins.stylize.ribbons import ribbon_polygons
+from stylekit.plugins.stylize.strokeshape import bend_shape
+from stylekit.io.strokeshapes import stroke_shape
 from stylekit.dsl.load import unmade_kinds
 from stylekit.registry import Algorithm, Param
 
@@ -141,6 +143,14 @@ def _stroke_items(ctx, curves, layer, pass_index: int) -> list:
             pts, w, col, op = _reshape(prog.geometry, pts, bool(closed[ci]) and whole,
                                        (w, col, op), extra)
         pattern, shift = _run_dashes(paint, idx)
+        if paint["shape"] is not None:  # a skeletal stroke: the shape bent along each dash
+            ring = bool(closed[ci]) and whole and not pattern
+            run = tuple(np.concatenate([v, v[:1]]) if ring else v for v in (pts, w, col, op))
+            pieces = _dash_pieces(*run, pattern, shift) if pattern else [run]
+            period = float(np.nanmedian(paint["period"][idx]))
+            for piece in pieces:
+                items.extend(_shaped_stroke(*piece, kind, paint["shape"], period))
+            continue
         if not const:
             pieces = _dash_pieces(pts, w, col, op, pattern, shift) if pattern else \
                 [(pts, w, col, op)]
@@ -166,7 +176,9 @@ def _stroke_paint(ctx, layer, env, keep) -> dict:
     """A stroke's per-point paint: ``width`` (N,) px, ``color`` (N, 4) 0..1, ``opacity``
     (N,) 0..1 (times the colour's alpha), ``dash`` (N,) px or None, ``dash_more`` (the
     pattern's further lengths, each (N,) px), ``dash_offset`` (N,) px or None, and the
-    ``cap`` and ``join`` names.  Points where a value is not a number are dropped from
+    ``cap`` and ``join`` names; ``shape`` (a skeletal stroke's shape,
+    :func:`~stylekit.io.strokeshapes.stroke_shape`, or None) and ``period`` (N,) px, the
+    length of one copy of it (0: one along the whole stroke).  Points where a value is not a number are dropped from
     ``keep`` (in place), with a warning."""
     stroke = layer.program.stroke
     n = len(keep)
@@ -193,7 +205,10 @@ def _stroke_paint(ctx, layer, env, keep) -> dict:
     dash_more = [per_point(k, 0.0) for _, k in more]
     dash_offset = per_point("dashoffset", 0.0) if "dashoffset" in stroke else None
     color = np.clip(color, 0.0, 1.0)
-    return {"width": np.clip(width, 0.0, 1e4), "color": color,
+    shape = stroke.get("shape")
+    return {"shape": stroke_shape(shape.value) if shape is not None else None,
+            "period": np.clip(per_point("period", 0.0), 0.0, 1e5),
+            "width": np.clip(width, 0.0, 1e4), "color": color,
             "opacity": np.clip(opacity, 0.0, 1.0) * color[:, 3],
             "cap": getattr(stroke.get("cap"), "id", "round"),
             "join": getattr(stroke.get("join"), "id", "round"),
@@ -346,6 +361,21 @@ def _dash_pieces(pts, w, col, op, pattern, offset: float = 0.0) -> list:
                 return np.interp(at, s, v)
             return np.stack([np.interp(at, s, v[:, j]) for j in range(v.shape[1])], axis=1)
         out.append((lerp(pts), lerp(w), lerp(col), lerp(op)))
+    return out
+
+
+def _shaped_stroke(pts, w, col, op, kind, shape: tuple, period: float) -> list:
+    """A skeletal stroke: ``shape`` bent along the stroke ``pts`` (n, 2) px, as wide as
+    ``w`` (n,) px across (:func:`~stylekit.plugins.stylize.strokeshape.bend_shape`), one
+    filled polygon per copy and subpath, painted with the colour and opacity at the
+    copy's middle."""
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))]
+    out = []
+    for q, mid in bend_shape(pts, w, shape, period):
+        if len(q) < 3 or not np.all(np.isfinite(q)):
+            continue
+        c = np.array([np.interp(mid, s, col[:, j]) for j in range(col.shape[1])])
+        out.append(Polygon(q, kind, fill_paint(c, float(np.interp(mid, s, op)))))
     return out
 
 

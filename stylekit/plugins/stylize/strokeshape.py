@@ -1,107 +1,47 @@
-"""Skeletal strokes: a user's stroke shape bent along an outline (Hsu et al. 1993).
+"""Skeletal strokes: a user's stroke shape bent along a line (Hsu et al. 1993).
 
-The shape is the first ``<path>`` of an SVG file (absolute or relative ``M L H V C Q Z``
-commands; curves are sampled).  Its bounding box is mapped to one copy: x along the
-outline (arc length), y across it (the outline's normal, scaled to the stroke width).
-Copies repeat along the outline, stretched so a whole number of them fits.
+The shape is the first ``<path>`` of an SVG file (:mod:`stylekit.io.strokeshapes`).  Its
+bounding box is mapped to one copy: x along the line (arc length), y across it (the
+line's normal, scaled to the stroke width).  Copies repeat along the line, stretched so a
+whole number of them fits.  Region fills bend it along region outlines
+(``pattern skeletal``), line layers along their strokes (``stroke shape "file.svg"``).
 """
 from __future__ import annotations
-
-import re
-import xml.etree.ElementTree as ET
-from functools import lru_cache
 
 import numpy as np
 import shapely
 
+from stylekit.io.strokeshapes import stroke_shape
 from stylekit.model.drawing import Polygon
-from stylekit.errors import StyleError
-
-_TOKEN = re.compile(r"[MmLlHhVvCcQqZz]|[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-_MAX_BYTES = 1 << 20
 
 
-@lru_cache(maxsize=16)
-def stroke_shape(path: str) -> tuple:
-    """The shape's subpaths as (n, 2) arrays normalised to x in [0, 1], y in
-    [-0.5, 0.5] (a tuple, cached per file)."""
-    try:
-        data = open(path, "rb").read(_MAX_BYTES + 1)
-        if len(data) > _MAX_BYTES:
-            raise StyleError(f"{path}: stroke shape larger than 1 MiB")
-        root = ET.fromstring(data)
-    except (OSError, ET.ParseError) as e:
-        raise StyleError(f"{path}: cannot read the stroke shape: {e}") from None
-    el = next((e for e in root.iter() if e.tag.rsplit("}", 1)[-1] == "path"), None)
-    if el is None or not el.get("d"):
-        raise StyleError(f"{path}: no <path d=...> in the stroke shape")
-    subs = parse_path(el.get("d"), path)
-    pts = np.concatenate(subs)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    span = np.maximum(hi - lo, 1e-12)
-    return tuple(np.column_stack([(s[:, 0] - lo[0]) / span[0],
-                                  (s[:, 1] - lo[1]) / span[1] - 0.5]) for s in subs)
+def bend_shape(pts: np.ndarray, widths: np.ndarray, shape: tuple, period: float) -> list:
+    """Copies of ``shape`` (:func:`stroke_shape`) bent along the polyline ``pts`` (n, 2)
+    px: x along its arc length, y across it (to the left of the direction of travel,
+    scaled by ``widths`` (n,) px, read at each shape point's arc length).  ``period`` px
+    is one copy's length, stretched so a whole number fits (0: one copy along the whole
+    polyline, Hsu et al.'s skeletal stroke).  A closed polyline repeats its first point
+    last.  Returns ``[(outline (m, 2) px, arc length of the copy's middle px)]``."""
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    s = np.r_[0.0, np.cumsum(seg)]
+    length = float(s[-1])
+    if length < 1e-6:
+        return []
+    copies = 1 if period <= 0 else max(1, int(round(length / period)))
+    step = length / copies
 
-
-def parse_path(d: str, where: str) -> list:
-    """Subpaths (n, 2) of SVG path data (curves sampled at 8 points each)."""
-    toks = _TOKEN.findall(d)
-    subs, cur, pos, start, cmd, i = [], [], np.zeros(2), np.zeros(2), None, 0
-    t = np.linspace(0, 1, 9)[1:, None]
-
-    def nums(k):
-        nonlocal i
-        vals = toks[i:i + k]
-        if len(vals) < k or any(v.isalpha() for v in vals):
-            raise StyleError(f"{where}: bad path data near {' '.join(toks[i - 1:i + 3])!r}")
-        i += k
-        return np.array(vals, float)
-    while i < len(toks):
-        if toks[i].isalpha():
-            cmd = toks[i]
-            i += 1
-        if cmd is None:
-            raise StyleError(f"{where}: path data must start with M")
-        rel = cmd.islower()
-        c = cmd.upper()
-        base = pos if rel else np.zeros(2)
-        if c == "Z":
-            if cur:
-                subs.append(np.array(cur))
-            cur, pos = [], start.copy()
-            cmd = None
-            continue
-        if c == "M":
-            if len(cur) > 1:
-                subs.append(np.array(cur))
-            pos = base + nums(2)
-            start, cur = pos.copy(), [pos.copy()]
-            cmd = "l" if rel else "L"
-        elif c == "L":
-            pos = base + nums(2)
-            cur.append(pos.copy())
-        elif c in "HV":
-            v = nums(1)[0]
-            pos = pos.copy()
-            k = 0 if c == "H" else 1
-            pos[k] = (pos[k] if rel else 0.0) + v
-            cur.append(pos.copy())
-        elif c == "C":
-            p1, p2, p3 = base + nums(2), base + nums(2), base + nums(2)
-            cur.extend(((1 - t) ** 3 * pos + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t ** 2 * p2
-                        + t ** 3 * p3).tolist())
-            pos = p3
-        elif c == "Q":
-            p1, p2 = base + nums(2), base + nums(2)
-            cur.extend(((1 - t) ** 2 * pos + 2 * (1 - t) * t * p1 + t ** 2 * p2).tolist())
-            pos = p2
-        else:
-            raise StyleError(f"{where}: path command {cmd!r} is not supported (M L H V C Q Z)")
-    if len(cur) > 1:
-        subs.append(np.array(cur))
-    if not subs:
-        raise StyleError(f"{where}: the stroke shape's path is empty")
-    return [np.asarray(s, float) for s in subs]
+    def at(t):
+        return np.column_stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])])
+    out = []
+    for k in range(copies):
+        for sub in shape:
+            t = (k + sub[:, 0]) * step
+            tan = at(np.minimum(t + 0.5, length)) - at(np.maximum(t - 0.5, 0.0))
+            tan /= np.maximum(np.linalg.norm(tan, axis=1, keepdims=True), 1e-12)
+            nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
+            across = sub[:, 1] * np.interp(t, s, widths)
+            out.append((at(t) + nrm * across[:, None], (k + 0.5) * step))
+    return out
 
 
 def skeletal_strokes(poly, params: dict, color: str) -> list:
@@ -112,22 +52,8 @@ def skeletal_strokes(poly, params: dict, color: str) -> list:
     poly = shapely.geometry.polygon.orient(poly, 1.0)
     out = []
     for ring in (poly.exterior, *poly.interiors):
-        length = ring.length
-        if length < 1e-6:
-            continue
-        copies = max(1, int(round(length / params["length"])))
-        step = length / copies
-        for k in range(copies):
-            for sub in shape:
-                s = (k + sub[:, 0]) * step
-                p = shapely.get_coordinates(shapely.line_interpolate_point(ring, s))
-                ahead = shapely.get_coordinates(
-                    shapely.line_interpolate_point(ring, np.minimum(s + 0.5, length)))
-                behind = shapely.get_coordinates(
-                    shapely.line_interpolate_point(ring, np.maximum(s - 0.5, 0.0)))
-                tan = ahead - behind
-                tan /= np.maximum(np.linalg.norm(tan, axis=1, keepdims=True), 1e-12)
-                nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
-                q = p + nrm * (sub[:, 1:2] * params["width"])
-                out.append(Polygon(q, "skeletal", {"fill": color, "stroke": "none"}))
+        pts = shapely.get_coordinates(ring)
+        width = np.full(len(pts), float(params["width"]))
+        for q, _ in bend_shape(pts, width, shape, float(params["length"])):
+            out.append(Polygon(q, "skeletal", {"fill": color, "stroke": "none"}))
     return out
