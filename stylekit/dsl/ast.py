@@ -174,6 +174,12 @@ class RuleDecl(Node):
 
 
 @dataclass(frozen=True, slots=True)
+class DropDecl(Node):
+    """``drop layer NAME``: an inherited layer left out."""
+    name: str = ""
+
+
+@dataclass(frozen=True, slots=True)
 class LightDecl(Node):
     frame: str = ""  # "camera" (words such as upper-left) or "world" (a vector)
     words: str = ""
@@ -193,6 +199,7 @@ class StyleFile(Node):
     regions: RegionsDecl = None
     lights: tuple = ()  # LightDecl nodes
     rules: tuple = ()  # RuleDecl nodes
+    drops: tuple = ()  # DropDecl nodes
 
 
 def expand_rules(node, rules: dict, stack: tuple = ()):

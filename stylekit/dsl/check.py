@@ -252,7 +252,7 @@ def resolve_include(name: str, base: Path) -> Path | None:
 
 def merge(files: list) -> dict:
     """Merge StyleFiles, base first: later files override params, stages, same-named layers,
-    regions, lights, name, description and seed."""
+    regions, lights, name, description and seed, and drop inherited layers."""
     out = {"name": None, "description": None, "seed": None, "params": {}, "stages": {},
            "layers": {}, "regions": None, "lights": (), "rules": {}}
     for f, only_mixins in files:
@@ -260,6 +260,7 @@ def merge(files: list) -> dict:
             out["params"][p.name] = p
         for r in f.rules:  # shared rules travel like params, mixins included
             out["rules"][r.name] = r
+        _drop_layers(f, out["layers"])
         seen = set()
         for lay in f.layers:
             if lay.name in seen:
@@ -277,6 +278,23 @@ def merge(files: list) -> dict:
         if f.lights:  # a file's lights replace those it extends
             out["lights"] = f.lights
     return out
+
+
+def _drop_layers(f, layers: dict) -> None:
+    """Remove the layers file ``f`` drops (``drop layer NAME``) from the ``layers`` it
+    inherits (name -> LayerDecl, in order); dropping a layer it does not inherit, or one
+    it also defines, is an error."""
+    mine = {lay.name for lay in f.layers}
+    for d in f.drops:
+        if d.name in mine:
+            raise StyleError(f"layer '{d.name}' is dropped and defined in this file", d.loc,
+                             "a layer of the same name replaces the inherited one: the "
+                             "drop is not needed")
+        if d.name not in layers:
+            raise StyleError(f"drop layer '{d.name}': no inherited layer of that name", d.loc,
+                             did_you_mean(d.name, layers, sep="")
+                             or f"inherited layers: {', '.join(layers) or 'none'}")
+        del layers[d.name]
 
 
 # -- whole styles ----------------------------------------------------------------------

@@ -216,6 +216,9 @@ STATEMENTS = (
     ("rule NAME = EXPRESSION", "a shared rule: a named selection or value any layer uses by "
      "name; it may read curve attributes, travels with `use`/`extends` like params, and may "
      "use other rules (not itself)", "rule rim = kind in {silhouette, border}"),
+    ("drop layer NAME", "leave out a layer the style inherits (through `extends` or `use`); "
+     "the other inherited layers keep their order",
+     'extends "hidden-lines"  drop layer hidden'),
     ("light from WORDS / light world X, Y, Z", "a directional light when the scene has none "
      "(`--light` wins): camera-relative words joined by `-` (`upper-left`, `right`, "
      "`upper-left-behind`; without `front`/`behind` it also comes from the viewer's side), "

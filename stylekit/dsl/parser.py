@@ -532,6 +532,9 @@ class _ToAst(Transformer):
     def rule_decl(self, name, expr):
         return A.RuleDecl(self.J(name, expr), name.value, expr)
 
+    def drop_decl(self, name):
+        return A.DropDecl(_loc(self.file, name), name.value)
+
     def light_from(self, words):
         return A.LightDecl(_loc(self.file, words), "camera", words.value)
 
@@ -540,7 +543,7 @@ class _ToAst(Transformer):
 
     def start(self, *items):
         kw = {"extends": [], "uses": [], "params": [], "stages": [], "layers": [],
-              "lights": [], "rules": []}
+              "lights": [], "rules": [], "drops": []}
         seen = {}
         for it in items:
             if isinstance(it, A.ParamDecl):
@@ -551,6 +554,8 @@ class _ToAst(Transformer):
                 kw["lights"].append(it)
             elif isinstance(it, A.RuleDecl):
                 kw["rules"].append(it)
+            elif isinstance(it, A.DropDecl):
+                kw["drops"].append(it)
             elif isinstance(it, A.RegionsDecl):
                 if "regions" in seen:
                     raise StyleSyntaxError("a style has one regions block", it.loc)
@@ -565,7 +570,7 @@ class _ToAst(Transformer):
                     if key in seen:
                         raise StyleSyntaxError(f"'{key}' is given twice", val.loc)
                     kw["name" if key == "style" else key] = seen[key] = val
-        for k in ("extends", "uses", "params", "stages", "layers", "lights", "rules"):
+        for k in ("extends", "uses", "params", "stages", "layers", "lights", "rules", "drops"):
             kw[k] = tuple(kw[k])
         return A.StyleFile(A.Loc(self.file, 1, 1, 1, 1), **kw)
 
