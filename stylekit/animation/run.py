@@ -29,6 +29,7 @@ from stylekit.model.camera import Camera
 from stylekit.model.curves import fill_along_curves
 from stylekit.errors import BackendUnavailable, OutputError, UsageError
 from stylekit.animation.motion import CameraPath, Motion, Turntable, load_camera_json
+from stylekit.animation.retime import retime
 
 #: Frames of a procedural animation when ``frames`` is not given (2 s at 24 fps).
 DEFAULT_FRAMES = 48
@@ -526,6 +527,7 @@ class _FrameLoop:
     warnings: list  # frame warnings are appended, once each
     on_frame: object = None
     progress: object = None
+    loop: bool = False  # the last frame runs on into the first (velocities wrap)
 
     def run(self) -> tuple:
         """Render, write and report every frame: ``(paths, seconds, reused cache
@@ -539,19 +541,23 @@ class _FrameLoop:
         window = {0: self.timeline.positions(0)}
         prev_scene = prev_frame = None
         for i in range(n):
-            for j in (i - 1, i, i + 1):
-                if 0 <= j < n and j not in window:
+            # the neighbours of the motion attributes' central difference: wrapped round
+            # a loop, else the frame itself at the ends (a one-sided difference)
+            a, b = ((i - 1) % n, (i + 1) % n) if self.loop else (max(i - 1, 0),
+                                                                  min(i + 1, n - 1))
+            for j in (a, i, b):
+                if j not in window:
                     window[j] = self.timeline.positions(j)
-            for j in [k for k in window if k < i - 1]:
+            for j in [k for k in window if k not in (a, i, b)]:
                 del window[j]
             scene = self.first_scene if i == 0 else self.scene_of(i, window[i])
             if i:
                 check_drawable(scene)
             reused.update(carry_topology(prev_scene, scene))
-            a, b = max(i - 1, 0), min(i + 1, n - 1)
             hook.frame = (scene, {"before": (window[a], cameras[a]),
                                   "after": (window[b], cameras[b]),
-                                  "span": float(b - a), "time_s": i / self.fps})
+                                  "span": 2.0 if self.loop else float(b - a),
+                                  "time_s": i / self.fps})
             t0 = time.perf_counter()
             result = render_frame(scene, self.style, self.manager, previous=prev_frame,
                                   fps=self.fps)
@@ -583,7 +589,8 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
             size=None, up=None, fov=None, eye=None, target=None, demo: bool = False,
-            video=None, progress=None, on_frame=None) -> AnimationResult:
+            video=None, progress=None, on_frame=None, inbetween: int = 0,
+            loop: bool = False) -> AnimationResult:
     """Render an animation to ``OUT/frame_0000.svg`` ... and a flip-book ``OUT/index.html``.
 
     :param frames_or_model: the frames: a folder, a glob pattern or a list of mesh files
@@ -608,6 +615,11 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :param lights: directions towards the light (as :func:`stylekit.render`).
     :param video: a ``.mp4`` or ``.gif`` path to write as well (needs the ``video``
         extra: imageio, imageio-ffmpeg, CairoSVG).
+    :param inbetween: frames put between every two frames of a mesh sequence, on a
+        Catmull-Rom spline through their vertex positions
+        (:func:`~stylekit.animation.retime.retime`).
+    :param loop: a mesh sequence plays as a cycle: its last frame runs on into the first
+        (with ``inbetween``, through in-betweens) and the velocities wrap round.
     :param progress: called as ``progress(done, total, seconds)`` after every frame.
     :param on_frame: called as ``on_frame(index, scene, frame_result)`` after every frame
         (the :class:`~stylekit.pipeline.FrameResult`: curves with their motion
@@ -627,6 +639,10 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     fps = _checked_fps(fps)
     seq, lights, up, motions = _sequence(frames_or_model, demo, camera, lights, up,
                                          _motions(motion), weld=weld, repair=repair, fps=fps)
+    if inbetween or loop:
+        if demo or seq.n_frames < 2:
+            raise UsageError("inbetween and loop take a mesh sequence of two or more frames")
+        seq = retime(seq, inbetween, loop)
     warnings: list = list(seq.warnings)
     timeline, cameras = _timeline(seq, camera, motions, frames, size=size, up=up, fov=fov,
                                   eye=eye, target=target)
@@ -646,10 +662,10 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     out = _output_folder(out_dir)
     names = [f"frame_{i:04d}.svg" for i in range(n)]
     writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None
-    loop = _FrameLoop(timeline, cameras, scene_of, first_scene, st, mgr, hook, out, names,
-                      fps, writer, warnings, on_frame, progress)
+    frames_loop = _FrameLoop(timeline, cameras, scene_of, first_scene, st, mgr, hook, out,
+                             names, fps, writer, warnings, on_frame, progress, loop)
     try:
-        written, seconds, reused = loop.run()
+        written, seconds, reused = frames_loop.run()
         index = out / "index.html"
         write_atomic(index, flipbook_html(names, fps, cameras[0].size))
         video_path = writer.close() if writer is not None else None

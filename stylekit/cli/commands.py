@@ -237,7 +237,8 @@ def cmd_animate(args) -> int:
                      overrides=_overrides(args.set), plugins=args.plugin,
                      weld=not args.no_weld, repair=not args.no_repair, size=args.size,
                      up=args.up, fov=args.fov, eye=args.eye, target=args.target,
-                     demo=args.demo, video=args.video,
+                     demo=args.demo, video=args.video, inbetween=args.inbetween,
+                     loop=args.loop,
                      progress=None if args.quiet else ProgressPrinter(sys.stderr))
     if not args.quiet:
         for w in result.warnings:

@@ -253,6 +253,12 @@ def _animate_command(sub, common) -> None:
                    help="bend the model's up axis by DEG, eased")
     a.add_argument("--frames", dest="n_frames", type=int, default=None, metavar="N",
                    help="frames of a static model's animation (default 48)")
+    a.add_argument("--inbetween", type=int, default=0, metavar="N",
+                   help="put N frames between every two frames of a mesh sequence, on a "
+                        "spline through their vertex positions (default 0)")
+    a.add_argument("--loop", action="store_true",
+                   help="play a mesh sequence as a cycle: its last frame runs on into the "
+                        "first and the velocities wrap round")
     a.add_argument("--fps", type=float, default=24.0, metavar="FPS",
                    help="frames per second: the time attribute, flip-book, video "
                         "(default 24)")
