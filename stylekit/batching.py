@@ -251,7 +251,7 @@ def _render(task: _Task) -> tuple:
     """Render one task: ``(output, face count, seconds, warnings, plotter stats dict or
     None)``, the output the SVG text (str) or the PNG/PDF bytes of ``task.format``.
     Raises what the render raised (every StylekitError pickles back to the caller)."""
-    from stylekit.formats import convert
+    from stylekit.formats import convert, dropped_filters
     t0 = time.perf_counter()
     result = render_job(task.job)
     stats = None
@@ -261,7 +261,9 @@ def _render(task: _Task) -> tuple:
     else:
         svg = result.svg
     data = convert(svg, task.format, task.scale)  # here: workers share the work
-    return data, result.faces, time.perf_counter() - t0, list(result.warnings), stats
+    dropped = dropped_filters(svg, task.format)
+    warnings = list(result.warnings) + ([dropped] if dropped is not None else [])
+    return data, result.faces, time.perf_counter() - t0, warnings, stats
 
 
 def _one_line(exc: BaseException) -> str:

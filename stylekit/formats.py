@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 
 from stylekit.errors import BackendUnavailable, UsageError
 from stylekit.io.output import OutputSet
@@ -75,6 +76,26 @@ def _cairosvg(fmt: str):
                                  f"'stylekit[formats]' (and the cairo library, "
                                  f"libcairo2 on Debian)") from None
     return cairosvg
+
+
+#: the SVG filter primitives CairoSVG draws (defs.py: feOffset, feBlend, feFlood); it
+#: leaves out every other one, and so the effect of the filter using it
+CAIRO_FILTERS = frozenset({"feOffset", "feBlend", "feFlood"})
+_PRIMITIVE = re.compile(r"<(fe[A-Za-z]+)\b")
+
+
+def dropped_filters(svg: str, fmt: str) -> str | None:
+    """The warning for what ``fmt`` output leaves out of ``svg``: the SVG filter
+    primitives CairoSVG cannot draw (a blur fill's feGaussianBlur, turbulence's
+    feTurbulence and feDisplacementMap), or None (SVG, or nothing left out)."""
+    if fmt == "svg":
+        return None
+    undrawn = sorted(set(_PRIMITIVE.findall(svg)) - CAIRO_FILTERS)
+    if not undrawn:
+        return None
+    return (f"warning: --format {fmt} leaves out the SVG filters it cannot draw "
+            f"({', '.join(undrawn)}): those fills are drawn without them; write SVG, or "
+            f"draw a blur as feathered outlines (pattern blur(feather = 8))")
 
 
 def convert(svg: str, fmt: str, scale: float = 1.0):

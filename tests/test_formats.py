@@ -142,3 +142,22 @@ def test_batch_png_and_pdf(tmp_path):
                                                                              abs=0.5)
     assert 'href="cow.obj.pdf"' in (pdf / "index.html").read_text()
     assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_png_and_pdf_warn_when_they_leave_out_a_blur_filter(tmp_path, capsys):
+    style = tmp_path / "soft.style"
+    style.write_text('style "soft"\nregions { bands 0.5\n'
+                     '  fill lit-1 #f0e0c0 pattern blur(radius = 3px)\n'
+                     '  fill lit-0 #c0a080\n  fill shaded #806040 }\n'
+                     'layer ink { select kind in {silhouette} stroke width 1px }\n')
+    args = ["render", COW, "--size", "160x120", "--style", str(style)]
+    assert main(args + ["-o", str(tmp_path / "a.svg")]) == 0
+    assert "leaves out" not in capsys.readouterr().err  # SVG keeps its filters
+    for fmt in ("png", "pdf"):
+        assert main(args + ["-o", str(tmp_path / f"a.{fmt}")]) == 0
+        err = capsys.readouterr().err
+        assert f"--format {fmt} leaves out the SVG filters" in err and "feGaussianBlur" in err
+    # feathered blur draws with CairoSVG: nothing to warn about
+    style.write_text(style.read_text().replace("radius = 3px", "radius = 3px, feather = 6"))
+    assert main(args + ["-o", str(tmp_path / "b.png")]) == 0
+    assert "leaves out" not in capsys.readouterr().err

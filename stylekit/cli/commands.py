@@ -77,6 +77,9 @@ def cmd_render(args) -> int:
         if args.plotter:
             svg, plot_stats = plotter.plotter_svg(result.frame.drawing)
         data = formats.convert(svg, fmt, scale)
+        dropped = formats.dropped_filters(svg, fmt)
+        if dropped is not None:
+            result.warnings.append(dropped)
         texts = {svg_out: data} if svg_out is not None else {}
         if dump_out is not None:
             texts[dump_out] = dump_text
