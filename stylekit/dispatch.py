@@ -120,8 +120,7 @@ def _failed(algo, step: str, exc: BaseException) -> BaseException:
     what = " ".join(str(exc).split())
     return PluginFailed(f"{algo.source}: {algo.stage} algorithm '{algo.name}' failed"
                         f"{' in its prepare step' if step == 'prepare' else ''}: "
-                        f"{type(exc).__name__}{': ' + what if what else ''} (run with --debug "
-                        f"for the traceback)")
+                        f"{type(exc).__name__}{': ' + what if what else ''}")
 
 
 #: Attributes the dispatcher itself adds to the generators' curves.

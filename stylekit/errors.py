@@ -117,7 +117,8 @@ class PluginFailed(PluginError):
     """A plugin's algorithm raised an exception while rendering; the message names the
     plugin, the algorithm and the stage.  Exit code PLUGIN_ERROR (5), like every other
     fault of a plugin: the input was fine and stylekit itself did not fail (a built-in
-    algorithm's exception stays an internal error, exit 1)."""
+    algorithm's exception stays an internal error, exit 1).  The plugin's own exception,
+    with its traceback, is ``__cause__`` (the CLI shows it with ``--debug``, and says so)."""
 
 
 class BackendUnavailable(StylekitError):

@@ -64,3 +64,27 @@ def test_each_breakage_is_one_line_naming_the_plugin(case, tmp_path):
     assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
     assert "brittle_plugin" in lines[0] and says in lines[0], lines[0]
     assert not out.exists()
+
+
+def test_a_raising_plugin_says_where_its_traceback_is_on_each_front_end(tmp_path):
+    """The CLI points at --debug; the API, which has no flags, keeps the plugin's own
+    exception as the error's cause instead of naming a flag it does not have."""
+    import trimesh
+
+    import stylekit
+    from stylekit.errors import PluginFailed
+    plugin = tmp_path / "brittle_api.py"
+    plugin.write_text(_source(extra="raise RuntimeError('lost the BVH')"))
+    style = tmp_path / "b.style"
+    style.write_text('style "b"\npipeline {\n  visibility: brittle\n}\n'
+                     'layer ink { stroke width 1px }\n')
+    with pytest.raises(PluginFailed) as e:
+        stylekit.render([trimesh.creation.icosphere(2)], style=str(style),
+                        plugins=[str(plugin)])
+    assert "--debug" not in str(e.value) and isinstance(e.value.__cause__, RuntimeError)
+    r = run_cli("render", "--demo", "--plugin", str(plugin), "--style", str(style),
+                "-o", str(tmp_path / "o.svg"))
+    assert r.stderr.strip().endswith("(run with --debug for the traceback)"), r.stderr
+    r = run_cli("render", "--demo", "--plugin", str(plugin), "--style", str(style),
+                "-o", str(tmp_path / "o.svg"), "--debug")
+    assert "Traceback" in r.stderr and "lost the BVH" in r.stderr

@@ -54,9 +54,12 @@ def main(argv=None) -> int:
     except StylekitError as exc:
         if debug:
             raise
-        from stylekit.errors import report_text
+        from stylekit.errors import PluginFailed, report_text
         # a positioned style error already reads "FILE:LINE:COL: error: ..."
-        print(report_text(exc), file=sys.stderr)
+        text = report_text(exc)
+        if isinstance(exc, PluginFailed):  # the plugin's traceback is one flag away
+            text += " (run with --debug for the traceback)"
+        print(text, file=sys.stderr)
         return int(exc.exit_code)
     except KeyboardInterrupt:  # outputs not yet committed were removed on the way here
         if debug:
