@@ -20,7 +20,7 @@ MAX_INBETWEEN = 64
 
 
 def retime(seq, inbetween: int = 0, loop: bool = False):
-    """``seq`` (a :class:`~stylekit.animation.sequence.MeshSequence`) with ``inbetween``
+    """``seq`` (a ``MeshSequence``, as ``load_sequence`` gives) with ``inbetween``
     frames between every two keys (Catmull-Rom through the keys' positions); with
     ``loop``, between the last key and the first too.  Sources of in-between frames read
     ``"FIRST ~ SECOND"``.
