@@ -205,8 +205,12 @@ def _segment_sides(ctx, curves: Curves, cand: np.ndarray, probe: float) -> dict:
     mid = (s[a] + s[b]) / 2
     hit = covered(ctx, np.r_[mid + probe * nrm, mid - probe * nrm])
     plus, minus = hit[:len(a)], hit[len(a):]
-    thin = np.flatnonzero(~plus & ~minus & (length > 0))
-    if len(thin):  # a part narrower than the probe (a finger, an ear tip): look closer
+    # both probes miss: a part narrower than the probe (a finger, an ear tip); both hit
+    # on a segment shorter than the probes are far apart: a notch narrower than them
+    # (the teeth of a scan's saw-tooth border): look closer
+    thin = np.flatnonzero(((~plus & ~minus) | (plus & minus & (length < 2 * probe)))
+                          & (length > 0))
+    if len(thin):
         q = THIN * probe * nrm[thin]
         hit = covered(ctx, np.r_[mid[thin] + q, mid[thin] - q])
         plus[thin], minus[thin] = hit[:len(thin)], hit[len(thin):]
