@@ -71,7 +71,9 @@ def test_cube_draws_exactly_its_visible_edges(manager):
     # every visible edge is drawn end to end, corners included
     for i, j in visible:
         probe = densify(np.stack([screen[i], screen[j]]), 1.0)
-        dmin = np.min([seg_dist(probe, p[k], p[k + 1]) for _, p, _ in paths
+        # a closed path's closing segment (Z) is drawn too
+        rings = [np.vstack([p, p[:1]]) if closed else p for _, p, closed in paths]
+        dmin = np.min([seg_dist(probe, p[k], p[k + 1]) for p in rings
                        for k in range(len(p) - 1)], axis=0)
         assert dmin.max() < 0.5, (i, j)
     for i, j in hidden:  # hidden edges are absent: their middle is far from any line

@@ -198,10 +198,16 @@ def default_style() -> Style:
             # the outline is not chained here: chained (chain's default, the ribbon styles
             # use it) the views of benchmarks/continuity.py draw it in 2.5x fewer strokes,
             # but the oracle scores the joined lines lower (F1 @0.5 px face000 0.968 ->
-            # 0.964, below Freestyle's 0.966); accuracy first until that is understood.
+            # 0.953, below Freestyle's 0.966: its anti-aliased, thresholded and thinned
+            # raster of one joined polyline differs from that of overlapping pieces of the
+            # same geometry at tooth tips and joins); accuracy first.
             # Ends snap within 0.5 px only: a 2 px snap moves them off the true line
-            # (F1 @0.5 px cow 0.9887 -> 0.9853, bones 0.9912 -> 0.9852)
-            "chaining": (Choice("chain", {"outline": False, "snap": 0.5}),),
+            # (F1 @0.5 px cow 0.9887 -> 0.9853, bones 0.9912 -> 0.9852).  Strokes are not
+            # split at sharp corners (split_angle 0): a constant-width line looks the same
+            # either way, and a scan's saw-tooth border was drawn one tooth a stroke
+            # (face000: 872 -> 181 strokes, Freestyle 402; F1 @0.5 px 0.9680 -> 0.9659)
+            "chaining": (Choice("chain", {"outline": False, "snap": 0.5,
+                                          "split_angle": 0.0}),),
             "orientation": (Choice("projected"),),
             "stylize": (Choice("layers"),),
             "emit": (Choice("svg"),),

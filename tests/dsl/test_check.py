@@ -84,8 +84,10 @@ def test_extends_overrides_and_use_mixes_in(manager, tmp_path):
     st = load_style(str(child), manager.registry)
     assert st.name == "child" and st.params == {"w": 3.0, "k": 0.5}
     assert [lay.name for lay in st.layers] == ["a", "b", "m"]
-    # use brings params and layers, not the pipeline
-    assert st.pipeline["chaining"][0].params["split_angle"] == 100.0
+    # use brings params and layers, not the pipeline: chaining stays the default's
+    from stylekit.model.style import default_style
+    default = default_style().pipeline["chaining"][0].params["split_angle"]
+    assert st.pipeline["chaining"][0].params["split_angle"] == default != 10.0
 
 
 def test_include_cycles_and_missing_includes(manager, tmp_path):

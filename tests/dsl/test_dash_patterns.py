@@ -53,7 +53,10 @@ def test_cairo_draws_the_pattern_along_a_line(manager):
     from PIL import Image
     # on the cube's inner edges, straight lines (on the outline, one closed path, a dash
     # runs on round a corner)
-    res = render_cube(manager, 'layer a { select not outline stroke width 3px '
+    # (strokes split at the cube's corners, as chain's default does: the default style
+    # joins them, and a dash would run on round the corner)
+    res = render_cube(manager, 'pipeline { chaining: chain(outline = off) }\n'
+                               'layer a { select not outline stroke width 3px '
                                'dash 12px, 4px, 2px, 4px cap butt }')
     png = cairosvg.svg2png(bytestring=res.text.encode(), background_color="white")
     img = np.asarray(Image.open(io.BytesIO(png)).convert("L")) < 128

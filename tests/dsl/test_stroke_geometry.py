@@ -16,12 +16,14 @@ from stylekit.pipeline import render_frame
 NS = "{http://www.w3.org/2000/svg}"
 
 
-def _strokes(manager, body, mesh=None):
+def _strokes(manager, body, mesh=None, open_only=False):
     st = load_style_text(f'style "g"\nlayer a {{ {body} }}\n', manager.registry, "g.style")
     mesh = mesh if mesh is not None else trimesh.creation.box()
     scene = make_scene([("m", mesh)], (2.6, -3.4, 2.2), (0, 0, 0), size=(640, 480))
     out = []
     for p in ET.fromstring(render_frame(scene, st, manager).text).iter(f"{NS}path"):
+        if open_only and p.get("d").rstrip().endswith("Z"):
+            continue
         xy = p.get("d").replace("M", "").replace(" Z", "").split(" L")
         out.append(np.array([[float(v) for v in t.split(",")] for t in xy]))
     return out
@@ -51,9 +53,11 @@ def test_chord_makes_every_stroke_its_straight_chord(manager):
 
 
 def test_stretch_lengthens_and_shortens_straight_strokes_by_twice_the_amount(manager):
-    plain = _strokes(manager, "stroke width 1px")
-    longer = _strokes(manager, "stretch 5px stroke width 1px")
-    shorter = _strokes(manager, "stretch -5px stroke width 1px")
+    # open strokes (a closed loop, the box's outline drawn whole, has no ends to stretch)
+    plain = _strokes(manager, "stroke width 1px", open_only=True)
+    longer = _strokes(manager, "stretch 5px stroke width 1px", open_only=True)
+    shorter = _strokes(manager, "stretch -5px stroke width 1px", open_only=True)
+    assert plain
     for a, b, c in zip(plain, longer, shorter):
         if _length(a) > 30:
             assert _length(b) == pytest.approx(_length(a) + 10, abs=0.05)
