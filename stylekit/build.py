@@ -21,18 +21,21 @@ DEFAULT_UP = (0.0, 1.0, 0.0)
 
 
 
-def load(path, weld: bool = True, repair: bool = True, warnings: list | None = None) -> list:
-    """Read a mesh file (OBJ, PLY, STL, OFF, GLB, glTF) into a list of
+def load(path, weld: bool = True, repair: bool = True, warnings: list | None = None,
+         subdivide: int = 0, time=None) -> list:
+    """Read a mesh file (OBJ, PLY, STL, OFF, GLB, glTF, USD) into a list of
     :class:`~stylekit.model.scene.Mesh`, one per object, as ``stylekit render`` reads it.
 
     :param weld: merge bit-identical vertices.
     :param repair: fix inconsistent winding
         instead of failing.
     :param warnings: if given, a list the loader's one-line warnings are appended to.
+    :param subdivide: subdivision levels (``--subdivide``; :mod:`stylekit.io.refine`).
+    :param time: USD time code (None: the stage's start).
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
     """
     from stylekit.io.meshes import load_mesh
-    loaded = load_mesh(path, weld=weld, repair=repair)
+    loaded = load_mesh(path, weld=weld, repair=repair, subdivide=subdivide, time=time)
     if warnings is not None:
         warnings.extend(loaded.warnings)
     return list(loaded.meshes)
@@ -76,7 +79,7 @@ def in_memory(item, index: int) -> Mesh:
 
 
 def as_meshes(meshes_or_paths, weld: bool = True, repair: bool = True,
-              warnings: list | None = None) -> list:
+              warnings: list | None = None, subdivide: int = 0, time=None) -> list:
     """The list of :class:`~stylekit.model.scene.Mesh` that ``meshes_or_paths`` stands for.
 
     :param meshes_or_paths: a path (str or path-like), a Mesh, an object with
@@ -84,6 +87,9 @@ def as_meshes(meshes_or_paths, weld: bool = True, repair: bool = True,
         Files are loaded (``weld``/``repair`` apply to them, see :func:`load`); in-memory
         meshes are used as given, after a shape and index check.
     :param warnings: if given, a list loading warnings are appended to.
+    :param subdivide: subdivision levels for files and in-memory meshes (Loop on
+        triangles; files with polygons: Catmull-Clark).
+    :param time: USD time code.
     :raises MeshError: a file cannot be used, or an in-memory mesh is malformed.
     """
     items = [meshes_or_paths] if is_path(meshes_or_paths) or isinstance(
@@ -91,7 +97,11 @@ def as_meshes(meshes_or_paths, weld: bool = True, repair: bool = True,
     out = []
     for i, item in enumerate(items):
         if is_path(item):
-            out += load(item, weld=weld, repair=repair, warnings=warnings)
+            out += load(item, weld=weld, repair=repair, warnings=warnings,
+                        subdivide=subdivide, time=time)
+        elif subdivide:
+            from stylekit.io.refine import refine_mesh
+            out.append(refine_mesh(in_memory(item, i), None, subdivide))
         else:
             out.append(in_memory(item, i))
     return out
@@ -167,7 +177,8 @@ def default_camera(scene: Scene, up=None, fov=None, size=None, eye=None,
 
 def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
                 weld: bool = True, repair: bool = True, size=None, up=None, fov=None,
-                eye=None, target=None, demo: bool = False) -> tuple:
+                eye=None, target=None, demo: bool = False, subdivide: int = 0,
+                file_camera: str | None = None, time=None) -> tuple:
     """The :class:`~stylekit.model.scene.Scene` one render draws, exactly as the CLI builds it.
 
     :param meshes_or_paths: see :func:`as_meshes` (may be empty with ``demo``).
@@ -177,6 +188,12 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
         :class:`~stylekit.model.scene.Light` objects.
     :param demo: put the embedded demo scene first; then ``up`` defaults to +z when there
         are no other inputs, and ``lights`` (when None) to the demo's light.
+    :param subdivide: subdivision levels (``--subdivide``), see :func:`as_meshes`.
+    :param file_camera: the name of a camera of a USD or glTF input (``--camera``); without
+        it and without ``camera``/``eye``/``target``, a file's only camera is used.  Files'
+        directional lights are the lights when ``lights`` is None; a USD stage's up axis
+        is the default ``up``.  See :mod:`stylekit.io.scenefile`.
+    :param time: USD time code the stage is read at (None: its start).
     :returns: ``(scene, warnings)``; warnings are one-line strings from loading.
     :raises UsageError: nothing to render, or a camera given together with framing options.
     :raises MeshError: see :func:`as_meshes`.
@@ -184,18 +201,28 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     warnings: list = []
     meshes = []
     has_inputs = not is_empty(meshes_or_paths)
+    check_subdivide(subdivide)
     if demo:
         from stylekit.demo import demo_meshes
         meshes = demo_meshes()
     if has_inputs:
-        meshes += as_meshes(meshes_or_paths, weld=weld, repair=repair, warnings=warnings)
+        meshes += as_meshes(meshes_or_paths, weld=weld, repair=repair, warnings=warnings,
+                            subdivide=subdivide, time=time)
     if not meshes:
         raise UsageError("nothing to render: no meshes given")
     scene = Scene(unique_names(meshes), camera=None)
     check_drawable(scene)  # before the default camera squares the bounds
-    if camera is None:
+    file_cam = None
+    if camera is None and has_inputs:
+        file_cam = _file_camera(meshes_or_paths, file_camera, time, eye, target, up, fov)
+    if file_cam is not None:
+        camera = file_cam.camera(size)
+    elif camera is None:
         if up is None and demo and not has_inputs:
             up = (0.0, 0.0, 1.0)  # the demo is modelled z up
+        if up is None and has_inputs:
+            from stylekit.io.scenefile import inputs_up
+            up = inputs_up(meshes_or_paths)
         camera = default_camera(scene, up=up, fov=fov, size=size, eye=eye, target=target)
     elif not isinstance(camera, Camera):
         raise TypeError(f"camera must be a stylekit.Camera or None, got "
@@ -207,8 +234,40 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     if lights is None and demo:
         from stylekit.demo import demo_lights
         lights = demo_lights()
+    if lights is None and has_inputs:
+        from stylekit.io.scenefile import inputs_lights
+        lights = inputs_lights(meshes_or_paths, time) or None
     scene.lights = checked_lights(lights)
     return scene, warnings
+
+
+#: Most subdivision levels: each multiplies the faces by 4 (8 levels: 65536 per face).
+MAX_SUBDIVIDE = 8
+
+
+def check_subdivide(levels) -> None:
+    """Refuse a subdivision level that is not an integer in 0..:data:`MAX_SUBDIVIDE`."""
+    if isinstance(levels, bool) or not isinstance(levels, (int, np.integer)) or \
+            not 0 <= levels <= MAX_SUBDIVIDE:
+        raise UsageError(f"subdivide must be a whole number of levels in 0..{MAX_SUBDIVIDE}, "
+                         f"got {levels!r}")
+
+
+def _file_camera(inputs, name, time, eye, target, up, fov):
+    """The USD/glTF camera to render with (None: the default framing), refusing one
+    together with the options that set up the default camera."""
+    from stylekit.io.scenefile import inputs_camera
+    if name is None and any(v is not None for v in (eye, target)):
+        return None  # --eye/--target: the user's camera
+    cam = inputs_camera(inputs, name, time)
+    if cam is not None and any(v is not None for v in (eye, target, up, fov)):
+        flags = [f for f, v in (("--eye", eye), ("--target", target), ("--up", up),
+                                ("--fov", fov)) if v is not None]
+        if name is None:
+            return None  # the user's options frame the default camera instead
+        raise UsageError(f"--camera {name} gives the camera; do not combine it with "
+                         f"{', '.join(flags)}")
+    return cam
 
 
 def is_empty(meshes_or_paths) -> bool:

@@ -24,7 +24,8 @@ def load_scene(args):
     from stylekit.build import build_scene
     return build_scene(args.meshes, lights=args.light or None, weld=not args.no_weld,
                        repair=not args.no_repair, size=args.size, up=args.up, fov=args.fov,
-                       eye=args.eye, target=args.target, demo=args.demo)
+                       eye=args.eye, target=args.target, demo=args.demo,
+                       subdivide=args.subdivide, file_camera=args.file_camera)
 
 
 def cmd_render(args) -> int:

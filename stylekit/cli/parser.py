@@ -93,11 +93,13 @@ def _render_command(sub, common) -> None:
     """``stylekit render``: one scene to SVG, PNG or PDF."""
     r = sub.add_parser("render", parents=[common], help="render meshes (or --demo) to SVG",
                        description="Render one scene made of the given mesh files.")
-    r.add_argument("meshes", nargs="*", metavar="MESH", help="OBJ, PLY, STL, OFF, GLB or glTF")
+    r.add_argument("meshes", nargs="*", metavar="MESH", help="OBJ, PLY, STL, OFF, GLB, glTF or USD")
     r.add_argument("--demo", action="store_true", help="render the embedded demo scene")
     r.add_argument("-o", "--output", metavar="FILE.svg",
                    help="output file (default: FIRST_MESH_NAME.svg, or demo.svg; - = stdout)")
-    _camera_arguments(r, "world up (default 0,1,0, or 0,0,1 for the demo)")
+    _camera_arguments(r, "world up (default 0,1,0, or 0,0,1 for the demo; a USD stage's "
+                         "up axis)")
+    _shot_arguments(r)
     r.add_argument("--profile", action="store_true", help="print per-stage timings to stderr")
     r.add_argument("--dump", metavar="FILE.json",
                    help="write every stage's curves as JSON (- = stdout)")
@@ -122,14 +124,26 @@ def _camera_arguments(p, up_help: str) -> None:
     p.add_argument("--up", type=_vector, metavar="X,Y,Z", help=up_help)
     p.add_argument("--fov", type=_fov, default=None, metavar="DEG",
                    help="vertical field of view, degrees (default 35)")
-    p.add_argument("--size", type=_size, default=(1024, 768), metavar="WxH",
-                   help="image size in pixels (default 1024x768)")
+    p.add_argument("--size", type=_size, default=None, metavar="WxH",
+                   help="image size in pixels (default 1024x768; with a file's camera "
+                        "1024 wide at its aspect)")
     p.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
-                   help="directional light, pointing towards the light; repeatable")
+                   help="directional light, pointing towards the light; repeatable "
+                        "(default: the file's directional lights)")
     p.add_argument("--no-weld", action="store_true",
                    help="keep the file's vertices (do not merge bit-identical ones)")
     p.add_argument("--no-repair", action="store_true",
                    help="fail on inconsistent winding instead of re-orienting faces")
+
+
+def _shot_arguments(p) -> None:
+    """A scene file's own camera and subdivision surfaces (render, watch, animate)."""
+    p.add_argument("--camera", dest="file_camera", metavar="PRIM_OR_NODE",
+                   help="render through this camera of a USD or glTF file (prim path, "
+                        "node name, or its last part; default: the file's only camera)")
+    p.add_argument("--subdivide", type=int, default=0, metavar="N",
+                   help="refine N levels as a subdivision surface first (Catmull-Clark "
+                        "for polygons, Loop for triangles; USD prims by their own scheme)")
 
 
 def _watch_command(sub, common) -> None:
@@ -140,7 +154,7 @@ def _watch_command(sub, common) -> None:
                                    "--style, rendered again whenever the style file, a file "
                                    "it extends or uses, or MESH changes.  Style errors show "
                                    "on the page; the last good picture stays.  Ctrl-C stops.")
-    w.add_argument("mesh", metavar="MESH", help="OBJ, PLY, STL, OFF, GLB or glTF")
+    w.add_argument("mesh", metavar="MESH", help="OBJ, PLY, STL, OFF, GLB, glTF or USD")
     w.add_argument("--style", required=True, metavar="NAME_OR_PATH",
                    help="the .style file to edit (or a built-in style)")
     w.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -260,6 +274,7 @@ def _animate_command(sub, common) -> None:
                    help="also write a video (needs pip install 'stylekit[video]')")
     a.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
                    help="directional light, pointing towards the light; repeatable")
+    _shot_arguments(a)
     a.add_argument("--no-weld", action="store_true",
                    help="keep every file vertex (default: merge those identical in every "
                         "frame)")

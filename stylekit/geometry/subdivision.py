@@ -117,6 +117,14 @@ def _carry_creases(c: _Corners, sharp, offset: int) -> np.ndarray:
                            np.stack([mid, c.ends[ids, 1]], 1)]).astype(np.int64)
 
 
+def _tags(creases, corners) -> tuple:
+    """(C, 2) crease pairs and (K,) corners as int64 arrays (empty for None)."""
+    cr = np.zeros((0, 2), np.int64) if creases is None else \
+        np.asarray(creases, np.int64).reshape(-1, 2)
+    co = np.zeros(0, np.int64) if corners is None else np.asarray(corners, np.int64).ravel()
+    return cr, co
+
+
 def catmull_clark(points, counts, indices, levels: int = 1, creases=None, corners=None,
                   boundary: str = "edgeAndCorner", vertex_data=None) -> Refined:
     """Refine a polygon mesh ``levels`` times by Catmull–Clark.
@@ -137,8 +145,7 @@ def catmull_clark(points, counts, indices, levels: int = 1, creases=None, corner
     idx = np.asarray(indices, np.int64)
     parent = np.arange(len(counts))
     data = None if vertex_data is None else np.asarray(vertex_data, np.float64).reshape(len(p), -1)
-    cr = np.zeros((0, 2), np.int64) if creases is None else np.asarray(creases, np.int64).reshape(-1, 2)
-    co = np.zeros(0, np.int64) if corners is None else np.asarray(corners, np.int64).ravel()
+    cr, co = _tags(creases, corners)
     for _ in range(max(int(levels), 0)):
         p, quads, fp, data, cr, co = _cc_level(p, counts, idx, cr, co, boundary, data)
         parent = parent[fp]
@@ -207,8 +214,7 @@ def loop(points, faces, levels: int = 1, creases=None, corners=None,
     f = np.asarray(faces, np.int64).reshape(-1, 3)
     parent = np.arange(len(f))
     data = None if vertex_data is None else np.asarray(vertex_data, np.float64).reshape(len(p), -1)
-    cr = np.zeros((0, 2), np.int64) if creases is None else np.asarray(creases, np.int64).reshape(-1, 2)
-    co = np.zeros(0, np.int64) if corners is None else np.asarray(corners, np.int64).ravel()
+    cr, co = _tags(creases, corners)
     for _ in range(max(int(levels), 0)):
         p, f, fp, data, cr, co = _loop_level(p, f, cr, co, boundary, data)
         parent = parent[fp]

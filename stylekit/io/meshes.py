@@ -45,7 +45,7 @@ from stylekit.constants import MAX_COORDINATE, TOL
 from stylekit.errors import MeshError
 from stylekit.model.scene import Mesh
 
-FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+FORMATS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf", ".usd", ".usda", ".usdc", ".usdz")
 
 
 @dataclass
@@ -65,16 +65,21 @@ class _Raw:
     materials: tuple = ("default",)
     face_mask: np.ndarray | None = None  # (F,) bool: face in a group named mask*
     vertex_mask: np.ndarray | None = None  # (V,) 0..1: the vertex colour's red channel
+    face_polygon: np.ndarray | None = None  # (F,) the file polygon each fan triangle is of
 
 
 # -- public ---------------------------------------------------------------------------------
 
-def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
+def load_mesh(path, weld: bool = True, repair: bool = True, subdivide: int = 0,
+              time=None) -> Loaded:
     """Read and validate a mesh file.
 
     :param path: file path; the format comes from the extension (:data:`FORMATS`).
     :param weld: merge bit-identical vertices (see the module docstring).
     :param repair: fix inconsistent winding instead of failing.
+    :param subdivide: subdivision levels (:mod:`stylekit.io.refine`; USD prims by their
+        own scheme, :mod:`stylekit.io.usd`).
+    :param time: USD time code to read (None: the stage's start).
     :returns: :class:`Loaded` with one :class:`~stylekit.model.scene.Mesh` per object.
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
     """
@@ -105,9 +110,11 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
     if not data.strip():
         raise MeshError(path, "is empty")
     reader = {".obj": _read_obj, ".ply": _read_ply, ".stl": _read_stl, ".off": _read_off,
-              ".glb": _read_gltf, ".gltf": _read_gltf}[ext]
+              ".glb": _read_gltf, ".gltf": _read_gltf}.get(ext, _read_usd)
+    out = Loaded([])
     try:
-        raws = reader(p, data)
+        raws = reader(p, data) if reader is not _read_usd else \
+            reader(p, data, time, subdivide, out.warnings)
     except MeshError:
         raise
     except (ValueError, IndexError, KeyError, TypeError, OverflowError, UnicodeDecodeError,
@@ -116,7 +123,6 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
     except MemoryError:
         raise MeshError(path, f"too large to load into memory ({len(data)} bytes read)") \
             from None
-    out = Loaded([])
     if not raws or all(len(r.vertices) == 0 for r in raws):
         raise MeshError(path, "empty mesh: no vertices")
     if all(len(r.faces) == 0 for r in raws):
@@ -125,7 +131,11 @@ def load_mesh(path, weld: bool = True, repair: bool = True) -> Loaded:
         if len(raw.faces) == 0:
             out.warnings.append(f"{path}: warning: object '{raw.name}' has no faces; skipped")
             continue
-        out.meshes.append(_validate(path, raw, weld, repair, out.warnings))
+        mesh = _validate(path, raw, weld, repair, out.warnings)
+        if subdivide > 0 and reader is not _read_usd:
+            from stylekit.io.refine import refine_mesh
+            mesh = refine_mesh(mesh, raw.face_polygon, subdivide)
+        out.meshes.append(mesh)
     return out
 
 
@@ -229,6 +239,8 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     fmask = None if raw.face_mask is None else np.asarray(raw.face_mask, bool)
     if drop.any():
         f, mat = f[~drop], mat[~drop]
+        if raw.face_polygon is not None:
+            raw.face_polygon = raw.face_polygon[~drop]
         fmask = None if fmask is None else fmask[~drop]
     f = _check_winding(path, label, v, f, repair, warnings)
     return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path), fmask,
@@ -409,7 +421,8 @@ def _read_off(path, data: bytes) -> list:
             if k < 0 or len(tok) - 1 < k:  # more is allowed: a colour may follow
                 raise ValueError(f"face {j} declares {k} vertices but lists {len(tok) - 1}")
             polys.append([int(x) for x in tok[1:1 + k]])
-        faces, _ = _fan(polys)
+        faces, src = _fan(polys)
+        return [_Raw(Path(path).stem, v, faces, face_polygon=src)]
     return [_Raw(Path(path).stem, v, faces)]
 
 
@@ -492,7 +505,7 @@ def _read_obj(path, data: bytes) -> list:
         mat = np.asarray(omat, np.int32)[src]
         fmask = np.asarray(omask, bool)[src] if any(omask) else None
         out.append(_Raw(oname, v[used], local.reshape(-1, 3), mat, tuple(omats), fmask,
-                        None if vmask is None else vmask[used]))
+                        None if vmask is None else vmask[used], src))
     if not objects:
         out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
     if len(out) > 1:
@@ -568,7 +581,8 @@ def _read_ply(path, data: bytes) -> list:
     elif isinstance(lists, np.ndarray):
         faces = lists.astype(np.int64)
     else:
-        faces, _ = _fan(lists)
+        faces, src = _fan(lists)
+        return [_Raw(Path(path).stem, v, faces, vertex_mask=vmask, face_polygon=src)]
     return [_Raw(Path(path).stem, v, faces, vertex_mask=vmask)]
 
 
@@ -684,3 +698,11 @@ def _read_gltf(path, data: bytes) -> list:
         out.append(_Raw(str(node), v, np.asarray(geom.faces, np.int64), None, (mat_name,)))
     _unique_names(out)
     return out
+
+
+def _read_usd(path, data: bytes, time=None, subdivide: int = 0, warnings=None) -> list:
+    """USD stages: :mod:`stylekit.io.usd` (usd-core, the ``usd`` extra)."""
+    from stylekit.io.usd import read_usd
+    return [_Raw(p.name, p.vertices, p.faces, p.face_material, p.materials, p.face_mask,
+                 p.vertex_mask) for p in read_usd(path, time, subdivide, warnings)]
+
