@@ -381,7 +381,7 @@ def _checked_fps(fps) -> float:
 
 
 def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
-              weld: bool, repair: bool, fps: float) -> tuple:
+              weld: bool, repair: bool, fps: float, subdivide: int = 0, times=None) -> tuple:
     """The frames to animate: ``(MeshSequence, lights, up, motions)``.  The demo is one
     static frame; it brings its light, +z up (unless a camera fixes the up) and, with
     nothing moving, a turntable."""
@@ -389,7 +389,8 @@ def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
     if not demo:
         if frames_or_model is None:
             raise UsageError("nothing to animate: give frames or a model (or demo=True)")
-        seq = load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps)
+        seq = load_sequence(frames_or_model, weld=weld, repair=repair, fps=fps,
+                            subdivide=subdivide, times=times)
         return seq, lights, up, motions
     if frames_or_model is not None:
         raise UsageError("demo animates the embedded demo scene; give no frames with it")
@@ -403,6 +404,36 @@ def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
     if not motions and camera is None:
         motions = [Turntable(360.0)]
     return seq, lights, up, motions
+
+
+def _from_scene_file(model, name, times, camera, lights, up, *, size, fov, eye, target):
+    """``(camera, lights, up, size)`` with a single USD or glTF input's own: its camera
+    (per time code for a stage; ``size`` is then used up) unless one is given, its
+    directional lights unless ``lights``, a stage's up axis unless ``up``."""
+    if not isinstance(model, (str, os.PathLike)) or not os.path.isfile(model):
+        if name is not None:
+            raise UsageError(f"--camera {name} needs a single USD or glTF file to animate")
+        return camera, lights, up, size
+    from stylekit.animation.stage import file_camera_frames, is_stage, stage_times
+    from stylekit.io.scenefile import inputs_lights, inputs_up
+    first_time = None
+    if is_stage(model):
+        codes = stage_times(model, times)
+        first_time = codes[0]
+    if camera is None and (name is not None or all(v is None for v in (eye, target, up,
+                                                                       fov))):
+        if name is not None and any(v is not None for v in (eye, target, up, fov)):
+            raise UsageError(f"--camera {name} gives the camera; do not combine it with "
+                             f"--eye, --target, --up or --fov")
+        cams = file_camera_frames(model, name, codes if is_stage(model) else [None], size)
+        if cams is not None:
+            camera = cams if is_stage(model) else cams[0]
+            size = None
+    if lights is None:
+        lights = inputs_lights(model, first_time) or None
+    if up is None and camera is None:
+        up = inputs_up(model)
+    return camera, lights, up, size
 
 
 def _given_camera(camera, *, size, up, fov, eye, target):
@@ -607,7 +638,8 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
             size=None, up=None, fov=None, eye=None, target=None, demo: bool = False,
-            video=None, progress=None, on_frame=None) -> AnimationResult:
+            video=None, progress=None, on_frame=None, subdivide: int = 0,
+            file_camera: str | None = None, times=None) -> AnimationResult:
     """Render an animation to ``OUT/frame_0000.svg`` ... and a flip-book ``OUT/index.html``.
 
     :param frames_or_model: the frames: a folder, a glob pattern or a list of mesh files
@@ -636,6 +668,13 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :param on_frame: called as ``on_frame(index, scene, frame_result)`` after every frame
         (the :class:`~stylekit.pipeline.FrameResult`: curves with their motion
         attributes, every stage's output), for measurements across frames.
+    :param subdivide: subdivision levels of every frame (``--subdivide``).
+    :param file_camera: a camera of the USD or glTF input to render through
+        (``--camera``); without it (and without ``camera``/``eye``/``target``) the file's
+        only camera; a USD camera is read at every frame's time code.  The file's
+        directional lights are the lights when ``lights`` is None.
+    :param times: ``(A, B, STEP)`` time codes of a USD stage to render (``--frames
+        A:B[:STEP]``); default: the stage's whole range (:mod:`stylekit.animation.stage`).
     :returns: :class:`AnimationResult`.
     :raises StylekitError: MeshError (a bad frame, a topology that differs: nothing is
         written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
@@ -649,8 +688,15 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
 
     t_start = time.perf_counter()
     fps = _checked_fps(fps)
+    from stylekit.build import check_subdivide
+    check_subdivide(subdivide)
     seq, lights, up, motions = _sequence(frames_or_model, demo, camera, lights, up,
-                                         _motions(motion), weld=weld, repair=repair, fps=fps)
+                                         _motions(motion), weld=weld, repair=repair, fps=fps,
+                                         subdivide=subdivide, times=times)
+    if not demo:
+        camera, lights, up, size = _from_scene_file(frames_or_model, file_camera, times,
+                                                    camera, lights, up, size=size, fov=fov,
+                                                    eye=eye, target=target)
     warnings: list = list(seq.warnings)
     timeline, cameras = _timeline(seq, camera, motions, frames, size=size, up=up, fov=fov,
                                   eye=eye, target=target)

@@ -122,14 +122,14 @@ def _describe_difference(first: list, other: list) -> str | None:
     return None
 
 
-def _frame_label(item, index: int) -> str:
+def _frame_label(item, index: int, time=None) -> str:
     if isinstance(item, Path):
-        return str(item)
+        return str(item) if time is None else f"{item} at time code {time:g}"
     return f"<frame {index}>"
 
 
 def load_sequence(frames, weld: bool = True, repair: bool = True,
-                  fps: float = 24.0) -> MeshSequence:
+                  fps: float = 24.0, subdivide: int = 0, times=None) -> MeshSequence:
     """Load and check a sequence.
 
     :param frames: what :func:`frame_paths` takes, or a list whose items are each one
@@ -140,6 +140,9 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
     :param weld: merge vertices bit-identical in every frame (see the module docstring).
     :param repair: fix inconsistent winding instead of failing (per frame; the result
         must still be one topology).
+    :param subdivide: subdivision levels of every frame (``--subdivide``).
+    :param times: a USD stage's time codes to read, ``(A, B, STEP)``; a single USD file
+        is a sequence of its time codes (:mod:`stylekit.animation.stage`).
     :raises MeshError: an unreadable frame, or the first frame whose topology differs from
         the first one (naming its file and what differs).
     """
@@ -155,21 +158,38 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
             items = frame_paths(items)
     if not items:
         raise UsageError("an animation needs at least one frame; none given")
+    stage_time = [None] * len(items)
+    if len(items) == 1 and isinstance(items[0], Path) and items[0].is_file():
+        from stylekit.animation.stage import is_stage, stage_times
+        if is_stage(items[0]):
+            stage_time = stage_times(items[0], times)
+            items = items * len(stage_time)
+        elif times is not None:
+            raise UsageError(f"--frames A:B[:STEP] selects time codes of a USD stage; "
+                             f"{items[0]} is not one")
     if len(items) == 1 and isinstance(items[0], Path) and \
             items[0].suffix.lower() in (".glb", ".gltf") and items[0].is_file():
         animated = load_gltf_animation(items[0], fps)
         if animated is not None:
+            if subdivide:
+                raise UsageError(f"{items[0]}: --subdivide is not supported on an animated "
+                                 f"glTF (its frames are read without the mesh loader)")
             return _weld_all_frames(animated) if weld else animated
     warnings: list = []
     template, positions, sources = None, [], []
     for index, item in enumerate(items):
         if isinstance(item, Path):
-            loaded = load_mesh(item, weld=False, repair=repair)
-            meshes, source = list(loaded.meshes), str(item)
+            loaded = load_mesh(item, weld=False, repair=repair, subdivide=subdivide,
+                               time=stage_time[index])
+            meshes = list(loaded.meshes)
+            source = str(item) if stage_time[index] is None else f"{item}@{stage_time[index]:g}"
             frame_warnings = loaded.warnings
         else:
             parts = item if isinstance(item, (list, tuple)) else [item]
             meshes, source, frame_warnings = [in_memory(m, index) for m in parts], "", []
+            if subdivide:
+                from stylekit.io.refine import refine_mesh
+                meshes = [refine_mesh(m, None, subdivide) for m in meshes]
         if template is None:
             template = unique_names(meshes)
         else:
@@ -178,7 +198,7 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
                 hint = ""
                 if any("removed" in w for w in frame_warnings):
                     hint = " (loading removed degenerate or duplicate faces from this frame)"
-                raise MeshError(_frame_label(item, index),
+                raise MeshError(_frame_label(item, index, stage_time[index]),
                                 f"topology differs from the first frame "
                                 f"{_frame_label(items[0], 0)}: {why}{hint}")
         warnings += frame_warnings if index == 0 else \

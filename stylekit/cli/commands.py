@@ -234,7 +234,10 @@ def cmd_animate(args) -> int:
     frames = None if args.demo and not frames else frames[0] if len(frames) == 1 else frames
     result = animate(frames, args.output or ("demo-animation" if args.demo else "animation"),
                      style=args.style, camera=args.camera_json, motion=motions or None,
-                     fps=args.fps, frames=args.n_frames, lights=args.light or None,
+                     fps=args.fps, lights=args.light or None,
+                     frames=None if isinstance(args.n_frames, tuple) else args.n_frames,
+                     times=args.n_frames if isinstance(args.n_frames, tuple) else None,
+                     subdivide=args.subdivide, file_camera=args.file_camera,
                      overrides=_overrides(args.set), plugins=args.plugin,
                      weld=not args.no_weld, repair=not args.no_repair, size=args.size,
                      up=args.up, fov=args.fov, eye=args.eye, target=args.target,

@@ -37,6 +37,21 @@ def _size(text: str) -> tuple:
     return w, h
 
 
+def _frames(text: str):
+    """``--frames``: a frame count N, or ``A:B[:STEP]`` USD time codes (a tuple)."""
+    if ":" in text:
+        from stylekit.animation.stage import parse_times
+        from stylekit.errors import UsageError
+        try:
+            return parse_times(text)
+        except UsageError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid frame count: '{text}'") from None
+
+
 def _fov(text: str) -> float:
     try:
         v = float(text)
@@ -265,8 +280,10 @@ def _animate_command(sub, common) -> None:
                    help="twist the model about the up axis by DEG top to bottom, eased")
     a.add_argument("--bend", type=float, default=None, metavar="DEG",
                    help="bend the model's up axis by DEG, eased")
-    a.add_argument("--frames", dest="n_frames", type=int, default=None, metavar="N",
-                   help="frames of a static model's animation (default 48)")
+    a.add_argument("--frames", dest="n_frames", type=_frames, default=None,
+                   metavar="N|A:B[:STEP]",
+                   help="frames of a static model's animation (default 48); A:B[:STEP]: "
+                        "the time codes of a USD stage to render (default: all)")
     a.add_argument("--fps", type=float, default=24.0, metavar="FPS",
                    help="frames per second: the time attribute, flip-book, video "
                         "(default 24)")
