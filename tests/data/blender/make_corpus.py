@@ -54,7 +54,7 @@ cut = bmesh.ops.subdivide_edges(bm, edges=[e for e in bottom.edges
                                 cuts=1, use_grid_fill=True)
 bm.faces.ensure_lookup_table()
 for f in [f for f in bm.faces if f.normal.z < -0.9]:
-    r = bmesh.ops.inset_region(bm, faces=[f], thickness=0.06)
+    r = bmesh.ops.inset_region(bm, faces=[f], thickness=0.15)
     ext = bmesh.ops.extrude_face_region(bm, geom=[f])
     verts = [e for e in ext["geom"] if isinstance(e, bmesh.types.BMVert)]
     bmesh.ops.translate(bm, verts=verts, vec=(0, 0, -0.8))
