@@ -25,7 +25,8 @@ SHOT = json.loads((CORPUS / "shot.json").read_text())
 Y_UP = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]], float)
 
 
-def _blender_parts(frame: int = 0, to=np.eye(4)) -> list:
+def _blender_parts(frame: int = 0, to=None) -> list:
+    to = np.eye(4) if to is None else to
     f = SHOT["frames"][frame]
     out = []
     for name in ("Body", "Arm"):
@@ -40,7 +41,8 @@ def _blender_parts(frame: int = 0, to=np.eye(4)) -> list:
     return out
 
 
-def _blender_camera(frame: int = 0, to=np.eye(4), width: int = 640) -> list:
+def _blender_camera(frame: int = 0, to=None, width: int = 640) -> list:
+    to = np.eye(4) if to is None else to
     c = SHOT["camera"]
     w, h = c["resolution"]
     fov = math.degrees(2 * math.atan(c["sensor_width"] * h / w / (2 * c["lens"])))
