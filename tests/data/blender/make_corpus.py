@@ -37,28 +37,32 @@ bmesh.ops.create_cube(bm, size=1.0)
 bm.faces.ensure_lookup_table()
 top = [f for f in bm.faces if f.normal.z > 0.9][0]
 # the head: inset the top face, extrude it up twice
-inset = bmesh.ops.inset_region(bm, faces=[top], thickness=0.2)
+bmesh.ops.inset_region(bm, faces=[top], thickness=0.2)
 ext = bmesh.ops.extrude_face_region(bm, geom=[top])
+bmesh.ops.delete(bm, geom=[top], context="FACES")  # the extruded face replaces it
 verts = [e for e in ext["geom"] if isinstance(e, bmesh.types.BMVert)]
 bmesh.ops.translate(bm, verts=verts, vec=(0, 0, 0.35))
-ext = bmesh.ops.extrude_face_region(bm, geom=[f for f in ext["geom"]
-                                              if isinstance(f, bmesh.types.BMFace)])
+cap = [f for f in ext["geom"] if isinstance(f, bmesh.types.BMFace)]
+ext = bmesh.ops.extrude_face_region(bm, geom=cap)
+bmesh.ops.delete(bm, geom=cap, context="FACES")
 verts = [e for e in ext["geom"] if isinstance(e, bmesh.types.BMVert)]
 bmesh.ops.translate(bm, verts=verts, vec=(0, 0, 0.45))
 bmesh.ops.scale(bm, verts=verts, vec=(1.3, 1.3, 1.0))
 # the legs: split the bottom face in two, extrude each down
 bm.faces.ensure_lookup_table()
 bottom = [f for f in bm.faces if f.normal.z < -0.9][0]
-cut = bmesh.ops.subdivide_edges(bm, edges=[e for e in bottom.edges
+bmesh.ops.subdivide_edges(bm, edges=[e for e in bottom.edges
                                           if abs(e.verts[0].co.y - e.verts[1].co.y) < 1e-6],
                                 cuts=1, use_grid_fill=True)
 bm.faces.ensure_lookup_table()
 for f in [f for f in bm.faces if f.normal.z < -0.9]:
-    r = bmesh.ops.inset_region(bm, faces=[f], thickness=0.15)
+    bmesh.ops.inset_region(bm, faces=[f], thickness=0.15)
     ext = bmesh.ops.extrude_face_region(bm, geom=[f])
+    bmesh.ops.delete(bm, geom=[f], context="FACES")
     verts = [e for e in ext["geom"] if isinstance(e, bmesh.types.BMVert)]
     bmesh.ops.translate(bm, verts=verts, vec=(0, 0, -0.8))
 bmesh.ops.recalc_face_normals(bm, faces=bm.faces)
+assert all(len(e.link_faces) == 2 for e in bm.edges), "the body must be closed and manifold"
 bm.to_mesh(mesh)
 bm.free()
 body = bpy.data.objects.new("Body", mesh)
