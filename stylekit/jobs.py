@@ -112,7 +112,8 @@ def render_job(job: RenderJob):
     """
     from stylekit.api import plugin_warnings, render_scene
     from stylekit.build import build_scene
-    scene, warnings = build_scene(list(job.inputs), job.camera, list(job.lights),
+    # no lights given: None, so that a scene file's own lights come in, as in render()
+    scene, warnings = build_scene(list(job.inputs), job.camera, list(job.lights) or None,
                                   weld=job.weld, repair=job.repair, size=job.size,
                                   up=job.up, fov=job.fov, eye=job.eye, target=job.target)
     mgr = job_manager(job.plugins)

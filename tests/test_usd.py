@@ -184,3 +184,18 @@ def test_gltf_shot_renders_through_its_camera_like_the_oracle(tmp_path, shared):
     bad = _oracle_f1(shared, tmp_path, svg, parts, exp["camera"], "wrong")
     print("F1 wrong", bad["f1"])
     assert bad["f1"] < 0.9, bad
+
+
+def test_batch_renders_a_folder_of_usd_files_through_their_cameras(tmp_path):
+    lib = tmp_path / "lib"
+    (lib / "sub").mkdir(parents=True)
+    shots.write_usd_shot(lib / "shot.usda")
+    shots.write_usd_shot(lib / "sub" / "nocam.usda", camera=False)
+    out = tmp_path / "out"
+    r = run_cli("batch", lib, "-s", "ink", "-o", out, "--jobs", "1", "-q")
+    assert r.returncode == 0, r.stderr
+    svgs = sorted(p.relative_to(out).as_posix() for p in out.rglob("*.svg"))
+    assert svgs == ["shot.usda.svg", "sub/nocam.usda.svg"]
+    # the file's camera sets the picture's size (16:9); the other one is framed by default
+    assert 'viewBox="0,0,1024,576"' in (out / "shot.usda.svg").read_text()
+    assert 'viewBox="0,0,1024,768"' in (out / "sub" / "nocam.usda.svg").read_text()
