@@ -59,6 +59,10 @@ def sequences(n: int) -> dict:
                           "motion": Bend(60), "frames": n, "up": (0, 0, 1)},
         "knot2-turntable": {"frames_or_model": str(MODELS / "knot2.off"),
                             "motion": Turntable(360), "frames": n, "up": (0, 1, 0)},
+        # issue 24: the Blender corpus' USD stage, 12 time codes through its own camera,
+        # the character refined two levels (not in the default list: 12 frames, no n)
+        "blender-usd": {"frames_or_model": str(ROOT / "tests/data/blender/shot.usda"),
+                        "subdivide": 2},
     }
 
 
