@@ -131,7 +131,8 @@ def render_scene(scene: Scene, style=None, overrides: dict | None = None, *, man
 
 def render(meshes_or_paths, style=None, camera: Camera | None = None, lights=None,
            overrides: dict | None = None, *, plugins=(), weld: bool = True,
-           repair: bool = True, size=None, up=None, fov=None) -> RenderResult:
+           repair: bool = True, size=None, up=None, fov=None, subdivide: int = 0,
+           file_camera: str | None = None) -> RenderResult:
     """Render meshes to SVG line art: ``stylekit render`` as a function.
 
     :param meshes_or_paths: a mesh file path, a :class:`~stylekit.model.scene.Mesh`, a
@@ -149,9 +150,15 @@ def render(meshes_or_paths, style=None, camera: Camera | None = None, lights=Non
     :param weld: merge bit-identical vertices of mesh files.
     :param repair: fix
         inconsistent winding of mesh files instead of failing.
+    :param subdivide: subdivision levels, like ``--subdivide`` (Catmull-Clark on
+        polygon files, Loop on triangles, USD prims by their own scheme).
+    :param file_camera: a camera of a USD or glTF input, like ``--camera``; without it
+        (and without ``camera``) a file's only camera is used, and its directional
+        lights when ``lights`` is None.
     :returns: :class:`RenderResult` (``.svg``, ``.warnings``, ``.frame``, ``.save()``).
     :raises StylekitError: a subclass: MeshError, StyleError, PluginError, UsageError.
     """
     scene, warnings = build_scene(meshes_or_paths, camera, lights, weld=weld, repair=repair,
-                                  size=size, up=up, fov=fov)
+                                  size=size, up=up, fov=fov, subdivide=subdivide,
+                                  file_camera=file_camera)
     return render_scene(scene, style, overrides, plugins=plugins, warnings=warnings)

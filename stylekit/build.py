@@ -213,6 +213,8 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     scene = Scene(unique_names(meshes), camera=None)
     check_drawable(scene)  # before the default camera squares the bounds
     file_cam = None
+    if camera is not None and file_camera is not None:
+        raise UsageError(f"give a Camera or a file camera ({file_camera!r}), not both")
     if camera is None and has_inputs:
         file_cam = _file_camera(meshes_or_paths, file_camera, time, eye, target, up, fov)
     if file_cam is not None:
