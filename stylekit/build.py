@@ -30,7 +30,7 @@ def load(path, weld: bool = True, repair: bool = True, warnings: list | None = N
     :param repair: fix inconsistent winding
         instead of failing.
     :param warnings: if given, a list the loader's one-line warnings are appended to.
-    :param subdivide: subdivision levels (``--subdivide``; :mod:`stylekit.io.refine`).
+    :param subdivide: subdivision levels (``--subdivide``; ``stylekit.io.refine``).
     :param time: USD time code (None: the stage's start).
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
     """
@@ -192,7 +192,7 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     :param file_camera: the name of a camera of a USD or glTF input (``--camera``); without
         it and without ``camera``/``eye``/``target``, a file's only camera is used.  Files'
         directional lights are the lights when ``lights`` is None; a USD stage's up axis
-        is the default ``up``.  See :mod:`stylekit.io.scenefile`.
+        is the default ``up``.  See ``stylekit.io.scenefile``.
     :param time: USD time code the stage is read at (None: its start).
     :returns: ``(scene, warnings)``; warnings are one-line strings from loading.
     :raises UsageError: nothing to render, or a camera given together with framing options.

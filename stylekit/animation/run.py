@@ -386,6 +386,8 @@ def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
     static frame; it brings its light, +z up (unless a camera fixes the up) and, with
     nothing moving, a turntable."""
     from stylekit.animation.sequence import MeshSequence, load_sequence
+    from stylekit.build import check_subdivide
+    check_subdivide(subdivide)
     if not demo:
         if frames_or_model is None:
             raise UsageError("nothing to animate: give frames or a model (or demo=True)")
@@ -404,6 +406,24 @@ def _sequence(frames_or_model, demo: bool, camera, lights, up, motions: list, *,
     if not motions and camera is None:
         motions = [Turntable(360.0)]
     return seq, lights, up, motions
+
+
+def _frames_and_cameras(model, demo, camera, lights, up, motions, frames, fps,
+                        **o) -> tuple:
+    """``(MeshSequence, _Timeline, per-frame cameras, lights, warnings)`` of
+    :func:`animate`'s arguments (``o``: its loading and camera keywords)."""
+    seq, lights, up, motions = _sequence(model, demo, camera, lights, up, motions,
+                                         weld=o["weld"], repair=o["repair"], fps=fps,
+                                         subdivide=o["subdivide"], times=o["times"])
+    size = o["size"]
+    if not demo:  # a USD or glTF file's camera, lights, up axis
+        camera, lights, up, size = _from_scene_file(model, o["file_camera"], o["times"],
+                                                    camera, lights, up, size=size,
+                                                    fov=o["fov"], eye=o["eye"],
+                                                    target=o["target"])
+    timeline, cameras = _timeline(seq, camera, motions, frames, size=size, up=up,
+                                  fov=o["fov"], eye=o["eye"], target=o["target"])
+    return seq, timeline, cameras, lights, list(seq.warnings)
 
 
 def _from_scene_file(model, name, times, camera, lights, up, *, size, fov, eye, target):
@@ -638,8 +658,8 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
             size=None, up=None, fov=None, eye=None, target=None, demo: bool = False,
-            video=None, progress=None, on_frame=None, subdivide: int = 0,
-            file_camera: str | None = None, times=None) -> AnimationResult:
+            video=None, progress=None, on_frame=None, subdivide: int = 0, file_camera=None,
+            times=None) -> AnimationResult:
     """Render an animation to ``OUT/frame_0000.svg`` ... and a flip-book ``OUT/index.html``.
 
     :param frames_or_model: the frames: a folder, a glob pattern or a list of mesh files
@@ -668,13 +688,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :param on_frame: called as ``on_frame(index, scene, frame_result)`` after every frame
         (the :class:`~stylekit.pipeline.FrameResult`: curves with their motion
         attributes, every stage's output), for measurements across frames.
-    :param subdivide: subdivision levels of every frame (``--subdivide``).
-    :param file_camera: a camera of the USD or glTF input to render through
-        (``--camera``); without it (and without ``camera``/``eye``/``target``) the file's
-        only camera; a USD camera is read at every frame's time code.  The file's
-        directional lights are the lights when ``lights`` is None.
-    :param times: ``(A, B, STEP)`` time codes of a USD stage to render (``--frames
-        A:B[:STEP]``); default: the stage's whole range (:mod:`stylekit.animation.stage`).
+    :param subdivide: as ``--subdivide``; ``file_camera``, ``times`` (A, B, STEP): docs/input.md.
     :returns: :class:`AnimationResult`.
     :raises StylekitError: MeshError (a bad frame, a topology that differs: nothing is
         written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
@@ -688,19 +702,10 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
 
     t_start = time.perf_counter()
     fps = _checked_fps(fps)
-    from stylekit.build import check_subdivide
-    check_subdivide(subdivide)
-    seq, lights, up, motions = _sequence(frames_or_model, demo, camera, lights, up,
-                                         _motions(motion), weld=weld, repair=repair, fps=fps,
-                                         subdivide=subdivide, times=times)
-    if not demo:
-        camera, lights, up, size = _from_scene_file(frames_or_model, file_camera, times,
-                                                    camera, lights, up, size=size, fov=fov,
-                                                    eye=eye, target=target)
-    warnings: list = list(seq.warnings)
-    timeline, cameras = _timeline(seq, camera, motions, frames, size=size, up=up, fov=fov,
-                                  eye=eye, target=target)
-    n = timeline.n
+    seq, timeline, cameras, lights, warnings = _frames_and_cameras(
+        frames_or_model, demo, camera, lights, up, _motions(motion), frames, fps, weld=weld,
+        repair=repair, subdivide=subdivide, times=times, file_camera=file_camera, size=size,
+        fov=fov, eye=eye, target=target)
     light_list = checked_lights(lights)
 
     def scene_of(i: int, pos: np.ndarray) -> Scene:
@@ -714,7 +719,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     st = resolve_style(style, mgr.registry, overrides)
     # -- outputs, checked before the work
     out = _output_folder(out_dir)
-    names = [f"frame_{i:04d}.svg" for i in range(n)]
+    names = [f"frame_{i:04d}.svg" for i in range(timeline.n)]
     writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None
     loop = _FrameLoop(timeline, cameras, scene_of, first_scene, st, mgr, hook, out, names,
                       fps, writer, warnings, on_frame, progress)

@@ -142,7 +142,7 @@ def load_sequence(frames, weld: bool = True, repair: bool = True,
         must still be one topology).
     :param subdivide: subdivision levels of every frame (``--subdivide``).
     :param times: a USD stage's time codes to read, ``(A, B, STEP)``; a single USD file
-        is a sequence of its time codes (:mod:`stylekit.animation.stage`).
+        is a sequence of its time codes (``stylekit.animation.stage``).
     :raises MeshError: an unreadable frame, or the first frame whose topology differs from
         the first one (naming its file and what differs).
     """

@@ -77,8 +77,8 @@ def load_mesh(path, weld: bool = True, repair: bool = True, subdivide: int = 0,
     :param path: file path; the format comes from the extension (:data:`FORMATS`).
     :param weld: merge bit-identical vertices (see the module docstring).
     :param repair: fix inconsistent winding instead of failing.
-    :param subdivide: subdivision levels (:mod:`stylekit.io.refine`; USD prims by their
-        own scheme, :mod:`stylekit.io.usd`).
+    :param subdivide: subdivision levels (``stylekit.io.refine``; USD prims by their
+        own scheme, ``stylekit.io.usd``).
     :param time: USD time code to read (None: the stage's start).
     :returns: :class:`Loaded` with one :class:`~stylekit.model.scene.Mesh` per object.
     :raises MeshError: missing file, unknown format, unreadable or invalid mesh.
@@ -701,7 +701,7 @@ def _read_gltf(path, data: bytes) -> list:
 
 
 def _read_usd(path, data: bytes, time=None, subdivide: int = 0, warnings=None) -> list:
-    """USD stages: :mod:`stylekit.io.usd` (usd-core, the ``usd`` extra)."""
+    """USD stages: ``stylekit.io.usd`` (usd-core, the ``usd`` extra)."""
     from stylekit.io.usd import read_usd
     return [_Raw(p.name, p.vertices, p.faces, p.face_material, p.materials, p.face_mask,
                  p.vertex_mask) for p in read_usd(path, time, subdivide, warnings)]

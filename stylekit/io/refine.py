@@ -6,7 +6,7 @@ the final triangulation; a triangle mesh by Loop.  Borders are sharp and a borde
 of a single face a corner (USD's default ``edgeAndCorner``); files carry no crease tags.
 Per-face materials and masks go to the child faces and the vertex mask is interpolated,
 so what a style selects on the control mesh it selects on the refined one.  USD prims
-are refined by the USD reader itself (:mod:`stylekit.io.usd`), by their own scheme and tags.
+are refined by the USD reader itself (``stylekit.io.usd``), by their own scheme and tags.
 """
 from __future__ import annotations
 
