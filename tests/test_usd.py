@@ -199,3 +199,33 @@ def test_batch_renders_a_folder_of_usd_files_through_their_cameras(tmp_path):
     # the file's camera sets the picture's size (16:9); the other one is framed by default
     assert 'viewBox="0,0,1024,576"' in (out / "shot.usda.svg").read_text()
     assert 'viewBox="0,0,1024,768"' in (out / "sub" / "nocam.usda.svg").read_text()
+
+
+def test_time_sampled_points_and_an_animated_camera(tmp_path):
+    from pxr import Gf, Usd, UsdGeom
+
+    from stylekit.animation.sequence import load_sequence
+    from stylekit.animation.stage import stage_cameras
+    path = tmp_path / "anim.usda"
+    stage = Usd.Stage.CreateNew(str(path))
+    stage.SetStartTimeCode(1)
+    stage.SetEndTimeCode(4)
+    p, q = shots.box_polys()
+    m = UsdGeom.Mesh.Define(stage, "/Box")
+    m.CreateFaceVertexCountsAttr([4] * 6)
+    m.CreateFaceVertexIndicesAttr([i for f in q for i in f])
+    pts = m.CreatePointsAttr()
+    for t in range(1, 5):  # the box stretches along z: points, not a transform
+        pts.Set([Gf.Vec3f(x, y, z * t) for x, y, z in p.tolist()], Usd.TimeCode(t))
+    cam = UsdGeom.Camera.Define(stage, "/Cam")
+    move = cam.AddTranslateOp()
+    for t in range(1, 5):
+        move.Set(Gf.Vec3d(0.5 * t, 0, 10), Usd.TimeCode(t))
+    stage.GetRootLayer().Save()
+    seq = load_sequence(path)
+    assert seq.n_frames == 4
+    for t, pos in zip(range(1, 5), seq.positions):
+        assert np.allclose(np.abs(pos[:, 2]).max(), 0.5 * t)
+    cams = stage_cameras(path, None, [1.0, 2.0, 3.0, 4.0])
+    assert [c.eye for c in cams] == [(0.5 * t, 0.0, 10.0) for t in range(1, 5)]
+    assert load_sequence(path, times=(2, 4, 2)).n_frames == 2
