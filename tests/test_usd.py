@@ -229,3 +229,14 @@ def test_time_sampled_points_and_an_animated_camera(tmp_path):
     cams = stage_cameras(path, None, [1.0, 2.0, 3.0, 4.0])
     assert [c.eye for c in cams] == [(0.5 * t, 0.0, 10.0) for t in range(1, 5)]
     assert load_sequence(path, times=(2, 4, 2)).n_frames == 2
+
+
+def test_a_gltf_camera_pointing_nowhere_is_a_one_line_error(tmp_path):
+    exp_path = tmp_path / "shot.gltf"
+    shots.write_gltf_shot(exp_path)
+    doc = json.loads(exp_path.read_text())
+    doc["cameras"] = []  # the camera node refers to camera 0, which is gone
+    exp_path.write_text(json.dumps(doc))
+    r = run_cli("render", exp_path, "-o", tmp_path / "o.svg")
+    assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "shot.gltf" in r.stderr

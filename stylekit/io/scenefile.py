@@ -82,7 +82,7 @@ def file_cameras(path, time=None) -> list:
     if is_usd(path):
         return _usd_cameras(path, time)
     if is_gltf(path):
-        return _gltf_cameras(path)
+        return _gltf_checked(path, _gltf_cameras)
     return []
 
 
@@ -91,7 +91,7 @@ def file_lights(path, time=None) -> list:
     if is_usd(path):
         return _usd_lights(path, time)
     if is_gltf(path):
-        return _gltf_lights(path)
+        return _gltf_checked(path, _gltf_lights)
     return []
 
 
@@ -200,6 +200,15 @@ def gltf_json(path) -> dict:
         return json.loads(data)
     except (ValueError, struct.error, UnicodeDecodeError) as exc:
         raise MeshError(path, f"not a valid glTF file ({exc})") from None
+
+
+def _gltf_checked(path, read) -> list:
+    """``read(path)``, a malformed node, camera or light a one-line error."""
+    try:
+        return read(path)
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:
+        raise MeshError(path, f"invalid glTF camera or light ({type(exc).__name__}: "
+                              f"{exc})") from None
 
 
 def _gltf_worlds(doc: dict) -> dict:
