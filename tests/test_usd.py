@@ -114,12 +114,26 @@ def test_missing_usd_core_is_a_one_line_error_naming_the_extra(tmp_path, monkeyp
     assert "stylekit[usd]" in str(info.value) and "\n" not in str(info.value)
 
 
-def test_a_broken_stage_is_a_one_line_cli_error(tmp_path):
-    bad = tmp_path / "bad.usda"
-    bad.write_text("#usda 1.0\ndef Mesh \"x\" {\n  point3f[] points = [(0, 0\n")
+MESH = 'def Mesh "M" {{\n int[] faceVertexCounts = {c}\n int[] faceVertexIndices = {i}\n' \
+    ' point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n}}\n'
+
+
+@pytest.mark.parametrize("name,text,says", [
+    ("syntax.usda", '#usda 1.0\ndef Mesh "x" {\n  point3f[] points = [(0, 0\n', "not a valid"),
+    ("garbage.usdc", "garbage", "not a valid USD file (File too small"),
+    ("two.usda", "#usda 1.0\n" + MESH.format(c="[3, 2]", i="[0, 1, 2, 0, 1]"),
+     "face 1 has 2 vertices"),
+    ("sum.usda", "#usda 1.0\n" + MESH.format(c="[3]", i="[0, 1, 2, 0]"), "add up to 3"),
+    ("index.usda", "#usda 1.0\n" + MESH.format(c="[3]", i="[0, 1, 7]"), "refers to point 7"),
+    ("empty.usda", '#usda 1.0\ndef Xform "X" {\n}\n', "no vertices"),
+])
+def test_a_broken_stage_is_a_one_line_cli_error(tmp_path, name, text, says):
+    bad = tmp_path / name
+    bad.write_text(text)
     r = run_cli("render", bad, "-o", tmp_path / "o.svg")
     assert r.returncode != 0
-    assert len(r.stderr.strip().splitlines()) == 1 and "bad.usda" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and name in r.stderr, r.stderr
+    assert says in r.stderr, r.stderr
     assert not (tmp_path / "o.svg").exists()
 
 

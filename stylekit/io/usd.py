@@ -23,6 +23,7 @@ What a stage gives (docs/input.md, "USD"):
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -92,7 +93,10 @@ def open_stage(path):
         stage = Usd.Stage.Open(str(path))
     except Tf.ErrorException as exc:
         text = " ".join(str(exc).split())
-        raise MeshError(path, f"not a valid USD file ({text[:160]})") from None
+        # "Error in 'function' at line N in file F : 'what'": keep the what
+        what = re.search(r" : '([^']*)", text)
+        raise MeshError(path, f"not a valid USD file "
+                              f"({(what.group(1) if what else text)[:160]})") from None
     if stage is None:
         raise MeshError(path, "not a valid USD file (usd-core could not open it)")
     return stage
@@ -227,10 +231,14 @@ def _mesh_polygons(path, prim, t, matrix: np.ndarray, name: str):
     idx = np.asarray(_get(mesh.GetFaceVertexIndicesAttr(), t, []), np.int64).ravel()
     if len(counts) == 0 or len(pts) == 0:
         return None
-    if counts.min() < 3 or counts.sum() != len(idx):
-        raise MeshError(path, f"mesh {name}: faceVertexCounts (sum {int(counts.sum())}, "
-                              f"smallest {int(counts.min())}) do not fit its "
-                              f"{len(idx)} faceVertexIndices")
+    if counts.min() < 3:
+        i = int(np.flatnonzero(counts < 3)[0])
+        raise MeshError(path, f"mesh {name}: face {i} has {int(counts[i])} vertices "
+                              f"(faceVertexCounts; at least 3)")
+    if counts.sum() != len(idx):
+        raise MeshError(path, f"mesh {name}: faceVertexCounts add up to "
+                              f"{int(counts.sum())} but there are {len(idx)} "
+                              f"faceVertexIndices")
     if idx.min() < 0 or idx.max() >= len(pts):
         raise MeshError(path, f"mesh {name}: a face refers to point {int(idx.max())} but "
                               f"there are {len(pts)} points")
