@@ -275,7 +275,8 @@ def cmd_watch(args) -> int:
                   fov=args.fov, size=args.size, lights=args.light or None,
                   overrides=_overrides(args.set), plugins=args.plugin,
                   weld=not args.no_weld, repair=not args.no_repair, port=args.port,
-                  open_browser=args.open, on_render=None if args.quiet else report)
+                  open_browser=args.open, on_render=None if args.quiet else report,
+                  subdivide=args.subdivide, file_camera=args.file_camera)
     except OSError as exc:  # the port is taken
         raise UsageError(f"cannot listen on 127.0.0.1:{args.port}: "
                          f"{exc.strerror or exc}") from None

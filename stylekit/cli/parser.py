@@ -175,6 +175,7 @@ def _watch_command(sub, common) -> None:
     w.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="override a style parameter, e.g. --set width=2px; repeatable")
     _camera_arguments(w, "world up (default 0,1,0)")
+    _shot_arguments(w)
     w.add_argument("--port", type=int, default=0, metavar="N",
                    help="TCP port on 127.0.0.1 (default: a free one)")
     w.add_argument("--open", action="store_true",

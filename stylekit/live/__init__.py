@@ -46,7 +46,8 @@ class Watch:
 
 def watch(model, style, *, eye=None, target=None, up=None, fov=None, size=None,
           lights=None, overrides=None, plugins=(), weld: bool = True, repair: bool = True,
-          port: int = 0, open_browser: bool = False, on_render=None) -> Watch:
+          port: int = 0, open_browser: bool = False, on_render=None, subdivide: int = 0,
+          file_camera: str | None = None) -> Watch:
     """Start a live style editor: ``stylekit watch`` as a function.  Returns at once; the
     first render runs in the background.
 
@@ -62,6 +63,8 @@ def watch(model, style, *, eye=None, target=None, up=None, fov=None, size=None,
     :param open_browser: open the page in the system's web browser, where there is one.
     :param on_render: called with the state (a dict) after every render, from the render
         thread.
+    :param subdivide: subdivision levels, as ``--subdivide``; ``file_camera``: a camera of
+        a USD or glTF model to start from, as ``--camera``.
     :returns: a :class:`Watch` (``.url``, ``.state()``, ``.stop()``).
     :raises MeshError: the model cannot be loaded.
     :raises StyleError: no such style file or built-in style (errors inside it show on
@@ -69,7 +72,8 @@ def watch(model, style, *, eye=None, target=None, up=None, fov=None, size=None,
     :raises OSError: the port is taken.
     """
     session = LiveSession(model, style, overrides, plugins, on_render, eye=eye, target=target,
-                          up=up, fov=fov, size=size, lights=lights, weld=weld, repair=repair)
+                          up=up, fov=fov, size=size, lights=lights, weld=weld, repair=repair,
+                          subdivide=subdivide, file_camera=file_camera)
     server = LiveServer(session, port)
     server.start()
     session.start()

@@ -122,7 +122,7 @@ class LiveSession:
         self.style_path = Path(os.path.realpath(find_style(self.style)))
         self.overrides = dict(overrides or {})
         self._lights = scene_options.get("lights")
-        self._mesh_options = {k: scene_options[k] for k in ("weld", "repair")
+        self._mesh_options = {k: scene_options[k] for k in ("weld", "repair", "subdivide")
                               if k in scene_options}
         self._profiler = Profiler()
         self.manager = load_manager(plugins=tuple(plugins), extra_objects=[self._profiler])
