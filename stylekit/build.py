@@ -216,7 +216,8 @@ def build_scene(meshes_or_paths, camera: Camera | None = None, lights=None, *,
     if camera is not None and file_camera is not None:
         raise UsageError(f"give a Camera or a file camera ({file_camera!r}), not both")
     if camera is None and has_inputs:
-        file_cam = _file_camera(meshes_or_paths, file_camera, time, eye, target, up, fov)
+        file_cam = _file_camera(meshes_or_paths, file_camera, time, eye, target, up, fov,
+                                warnings)
     if file_cam is not None:
         camera = file_cam.camera(size)
     elif camera is None:
@@ -255,13 +256,13 @@ def check_subdivide(levels) -> None:
                          f"got {levels!r}")
 
 
-def _file_camera(inputs, name, time, eye, target, up, fov):
+def _file_camera(inputs, name, time, eye, target, up, fov, warnings):
     """The USD/glTF camera to render with (None: the default framing), refusing one
     together with the options that set up the default camera."""
     from stylekit.io.scenefile import inputs_camera
     if name is None and any(v is not None for v in (eye, target)):
         return None  # --eye/--target: the user's camera
-    cam = inputs_camera(inputs, name, time)
+    cam = inputs_camera(inputs, name, time, warnings)
     if cam is not None and any(v is not None for v in (eye, target, up, fov)):
         flags = [f for f, v in (("--eye", eye), ("--target", target), ("--up", up),
                                 ("--fov", fov)) if v is not None]

@@ -254,3 +254,19 @@ def test_a_gltf_camera_pointing_nowhere_is_a_one_line_error(tmp_path):
     r = run_cli("render", exp_path, "-o", tmp_path / "o.svg")
     assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "shot.gltf" in r.stderr
+
+
+def test_several_cameras_without_a_name_frame_the_default_camera_with_a_warning(tmp_path):
+    from pxr import Usd, UsdGeom
+
+    from stylekit.build import build_scene
+    path = tmp_path / "shot.usda"
+    shots.write_usd_shot(path)
+    stage = Usd.Stage.Open(str(path))
+    UsdGeom.Camera.Define(stage, "/World/Other")
+    stage.GetRootLayer().Save()
+    scene, warnings = build_scene(str(path))
+    assert scene.camera.size == (1024, 768)  # the default framing
+    assert any("2 cameras" in w and "--camera" in w for w in warnings), warnings
+    scene, _ = build_scene(str(path), file_camera="Cam")  # the last part of its path
+    assert abs(scene.camera.fov - shots.usd_fov()) < 1e-9

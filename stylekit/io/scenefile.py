@@ -292,10 +292,11 @@ def _paths(inputs) -> list:
     return [i for i in inputs if isinstance(i, (str, os.PathLike))]
 
 
-def inputs_camera(inputs, name: str | None = None, time=None) -> FileCamera | None:
+def inputs_camera(inputs, name: str | None = None, time=None,
+                  warnings: list | None = None) -> FileCamera | None:
     """The file camera a scene made of ``inputs`` (paths and in-memory meshes) uses:
     the one named ``name``, or the only camera of all the files together (None when
-    there is none or there are several and no name)."""
+    there is none or there are several and no name: then a line goes to ``warnings``)."""
     cams, sources = [], []
     for p in _paths(inputs):
         cams += file_cameras(p, time)
@@ -303,6 +304,10 @@ def inputs_camera(inputs, name: str | None = None, time=None) -> FileCamera | No
     if name is not None and not cams:
         raise UsageError(f"--camera {name}: no camera in {', '.join(sources) or 'the input'} "
                          f"(cameras are read from USD and glTF files)")
+    if name is None and len(cams) > 1 and warnings is not None:
+        warnings.append(f"{', '.join(sources)}: warning: {len(cams)} cameras "
+                        f"({', '.join(c.name for c in cams)}); framing the default camera "
+                        f"instead (pick one with --camera)")
     return pick_camera(cams, name, ", ".join(sources))
 
 
