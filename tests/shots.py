@@ -99,7 +99,7 @@ def write_usd_shot(path: Path, camera: bool = True) -> dict:
     :returns: ``{"parts": [(V, F) world triangles drawn], "camera": oracle flags,
         "light": (3,) towards the light}``.
     """
-    from pxr import Gf, Sdf, Usd, UsdGeom, UsdLux
+    from pxr import Gf, Usd, UsdGeom, UsdLux
 
     stage = Usd.Stage.CreateNew(str(path))
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
@@ -132,11 +132,11 @@ def write_usd_shot(path: Path, camera: bool = True) -> dict:
     xform("/World/Rig/Arm", [("t", (1.6, 0.1, 0.5)), ("rz", 40.0)])
     arm_p, arm_q = box_polys((0.9, 0.3, 0.3))
     mesh("/World/Rig/Arm/Geom", arm_p, arm_q)
-    proto = stage.CreateClassPrim("/Proto")
+    # the prototype: a class prim (abstract: not drawn itself), referenced by two
+    # instanceable prims
+    stage.CreateClassPrim("/Proto")
     box_p, box_q = box_polys((0.7, 0.7, 0.7))
     mesh("/Proto/Box", box_p, box_q)
-    stage.GetPrimAtPath("/Proto").SetSpecifier(Sdf.SpecifierClass)
-    del proto
     for k, (tx, rz) in enumerate((((-1.8, 1.5, 0.0), 0.0), ((-1.5, -1.8, 0.3), 25.0))):
         inst = xform(f"/World/Inst{k}", [("t", tx), ("rz", rz)])
         inst.GetPrim().GetReferences().AddInternalReference("/Proto")
