@@ -1,4 +1,4 @@
-"""Mesh loading and validation: OBJ, PLY, STL, OFF (readers here) and GLB/glTF (trimesh).
+"""Mesh loading and validation: OBJ, PLY, STL, OFF (readers here), GLB/glTF (trimesh), USD.
 
 The four simple formats are read with numpy directly: ``import trimesh`` alone takes about
 1.1 s on the reference machine, more than the whole render of a 75K-face model, and the
