@@ -1,6 +1,10 @@
 """Make the Blender corpus: a quad "character", a parented arm, a camera, a sun, 12 frames.
 
-    blender -b --factory-startup --python tests/data/blender/make_corpus.py
+    PYTHONPATH=DIR blender -b --factory-startup --python tests/data/blender/make_corpus.py
+    python tests/data/blender/make_usd.py      # with usd-core (the usd extra)
+
+DIR holds a numpy for Blender's Python 3.11 (Debian's Blender has none and its glTF
+exporter needs it; a copy of a venv's ``numpy`` and ``numpy.libs`` folders does).
 
 Run by hand (never in CI: Blender is not a test dependency).  Writes, next to this file,
 ``shot.glb`` (Blender's glTF exporter, with the camera and the KHR_lights_punctual sun)
