@@ -24,7 +24,8 @@ def load_scene(args):
     from stylekit.build import build_scene
     return build_scene(args.meshes, lights=args.light or None, weld=not args.no_weld,
                        repair=not args.no_repair, size=args.size, up=args.up, fov=args.fov,
-                       eye=args.eye, target=args.target, demo=args.demo)
+                       eye=args.eye, target=args.target, demo=args.demo,
+                       subdivide=args.subdivide, file_camera=args.file_camera)
 
 
 def cmd_render(args) -> int:
@@ -236,7 +237,10 @@ def cmd_animate(args) -> int:
     frames = None if args.demo and not frames else frames[0] if len(frames) == 1 else frames
     result = animate(frames, args.output or ("demo-animation" if args.demo else "animation"),
                      style=args.style, camera=args.camera_json, motion=motions or None,
-                     fps=args.fps, frames=args.n_frames, lights=args.light or None,
+                     fps=args.fps, lights=args.light or None,
+                     frames=None if isinstance(args.n_frames, tuple) else args.n_frames,
+                     times=args.n_frames if isinstance(args.n_frames, tuple) else None,
+                     subdivide=args.subdivide, file_camera=args.file_camera,
                      overrides=_overrides(args.set), plugins=args.plugin,
                      weld=not args.no_weld, repair=not args.no_repair, size=args.size,
                      up=args.up, fov=args.fov, eye=args.eye, target=args.target,
@@ -275,7 +279,8 @@ def cmd_watch(args) -> int:
                   fov=args.fov, size=args.size, lights=args.light or None,
                   overrides=_overrides(args.set), plugins=args.plugin,
                   weld=not args.no_weld, repair=not args.no_repair, port=args.port,
-                  open_browser=args.open, on_render=None if args.quiet else report)
+                  open_browser=args.open, on_render=None if args.quiet else report,
+                  subdivide=args.subdivide, file_camera=args.file_camera)
     except OSError as exc:  # the port is taken
         raise UsageError(f"cannot listen on 127.0.0.1:{args.port}: "
                          f"{exc.strerror or exc}") from None
