@@ -119,6 +119,8 @@ class Checker:
             self.expect(a, ("bool", ""), n.left, f"'{op}' needs")
             self.expect(b, ("bool", ""), n.right, f"'{op}' needs")
             return a
+        if op in ("==", "!=") and a == b == ("str", ""):  # object == "name"
+            return ("bool", "")
         if a[0] != NUM or b[0] != NUM:
             bad = n.left if a[0] != NUM else n.right
             raise self.err(f"'{op}' works on numbers, not {type_name(a if a[0] != NUM else b)}",

@@ -55,6 +55,7 @@ def point_attrs(ctx, curves) -> dict:
         "qi": lambda: curves.attrs.get("qi", np.zeros(n, np.int32)).astype(np.float64),
         "mask": lambda: _mask(ctx, curves),
         "ndotl": lambda: _ndotl(ctx, curves),
+        "object": lambda: object_names(ctx, curves)[cid],
         "outline": lambda: curves.curve_attrs.get("outline",
                                                   np.zeros(curves.n_curves, bool))[cid],
         # across a ribbon (0 at the curve): the ribbon stylizer sets it band by band
@@ -157,6 +158,13 @@ def _mask(ctx, curves) -> np.ndarray:
         f2 = curves.attrs.get("face2", np.full(n, -1))[ok]
         out[ok] = np.maximum(out[ok], np.where(f2 >= 0, fmask[np.maximum(f2, 0)], 0))
     return out
+
+
+def object_names(ctx, curves) -> np.ndarray:
+    """(C,) object array: the name of the mesh each curve lies on (``mesh``)."""
+    names = np.asarray([m.name for m in ctx.scene.meshes] + [""], dtype=object)
+    mesh = curves.curve_attrs.get("mesh", np.zeros(curves.n_curves, np.int32))
+    return names[np.clip(mesh, 0, len(names) - 1)]
 
 
 def _ndotl(ctx, curves) -> np.ndarray:

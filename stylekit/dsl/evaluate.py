@@ -90,6 +90,9 @@ def _binary(n, env):
         return (env.nature & bits) != 0
     a, b = evaluate(n.left, env), evaluate(n.right, env)
     op = n.op
+    if isinstance(a, str) or isinstance(b, str):  # names: object == "/World/Arm"
+        same = np.asarray(a, dtype=object) == np.asarray(b, dtype=object)
+        return same if op == "==" else ~same
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         if op == "+":
             return np.add(a, b)

@@ -47,6 +47,10 @@ ATTRIBUTES = {
                          "else from the viewer's upper left) and creased normals, on the "
                          "side the eye sees (`width 0.5px + 2.5px * (1 - "
                          "max(ndotl, 0))`: thicker where darker)"),
+    "object": (("str", ""), "the name of the object (mesh) the point lies on: an OBJ "
+                            "object or group, a glTF node, a USD prim's path; compare it "
+                            "with a string (`select object == \"/World/Arm\"`); SVG items "
+                            "of a scene of several objects carry it as `data-object`"),
     "frame": ((NUM, ""), "frame number (0 for a still)"),
     "pass": ((NUM, ""), "which pass of a layer's `repeat N` is drawn: 0, 1, ... N-1 (each "
                         "pass has its own noise; 0 without repeat)"),
@@ -149,6 +153,7 @@ EXAMPLES = {
     "qi": "select qi == 0",
     "mask": "select mask < 0.5",
     "ndotl": "stroke width 0.5px + 2.5px * (1 - max(ndotl, 0))",
+    "object": 'select object != "ground"',
     "outline": "select outline or kind in {silhouette, intersection}",
     "frame": "stroke width 1px + 0.5px * sin(frame * 15deg)",
     "pass": "stroke opacity 1 - 0.3 * pass",

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from stylekit.dsl.env import object_names
+
 
 def lowest_bit_index(mask: np.ndarray) -> np.ndarray:
     """(N,) int64 index of the lowest set bit of each ``nature`` bitmask (0 for 0): the
@@ -28,20 +30,24 @@ def fill_paint(rgba, opacity) -> dict:
 
 
 def chain_tags(ctx, curves):
-    """(C,) the ``chain`` identity each curve's drawn items are tagged with
-    (``data-chain``) in an animation (``ctx.fps`` set), where it tells which items of
-    consecutive frames draw the same chain; None in a single render (nothing to tell
-    apart) or without ``chain``."""
+    """What each curve's drawn items are tagged with: ``(chains, objects)``, each (C,)
+    or None.  ``chains``: the ``chain`` identity (``data-chain``) in an animation
+    (``ctx.fps`` set), where it tells which items of consecutive frames draw the same
+    chain; None in a single render (nothing to tell apart) or without ``chain``.
+    ``objects``: the name of the object (mesh) each curve lies on (``data-object``), in
+    a scene of several objects; None with one."""
     chain = curves.curve_attrs.get("chain")
-    if getattr(ctx, "fps", None) is None or chain is None:
-        return None
-    return chain
+    chains = None if getattr(ctx, "fps", None) is None or chain is None else chain
+    return chains, object_names(ctx, curves) if len(ctx.scene.meshes) > 1 else None
 
 
-def tag_chain(items: list, chains, curve: int) -> list:
-    """``items`` (drawn from curve ``curve``) with ``data-chain`` set when ``chains``
-    (:func:`chain_tags`) is not None."""
-    if chains is not None:
-        for item in items:
+def tag_chain(items: list, tags, curve: int) -> list:
+    """``items`` (drawn from curve ``curve``) with ``data-chain`` and ``data-object`` set
+    where ``tags`` (:func:`chain_tags`) has them."""
+    chains, objects = tags if tags is not None else (None, None)
+    for item in items:
+        if chains is not None:
             item.data["chain"] = int(chains[curve])
+        if objects is not None:
+            item.data["object"] = objects[curve]
     return items

@@ -50,7 +50,7 @@ from stylekit.errors import StyleError
 from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
-from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_index
+from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_index, tag_chain
 
 #: no ribbon polygon smaller than this is drawn, px^2
 MIN_AREA = 4.0
@@ -104,11 +104,11 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                 if not np.any(w[pts] > 0):
                     continue
                 data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
-                if chains is not None:
-                    data["chain"] = int(chains[fr.cid[pts[0]]])
                 for poly, c, o in _ribbon(fr, pts, w, sign, cap if not loop else "butt",
                                           caps, paint):
-                    items.append(Polygon(poly, kind, fill_paint(c, o), dict(data)))
+                    items.append(tag_chain([Polygon(poly, kind, fill_paint(c, o),
+                                                    dict(data))], chains,
+                                           int(fr.cid[pts[0]]))[0])
     return items
 
 
