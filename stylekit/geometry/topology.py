@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stylekit.geometry.sorting import sort_with_order
+
 
 def face_normals_raw(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unnormalised (F, 3) face normals (cross product; length = 2 x area, world^2)."""
@@ -55,32 +57,43 @@ class EdgeTable:
 
 
 def edge_table(faces: np.ndarray) -> EdgeTable:
-    """Build the :class:`EdgeTable` of an (F, 3) face array (no caching)."""
+    """Build the :class:`EdgeTable` of an (F, 3) face array (no caching).
+
+    One packed sort of the 3F directed edges' keys; everything else is sequential or 1-D
+    (2-D fancy indexing of the (3F, 2) edge rows costs several times more)."""
+    faces = np.ascontiguousarray(faces)
     nf = len(faces)
-    directed = np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1)
-    directed = directed.reshape(-1, 2)
-    face_of = np.repeat(np.arange(nf, dtype=np.int64), 3)
-    lo = directed.min(axis=1)
-    hi = directed.max(axis=1)
-    forward = directed[:, 0] < directed[:, 1]
+    src = faces.reshape(-1)
+    dst = np.empty_like(faces)
+    dst[:, :2] = faces[:, 1:]
+    dst[:, 2] = faces[:, 0]
+    dst = dst.reshape(-1)
+    lo = np.minimum(src, dst)
+    hi = np.maximum(src, dst)
+    forward = src < dst
     # Sort by a single int64 key: lexicographic (lo, hi) without np.unique(axis=0)'s cost.
     n_vert = int(faces.max()) + 1 if nf else 1
     key = lo * n_vert + hi
-    order = np.argsort(key, kind="stable")
-    key_s = key[order]
-    start = np.flatnonzero(np.r_[True, key_s[1:] != key_s[:-1]])
+    del lo, hi
+    order, key_s = sort_with_order(key, n_vert * n_vert)
+    del key
+    new = np.empty(len(key_s), bool)
+    new[:1] = True
+    np.not_equal(key_s[1:], key_s[:-1], out=new[1:])
+    start = np.flatnonzero(new)
     offsets = np.r_[start, len(key_s)].astype(np.int64)
     count = np.diff(offsets)
-    first = order[start]
-    verts = np.stack([lo[first], hi[first]], axis=1)
-    inc_faces = face_of[order]
+    first_key = key_s[start]
+    verts = np.stack([first_key // n_vert, first_key % n_vert], axis=1)
+    inc_faces = order // 3
     face0 = inc_faces[start]
-    face1 = np.where(count >= 2, inc_faces[np.minimum(start + 1, len(order) - 1)], -1)
+    nxt = np.minimum(start + 1, len(order) - 1)
+    face1 = np.where(count >= 2, inc_faces[nxt], -1)
     fwd_s = forward[order]
-    same_dir = (count == 2) & (fwd_s[start] == fwd_s[np.minimum(start + 1, len(order) - 1)])
+    same_dir = (count == 2) & (fwd_s[start] == fwd_s[nxt])
     # the edge row of every directed edge, from the same sort (no second search)
     row = np.empty(len(key_s), np.int64)
-    row[order] = np.cumsum(np.r_[True, key_s[1:] != key_s[:-1]]) - 1
+    row[order] = np.cumsum(new) - 1
     return EdgeTable(verts, count, face0, face1, inc_faces, offsets, same_dir,
                      row.reshape(nf, 3))
 

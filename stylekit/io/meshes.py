@@ -155,8 +155,8 @@ def check_coordinates(path, vertices: np.ndarray, label: str = "") -> None:
         (``"object 'x': "``).
     :raises MeshError: naming ``path``, the first such vertex and its magnitude.
     """
-    if len(vertices) == 0:
-        return
+    if len(vertices) == 0 or float(np.abs(vertices).max()) <= MAX_COORDINATE:
+        return  # the common case: one pass, no per-row reduction
     mag = np.max(np.abs(vertices), axis=1)
     i = int(np.argmax(mag))
     if mag[i] > MAX_COORDINATE:
@@ -173,8 +173,8 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     mat = (np.zeros(len(f), np.int32) if raw.face_material is None
            else np.asarray(raw.face_material, np.int32))
     label = f"object '{raw.name}': " if raw.name and raw.name != Path(path).stem else ""
-    bad = ~np.all(np.isfinite(v), axis=1)
-    if bad.any():
+    if not np.isfinite(v).all():  # one flat pass first: the per-row test only on failure
+        bad = ~np.all(np.isfinite(v), axis=1)
         i = int(np.flatnonzero(bad)[0])
         raise MeshError(path, f"{label}vertex {i} has a non-finite coordinate "
                               f"({', '.join(f'{x:g}' for x in v[i])}); "
@@ -187,36 +187,8 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     used[f.ravel()] = True
     check_coordinates(path, v[used] if not used.all() else v, label)
     if weld:
-        key = np.ascontiguousarray(v + 0.0)  # + 0.0 turns -0.0 into 0.0
-        key = key.view(np.dtype((np.void, 24))).ravel()
-        _, first, inv = np.unique(key, return_index=True, return_inverse=True)
-        if len(first) < len(v):
-            order = np.argsort(first)  # keep vertices in file order of first appearance
-            remap = np.empty(len(first), np.int64)
-            remap[order] = np.arange(len(first))
-            v = v[first[order]]
-            f = remap[inv.ravel()][f]
-            if raw.vertex_mask is not None:
-                raw.vertex_mask = np.asarray(raw.vertex_mask, float)[first[order]]
-    # Degenerate faces, tested on the vertices divided by a power of two near the model's
-    # size: exact, so the same faces as at unit size, and the squared areas (world^4)
-    # neither overflow for a model 1e70 wide nor underflow for one 1e-70 wide.
-    extent = float(np.max(v.max(axis=0) - v.min(axis=0)))
-    vs = np.ldexp(v, -int(np.frexp(extent)[1])) if np.isfinite(extent) and extent > 0 else v
-    diag2 = float(np.sum((vs.max(axis=0) - vs.min(axis=0)) ** 2)) or 1.0
-    rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
-    cross = np.cross(vs[f[:, 1]] - vs[f[:, 0]], vs[f[:, 2]] - vs[f[:, 0]])
-    area2 = np.einsum("ij,ij->i", cross, cross)
-    degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
-    srt = np.sort(f, axis=1)
-    if len(v) < 2_000_000:  # one int64 key per face (nv**3 < 2**63): far faster than axis=0
-        key = (srt[:, 0] * len(v) + srt[:, 1]) * len(v) + srt[:, 2]
-        _, first_f = np.unique(key, return_index=True)
-    else:
-        _, first_f = np.unique(srt, axis=0, return_index=True)
-    dup = np.ones(len(f), bool)
-    dup[first_f] = False
-    dup &= ~degenerate
+        v, f, raw.vertex_mask = _weld(v, f, raw.vertex_mask)
+    degenerate, dup, et = _bad_faces(v, f)
     drop = degenerate | dup
     if drop.all():
         raise MeshError(path, f"{label}all {len(f)} faces are degenerate (zero area or a "
@@ -230,15 +202,86 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     if drop.any():
         f, mat = f[~drop], mat[~drop]
         fmask = None if fmask is None else fmask[~drop]
-    f = _check_winding(path, label, v, f, repair, warnings)
+        et = None  # built on the faces before the drop
+    f = _check_winding(path, label, v, f, repair, warnings, et)
     return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path), fmask,
                 None if raw.vertex_mask is None else np.asarray(raw.vertex_mask, float))
 
 
-def _check_winding(path, label, v, f, repair, warnings):
+def _weld(v: np.ndarray, f: np.ndarray, vertex_mask):
+    """Merge bit-identical vertices (``-0.0`` as ``0.0``), keeping the first of each in file
+    order; returns ``(vertices, faces, vertex_mask)``.  One hash sort (exact: see
+    :func:`~stylekit.geometry.sorting.group_rows`), no per-vertex Python."""
+    from stylekit.geometry.sorting import group_rows
+
+    label, first = group_rows(v + 0.0)  # + 0.0 turns -0.0 into 0.0
+    if len(first) == len(v):
+        return v, f, vertex_mask
+    if vertex_mask is not None:
+        vertex_mask = np.asarray(vertex_mask, float)[first]
+    return v[first], label[f], vertex_mask
+
+
+def _bad_faces(v: np.ndarray, f: np.ndarray):
+    """Faces to remove, and the faces' edge table (for the winding check when none is).
+
+    :returns: ``(degenerate, duplicate, edge_table)``: (F,) bool masks of the faces that
+        repeat a vertex or have zero area, and of later copies of a face with the same
+        three vertices (any order) that are not degenerate themselves.
+    """
+    from stylekit.geometry.sorting import group_rows
     from stylekit.geometry.topology import edge_table
 
+    # Degenerate faces, tested on the vertices divided by a power of two near the model's
+    # size: exact, so the same faces as at unit size, and the squared areas (world^4)
+    # neither overflow for a model 1e70 wide nor underflow for one 1e-70 wide.
+    # per coordinate: 1-D reductions and gathers are several times faster than over the
+    # rows of a (V, 3) array
+    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
+    lo = np.array([x.min(), y.min(), z.min()])
+    hi = np.array([x.max(), y.max(), z.max()])
+    extent = float(np.max(hi - lo))
+    if np.isfinite(extent) and extent > 0:
+        e = -int(np.frexp(extent)[1])
+        x, y, z, lo, hi = (np.ldexp(c, e) for c in (x, y, z, lo, hi))
+    diag2 = float(np.sum((hi - lo) ** 2)) or 1.0
+    f0, f1, f2 = (np.ascontiguousarray(f[:, k]) for k in range(3))
+    rep = (f0 == f1) | (f1 == f2) | (f0 == f2)
+    ax, ay, az = x[f0], y[f0], z[f0]
+    ux, uy, uz = x[f1] - ax, y[f1] - ay, z[f1] - az
+    wx, wy, wz = x[f2] - ax, y[f2] - ay, z[f2] - az
+    del ax, ay, az
+    cx, cy, cz = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
+    del ux, uy, uz, wx, wy, wz
+    area2 = cx * cx + cy * cy + cz * cz
+    degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
+    del cx, cy, cz, area2
+    # Duplicates share every edge, so only faces on an edge of more than two faces, or the
+    # two faces of an edge whose third vertices agree (equal vertex sums), can be one; the
+    # exact grouping runs on those few.
     et = edge_table(f)
+    total = f0 + f1 + f2
+    two = et.face_count == 2
+    a, b = et.face0[two], et.face1[two]
+    pair = total[a] == total[b]
+    many = np.repeat(et.face_count > 2, et.face_count)
+    cand = np.unique(np.concatenate([a[pair], b[pair], et.incidence_faces[many]]))
+    dup = np.zeros(len(f), bool)
+    if len(cand):
+        c0, c1, c2 = f0[cand], f1[cand], f2[cand]
+        lo_i = np.minimum(np.minimum(c0, c1), c2)
+        hi_i = np.maximum(np.maximum(c0, c1), c2)
+        _, first = group_rows(np.stack([lo_i, c0 + c1 + c2 - lo_i - hi_i, hi_i], axis=1))
+        dup[cand] = True
+        dup[cand[first]] = False
+        dup &= ~degenerate
+    return degenerate, dup, et
+
+
+def _check_winding(path, label, v, f, repair, warnings, et=None):
+    from stylekit.geometry.topology import edge_table
+
+    et = edge_table(f) if et is None else et
     bad = int(et.same_direction.sum())
     if bad == 0:
         return f
