@@ -5,6 +5,7 @@ Everything here is a pure function of (vertices, faces); :func:`edges` and
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,15 +17,33 @@ def face_normals_raw(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unnormalised (F, 3) face normals (cross product; length = 2 x area, world^2)."""
     if len(faces) == 0:
         return np.zeros((0, 3))
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
-    return np.cross(b - a, c - a)
+    # per coordinate: 1-D gathers are several times faster than rows of a (V, 3) array;
+    # the same products and differences as np.cross(b - a, c - a), so the same bits
+    x, y, z = (np.ascontiguousarray(vertices[:, k], dtype=np.float64) for k in range(3))
+    f0, f1, f2 = (np.ascontiguousarray(faces[:, k]) for k in range(3))
+    ax, ay, az = x[f0], y[f0], z[f0]
+    ux, uy, uz = x[f1] - ax, y[f1] - ay, z[f1] - az
+    wx, wy, wz = x[f2] - ax, y[f2] - ay, z[f2] - az
+    out = np.empty((len(faces), 3))
+    np.subtract(uy * wz, uz * wy, out=out[:, 0])
+    np.subtract(uz * wx, ux * wz, out=out[:, 1])
+    np.subtract(ux * wy, uy * wx, out=out[:, 2])
+    return out
+
+
+def row_norms(v: np.ndarray) -> np.ndarray:
+    """(N,) Euclidean length of each row of an (N, 3) array: what
+    ``np.linalg.norm(v, axis=1)`` gives, bit for bit, in 1-D passes (several times
+    faster on large arrays)."""
+    x, y, z = v[:, 0], v[:, 1], v[:, 2]
+    return np.sqrt(x * x + y * y + z * z)
 
 
 def face_normals(scene) -> np.ndarray:
     """(F, 3) unit face normals of the combined mesh (zero rows for degenerate faces)."""
     def build():
         n = face_normals_raw(scene.vertices, scene.faces)
-        length = np.linalg.norm(n, axis=1, keepdims=True)
+        length = row_norms(n)[:, None]
         with np.errstate(invalid="ignore", divide="ignore"):
             out = np.where(length > 0, n / length, 0.0)
         return out
@@ -98,9 +117,36 @@ def edge_table(faces: np.ndarray) -> EdgeTable:
                      row.reshape(nf, 3))
 
 
+#: Edge tables built by the mesh loader, by ``id`` of the (read-only) face array they
+#: describe; an entry goes when its array is freed.
+_KNOWN: dict = {}
+
+
+def remember_edge_table(faces: np.ndarray, table: EdgeTable) -> None:
+    """Keep ``table`` (built from ``faces``) for :func:`edges` of a scene whose only mesh
+    has this very face array, so a loaded mesh's table is not built twice.  ``faces`` is
+    made read-only: the table stays true to it."""
+    faces.flags.writeable = False
+    key = id(faces)
+    _KNOWN[key] = (weakref.ref(faces, lambda _ref: _KNOWN.pop(key, None)), table)
+
+
+def _known_table(scene):
+    if len(scene.meshes) != 1:
+        return None
+    faces = scene.meshes[0].faces
+    hit = _KNOWN.get(id(faces))
+    if hit is None or hit[0]() is not faces or faces.flags.writeable:
+        return None
+    return hit[1]
+
+
 def edges(scene) -> EdgeTable:
     """The cached :class:`EdgeTable` of the scene's combined mesh."""
-    return scene.cached("edges", lambda: edge_table(scene.faces))
+    def build():
+        known = _known_table(scene)
+        return edge_table(scene.faces) if known is None else known
+    return scene.cached("edges", build)
 
 
 def vertex_barycentric(faces: np.ndarray, face: np.ndarray, vertex: np.ndarray) -> np.ndarray:

@@ -203,9 +203,13 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
         f, mat = f[~drop], mat[~drop]
         fmask = None if fmask is None else fmask[~drop]
         et = None  # built on the faces before the drop
-    f = _check_winding(path, label, v, f, repair, warnings, et)
-    return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path), fmask,
+    f2 = _check_winding(path, label, v, f, repair, warnings, et)
+    mesh = Mesh(raw.name, v, f2, mat, tuple(raw.materials), str(path), fmask,
                 None if raw.vertex_mask is None else np.asarray(raw.vertex_mask, float))
+    if et is not None and f2 is f and mesh.faces is f:
+        from stylekit.geometry.topology import remember_edge_table
+        remember_edge_table(f, et)  # the render's edge table: not built a second time
+    return mesh
 
 
 def _weld(v: np.ndarray, f: np.ndarray, vertex_mask):

@@ -40,17 +40,26 @@ def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
     et = edges(scene)
     V = scene.vertices
     fn = face_normals(scene)
-    lift_n = fn[et.face0] + np.where(et.face1[:, None] >= 0, fn[np.maximum(et.face1, 0)], 0.0)
-    ln = np.linalg.norm(lift_n, axis=1, keepdims=True)
-    lift_n = np.where(ln > 1e-12, lift_n / np.maximum(ln, 1e-300), fn[et.face0])
     radius = scene.bounding_sphere()[1]
-    lift = LIFT * (radius if radius > 0 else 1.0) * lift_n
+    scale = LIFT * (radius if radius > 0 else 1.0)
     rc = caster(scene)
-    # relative to the scene's centre: far from the world origin, a world coordinate has
-    # no digits left for a lift of 1e-5 of the scene
-    Vl = rc.local(V)
-    orig = Vl[et.vertices[:, 0]] + lift
-    goal = Vl[et.vertices[:, 1]] + lift
+    # Coordinate by coordinate (1-D gathers: several times faster than (N, 3) rows, the
+    # same operations, so the same bits).  Relative to the scene's centre: far from the
+    # world origin, a world coordinate has no digits left for a lift of 1e-5 of the scene.
+    f0, has1 = et.face0, et.face1 >= 0
+    f1 = np.maximum(et.face1, 0)
+    ev0, ev1 = np.ascontiguousarray(et.vertices[:, 0]), np.ascontiguousarray(et.vertices[:, 1])
+    cols = [np.ascontiguousarray(fn[:, k]) for k in range(3)]
+    lift = [c[f0] + np.where(has1, c[f1], 0.0) for c in cols]
+    ln = np.sqrt(lift[0] * lift[0] + lift[1] * lift[1] + lift[2] * lift[2])
+    ok, den = ln > 1e-12, np.maximum(ln, 1e-300)
+    orig, goal = np.empty((len(f0), 3)), np.empty((len(f0), 3))
+    for k in range(3):
+        lk = scale * np.where(ok, lift[k] / den, cols[k][f0])
+        vk = V[:, k] - rc.origin[k]
+        np.add(vk[ev0], lk, out=orig[:, k])
+        np.add(vk[ev1], lk, out=goal[:, k])
+    del lift, ln, ok, den, cols
     active = np.arange(len(orig))
     hit_edge, hit_face = [], []
     for _ in range(MAX_PIERCED):
