@@ -30,6 +30,8 @@ INTERRUPTED = 130
 def main(argv=None) -> int:
     """Entry point of the ``stylekit`` console script; returns the exit code."""
     debug = False
+    from stylekit.heap import return_freed_arrays
+    return_freed_arrays()  # peak memory follows the live arrays (see stylekit.heap)
     try:
         argv = join_negative_vectors(list(sys.argv[1:] if argv is None else argv))
         debug = "--debug" in argv

@@ -27,6 +27,8 @@ CHUNK = 200_000
 LIFT = 1e-5
 #: An edge that pierces more triangles than this is followed no further.
 MAX_PIERCED = 16
+#: Edges are cast in chunks of this many (bounds the rays' temporaries on big meshes).
+RAY_CHUNK = 262_144
 
 
 def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
@@ -43,36 +45,24 @@ def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
     radius = scene.bounding_sphere()[1]
     scale = LIFT * (radius if radius > 0 else 1.0)
     rc = caster(scene)
-    # Coordinate by coordinate (1-D gathers: several times faster than (N, 3) rows, the
-    # same operations, so the same bits).  Relative to the scene's centre: far from the
-    # world origin, a world coordinate has no digits left for a lift of 1e-5 of the scene.
-    f0, has1 = et.face0, et.face1 >= 0
-    f1 = np.maximum(et.face1, 0)
-    ev0, ev1 = np.ascontiguousarray(et.vertices[:, 0]), np.ascontiguousarray(et.vertices[:, 1])
     cols = [np.ascontiguousarray(fn[:, k]) for k in range(3)]
-    lift = [c[f0] + np.where(has1, c[f1], 0.0) for c in cols]
-    ln = np.sqrt(lift[0] * lift[0] + lift[1] * lift[1] + lift[2] * lift[2])
-    ok, den = ln > 1e-12, np.maximum(ln, 1e-300)
-    orig, goal = np.empty((len(f0), 3)), np.empty((len(f0), 3))
-    for k in range(3):
-        lk = scale * np.where(ok, lift[k] / den, cols[k][f0])
-        vk = V[:, k] - rc.origin[k]
-        np.add(vk[ev0], lk, out=orig[:, k])
-        np.add(vk[ev1], lk, out=goal[:, k])
-    del lift, ln, ok, den, cols
-    active = np.arange(len(orig))
+    vcols = [V[:, k] - rc.origin[k] for k in range(3)]
     hit_edge, hit_face = [], []
-    for _ in range(MAX_PIERCED):
-        if len(active) == 0:
-            break
-        face, t = rc.first_hit_local(orig[active], goal[active], tmax=1.0)
-        hit = face >= 0
-        active, face, t = active[hit], face[hit], t[hit]
-        hit_edge.append(active)
-        hit_face.append(face)
-        # go on from just past this hit (1e-4 of the rest of the edge: a ray grazing a
-        # neighbour would otherwise creep along it), towards the same end
-        orig[active] += np.minimum(t + 1e-4, 1.0)[:, None] * (goal[active] - orig[active])
+    # in chunks of edges: each ray's hits are its own, and the temporaries stay small
+    for start in range(0, len(et.face0), RAY_CHUNK):
+        orig, goal = _edge_rays(et, cols, vcols, scale, start, start + RAY_CHUNK)
+        active = np.arange(len(orig))
+        for _ in range(MAX_PIERCED):
+            if len(active) == 0:
+                break
+            face, t = rc.first_hit_local(orig[active], goal[active], tmax=1.0)
+            hit = face >= 0
+            active, face, t = active[hit], face[hit], t[hit]
+            hit_edge.append(active + start)
+            hit_face.append(face)
+            # go on from just past this hit (1e-4 of the rest of the edge: a ray grazing
+            # a neighbour would otherwise creep along it), towards the same end
+            orig[active] += np.minimum(t + 1e-4, 1.0)[:, None] * (goal[active] - orig[active])
     e = np.concatenate(hit_edge) if hit_edge else np.zeros(0, np.int64)
     h = np.concatenate(hit_face) if hit_face else np.zeros(0, np.int64)
     if len(e) == 0:
@@ -94,6 +84,28 @@ def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
     share = (F[a][:, :, None] == F[b][:, None, :]).any(axis=(1, 2))
     pairs = np.unique(np.stack([a[~share], b[~share]], axis=1), axis=0)
     return pairs[:, 0], pairs[:, 1]
+
+
+def _edge_rays(et, cols, vcols, scale, lo, hi):
+    """Origins and targets (N, 3) of the rays of edges ``lo:hi``: each edge lifted by
+    ``scale`` along its faces' mean unit normal (``cols``: the face normals' columns),
+    relative to the ray caster's origin (``vcols``: the vertices' columns there).
+
+    Coordinate by coordinate (1-D gathers: several times faster than (N, 3) rows; the
+    same operations, so the same bits).  Relative to the scene's centre: far from the
+    world origin, a world coordinate has no digits left for a lift of 1e-5 of the scene."""
+    f0, f1 = et.face0[lo:hi], et.face1[lo:hi]
+    has1, f1 = f1 >= 0, np.maximum(f1, 0)
+    ev0, ev1 = et.vertices[lo:hi, 0], et.vertices[lo:hi, 1]
+    lift = [c[f0] + np.where(has1, c[f1], 0.0) for c in cols]
+    ln = np.sqrt(lift[0] * lift[0] + lift[1] * lift[1] + lift[2] * lift[2])
+    ok, den = ln > 1e-12, np.maximum(ln, 1e-300)
+    orig, goal = np.empty((len(f0), 3)), np.empty((len(f0), 3))
+    for k in range(3):
+        lk = scale * np.where(ok, lift[k] / den, cols[k][f0])
+        np.add(vcols[k][ev0], lk, out=orig[:, k])
+        np.add(vcols[k][ev1], lk, out=goal[:, k])
+    return orig, goal
 
 
 def _cut(V, F, face, other_n, other_p):
