@@ -474,6 +474,161 @@ def _uniform_block(lines: list):
 
 
 def _read_obj(path, data: bytes) -> list:
+    fast = _read_obj_vectorised(path, data)
+    return fast if fast is not None else _read_obj_lines(path, data)
+
+
+_WS = np.zeros(256, bool)
+_WS[[ord(c) for c in " \t"]] = True
+
+
+def _read_obj_vectorised(path, data: bytes):
+    """:func:`_read_obj_lines`' result for the common OBJ (ASCII; ``v`` lines all with the
+    same number of values, ``f`` lines of integer indices, maybe ``i/t/n``), parsed by
+    numpy over the whole file: no Python per line.  Lines that change state (``o``,
+    ``g``, ``usemtl``) are few and are read one by one; every face takes the state of the
+    last one before it.  None when the file is anything else (the line reader then also
+    words the error)."""
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a BOM
+    if b"\r" in data:
+        data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    buf = np.frombuffer(data, np.uint8)
+    if len(buf) == 0 or buf.max() >= 128 or ((buf >= 28) & (buf <= 30)).any() or \
+            ((buf == 11) | (buf == 12)).any():
+        return None  # non-ASCII text, or line breaks splitlines knows and split does not
+    nl = np.flatnonzero(buf == 10)
+    starts = np.r_[0, nl + 1]
+    ends = np.r_[nl, len(buf)]
+    keep = ends > starts
+    starts, ends = starts[keep], ends[keep]
+    c0 = buf[starts]
+    c1 = np.where(starts + 1 < len(buf), buf[np.minimum(starts + 1, len(buf) - 1)], 10)
+    if _WS[c0].any():
+        return None  # indented lines: the line reader
+    one = ends - starts == 1
+    is_v = (c0 == ord("v")) & _WS[c1]
+    is_f = (c0 == ord("f")) & _WS[c1]
+    if (((c0 == ord("v")) | (c0 == ord("f"))) & one).any():
+        return None  # a bare "v" or "f"
+    control = np.flatnonzero(np.isin(c0, (ord("o"), ord("g"), ord("u"))))
+    # tokens per line: a non-blank byte after a blank or at the line's start
+    blank = (buf == 32) | (buf == 9) | (buf == 10)
+    tok_start = (~blank & np.r_[True, blank[:-1]]).view(np.uint8)
+    ntok_k = np.add.reduceat(tok_start, starts, dtype=np.int64)
+
+    def numbers(mask_lines, dtype, strip_slash):
+        b = buf.copy()
+        b[starts[mask_lines]] = 32  # the keyword letter
+        mark = np.zeros(len(b) + 1, np.int8)  # +1 where a chosen line starts, -1 after it
+        mark[starts[mask_lines]] = 1  # lines never touch: no index is set twice
+        mark[ends[mask_lines]] = -1
+        b = b[np.cumsum(mark[:-1], dtype=np.int8).view(bool)]
+        if strip_slash and (b == ord("/")).any():
+            # "i/t/n": blank each token from its first '/', leaving the vertex index
+            bl = (b == 32) | (b == 9) | (b == 10)
+            at = np.arange(len(b), dtype=np.int32)
+            last_blank = np.maximum.accumulate(np.where(bl, at, -1))
+            slash = b == ord("/")
+            if (slash & (last_blank == at - 1)).any():
+                return None  # "/2": no vertex index
+            last_slash = np.maximum.accumulate(np.where(slash, at, -1))
+            b[(last_slash > last_blank) & ~bl] = 32
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            try:
+                return np.fromstring(b.tobytes(), dtype=dtype, sep=" ")
+            except ValueError:  # text that is not numbers: the line reader says where
+                return None
+
+    nv = int(is_v.sum())
+    k = ntok_k[is_v] - 1
+    if nv and not (k == k[0]).all():
+        return None  # mixed vertex lines (some with colours): the line reader
+    kv = int(k[0]) if nv else 3
+    if nv and kv < 3:
+        return None
+    vals = numbers(is_v, np.float64, False) if nv else np.zeros(0)
+    if vals is None or vals.size != nv * kv:
+        return None
+    vals = vals.reshape(nv, kv)
+    v = np.ascontiguousarray(vals[:, :3])
+    vmask = None
+    if nv and kv >= 6:  # "v x y z r g b": red is the mask
+        vmask = vals[:, 3].copy()
+        vmask = vmask / 255.0 if vmask.max(initial=0) > 1 else vmask
+    fk = ntok_k[is_f] - 1
+    if (fk < 3).any():
+        return None
+    idx = numbers(is_f, np.int64, True) if len(fk) else np.zeros(0, np.int64)
+    if idx is None or idx.size != int(fk.sum()):
+        return None
+    # relative indices count back from the vertices read before the face's line
+    before = np.repeat(np.cumsum(is_v)[is_f], fk)
+    if (idx == 0).any() or (before + idx < 0)[idx < 0].any():
+        return None
+    idx = np.where(idx > 0, idx - 1, before + idx)
+    # state of each face line: object, material, mask, from the control lines in order
+    f_line = np.flatnonzero(is_f)
+    mats = ["default"]
+    names, mats_of = [Path(path).stem], [mats]
+    seg_at, seg_obj, seg_mat, seg_mask = [-1], [0], [0], [False]
+    mat_id, masked, obj_no, closed, opened = 0, False, 0, 0, -1
+    for li in control:
+        tok = bytes(buf[starts[li]:ends[li]]).decode("ascii").split()
+        head = tok[0] if tok else ""
+        if head == "o":
+            # the object before closes; it counts when it has faces (unnamed objects
+            # are numbered by the objects kept so far)
+            if np.searchsorted(f_line, li) > np.searchsorted(f_line, opened, side="right"):
+                closed += 1
+            opened = li
+            name = " ".join(tok[1:]) or f"object{closed}"
+            obj_no += 1
+            mats, mat_id = ["default"], 0
+            names.append(name), mats_of.append(mats)
+        elif head == "g":
+            masked = any(g.lower().startswith("mask") for g in tok[1:])
+        elif head == "usemtl":
+            m = " ".join(tok[1:]) or "default"
+            if m not in mats:
+                mats.append(m)
+            mat_id = mats.index(m)
+        else:
+            continue
+        seg_at.append(li), seg_obj.append(obj_no), seg_mat.append(mat_id)
+        seg_mask.append(masked)
+    seg = np.searchsorted(np.asarray(seg_at), f_line, side="right") - 1
+    f_obj = np.asarray(seg_obj)[seg]
+    f_mat = np.asarray(seg_mat, np.int32)[seg]
+    f_mask = np.asarray(seg_mask, bool)[seg]
+    # fans (0, i, i+1) of every polygon, in file order
+    offs = np.r_[0, np.cumsum(fk)]
+    ntri = fk - 2
+    poly = np.repeat(np.arange(len(fk)), ntri)
+    i = np.arange(int(ntri.sum())) - np.repeat(np.r_[0, np.cumsum(ntri)][:-1], ntri) + 1
+    base = offs[:-1][poly]
+    tris = np.stack([idx[base], idx[base + i], idx[base + i + 1]], axis=1)
+    out = []
+    for o in range(obj_no + 1):
+        mine = f_obj[poly] == o
+        if not mine.any():
+            continue
+        t, src = tris[mine], poly[mine]
+        used, local = np.unique(t, return_inverse=True)
+        if used[-1] >= len(v):
+            raise MeshError(path, f"object '{names[o]}' refers to vertex {int(used[-1]) + 1} "
+                                  f"but there are only {len(v)} vertices")
+        fmask = f_mask[src] if f_mask[f_obj == o].any() else None
+        out.append(_Raw(names[o], v[used], local.reshape(-1, 3), f_mat[src],
+                        tuple(mats_of[o]), fmask, None if vmask is None else vmask[used]))
+    if not out:
+        out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
+    if len(out) > 1:
+        _unique_names(out)
+    return out
+
+
+def _read_obj_lines(path, data: bytes) -> list:
     verts, objects = [], []
     name, mats, mat_id = Path(path).stem, ["default"], 0
     polys, poly_mat = [], []
