@@ -11,9 +11,9 @@ average (``os.getloadavg``) is printed with each.
    and ``benchmarks/ribbons-voting-mrf.style``, against the whole Freestyle harness run on
    the same file and camera.
 2. **Every kind + voting**: ``benchmarks/all-contours-voting.style`` on bunny00 and
-   face000 (1024x768, as ``vs_freestyle.py``): stylekit's line time (``--profile`` total
-   minus load) against Freestyle's own ``fs_lines_to_svg_s`` (its silhouettes, borders
-   and creases only).
+   face000 (1024x768, as ``vs_freestyle.py``; the light of ``stage_times.py`` for the
+   isophotes and shadows): stylekit's line time (``--profile`` total minus load) against
+   Freestyle's own ``fs_lines_to_svg_s`` (its silhouettes, borders and creases only).
 
 Needs Blender (never in CI).  Writes SVGs and the JSON summary under ``benchmarks/out/``.
 
@@ -41,8 +41,10 @@ OUT = ROOT / "benchmarks" / "out"
 def timed(cmd, env=None) -> tuple[float, float, str]:
     """Run ``cmd``; (wall seconds, peak RSS MiB of the child and its children, stderr)."""
     t0 = time.perf_counter()
+    # cwd: never a checkout, whose stylekit/ would shadow the interpreter's (python -m
+    # puts the working directory first on sys.path)
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                         env=env)
+                         env=env, cwd=OUT)
     err = p.stderr.read()
     _, status, usage = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
@@ -126,8 +128,11 @@ def kinds(repeat, env, before=None):
             for py, into in ((sys.executable, ours), (before, old)):
                 if py is None:
                     continue
+                # isophotes and shadows need a light: stage_times.py's (Freestyle draws
+                # neither)
                 _, _, err = timed(stylekit_cmd(path, cam, size,
-                                               OUT / f"kinds_{path.stem}.svg", style, py), env)
+                                               OUT / f"kinds_{path.stem}.svg", style, py)
+                                  + ["--light", "0.4,-0.6,1.0"], env)
                 prof = profile_rows(err)
                 into.append(prof["total"] - prof["load"])
             theirs.append(freestyle(path, cam, size, OUT / f"kinds_{path.stem}.freestyle")[2])

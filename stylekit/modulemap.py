@@ -16,13 +16,14 @@ from pathlib import Path
 #: ``stylekit``; ``""`` is the package itself, ``x.*`` every module under ``x``).
 LAYERS = (
     ("base", "the package root (hookimpl, lazy public names), errors, limits, threads, the "
-             "stage order, name hints",
-     ("", "errors", "constants", "parallel", "stages", "hints")),
+             "stage order, name hints, heap settings",
+     ("", "errors", "constants", "parallel", "stages", "hints", "heap")),
     ("primitives", "numpy geometry that knows no curves: mesh topology and normals, points "
                    "on the surface, ray casting, 2D polylines, curvature, Bezier fitting, "
-                   "the binary MRF solver",
+                   "the binary MRF solver, packed sorts and exact row grouping",
      ("geometry", "geometry.topology", "geometry.surface", "geometry.raycast",
-      "geometry.polyline", "geometry.curvature", "geometry.bezier", "geometry.binary_mrf")),
+      "geometry.polyline", "geometry.curvature", "geometry.bezier", "geometry.binary_mrf",
+      "geometry.sorting")),
     ("model", "the data model: scene, camera, curves and their attribute schema, kinds, "
               "regions, drawing, style", ("model", "model.*")),
     ("geometry", "curve geometry shared by stages: chains, 2D segments, curves along edges, "
