@@ -9,6 +9,7 @@ and the whole call; medians of ``--repeat`` runs, one core, in process.  A numpy
 ``frombuffer`` + ``copy`` of the same bytes is the memory-speed yardstick.
 
     python benchmarks/load.py [--repeat 5] [--levels 1,2] [--formats ply,stl,obj,off]
+                              [--before PYTHON]
 """
 from __future__ import annotations
 
@@ -79,11 +80,39 @@ def steps(path: Path) -> dict:
     return out
 
 
+#: Runs in a child (``--before``): median seconds of ``load_mesh`` on each file given.
+CHILD = r"""
+import json, statistics, sys, time
+from stylekit.io.meshes import load_mesh
+out = {}
+for path in sys.argv[2:]:
+    ts = []
+    for _ in range(int(sys.argv[1])):
+        t0 = time.perf_counter()
+        load_mesh(path)
+        ts.append(time.perf_counter() - t0)
+    out[path] = statistics.median(ts)
+print(json.dumps(out))
+"""
+
+
+def before_times(python: str, paths: list, repeat: int) -> dict:
+    """Median ``load_mesh`` seconds per file with another interpreter's stylekit."""
+    import json
+    import subprocess
+    r = subprocess.run([python, "-c", CHILD, str(repeat), *map(str, paths)],
+                       capture_output=True, text=True, check=True, cwd=OUT)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--levels", default="1,2")
     ap.add_argument("--formats", default="ply,stl,obj,off")
+    ap.add_argument("--before", help="the Python of a venv with an earlier stylekit: its "
+                                     "load_mesh is timed on the same files, file by file "
+                                     "right after this one's")
     a = ap.parse_args()
     cols = ["read", "parse", "weld", "bad_faces", "winding", "load_mesh", "memcpy"]
     rows = []
@@ -93,13 +122,16 @@ def main():
             runs = [steps(path) for _ in range(a.repeat)]
             med = {c: median([r[c] for r in runs]) for c in cols}
             faces = runs[0]["faces"]
+            old = before_times(a.before, [path], a.repeat)[str(path)] if a.before else None
             rows.append([path.name, f"{faces:,}", f"{path.stat().st_size / 1e6:.0f}"]
                         + [f"{med[c]:.3f}" for c in cols]
-                        + [f"{faces / med['load_mesh'] / 1e6:.1f}"])
+                        + [f"{faces / med['load_mesh'] / 1e6:.1f}"]
+                        + ([f"{old:.3f}"] if a.before else []))
             print(rows[-1], file=sys.stderr)
     print(f"Loading, medians of {a.repeat} runs, seconds, one core, load average "
           f"{os.getloadavg()[0]:.2f} (numpy {np.__version__}):\n")
-    print(table(["file", "faces", "MB", *cols, "M faces/s"], rows))
+    print(table(["file", "faces", "MB", *cols, "M faces/s"]
+                + (["load_mesh before"] if a.before else []), rows))
 
 
 if __name__ == "__main__":

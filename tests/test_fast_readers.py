@@ -118,3 +118,30 @@ def test_duplicate_and_degenerate_faces_removed_as_before(tmp_path):
     assert len(key) == len(faces)  # no duplicate left
     assert any("removed 2 degenerate" in w for w in out.warnings)
     assert any("duplicate faces" in w for w in out.warnings)
+
+
+def test_a_loaded_meshs_edge_table_is_reused_only_for_its_own_faces(tmp_path):
+    import dataclasses
+
+    import trimesh
+
+    from stylekit.geometry.topology import edge_table, edges
+    from stylekit.model.scene import Mesh, Scene
+    p = tmp_path / "s.ply"
+    p.write_bytes(trimesh.creation.icosphere(subdivisions=2).export(file_type="ply"))
+    mesh = mio.load_mesh(p).meshes[0]
+    got = edges(Scene([mesh], None))
+    fresh = edge_table(mesh.faces.copy())
+    for f in dataclasses.fields(fresh):
+        assert np.array_equal(getattr(got, f.name), getattr(fresh, f.name))
+    with pytest.raises(ValueError):  # the table stays true to its faces: they are frozen
+        mesh.faces[0, 0] = 1
+    other = Mesh("o", mesh.vertices, mesh.faces[:, [0, 2, 1]])
+    assert edges(Scene([other], None)).same_direction.sum() == 0
+    assert not np.array_equal(edges(Scene([other], None)).face_edges, got.face_edges)
+
+
+def test_heap_setting_is_harmless():
+    from stylekit.heap import return_freed_arrays
+    assert return_freed_arrays() in (True, False)
+    assert np.ones(1 << 20).sum() == 1 << 20
