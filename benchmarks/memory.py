@@ -10,12 +10,13 @@ with the default style at 1024x768; and face000 at 100000x100000 px with the
 libraries imported and nothing rendered; "per M faces" is the peak above that baseline
 divided by the face count in millions.
 
-    python benchmarks/memory.py [--repeat 1] [--no-face000]
+    python benchmarks/memory.py [--repeat 1] [--no-face000] [--before PYTHON]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -63,10 +64,12 @@ def icosphere_union(levels, path: Path) -> int:
     return len(union.faces)
 
 
-def run(argv: list) -> dict:
-    """One fresh interpreter running ``stylekit ARGV``: exit code, peak MiB, seconds."""
-    r = subprocess.run([sys.executable, "-c", CHILD, json.dumps(argv)], capture_output=True,
-                       text=True, timeout=3600)
+def run(argv: list, python: str | None = None) -> dict:
+    """One fresh interpreter (``python``, default this one) running ``stylekit ARGV``:
+    exit code, peak MiB, seconds.  Run from the temporary folder: ``-c`` puts the working
+    directory first on sys.path, and a checkout there would shadow the interpreter's."""
+    r = subprocess.run([python or sys.executable, "-c", CHILD, json.dumps(argv)],
+                       capture_output=True, text=True, timeout=3600, cwd=tempfile.gettempdir())
     if r.returncode != 0:
         raise RuntimeError(f"stylekit {' '.join(argv)} failed:\n{r.stderr}")
     out = json.loads(r.stdout.strip().splitlines()[-1])
@@ -80,14 +83,18 @@ def main():
     ap.add_argument("--repeat", type=int, default=1, help="runs per scene (median)")
     ap.add_argument("--no-face000", action="store_true",
                     help="skip face000 at 100000x100000 px")
+    ap.add_argument("--before", help="the Python of a venv with an earlier stylekit: each "
+                                     "scene is also run with it, right after this one")
     a = ap.parse_args()
 
-    def measure(argv):
-        runs = [run(argv) for _ in range(a.repeat)]
+    def measure(argv, python=None):
+        runs = [run(argv, python) for _ in range(a.repeat)]
         return median([r["peak_mib"] for r in runs]), median([r["seconds"] for r in runs])
 
     base, _ = measure([])
-    rows = [["baseline (imports only)", "0", f"{base:.0f}", "", ""]]
+    old_base = measure([], a.before)[0] if a.before else None
+    rows = [["baseline (imports only)", "0", f"{base:.0f}", "", ""]
+            + ([f"{old_base:.0f}", ""] if a.before else [])]
     print(rows[-1], file=sys.stderr)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -107,10 +114,14 @@ def main():
             peak, seconds = measure(argv)
             rows.append([name, f"{faces:,}", f"{peak:.0f}",
                          f"{(peak - base) / (faces / 1e6):.0f}", f"{seconds:.1f}"])
+            if a.before:
+                old, _ = measure(argv, a.before)
+                rows[-1] += [f"{old:.0f}", f"{(old - old_base) / (faces / 1e6):.0f}"]
             print(rows[-1], file=sys.stderr)
-    print(f"Peak resident memory of one `stylekit render` process (median of {a.repeat}):\n")
-    print(table(["scene", "faces", "peak MiB", "MiB per M faces above baseline",
-                 "wall s"], rows))
+    print(f"Peak resident memory of one `stylekit render` process (median of {a.repeat}), "
+          f"load average {os.getloadavg()[0]:.2f}:\n")
+    print(table(["scene", "faces", "peak MiB", "MiB per M faces above baseline", "wall s"]
+                + (["before: peak MiB", "before: per M faces"] if a.before else []), rows))
 
 
 if __name__ == "__main__":

@@ -39,10 +39,12 @@ def main():
     a = ap.parse_args()
     for style_name in a.styles.split(","):
         spec = STYLES[style_name]
+        from stylekit.dsl.check import check_style
         from stylekit.dsl.load import load_style
-        style = load_style(spec, load_manager().registry) if spec else None
-        stages = stage_times.shown_stages(style) if style else \
-            ("contours", "visibility", "chaining", "stylize", "emit")
+        from stylekit.model.style import default_style
+        registry = load_manager().registry
+        style = load_style(spec, registry) if spec else check_style(default_style(), registry)
+        stages = stage_times.shown_stages(style)  # the columns measure() writes
         rows, per_size, faces = [], [], []
         loads = []
         for label, levels in SIZES:
