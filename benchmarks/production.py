@@ -55,7 +55,8 @@ def timed(cmd, env=None) -> tuple[float, float, str]:
 
 
 def stylekit_cmd(model, cam, size, out, style=None, python=None):
-    cmd = [python or sys.executable, "-m", "stylekit", "render", str(model), *cam, "--size", size, "-o", str(out), "--profile", "-q"]
+    cmd = [python or sys.executable, "-m", "stylekit", "render", str(model), *cam, "--size",
+           size, "-o", str(out), "--profile", "-q"]
     return cmd + (["--style", str(style)] if style else [])
 
 

@@ -478,7 +478,7 @@ def _read_obj(path, data: bytes) -> list:
     return fast if fast is not None else _read_obj_lines(path, data)
 
 
-_WS = np.zeros(256, bool)
+_WS = np.zeros(256, bool)  # blanks between tokens
 _WS[[ord(c) for c in " \t"]] = True
 
 
@@ -515,31 +515,6 @@ def _read_obj_vectorised(path, data: bytes):
     blank = (buf == 32) | (buf == 9) | (buf == 10)
     tok_start = (~blank & np.r_[True, blank[:-1]]).view(np.uint8)
     ntok_k = np.add.reduceat(tok_start, starts, dtype=np.int64)
-
-    def numbers(mask_lines, dtype, strip_slash):
-        b = buf.copy()
-        b[starts[mask_lines]] = 32  # the keyword letter
-        mark = np.zeros(len(b) + 1, np.int8)  # +1 where a chosen line starts, -1 after it
-        mark[starts[mask_lines]] = 1  # lines never touch: no index is set twice
-        mark[ends[mask_lines]] = -1
-        b = b[np.cumsum(mark[:-1], dtype=np.int8).view(bool)]
-        if strip_slash and (b == ord("/")).any():
-            # "i/t/n": blank each token from its first '/', leaving the vertex index
-            bl = (b == 32) | (b == 9) | (b == 10)
-            at = np.arange(len(b), dtype=np.int32)
-            last_blank = np.maximum.accumulate(np.where(bl, at, -1))
-            slash = b == ord("/")
-            if (slash & (last_blank == at - 1)).any():
-                return None  # "/2": no vertex index
-            last_slash = np.maximum.accumulate(np.where(slash, at, -1))
-            b[(last_slash > last_blank) & ~bl] = 32
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
-            try:
-                return np.fromstring(b.tobytes(), dtype=dtype, sep=" ")
-            except ValueError:  # text that is not numbers: the line reader says where
-                return None
-
     nv = int(is_v.sum())
     k = ntok_k[is_v] - 1
     if nv and not (k == k[0]).all():
@@ -547,7 +522,7 @@ def _read_obj_vectorised(path, data: bytes):
     kv = int(k[0]) if nv else 3
     if nv and kv < 3:
         return None
-    vals = numbers(is_v, np.float64, False) if nv else np.zeros(0)
+    vals = _obj_numbers(buf, starts, ends, is_v, np.float64, False) if nv else np.zeros(0)
     if vals is None or vals.size != nv * kv:
         return None
     vals = vals.reshape(nv, kv)
@@ -559,7 +534,8 @@ def _read_obj_vectorised(path, data: bytes):
     fk = ntok_k[is_f] - 1
     if (fk < 3).any():
         return None
-    idx = numbers(is_f, np.int64, True) if len(fk) else np.zeros(0, np.int64)
+    idx = _obj_numbers(buf, starts, ends, is_f, np.int64, True) if len(fk) else \
+        np.zeros(0, np.int64)
     if idx is None or idx.size != int(fk.sum()):
         return None
     # relative indices count back from the vertices read before the face's line
@@ -569,6 +545,71 @@ def _read_obj_vectorised(path, data: bytes):
     idx = np.where(idx > 0, idx - 1, before + idx)
     # state of each face line: object, material, mask, from the control lines in order
     f_line = np.flatnonzero(is_f)
+    names, mats_of, f_obj, f_mat, f_mask = _obj_states(path, buf, starts, ends, control,
+                                                       f_line)
+    # fans (0, i, i+1) of every polygon, in file order
+    offs = np.r_[0, np.cumsum(fk)]
+    ntri = fk - 2
+    poly = np.repeat(np.arange(len(fk)), ntri)
+    i = np.arange(int(ntri.sum())) - np.repeat(np.r_[0, np.cumsum(ntri)][:-1], ntri) + 1
+    base = offs[:-1][poly]
+    tris = np.stack([idx[base], idx[base + i], idx[base + i + 1]], axis=1)
+    out = []
+    for o in range(len(names)):
+        mine = f_obj[poly] == o
+        if not mine.any():
+            continue
+        t, src = tris[mine], poly[mine]
+        used, local = np.unique(t, return_inverse=True)
+        if used[-1] >= len(v):
+            raise MeshError(path, f"object '{names[o]}' refers to vertex {int(used[-1]) + 1} "
+                                  f"but there are only {len(v)} vertices")
+        fmask = f_mask[src] if f_mask[f_obj == o].any() else None
+        out.append(_Raw(names[o], v[used], local.reshape(-1, 3), f_mat[src],
+                        tuple(mats_of[o]), fmask, None if vmask is None else vmask[used]))
+    if not out:
+        out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
+    if len(out) > 1:
+        _unique_names(out)
+    return out
+
+
+def _obj_numbers(buf, starts, ends, mask_lines, dtype, strip_slash):
+    """The numbers on the lines ``mask_lines`` of an OBJ text (``buf`` bytes, lines
+    ``starts:ends``), their one-letter keyword skipped; with ``strip_slash`` each token
+    only up to its first '/'.  None when a token is not a number."""
+    b = buf.copy()
+    b[starts[mask_lines]] = 32  # the keyword letter
+    mark = np.zeros(len(b) + 1, np.int8)  # +1 where a chosen line starts, -1 after it
+    mark[starts[mask_lines]] = 1  # lines never touch: no index is set twice
+    mark[ends[mask_lines]] = -1
+    b = b[np.cumsum(mark[:-1], dtype=np.int8).view(bool)]
+    if strip_slash and (b == ord("/")).any():
+        # "i/t/n": blank each token from its first '/', leaving the vertex index
+        bl = (b == 32) | (b == 9) | (b == 10)
+        at = np.arange(len(b), dtype=np.int32)
+        last_blank = np.maximum.accumulate(np.where(bl, at, -1))
+        slash = b == ord("/")
+        if (slash & (last_blank == at - 1)).any():
+            return None  # "/2": no vertex index
+        last_slash = np.maximum.accumulate(np.where(slash, at, -1))
+        b[(last_slash > last_blank) & ~bl] = 32
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        try:
+            return np.fromstring(b.tobytes(), dtype=dtype, sep=" ")
+        except ValueError:  # text that is not numbers: the line reader says where
+            return None
+
+
+def _obj_states(path, buf, starts, ends, control, f_line):
+    """Objects, materials and masks of an OBJ's face lines, from its few state lines
+    (``o``, ``g``, ``usemtl``: ``control``) read one by one, as the line reader does.
+
+    :returns: ``(names, materials, face_object, face_material, face_mask)``: each
+        object's name and material list, and per face line (``f_line``) its object,
+        material id and mask flag.
+    """
     mats = ["default"]
     names, mats_of = [Path(path).stem], [mats]
     seg_at, seg_obj, seg_mat, seg_mask = [-1], [0], [0], [False]
@@ -601,31 +642,7 @@ def _read_obj_vectorised(path, data: bytes):
     f_obj = np.asarray(seg_obj)[seg]
     f_mat = np.asarray(seg_mat, np.int32)[seg]
     f_mask = np.asarray(seg_mask, bool)[seg]
-    # fans (0, i, i+1) of every polygon, in file order
-    offs = np.r_[0, np.cumsum(fk)]
-    ntri = fk - 2
-    poly = np.repeat(np.arange(len(fk)), ntri)
-    i = np.arange(int(ntri.sum())) - np.repeat(np.r_[0, np.cumsum(ntri)][:-1], ntri) + 1
-    base = offs[:-1][poly]
-    tris = np.stack([idx[base], idx[base + i], idx[base + i + 1]], axis=1)
-    out = []
-    for o in range(obj_no + 1):
-        mine = f_obj[poly] == o
-        if not mine.any():
-            continue
-        t, src = tris[mine], poly[mine]
-        used, local = np.unique(t, return_inverse=True)
-        if used[-1] >= len(v):
-            raise MeshError(path, f"object '{names[o]}' refers to vertex {int(used[-1]) + 1} "
-                                  f"but there are only {len(v)} vertices")
-        fmask = f_mask[src] if f_mask[f_obj == o].any() else None
-        out.append(_Raw(names[o], v[used], local.reshape(-1, 3), f_mat[src],
-                        tuple(mats_of[o]), fmask, None if vmask is None else vmask[used]))
-    if not out:
-        out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
-    if len(out) > 1:
-        _unique_names(out)
-    return out
+    return names, mats_of, f_obj, f_mat, f_mask
 
 
 def _read_obj_lines(path, data: bytes) -> list:
