@@ -70,9 +70,12 @@ def steps(path: Path) -> dict:
     mio._check_winding(path, "", v, f, True, [], et)
     t5 = time.perf_counter()
     out.update(read=t1 - t0, parse=t2 - t1, weld=t3 - t2, bad_faces=t4 - t3, winding=t5 - t4)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     loaded = mio.load_mesh(path)
     out["load_mesh"] = time.perf_counter() - t0
+    # CPU seconds too: on a machine shared with other jobs the wall time also counts the
+    # time this process waited for a core (one thread: CPU = wall on an idle machine)
+    out["load_mesh_cpu"] = time.process_time() - c0
     out["faces"] = sum(len(m.faces) for m in loaded.meshes)
     t0 = time.perf_counter()
     np.frombuffer(data, np.uint8).copy()
@@ -86,18 +89,20 @@ import json, statistics, sys, time
 from stylekit.io.meshes import load_mesh
 out = {}
 for path in sys.argv[2:]:
-    ts = []
+    ts, cs = [], []
     for _ in range(int(sys.argv[1])):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         load_mesh(path)
         ts.append(time.perf_counter() - t0)
-    out[path] = statistics.median(ts)
+        cs.append(time.process_time() - c0)
+    out[path] = (statistics.median(ts), statistics.median(cs))
 print(json.dumps(out))
 """
 
 
 def before_times(python: str, paths: list, repeat: int) -> dict:
-    """Median ``load_mesh`` seconds per file with another interpreter's stylekit."""
+    """Median ``load_mesh`` (wall, CPU) seconds per file with another interpreter's
+    stylekit."""
     import json
     import subprocess
     r = subprocess.run([python, "-c", CHILD, str(repeat), *map(str, paths)],
@@ -114,7 +119,8 @@ def main():
                                      "load_mesh is timed on the same files, file by file "
                                      "right after this one's")
     a = ap.parse_args()
-    cols = ["read", "parse", "weld", "bad_faces", "winding", "load_mesh", "memcpy"]
+    cols = ["read", "parse", "weld", "bad_faces", "winding", "load_mesh", "load_mesh_cpu",
+            "memcpy"]
     rows = []
     for lv in (int(x) for x in a.levels.split(",")):
         for fmt in a.formats.split(","):
@@ -125,13 +131,13 @@ def main():
             old = before_times(a.before, [path], a.repeat)[str(path)] if a.before else None
             rows.append([path.name, f"{faces:,}", f"{path.stat().st_size / 1e6:.0f}"]
                         + [f"{med[c]:.3f}" for c in cols]
-                        + [f"{faces / med['load_mesh'] / 1e6:.1f}"]
-                        + ([f"{old:.3f}"] if a.before else []))
+                        + [f"{faces / med['load_mesh_cpu'] / 1e6:.1f}"]
+                        + ([f"{old[0]:.3f}", f"{old[1]:.3f}"] if a.before else []))
             print(rows[-1], file=sys.stderr)
     print(f"Loading, medians of {a.repeat} runs, seconds, one core, load average "
           f"{os.getloadavg()[0]:.2f} (numpy {np.__version__}):\n")
-    print(table(["file", "faces", "MB", *cols, "M faces/s"]
-                + (["load_mesh before"] if a.before else []), rows))
+    print(table(["file", "faces", "MB", *cols, "M faces/CPU s"]
+                + (["load_mesh before", "load_mesh CPU before"] if a.before else []), rows))
 
 
 if __name__ == "__main__":
