@@ -3,7 +3,8 @@
 Not a benchmark (figures come from ``benchmarks/``): each workload's time is divided by
 that of a fixed numpy kernel (a sort and a gather of 2M int64, the kind of work the
 pipeline is made of) timed in the same run, interleaved with it, the best of several
-rounds each, so the ratio does not depend on how fast or how loaded the machine is.
+rounds each, in CPU seconds of the calling thread, so the ratio does not depend on how
+fast or how loaded the machine is.
 ``tests/data/speed_ratios.json`` holds the ratios recorded on the reference machine; a
 ratio more than :data:`MARGIN` times its recorded value fails.  Rays use one thread here
 (``STYLEKIT_THREADS=1``), so a busy second core slows the workload and the kernel alike.
@@ -44,17 +45,21 @@ def kernel():
 
 
 def best_ratio(work) -> float:
-    """min(work time) / min(kernel time), the two interleaved over ROUNDS rounds."""
+    """min(work time) / min(kernel time), the two interleaved over ROUNDS rounds.  CPU
+    time of this thread (everything runs in it with one thread allowed): with other jobs
+    on the machine, wall time also counts the waits for a core, which hit a long workload
+    and the short kernel unevenly, and the process's CPU time counts native pools' idle
+    spinning (Embree's build threads) in whatever is timed next."""
     work()  # warm: imports, first-touch pages
     kernel()
     w, k = [], []
     for _ in range(ROUNDS):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         work()
-        w.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        w.append(time.thread_time() - t0)
+        t0 = time.thread_time()
         kernel()
-        k.append(time.perf_counter() - t0)
+        k.append(time.thread_time() - t0)
     return min(w) / min(k)
 
 

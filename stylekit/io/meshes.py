@@ -547,7 +547,12 @@ def _read_obj_vectorised(path, data: bytes):
     f_line = np.flatnonzero(is_f)
     names, mats_of, f_obj, f_mat, f_mask = _obj_states(path, buf, starts, ends, control,
                                                        f_line)
-    # fans (0, i, i+1) of every polygon, in file order
+    return _obj_objects(path, v, vmask, idx, fk, names, mats_of, f_obj, f_mat, f_mask)
+
+
+def _obj_objects(path, v, vmask, idx, fk, names, mats_of, f_obj, f_mat, f_mask) -> list:
+    """The OBJ's objects as :class:`_Raw`: polygons (vertex ids ``idx``, ``fk`` per face
+    line) fanned (0, i, i+1) in file order, each object's used vertices renumbered."""
     offs = np.r_[0, np.cumsum(fk)]
     ntri = fk - 2
     poly = np.repeat(np.arange(len(fk)), ntri)
