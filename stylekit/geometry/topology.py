@@ -5,24 +5,45 @@ Everything here is a pure function of (vertices, faces); :func:`edges` and
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
+
+from stylekit.geometry.sorting import sort_with_order
 
 
 def face_normals_raw(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unnormalised (F, 3) face normals (cross product; length = 2 x area, world^2)."""
     if len(faces) == 0:
         return np.zeros((0, 3))
-    a, b, c = (vertices[faces[:, i]] for i in range(3))
-    return np.cross(b - a, c - a)
+    # per coordinate: 1-D gathers are several times faster than rows of a (V, 3) array;
+    # the same products and differences as np.cross(b - a, c - a), so the same bits
+    x, y, z = (np.ascontiguousarray(vertices[:, k], dtype=np.float64) for k in range(3))
+    f0, f1, f2 = (np.ascontiguousarray(faces[:, k]) for k in range(3))
+    ax, ay, az = x[f0], y[f0], z[f0]
+    ux, uy, uz = x[f1] - ax, y[f1] - ay, z[f1] - az
+    wx, wy, wz = x[f2] - ax, y[f2] - ay, z[f2] - az
+    out = np.empty((len(faces), 3))
+    np.subtract(uy * wz, uz * wy, out=out[:, 0])
+    np.subtract(uz * wx, ux * wz, out=out[:, 1])
+    np.subtract(ux * wy, uy * wx, out=out[:, 2])
+    return out
+
+
+def row_norms(v: np.ndarray) -> np.ndarray:
+    """(N,) Euclidean length of each row of an (N, 3) array: what
+    ``np.linalg.norm(v, axis=1)`` gives, bit for bit, in 1-D passes (several times
+    faster on large arrays)."""
+    x, y, z = v[:, 0], v[:, 1], v[:, 2]
+    return np.sqrt(x * x + y * y + z * z)
 
 
 def face_normals(scene) -> np.ndarray:
     """(F, 3) unit face normals of the combined mesh (zero rows for degenerate faces)."""
     def build():
         n = face_normals_raw(scene.vertices, scene.faces)
-        length = np.linalg.norm(n, axis=1, keepdims=True)
+        length = row_norms(n)[:, None]
         with np.errstate(invalid="ignore", divide="ignore"):
             out = np.where(length > 0, n / length, 0.0)
         return out
@@ -55,39 +76,77 @@ class EdgeTable:
 
 
 def edge_table(faces: np.ndarray) -> EdgeTable:
-    """Build the :class:`EdgeTable` of an (F, 3) face array (no caching)."""
+    """Build the :class:`EdgeTable` of an (F, 3) face array (no caching).
+
+    One packed sort of the 3F directed edges' keys; everything else is sequential or 1-D
+    (2-D fancy indexing of the (3F, 2) edge rows costs several times more)."""
+    faces = np.ascontiguousarray(faces)
     nf = len(faces)
-    directed = np.stack([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]], axis=1)
-    directed = directed.reshape(-1, 2)
-    face_of = np.repeat(np.arange(nf, dtype=np.int64), 3)
-    lo = directed.min(axis=1)
-    hi = directed.max(axis=1)
-    forward = directed[:, 0] < directed[:, 1]
+    src = faces.reshape(-1)
+    dst = np.empty_like(faces)
+    dst[:, :2] = faces[:, 1:]
+    dst[:, 2] = faces[:, 0]
+    dst = dst.reshape(-1)
+    lo = np.minimum(src, dst)
+    hi = np.maximum(src, dst)
+    forward = src < dst
     # Sort by a single int64 key: lexicographic (lo, hi) without np.unique(axis=0)'s cost.
     n_vert = int(faces.max()) + 1 if nf else 1
     key = lo * n_vert + hi
-    order = np.argsort(key, kind="stable")
-    key_s = key[order]
-    start = np.flatnonzero(np.r_[True, key_s[1:] != key_s[:-1]])
+    del lo, hi
+    order, key_s = sort_with_order(key, n_vert * n_vert)
+    del key
+    new = np.empty(len(key_s), bool)
+    new[:1] = True
+    np.not_equal(key_s[1:], key_s[:-1], out=new[1:])
+    start = np.flatnonzero(new)
     offsets = np.r_[start, len(key_s)].astype(np.int64)
     count = np.diff(offsets)
-    first = order[start]
-    verts = np.stack([lo[first], hi[first]], axis=1)
-    inc_faces = face_of[order]
+    first_key = key_s[start]
+    verts = np.stack([first_key // n_vert, first_key % n_vert], axis=1)
+    inc_faces = order // 3
     face0 = inc_faces[start]
-    face1 = np.where(count >= 2, inc_faces[np.minimum(start + 1, len(order) - 1)], -1)
+    nxt = np.minimum(start + 1, len(order) - 1)
+    face1 = np.where(count >= 2, inc_faces[nxt], -1)
     fwd_s = forward[order]
-    same_dir = (count == 2) & (fwd_s[start] == fwd_s[np.minimum(start + 1, len(order) - 1)])
+    same_dir = (count == 2) & (fwd_s[start] == fwd_s[nxt])
     # the edge row of every directed edge, from the same sort (no second search)
     row = np.empty(len(key_s), np.int64)
-    row[order] = np.cumsum(np.r_[True, key_s[1:] != key_s[:-1]]) - 1
+    row[order] = np.cumsum(new) - 1
     return EdgeTable(verts, count, face0, face1, inc_faces, offsets, same_dir,
                      row.reshape(nf, 3))
 
 
+#: Edge tables built by the mesh loader, by ``id`` of the (read-only) face array they
+#: describe; an entry goes when its array is freed.
+_KNOWN: dict = {}
+
+
+def remember_edge_table(faces: np.ndarray, table: EdgeTable) -> None:
+    """Keep ``table`` (built from ``faces``) for :func:`edges` of a scene whose only mesh
+    has this very face array, so a loaded mesh's table is not built twice.  ``faces`` is
+    made read-only: the table stays true to it."""
+    faces.flags.writeable = False
+    key = id(faces)
+    _KNOWN[key] = (weakref.ref(faces, lambda _ref: _KNOWN.pop(key, None)), table)
+
+
+def _known_table(scene):
+    if len(scene.meshes) != 1:
+        return None
+    faces = scene.meshes[0].faces
+    hit = _KNOWN.get(id(faces))
+    if hit is None or hit[0]() is not faces or faces.flags.writeable:
+        return None
+    return hit[1]
+
+
 def edges(scene) -> EdgeTable:
     """The cached :class:`EdgeTable` of the scene's combined mesh."""
-    return scene.cached("edges", lambda: edge_table(scene.faces))
+    def build():
+        known = _known_table(scene)
+        return edge_table(scene.faces) if known is None else known
+    return scene.cached("edges", build)
 
 
 def vertex_barycentric(faces: np.ndarray, face: np.ndarray, vertex: np.ndarray) -> np.ndarray:

@@ -165,8 +165,8 @@ def check_coordinates(path, vertices: np.ndarray, label: str = "") -> None:
         (``"object 'x': "``).
     :raises MeshError: naming ``path``, the first such vertex and its magnitude.
     """
-    if len(vertices) == 0:
-        return
+    if len(vertices) == 0 or float(np.abs(vertices).max()) <= MAX_COORDINATE:
+        return  # the common case: one pass, no per-row reduction
     mag = np.max(np.abs(vertices), axis=1)
     i = int(np.argmax(mag))
     if mag[i] > MAX_COORDINATE:
@@ -183,8 +183,8 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     mat = (np.zeros(len(f), np.int32) if raw.face_material is None
            else np.asarray(raw.face_material, np.int32))
     label = f"object '{raw.name}': " if raw.name and raw.name != Path(path).stem else ""
-    bad = ~np.all(np.isfinite(v), axis=1)
-    if bad.any():
+    if not np.isfinite(v).all():  # one flat pass first: the per-row test only on failure
+        bad = ~np.all(np.isfinite(v), axis=1)
         i = int(np.flatnonzero(bad)[0])
         raise MeshError(path, f"{label}vertex {i} has a non-finite coordinate "
                               f"({', '.join(f'{x:g}' for x in v[i])}); "
@@ -197,36 +197,8 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
     used[f.ravel()] = True
     check_coordinates(path, v[used] if not used.all() else v, label)
     if weld:
-        key = np.ascontiguousarray(v + 0.0)  # + 0.0 turns -0.0 into 0.0
-        key = key.view(np.dtype((np.void, 24))).ravel()
-        _, first, inv = np.unique(key, return_index=True, return_inverse=True)
-        if len(first) < len(v):
-            order = np.argsort(first)  # keep vertices in file order of first appearance
-            remap = np.empty(len(first), np.int64)
-            remap[order] = np.arange(len(first))
-            v = v[first[order]]
-            f = remap[inv.ravel()][f]
-            if raw.vertex_mask is not None:
-                raw.vertex_mask = np.asarray(raw.vertex_mask, float)[first[order]]
-    # Degenerate faces, tested on the vertices divided by a power of two near the model's
-    # size: exact, so the same faces as at unit size, and the squared areas (world^4)
-    # neither overflow for a model 1e70 wide nor underflow for one 1e-70 wide.
-    extent = float(np.max(v.max(axis=0) - v.min(axis=0)))
-    vs = np.ldexp(v, -int(np.frexp(extent)[1])) if np.isfinite(extent) and extent > 0 else v
-    diag2 = float(np.sum((vs.max(axis=0) - vs.min(axis=0)) ** 2)) or 1.0
-    rep = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
-    cross = np.cross(vs[f[:, 1]] - vs[f[:, 0]], vs[f[:, 2]] - vs[f[:, 0]])
-    area2 = np.einsum("ij,ij->i", cross, cross)
-    degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
-    srt = np.sort(f, axis=1)
-    if len(v) < 2_000_000:  # one int64 key per face (nv**3 < 2**63): far faster than axis=0
-        key = (srt[:, 0] * len(v) + srt[:, 1]) * len(v) + srt[:, 2]
-        _, first_f = np.unique(key, return_index=True)
-    else:
-        _, first_f = np.unique(srt, axis=0, return_index=True)
-    dup = np.ones(len(f), bool)
-    dup[first_f] = False
-    dup &= ~degenerate
+        v, f, raw.vertex_mask = _weld(v, f, raw.vertex_mask)
+    degenerate, dup, et = _bad_faces(v, f)
     drop = degenerate | dup
     if drop.all():
         raise MeshError(path, f"{label}all {len(f)} faces are degenerate (zero area or a "
@@ -242,15 +214,90 @@ def _validate(path, raw: _Raw, weld: bool, repair: bool, warnings: list) -> Mesh
         if raw.face_polygon is not None:
             raw.face_polygon = raw.face_polygon[~drop]
         fmask = None if fmask is None else fmask[~drop]
-    f = _check_winding(path, label, v, f, repair, warnings)
-    return Mesh(raw.name, v, f, mat, tuple(raw.materials), str(path), fmask,
+        et = None  # built on the faces before the drop
+    f2 = _check_winding(path, label, v, f, repair, warnings, et)
+    mesh = Mesh(raw.name, v, f2, mat, tuple(raw.materials), str(path), fmask,
                 None if raw.vertex_mask is None else np.asarray(raw.vertex_mask, float))
+    if et is not None and f2 is f and mesh.faces is f:
+        from stylekit.geometry.topology import remember_edge_table
+        remember_edge_table(f, et)  # the render's edge table: not built a second time
+    return mesh
 
 
-def _check_winding(path, label, v, f, repair, warnings):
+def _weld(v: np.ndarray, f: np.ndarray, vertex_mask):
+    """Merge bit-identical vertices (``-0.0`` as ``0.0``), keeping the first of each in file
+    order; returns ``(vertices, faces, vertex_mask)``.  One hash sort (exact: see
+    :func:`~stylekit.geometry.sorting.group_rows`), no per-vertex Python."""
+    from stylekit.geometry.sorting import group_rows
+
+    label, first = group_rows(v + 0.0)  # + 0.0 turns -0.0 into 0.0
+    if len(first) == len(v):
+        return v, f, vertex_mask
+    if vertex_mask is not None:
+        vertex_mask = np.asarray(vertex_mask, float)[first]
+    return v[first], label[f], vertex_mask
+
+
+def _bad_faces(v: np.ndarray, f: np.ndarray):
+    """Faces to remove, and the faces' edge table (for the winding check when none is).
+
+    :returns: ``(degenerate, duplicate, edge_table)``: (F,) bool masks of the faces that
+        repeat a vertex or have zero area, and of later copies of a face with the same
+        three vertices (any order) that are not degenerate themselves.
+    """
+    from stylekit.geometry.sorting import group_rows
     from stylekit.geometry.topology import edge_table
 
+    # Degenerate faces, tested on the vertices divided by a power of two near the model's
+    # size: exact, so the same faces as at unit size, and the squared areas (world^4)
+    # neither overflow for a model 1e70 wide nor underflow for one 1e-70 wide.
+    # per coordinate: 1-D reductions and gathers are several times faster than over the
+    # rows of a (V, 3) array
+    x, y, z = (np.ascontiguousarray(v[:, k]) for k in range(3))
+    lo = np.array([x.min(), y.min(), z.min()])
+    hi = np.array([x.max(), y.max(), z.max()])
+    extent = float(np.max(hi - lo))
+    if np.isfinite(extent) and extent > 0:
+        e = -int(np.frexp(extent)[1])
+        x, y, z, lo, hi = (np.ldexp(c, e) for c in (x, y, z, lo, hi))
+    diag2 = float(np.sum((hi - lo) ** 2)) or 1.0
+    f0, f1, f2 = (np.ascontiguousarray(f[:, k]) for k in range(3))
+    rep = (f0 == f1) | (f1 == f2) | (f0 == f2)
+    ax, ay, az = x[f0], y[f0], z[f0]
+    ux, uy, uz = x[f1] - ax, y[f1] - ay, z[f1] - az
+    wx, wy, wz = x[f2] - ax, y[f2] - ay, z[f2] - az
+    del ax, ay, az
+    cx, cy, cz = uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx
+    del ux, uy, uz, wx, wy, wz
+    area2 = cx * cx + cy * cy + cz * cz
+    degenerate = rep | (area2 <= (TOL.degenerate_area * diag2) ** 2)
+    del cx, cy, cz, area2
+    # Duplicates share every edge, so only faces on an edge of more than two faces, or the
+    # two faces of an edge whose third vertices agree (equal vertex sums), can be one; the
+    # exact grouping runs on those few.
     et = edge_table(f)
+    total = f0 + f1 + f2
+    two = et.face_count == 2
+    a, b = et.face0[two], et.face1[two]
+    pair = total[a] == total[b]
+    many = np.repeat(et.face_count > 2, et.face_count)
+    cand = np.unique(np.concatenate([a[pair], b[pair], et.incidence_faces[many]]))
+    dup = np.zeros(len(f), bool)
+    if len(cand):
+        c0, c1, c2 = f0[cand], f1[cand], f2[cand]
+        lo_i = np.minimum(np.minimum(c0, c1), c2)
+        hi_i = np.maximum(np.maximum(c0, c1), c2)
+        _, first = group_rows(np.stack([lo_i, c0 + c1 + c2 - lo_i - hi_i, hi_i], axis=1))
+        dup[cand] = True
+        dup[cand[first]] = False
+        dup &= ~degenerate
+    return degenerate, dup, et
+
+
+def _check_winding(path, label, v, f, repair, warnings, et=None):
+    from stylekit.geometry.topology import edge_table
+
+    et = edge_table(f) if et is None else et
     bad = int(et.same_direction.sum())
     if bad == 0:
         return f
@@ -440,6 +487,183 @@ def _uniform_block(lines: list):
 
 
 def _read_obj(path, data: bytes) -> list:
+    fast = _read_obj_vectorised(path, data)
+    return fast if fast is not None else _read_obj_lines(path, data)
+
+
+_WS = np.zeros(256, bool)  # blanks between tokens
+_WS[[ord(c) for c in " \t"]] = True
+
+
+def _read_obj_vectorised(path, data: bytes):
+    """:func:`_read_obj_lines`' result for the common OBJ (ASCII; ``v`` lines all with the
+    same number of values, ``f`` lines of integer indices, maybe ``i/t/n``), parsed by
+    numpy over the whole file: no Python per line.  Lines that change state (``o``,
+    ``g``, ``usemtl``) are few and are read one by one; every face takes the state of the
+    last one before it.  None when the file is anything else (the line reader then also
+    words the error)."""
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a BOM
+    if b"\r" in data:
+        data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    buf = np.frombuffer(data, np.uint8)
+    if len(buf) == 0 or buf.max() >= 128 or ((buf >= 28) & (buf <= 30)).any() or \
+            ((buf == 11) | (buf == 12)).any():
+        return None  # non-ASCII text, or line breaks splitlines knows and split does not
+    nl = np.flatnonzero(buf == 10)
+    starts = np.r_[0, nl + 1]
+    ends = np.r_[nl, len(buf)]
+    keep = ends > starts
+    starts, ends = starts[keep], ends[keep]
+    c0 = buf[starts]
+    c1 = np.where(starts + 1 < len(buf), buf[np.minimum(starts + 1, len(buf) - 1)], 10)
+    if _WS[c0].any():
+        return None  # indented lines: the line reader
+    one = ends - starts == 1
+    is_v = (c0 == ord("v")) & _WS[c1]
+    is_f = (c0 == ord("f")) & _WS[c1]
+    if (((c0 == ord("v")) | (c0 == ord("f"))) & one).any():
+        return None  # a bare "v" or "f"
+    control = np.flatnonzero(np.isin(c0, (ord("o"), ord("g"), ord("u"))))
+    # tokens per line: a non-blank byte after a blank or at the line's start
+    blank = (buf == 32) | (buf == 9) | (buf == 10)
+    tok_start = (~blank & np.r_[True, blank[:-1]]).view(np.uint8)
+    ntok_k = np.add.reduceat(tok_start, starts, dtype=np.int64)
+    nv = int(is_v.sum())
+    k = ntok_k[is_v] - 1
+    if nv and not (k == k[0]).all():
+        return None  # mixed vertex lines (some with colours): the line reader
+    kv = int(k[0]) if nv else 3
+    if nv and kv < 3:
+        return None
+    vals = _obj_numbers(buf, starts, ends, is_v, np.float64, False) if nv else np.zeros(0)
+    if vals is None or vals.size != nv * kv:
+        return None
+    vals = vals.reshape(nv, kv)
+    v = np.ascontiguousarray(vals[:, :3])
+    vmask = None
+    if nv and kv >= 6:  # "v x y z r g b": red is the mask
+        vmask = vals[:, 3].copy()
+        vmask = vmask / 255.0 if vmask.max(initial=0) > 1 else vmask
+    fk = ntok_k[is_f] - 1
+    if (fk < 3).any():
+        return None
+    idx = _obj_numbers(buf, starts, ends, is_f, np.int64, True) if len(fk) else \
+        np.zeros(0, np.int64)
+    if idx is None or idx.size != int(fk.sum()):
+        return None
+    # relative indices count back from the vertices read before the face's line
+    before = np.repeat(np.cumsum(is_v)[is_f], fk)
+    if (idx == 0).any() or (before + idx < 0)[idx < 0].any():
+        return None
+    idx = np.where(idx > 0, idx - 1, before + idx)
+    # state of each face line: object, material, mask, from the control lines in order
+    f_line = np.flatnonzero(is_f)
+    names, mats_of, f_obj, f_mat, f_mask = _obj_states(path, buf, starts, ends, control,
+                                                       f_line)
+    return _obj_objects(path, v, vmask, idx, fk, names, mats_of, f_obj, f_mat, f_mask)
+
+
+def _obj_objects(path, v, vmask, idx, fk, names, mats_of, f_obj, f_mat, f_mask) -> list:
+    """The OBJ's objects as :class:`_Raw`: polygons (vertex ids ``idx``, ``fk`` per face
+    line) fanned (0, i, i+1) in file order, each object's used vertices renumbered."""
+    offs = np.r_[0, np.cumsum(fk)]
+    ntri = fk - 2
+    poly = np.repeat(np.arange(len(fk)), ntri)
+    i = np.arange(int(ntri.sum())) - np.repeat(np.r_[0, np.cumsum(ntri)][:-1], ntri) + 1
+    base = offs[:-1][poly]
+    tris = np.stack([idx[base], idx[base + i], idx[base + i + 1]], axis=1)
+    out = []
+    for o in range(len(names)):
+        mine = f_obj[poly] == o
+        if not mine.any():
+            continue
+        t, src = tris[mine], poly[mine]
+        used, local = np.unique(t, return_inverse=True)
+        if used[-1] >= len(v):
+            raise MeshError(path, f"object '{names[o]}' refers to vertex {int(used[-1]) + 1} "
+                                  f"but there are only {len(v)} vertices")
+        fmask = f_mask[src] if f_mask[f_obj == o].any() else None
+        out.append(_Raw(names[o], v[used], local.reshape(-1, 3), f_mat[src],
+                        tuple(mats_of[o]), fmask, None if vmask is None else vmask[used]))
+    if not out:
+        out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
+    if len(out) > 1:
+        _unique_names(out)
+    return out
+
+
+def _obj_numbers(buf, starts, ends, mask_lines, dtype, strip_slash):
+    """The numbers on the lines ``mask_lines`` of an OBJ text (``buf`` bytes, lines
+    ``starts:ends``), their one-letter keyword skipped; with ``strip_slash`` each token
+    only up to its first '/'.  None when a token is not a number."""
+    b = buf.copy()
+    b[starts[mask_lines]] = 32  # the keyword letter
+    mark = np.zeros(len(b) + 1, np.int8)  # +1 where a chosen line starts, -1 after it
+    mark[starts[mask_lines]] = 1  # lines never touch: no index is set twice
+    mark[ends[mask_lines]] = -1
+    b = b[np.cumsum(mark[:-1], dtype=np.int8).view(bool)]
+    if strip_slash and (b == ord("/")).any():
+        # "i/t/n": blank each token from its first '/', leaving the vertex index
+        bl = (b == 32) | (b == 9) | (b == 10)
+        at = np.arange(len(b), dtype=np.int32)
+        last_blank = np.maximum.accumulate(np.where(bl, at, -1))
+        slash = b == ord("/")
+        if (slash & (last_blank == at - 1)).any():
+            return None  # "/2": no vertex index
+        last_slash = np.maximum.accumulate(np.where(slash, at, -1))
+        b[(last_slash > last_blank) & ~bl] = 32
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        try:
+            return np.fromstring(b.tobytes(), dtype=dtype, sep=" ")
+        except ValueError:  # text that is not numbers: the line reader says where
+            return None
+
+
+def _obj_states(path, buf, starts, ends, control, f_line):
+    """Objects, materials and masks of an OBJ's face lines, from its few state lines
+    (``o``, ``g``, ``usemtl``: ``control``) read one by one, as the line reader does.
+
+    :returns: ``(names, materials, face_object, face_material, face_mask)``: each
+        object's name and material list, and per face line (``f_line``) its object,
+        material id and mask flag.
+    """
+    mats = ["default"]
+    names, mats_of = [Path(path).stem], [mats]
+    seg_at, seg_obj, seg_mat, seg_mask = [-1], [0], [0], [False]
+    mat_id, masked, obj_no, closed, opened = 0, False, 0, 0, -1
+    for li in control:
+        tok = bytes(buf[starts[li]:ends[li]]).decode("ascii").split()
+        head = tok[0] if tok else ""
+        if head == "o":
+            # the object before closes; it counts when it has faces (unnamed objects
+            # are numbered by the objects kept so far)
+            if np.searchsorted(f_line, li) > np.searchsorted(f_line, opened, side="right"):
+                closed += 1
+            opened = li
+            name = " ".join(tok[1:]) or f"object{closed}"
+            obj_no += 1
+            mats, mat_id = ["default"], 0
+            names.append(name), mats_of.append(mats)
+        elif head == "g":
+            masked = any(g.lower().startswith("mask") for g in tok[1:])
+        elif head == "usemtl":
+            m = " ".join(tok[1:]) or "default"
+            if m not in mats:
+                mats.append(m)
+            mat_id = mats.index(m)
+        else:
+            continue
+        seg_at.append(li), seg_obj.append(obj_no), seg_mat.append(mat_id)
+        seg_mask.append(masked)
+    seg = np.searchsorted(np.asarray(seg_at), f_line, side="right") - 1
+    f_obj = np.asarray(seg_obj)[seg]
+    f_mat = np.asarray(seg_mat, np.int32)[seg]
+    f_mask = np.asarray(seg_mask, bool)[seg]
+    return names, mats_of, f_obj, f_mat, f_mask
+
+
+def _read_obj_lines(path, data: bytes) -> list:
     verts, objects = [], []
     name, mats, mat_id = Path(path).stem, ["default"], 0
     polys, poly_mat = [], []
