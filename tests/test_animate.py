@@ -273,7 +273,7 @@ def test_the_flipbook_plays_the_frames_in_a_headless_browser(tmp_path, browser):
     frame = int(re.search(r'data-frame="(\d+)"', shown).group(1))
     loaded = int(re.search(r'data-loaded="(\d+)"', shown).group(1))
     assert frame > 0 and loaded > 0  # it played on, and the browser drew a later frame
-    assert re.search(rf'id="label">frame {frame} / 5<', dom)
+    assert re.search(rf'id="label">frame {frame + 1} / 6<', dom)  # counted from 1 to N
     from PIL import Image
     shots = []
     for i, budget in enumerate((50, 600)):  # at 4 fps: frame 0, then frame 2

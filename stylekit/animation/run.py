@@ -42,9 +42,9 @@ VIDEO_FORMATS = {".mp4": "imageio-ffmpeg", ".gif": "pillow"}
 class AnimationResult:
     """What :func:`animate` wrote and measured.
 
-    :param out: the output folder.
+    :param out: the output folder (None: no folder was written, only one-file outputs).
     :param frames: the SVG files, in frame order.
-    :param index: the flip-book ``index.html``.
+    :param index: the flip-book ``index.html`` (None without a folder).
     :param video: the video file, or None.
     :param cameras: the camera of every frame.
     :param frame_seconds: render wall time of every frame, s (frame 1 pays for building
@@ -65,11 +65,17 @@ class AnimationResult:
     fps: float
     warnings: list = field(default_factory=list)
     seconds: float = 0.0
+    #: the Lottie JSON file, or None (see :mod:`stylekit.animation.lottie`)
+    lottie: Path | None = None
+    #: the animated SVG file, or None (see :mod:`stylekit.animation.svganim`)
+    svg_anim: Path | None = None
 
     @property
     def files(self) -> list:
-        """Every file written: the frames, the index and the video."""
-        return self.frames + [self.index] + ([self.video] if self.video else [])
+        """Every file written: the frames, the index, the one-file outputs and the
+        video."""
+        return self.frames + [p for p in (self.index, self.lottie, self.svg_anim, self.video)
+                              if p is not None]
 
 
 # -- per-frame motion attributes ---------------------------------------------------------
@@ -550,6 +556,7 @@ class _FrameLoop:
     warnings: list  # frame warnings are appended, once each
     on_frame: object = None
     progress: object = None
+    one_file: object = None  # a OneFileWriter, or None
 
     def run(self) -> tuple:
         """Render, write and report every frame: ``(paths, seconds, reused cache
@@ -581,9 +588,10 @@ class _FrameLoop:
                                   fps=self.fps)
             dt = time.perf_counter() - t0
             hook.frame = None
-            path = self.out / self.names[i]
-            write_atomic(path, result.text)
-            written.append(path)
+            if self.out is not None:
+                path = self.out / self.names[i]
+                write_atomic(path, result.text)
+                written.append(path)
             seconds.append(dt)
             self._report(i, scene, result, dt)
             prev_scene, prev_frame = scene, result
@@ -593,6 +601,8 @@ class _FrameLoop:
         """A rendered frame to the video, the warnings and the callbacks."""
         if self.writer is not None:
             self.writer.add(result.text)
+        if self.one_file is not None:
+            self.one_file.add(result.drawing)
         for w in result.warnings:
             line = f"frame {i}: {w}"
             if line not in self.warnings:
@@ -607,8 +617,10 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
             size=None, up=None, fov=None, eye=None, target=None, demo: bool = False,
-            video=None, progress=None, on_frame=None) -> AnimationResult:
-    """Render an animation to ``OUT/frame_0000.svg`` ... and a flip-book ``OUT/index.html``.
+            video=None, progress=None, on_frame=None, lottie=None,
+            svg_anim=None) -> AnimationResult:
+    """Render an animation to ``OUT/frame_0000.svg`` ... and a flip-book ``OUT/index.html``,
+    and optionally to one Lottie JSON file and one animated SVG.
 
     :param frames_or_model: the frames: a folder, a glob pattern or a list of mesh files
         (ordered by the numbers in their names), a glTF/GLB file with morph targets or an
@@ -616,7 +628,8 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
         trimesh.Trimesh or a list of Mesh); or one mesh file / Mesh for a static model
         (then give ``motion``, a camera path, or per-frame cameras).  None with
         ``demo``.
-    :param out_dir: output folder (created).
+    :param out_dir: output folder (created); None writes no folder (then give a path for
+        ``lottie`` or ``svg_anim``).
     :param style: None, a built-in style name, a ``.style`` path or a Style (as
         :func:`stylekit.render`).
     :param camera: None (the default framing of all frames' bounds, with ``size``,
@@ -632,6 +645,12 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :param lights: directions towards the light (as :func:`stylekit.render`).
     :param video: a ``.mp4`` or ``.gif`` path to write as well (needs the ``video``
         extra: imageio, imageio-ffmpeg, CairoSVG).
+    :param lottie: also write the animation as one Lottie JSON file
+        (:mod:`stylekit.animation.lottie`): True for ``OUT/animation.json``, or a
+        ``.json`` path.
+    :param svg_anim: also write it as one animated (SMIL) SVG
+        (:mod:`stylekit.animation.svganim`): True for ``OUT/animation.svg``, or a
+        ``.svg`` path.  The flip-book links both.
     :param progress: called as ``progress(done, total, seconds)`` after every frame.
     :param on_frame: called as ``on_frame(index, scene, frame_result)`` after every frame
         (the :class:`~stylekit.pipeline.FrameResult`: curves with their motion
@@ -645,6 +664,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     from stylekit.manager import load_manager
     from stylekit.model.scene import Scene
     from stylekit.animation.flipbook import flipbook_html
+    from stylekit.animation.onefile import OneFileWriter, check_paths, one_file_paths
     from stylekit.io.output import write_atomic
 
     t_start = time.perf_counter()
@@ -667,19 +687,33 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     warnings = plugin_warnings(mgr) + warnings
     st = resolve_style(style, mgr.registry, overrides)
     # -- outputs, checked before the work
-    out = _output_folder(out_dir)
+    out = _output_folder(out_dir) if out_dir is not None else None
+    one_paths = one_file_paths(out, lottie, svg_anim)
+    if out is None and not one_paths:
+        raise UsageError("out_dir=None writes no frame folder: give a lottie or svg_anim "
+                         "path")
+    check_paths(one_paths)
     names = [f"frame_{i:04d}.svg" for i in range(n)]
     writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None
+    one_file = OneFileWriter(one_paths, cameras[0].size, fps, "stylekit animation") \
+        if one_paths else None
     loop = _FrameLoop(timeline, cameras, scene_of, first_scene, st, mgr, hook, out, names,
-                      fps, writer, warnings, on_frame, progress)
+                      fps, writer, warnings, on_frame, progress, one_file)
+    index = None
     try:
         written, seconds, reused = loop.run()
-        index = out / "index.html"
-        write_atomic(index, flipbook_html(names, fps, cameras[0].size))
+        if one_file is not None:
+            one_paths, more = one_file.write()
+            warnings.extend(more)
+        if out is not None:
+            index = out / "index.html"
+            links = [(fmt, os.path.relpath(p, out)) for fmt, p in one_paths.items()]
+            write_atomic(index, flipbook_html(names, fps, cameras[0].size, links=links))
         video_path = writer.close() if writer is not None else None
     except BaseException:
         if writer is not None:
             writer.abort()
         raise
     return AnimationResult(out, written, index, video_path, cameras, seconds, sorted(reused),
-                           fps, warnings, time.perf_counter() - t_start)
+                           fps, warnings, time.perf_counter() - t_start,
+                           one_paths.get("lottie"), one_paths.get("svg-anim"))

@@ -231,7 +231,8 @@ def cmd_animate(args) -> int:
             motions.append(kind(value))
     frames = args.frames
     frames = None if args.demo and not frames else frames[0] if len(frames) == 1 else frames
-    result = animate(frames, args.output or ("demo-animation" if args.demo else "animation"),
+    out, one_files = _animate_outputs(args)
+    result = animate(frames, out, **one_files,
                      style=args.style, camera=args.camera_json, motion=motions or None,
                      fps=args.fps, frames=args.n_frames, lights=args.light or None,
                      overrides=_overrides(args.set), plugins=args.plugin,
@@ -245,10 +246,29 @@ def cmd_animate(args) -> int:
         t = result.frame_seconds
         later = sorted(t[1:])
         median = f", later frames {later[len(later) // 2]:.2f} s (median)" if later else ""
-        video = f" and {result.video}" if result.video else ""
+        written = [p for p in (result.index, result.lottie, result.svg_anim, result.video)
+                   if p is not None]
         print(f"{len(t)} frames in {result.seconds:.2f} s (frame 1 {t[0]:.2f} s{median}): "
-              f"{result.index}{video}", file=sys.stderr)
+              f"{' and '.join(map(str, written))}", file=sys.stderr)
     return int(ExitCode.OK)
+
+
+def _animate_outputs(args) -> tuple:
+    """``(output folder or None, {"lottie": ..., "svg_anim": ...})`` of animate's
+    ``-o`` and ``--format``: ``-o FILE.json`` with ``--format lottie`` (``FILE.svg`` with
+    ``svg-anim``) alone writes only that file; otherwise the folder, with each one-file
+    format inside it."""
+    formats = args.formats or ["svg"]
+    out = args.output or ("demo-animation" if args.demo else "animation")
+    suffix = {"lottie": ".json", "svg-anim": ".svg"}
+    one = [f for f in formats if f != "svg"]
+    if args.output and args.output.lower().endswith((".json", ".svg")):
+        if len(set(formats)) != 1 or not one or not args.output.lower().endswith(
+                suffix[one[0]]):
+            raise UsageError(f"-o {args.output} names one file: give it with exactly one of "
+                             f"--format lottie (a .json) or --format svg-anim (a .svg)")
+        return None, {"lottie" if one[0] == "lottie" else "svg_anim": args.output}
+    return out, {"lottie": "lottie" in one or None, "svg_anim": "svg-anim" in one or None}
 
 
 def cmd_watch(args) -> int:

@@ -228,7 +228,8 @@ def _animate_command(sub, common) -> None:
     a.add_argument("--demo", action="store_true",
                    help="animate the embedded demo scene (default: a 360-degree turntable)")
     a.add_argument("-o", "--output", default=None, metavar="OUT",
-                   help="output folder (default: animation, or demo-animation)")
+                   help="output folder (default: animation, or demo-animation), or one "
+                        "FILE.json / FILE.svg with --format lottie / svg-anim")
     a.add_argument("--eye", type=_vector, metavar="X,Y,Z")
     a.add_argument("--target", type=_vector, metavar="X,Y,Z")
     a.add_argument("--up", type=_vector, metavar="X,Y,Z",
@@ -258,6 +259,12 @@ def _animate_command(sub, common) -> None:
                         "(default 24)")
     a.add_argument("--video", metavar="OUT.mp4|OUT.gif",
                    help="also write a video (needs pip install 'stylekit[video]')")
+    a.add_argument("--format", dest="formats", action="append", default=None,
+                   choices=("svg", "lottie", "svg-anim"),
+                   help="svg: the folder of frames and the flip-book (default); lottie: "
+                        "also OUT/animation.json, svg-anim: also OUT/animation.svg (one "
+                        "animated SVG); with -o FILE.json / FILE.svg and one of these, "
+                        "only that file; repeatable")
     a.add_argument("--light", type=_vector, action="append", default=[], metavar="X,Y,Z",
                    help="directional light, pointing towards the light; repeatable")
     a.add_argument("--no-weld", action="store_true",
