@@ -5,8 +5,9 @@ Every frame's :class:`~stylekit.model.drawing.Drawing` is reduced to :class:`Ite
 as it is rendered (:func:`frame_items`): rings of points rounded to 0.01 px, polylines
 thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px, the paint with the
 layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
-chain identity of :mod:`stylekit.plugins.chaining.tracking`) has a key: its chain, kind,
-primitive and its ordinal among the items of that chain, kind and primitive in its layer.
+chain identity of :mod:`stylekit.plugins.chaining.tracking`) has a key: its chain, its
+ribbon side, primitive and ring count, and its ordinal among the items of that chain
+with those in its layer.
 Items of consecutive frames with one key are one :class:`Unit` (a shape whose path
 changes per frame; born at its first frame, gone after its last); items without a key
 (region fills, hatching) are the layer's per-frame content, one unit for each run of
@@ -205,7 +206,10 @@ def frame_items(drawing, tolerance: float = TOLERANCE) -> list:
             data = {k: v for k, v in item.data.items() if k != "chain"}
             key = None
             if "chain" in item.data:
-                base = (int(item.data["chain"]), item.kind, type(item).__name__, len(rings))
+                # a stroke's kind is its points' most common one, which may change from
+                # frame to frame; a ribbon's (its side) does not
+                side = item.kind if item.kind.startswith("ribbon-") else ""
+                base = (int(item.data["chain"]), side, type(item).__name__, len(rings))
                 seen[base] = seen.get(base, -1) + 1
                 key = base + (seen[base],)
             items.append(Item(key, item.kind, rings, paint, data))

@@ -4,10 +4,12 @@ A chain keeps its identity from frame to frame where its curve does (ribbons pap
 section 3.2 carries curves between frames the same way): the previous frame's chains
 (its chaining stage's output) are carried into this frame by the mesh motion
 (:func:`stylekit.geometry.advection.advect`: each point's ``face`` + ``bary`` on this
-frame's vertices, projected, points now hidden dropped).  Every point of a current chain
-takes the nearest carried point within ``radius`` px as its predecessor, and the length
-of the chain (px, half of each point's two segments) whose predecessors lie on a
-previous chain is what the two share.  Pairs are matched one to one, largest shared
+frame's vertices, projected, points now hidden dropped).  Both are sampled along their
+segments every :data:`STEP` px (a long straight edge has its two ends only, and they move
+farther than ``radius`` while the edge between them stays put); every sample of a current
+chain takes the nearest carried sample within ``radius`` px as its predecessor, and the
+length of the chain (px, each sample standing for its share of its segment) whose
+predecessors lie on a previous chain is what the two share.  Pairs are matched one to one, largest shared
 length first, and a pair counts when it shares at least :data:`SHARE` of the shorter of
 the two chains: a chain that splits keeps its identity in its larger continuation, two
 that merge in the larger.  A chain without a match is new: it takes the next id above
@@ -35,6 +37,8 @@ from stylekit.model.curves import Curves
 #: (silhouettes slide over the surface as the view turns: a carried silhouette point
 #: lands a few px inside the new one)
 RADIUS = 4.0
+#: px: chains are compared at samples along their segments at most this far apart
+STEP = 1.0
 #: a matched pair shares at least this share of the shorter chain's length
 SHARE = 0.25
 #: a matched chain's held length stays while its length moves by at most this, px ...
@@ -108,9 +112,33 @@ def point_lengths(curves: Curves) -> np.ndarray:
     return out
 
 
+def segment_samples(curves: Curves, screen: np.ndarray, ok: np.ndarray,
+                    step: float = STEP) -> tuple:
+    """Samples along the screen segments of ``curves`` (a closed curve's closing segment
+    included) whose two points are ``ok``: ``(points (M, 2) px, curve (M,), px of segment
+    each stands for (M,))``, at most ``step`` px apart, at the middles of equal parts."""
+    cid = curves.curve_of_point()
+    a = np.arange(curves.n_points - 1)
+    a = a[cid[a] == cid[a + 1]]
+    b = a + 1
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    loops = np.flatnonzero(closed & (curves.sizes() >= 3))
+    a = np.r_[a, curves.offsets[loops + 1] - 1]
+    b = np.r_[b, curves.offsets[loops]]
+    keep = ok[a] & ok[b]
+    a, b = a[keep], b[keep]
+    seg = np.linalg.norm(screen[b] - screen[a], axis=1)
+    m = np.maximum(np.ceil(seg / step), 1).astype(np.int64)
+    which = np.repeat(np.arange(len(a)), m)
+    first = np.cumsum(m) - m
+    t = (np.arange(len(which)) - first[which] + 0.5) / m[which]
+    pts = screen[a[which]] + t[:, None] * (screen[b[which]] - screen[a[which]])
+    return pts, cid[a[which]], (seg / m)[which]
+
+
 def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> tuple:
     """``(prev curve (K,), current curve (K,), shared px (K,))`` of every pair of a
-    previous and a current chain some current point's predecessor links (see the
+    previous and a current chain some current sample's predecessor links (see the
     module docstring)."""
     none = (np.zeros(0, np.int64),) * 2 + (np.zeros(0),)
     if prev.n_points == 0 or curves.n_points == 0:
@@ -118,14 +146,22 @@ def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS) 
     carried, ok = advect(prev, scene)
     if not ok.any():
         return none
-    idx = np.flatnonzero(ok)
-    d, j = cKDTree(carried[idx]).query(curves.attrs["screen"], distance_upper_bound=radius)
+    screen = curves.attrs["screen"]
+    was, was_curve, _ = segment_samples(prev, carried, ok)
+    # a chain's lone points too (a segment's end whose neighbour is gone)
+    was = np.vstack([was, carried[ok]])
+    was_curve = np.r_[was_curve, prev.curve_of_point()[ok]]
+    now, now_curve, weight = segment_samples(curves, screen,
+                                             np.all(np.isfinite(screen), axis=1))
+    if len(now) == 0:
+        return none
+    d, j = cKDTree(was).query(now, distance_upper_bound=radius)
     hit = np.isfinite(d)
-    p = prev.curve_of_point()[idx[j[hit]]]
-    c = curves.curve_of_point()[hit]
+    p = was_curve[j[hit]]
+    c = now_curve[hit]
     key = p * np.int64(curves.n_curves) + c
     keys, inv = np.unique(key, return_inverse=True)
-    shared = np.bincount(inv, weights=point_lengths(curves)[hit])
+    shared = np.bincount(inv, weights=weight[hit])
     return keys // curves.n_curves, keys % curves.n_curves, shared
 
 
