@@ -50,15 +50,22 @@ def _pairs(a) -> list:
     return [[_num(x), _num(y)] for x, y in a.tolist()]
 
 
-def bezier(ring) -> dict:
+def bezier(ring, count: int = 0) -> dict:
     """A Lottie Bezier (``c``, ``v``, ``i``, ``o``) of a
-    :class:`~stylekit.animation.tracks.Ring` (px)."""
+    :class:`~stylekit.animation.tracks.Ring` (px), padded to ``count`` vertices with
+    copies of its last one (zero-length segments, the last out tangent moved to the
+    last copy): every key of a shape has one vertex count, which players need (rlottie
+    draws a key with another count than the first key's wrongly)."""
     v = _pairs(ring.v)
     if ring.i is None:
-        zero = [[0, 0]] * len(v)
-        i = o = zero
+        i, o = [[0, 0]] * len(v), [[0, 0]] * len(v)
     else:
         i, o = _pairs(ring.i), _pairs(ring.o)
+    extra = count - len(v)
+    if extra > 0:
+        v = v + [v[-1]] * extra
+        i = i + [[0, 0]] * extra
+        o = o[:-1] + [[0, 0]] * extra + o[-1:]
     return {"c": bool(ring.closed), "i": i, "o": o, "v": v}
 
 
@@ -148,7 +155,8 @@ def _keyed_layer(unit, ind: int, n: int) -> dict:
     items = [its[0] for its in unit.items]
     shapes = []
     for r in range(len(items[0].rings)):
-        shapes.append({"ty": "sh", "ks": _prop([bezier(it.rings[r]) for it in items],
+        count = max(len(it.rings[r].v) for it in items)
+        shapes.append({"ty": "sh", "ks": _prop([bezier(it.rings[r], count) for it in items],
                                                unit.first)})
     shapes += _styles([_paint(it) for it in items], unit.first)
     chain, kind = unit.key[0], unit.key[1]
