@@ -24,6 +24,8 @@ import json
 
 import numpy as np
 
+from stylekit.animation.tracks import Ring
+
 #: the lottie-spec version written (``ver``: MMmmpp)
 SPEC_VERSION = 10000
 _CAPS = {"butt": 1, "round": 2, "square": 3}
@@ -54,8 +56,7 @@ def bezier(ring, count: int = 0) -> dict:
     """A Lottie Bezier (``c``, ``v``, ``i``, ``o``) of a
     :class:`~stylekit.animation.tracks.Ring` (px), padded to ``count`` vertices with
     copies of its last one (zero-length segments, the last out tangent moved to the
-    last copy): every key of a shape has one vertex count, which players need (rlottie
-    draws a key with another count than the first key's wrongly)."""
+    last copy)."""
     v = _pairs(ring.v)
     if ring.i is None:
         i, o = [[0, 0]] * len(v), [[0, 0]] * len(v)
@@ -150,14 +151,26 @@ def _timing(unit, n: int) -> dict:
     return {"ip": unit.first, "op": unit.last + 1, "st": 0, "ks": ks}
 
 
+#: px: where a path of a shape that has fewer pieces in a frame waits, a single point far
+#: outside the canvas (drawn by no fill and no cap)
+PARKED = (-10000.0, -10000.0)
+_PARKED = Ring(np.array([PARKED]), False)
+
+
 def _keyed_layer(unit, ind: int, n: int) -> dict:
     """The shape layer of a shape with identity: its rings keyed per frame."""
     items = [its[0] for its in unit.items]
     shapes = []
-    for r in range(len(items[0].rings)):
-        count = max(len(it.rings[r].v) for it in items)
-        shapes.append({"ty": "sh", "ks": _prop([bezier(it.rings[r], count) for it in items],
-                                               unit.first)})
+    # one path per ring: a chain's pieces (rings) may be more in some frames than in
+    # others; a frame with fewer parks the rest (PARKED)
+    for r in range(max(len(it.rings) for it in items)):
+        rings = [it.rings[r] if r < len(it.rings) else _PARKED for it in items]
+        # rlottie blends every key with the next one (at weight 0 for a hold key) over
+        # the key's vertices: a next key with fewer vertices draws garbage, so the keys'
+        # vertex counts never decrease (each is padded to the most so far)
+        counts = np.maximum.accumulate([len(ring.v) for ring in rings])
+        shapes.append({"ty": "sh", "ks": _prop([bezier(ring, int(c)) for ring, c in
+                                                zip(rings, counts)], unit.first)})
     shapes += _styles([_paint(it) for it in items], unit.first)
     chain, kind = unit.key[0], unit.key[1]
     return {"ty": 4, "nm": f"chain {chain} {kind} {unit.key[-1]}", "ind": ind,

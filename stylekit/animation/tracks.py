@@ -6,8 +6,12 @@ as it is rendered (:func:`frame_items`): rings of points rounded to 0.01 px, pol
 thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px, the paint with the
 layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
 chain identity of :mod:`stylekit.plugins.chaining.tracking`) has a key: its chain, its
-ribbon side, primitive and ring count, and its ordinal among the items of that chain
-with those in its layer.
+ribbon side, primitive, and its ordinal among the items of that chain with those in
+its layer.  The pieces of one chain and side that share one opaque paint are one item
+of several rings (a ribbon that trimming cuts differently from frame to frame stays one
+shape).
+A chain's pieces are matched to the frame before's by where they lie
+(:func:`link_pieces`), so a ribbon cut in one more place keeps its long piece.
 Items of consecutive frames with one key are one :class:`Unit` (a shape whose path
 changes per frame; born at its first frame, gone after its last); items without a key
 (region fills, hatching) are the layer's per-frame content, one unit for each run of
@@ -20,7 +24,7 @@ unit drawn before it in its first frame).
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
@@ -29,6 +33,13 @@ import shapely
 TOLERANCE = 0.05
 #: decimals of every coordinate written (0.01 px)
 DECIMALS = 2
+#: px: pieces of one chain are compared at samples this far apart along them ...
+PIECE_STEP = 2.0
+#: ... a sample within this many px of a piece of the frame before lies on it (a frame's
+#: motion moves the outline a few px; pieces of one chain lie far apart along it) ...
+PIECE_RADIUS = 10.0
+#: ... and two pieces continue each other when this share of the shorter lies on the other
+PIECE_SHARE = 0.25
 #: SVG paint the animated outputs understand (others are dropped with a warning)
 PAINT = ("fill", "fill-opacity", "fill-rule", "stroke", "stroke-width", "stroke-opacity",
          "stroke-linecap", "stroke-linejoin", "stroke-dasharray", "stroke-dashoffset",
@@ -189,7 +200,7 @@ def frame_items(drawing, tolerance: float = TOLERANCE) -> list:
     module docstring), and the set of paint names dropped."""
     layers, dropped = [], set()
     for layer in drawing.layers:
-        items, seen = [], {}
+        items = []
         for item in layer.items:
             paint = {**layer.paint, **item.paint}
             for k in list(paint):
@@ -209,17 +220,137 @@ def frame_items(drawing, tolerance: float = TOLERANCE) -> list:
                 # a stroke's kind is its points' most common one, which may change from
                 # frame to frame; a ribbon's (its side) does not
                 side = item.kind if item.kind.startswith("ribbon-") else ""
-                base = (int(item.data["chain"]), side, type(item).__name__, len(rings))
-                seen[base] = seen.get(base, -1) + 1
-                key = base + (seen[base],)
+                key = (int(item.data["chain"]), side, type(item).__name__)
             items.append(Item(key, item.kind, rings, paint, data))
-        layers.append((layer.name, items))
+        layers.append((layer.name, _pieces_together(items)))
     return layers, dropped
+
+
+def _opaque(paint: dict) -> bool:
+    return all(float(paint.get(k, 1)) >= 1 for k in ("opacity", "fill-opacity",
+                                                     "stroke-opacity"))
+
+
+def _pieces_together(items: list) -> list:
+    """The keyed items of one layer and frame with an ordinal added to their key; the
+    pieces of one chain and side drawn with one opaque paint (a ribbon cut by trimming,
+    a stroke cut by a selection) become one item of several rings, in the place of its
+    first piece, so the chain is one shape however it is cut (keyed ``(..., 0)``)."""
+    groups: dict = {}
+    for it in items:
+        if it.key is not None and it.key[2] in ("Path", "Polygon"):
+            groups.setdefault(it.key, []).append(it)
+    merged = {}
+    for key, pieces in groups.items():
+        paint = pieces[0].paint
+        if len(pieces) > 1 and _opaque(paint) and all(p.paint == paint for p in pieces):
+            first = pieces[0]
+            merged[id(first)] = replace(first, rings=[r for p in pieces for r in p.rings])
+            merged.update({id(p): None for p in pieces[1:]})
+    out, seen = [], {}
+    for it in items:
+        it = merged.get(id(it), it)
+        if it is None:
+            continue
+        if it.key is not None:
+            seen[it.key] = seen.get(it.key, -1) + 1
+            it = replace(it, key=it.key + (seen[it.key],))
+        out.append(it)
+    return out
+
+
+def _samples(items: list, step: float) -> tuple:
+    """Points every ``step`` px along the rings of ``items`` (vertices included) and the
+    item each belongs to."""
+    pts, owner = [], []
+    for j, it in enumerate(items):
+        for r in it.rings:
+            v = np.vstack([r.v, r.v[:1]]) if r.closed else r.v
+            if len(v) < 2:
+                pts.append(v)
+                owner.append(np.full(len(v), j))
+                continue
+            seg = v[1:] - v[:-1]
+            m = np.maximum(np.ceil(np.linalg.norm(seg, axis=1) / step), 1).astype(int)
+            which = np.repeat(np.arange(len(seg)), m)
+            t = (np.arange(len(which)) - (np.cumsum(m) - m)[which]) / m[which]
+            pts.append(v[which] + t[:, None] * seg[which])
+            owner.append(np.full(len(which), j))
+    if not pts:
+        return np.zeros((0, 2)), np.zeros(0, int)
+    return np.vstack(pts), np.concatenate(owner)
+
+
+def _match_pieces(prev: list, cur: list) -> list:
+    """For each of ``cur`` (pieces of one chain, side and primitive in one frame), the
+    index of the piece of ``prev`` (the frame before) it continues, or -1: pairs one to
+    one, most shared first, sharing at least :data:`PIECE_SHARE` of the shorter (shared:
+    the samples of a current piece within :data:`PIECE_RADIUS` px of the previous
+    piece)."""
+    from scipy.spatial import cKDTree
+    out = [-1] * len(cur)
+    a, a_of = _samples(prev, PIECE_STEP)
+    b, b_of = _samples(cur, PIECE_STEP)
+    if len(a) == 0 or len(b) == 0:
+        return out
+    d, j = cKDTree(a).query(b, distance_upper_bound=PIECE_RADIUS)
+    hit = np.isfinite(d)
+    pairs = {}
+    for p, c in zip(a_of[j[hit]].tolist(), b_of[hit].tolist()):
+        pairs[(p, c)] = pairs.get((p, c), 0) + 1
+    size_p = np.bincount(a_of, minlength=len(prev))
+    size_c = np.bincount(b_of, minlength=len(cur))
+    used = set()
+    for (p, c), n in sorted(pairs.items(), key=lambda kv: (-kv[1], kv[0])):
+        if p in used or out[c] >= 0 or n < PIECE_SHARE * min(size_p[p], size_c[c]):
+            continue
+        used.add(p)
+        out[c] = p
+    return out
+
+
+def link_pieces(frames: list) -> list:
+    """``frames`` (:func:`frame_items` output) with the ordinals in the keys of a chain's
+    pieces matched from frame to frame by where they are (:func:`_match_pieces`), not by
+    their order: a chain whose ribbon is cut into more pieces in one frame keeps its long
+    piece as the same shape.  A piece that continues none takes the next ordinal unused
+    by its chain so far."""
+    out, nxt = [], {}
+    prev_groups: dict = {}
+    for layers in frames:
+        new_layers, groups_now = [], {}
+        for li, (name, items) in enumerate(layers):
+            groups: dict = {}
+            for it in items:
+                if it.key is not None:
+                    groups.setdefault((li,) + it.key[:-1], []).append(it)
+            renamed = {}
+            for base, pieces in groups.items():
+                before = prev_groups.get(base, [])
+                if len(pieces) == 1 and len(before) == 1:
+                    match = [0]
+                elif before:
+                    match = _match_pieces(before, pieces)
+                else:
+                    match = [-1] * len(pieces)
+                for it, m in zip(pieces, match):
+                    if m >= 0:
+                        ordinal = before[m].key[-1]
+                    else:
+                        ordinal = nxt.get(base, 0)
+                    nxt[base] = max(nxt.get(base, 0), ordinal + 1)
+                    renamed[id(it)] = replace(it, key=base[1:] + (ordinal,))
+                groups_now[base] = [renamed[id(it)] for it in pieces]
+            new_layers.append((name, [renamed.get(id(it), it) for it in items]))
+        out.append(new_layers)
+        prev_groups = groups_now
+    return out
 
 
 def timeline(frames: list, size: tuple, fps: float, dropped=()) -> Timeline:
     """The :class:`Timeline` of ``frames`` (one :func:`frame_items` layer list per frame;
-    every frame has the same layers, in order)."""
+    every frame has the same layers, in order), pieces linked (:func:`link_pieces`)."""
+    frames = link_pieces(frames)
     n = len(frames)
     names = [name for name, _ in frames[0]] if frames else []
     layers = []
@@ -283,8 +414,10 @@ def stack_order(sequences: list) -> list:
 
 def continued_shares(frames: list) -> np.ndarray:
     """(n - 1,) for each frame after the first: the share of its outline length (px)
-    drawn by keyed shapes that were drawn in the frame before (the same key in the same
-    style layer): how much of the picture continues as the same shapes."""
+    drawn by keyed shapes that were drawn in the frame before (the same key, pieces
+    linked as :func:`timeline` links them, in the same style layer): how much of the
+    picture continues as the same shapes."""
+    frames = link_pieces(frames)
     out = []
     for before, now in zip(frames, frames[1:]):
         total = kept = 0.0
