@@ -12,7 +12,7 @@ import pytest
 import trimesh
 from helpers import DATA, run_cli
 
-from stylekit.animation import Turntable, animate, load_sequence
+from stylekit.animation import Turntable, animate
 from stylekit.animation.tracks import continued_shares, frame_items
 
 SIZE = (200, 150)

@@ -24,7 +24,7 @@ import json
 
 import numpy as np
 
-from stylekit.animation.tracks import Ring
+from stylekit.animation.tracks import Ring, ring_slots
 
 #: the lottie-spec version written (``ver``: MMmmpp)
 SPEC_VERSION = 10000
@@ -154,23 +154,53 @@ def _timing(unit, n: int) -> dict:
 #: px: where a path of a shape that has fewer pieces in a frame waits, a single point far
 #: outside the canvas (drawn by no fill and no cap)
 PARKED = (-10000.0, -10000.0)
+#: a key with at least this share of the vertices of the key before is padded to them
+PAD_SHARE = 0.75
+#: frames: a bridge key (see ``_path``) comes this long before the key it leads to
+BRIDGE = 0.001
 _PARKED = Ring(np.array([PARKED]), False)
+
+
+def _path(rings: list, first: int) -> dict:
+    """A path property over frames ``first ..`` (``rings[k]`` in frame ``first + k``):
+    static when it never changes, else a hold key at every change.
+
+    rlottie blends every key with the next one (at weight 0 for a hold key) over the
+    key's vertices, so a next key with fewer vertices draws garbage.  A key with fewer
+    vertices than the one before is padded up to it when it is at least
+    :data:`PAD_SHARE` of it; otherwise a bridge key goes :data:`BRIDGE` frames before it:
+    the earlier key's vertex count, all at :data:`PARKED` (drawn for that instant only,
+    as nothing, and never at a whole frame)."""
+    values = [bezier(r) for r in rings]
+    if all(v == values[0] for v in values):
+        return _static(values[0])
+    keys, last, count = [], None, 0
+    for k, (ring, v) in enumerate(zip(rings, values)):
+        if v == last:
+            continue
+        last = v
+        n = len(ring.v)
+        if n < count and n >= PAD_SHARE * count:
+            v = bezier(ring, count)
+        elif n < count:
+            keys.append({"t": round(first + k - BRIDGE, 3), "s": [bezier(_PARKED, count)],
+                         "h": 1})
+            count = n
+        count = max(count, n)
+        keys.append({"t": first + k, "s": [v], "h": 1})
+    return {"a": 1, "k": keys}
 
 
 def _keyed_layer(unit, ind: int, n: int) -> dict:
     """The shape layer of a shape with identity: its rings keyed per frame."""
     items = [its[0] for its in unit.items]
     shapes = []
-    # one path per ring: a chain's pieces (rings) may be more in some frames than in
-    # others; a frame with fewer parks the rest (PARKED)
-    for r in range(max(len(it.rings) for it in items)):
-        rings = [it.rings[r] if r < len(it.rings) else _PARKED for it in items]
-        # rlottie blends every key with the next one (at weight 0 for a hold key) over
-        # the key's vertices: a next key with fewer vertices draws garbage, so the keys'
-        # vertex counts never decrease (each is padded to the most so far)
-        counts = np.maximum.accumulate([len(ring.v) for ring in rings])
-        shapes.append({"ty": "sh", "ks": _prop([bezier(ring, int(c)) for ring, c in
-                                                zip(rings, counts)], unit.first)})
+    # one path per slot (tracks.ring_slots): a chain's pieces (rings) may be more in some
+    # frames than in others; a frame with fewer parks the rest (PARKED)
+    slots = ring_slots(items)
+    for r in range(len(slots[0])):
+        rings = [row[r] if row[r] is not None else _PARKED for row in slots]
+        shapes.append({"ty": "sh", "ks": _path(rings, unit.first)})
     shapes += _styles([_paint(it) for it in items], unit.first)
     chain, kind = unit.key[0], unit.key[1]
     return {"ty": 4, "nm": f"chain {chain} {kind} {unit.key[-1]}", "ind": ind,

@@ -43,6 +43,20 @@ def one_file_paths(out: Path | None, lottie, svg_anim) -> dict:
     return paths
 
 
+def one_file_writer(out: Path | None, lottie, svg_anim, size: tuple, fps: float):
+    """The :class:`OneFileWriter` of :func:`stylekit.animate`'s ``lottie`` and ``svg_anim``
+    (see :func:`one_file_paths`), its paths checked, or None when neither is asked for.
+
+    :raises UsageError: no output folder and no one-file path, or a bad path.
+    """
+    paths = one_file_paths(out, lottie, svg_anim)
+    if out is None and not paths:
+        raise UsageError("out_dir=None writes no frame folder: give a lottie or svg_anim "
+                         "path")
+    check_paths(paths)
+    return OneFileWriter(paths, size, fps, "stylekit animation") if paths else None
+
+
 class OneFileWriter:
     """Collects each rendered frame's drawing (:meth:`add`) and writes the one-file
     outputs at the end (:meth:`write`); :attr:`warnings` says what they cannot draw."""

@@ -613,6 +613,31 @@ class _FrameLoop:
             self.progress(i + 1, self.timeline.n, dt)
 
 
+def _run_and_finish(loop: _FrameLoop, one_file, writer) -> tuple:
+    """Run the frame loop, then write the one-file outputs, the flip-book (linking them)
+    and the video: ``(frames, seconds, reused, index, {format: path}, video)``.  A
+    failure removes the video's temporary file."""
+    from stylekit.animation.flipbook import flipbook_html
+    from stylekit.io.output import write_atomic
+    index, one_paths, out = None, {}, loop.out
+    try:
+        written, seconds, reused = loop.run()
+        if one_file is not None:
+            one_paths, more = one_file.write()
+            loop.warnings.extend(more)
+        if out is not None:
+            index = out / "index.html"
+            links = [(fmt, os.path.relpath(p, out)) for fmt, p in one_paths.items()]
+            write_atomic(index, flipbook_html(loop.names, loop.fps, loop.cameras[0].size,
+                                              links=links))
+        video_path = writer.close() if writer is not None else None
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise
+    return written, seconds, reused, index, one_paths, video_path
+
+
 def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, motion=None,
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
@@ -645,12 +670,10 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :param lights: directions towards the light (as :func:`stylekit.render`).
     :param video: a ``.mp4`` or ``.gif`` path to write as well (needs the ``video``
         extra: imageio, imageio-ffmpeg, CairoSVG).
-    :param lottie: also write the animation as one Lottie JSON file
-        (:mod:`stylekit.animation.lottie`): True for ``OUT/animation.json``, or a
-        ``.json`` path.
-    :param svg_anim: also write it as one animated (SMIL) SVG
-        (:mod:`stylekit.animation.svganim`): True for ``OUT/animation.svg``, or a
-        ``.svg`` path.  The flip-book links both.
+    :param lottie: also write one Lottie JSON (:mod:`stylekit.animation.lottie`): True
+        for ``OUT/animation.json``, or a ``.json`` path.
+    :param svg_anim: also one animated SVG (:mod:`stylekit.animation.svganim`): True for
+        ``OUT/animation.svg``, or a ``.svg`` path; the flip-book links both.
     :param progress: called as ``progress(done, total, seconds)`` after every frame.
     :param on_frame: called as ``on_frame(index, scene, frame_result)`` after every frame
         (the :class:`~stylekit.pipeline.FrameResult`: curves with their motion
@@ -663,9 +686,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     from stylekit.build import check_drawable, checked_lights
     from stylekit.manager import load_manager
     from stylekit.model.scene import Scene
-    from stylekit.animation.flipbook import flipbook_html
-    from stylekit.animation.onefile import OneFileWriter, check_paths, one_file_paths
-    from stylekit.io.output import write_atomic
+    from stylekit.animation.onefile import one_file_writer
 
     t_start = time.perf_counter()
     fps = _checked_fps(fps)
@@ -674,7 +695,6 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     warnings: list = list(seq.warnings)
     timeline, cameras = _timeline(seq, camera, motions, frames, size=size, up=up, fov=fov,
                                   eye=eye, target=target)
-    n = timeline.n
     light_list = checked_lights(lights)
 
     def scene_of(i: int, pos: np.ndarray) -> Scene:
@@ -688,32 +708,13 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     st = resolve_style(style, mgr.registry, overrides)
     # -- outputs, checked before the work
     out = _output_folder(out_dir) if out_dir is not None else None
-    one_paths = one_file_paths(out, lottie, svg_anim)
-    if out is None and not one_paths:
-        raise UsageError("out_dir=None writes no frame folder: give a lottie or svg_anim "
-                         "path")
-    check_paths(one_paths)
-    names = [f"frame_{i:04d}.svg" for i in range(n)]
+    one_file = one_file_writer(out, lottie, svg_anim, cameras[0].size, fps)
+    names = [f"frame_{i:04d}.svg" for i in range(timeline.n)]
     writer = VideoWriter(video, fps, cameras[0].size) if video is not None else None
-    one_file = OneFileWriter(one_paths, cameras[0].size, fps, "stylekit animation") \
-        if one_paths else None
     loop = _FrameLoop(timeline, cameras, scene_of, first_scene, st, mgr, hook, out, names,
                       fps, writer, warnings, on_frame, progress, one_file)
-    index = None
-    try:
-        written, seconds, reused = loop.run()
-        if one_file is not None:
-            one_paths, more = one_file.write()
-            warnings.extend(more)
-        if out is not None:
-            index = out / "index.html"
-            links = [(fmt, os.path.relpath(p, out)) for fmt, p in one_paths.items()]
-            write_atomic(index, flipbook_html(names, fps, cameras[0].size, links=links))
-        video_path = writer.close() if writer is not None else None
-    except BaseException:
-        if writer is not None:
-            writer.abort()
-        raise
+    written, seconds, reused, index, one_paths, video_path = _run_and_finish(
+        loop, one_file, writer)
     return AnimationResult(out, written, index, video_path, cameras, seconds, sorted(reused),
                            fps, warnings, time.perf_counter() - t_start,
                            one_paths.get("lottie"), one_paths.get("svg-anim"))

@@ -241,7 +241,7 @@ def _pieces_together(items: list) -> list:
         if it.key is not None and it.key[2] in ("Path", "Polygon"):
             groups.setdefault(it.key, []).append(it)
     merged = {}
-    for key, pieces in groups.items():
+    for pieces in groups.values():
         paint = pieces[0].paint
         if len(pieces) > 1 and _opaque(paint) and all(p.paint == paint for p in pieces):
             first = pieces[0]
@@ -307,6 +307,59 @@ def _match_pieces(prev: list, cur: list) -> list:
         used.add(p)
         out[c] = p
     return out
+
+
+def ring_slots(items: list) -> list:
+    """Where each ring of a shape goes over its frames (``items``: its item in each
+    frame): ``slots[k][s]`` is the ring in slot ``s`` (one Lottie path) in frame ``k``, or
+    None.  A ring takes the slot of the ring of the frame before it continues
+    (:func:`_match_pieces`), else a free slot whose largest ring so far is the smallest
+    at least as large as it (or the largest free one, else a new slot): a slot keeps one
+    piece as long as it can, and its vertex count grows little (see
+    :func:`stylekit.animation.lottie.bezier`)."""
+    slots: list = []
+    most: list = []  # the largest vertex count each slot has held
+    prev: list = []
+    for item in items:
+        rings = item.rings
+        now = [None] * len(most)
+        if prev and rings:
+            alive = [s for s, r in enumerate(prev) if r is not None]
+            match = _match_pieces([_One([prev[s]]) for s in alive], [_One([r]) for r in rings])
+        else:
+            alive, match = [], [-1] * len(rings)
+        rest = []
+        for r, m in zip(rings, match):
+            if m >= 0:
+                now[alive[m]] = r
+            else:
+                rest.append(r)
+        for r in sorted(rest, key=lambda r: -len(r.v)):
+            free = [s for s in range(len(now)) if now[s] is None]
+            fits = [s for s in free if most[s] >= len(r.v)]
+            if fits:
+                s = min(fits, key=lambda s: (most[s], s))
+            elif free:
+                s = max(free, key=lambda s: (most[s], -s))
+            else:
+                now.append(None)
+                most.append(0)
+                s = len(now) - 1
+            now[s] = r
+        for s, r in enumerate(now):
+            if r is not None:
+                most[s] = max(most[s], len(r.v))
+        slots.append(now)
+        prev = now
+    width = len(most)
+    return [row + [None] * (width - len(row)) for row in slots]
+
+
+@dataclass
+class _One:
+    """A stand-in item of one ring (for :func:`_match_pieces`)."""
+
+    rings: list
 
 
 def link_pieces(frames: list) -> list:
@@ -421,7 +474,7 @@ def continued_shares(frames: list) -> np.ndarray:
     out = []
     for before, now in zip(frames, frames[1:]):
         total = kept = 0.0
-        for (name, prev_items), (_, items) in zip(before, now):
+        for (_, prev_items), (_, items) in zip(before, now):
             had = {it.key for it in prev_items if it.key is not None}
             for it in items:
                 length = it.length()

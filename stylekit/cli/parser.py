@@ -220,7 +220,11 @@ def _animate_command(sub, common) -> None:
     a = sub.add_parser("animate", parents=[common],
                        help="render a mesh sequence or a moving model to SVG frames",
                        description="Render frames to OUT/frame_0000.svg ... and a flip-book "
-                                   "OUT/index.html.  FRAMES: a folder, a glob pattern or "
+                                   "OUT/index.html, and with --format lottie / svg-anim the "
+                                   "whole animation as one Lottie JSON / animated SVG "
+                                   "whose shapes keep their identity from frame to frame "
+                                   "(see the ribbons and animation page).  FRAMES: a "
+                                   "folder, a glob pattern or "
                                    "mesh files (ordered by the numbers in their names), or "
                                    "one model with a motion or a camera path.")
     a.add_argument("frames", nargs="*", metavar="FRAMES",

@@ -9,11 +9,12 @@ segments every :data:`STEP` px (a long straight edge has its two ends only, and 
 farther than ``radius`` while the edge between them stays put); every sample of a current
 chain takes the nearest carried sample within ``radius`` px as its predecessor, and the
 length of the chain (px, each sample standing for its share of its segment) whose
-predecessors lie on a previous chain is what the two share.  Pairs are matched one to one, largest shared
-length first, and a pair counts when it shares at least :data:`SHARE` of the shorter of
-the two chains: a chain that splits keeps its identity in its larger continuation, two
-that merge in the larger.  A chain without a match is new: it takes the next id above
-every id of the previous frame.  The first frame numbers its chains 0, 1, ... in order.
+predecessors lie on a previous chain is what the two share.  Pairs are matched one to
+one, largest shared length first, and a pair counts when it shares at least
+:data:`SHARE` of the shorter of the two chains: a chain that splits keeps its identity
+in its larger continuation, two that merge in the larger.  A chain without a match is
+new: it takes the next id above every id of the previous frame.  The first frame
+numbers its chains 0, 1, ... in order.
 
 Identities are written to the SVG as ``data-chain`` on every stroke and ribbon piece
 drawn from the chain.  Single renders (no animation) carry none.
