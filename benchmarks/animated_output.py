@@ -95,11 +95,11 @@ def pixel_match(result, every: int) -> list:
 
 def measure(name: str, kwargs: dict, folder: Path, every: int) -> dict:
     from stylekit.animation import animate
-    from stylekit.animation.tracks import continued_shares, frame_items
+    from stylekit.animation.tracks import continued_shares, result_items
     items = []
     t0 = time.perf_counter()
     res = animate(out_dir=folder / name, lottie=True, svg_anim=True,
-                  on_frame=lambda i, s, r: items.append(frame_items(r.drawing)[0]),
+                  on_frame=lambda i, s, r: items.append(result_items(r)[0]),
                   **kwargs)
     seconds = time.perf_counter() - t0
     n = len(res.frames)

@@ -13,7 +13,7 @@ import trimesh
 from helpers import DATA, run_cli
 
 from stylekit.animation import Turntable, animate
-from stylekit.animation.tracks import continued_shares, frame_items
+from stylekit.animation.tracks import continued_shares, result_items
 
 SIZE = (200, 150)
 
@@ -61,7 +61,7 @@ def _animate(tmp_path, name, model=None, **kw):
     frames = []
     kw.setdefault("size", SIZE)
     res = animate(model, tmp_path / name, lottie=True, svg_anim=True, demo=model is None,
-                  on_frame=lambda i, s, r: frames.append(frame_items(r.drawing)[0]), **kw)
+                  on_frame=lambda i, s, r: frames.append(result_items(r)[0]), **kw)
     return res, frames
 
 
@@ -163,14 +163,15 @@ def test_coordinates_are_written_at_a_hundredth_of_a_pixel(tmp_path):
 
 def test_turntable_outline_length_mostly_continues_as_the_same_shapes(tmp_path):
     # identity: the share of each frame's outline length drawn by shapes of the frame
-    # before (issue 25 asks >= 90 %; a chain that splits keeps its identity in one piece,
-    # the other piece is a new shape, so single frames dip below)
-    _, frames = _animate(tmp_path, "tt", DATA / "elephant.off", motion=Turntable(90),
-                         frames=13, up=(0, 0, 1), size=(320, 240))
-    shares = continued_shares(frames)
-    assert len(shares) == 12
-    assert np.median(shares) >= 0.9, np.round(shares, 3)
-    assert shares.min() >= 0.8, np.round(shares, 3)
+    # before (issue 25: >= 90 %), on the default style's strokes and on ribbons
+    for style in (None, "inside-outside"):
+        _, frames = _animate(tmp_path, f"tt-{style}", DATA / "elephant.off", style=style,
+                             motion=Turntable(90), frames=13, up=(0, 0, 1), size=(320, 240))
+        shares = continued_shares(frames)
+        assert len(shares) == 12
+        assert shares.min() >= 0.9, (style, np.round(shares, 3))
+    # and it can fail: frames that share nothing continue nothing
+    assert continued_shares([frames[0], frames[6]]).max() < 0.9
 
 
 def test_cli_lottie_to_one_file_and_a_file_output_with_the_wrong_format(tmp_path):

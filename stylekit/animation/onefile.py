@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from stylekit.animation.tracks import frame_items, timeline
+from stylekit.animation.tracks import result_items, timeline
 from stylekit.errors import UsageError
 
 #: the file each format is written to inside the output folder when given as True
@@ -66,10 +66,10 @@ class OneFileWriter:
         self.frames: list = []
         self.dropped: set = set()
 
-    def add(self, drawing) -> None:
-        """One frame's :class:`~stylekit.model.drawing.Drawing`, reduced at once (the
-        drawings themselves are not kept)."""
-        items, dropped = frame_items(drawing)
+    def add(self, result) -> None:
+        """One frame's :class:`~stylekit.pipeline.FrameResult`, its drawing reduced at
+        once (the drawings themselves are not kept)."""
+        items, dropped = result_items(result)
         self.frames.append(items)
         self.dropped |= dropped
 

@@ -602,7 +602,7 @@ class _FrameLoop:
         if self.writer is not None:
             self.writer.add(result.text)
         if self.one_file is not None:
-            self.one_file.add(result.drawing)
+            self.one_file.add(result)
         for w in result.warnings:
             line = f"frame {i}: {w}"
             if line not in self.warnings:

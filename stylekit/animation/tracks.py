@@ -40,6 +40,7 @@ PIECE_STEP = 2.0
 PIECE_RADIUS = 10.0
 #: ... and two pieces continue each other when this share of the shorter lies on the other
 PIECE_SHARE = 0.25
+
 #: SVG paint the animated outputs understand (others are dropped with a warning)
 PAINT = ("fill", "fill-opacity", "fill-rule", "stroke", "stroke-width", "stroke-opacity",
          "stroke-linecap", "stroke-linejoin", "stroke-dasharray", "stroke-dashoffset",
@@ -72,6 +73,8 @@ class Item:
     rings: list
     paint: dict
     data: dict
+    #: the identity of the chain this item's chain was split off (``chain_parent``)
+    parent: int | None = None
 
     def signature(self) -> tuple:
         """Everything drawn, as hashable values (equal: the same picture)."""
@@ -195,9 +198,22 @@ def _bezier_ring(segs, closed) -> Ring | None:
     return Ring(v, closed, i if bezier else None, o if bezier else None)
 
 
-def frame_items(drawing, tolerance: float = TOLERANCE) -> list:
+def result_items(result, tolerance: float = TOLERANCE) -> tuple:
+    """:func:`frame_items` of a :class:`~stylekit.pipeline.FrameResult`: its drawing,
+    with the ``chain_parent`` of its chains (the chaining stage's)."""
+    chains = result.stages.get("chaining") if result.stages else None
+    parents = {}
+    if chains is not None and "chain_parent" in chains.curve_attrs:
+        ids, par = chains.curve_attrs["chain"], chains.curve_attrs["chain_parent"]
+        parents = {int(a): int(b) for a, b in zip(ids[par >= 0], par[par >= 0])}
+    return frame_items(result.drawing, tolerance, parents)
+
+
+def frame_items(drawing, tolerance: float = TOLERANCE, parents=None) -> tuple:
     """``[(layer name, [Item, ...]), ...]`` of one frame's Drawing, bottom first (see the
-    module docstring), and the set of paint names dropped."""
+    module docstring), and the set of paint names dropped.  ``parents``: chain identity
+    -> the identity it was split off (:func:`result_items`)."""
+    parents = parents or {}
     layers, dropped = [], set()
     for layer in drawing.layers:
         items = []
@@ -215,13 +231,14 @@ def frame_items(drawing, tolerance: float = TOLERANCE) -> list:
             if not rings:
                 continue
             data = {k: v for k, v in item.data.items() if k != "chain"}
-            key = None
+            key = parent = None
             if "chain" in item.data:
                 # a stroke's kind is its points' most common one, which may change from
                 # frame to frame; a ribbon's (its side) does not
                 side = item.kind if item.kind.startswith("ribbon-") else ""
                 key = (int(item.data["chain"]), side, type(item).__name__)
-            items.append(Item(key, item.kind, rings, paint, data))
+                parent = parents.get(key[0])
+            items.append(Item(key, item.kind, rings, paint, data, parent))
         layers.append((layer.name, _pieces_together(items)))
     return layers, dropped
 
@@ -400,10 +417,58 @@ def link_pieces(frames: list) -> list:
     return out
 
 
+def _paint_key(it) -> tuple:
+    return tuple(sorted(it.paint.items()))
+
+
+def adopt_splits(frames: list) -> list:
+    """``frames`` (:func:`link_pieces` output) with a chain split off another
+    (``chain_parent``: the tracking keeps the identity in the larger piece) drawn as part
+    of that chain's shape of the frame before, when it has one of the same side,
+    primitive and opaque paint: the piece is more of the old shape, not a new one.  A
+    chain adopted once stays with that shape."""
+    alias: dict = {}  # (layer, chain) -> the chain whose shape it is drawn in
+    out = []
+    for k, layers in enumerate(frames):
+        new_layers = []
+        for li, (name, items) in enumerate(layers):
+            prev = {it.key: it for it in out[k - 1][li][1] if it.key is not None} if k \
+                else {}
+            now = []
+            for it in items:
+                if it.key is not None and (li, it.key[0]) in alias:
+                    it = replace(it, key=(alias[(li, it.key[0])],) + it.key[1:])
+                elif it.key is not None and it.key not in prev and it.parent is not None:
+                    host = (alias.get((li, it.parent), it.parent),) + it.key[1:-1] + (0,)
+                    was = prev.get(host)
+                    if was is not None and _opaque(it.paint) and was.paint == it.paint:
+                        alias[(li, it.key[0])] = host[0]
+                        it = replace(it, key=host)
+                now.append(it)
+            new_layers.append((name, _merge_same_keys(now)))
+        out.append(new_layers)
+    return out
+
+
+def _merge_same_keys(items: list) -> list:
+    """Items of one key (an adopted chain and its shape's) as one, in the first's place."""
+    first: dict = {}
+    out = []
+    for it in items:
+        if it.key is not None and it.key in first:
+            j = first[it.key]
+            out[j] = replace(out[j], rings=out[j].rings + it.rings)
+            continue
+        if it.key is not None:
+            first[it.key] = len(out)
+        out.append(it)
+    return out
+
+
 def timeline(frames: list, size: tuple, fps: float, dropped=()) -> Timeline:
     """The :class:`Timeline` of ``frames`` (one :func:`frame_items` layer list per frame;
     every frame has the same layers, in order), pieces linked (:func:`link_pieces`)."""
-    frames = link_pieces(frames)
+    frames = adopt_splits(link_pieces(frames))
     n = len(frames)
     names = [name for name, _ in frames[0]] if frames else []
     layers = []
@@ -468,9 +533,9 @@ def stack_order(sequences: list) -> list:
 def continued_shares(frames: list) -> np.ndarray:
     """(n - 1,) for each frame after the first: the share of its outline length (px)
     drawn by keyed shapes that were drawn in the frame before (the same key, pieces
-    linked as :func:`timeline` links them, in the same style layer): how much of the
-    picture continues as the same shapes."""
-    frames = link_pieces(frames)
+    linked and splits adopted as :func:`timeline` does, in the same style layer): how
+    much of the picture continues as the same shapes."""
+    frames = adopt_splits(link_pieces(frames))
     out = []
     for before, now in zip(frames, frames[1:]):
         total = kept = 0.0

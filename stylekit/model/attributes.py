@@ -153,6 +153,9 @@ ATTRIBUTES: dict = {a.name: a for a in (
     _cv("chain", "i8", "", "first",
         "the stroke's identity, kept from frame to frame of an animation where its curve "
         "continues (`chain`; 0, 1, ... in a single render)"),
+    _cv("chain_parent", "i8", "", "first",
+        "in an animation, the identity (`chain`) of the previous frame's chain this new "
+        "chain was split off, -1 for none (`chain`)"),
     _cv("held_length", "f8", "px", "first",
         "the chain's screen length held through frame-to-frame jitter (`chain`: it keeps "
         "the previous frame's while it moves by at most 1.5 px or 15 %); the style "

@@ -125,6 +125,7 @@ def stylekit_register_algorithms():
                   "wider continue into one stroke, straightest first (180: none)"),
         ), "Join pieces sharing a mesh vertex or position and a kind into maximal strokes; "
            "chain the outline into closed loops; split at sharp screen-space angles.",
-            ("closed", "outline", "point_kind", "point_nature", "chain", "held_length"),
+            ("closed", "outline", "point_kind", "point_nature", "chain", "held_length",
+             "chain_parent"),
             reads=("screen",)),
     ]

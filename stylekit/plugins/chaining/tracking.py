@@ -16,6 +16,10 @@ in its larger continuation, two that merge in the larger.  A chain without a mat
 new: it takes the next id above every id of the previous frame.  The first frame
 numbers its chains 0, 1, ... in order.
 
+A new chain that is mostly (:data:`SPLIT`) a piece split off a previous chain (whose
+identity went to its larger piece) names that chain's identity in ``chain_parent``
+(-1 elsewhere): the animated outputs draw it as more of that chain's shape.
+
 Identities are written to the SVG as ``data-chain`` on every stroke and ribbon piece
 drawn from the chain.  Single renders (no animation) carry none.
 
@@ -40,6 +44,9 @@ from stylekit.model.curves import Curves
 RADIUS = 4.0
 #: px: chains are compared at samples along their segments at most this far apart
 STEP = 1.0
+#: a new chain at least this share of which lies on a previous chain (whose identity
+#: went to another piece) was split off it: its ``chain_parent``
+SPLIT = 0.5
 #: a matched pair shares at least this share of the shorter chain's length
 SHARE = 0.25
 #: a matched chain's held length stays while its length moves by at most this, px ...
@@ -56,16 +63,21 @@ def with_chain_ids(ctx, curves: Curves, radius: float = RADIUS) -> Curves:
     length = curves.screen_lengths() if curves.n_points else np.zeros(curves.n_curves)
     held = length.copy()
     start = 0
+    parent = np.full(curves.n_curves, -1, np.int64)
     if prev is not None:
         start = int(prev.curve_attrs["chain"].max()) + 1 if prev.n_curves else 0
-        of = matched(prev, curves, ctx.scene, radius)
+        pairs = shared_lengths(prev, curves, ctx.scene, radius)
+        of = matched(prev, curves, ctx.scene, radius, pairs)
         ids[of >= 0] = prev.curve_attrs["chain"][of[of >= 0]]
         held = held_lengths(length, of, prev.curve_attrs.get("held_length"))
+        split = split_from(curves, of, pairs)
+        parent[split >= 0] = prev.curve_attrs["chain"][split[split >= 0]]
     fresh = ids < 0
     ids[fresh] = start + np.arange(int(fresh.sum()))
     curve_attrs = dict(curves.curve_attrs)
     curve_attrs["chain"] = ids
     curve_attrs["held_length"] = held
+    curve_attrs["chain_parent"] = parent
     return Curves(curves.points, curves.offsets, dict(curves.attrs), curve_attrs)
 
 
@@ -166,12 +178,32 @@ def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS) 
     return keys // curves.n_curves, keys % curves.n_curves, shared
 
 
-def matched(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> np.ndarray:
+def split_from(curves: Curves, of: np.ndarray, pairs: tuple) -> np.ndarray:
+    """(C,) for each new chain (``of`` -1) the previous chain (index into the previous
+    frame's) it shares the most length with, when that is at least :data:`SPLIT` of its
+    own: a piece a chain split off (its identity stays with the larger piece); -1
+    elsewhere."""
+    out = np.full(curves.n_curves, -1, np.int64)
+    p, c, shared = pairs
+    if len(p) == 0:
+        return out
+    lc = np.bincount(curves.curve_of_point(), weights=point_lengths(curves),
+                     minlength=curves.n_curves)
+    for k in np.lexsort((p, c, -shared)).tolist():  # most shared first
+        if of[c[k]] < 0 and out[c[k]] < 0 and shared[k] >= SPLIT * lc[c[k]]:
+            out[c[k]] = p[k]
+    return out
+
+
+def matched(prev: Curves, curves: Curves, scene, radius: float = RADIUS,
+            pairs: tuple | None = None) -> np.ndarray:
     """(C,) the previous chain (index into ``prev``) each current chain continues, -1
     where none: pairs one to one, largest shared length first (ties: lower indices
-    first), each sharing at least :data:`SHARE` of the shorter chain."""
+    first), each sharing at least :data:`SHARE` of the shorter chain.  ``pairs``:
+    :func:`shared_lengths`'s result, when already computed."""
     ids = np.full(curves.n_curves, -1, np.int64)
-    p, c, shared = shared_lengths(prev, curves, scene, radius)
+    p, c, shared = pairs if pairs is not None else shared_lengths(prev, curves, scene,
+                                                                  radius)
     if len(p) == 0:
         return ids
     lp = np.bincount(prev.curve_of_point(), weights=point_lengths(prev),
