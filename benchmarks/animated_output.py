@@ -84,9 +84,13 @@ def pixel_match(result, every: int) -> list:
         bg.alpha_composite(im.convert("RGBA"))
         return np.asarray(bg.convert("RGB")).astype(int)
 
+    def player_white(im):  # rlottie's pixels are premultiplied
+        rgba = np.asarray(im.convert("RGBA")).astype(int)
+        return np.clip(rgba[..., :3] + (255 - rgba[..., 3:4]), 0, 255)
+
     out = []
     for k in range(0, len(result.frames), every):
-        a = white(anim.render_pillow_frame(frame_num=k))
+        a = player_white(anim.render_pillow_frame(frame_num=k))
         png = cairosvg.svg2png(url=str(result.frames[k]), output_width=w, output_height=h)
         b = white(Image.open(io.BytesIO(png)))
         out.append(float((np.abs(a - b).max(axis=2) <= 32).mean()))

@@ -42,6 +42,14 @@ def svg_pixels(path, size) -> np.ndarray:
     return on_white(Image.open(io.BytesIO(png)))
 
 
+def player_pixels(image) -> np.ndarray:
+    """(H, W, 3) int RGB of an rlottie frame over white.  rlottie draws premultiplied
+    alpha (a half-covered black pixel is 0, 0, 0, 128) and rlottie-python hands it to
+    Pillow as it is, so it is composited as premultiplied: colour + (255 - alpha)."""
+    rgba = np.asarray(image.convert("RGBA")).astype(int)
+    return np.clip(rgba[..., :3] + (255 - rgba[..., 3:4]), 0, 255)
+
+
 def close_share(a, b) -> float:
     """Share of pixels whose channels all differ by at most 32/255."""
     return float((np.abs(a - b).max(axis=2) <= 32).mean())
@@ -53,7 +61,7 @@ def player_matches(result, size) -> list:
     anim = LottieAnimation.from_file(str(result.lottie))
     assert tuple(anim.lottie_animation_get_size()) == tuple(size)
     assert anim.lottie_animation_get_framerate() == result.fps
-    return [close_share(on_white(anim.render_pillow_frame(frame_num=k)),
+    return [close_share(player_pixels(anim.render_pillow_frame(frame_num=k)),
                         svg_pixels(path, size)) for k, path in enumerate(result.frames)]
 
 
@@ -65,7 +73,8 @@ def _animate(tmp_path, name, model=None, **kw):
     return res, frames
 
 
-@pytest.mark.parametrize("style", [None, "inside-outside", "clipart-toon"])
+@pytest.mark.parametrize("style", [None, "inside-outside", "clipart-toon", "vague-shading",
+                                   "camera-glow"])
 def test_the_demo_lottie_is_valid_and_rlottie_draws_every_frame_as_the_svg(tmp_path, style):
     pytest.importorskip("rlottie_python")
     res, _ = _animate(tmp_path, "demo", style=style, frames=8, fps=12)
