@@ -5,7 +5,7 @@ Every frame's :class:`~stylekit.model.drawing.Drawing` is reduced to :class:`Ite
 as it is rendered (:func:`frame_items`): rings of points rounded to 0.01 px, polylines
 thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px, the paint with the
 layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
-chain identity of :mod:`stylekit.plugins.chaining.tracking`) has a key: its chain, its
+chain identity of ``stylekit.plugins.chaining.tracking``) has a key: its chain, its
 ribbon side, primitive, and its ordinal among the items of that chain with those in
 its layer.  The pieces of one chain and side that share one opaque paint are one item
 of several rings (a ribbon that trimming cuts differently from frame to frame stays one
@@ -330,7 +330,7 @@ def ring_slots(items: list) -> list:
     """Where each ring of a shape goes over its frames (``items``: its item in each
     frame): ``slots[k][s]`` is the ring in slot ``s`` (one Lottie path) in frame ``k``, or
     None.  A ring takes the slot of the ring of the frame before it continues
-    (:func:`_match_pieces`), else a free slot whose largest ring so far is the smallest
+    (``_match_pieces``), else a free slot whose largest ring so far is the smallest
     at least as large as it (or the largest free one, else a new slot): a slot keeps one
     piece as long as it can, and its vertex count grows little (see
     :func:`stylekit.animation.lottie.bezier`)."""
@@ -374,14 +374,14 @@ def ring_slots(items: list) -> list:
 
 @dataclass
 class _One:
-    """A stand-in item of one ring (for :func:`_match_pieces`)."""
+    """A stand-in item of one ring (for ``_match_pieces``)."""
 
     rings: list
 
 
 def link_pieces(frames: list) -> list:
     """``frames`` (:func:`frame_items` output) with the ordinals in the keys of a chain's
-    pieces matched from frame to frame by where they are (:func:`_match_pieces`), not by
+    pieces matched from frame to frame by where they are (``_match_pieces``), not by
     their order: a chain whose ribbon is cut into more pieces in one frame keeps its long
     piece as the same shape.  A piece that continues none takes the next ordinal unused
     by its chain so far."""
