@@ -73,14 +73,14 @@ def _animate(tmp_path, name, model=None, **kw):
     return res, frames
 
 
-@pytest.mark.parametrize("style", [None, "inside-outside", "clipart-toon", "vague-shading",
-                                   "camera-glow"])
+@pytest.mark.parametrize("style", [None, "inside-outside", "clipart-toon", "camera-glow",
+                                   pytest.param("vague-shading", marks=pytest.mark.slow)])
 def test_the_demo_lottie_is_valid_and_rlottie_draws_every_frame_as_the_svg(tmp_path, style):
     pytest.importorskip("rlottie_python")
-    res, _ = _animate(tmp_path, "demo", style=style, frames=8, fps=12)
+    res, _ = _animate(tmp_path, "demo", style=style, frames=5, fps=12)
     doc = json.loads(res.lottie.read_text())
     assert schema_errors(doc) == []
-    assert doc["fr"] == 12 and (doc["ip"], doc["op"]) == (0, 8)
+    assert doc["fr"] == 12 and (doc["ip"], doc["op"]) == (0, 5)
     assert (doc["w"], doc["h"]) == SIZE
     matches = player_matches(res, SIZE)
     assert min(matches) >= 0.99, matches

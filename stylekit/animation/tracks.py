@@ -3,7 +3,7 @@
 
 Every frame's :class:`~stylekit.model.drawing.Drawing` is reduced to :class:`Item` records
 as it is rendered (:func:`frame_items`): rings of points rounded to 0.01 px, polylines
-thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px, the paint with the
+and straight rings thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px, the paint with the
 layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
 chain identity of ``stylekit.plugins.chaining.tracking``) has a key: its chain, its
 ribbon side, primitive, and its ordinal among the items of that chain with those in
@@ -225,7 +225,9 @@ def frame_items(drawing, tolerance: float = TOLERANCE, parents=None) -> tuple:
                     del paint[k]
             d = getattr(item, "d", None)
             closed = bool(getattr(item, "closed", True))
-            rings = path_rings(d) if d is not None else \
+            rings = [r if r.i is not None else  # straight rings are thinned too
+                     Ring(round_points(r.v, tolerance, r.closed), r.closed)
+                     for r in path_rings(d)] if d is not None else \
                 [Ring(round_points(item.points, tolerance, closed), closed)]
             rings = [r for r in rings if len(r.v)]
             if not rings:
