@@ -3,8 +3,8 @@
 
 Every frame's :class:`~stylekit.model.drawing.Drawing` is reduced to :class:`Item` records
 as it is rendered (:func:`frame_items`): rings of points rounded to 0.01 px, polylines
-and straight rings thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px, the paint with the
-layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
+and straight rings thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px,
+the paint with the layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
 chain identity of ``stylekit.plugins.chaining.tracking``) has a key: its chain, its
 ribbon side, primitive, and its ordinal among the items of that chain with those in
 its layer.  The pieces of one chain and side that share one opaque paint are one item
