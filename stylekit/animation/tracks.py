@@ -4,18 +4,18 @@
 Every frame's :class:`~stylekit.model.drawing.Drawing` is reduced to :class:`Item` records
 as it is rendered (:func:`frame_items`): rings of points rounded to 0.01 px, polylines
 and straight rings thinned by Douglas-Peucker (shapely) within :data:`TOLERANCE` px,
-the paint with the layer's paint inherited (as SVG does).  An item drawn from a chain (``data-chain``, the
-chain identity of ``stylekit.plugins.chaining.tracking``) has a key: its chain, its
-ribbon side, primitive, and its ordinal among the items of that chain with those in
-its layer.  The pieces of one chain and side that share one opaque paint are one item
-of several rings (a ribbon that trimming cuts differently from frame to frame stays one
-shape).
-A chain's pieces are matched to the frame before's by where they lie
-(:func:`link_pieces`), so a ribbon cut in one more place keeps its long piece.
-Items of consecutive frames with one key are one :class:`Unit` (a shape whose path
-changes per frame; born at its first frame, gone after its last); items without a key
-(region fills, hatching) are the layer's per-frame content, one unit for each run of
-consecutive frames whose content is identical (frame switching, nothing repeated).
+the paint with the layer's paint inherited (as SVG does).  An item drawn from a chain
+(``data-chain``, the identity of ``stylekit.plugins.chaining.tracking``) has a key: its
+chain, its ribbon side, primitive, and its ordinal among the items of that chain with
+those in its layer.  The pieces of one chain and side that share one opaque paint are
+one item of several rings (a ribbon that trimming cuts differently from frame to frame
+stays one shape); other pieces are matched to the frame before's by where they lie
+(:func:`link_pieces`), and a chain split off another (``chain_parent``) is drawn in
+that chain's shape (:func:`adopt_splits`).  Items of consecutive frames with one key
+are one :class:`Unit` (a shape whose path changes per frame; born at its first frame,
+gone after its last); items without a key (region fills, hatching) are the layer's
+per-frame content, one unit for each run of consecutive frames whose content is
+identical (frame switching, nothing repeated).
 
 Within a style layer the units are stacked in one order that every frame's drawing
 order follows where it can (:func:`stack_order`: each new unit goes right above the
