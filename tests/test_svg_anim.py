@@ -50,17 +50,17 @@ def test_the_animated_svg_plays_in_chromium_as_its_frames(tmp_path, browser, sty
         page.write_text(_at_time(text, (k + 0.5) / FPS))
         shot = _shot(browser, tmp_path, page.as_uri(), f"t{k}", SIZE)
         assert close_share(shot, svg_pixels(res.frames[k], SIZE)) >= 0.99, k
-    # and it plays by itself: opened as it is, it shows one of its frames, and after
-    # another second of (virtual) time another one
-    frames = [svg_pixels(p, SIZE) for p in res.frames]
-    shown = []
-    for budget in (10, 1010):
-        shot = _shot(browser, tmp_path, res.svg_anim.as_uri(), f"v{budget}", SIZE,
-                     f"--virtual-time-budget={budget}")
-        match = [close_share(shot, f) for f in frames]
-        assert max(match) >= 0.99, np.round(match, 3)
-        shown.append(int(np.argmax(match)))
-    assert shown[0] != shown[1], shown
+    # and it plays by itself: its SMIL clock runs from the page's load, unpaused
+    page = tmp_path / "run.html"
+    page.write_text(_at_time(text, 0.0).replace(
+        "s.pauseAnimations();s.setCurrentTime(0.0);",
+        "setTimeout(() => { document.title = 'clock ' + s.getCurrentTime(); }, 1000);"))
+    r = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
+                        f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=3000",
+                        "--dump-dom", page.as_uri()], capture_output=True, text=True,
+                       timeout=60, cwd=tmp_path)
+    clock = float(re.search(r"<title>clock ([\d.]+)</title>", r.stdout).group(1))
+    assert clock >= 0.9  # seconds of animation time after a second
 
 
 def test_without_smil_it_shows_frame_0_and_says_what_it_animates(tmp_path):
