@@ -93,8 +93,11 @@ def test_hidden_object_is_not_drawn(manager):
     back.apply_translation((0, 2.0, 0))
     scene = make_scene([("wall", front), ("hidden", back)], (0, -6, 0.3), (0, 0, 0))
     only_wall = make_scene([("wall", front)], (0, -6, 0.3), (0, 0, 0))
-    assert svg_paths(render(scene, manager)) and \
-        render(scene, manager) == render(only_wall, manager)
+    # the same drawing as the wall alone, every item the wall's (a scene of several
+    # objects tags each item with its object: data-object="wall")
+    with_hidden = render(scene, manager)
+    assert svg_paths(with_hidden) and 'data-object="hidden"' not in with_hidden
+    assert with_hidden.replace(' data-object="wall"', "") == render(only_wall, manager)
 
 
 def test_partly_hidden_edge_stops_at_the_occluder(manager):

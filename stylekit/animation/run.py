@@ -675,6 +675,17 @@ def _run_and_finish(loop: _FrameLoop, one_file, writer) -> tuple:
     return written, seconds, reused, index, one_paths, video_path
 
 
+def _pipeline_of(plugins, style, overrides, warnings) -> tuple:
+    """``(MotionHook, manager, checked style, warnings)`` of an animation: the plugins
+    loaded beside the motion hook, their warnings before ``warnings``."""
+    from stylekit.api import plugin_warnings, resolve_style
+    from stylekit.manager import load_manager
+    hook = MotionHook()
+    mgr = load_manager(plugins=tuple(plugins), extra_objects=(hook,))
+    return hook, mgr, resolve_style(style, mgr.registry, overrides), \
+        plugin_warnings(mgr) + warnings
+
+
 def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, motion=None,
             fps: float = 24.0, *, frames: int | None = None, lights=None,
             overrides: dict | None = None, plugins=(), weld: bool = True, repair: bool = True,
@@ -708,11 +719,8 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :param lights: directions towards the light (as :func:`stylekit.render`).
     :param video: a ``.mp4`` or ``.gif`` path to write as well (needs the ``video``
         extra: imageio, imageio-ffmpeg, CairoSVG).
-    :param inbetween: frames put between every two frames of a mesh sequence, on a
-        Catmull-Rom spline through their vertex positions
-        (:func:`~stylekit.animation.retime.retime`).
-    :param loop: a mesh sequence plays as a cycle: its last frame runs on into the first
-        (with ``inbetween``, through in-betweens) and the velocities wrap round.
+    :param inbetween: frames between every two of a mesh sequence, on a Catmull-Rom
+        spline (:func:`~stylekit.animation.retime.retime`); ``loop``: play it as a cycle.
     :param lottie: also write one Lottie JSON (:mod:`stylekit.animation.lottie`): True
         for ``OUT/animation.json``, or a ``.json`` path.
     :param svg_anim: also one animated SVG (:mod:`stylekit.animation.svganim`): True for
@@ -726,9 +734,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
     :raises StylekitError: MeshError (a bad frame, a topology that differs: nothing is
         written then), StyleError, UsageError, OutputError, BackendUnavailable (video).
     """
-    from stylekit.api import plugin_warnings, resolve_style
     from stylekit.build import check_drawable, checked_lights
-    from stylekit.manager import load_manager
     from stylekit.model.scene import Scene
     from stylekit.animation.onefile import one_file_writer
 
@@ -745,10 +751,7 @@ def animate(frames_or_model=None, out_dir="animation", style=None, camera=None, 
 
     first_scene = scene_of(0, timeline.positions(0))
     check_drawable(first_scene)
-    hook = MotionHook()
-    mgr = load_manager(plugins=tuple(plugins), extra_objects=(hook,))
-    warnings = plugin_warnings(mgr) + warnings
-    st = resolve_style(style, mgr.registry, overrides)
+    hook, mgr, st, warnings = _pipeline_of(plugins, style, overrides, warnings)
     # -- outputs, checked before the work
     out = _output_folder(out_dir) if out_dir is not None else None
     one_file = one_file_writer(out, lottie, svg_anim, cameras[0].size, fps)

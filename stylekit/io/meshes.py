@@ -584,7 +584,8 @@ def _obj_objects(path, v, vmask, idx, fk, names, mats_of, f_obj, f_mat, f_mask) 
                                   f"but there are only {len(v)} vertices")
         fmask = f_mask[src] if f_mask[f_obj == o].any() else None
         out.append(_Raw(names[o], v[used], local.reshape(-1, 3), f_mat[src],
-                        tuple(mats_of[o]), fmask, None if vmask is None else vmask[used]))
+                        tuple(mats_of[o]), fmask, None if vmask is None else vmask[used],
+                        face_polygon=np.unique(src, return_inverse=True)[1]))
     if not out:
         out.append(_Raw(Path(path).stem, v, np.zeros((0, 3), np.int64)))
     if len(out) > 1:

@@ -24,7 +24,8 @@ LENS = '<svg xmlns="http://www.w3.org/2000/svg"><path d="M0,0 Q50,-10 100,0 Q50,
 def _sphere_frame(manager, tmp_path, stroke):
     (tmp_path / "lens.svg").write_text(LENS)
     style = tmp_path / "s.style"
-    style.write_text(f'style "s"\nlayer rim {{ select kind in {{silhouette}}\n  stroke {stroke} }}\n')
+    style.write_text(f'style "s"\nlayer rim {{ select kind in {{silhouette}}\n'
+                     f'  stroke {stroke} }}\n')
     st = load_style_text(style.read_text(), manager.registry, str(style))
     scene = make_scene([("ball", trimesh.creation.icosphere(subdivisions=4))], (0, 0, 6),
                        (0, 0, 0), up=(0, 1, 0), size=(400, 400))

@@ -178,8 +178,8 @@ def _stroke_paint(ctx, layer, env, keep) -> dict:
     pattern's further lengths, each (N,) px), ``dash_offset`` (N,) px or None, and the
     ``cap`` and ``join`` names; ``shape`` (a skeletal stroke's shape,
     :func:`~stylekit.io.strokeshapes.stroke_shape`, or None) and ``period`` (N,) px, the
-    length of one copy of it (0: one along the whole stroke).  Points where a value is not a number are dropped from
-    ``keep`` (in place), with a warning."""
+    length of one copy of it (0: one along the whole stroke).  Points where a value is
+    not a number are dropped from ``keep`` (in place), with a warning."""
     stroke = layer.program.stroke
     n = len(keep)
 
