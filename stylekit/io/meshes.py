@@ -486,6 +486,19 @@ def _uniform_block(lines: list):
     return flat.reshape(len(lines), k)
 
 
+def _mask_group(tok: list) -> bool:
+    """A ``g`` line's tokens name a mask group (a group name starting with ``mask``)."""
+    return any(g.lower().startswith("mask") for g in tok[1:])
+
+
+def _material(tok: list, mats: list) -> int:
+    """The material id of a ``usemtl`` line's tokens, added to ``mats`` when new."""
+    m = " ".join(tok[1:]) or "default"
+    if m not in mats:
+        mats.append(m)
+    return mats.index(m)
+
+
 def _read_obj(path, data: bytes) -> list:
     fast = _read_obj_vectorised(path, data)
     return fast if fast is not None else _read_obj_lines(path, data)
@@ -647,12 +660,9 @@ def _obj_states(path, buf, starts, ends, control, f_line):
             mats, mat_id = ["default"], 0
             names.append(name), mats_of.append(mats)
         elif head == "g":
-            masked = any(g.lower().startswith("mask") for g in tok[1:])
+            masked = _mask_group(tok)
         elif head == "usemtl":
-            m = " ".join(tok[1:]) or "default"
-            if m not in mats:
-                mats.append(m)
-            mat_id = mats.index(m)
+            mat_id = _material(tok, mats)
         else:
             continue
         seg_at.append(li), seg_obj.append(obj_no), seg_mat.append(mat_id)
@@ -707,12 +717,9 @@ def _read_obj_lines(path, data: bytes) -> list:
             name = " ".join(tok[1:]) or f"object{len(objects)}"
             polys, poly_mat, mats, mat_id, poly_mask = [], [], ["default"], 0, []
         elif head == "g":
-            masked = any(g.lower().startswith("mask") for g in tok[1:])
+            masked = _mask_group(tok)
         elif head == "usemtl":
-            m = " ".join(tok[1:]) or "default"
-            if m not in mats:
-                mats.append(m)
-            mat_id = mats.index(m)
+            mat_id = _material(tok, mats)
     close_object()
     v = np.asarray(verts, np.float64).reshape(-1, 3)
     vmask = None
