@@ -183,6 +183,17 @@ def test_turntable_outline_length_mostly_continues_as_the_same_shapes(tmp_path):
     assert continued_shares([frames[0], frames[6]]).max() < 0.9
 
 
+def test_the_demo_turntable_continues_every_frame_as_the_same_shapes(tmp_path):
+    # the demo's camera orbits 7.5 degrees a frame: each silhouette slides over its
+    # surface, and carried into the next frame most of a cylinder's lies just behind
+    # the surface beside it (hidden); it is still the same curve (frames dipped to 82 %)
+    frames = []
+    animate(None, tmp_path / "d", demo=True, frames=48,
+            on_frame=lambda i, s, r: frames.append(result_items(r)[0]))
+    shares = continued_shares(frames)
+    assert len(shares) == 47 and shares.min() >= 0.9, np.round(shares, 3)
+
+
 def test_cli_lottie_to_one_file_and_a_file_output_with_the_wrong_format(tmp_path):
     r = run_cli("animate", "--demo", "--frames", "3", "--size", "80x60", "--format",
                 "lottie", "-o", tmp_path / "shot.json", "-q", cwd=tmp_path)

@@ -16,6 +16,11 @@ in its larger continuation, two that merge in the larger.  A chain without a mat
 new: it takes the next id above every id of the previous frame.  The first frame
 numbers its chains 0, 1, ... in order.
 
+Carried points now hidden are left out (they would match whatever hides them), but a
+silhouette slides over its surface as the view turns and most of a carried silhouette can
+land just behind the surface beside it: chains left new are matched again, to the previous
+chains left unused, by all their carried points (:func:`_rematched`).
+
 A new chain that is mostly (:data:`SPLIT`) a piece split off a previous chain (whose
 identity went to its larger piece) names that chain's identity in ``chain_parent``
 (-1 elsewhere): the animated outputs draw it as more of that chain's shape.
@@ -35,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from stylekit.geometry.advection import advect
+from stylekit.geometry.advection import HIDDEN, advect
 from stylekit.model.curves import Curves
 
 #: px: a current point's predecessor is the nearest carried point at most this far away
@@ -68,6 +73,8 @@ def with_chain_ids(ctx, curves: Curves, radius: float = RADIUS) -> Curves:
         start = int(prev.curve_attrs["chain"].max()) + 1 if prev.n_curves else 0
         pairs = shared_lengths(prev, curves, ctx.scene, radius)
         of = matched(prev, curves, ctx.scene, radius, pairs)
+        if (of < 0).any():
+            pairs = _rematched(prev, curves, ctx.scene, radius, of, pairs)
         ids[of >= 0] = prev.curve_attrs["chain"][of[of >= 0]]
         held = held_lengths(length, of, prev.curve_attrs.get("held_length"))
         split = split_from(curves, of, pairs)
@@ -149,14 +156,37 @@ def segment_samples(curves: Curves, screen: np.ndarray, ok: np.ndarray,
     return pts, cid[a[which]], (seg / m)[which]
 
 
-def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS) -> tuple:
+def _rematched(prev: Curves, curves: Curves, scene, radius: float, of: np.ndarray,
+               pairs: tuple) -> tuple:
+    """Second pass of :func:`with_chain_ids` for the chains left new: matched (``of``,
+    updated in place) to the previous chains left unused, by all their carried points,
+    hidden ones too; the pairs :func:`split_from` then looks at (the first pass's and
+    these).  A silhouette slides over its surface as the view turns and its carried
+    points land just behind the surface next to them, hidden: on a turntable most of
+    a cylinder's silhouette is hidden by the frame after.  Only chains no visible point
+    matched take part, so a curve that now hides another does not take its identity."""
+    p2, c2, s2 = shared_lengths(prev, curves, scene, radius, hidden=None)
+    used = np.zeros(prev.n_curves, bool)
+    used[of[of >= 0]] = True
+    keep = (of[c2] < 0) & ~used[p2]
+    if keep.any():
+        of2 = matched(prev, curves, scene, radius, (p2[keep], c2[keep], s2[keep]))
+        of[of2 >= 0] = of2[of2 >= 0]
+    new = of[c2] < 0  # a piece split off a chain: how much of it lay on that chain
+    p, c, s = pairs
+    return np.r_[p, p2[new]], np.r_[c, c2[new]], np.r_[s, s2[new]]
+
+
+def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS,
+                   hidden: float | None = HIDDEN) -> tuple:
     """``(prev curve (K,), current curve (K,), shared px (K,))`` of every pair of a
     previous and a current chain some current sample's predecessor links (see the
-    module docstring)."""
+    module docstring); ``hidden``: :func:`~stylekit.geometry.advection.advect`'s (None:
+    hidden carried points count too)."""
     none = (np.zeros(0, np.int64),) * 2 + (np.zeros(0),)
     if prev.n_points == 0 or curves.n_points == 0:
         return none
-    carried, ok = advect(prev, scene)
+    carried, ok = advect(prev, scene, hidden=hidden)
     if not ok.any():
         return none
     screen = curves.attrs["screen"]
