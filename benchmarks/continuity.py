@@ -318,14 +318,18 @@ def ribbon_pieces(elements) -> dict:
 
 
 def _polygons(elements, kind=None):
+    """Each ribbon element as a shapely Polygon: its first subpath the outline, the rest
+    holes (a ribbon round a closed loop is one path of two rings, filled even-odd)."""
     import shapely
-    return [shapely.Polygon(el.subpaths[0][0]) for el in elements if el.role == "ribbon" and
+    return [shapely.Polygon(el.subpaths[0][0], [p for p, _ in el.subpaths[1:] if len(p) >= 3]
+                            or None)
+            for el in elements if el.role == "ribbon" and
             (kind is None or el.kind == kind) and el.subpaths and len(el.subpaths[0][0]) >= 3]
 
 
 def small_polygons(elements) -> dict:
-    """Ribbon polygons (both sides; the first subpath of each ribbon element as a shapely
-    Polygon) with shapely area under 4 px^2: their number and their share of all ribbon
+    """Ribbon polygons (both sides; each ribbon element as a shapely Polygon, its further
+    subpaths holes) with shapely area under 4 px^2: their number and their share of all ribbon
     pieces, overall and per side."""
     import shapely
     out = {}
@@ -343,7 +347,9 @@ def same_side_overlap(elements) -> dict:
     """Same-side overlap, as ``benchmarks/ribbon_overlap.py`` measures it (its ``overlap``
     function, on the SVG's polygons): per side, the area covered by more than one of its
     polygons (sum of areas minus the area of their union) as a share of the sum."""
-    items = [SimpleNamespace(kind=el.kind, points=el.subpaths[0][0]) for el in elements
+    items = [SimpleNamespace(kind=el.kind, points=el.subpaths[0][0],
+                             holes=tuple(p for p, _ in el.subpaths[1:] if len(p) >= 3))
+             for el in elements
              if el.role == "ribbon" and el.subpaths and len(el.subpaths[0][0]) >= 3]
     drawing = SimpleNamespace(layers=[SimpleNamespace(items=items)])
     out = {}

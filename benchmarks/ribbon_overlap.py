@@ -29,8 +29,8 @@ AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
 def overlap(drawing, kind: str) -> tuple[float, float, int, int]:
     """(overlap area px^2, total area px^2, polygons, invalid polygons) of ``kind``."""
     import shapely
-    polys = [shapely.Polygon(it.points) for layer in drawing.layers for it in layer.items
-             if it.kind == kind]
+    polys = [shapely.Polygon(it.points, it.holes or None) for layer in drawing.layers
+             for it in layer.items if it.kind == kind]
     if not polys:
         return 0.0, 0.0, 0, 0
     arr = np.array(polys, dtype=object)

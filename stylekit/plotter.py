@@ -243,14 +243,15 @@ def _area(item):
         pts = np.asarray(item.points, float)
         if len(pts) < 3:
             return None
-        return shapely.make_valid(shapely.Polygon(pts))
+        holes = [np.asarray(h, float) for h in getattr(item, "holes", ())]
+        return shapely.make_valid(shapely.Polygon(pts, holes or None))
     return None
 
 
 def _outline(item, area):
     """The stroked geometry of an item (LineString / MultiLineString, px), or None;
     ``area`` is the item's :func:`_area`."""
-    if isinstance(item, Shape):
+    if isinstance(item, Shape) or getattr(item, "holes", ()):
         return None if area is None else shapely.boundary(area)
     pts = np.asarray(item.points, float)
     if len(pts) < 2:

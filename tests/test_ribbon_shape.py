@@ -23,7 +23,7 @@ def _items(res, kind):
 
 def _union(items):
     import shapely
-    return shapely.union_all([shapely.Polygon(it.points) for it in items])
+    return shapely.union_all([shapely.Polygon(it.points, it.holes or None) for it in items])
 
 
 @pytest.fixture(scope="module")
@@ -117,9 +117,9 @@ def test_no_ribbon_polygon_under_4px2_on_the_bunny(shared):
     import shapely
     res = stylekit.render(shared / "models" / "bunny00.off", "inside-outside")
     items = _items(res, "ribbon-outside") + _items(res, "ribbon-inside")
-    areas = np.array([shapely.Polygon(it.points).area for it in items])
+    areas = np.array([shapely.Polygon(it.points, it.holes or None).area for it in items])
     assert len(items) > 20 and areas.min() >= 4.0, np.sort(areas)[:5]
-    assert all(shapely.Polygon(it.points).is_valid for it in items)
+    assert all(shapely.Polygon(it.points, it.holes or None).is_valid for it in items)
 
 
 def _wavelengths(res):

@@ -25,8 +25,8 @@ def _style(tmp_path, body: str, contours: str = "silhouette", name: str = "rib")
 
 def _polygons(drawing, kind):
     import shapely
-    return [shapely.Polygon(it.points) for layer in drawing.layers for it in layer.items
-            if it.kind == kind]
+    return [shapely.Polygon(it.points, it.holes or None) for layer in drawing.layers
+            for it in layer.items if it.kind == kind]
 
 
 def _overlap(polys) -> float:
@@ -131,7 +131,7 @@ def test_colour_along_the_ribbon_gives_valid_pieces(tmp_path, sphere):
     assert ((rgb[:, 0] > 230) & (rgb[:, 2] < 25)).any()
     assert ((rgb[:, 2] > 230) & (rgb[:, 0] < 25)).any()
     import shapely
-    assert all(shapely.Polygon(it.points).is_valid for it in items)
+    assert all(shapely.Polygon(it.points, it.holes or None).is_valid for it in items)
     assert all(it.paint.get("fill-opacity") == 0.5 for it in items)
 
 
@@ -147,3 +147,30 @@ def test_builtin_ribbon_styles_check_and_render(tmp_path):
     svg = stylekit.render(DATA / "elephant.off", "outside-ribbon", size=(300, 300),
                           up=(1, 0, 0)).svg
     assert 'data-kind="ribbon-outside"' in svg
+
+
+@pytest.mark.parametrize("side", ["outside", "inside"])
+def test_a_closed_outlines_ribbon_is_one_strip_round_its_hole(tmp_path, sphere, side):
+    # inside-outside chains the outline as one closed loop: its ribbon is one path of
+    # two rings filled even-odd (not pieces cut across the strip by straight seams),
+    # and the disc inside stays unpainted
+    import io
+
+    import cairosvg
+    from PIL import Image
+    res = stylekit.render(sphere, "inside-outside", size=(400, 400))
+    items = [it for layer in res.frame.drawing.layers for it in layer.items
+             if it.kind == f"ribbon-{side}"]
+    assert len(items) == 1 and len(items[0].holes) == 1
+    assert items[0].paint["fill-rule"] == "evenodd"
+    assert len(re.findall(rf'<path d="M[^"]*Z M[^"]*Z"[^>]*data-kind="ribbon-{side}"',
+                          res.svg)) == 1
+    im = np.asarray(Image.open(io.BytesIO(cairosvg.svg2png(
+        bytestring=res.svg.encode(), background_color="white"))).convert("L"))
+    ring = np.asarray(items[0].points)
+    c = ring.mean(axis=0)
+    assert im[int(c[1]), int(c[0])] > 250  # the middle of the disc: not filled
+    r_out, r_in = (np.median(np.linalg.norm(np.asarray(g) - c, axis=1))
+                   for g in (ring, items[0].holes[0]))
+    assert 2 < r_out - r_in < 7  # a strip of the ribbon's width (6 px, inside half)
+    assert im[int(c[1]), int(c[0] + (r_out + r_in) / 2)] < 200  # on the strip: painted

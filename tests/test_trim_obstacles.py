@@ -49,7 +49,7 @@ def _ribbon_area(manager, obstacles=None, extra="") -> float:
     import shapely
     args = "" if obstacles is None else f"(obstacles = {obstacles})"
     frame = render_cube(manager, STYLE.format(args=args, extra=extra))
-    polys = [shapely.Polygon(it.points) for layer in frame.drawing.layers
+    polys = [shapely.Polygon(it.points, it.holes or None) for layer in frame.drawing.layers
              for it in layer.items if it.kind == "ribbon-inside"]
     return float(shapely.union_all(shapely.make_valid(np.array(polys))).area)
 

@@ -123,9 +123,9 @@ def test_two_curves_continuing_each_other_share_a_mitred_normal(registry, tmp_pa
     m = (na[-1] + nb[0]) / np.linalg.norm(na[-1] + nb[0])
     na[-1] = nb[0] = m
     w = 4.0
-    one = [shapely.Polygon(r) for r, _, _ in _strip(a, a + w * na, np.zeros((len(a), 4)),
+    one = [shapely.Polygon(*r) for r, _, _ in _strip(a, a + w * na, np.zeros((len(a), 4)),
                                                    np.ones(len(a)))]
-    two = [shapely.Polygon(r) for r, _, _ in _strip(b, b + w * nb, np.zeros((len(b), 4)),
+    two = [shapely.Polygon(*r) for r, _, _ in _strip(b, b + w * nb, np.zeros((len(b), 4)),
                                                    np.ones(len(b)))]
     ra, rb = shapely.union_all(one), shapely.union_all(two)
     assert ra.intersection(rb).area < 1e-6
@@ -322,7 +322,8 @@ def test_graded_sampling_keeps_elephant_ribbons_apart(tmp_path):
     for side in ("outside", "inside"):
         over = {}
         for name, frame in out.items():
-            polys = np.array([shapely.Polygon(it.points) for layer in frame.drawing.layers
+            polys = np.array([shapely.Polygon(it.points, it.holes or None)
+                              for layer in frame.drawing.layers
                               for it in layer.items if it.kind == f"ribbon-{side}"])
             assert len(polys) and shapely.is_valid(polys).all()
             total = shapely.area(polys).sum()
@@ -352,8 +353,8 @@ def test_a_strip_is_one_outline_where_its_quads_tile_it():
         quads = np.stack([p_[:-1], p_[1:], q_[1:], q_[:-1]], axis=1)
         want = shapely.union_all(shapely.make_valid(shapely.polygons(quads)))
         got = _strip(p_, q_, np.tile([0, 0, 0, 1.0], (len(p_), 1)), np.ones(len(p_)))
-        polys = [shapely.Polygon(r) for r, _, _ in got]
-        assert polys and all(g.is_valid and not g.interiors for g in polys)
+        polys = [shapely.Polygon(*r) for r, _, _ in got]
+        assert polys and all(g.is_valid for g in polys)
         union = shapely.union_all(polys)
         assert union.symmetric_difference(want).area < 1e-6 * want.area
         # pieces do not overlap one another

@@ -228,7 +228,8 @@ def frame_items(drawing, tolerance: float = TOLERANCE, parents=None) -> tuple:
             rings = [r if r.i is not None else  # straight rings are thinned too
                      Ring(round_points(r.v, tolerance, r.closed), r.closed)
                      for r in path_rings(d)] if d is not None else \
-                [Ring(round_points(item.points, tolerance, closed), closed)]
+                [Ring(round_points(r, tolerance, closed), closed)
+                 for r in [item.points, *getattr(item, "holes", ())]]
             rings = [r for r in rings if len(r.v)]
             if not rings:
                 continue

@@ -34,6 +34,8 @@ class Polygon:
     :param points: (n, 2) float px, closed implicitly.
     :param kind: the ``data-kind`` tag.
     :param paint: SVG presentation attributes (fill, opacity).
+    :param holes: (k, 2) float px rings inside ``points``, left unfilled (one path,
+        filled even-odd: a ribbon round a closed outline loop is one strip).
     """
 
     points: np.ndarray
@@ -41,6 +43,11 @@ class Polygon:
     paint: dict
     data: dict = field(default_factory=dict)
     closed: bool = True
+    holes: tuple = ()
+
+    def rings(self) -> list:
+        """The outline then the holes, each (n, 2) px."""
+        return [self.points, *self.holes]
 
 
 @dataclass

@@ -24,7 +24,10 @@ def svg(ctx, drawing, decimals: int) -> str:
             attrs.update({f"data-{k}": str(v) for k, v in item.data.items()})
             attrs.update({k: fmt(v) for k, v in item.paint.items()})
             d = getattr(item, "d", None)
-            attrs["d"] = d if d is not None else path_data(item.points, item.closed, decimals)
+            if d is None:
+                d = " ".join(path_data(r, item.closed, decimals)
+                             for r in [item.points, *getattr(item, "holes", ())])
+            attrs["d"] = d
             add_path(g, attrs)
     return serialise(root)
 

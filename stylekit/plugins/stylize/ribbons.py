@@ -26,7 +26,8 @@ Shape, in order:
   ribbon's length) px, ``round`` adds the ribbon's side of a round stroke cap (a quarter
   disc of the end's width beyond the end), ``butt`` ends square;
 - polygons: the strip's quads are made valid (a quad whose width edges cross folds into
-  two triangles) and joined, a ribbon that closes on itself is cut into hole-free pieces;
+  two triangles) and joined; a ribbon round a closed loop keeps its hole (one strip, one
+  path of two rings drawn even-odd);
   where colour or opacity varies along the ribbon consecutive quads are grouped into
   pieces of at least :data:`GROUP_AREA` px^2 (area-weighted mean paint), and no polygon
   under :data:`MIN_AREA` px^2 is drawn (specks).
@@ -104,10 +105,13 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                 if not np.any(w[pts] > 0):
                     continue
                 data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
-                for poly, c, o in _ribbon(fr, pts, w, sign, cap if not loop else "butt",
-                                          caps, paint):
-                    items.append(tag_chain([Polygon(poly, kind, fill_paint(c, o),
-                                                    dict(data))], chains,
+                for (poly, holes), c, o in _ribbon(fr, pts, w, sign,
+                                                   cap if not loop else "butt", caps, paint):
+                    fill = fill_paint(c, o)
+                    if holes:
+                        fill["fill-rule"] = "evenodd"
+                    items.append(tag_chain([Polygon(poly, kind, fill, dict(data),
+                                                    holes=holes)], chains,
                                            int(fr.cid[pts[0]]))[0])
     return items
 
@@ -330,7 +334,7 @@ def _round(P, N, W, t, caps) -> tuple:
 
 
 def _strip(p, q, col, op) -> list:
-    """Valid, hole-free polygons, none under MIN_AREA px^2, covering the strip between
+    """Valid polygons (with their holes), none under MIN_AREA px^2, covering the strip between
     curve points p and their offsets q (M, 2 px each): (points, colour, opacity) triples.
     One paint for the whole strip when colour and opacity are constant along it, else
     one per group of consecutive quads of at least GROUP_AREA px^2 (the area-weighted
@@ -409,17 +413,42 @@ def _cross(a, b):
 
 
 def _rings(geom) -> list:
-    """The exterior rings (K, 2 px, not repeating the first point) of the polygonal parts
-    of ``geom``, holes cut away by :func:`_hole_free`, none under MIN_AREA px^2
+    """``(outline, holes)`` of the polygonal parts of ``geom`` (rings (K, 2) px, not
+    repeating their first point; the outline counter-clockwise, y up, holes the other
+    way): a ribbon round a closed loop is one strip with its hole (drawn even-odd), not
+    pieces cut across it; one pinched where the hole touches a ring is cut into
+    hole-free pieces (:func:`_hole_free`).  Holes of folds (:func:`_folds_filled`) and
+    pin-pricks under MIN_AREA px^2 are filled; no part under MIN_AREA px^2
     (:func:`_merge_small`)."""
     import shapely
 
     out = []
     for g in _polygons(geom):
-        for piece in _merge_small(_hole_free(_folds_filled(g))):
+        g = _folds_filled(g)
+        g = shapely.Polygon(g.exterior, [h for h in g.interiors
+                                         if shapely.Polygon(h).area >= MIN_AREA])
+        if not g.interiors:
+            pieces = _merge_small([g])
+        elif _touching(g):  # a pinched loop: written to 1/1000 px its rings could cross
+            pieces = _merge_small(_hole_free(g))
+        else:
+            pieces = [g] if g.area >= MIN_AREA else []
+        for piece in pieces:
             piece = shapely.geometry.polygon.orient(piece)  # counter-clockwise, y up
-            out.append(np.asarray(piece.exterior.coords)[:-1])
+            out.append((np.asarray(piece.exterior.coords)[:-1],
+                        tuple(np.asarray(h.coords)[:-1] for h in piece.interiors)))
     return out
+
+
+#: px: rings of a ribbon closer than this touch (SVG coordinates are rounded to 1/1000 px)
+TOUCH = 0.01
+
+
+def _touching(poly) -> bool:
+    """Whether a ring of ``poly`` (valid) comes within :data:`TOUCH` of another: a strip
+    pinched to width 0 where its hole touches its outline."""
+    rings = [poly.exterior, *poly.interiors]
+    return any(a.distance(b) < TOUCH for i, a in enumerate(rings) for b in rings[i + 1:])
 
 
 #: holes of a ribbon smaller than this are folds of the strip (where it turns tighter than
