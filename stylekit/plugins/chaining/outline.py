@@ -384,20 +384,31 @@ def _drawn_segments(n: int, chains: list, seg: dict) -> np.ndarray:
 
 def _chain_points(screen, parts: list, closed: bool, gap: float) -> np.ndarray:
     """One chain's point indices: its runs in order, each junction cut where the two runs
-    come nearest (:func:`_junction`), and a closed chain not repeating its first point."""
+    come nearest (:func:`_junction`), points closer than :data:`SAME` px to the one
+    before left out, and a closed chain not repeating its first point."""
     parts = [np.asarray(p) for p in parts]
     k = len(parts)
     for i in range(k - 1 + int(closed and k > 1)):
         j = (i + 1) % k
         parts[i], parts[j] = _junction(screen, parts[i], parts[j], gap)
-    out = [parts[0]]
-    for p in parts[1:]:
-        same = np.array_equal(screen[out[-1][-1]], screen[p[0]])
-        out.append(p[1:] if same else p)
-    pts = np.concatenate(out)
-    if closed and len(pts) > 2 and np.array_equal(screen[pts[-1]], screen[pts[0]]):
+    pts = np.concatenate(parts)
+    # points a hair apart are one (a T-junction found on both curves at a join, or put
+    # in beside a vertex): kept, the segment between them has a direction of its own
+    # and turns the ribbon's normal across the strip (a slit)
+    step = np.linalg.norm(np.diff(screen[pts], axis=0), axis=1)
+    pts = pts[np.r_[True, ~(step < SAME)]]
+    if closed and len(pts) > 2 and _same(screen[pts[-1]], screen[pts[0]]):
         pts = pts[:-1]
     return pts
+
+
+#: px: consecutive points of an outline chain closer than this are one (a T-junction
+#: found on both curves lands a few 1/10000 px apart)
+SAME = 0.01
+
+
+def _same(a, b) -> bool:
+    return bool(np.linalg.norm(np.asarray(a) - np.asarray(b)) < SAME)
 
 
 def _junction(screen, first: np.ndarray, second: np.ndarray, gap: float) -> tuple:

@@ -12,7 +12,10 @@ cuts the edge half way to it instead: the two ribbons share the gap between thei
 curve; with both cut there the gap is covered twice).  Then (``ribbons = on``) a width
 edge also ends where it enters the ribbon of a curve clearly in front (more than the
 threshold), and a point already under one gets no width: a front ribbon covers what
-lies behind it, whatever order the SVG draws them in.
+lies behind it, whatever order the SVG draws them in.  An outline chain's ribbon (with
+``chain(outline = on)``) is the exception: no inner curve's ribbon covers it, and it
+covers theirs, so where an inner silhouette starts at a T-junction on the outline the
+outline's strip goes on unbroken and the inner ribbon gives way.
 
 The paper's threshold is 0.2 world units for its characters.  Here it is a fraction of
 the scene's bounding-sphere radius, so it does not depend on the model's units: the
@@ -113,7 +116,10 @@ def _front_ribbons(ctx, out: Curves, sa, sb, thr: float, reach: float) -> None:
     q_owner, q_z = np.concatenate(q_owner), np.concatenate(q_z)
     ok = np.all(np.isfinite(quads.reshape(len(quads), -1)), axis=1)
     quads, q_owner, q_z = quads[ok], q_owner[ok], q_z[ok]
-    covered = _under_front(shapely.polygons(quads), q_owner, q_z, screen, z, cid, thr)
+    outline = out.curve_attrs.get("outline")
+    outline = np.zeros(out.n_curves, bool) if outline is None else outline.astype(bool)
+    covered = _under_front(shapely.polygons(quads), q_owner, q_z, screen, z, cid, thr,
+                           outline)
     # edges entering one: the far edge of each quad and its two sides
     edges_a = np.concatenate([quads[:, 3], quads[:, 0], quads[:, 1]])
     edges_b = np.concatenate([quads[:, 2], quads[:, 3], quads[:, 2]])
@@ -123,25 +129,39 @@ def _front_ribbons(ctx, out: Curves, sa, sb, thr: float, reach: float) -> None:
         limit = out.attrs[name]
         ray, seg, t, _ = ray_hits(screen, sign * normal, limit, edges_a, edges_b,
                                   tree=edges)
-        cut = (cid[ray] != e_owner[seg]) & (z[ray] > e_z[seg] + thr) & (t > START)
+        cut = _covers(cid[ray], e_owner[seg], z[ray] > e_z[seg] + thr, outline) & \
+            (t > START)
         hit = nearest_hit(out.n_points, ray[cut], t[cut], reach)
         hit[covered] = 0.0
         out.attrs[name] = np.minimum(limit, hit)
 
 
-def _under_front(quads, q_owner, q_z, screen, z, cid, thr: float) -> np.ndarray:
+def _covers(point_curve, quad_curve, in_front, outline) -> np.ndarray:
+    """Whether a ribbon quad of ``quad_curve`` covers a point of ``point_curve`` (arrays
+    of curve indices): another curve's, ``in_front`` (more than the threshold), except
+    that an outline chain's ribbon is one strip round the object's image: no other
+    curve's ribbon covers it, and it covers theirs (where an inner silhouette starts at
+    a T-junction on the outline, its ribbon gives way, not the outline's)."""
+    po, qo = outline[point_curve], outline[quad_curve]
+    return (point_curve != quad_curve) & ((in_front & (qo | ~po)) | (qo & ~po))
+
+
+def _under_front(quads, q_owner, q_z, screen, z, cid, thr: float,
+                 outline=None) -> np.ndarray:
     """(N,) True for the points lying in a quad (shapely polygons, made valid: a quad
     whose width edges cross is two triangles) of another curve more than ``thr`` in
-    front.  Only the quads some such point's box query finds are made valid (GEOS's
-    MakeValid, costly on folded quads; it keeps every vertex, so the boxes are the
-    same), and the test is the one STRtree's ``intersects`` query makes: GEOS's
-    prepared-point intersects."""
+    front (:func:`_covers`, with ``outline`` (C,) bool: the outline chains).  Only the
+    quads some such point's box query finds are made valid (GEOS's MakeValid, costly on
+    folded quads; it keeps every vertex, so the boxes are the same), and the test is the
+    one STRtree's ``intersects`` query makes: GEOS's prepared-point intersects."""
     import shapely
 
     covered = np.zeros(len(screen), bool)
     pts = shapely.points(np.nan_to_num(screen))
     pi, qj = shapely.STRtree(quads).query(pts)
-    front = (cid[pi] != q_owner[qj]) & (z[pi] > q_z[qj] + thr)
+    if outline is None:
+        outline = np.zeros(int(max(cid.max(initial=-1), q_owner.max(initial=-1))) + 1, bool)
+    front = _covers(cid[pi], q_owner[qj], z[pi] > q_z[qj] + thr, outline)
     pi, qj = pi[front], qj[front]
     if len(pi) == 0:
         return covered
