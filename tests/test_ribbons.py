@@ -174,3 +174,24 @@ def test_a_closed_outlines_ribbon_is_one_strip_round_its_hole(tmp_path, sphere, 
                    for g in (ring, items[0].holes[0]))
     assert 2 < r_out - r_in < 7  # a strip of the ribbon's width (6 px, inside half)
     assert im[int(c[1]), int(c[0] + (r_out + r_in) / 2)] < 200  # on the strip: painted
+
+
+def test_the_cows_outline_ribbon_is_one_strip_through_its_t_junctions():
+    # where an inner silhouette starts on the outline (the belly's edge over the front
+    # leg, the horns and ears) its ribbon gives way to the outline's, which goes on:
+    # one outside strip along the whole outline (it was cut into 4 there)
+    import shapely
+
+    from stylekit.model.camera import Camera
+    cam = Camera.look_at((-3.04603, 1.44568, 1.90656), (0.0044775, -0.079573, 0.0),
+                         (0, 1, 0), fov=35, size=(1024, 768))
+    res = stylekit.render(DATA / "cow.obj", "inside-outside", camera=cam)
+    chains = res.frame.stages["chaining"]
+    length = chains.screen_lengths()
+    loop = int(np.argmax(np.where(chains.curve_attrs["outline"], length, 0)))
+    assert length[loop] > 1500 and chains.curve_attrs["closed"][loop]
+    pts = chains.attrs["screen"][chains.offsets[loop]:chains.offsets[loop + 1]]
+    strips = _polygons(res.frame.drawing, "ribbon-outside")
+    biggest = max(strips, key=lambda p: p.area)
+    near = shapely.distance(biggest, shapely.points(pts)) < 1.0
+    assert near.mean() > 0.97, near.mean()
