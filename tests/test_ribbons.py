@@ -104,7 +104,7 @@ def test_trimmed_ribbons_are_valid_and_barely_overlap_on_a_real_model(tmp_path, 
     untrimmed = layers(ctx, lifted)
     for side in ("outside", "inside"):
         polys = _polygons(res.frame.drawing, f"ribbon-{side}")
-        assert len(polys) > 20 and all(p.is_valid for p in polys)
+        assert len(polys) > 10 and all(p.is_valid for p in polys)
         trimmed, raw = _overlap(polys), _overlap(_polygons(untrimmed, f"ribbon-{side}"))
         assert trimmed < 0.005 and trimmed < raw / 5, (side, trimmed, raw)
 
@@ -195,3 +195,20 @@ def test_the_cows_outline_ribbon_is_one_strip_through_its_t_junctions():
     biggest = max(strips, key=lambda p: p.area)
     near = shapely.distance(biggest, shapely.points(pts)) < 1.0
     assert near.mean() > 0.97, near.mean()
+
+
+def test_a_ribbon_piece_shorter_than_two_widths_between_pinches_is_not_drawn():
+    # trimming pinches a strip to width 0 at two points 5 px apart: what is left between
+    # them is all cap, a stray dash, and is left out; a longer piece is drawn
+    from types import SimpleNamespace
+
+    from stylekit.plugins.stylize.ribbons import _without_stubs
+    x = np.arange(0.0, 60.0)
+    fr = SimpleNamespace(screen=np.c_[x, np.zeros_like(x)])
+    w = np.full(len(x), 6.0)
+    w[[20, 26, 45]] = 0.0  # pieces: 0-19 (to the run's start), 21-25, 27-44, 46-59
+    out = _without_stubs(w, fr, [(np.arange(len(x)), False, (True, True))])
+    assert np.all(out[21:26] == 0)  # 6 px between its pinches < 2 x 6 px
+    assert np.all(out[27:45] == 6) and np.all(out[:20] == 6) and np.all(out[46:] == 6)
+    whole = _without_stubs(np.full(8, 6.0), fr, [(np.arange(8), False, (True, True))])
+    assert np.all(whole == 6)  # a whole ribbon, short or not, is the style's to select

@@ -57,6 +57,8 @@ from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_in
 MIN_AREA = 4.0
 #: where paint varies along a ribbon, consecutive quads are grouped to at least this, px^2
 GROUP_AREA = 8.0
+#: a ribbon piece trimming cut off shorter than this many times its width is a stub
+STUB_WIDTHS = 2.0
 #: a quad below this area (twice it, summed over its two triangles) is degenerate, px^2
 DEGENERATE = 1e-6
 #: a taper is at most this many times the widest width near its end long
@@ -99,6 +101,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                         0.0, 1e4)
             w = _despike(w, fr)
             w[fr.ma] = w[fr.mb] = np.minimum(w[fr.ma], w[fr.mb])  # one edge at a mitre
+            w = _without_stubs(w, fr, runs)
             sign = 1.0 if sd == "outside" else -1.0
             kind = f"ribbon-{sd}"
             for pts, loop, caps in runs:
@@ -152,6 +155,31 @@ def _despike(w, fr) -> np.ndarray:
     e = np.minimum(np.minimum(w[fr.prev], w), w[fr.next])
     d = np.maximum(np.maximum(e[fr.prev], e), e[fr.next])
     return np.minimum(w, d)
+
+
+def _without_stubs(w, fr, runs) -> np.ndarray:
+    """(N,) widths (px) with the stubs trimming leaves set to 0: a piece of a ribbon
+    between points of width 0 (or a pinch and the ribbon's end) shorter along its curve
+    than :data:`STUB_WIDTHS` times its widest width is all cap, a stray dash beside the
+    ribbon it gave way to.  A whole ribbon (no pinch) is kept whatever its length: which
+    curves get one is the style's ``select``."""
+    w = w.copy()
+    for pts, loop, _ in runs:
+        p = pts[:-1] if loop else pts
+        zero = w[p] <= 0
+        if not zero.any() or zero.all():
+            continue
+        if loop:  # start at a pinch, so no piece wraps past the run's start
+            p = np.roll(p, -int(np.argmax(zero)))
+            zero = w[p] <= 0
+        step = np.linalg.norm(np.diff(fr.screen[p], axis=0), axis=1)
+        along = np.r_[0.0, np.cumsum(step)]
+        d = np.diff(np.r_[0, (~zero).astype(np.int8), 0])
+        for a, b in zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()):
+            lo, hi = max(a - 1, 0), min(b, len(p) - 1)  # to the pinches either side
+            if along[hi] - along[lo] < STUB_WIDTHS * float(w[p[a:b]].max()):
+                w[p[a:b]] = 0.0
+    return w
 
 
 def _runs(curves, fr, ok) -> list:
