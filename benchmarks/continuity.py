@@ -17,7 +17,8 @@ below whose docstring says exactly what it counts):
   (``ribbon_overlap.overlap``);
 - temporal (``--temporal``, on by default): on coherence.py's sequences, rendered with
   the ribbon style, ribbon pieces per frame (coefficient of variation) and the share of
-  outline length that keeps its chain from one frame to the next.
+  outline length that keeps its chain from one frame to the next (and, a diagnostic, the
+  share drawn by chains that drew outline in the frame before, by identity alone).
 
 Oracle references and Freestyle SVGs are cached under ``benchmarks/out/continuity/``
 (or ``$SK_CONTINUITY_CACHE``, which several checkouts may share; keyed by camera, and for
@@ -545,10 +546,15 @@ def chain_keeping(prev, prev_adv: np.ndarray, cur) -> dict:
     by_id = kept
     if np.all(chains >= 0) and np.all(prev[3] >= 0):
         by_id = float(w[ok][prev[3][j[ok]] == chains[ok]].sum())
+    # a diagnostic beside it, by identity alone: t+1's outline length drawn by chains
+    # that drew outline in t too (no 2 px correspondence: keyframes far apart move a
+    # silhouette farther over its surface than that)
+    going_on = float(w[np.isin(chains, prev[3][prev[3] >= 0]) & (chains >= 0)].sum())
     return {"kept": by_id / tracked if tracked else float("nan"),
             "kept_strokes": kept / tracked if tracked else float("nan"),
             "tracked": tracked / float(w.sum()), "length_px": float(w.sum()),
             "kept_px": by_id, "kept_strokes_px": kept, "tracked_px": tracked,
+            "continuing_px": going_on,
             "by_chain_id": bool(np.all(chains >= 0) and np.all(prev[3] >= 0))}
 
 
@@ -611,6 +617,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
         m = statistics.fmean(xs)
         return statistics.pstdev(xs) / m if m else float("nan")
     kept = sum(p.get("kept_px", 0.0) for p in pairs)
+    going_on = sum(p.get("continuing_px", 0.0) for p in pairs)
     kept_strokes = sum(p.get("kept_strokes_px", 0.0) for p in pairs)
     tracked = sum(p.get("tracked_px", 0.0) for p in pairs)
     total = sum(p["length_px"] for p in pairs)
@@ -623,6 +630,7 @@ def measure_sequence(name: str, kw: dict, style: str, jobs: int) -> dict:
             "kept_strokes": kept_strokes / tracked if tracked else float("nan"),
             "kept_min": min(per_pair) if per_pair else float("nan"),
             "tracked": tracked / total if total else float("nan"), "pairs": pairs,
+            "continuing": going_on / total if total else float("nan"),
             "static_pairs": static,
             "render_s": render_s, "oracle_s": oracle_s}
 
@@ -730,15 +738,18 @@ def view_tables(views: dict, freestyle: bool) -> None:
 def temporal_table(temporal: dict) -> None:
     rows = [[n, t["frames"], t["pieces_mean"], 100 * t["pieces_cv"], 100 * t["outside_cv"],
              100 * t["step_change"], 100 * t["kept"], 100 * t["kept_min"],
-             100 * t["kept_strokes"], 100 * t["tracked"]] for n, t in temporal.items()]
+             100 * t["kept_strokes"], 100 * t["tracked"],
+             100 * t.get("continuing", float("nan"))] for n, t in temporal.items()]
     print_table("Temporal (stylekit ribbon style, coherence.py sequences, 1024x1024): ribbon "
                 "pieces per frame, their coefficient of variation and mean change from frame "
                 "to frame; % of tracked outline length keeping its chain (data-chain where "
                 "the SVG has it; all frame pairs; worst pair), the same with the stroke as "
-                "the chain; % of outline tracked:",
+                "the chain; % of outline tracked; % of the outline drawn by chains that "
+                "drew outline in the frame before (by data-chain alone, a diagnostic):",
                 ["sequence", "frames", "pieces/frame", "CV %", "CV % outside", "step change %",
-                 "keeps chain %", "worst pair %", "keeps stroke %", "tracked %"],
-                rows, ["d", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f"])
+                 "keeps chain %", "worst pair %", "keeps stroke %", "tracked %",
+                 "in continuing chains %"],
+                rows, ["d", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f", ".1f"])
 
 
 def main(argv=None) -> int:
