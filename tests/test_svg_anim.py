@@ -54,15 +54,16 @@ def test_the_animated_svg_plays_in_chromium_as_its_frames(tmp_path, browser, sty
     page = tmp_path / "run.html"
     page.write_text(_at_time(text, 0.0).replace(
         "s.pauseAnimations();s.setCurrentTime(0.0);",
-        "setTimeout(() => { document.title = 'clock ' + s.getCurrentTime(); }, 2000);"))
-    # read 2 s after the script runs: under load the page's load event (where the SMIL
-    # clock starts) can come a while after it
+        "addEventListener('load', () => { const t0 = s.getCurrentTime(); setTimeout(() => "
+        "{ document.title = 'clock ' + (s.getCurrentTime() - t0); }, 1000); });"))
+    # how far the clock runs in a second after the page's load (under load the load event,
+    # where the SMIL clock starts, can come well after the script)
     r = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
                         f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=5000",
                         "--dump-dom", page.as_uri()], capture_output=True, text=True,
                        timeout=60, cwd=tmp_path)
     clock = float(re.search(r"<title>clock ([\d.]+)</title>", r.stdout).group(1))
-    assert clock >= 0.9  # seconds of animation time: it runs
+    assert clock >= 0.9  # seconds of animation time in a second: it runs
 
 
 def test_without_smil_it_shows_frame_0_and_says_what_it_animates(tmp_path):
