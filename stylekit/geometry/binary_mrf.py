@@ -11,8 +11,6 @@ their pairs, which only lowers the energy.  Used by the ``mrf`` orientation.
 from __future__ import annotations
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 
 #: Iterated-conditional-mode rounds for the points the relaxation leaves undecided.
 ICM_ROUNDS = 50
@@ -36,6 +34,7 @@ def solve_binary_mrf(cost: np.ndarray, i: np.ndarray, j: np.ndarray,
     free = np.flatnonzero(x < 0)
     if len(free) == 0:
         return x
+    from scipy import sparse  # imported when used: scipy.sparse costs 0.2 s
     W = sparse.coo_matrix((np.r_[w, w], (np.r_[i, j], np.r_[j, i])), shape=(n, n)).tocsr()
     fixed = np.where(x < 0, 0.5, x)  # undecided neighbours add nothing yet
     # energy of 1 minus energy of 0 at a point, from its decided neighbours: w (1 - 2 x_q)
@@ -77,6 +76,8 @@ def _residual(rows, cols, caps, size: int, src: int, snk: int) -> sparse.csr_mat
     """The residual graph (1 where capacity is left) of a maximum flow from ``src`` to
     ``snk`` over arcs ``rows -> cols`` with float capacities ``caps`` (>= 0).  scipy's
     max flow takes int32 capacities: they are scaled so that no sum can overflow."""
+    from scipy import sparse
+    from scipy.sparse.csgraph import maximum_flow
     total = float(caps.sum())
     scale = min(2.0 ** 20, (2.0 ** 31 - 1) / 2.0 / max(total, 1e-300))
     q = np.rint(caps * scale).astype(np.int64)
@@ -93,6 +94,7 @@ def _residual(rows, cols, caps, size: int, src: int, snk: int) -> sparse.csr_mat
 
 def _reached(graph: sparse.csr_matrix, start: int) -> np.ndarray:
     """(size,) bool: nodes reachable from ``start`` along the graph's arcs."""
+    from scipy.sparse.csgraph import breadth_first_order
     out = np.zeros(graph.shape[0], bool)
     out[breadth_first_order(graph, start, directed=True, return_predecessors=False)] = True
     return out

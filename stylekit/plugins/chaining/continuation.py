@@ -17,7 +17,6 @@ small.  Before joining, two rules give ends a common node (in the ``node`` attri
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from stylekit.geometry.chains import end_nodes
 from stylekit.model.curves import Curves
@@ -83,6 +82,7 @@ def _ends(curves: Curves) -> dict:
 def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> list:
     """Pair free ends of one kind within ``tol`` px, nearest first (``new`` node ids);
     ``[(point, point moved onto it)]``."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     s = curves.attrs["screen"]
     free = np.flatnonzero((e["degree"] == 1) & np.all(np.isfinite(s[e["pt"]]), axis=1))
     if len(free) < 2:

@@ -29,7 +29,6 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from stylekit.geometry.raycast import caster
 from stylekit.model.attributes import interpolate
@@ -117,6 +116,7 @@ def _segments(curves: Curves, cand: np.ndarray):
 def _split_at_tees(ctx, curves: Curves, cand: np.ndarray, gap: float) -> Curves:
     """Curves with a point inserted where a candidate curve's free end meets another
     candidate curve's segment within ``gap`` px (the T-junctions of the outline)."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     import shapely
     screen = curves.attrs["screen"]
     a, b = _segments(curves, cand)
@@ -262,6 +262,7 @@ def _linked(curves: Curves, runs: list, gap: float) -> list:
     """Chains of runs: ``(run indices, closed)``.  Each open run's end continues into the
     nearest open run start within ``gap`` px (nearest pairs first; a run may close on
     itself when it is longer than three gaps)."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     screen = curves.attrs["screen"]
     open_ = [i for i, r in enumerate(runs) if not r[2]]
     chains = [([i], True) for i, r in enumerate(runs) if r[2]]
@@ -310,6 +311,7 @@ def _overlapping(screen, parts: list, length: np.ndarray, gap: float) -> list:
     px of run j's first ``2 gap`` px, or j's start within it of i's last ``2 gap`` px: runs
     that overlap along the outline (one overshoots the junction), however far their end
     points are apart; the distance is the overlap's, so these link first."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     heads, tails = [], []
     for pts in parts:
         p = screen[pts]
@@ -479,6 +481,7 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     every point of it (sampled every 0.5 px) is that near, so a curve that only crosses
     the outline, ends on it, or joins two of its points across the inside keeps every
     segment."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     outline = curves.curve_attrs.get("outline")
     if outline is None or not outline.any() or outline.all():
         return curves
@@ -591,6 +594,7 @@ def without_doubles(curves: Curves, tol: float) -> Curves:
     point within ``tol`` px of it (two silhouettes on one image line, each an outline run,
     or a fold's loop of a few px hugging the outline: the shorter one's ribbon would lie
     on the longer one's and the medial axis between them would cut both to nothing)."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     outline = curves.curve_attrs.get("outline")
     if outline is None or outline.sum() < 2:
         return curves

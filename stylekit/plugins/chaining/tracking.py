@@ -38,7 +38,6 @@ jitters around it from frame to frame; a chain that really grows or shrinks cros
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from stylekit.geometry.advection import HIDDEN, advect
 from stylekit.model.curves import Curves
@@ -183,6 +182,7 @@ def shared_lengths(prev: Curves, curves: Curves, scene, radius: float = RADIUS,
     previous and a current chain some current sample's predecessor links (see the
     module docstring); ``hidden``: :func:`~stylekit.geometry.advection.advect`'s (None:
     hidden carried points count too)."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     none = (np.zeros(0, np.int64),) * 2 + (np.zeros(0),)
     if prev.n_points == 0 or curves.n_points == 0:
         return none

@@ -23,7 +23,6 @@ a sequence do.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from stylekit.model.curves import Curves, kind_bit
 from stylekit.geometry.advection import HIDDEN, advect  # noqa: F401 (this module's API)
@@ -141,6 +140,7 @@ def match(screen_from: np.ndarray, tangent_from: np.ndarray, screen_to: np.ndarr
         fitting candidates have normals on opposite sides (two lines a pixel apart with
         opposite sides, as at a fold) is left unmatched, since which one continues it is
         a guess."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     m = len(screen_to)
     out = np.full(m, -1, np.int64)
     good = np.all(np.isfinite(screen_from), axis=1)

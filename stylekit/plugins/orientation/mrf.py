@@ -70,7 +70,6 @@ the side of a certain estimate or of the matched previous normal, else 0.5.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from stylekit import hookimpl
 from stylekit.model.curves import Curves
@@ -217,6 +216,7 @@ def _neighbour_pairs(curves: Curves, base: np.ndarray, closed: np.ndarray, junct
 def _junction_pairs(curves: Curves, end_pt: np.ndarray, junction: float):
     """Pairs (a, b), a < b, of curve ends (indices into ``end_pt``) at one junction: the
     same ``node``, or within ``junction`` px on screen; sorted, unique."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     if len(end_pt) < 2:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     pairs = []

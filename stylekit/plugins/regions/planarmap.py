@@ -15,9 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components, depth_first_order
-from scipy.spatial import cKDTree
 
 
 def boundary_segments(curves) -> tuple[np.ndarray, np.ndarray]:
@@ -82,6 +79,8 @@ def _walks(node: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     """Edge-disjoint trails over ``edges`` (segment ids; segment i has the ends 2i,
     2i + 1 at points ``node`` (2M,)): per row of the trails' point sequences, the end
     it is at and the trail it is in (trails in order, each open one from an end)."""
+    from scipy.sparse import csr_matrix  # scipy.sparse: imported when used (0.2 s)
+    from scipy.sparse.csgraph import connected_components, depth_first_order
     if len(edges) == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     glob = np.stack([2 * edges, 2 * edges + 1], axis=1).ravel()  # local end j: glob[j]
@@ -188,6 +187,7 @@ def gap_connectors(segments: np.ndarray, close: float, tree=None) -> tuple[np.nd
     tree's boxes (shapely's per-pair intersection and shortest_line were most of the
     cost: knot2 65 ms, now 20 ms).
     """
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     none = np.zeros((0, 2, 2)), np.zeros(0, np.int64)
     if len(segments) == 0 or close <= 0:
         return none
