@@ -10,7 +10,12 @@ their pairs, which only lowers the energy.  Used by the ``mrf`` orientation.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:  # imported where used: scipy.sparse costs a render 0.2 s
+    from scipy import sparse
 
 #: Iterated-conditional-mode rounds for the points the relaxation leaves undecided.
 ICM_ROUNDS = 50
@@ -34,7 +39,7 @@ def solve_binary_mrf(cost: np.ndarray, i: np.ndarray, j: np.ndarray,
     free = np.flatnonzero(x < 0)
     if len(free) == 0:
         return x
-    from scipy import sparse  # imported when used: scipy.sparse costs 0.2 s
+    from scipy import sparse
     W = sparse.coo_matrix((np.r_[w, w], (np.r_[i, j], np.r_[j, i])), shape=(n, n)).tocsr()
     fixed = np.where(x < 0, 0.5, x)  # undecided neighbours add nothing yet
     # energy of 1 minus energy of 0 at a point, from its decided neighbours: w (1 - 2 x_q)

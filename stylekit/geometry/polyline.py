@@ -104,3 +104,41 @@ def touching_segments(screen: np.ndarray, a: np.ndarray, cid: np.ndarray) -> np.
         ((o2 == 0) & within(p0, p1, q1)) | ((o3 == 0) & within(q0, q1, p0)) | \
         ((o4 == 0) & within(q0, q1, p1))
     return np.unique(np.r_[i[proper], j[proper]])
+
+
+def close_pairs(points: np.ndarray, r: float) -> np.ndarray:
+    """(K, 2) int64 pairs ``i < j`` of 2D points (N, 2) at most ``r`` apart (px; squared
+    distance ``dx*dx + dy*dy <= r*r``: the pairs ``cKDTree.query_pairs`` finds), sorted.
+
+    Points are binned in cells of side ``r``; each point meets the points of its own
+    cell and of the 8 around it (numpy only: importing scipy.spatial costs a short
+    render 0.2-0.3 s).  Non-finite points pair with nothing."""
+    points = np.asarray(points, np.float64).reshape(-1, 2)
+    ok = np.flatnonzero(np.all(np.isfinite(points), axis=1))
+    if len(ok) < 2 or not r >= 0:
+        return np.zeros((0, 2), np.int64)
+    p = points[ok]
+    lo = p.min(axis=0)
+    # cells at least r wide (any wider size finds the same pairs, only slower), and no
+    # more than 2**28 of them across, so that the keys fit in int64
+    size = max(r, float(np.max(p.max(axis=0) - lo)) / 2.0 ** 28, 1e-300)
+    cell = np.floor((p - lo) / size).astype(np.int64)
+    width = int(cell[:, 1].max()) + 3  # a row and a column of empty cells all round
+    key = (cell[:, 0] + 1) * width + cell[:, 1] + 1
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    out = []
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            want = key + dx * width + dy
+            lo = np.searchsorted(ks, want, "left")
+            cnt = np.searchsorted(ks, want, "right") - lo
+            a = np.repeat(np.arange(len(p)), cnt)
+            b = order[np.repeat(lo - np.cumsum(cnt) + cnt, cnt) + np.arange(cnt.sum())]
+            keep = a < b
+            a, b = a[keep], b[keep]
+            d = p[a] - p[b]
+            near = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= r * r
+            out.append(np.stack([a[near], b[near]], axis=1))
+    pairs = ok[np.concatenate(out)]
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]

@@ -339,14 +339,11 @@ def edge_chains(vertices: np.ndarray, edge_vertices: np.ndarray) -> tuple:
     edge_vertices = np.asarray(edge_vertices, dtype=np.int64).reshape(-1, 2)
     if len(edge_vertices) == 0:
         return np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
     used, inverse = np.unique(edge_vertices, return_inverse=True)
     inverse = inverse.reshape(-1, 2)
-    n = len(used)
-    graph = sp.coo_matrix((np.ones(len(inverse), bool), (inverse[:, 0], inverse[:, 1])),
-                          shape=(n, n))
-    _, label = connected_components(graph, directed=False)
+    # components numbered by their lowest vertex, as scipy's connected_components
+    # numbers them (numpy only: a crease render need not import scipy.sparse)
+    label = component_roots(len(used), inverse[:, 0], inverse[:, 1])
     chain = np.unique(label[inverse[:, 0]], return_inverse=True)[1].astype(np.int64)
     count = int(chain.max()) + 1
     a, b = vertices[edge_vertices[:, 0]], vertices[edge_vertices[:, 1]]
@@ -357,3 +354,24 @@ def edge_chains(vertices: np.ndarray, edge_vertices: np.ndarray) -> tuple:
         np.minimum.at(lo, chain, p)
         np.maximum.at(hi, chain, p)
     return chain, length, np.linalg.norm(hi - lo, axis=1)
+
+
+def component_roots(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(n,) int64 the lowest node of each node's connected component in the undirected
+    graph with edges ``u[k] -- v[k]`` over nodes 0..n-1: hooking of roots and pointer
+    jumping (a handful of numpy rounds, each O(n + edges))."""
+    parent = np.arange(n, dtype=np.int64)
+    u, v = np.asarray(u, np.int64), np.asarray(v, np.int64)
+    while True:
+        pu, pv = parent[u], parent[v]
+        differ = pu != pv
+        if not differ.any():
+            return parent
+        # hook the higher of two linked trees' nodes under the lower (parent <= node
+        # always, so the lowest node of a component ends as its root)
+        np.minimum.at(parent, np.maximum(pu, pv)[differ], np.minimum(pu, pv)[differ])
+        while True:
+            up = parent[parent]
+            if np.array_equal(up, parent):
+                break
+            parent = up

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from stylekit.geometry.chains import end_nodes
+from stylekit.geometry.polyline import close_pairs
 from stylekit.model.curves import Curves
 
 #: new node ids start here: above every vertex id, below every position id
@@ -82,12 +83,11 @@ def _ends(curves: Curves) -> dict:
 def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> list:
     """Pair free ends of one kind within ``tol`` px, nearest first (``new`` node ids);
     ``[(point, point moved onto it)]``."""
-    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     s = curves.attrs["screen"]
     free = np.flatnonzero((e["degree"] == 1) & np.all(np.isfinite(s[e["pt"]]), axis=1))
     if len(free) < 2:
         return []
-    pairs = cKDTree(s[e["pt"][free]]).query_pairs(tol, output_type="ndarray")
+    pairs = close_pairs(s[e["pt"][free]], tol)
     if len(pairs) == 0:
         return []
     i, j = free[pairs[:, 0]], free[pairs[:, 1]]
