@@ -223,18 +223,15 @@ def corner_fans(scene, angle: float) -> np.ndarray:
         sharp = sharp_edges(scene, angle)
         if len(sharp) == 0:
             return F.astype(np.int64)  # one fan per vertex
-        import scipy.sparse as sp
-        from scipy.sparse.csgraph import connected_components
         man, ia0, ib0, ia1, ib1 = edge_corners(scene)
         keep = ~np.isin(man, sharp)  # a smooth edge joins its faces' corners at both ends
         f0, f1 = et.face0[man][keep] * 3, et.face1[man][keep] * 3
         links = np.concatenate([np.stack([f0 + ia0[keep], f1 + ia1[keep]], axis=1),
                                 np.stack([f0 + ib0[keep], f1 + ib1[keep]], axis=1)])
-        n = 3 * len(F)
-        graph = sp.coo_matrix((np.ones(len(links), bool), (links[:, 0], links[:, 1])),
-                              shape=(n, n))
-        _, fan = connected_components(graph, directed=False)
-        return fan.reshape(len(F), 3).astype(np.int64)
+        root = component_roots(3 * len(F), links[:, 0], links[:, 1])
+        # numbered by lowest corner, as scipy's connected_components numbers them
+        rank = np.cumsum(root == np.arange(len(root))) - 1
+        return rank[root].reshape(len(F), 3).astype(np.int64)
     return scene.cached(f"corner_fans_{float(angle)!r}", build)
 
 
