@@ -11,6 +11,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from stylekit.geometry.polyline import close_pairs
+from stylekit.geometry.sorting import byte_ranks, lex_ranks
 from stylekit.geometry.topology import component_roots
 
 DATA = Path(__file__).parent / "data"
@@ -60,3 +61,22 @@ def test_default_render_imports_no_scipy_spatial_or_sparse():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()
     assert out == "[]"
+
+
+def test_lex_ranks_are_unique_rows_inverse():
+    rng = np.random.default_rng(3)
+    a = rng.integers(0, 5, 5000) + (np.int64(1) << 62) * rng.integers(0, 2, 5000)
+    b = rng.integers(0, 3, 5000)
+    want = np.unique(np.stack([a, b], axis=1), axis=0, return_inverse=True)[1].ravel()
+    assert np.array_equal(lex_ranks([a, b])[0], want)
+
+
+def test_byte_ranks_are_the_void_sort_of_the_bytes():
+    rng = np.random.default_rng(4)
+    p = rng.normal(size=(3000, 3))
+    p[::5] = p[1::5]  # repeated rows
+    p[::11, 0] = -0.0  # -0.0 and 0.0 have different bytes
+    p[1::11, 0] = 0.0
+    key = p.view(np.dtype((np.void, 24))).ravel()
+    want = np.unique(key, return_inverse=True)[1].ravel()
+    assert np.array_equal(byte_ranks(p), want)

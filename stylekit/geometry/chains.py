@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from stylekit.geometry.sorting import byte_ranks, lex_ranks
 from stylekit.model.curves import Curves
 
 
@@ -84,20 +85,15 @@ def _end_nodes(curves: Curves) -> tuple[np.ndarray, np.ndarray]:
     vert = vert[ends] if vert is not None else np.full(len(ends), -1)
     order = vert.astype(np.int64).copy()
     free = np.flatnonzero(order < 0)
-    if len(free):
-        pos = np.ascontiguousarray(curves.points[ends[free]])
-        key = pos.view(np.dtype((np.void, pos.dtype.itemsize * 3))).ravel()
-        _, inv = np.unique(key, return_inverse=True)
+    if len(free):  # ranked by the bytes of the position
         base = int(vert.max()) + 1 if len(vert) else 0
-        order[free] = base + 1 + inv.ravel()
+        order[free] = base + 1 + byte_ranks(curves.points[ends[free]])
     kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8)).astype(np.int64)
     kind2 = np.r_[kind, kind]  # same node, different kind: different node
     # one label per (identity, kind), ordered by the group's smallest order key
-    pair = np.stack([ident, kind2], axis=1)
-    _, group = np.unique(pair, axis=0, return_inverse=True)
-    group = group.ravel()
-    gkey = np.full(group.max() + 1, np.iinfo(np.int64).max, np.int64)
-    np.minimum.at(gkey, group, order * 64 + kind2)
+    group, srt = lex_ranks([ident, kind2])
+    starts = np.flatnonzero(np.r_[True, np.diff(group[srt]) != 0])
+    gkey = np.minimum.reduceat((order * 64 + kind2)[srt], starts)
     rank = np.empty(len(gkey), np.int64)
     rank[np.lexsort((np.arange(len(gkey)), gkey))] = np.arange(len(gkey))
     node = rank[group]

@@ -107,3 +107,37 @@ def _rows_differ(cols: list) -> np.ndarray:
     for c in cols[1:]:
         out |= c[1:] != c[:-1]
     return out
+
+
+def lex_ranks(cols: list) -> tuple[np.ndarray, np.ndarray]:
+    """Rank of each row among the distinct rows, in lexicographic order of the columns
+    (``cols[0]`` first): what ``np.unique(np.stack(cols, axis=1), axis=0,
+    return_inverse=True)[1]`` gives, by one ``np.lexsort`` of the 1-D columns instead of
+    a sort of rows.
+
+    :param cols: 1-D integer arrays of one length N.
+    :returns: ``(rank, order)``: (N,) int64 rank of each row's value and the (N,) order
+        that sorts the rows (stable).
+    """
+    order = np.lexsort(cols[::-1])
+    n = len(order)
+    if n == 0:
+        return np.zeros(0, np.int64), order
+    new = np.zeros(n, bool)
+    new[0] = True
+    for c in cols:
+        s = c[order]
+        new[1:] |= s[1:] != s[:-1]
+    rank = np.empty(n, np.int64)
+    rank[order] = np.cumsum(new) - 1
+    return rank, order
+
+
+def byte_ranks(rows: np.ndarray) -> np.ndarray:
+    """(N,) int64 rank of each row of an (N, k) float64 or 8-byte int array among its
+    distinct rows in the order of their bytes (memcmp): what ``np.unique`` of the rows
+    viewed as ``k * 8``-byte voids gives as ``return_inverse``.  The bytes read as
+    big-endian words compare as the bytes do, so one lexsort of k words does it."""
+    rows = np.ascontiguousarray(rows)
+    words = rows.view(">u8").reshape(len(rows), -1).astype(np.uint64)
+    return lex_ranks([words[:, j] for j in range(words.shape[1])])[0]
