@@ -12,7 +12,7 @@ from scipy.spatial import cKDTree
 
 from stylekit.geometry.polyline import close_pairs
 from stylekit.geometry.sorting import byte_ranks, lex_ranks
-from stylekit.geometry.topology import component_roots
+from stylekit.geometry.topology import component_roots, take_rows
 
 DATA = Path(__file__).parent / "data"
 
@@ -80,3 +80,11 @@ def test_byte_ranks_are_the_void_sort_of_the_bytes():
     key = p.view(np.dtype((np.void, 24))).ravel()
     want = np.unique(key, return_inverse=True)[1].ravel()
     assert np.array_equal(byte_ranks(p), want)
+
+
+@pytest.mark.parametrize("shape", [(1000, 3), (500, 3, 3), (10, 2), (0, 3)])
+def test_take_rows_is_a_row_gather(shape):
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=shape)
+    idx = rng.integers(0, max(len(a), 1), 700) if len(a) else np.zeros(0, np.int64)
+    assert np.array_equal(take_rows(a, idx), a[idx])

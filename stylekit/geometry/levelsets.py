@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from stylekit.geometry.topology import edge_corners, edges, face_edges, vertex_normals
+from stylekit.geometry.topology import (edge_corners, edges, face_edges, take_rows,
+                                        vertex_normals)
 from stylekit.model.curves import Curves, kind_curve_attrs
 
 
@@ -168,15 +169,16 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
     f0, f1 = et.face0[man], et.face1[man]
     sides = [(f0, ia0, ib0), (f1, ia1, ib1)]
     split = N.ndim == 3
-    if split:
-        na, nb = N[f0, ia0], N[f0, ib0]
+    if split:  # corner rows of the (3F, 3) corner normals
+        Nc = N.reshape(-1, 3)
+        na, nb = take_rows(Nc, 3 * f0 + ia0), take_rows(Nc, 3 * f0 + ib0)
     else:
-        na, nb = N[et.vertices[man, 0]], N[et.vertices[man, 1]]
+        na, nb = take_rows(N, et.vertices[man, 0]), take_rows(N, et.vertices[man, 1])
     roots0 = _island_roots(na, nb, direction, value)
     roots1 = roots0
     if split:  # the second face's corners differ only across sharp edges
-        differ = np.flatnonzero(np.any(N[f1, ia1] != na, axis=1) |
-                                np.any(N[f1, ib1] != nb, axis=1))
+        differ = np.flatnonzero(np.any(take_rows(Nc, 3 * f1 + ia1) != na, axis=1) |
+                                np.any(take_rows(Nc, 3 * f1 + ib1) != nb, axis=1))
         if len(differ):
             roots1 = tuple(x.copy() for x in roots0)
             sub = _island_roots(N[f1[differ], ia1[differ]], N[f1[differ], ib1[differ]],

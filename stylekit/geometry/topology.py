@@ -39,6 +39,19 @@ def row_norms(v: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y + z * z)
 
 
+def take_rows(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``a[idx]`` for an (N, ...) array and non-negative indices (M,), gathered one column
+    at a time (``np.take`` of each column into the output): the same values, several
+    times faster than numpy's gather of rows on large arrays."""
+    a, idx = np.asarray(a), np.asarray(idx)
+    out = np.empty((len(idx),) + a.shape[1:], a.dtype)
+    k = int(np.prod(a.shape[1:], dtype=np.int64))
+    src, dst = a.reshape(len(a), k), out.reshape(len(idx), k)
+    for j in range(k):
+        np.take(src[:, j], idx, out=dst[:, j])
+    return out
+
+
 def face_normals(scene) -> np.ndarray:
     """(F, 3) unit face normals of the combined mesh (zero rows for degenerate faces)."""
     def build():
@@ -172,7 +185,7 @@ def vertex_normals(scene) -> np.ndarray:
         V, F = scene.vertices, scene.faces
         fn = face_normals_raw(V, F)
         fn = fn / np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
-        angles = _corner_angles(V, F)
+        angles = corner_angles(scene)
         nv = len(V)
         vn = np.zeros((nv, 3))
         for k in range(3):
@@ -206,7 +219,7 @@ def sharp_edges(scene, angle: float) -> np.ndarray:
         et = edges(scene)
         fn = face_normals(scene)
         man = np.flatnonzero(et.face_count == 2)
-        cos = np.einsum("ij,ij->i", fn[et.face0[man]], fn[et.face1[man]])
+        cos = np.einsum("ij,ij->i", take_rows(fn, et.face0[man]), take_rows(fn, et.face1[man]))
         # the normals are 180 - dihedral apart
         sharp = man[cos < np.cos(np.radians(180.0 - angle))]
         return np.sort(np.r_[sharp, np.flatnonzero(et.face_count > 2)])
@@ -240,30 +253,39 @@ def corner_normals(scene, angle: float) -> np.ndarray:
     :func:`corner_fans` shares the angle-weighted normal of its faces (as
     :func:`vertex_normals`, per fan: a cube's faces stay flat, a sphere stays smooth)."""
     def build():
-        V, F = scene.vertices, scene.faces
+        F = scene.faces
         if len(sharp_edges(scene, angle)) == 0:
-            return vertex_normals(scene)[F]  # one fan per vertex: the vertex normals
+            # one fan per vertex: the vertex normals
+            return take_rows(vertex_normals(scene), F.ravel()).reshape(len(F), 3, 3)
         fan = corner_fans(scene, angle).ravel()
         fn = face_normals(scene)
-        w = _corner_angles(V, F).ravel()
-        face_of = np.repeat(np.arange(len(F)), 3)
-        sums = np.stack([np.bincount(fan, weights=fn[face_of, c] * w, minlength=fan.max() + 1)
+        w = corner_angles(scene).ravel()
+        sums = np.stack([np.bincount(fan, weights=np.repeat(fn[:, c], 3) * w,
+                                     minlength=fan.max() + 1)
                          for c in range(3)], axis=1)
         length = np.linalg.norm(sums, axis=1, keepdims=True)
         unit = np.where(length > 0, sums / np.maximum(length, 1e-300), 0.0)
-        return unit[fan].reshape(len(F), 3, 3)
+        return take_rows(unit, fan).reshape(len(F), 3, 3)
     return scene.cached(f"corner_normals_{float(angle)!r}", build)
+
+
+def corner_angles(scene) -> np.ndarray:
+    """(F, 3) interior angle of each face at each corner, radians; cached (the vertex
+    normals and the split corner normals both weight by it)."""
+    return scene.cached("corner_angles", lambda: _corner_angles(scene.vertices, scene.faces))
 
 
 def _corner_angles(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(F, 3) interior angle of each face at each corner, radians."""
     tri = V[F]
+    # corner k's sides are edge k (k -> k+1) and minus edge k+2 (k+2 -> k): negating is
+    # exact, so three edges and three lengths give the bits of six differences
+    e = [tri[:, (k + 1) % 3] - tri[:, k] for k in range(3)]
+    length = [row_norms(x) for x in e]
     out = np.zeros(F.shape)
     for k in range(3):
-        a = tri[:, (k + 1) % 3] - tri[:, k]
-        b = tri[:, (k + 2) % 3] - tri[:, k]
-        cos = np.einsum("ij,ij->i", a, b) / np.maximum(
-            np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+        j = (k + 2) % 3
+        cos = -np.einsum("ij,ij->i", e[k], e[j]) / np.maximum(length[k] * length[j], 1e-300)
         out[:, k] = np.arccos(np.clip(cos, -1.0, 1.0))
     return out
 

@@ -17,7 +17,7 @@ from stylekit import hookimpl
 from stylekit.registry import Algorithm, Param
 from stylekit.geometry.edgecurves import EDGE_ATTRS, edge_curves
 from stylekit.model.curves import Curves
-from stylekit.geometry.topology import edge_chains, edges, face_normals
+from stylekit.geometry.topology import edge_chains, edges, face_normals, take_rows
 
 
 #: ``crease``'s default ``min_length``: fraction of the bounding-box diagonal.
@@ -29,7 +29,7 @@ SHARP = 100.0
 def _facing(scene) -> np.ndarray:
     """(F,) +1 front-facing, -1 back-facing, 0 edge-on, for a perspective camera."""
     n = face_normals(scene)
-    p = scene.vertices[scene.faces[:, 0]]
+    p = take_rows(scene.vertices, scene.faces[:, 0])
     return np.sign(scene.camera.facing(p, n))
 
 
@@ -58,7 +58,8 @@ def _normal_cos(scene, man: np.ndarray) -> np.ndarray:
     (the dihedral angle is 180 degrees minus that angle)."""
     et = edges(scene)
     n = face_normals(scene)
-    return np.clip(np.einsum("ij,ij->i", n[et.face0[man]], n[et.face1[man]]), -1.0, 1.0)
+    return np.clip(np.einsum("ij,ij->i", take_rows(n, et.face0[man]), take_rows(n, et.face1[man])),
+                   -1.0, 1.0)
 
 
 def _convex(scene, man: np.ndarray) -> np.ndarray:
