@@ -13,6 +13,7 @@ message, not the end of the render.
 from __future__ import annotations
 
 import atexit
+import contextvars
 import faulthandler
 import multiprocessing
 import os
@@ -35,6 +36,22 @@ def workers() -> int:
     if env.isdigit() and int(env) > 0:
         return min(int(env), 64)
     return max(1, min(8, os.cpu_count() or 1))
+
+
+def beside(fn, *args):
+    """Start ``fn(*args)`` in a thread beside the caller when :func:`workers` allows two
+    (else run it now); returns a zero-argument function that waits for and returns its
+    result (an exception it raised is raised there).  For a pure computation whose time
+    overlaps the caller's own native code (Embree, shapely and large numpy calls release
+    the GIL): the answer does not depend on timing."""
+    if workers() < 2:
+        out = fn(*args)
+        return lambda: out
+    from concurrent.futures import ThreadPoolExecutor
+    pool = ThreadPoolExecutor(1, thread_name_prefix="stylekit-beside")
+    future = pool.submit(contextvars.copy_context().run, fn, *args)
+    pool.shutdown(wait=False)
+    return future.result
 
 
 def start_method() -> str:

@@ -27,6 +27,7 @@ import numpy as np
 
 from stylekit import hookimpl
 from stylekit.model.curves import Curves, needs_depth_step
+from stylekit.parallel import beside
 from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import touching_segments
 from stylekit.plugins.visibility.rayrule import RAY_RULE_PARAMS, depth_step, visible_points
@@ -126,6 +127,8 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
     smooth = curves.curve_attrs.get("smooth", np.zeros(curves.n_curves, bool))
     voter = _Voter(ctx, dense, prev, nxt, perp, radius, tolerance, margin, smooth_rings,
                    bool(smooth.any()))
+    # the sections need only the dense curves: found beside the votes' rays
+    sections = beside(_sections, dense, split_angle)
     likelihood = _likelihood(voter, _pattern(samples), early, prev, nxt)
     prob = np.where(likelihood > 0, np.minimum(1.0, likelihood + 0.5), 0.0)
     pure = dense.attrs["piece_step"] & (prob > 0)
@@ -133,7 +136,7 @@ def voting(ctx, curves: Curves, samples: int, radius: float, cutoff: float,
         idx = np.flatnonzero(pure)
         step = depth_step(ctx, dense.points[idx], perp[idx], probe, gap)
         prob[idx[~step]] = 0.0
-    sec = _sections(dense, split_angle)
+    sec = sections()
     mean = np.bincount(sec, weights=prob) / np.maximum(np.bincount(sec), 1)
     keep = (prob > cutoff) | (mean[sec] > cutoff)
     dense.attrs["visibility"] = prob
