@@ -316,3 +316,22 @@ def test_suggestive_contours_on_a_scene_with_an_open_tube(tmp_path, estimator):
     res = run_cli("render", "--demo", "--style", str(style), "-o", str(out), "-q")
     assert res.returncode == 0, res.stderr
     assert 'data-kind="suggestive"' in out.read_text()
+
+
+def test_island_filter_solves_every_edge_that_can_hold_an_island():
+    # the arc bound only skips edges whose normalised blend cannot reach the level twice:
+    # on random unit normals (far wider apart than a mesh's) it finds what solving all finds
+    from stylekit.geometry.levelsets import _island_roots, _island_roots_where_possible
+    rng = np.random.default_rng(7)
+    na = rng.normal(size=(20000, 3))
+    nb = na + rng.normal(scale=0.6, size=(20000, 3))
+    na /= np.linalg.norm(na, axis=1, keepdims=True)
+    nb /= np.linalg.norm(nb, axis=1, keepdims=True)
+    nb[:50] = 0.0  # degenerate normals are always solved
+    d = np.array([0.4, -0.6, 1.0]) / np.linalg.norm([0.4, -0.6, 1.0])
+    for value in (0.5, 0.95, -0.3):
+        ok, lo, hi = _island_roots(na, nb, d, value)
+        ok2, lo2, hi2 = _island_roots_where_possible(na, nb, d, value)
+        assert ok.sum() > 0
+        assert np.array_equal(ok, ok2)
+        assert np.array_equal(lo[ok], lo2[ok]) and np.array_equal(hi[ok], hi2[ok])

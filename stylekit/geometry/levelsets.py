@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from stylekit.geometry.topology import (edge_corners, edges, face_edges, take_rows,
-                                        vertex_normals)
+from stylekit.geometry.topology import (edge_corners, edges, face_edges, row_norms,
+                                        take_rows, vertex_normals)
 from stylekit.model.curves import Curves, kind_curve_attrs
 
 
@@ -133,6 +133,27 @@ def shading_level_set(scene, direction: np.ndarray, value: float, kind: str,
     return Curves.concat([ends, _edge_islands(scene, N, direction, value, kind)])
 
 
+def _island_roots_where_possible(na, nb, direction, value: float):
+    """:func:`_island_roots` over all edges, solved only where an island can be (the
+    others get ``ok`` False): the normalised blend runs along the great-circle arc from
+    ``na`` to ``nb``, whose length is at most pi/2 times the chord, and ``n . l`` changes
+    by at most ``|l|`` per unit of arc, so crossing a level L twice needs an arc of at
+    least ``(|na.l - L| + |nb.l - L|) / |l|`` (L = +-value: the squared equation's two
+    branches); a margin covers rounding, and non-unit normals are always solved.  Row by
+    row the same arithmetic as solving all edges, so the same bits."""
+    n = len(na)
+    ok, lo, hi = np.zeros(n, bool), np.zeros(n), np.zeros(n)
+    if n == 0:
+        return ok, lo, hi
+    a, b = na @ direction, nb @ direction
+    reach = np.pi / 2 * row_norms(nb - na) * float(np.linalg.norm(direction)) + 1e-6
+    need = np.minimum(np.abs(a - value) + np.abs(b - value), np.abs(a + value) + np.abs(b + value))
+    unit = (np.abs(row_norms(na) - 1.0) < 1e-6) & (np.abs(row_norms(nb) - 1.0) < 1e-6)
+    cand = np.flatnonzero((reach >= need) | ~unit)
+    ok[cand], lo[cand], hi[cand] = _island_roots(na[cand], nb[cand], direction, value)
+    return ok, lo, hi
+
+
 def _island_roots(na, nb, direction, value: float):
     """``(ok, lo, hi)``: where the normalised blend of ``na`` -> ``nb`` (K, 3) crosses
     ``value`` twice inside the edge while both ends are on one side, and the two edge
@@ -174,7 +195,7 @@ def _edge_islands(scene, N, direction, value: float, kind: str, inner: int = 3) 
         na, nb = take_rows(Nc, 3 * f0 + ia0), take_rows(Nc, 3 * f0 + ib0)
     else:
         na, nb = take_rows(N, et.vertices[man, 0]), take_rows(N, et.vertices[man, 1])
-    roots0 = _island_roots(na, nb, direction, value)
+    roots0 = _island_roots_where_possible(na, nb, direction, value)
     roots1 = roots0
     if split:  # the second face's corners differ only across sharp edges
         differ = np.flatnonzero(np.any(take_rows(Nc, 3 * f1 + ia1) != na, axis=1) |

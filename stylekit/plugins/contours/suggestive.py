@@ -173,7 +173,13 @@ def _front_vertices(scene) -> np.ndarray:
 
     def build():
         V, Fa = scene.vertices, scene.faces
-        view_all = eye - V[Fa].mean(axis=1)
+        # face centres column by column (the sum and division of V[Fa].mean(axis=1), in
+        # 1-D gathers: several times faster than gathering (F, 3, 3) rows)
+        centre = np.empty((len(Fa), 3))
+        for c in range(3):
+            x = np.ascontiguousarray(V[:, c])
+            centre[:, c] = (x[Fa[:, 0]] + x[Fa[:, 1]] + x[Fa[:, 2]]) / 3.0
+        view_all = eye - centre
         wanted = np.zeros(len(V), bool)
         wanted[Fa[np.einsum("ij,ij->i", face_normals(scene), view_all) > 0]] = True
         return wanted
