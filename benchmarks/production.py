@@ -2,7 +2,10 @@
 
 Two tables (issue 23), every figure a median of ``--repeat`` interleaved runs (stylekit,
 then the Freestyle harness, then stylekit ...), so machine load hits both alike; the load
-average (``os.getloadavg``) is printed with each.
+average (``os.getloadavg``) is printed with each.  The stylekit runs of a round start one
+later each round: the run right after the harness (which frees 1.6 GB) is slower on this
+machine, so it must not always be the same one (use a ``--repeat`` that the number of runs
+per round divides: 4 for the production table with ``--before``, 2 or 4 for the other).
 
 1. **Production scale**: bunny00 Loop-subdivided twice (1,206,528 faces, binary PLY,
    reproducible: :func:`load.subdivided_bunny`), camera from the harness's ``autocam.py``
@@ -71,6 +74,13 @@ def freestyle(model, cam, size, prefix):
     return wall, peak, lines
 
 
+def rotated(items, k: int) -> list:
+    """``items`` starting at index ``k`` (mod len), wrapping round."""
+    items = list(items)
+    k %= max(len(items), 1)
+    return items[k:] + items[:k]
+
+
 def production(repeat, env, before=None):
     model = subdivided_bunny(2, "ply")
     cam = autocam(model, "y")
@@ -80,14 +90,17 @@ def production(repeat, env, before=None):
     pythons = {"": None} if not before else {"": None, " (before)": before}
     runs = {name + tag: [] for name in styles for tag in pythons}
     fs_runs, loads = [], []
-    for _ in range(repeat):
+    variants = [(name, style, tag, py) for name, style in styles.items()
+                for tag, py in pythons.items()]
+    for k in range(repeat):
         loads.append(os.getloadavg()[0])
-        for name, style in styles.items():
-            for tag, py in pythons.items():
-                wall, peak, err = timed(stylekit_cmd(model, cam, size,
-                                                     OUT / f"prod_{name}{tag.strip()}.svg",
-                                                     style, py), env)
-                runs[name + tag].append((wall, peak, profile_rows(err)))
+        # the run right after the harness's (1.6 GB freed) pays for the kernel's reclaim:
+        # each round starts with the next variant, so no variant always takes that slot
+        for name, style, tag, py in rotated(variants, k):
+            wall, peak, err = timed(stylekit_cmd(model, cam, size,
+                                                 OUT / f"prod_{name}{tag.strip()}.svg",
+                                                 style, py), env)
+            runs[name + tag].append((wall, peak, profile_rows(err)))
         fs_runs.append(freestyle(model, cam, size, OUT / "prod_freestyle"))
         print("round", runs, fs_runs[-1], file=sys.stderr)
     fs_wall = median([r[0] for r in fs_runs])
@@ -124,9 +137,9 @@ def kinds(repeat, env, before=None):
         path = MODELS / model
         cam = autocam(path, up)
         ours, old, theirs, loads = [], [], [], []
-        for _ in range(repeat):
+        for k in range(repeat):
             loads.append(os.getloadavg()[0])
-            for py, into in ((sys.executable, ours), (before, old)):
+            for py, into in rotated(((sys.executable, ours), (before, old)), k):
                 if py is None:
                     continue
                 # isophotes and shadows need a light: stage_times.py's (Freestyle draws
