@@ -39,6 +39,19 @@ def row_norms(v: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y + z * z)
 
 
+def take_rows(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``a[idx]`` for an (N, ...) array and non-negative indices (M,), gathered one column
+    at a time (``np.take`` of each column into the output): the same values, several
+    times faster than numpy's gather of rows on large arrays."""
+    a, idx = np.asarray(a), np.asarray(idx)
+    out = np.empty((len(idx),) + a.shape[1:], a.dtype)
+    k = int(np.prod(a.shape[1:], dtype=np.int64))
+    src, dst = a.reshape(len(a), k), out.reshape(len(idx), k)
+    for j in range(k):
+        np.take(src[:, j], idx, out=dst[:, j])
+    return out
+
+
 def face_normals(scene) -> np.ndarray:
     """(F, 3) unit face normals of the combined mesh (zero rows for degenerate faces)."""
     def build():
@@ -172,7 +185,7 @@ def vertex_normals(scene) -> np.ndarray:
         V, F = scene.vertices, scene.faces
         fn = face_normals_raw(V, F)
         fn = fn / np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
-        angles = _corner_angles(V, F)
+        angles = corner_angles(scene)
         nv = len(V)
         vn = np.zeros((nv, 3))
         for k in range(3):
@@ -206,7 +219,7 @@ def sharp_edges(scene, angle: float) -> np.ndarray:
         et = edges(scene)
         fn = face_normals(scene)
         man = np.flatnonzero(et.face_count == 2)
-        cos = np.einsum("ij,ij->i", fn[et.face0[man]], fn[et.face1[man]])
+        cos = np.einsum("ij,ij->i", take_rows(fn, et.face0[man]), take_rows(fn, et.face1[man]))
         # the normals are 180 - dihedral apart
         sharp = man[cos < np.cos(np.radians(180.0 - angle))]
         return np.sort(np.r_[sharp, np.flatnonzero(et.face_count > 2)])
@@ -223,18 +236,15 @@ def corner_fans(scene, angle: float) -> np.ndarray:
         sharp = sharp_edges(scene, angle)
         if len(sharp) == 0:
             return F.astype(np.int64)  # one fan per vertex
-        import scipy.sparse as sp
-        from scipy.sparse.csgraph import connected_components
         man, ia0, ib0, ia1, ib1 = edge_corners(scene)
         keep = ~np.isin(man, sharp)  # a smooth edge joins its faces' corners at both ends
         f0, f1 = et.face0[man][keep] * 3, et.face1[man][keep] * 3
         links = np.concatenate([np.stack([f0 + ia0[keep], f1 + ia1[keep]], axis=1),
                                 np.stack([f0 + ib0[keep], f1 + ib1[keep]], axis=1)])
-        n = 3 * len(F)
-        graph = sp.coo_matrix((np.ones(len(links), bool), (links[:, 0], links[:, 1])),
-                              shape=(n, n))
-        _, fan = connected_components(graph, directed=False)
-        return fan.reshape(len(F), 3).astype(np.int64)
+        root = component_roots(3 * len(F), links[:, 0], links[:, 1])
+        # numbered by lowest corner, as scipy's connected_components numbers them
+        rank = np.cumsum(root == np.arange(len(root))) - 1
+        return rank[root].reshape(len(F), 3).astype(np.int64)
     return scene.cached(f"corner_fans_{float(angle)!r}", build)
 
 
@@ -243,30 +253,39 @@ def corner_normals(scene, angle: float) -> np.ndarray:
     :func:`corner_fans` shares the angle-weighted normal of its faces (as
     :func:`vertex_normals`, per fan: a cube's faces stay flat, a sphere stays smooth)."""
     def build():
-        V, F = scene.vertices, scene.faces
+        F = scene.faces
         if len(sharp_edges(scene, angle)) == 0:
-            return vertex_normals(scene)[F]  # one fan per vertex: the vertex normals
+            # one fan per vertex: the vertex normals
+            return take_rows(vertex_normals(scene), F.ravel()).reshape(len(F), 3, 3)
         fan = corner_fans(scene, angle).ravel()
         fn = face_normals(scene)
-        w = _corner_angles(V, F).ravel()
-        face_of = np.repeat(np.arange(len(F)), 3)
-        sums = np.stack([np.bincount(fan, weights=fn[face_of, c] * w, minlength=fan.max() + 1)
+        w = corner_angles(scene).ravel()
+        sums = np.stack([np.bincount(fan, weights=np.repeat(fn[:, c], 3) * w,
+                                     minlength=fan.max() + 1)
                          for c in range(3)], axis=1)
         length = np.linalg.norm(sums, axis=1, keepdims=True)
         unit = np.where(length > 0, sums / np.maximum(length, 1e-300), 0.0)
-        return unit[fan].reshape(len(F), 3, 3)
+        return take_rows(unit, fan).reshape(len(F), 3, 3)
     return scene.cached(f"corner_normals_{float(angle)!r}", build)
+
+
+def corner_angles(scene) -> np.ndarray:
+    """(F, 3) interior angle of each face at each corner, radians; cached (the vertex
+    normals and the split corner normals both weight by it)."""
+    return scene.cached("corner_angles", lambda: _corner_angles(scene.vertices, scene.faces))
 
 
 def _corner_angles(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(F, 3) interior angle of each face at each corner, radians."""
     tri = V[F]
+    # corner k's sides are edge k (k -> k+1) and minus edge k+2 (k+2 -> k): negating is
+    # exact, so three edges and three lengths give the bits of six differences
+    e = [tri[:, (k + 1) % 3] - tri[:, k] for k in range(3)]
+    length = [row_norms(x) for x in e]
     out = np.zeros(F.shape)
     for k in range(3):
-        a = tri[:, (k + 1) % 3] - tri[:, k]
-        b = tri[:, (k + 2) % 3] - tri[:, k]
-        cos = np.einsum("ij,ij->i", a, b) / np.maximum(
-            np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+        j = (k + 2) % 3
+        cos = -np.einsum("ij,ij->i", e[k], e[j]) / np.maximum(length[k] * length[j], 1e-300)
         out[:, k] = np.arccos(np.clip(cos, -1.0, 1.0))
     return out
 
@@ -339,14 +358,11 @@ def edge_chains(vertices: np.ndarray, edge_vertices: np.ndarray) -> tuple:
     edge_vertices = np.asarray(edge_vertices, dtype=np.int64).reshape(-1, 2)
     if len(edge_vertices) == 0:
         return np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
     used, inverse = np.unique(edge_vertices, return_inverse=True)
     inverse = inverse.reshape(-1, 2)
-    n = len(used)
-    graph = sp.coo_matrix((np.ones(len(inverse), bool), (inverse[:, 0], inverse[:, 1])),
-                          shape=(n, n))
-    _, label = connected_components(graph, directed=False)
+    # components numbered by their lowest vertex, as scipy's connected_components
+    # numbers them (numpy only: a crease render need not import scipy.sparse)
+    label = component_roots(len(used), inverse[:, 0], inverse[:, 1])
     chain = np.unique(label[inverse[:, 0]], return_inverse=True)[1].astype(np.int64)
     count = int(chain.max()) + 1
     a, b = vertices[edge_vertices[:, 0]], vertices[edge_vertices[:, 1]]
@@ -357,3 +373,24 @@ def edge_chains(vertices: np.ndarray, edge_vertices: np.ndarray) -> tuple:
         np.minimum.at(lo, chain, p)
         np.maximum.at(hi, chain, p)
     return chain, length, np.linalg.norm(hi - lo, axis=1)
+
+
+def component_roots(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(n,) int64 the lowest node of each node's connected component in the undirected
+    graph with edges ``u[k] -- v[k]`` over nodes 0..n-1: hooking of roots and pointer
+    jumping (a handful of numpy rounds, each O(n + edges))."""
+    parent = np.arange(n, dtype=np.int64)
+    u, v = np.asarray(u, np.int64), np.asarray(v, np.int64)
+    while True:
+        pu, pv = parent[u], parent[v]
+        differ = pu != pv
+        if not differ.any():
+            return parent
+        # hook the higher of two linked trees' nodes under the lower (parent <= node
+        # always, so the lowest node of a component ends as its root)
+        np.minimum.at(parent, np.maximum(pu, pv)[differ], np.minimum(pu, pv)[differ])
+        while True:
+            up = parent[parent]
+            if np.array_equal(up, parent):
+                break
+            parent = up

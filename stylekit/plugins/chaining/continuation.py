@@ -17,9 +17,9 @@ small.  Before joining, two rules give ends a common node (in the ``node`` attri
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from stylekit.geometry.chains import end_nodes
+from stylekit.geometry.polyline import close_pairs
 from stylekit.model.curves import Curves
 
 #: new node ids start here: above every vertex id, below every position id
@@ -87,7 +87,7 @@ def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> 
     free = np.flatnonzero((e["degree"] == 1) & np.all(np.isfinite(s[e["pt"]]), axis=1))
     if len(free) < 2:
         return []
-    pairs = cKDTree(s[e["pt"][free]]).query_pairs(tol, output_type="ndarray")
+    pairs = close_pairs(s[e["pt"][free]], tol)
     if len(pairs) == 0:
         return []
     i, j = free[pairs[:, 0]], free[pairs[:, 1]]
