@@ -149,3 +149,22 @@ def test_a_part_thinner_than_the_probe_still_has_its_outline(manager):
     out = _outline(c)
     assert len(out) == 1 and c.curve_attrs["closed"][out[0]]
     assert c.screen_lengths()[out[0]] > 2 * 0.9 * 2.0 * 240 / np.tan(np.radians(20)) / 5
+
+
+def test_a_leftover_lying_on_the_outline_goes_however_short():
+    # a curve cut at a T-junction where the outline runs on along it leaves a stretch on
+    # the outline itself (2.7 px here, under the 3 px run a near duplicate needs): it
+    # drew the outline's line twice and zeroed the outline ribbon's width there
+    from stylekit.model.curves import Curves
+    from stylekit.plugins.chaining.outline import without_duplicates
+    square = np.array([[0, 0], [50, 0], [52.7, 0], [100, 0], [100, 100], [0, 100]], float)
+    spur = np.array([[50, 0], [52.7, 0], [52.7, 20], [52.7, 40]], float)
+    pts = np.r_[square, spur]
+    curves = Curves(np.c_[pts, np.zeros(len(pts))], np.array([0, 6, 10]),
+                    {"screen": pts.copy()},
+                    {"outline": np.array([True, False]), "closed": np.array([True, False])})
+    out = without_duplicates(curves, 1.5, 3.0)
+    assert out.n_curves == 2
+    kept = out.attrs["screen"][out.offsets[1]:out.offsets[2]]
+    assert np.allclose(kept, spur[1:])  # the spur from the outline inward, all of it
+    assert np.allclose(out.attrs["screen"][:6], square)  # the outline untouched

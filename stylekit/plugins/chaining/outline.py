@@ -484,11 +484,17 @@ def _chain_kinds(curves: Curves, out: Curves, chains: list, runs: list) -> None:
             node[inner] = -1
 
 
+#: px: a segment of another curve this close to the outline all along lies on it
+ON_OUTLINE = 0.05
+
+
 def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     """``curves`` without the stretches of other curves that run along an outline chain
     within ``tol`` px for at least ``min_run`` px (a crease on the outline's edge, a
     second silhouette beside it: the outline draws them already), and the curves that lie
-    within ``tol`` px of it from end to end.  A segment counts as along the outline when
+    within ``tol`` px of it from end to end, and any segment lying on it (within
+    :data:`ON_OUTLINE` px: what is left of a curve cut at a T-junction where the outline
+    runs on along it), whatever its run's length.  A segment counts as along the outline when
     every point of it (sampled every 0.5 px) is that near, so a curve that only crosses
     the outline, ends on it, or joins two of its points across the inside keeps every
     segment."""
@@ -499,7 +505,8 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     s = curves.attrs["screen"]
     closed = curves.curve_attrs["closed"]
     a, b, owner = _other_segments(curves, ~outline)
-    dup = _near_segments(s, a, b, cKDTree(_dense(curves, outline)), tol)
+    tree = cKDTree(_dense(curves, outline))
+    dup = _near_segments(s, a, b, tree, tol)
     if not dup.any():
         return curves
     seg = np.linalg.norm(s[b] - s[a], axis=1)
@@ -508,7 +515,10 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     run_len = np.bincount(run, weights=seg)
     run_n = np.bincount(run)
     per_curve = np.bincount(owner, minlength=curves.n_curves)
-    drop = dup & ((run_len[run] >= min_run) | (run_n[run] == per_curve[owner]))
+    # a stretch lying on the outline itself (a T-junction's leftover) goes at any length
+    on = np.zeros(len(a), bool)
+    on[dup] = _near_segments(s, a[dup], b[dup], tree, ON_OUTLINE)
+    drop = dup & ((run_len[run] >= min_run) | (run_n[run] == per_curve[owner]) | on)
     if not drop.any():
         return curves
     idx, sizes, own, shut = [], [], [], []
