@@ -54,16 +54,23 @@ def test_the_animated_svg_plays_in_chromium_as_its_frames(tmp_path, browser, sty
     page = tmp_path / "run.html"
     page.write_text(_at_time(text, 0.0).replace(
         "s.pauseAnimations();s.setCurrentTime(0.0);",
-        "addEventListener('load', () => { const t0 = s.getCurrentTime(); setTimeout(() => "
-        "{ document.title = 'clock ' + (s.getCurrentTime() - t0); }, 1000); });"))
-    # how far the clock runs in a second after the page's load (under load the load event,
-    # where the SMIL clock starts, can come well after the script)
-    r = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
-                        f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=5000",
-                        "--dump-dom", page.as_uri()], capture_output=True, text=True,
-                       timeout=60, cwd=tmp_path)
-    clock = float(re.search(r"<title>clock ([\d.]+)</title>", r.stdout).group(1))
-    assert clock >= 0.9  # seconds of animation time in a second: it runs
+        "addEventListener('load', () => { const t0 = s.getCurrentTime(); setInterval(() => "
+        "{ document.title = 'clock ' + (s.getCurrentTime() - t0); }, 250); });"))
+    # how far the clock has run since the page's load, read every 0.25 s until the
+    # budget ends: the SMIL clock moves when a frame is drawn, and a busy machine can
+    # starve headless Chromium of frames for a while (a clock read once, a second after
+    # load, stood at 0 in CI on the heavier clip-art page); three tries, each with a
+    # longer budget -- a paused SVG reads 0 in every one
+    clocks = []
+    for budget in (4000, 8000, 16000):
+        r = subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
+                            f"--user-data-dir={tmp_path / f'profile{budget}'}",
+                            f"--virtual-time-budget={budget}", "--dump-dom", page.as_uri()],
+                           capture_output=True, text=True, timeout=90, cwd=tmp_path)
+        clocks.append(float(re.search(r"<title>clock ([\d.]+)</title>", r.stdout).group(1)))
+        if clocks[-1] >= 0.9:
+            break
+    assert clocks[-1] >= 0.9, clocks  # seconds of animation time: it runs
 
 
 def test_without_smil_it_shows_frame_0_and_says_what_it_animates(tmp_path):
