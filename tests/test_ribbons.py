@@ -212,3 +212,11 @@ def test_a_ribbon_piece_shorter_than_two_widths_between_pinches_is_not_drawn():
     assert np.all(out[27:45] == 6) and np.all(out[:20] == 6) and np.all(out[46:] == 6)
     whole = _without_stubs(np.full(8, 6.0), fr, [(np.arange(8), False, (True, True))])
     assert np.all(whole == 6)  # a whole ribbon, short or not, is the style's to select
+    # trimmed to a hairline all along (a gap narrower than the ribbon): not a ribbon
+    thin = np.full(len(x), 6.0)
+    thin[20:40] = 0.8
+    thin[[19, 40]] = 0.0
+    out = _without_stubs(thin, fr, [(np.arange(len(x)), False, (True, True))])
+    assert np.all(out[20:40] == 0) and np.all(out[:19] == 6) and np.all(out[41:] == 6)
+    hair = _without_stubs(np.full(8, 0.8), fr, [(np.arange(8), False, (True, True))])
+    assert np.all(hair == 0)

@@ -59,6 +59,8 @@ MIN_AREA = 4.0
 GROUP_AREA = 8.0
 #: a ribbon piece trimming cut off shorter than this many times its width is a stub
 STUB_WIDTHS = 2.0
+#: px: a ribbon piece nowhere wider than this is a hairline, not drawn
+HAIRLINE = 1.0
 #: a quad below this area (twice it, summed over its two triangles) is degenerate, px^2
 DEGENERATE = 1e-6
 #: a taper is at most this many times the widest width near its end long
@@ -162,12 +164,18 @@ def _without_stubs(w, fr, runs) -> np.ndarray:
     between points of width 0 (or a pinch and the ribbon's end) shorter along its curve
     than :data:`STUB_WIDTHS` times its widest width is all cap, a stray dash beside the
     ribbon it gave way to.  A whole ribbon (no pinch) is kept whatever its length: which
-    curves get one is the style's ``select``."""
+    curves get one is the style's ``select``.  A piece, or a whole ribbon, nowhere wider
+    than :data:`HAIRLINE` px is a hairline beside its curve (trimmed in a gap narrower
+    than the ribbon), not a ribbon: set to 0 too."""
     w = w.copy()
     for pts, loop, _ in runs:
         p = pts[:-1] if loop else pts
         zero = w[p] <= 0
-        if not zero.any() or zero.all():
+        if zero.all():
+            continue
+        if not zero.any():
+            if w[p].max() < HAIRLINE:
+                w[p] = 0.0
             continue
         if loop:  # start at a pinch, so no piece wraps past the run's start
             p = np.roll(p, -int(np.argmax(zero)))
@@ -177,7 +185,8 @@ def _without_stubs(w, fr, runs) -> np.ndarray:
         d = np.diff(np.r_[0, (~zero).astype(np.int8), 0])
         for a, b in zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()):
             lo, hi = max(a - 1, 0), min(b, len(p) - 1)  # to the pinches either side
-            if along[hi] - along[lo] < STUB_WIDTHS * float(w[p[a:b]].max()):
+            widest = float(w[p[a:b]].max())
+            if along[hi] - along[lo] < STUB_WIDTHS * widest or widest < HAIRLINE:
                 w[p[a:b]] = 0.0
     return w
 
