@@ -272,11 +272,16 @@ def test_the_page_follows_edits_shows_the_caret_and_recovers(browser, live):
     (tmp / "mine.style").write_text(style_text("#00ff00", "4px"))
     until(w, lambda s: s["error"] is None and 'stroke="#00ff00"' in (s["svg"] or ""))
     from PIL import Image
-    chromium(browser, tmp, w.url, f"--screenshot={tmp / 'page.png'}",
-             "--window-size=1400,900")
-    rgb = np.asarray(Image.open(tmp / "page.png").convert("RGB")).astype(int)
-    green = (rgb[..., 1] > 180) & (rgb[..., 0] < 100) & (rgb[..., 2] < 100)
-    red = (rgb[..., 0] > 180) & (rgb[..., 1] < 100) & (rgb[..., 2] < 100)
+    # a busy machine can take the screenshot before the page's first fetch has drawn the
+    # picture (a blank page: no green, no red); longer budgets then, three tries
+    for budget in (3000, 10000, 30000):
+        chromium(browser, tmp, w.url, f"--screenshot={tmp / 'page.png'}",
+                 "--window-size=1400,900", budget=budget)
+        rgb = np.asarray(Image.open(tmp / "page.png").convert("RGB")).astype(int)
+        green = (rgb[..., 1] > 180) & (rgb[..., 0] < 100) & (rgb[..., 2] < 100)
+        red = (rgb[..., 0] > 180) & (rgb[..., 1] < 100) & (rgb[..., 2] < 100)
+        if green.any() or red.any():
+            break
     assert green.sum() > 500 and red.sum() < 50, (green.sum(), red.sum())
     dom = chromium(browser, tmp, w.url, "--dump-dom")
     assert re.search(r'<pre id="error"[^>]*></pre>', dom) and 'stroke="#00ff00"' in dom
