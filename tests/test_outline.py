@@ -168,3 +168,50 @@ def test_a_leftover_lying_on_the_outline_goes_however_short():
     kept = out.attrs["screen"][out.offsets[1]:out.offsets[2]]
     assert np.allclose(kept, spur[1:])  # the spur from the outline inward, all of it
     assert np.allclose(out.attrs["screen"][:6], square)  # the outline untouched
+
+
+def _linked_runs(curves, runs, gap=8.0):
+    """Outline chaining's linking of ``runs`` (copies dropped first), as the chains'
+    sequences of curve indices and whether each is closed."""
+    from stylekit.plugins.chaining.outline import _linked, _without_copies
+    kept = _without_copies(curves.attrs["screen"], runs, gap)
+    return [([kept[r][0] for r in path], closed) for path, closed in _linked(curves, kept, gap)]
+
+
+def _runs_of(*polylines):
+    """Curves with one curve per polyline (screen px) and each as one open outline run."""
+    from stylekit.model.curves import Curves
+    pts = np.concatenate(polylines)
+    offsets = np.r_[0, np.cumsum([len(p) for p in polylines])]
+    curves = Curves(np.c_[pts, np.zeros(len(pts))], offsets, {"screen": pts.copy()},
+                    {"closed": np.zeros(len(polylines), bool)})
+    return curves, [(k, np.arange(offsets[k], offsets[k + 1]), False)
+                    for k in range(len(polylines))]
+
+
+def test_a_zigzag_fold_back_does_not_close_a_loop_on_the_run_before_it():
+    """A scan's silhouette folds back 0.7 px where it turns: the run before the fold ends
+    where the fold-back's one segment ends.  That run's end lies on the fold's start
+    region and the fold's end on the run's, so the two linked into a closed 10 px loop and
+    the outline was cut in two there (bunny00: 12 outline strokes, now one closed loop)."""
+    x = np.linspace(0.0, 10.0, 11)
+    before = np.c_[np.linspace(-30.0, 0.5, 31), np.r_[np.zeros(30), 0.2]]  # 0.5 px over
+    run = np.c_[x, np.zeros(11)][[0, 1, 2, 3, 4, 5, 6, 7, 8, 10]]
+    fold = np.array([[9.32, -0.05], [10.0, 0.0]])
+    after = np.c_[np.r_[9.32, np.linspace(11.3, 40.0, 30)], np.r_[-0.05, np.zeros(30)]]
+    chains = _linked_runs(*_runs_of(before, run, fold, after))
+    assert not any(closed for _, closed in chains)
+    (path,) = [p for p, _ in chains if 1 in p]
+    assert path == [0, 1, 3]  # before, the run, after (the fold a copy of the run)
+
+
+def test_a_short_duplicate_beside_a_run_does_not_take_its_continuation():
+    """The same silhouette found twice on a fold: a 0.6 px copy of a stretch of a run,
+    0.1 px beside it, lay within the overlap reach of the run's tail and took the link the
+    run's true continuation, 0.2 px past its end, needed."""
+    run = np.c_[np.linspace(0.0, 30.0, 31), np.zeros(31)]
+    copy = np.array([[26.0, 0.1], [26.6, 0.1]])
+    on = np.c_[np.linspace(30.2, 60.0, 30), np.zeros(30)]
+    chains = _linked_runs(*_runs_of(run, copy, on))
+    (path,) = [p for p, _ in chains if 0 in p]
+    assert path == [0, 2]

@@ -52,7 +52,7 @@ def outline_chains(ctx, curves: Curves, probe: float, gap: float) -> Curves:
         return _marked(curves, np.zeros(curves.n_curves, bool))
     curves = _split_at_tees(ctx, curves, cand, gap)
     side = _segment_sides(ctx, curves, _candidates(curves), probe)
-    runs = _runs(curves, side)
+    runs = _without_copies(curves.attrs["screen"], _runs(curves, side), gap)
     if not runs:
         return _marked(curves, np.zeros(curves.n_curves, bool))
     chains = _linked(curves, runs, gap)
@@ -258,6 +258,50 @@ def _curve_runs(c: int, a, b, side, closed: bool) -> list:
     return out
 
 
+#: px: a short run all of whose points lie this close to one longer run is a copy of it
+COPY = 0.5
+
+
+def _without_copies(screen: np.ndarray, runs: list, gap: float) -> list:
+    """``runs`` without the open runs of at most ``2 gap`` px lying within :data:`COPY` px
+    of one longer run all along: the same outline found twice on a scan's fold, or a
+    0.7 px fold-back of its zig-zag silhouette.  Left in, such a copy ends where the run
+    ends or starts on its tail, takes the link the run's true continuation needs and cuts
+    the outline there (bunny00's was 12 strokes); left out, its curve's stretch is a
+    leftover like any other (and a near duplicate of the outline)."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
+    if len(runs) < 2:
+        return runs
+    length = np.array([_length(screen, pts) for _, pts, _ in runs])
+    samples = [_sampled(screen[pts], COPY / 2) for _, pts, _ in runs]
+    owner = np.concatenate([np.full(len(p), k) for k, p in enumerate(samples)])
+    tree = cKDTree(np.concatenate(samples))
+    gone = set()
+    for k in np.argsort(length, kind="stable").tolist():
+        if runs[k][2] or length[k] > 2 * gap:
+            continue
+        cover = None
+        for near in tree.query_ball_point(samples[k], COPY):
+            o = {int(owner[j]) for j in near}
+            o = {j for j in o if j not in gone and (length[j], j) > (length[k], k)}
+            cover = o if cover is None else cover & o
+            if not cover:
+                break
+        if cover:
+            gone.add(k)
+    return [r for k, r in enumerate(runs) if k not in gone]
+
+
+def _sampled(p: np.ndarray, step: float) -> np.ndarray:
+    """Points every ``step`` px (at most) along the polyline ``p`` (M, 2), its vertices
+    included."""
+    d = np.diff(p, axis=0)
+    n = np.maximum(np.ceil(np.linalg.norm(d, axis=1) / step), 1).astype(int)
+    k = np.repeat(n, n)  # j / k, j = 0 .. k - 1 along each segment
+    t = (np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)) / k
+    return np.r_[np.repeat(p[:-1], n, axis=0) + t[:, None] * np.repeat(d, n, axis=0), p[-1:]]
+
+
 def _linked(curves: Curves, runs: list, gap: float) -> list:
     """Chains of runs: ``(run indices, closed)``.  Each open run's end continues into the
     nearest open run start within ``gap`` px (nearest pairs first; a run may close on
@@ -276,7 +320,10 @@ def _linked(curves: Curves, runs: list, gap: float) -> list:
             for i, js in enumerate(pairs) for j in js if i != j or length[i] > 3 * gap]
     cand += _overlapping(screen, [runs[i][1] for i in open_], length, gap)
     nxt, prv = {}, {}
-    for _, i, j in sorted(cand):
+    # nearest first; at one distance (to 1/100 px: a shared vertex) the longer pair first,
+    # so a run and its continuation are not kept apart by a short copy ending there too
+    for _, _, i, j in sorted((round(d / SAME), -(length[i] + length[j]), i, j)
+                             for d, i, j in cand):
         if i not in nxt and j not in prv:
             nxt[i], prv[j] = j, i
     seen = set()
@@ -601,12 +648,7 @@ def _dense(curves: Curves, which: np.ndarray, step: float = 0.5) -> np.ndarray:
         p = s[curves.offsets[c]:curves.offsets[c + 1]]
         if curves.curve_attrs["closed"][c]:
             p = np.r_[p, p[:1]]
-        d = np.diff(p, axis=0)
-        n = np.maximum(np.ceil(np.linalg.norm(d, axis=1) / step), 1).astype(int)
-        k = np.repeat(n, n)  # j / k, j = 0 .. k - 1 along each segment
-        t = (np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)) / k
-        out.append(np.repeat(p[:-1], n, axis=0) + t[:, None] * np.repeat(d, n, axis=0))
-        out.append(p[-1:])
+        out.append(_sampled(p, step))
     return np.concatenate(out)
 
 
