@@ -31,6 +31,23 @@ def test_a_gap_under_the_snap_tolerance_is_joined(manager):
     assert _chain(manager, cut, kinds=["silhouette", "crease"]).n_curves == 2
 
 
+def test_two_pieces_from_one_vertex_are_not_snapped_into_a_loop(manager):
+    """A visible piece and its neighbour leave one mesh vertex in a narrow V, their free
+    ends 1.8 px apart: snapping them made a loop of two pieces, the first end moved onto
+    the second, so one segment was drawn twice, there and back (the cow's shadow-edges and
+    turntable frames).  The V stays a V: each segment drawn once."""
+    v = [((20, 20), (21.3, 14.1)), ((20, 20), (19.5, 14.3))]
+    for split in (0.0, 100.0):
+        out = _chain(manager, v, vertex=(np.array([7, 7]), np.array([1, 2])), snap=2.0,
+                     split_angle=split)
+        assert not out.curve_attrs["closed"].any()
+        s = out.attrs["screen"]
+        segs = sorted(tuple(sorted((tuple(s[k]), tuple(s[k + 1]))))
+                      for c in range(out.n_curves)
+                      for k in range(out.offsets[c], out.offsets[c + 1] - 1))
+        assert len(segs) == 2 and segs[0] != segs[1], segs
+
+
 def test_a_junction_is_passed_straight_through(manager):
     # four pieces meeting at one mesh vertex (an X): two straight strokes, not four
     x = [((0, 0), (10, 0)), ((10, 0), (20, 1)), ((10, -10), (10, 0)), ((10, 0), (9, 10))]

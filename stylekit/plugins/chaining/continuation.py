@@ -92,8 +92,15 @@ def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> 
         return []
     i, j = free[pairs[:, 0]], free[pairs[:, 1]]
     length = curves.screen_lengths()
+    # the group of each end's other end: two pieces that already meet there would snap
+    # into a loop of two (a visible piece and its neighbour, both from one vertex, their
+    # free ends 2 px apart): one segment drawn twice, back and forth
+    other = np.full((curves.n_curves, 2), -1, np.int64)
+    other[e["curve"], e["last"].astype(int)] = e["group"]
+    far = other[e["curve"], 1 - e["last"].astype(int)]
     ok = (e["kind"][i] == e["kind"][j]) & \
-        ((e["curve"][i] != e["curve"][j]) | (length[e["curve"][i]] > 3 * tol))
+        ((e["curve"][i] != e["curve"][j]) | (length[e["curve"][i]] > 3 * tol)) & \
+        ((far[i] != far[j]) | (far[i] < 0) | (e["curve"][i] == e["curve"][j]))
     i, j = i[ok], j[ok]
     d = np.linalg.norm(s[e["pt"][i]] - s[e["pt"][j]], axis=1)
     moved = []
