@@ -101,3 +101,21 @@ def test_hook_cleanup_pixar_on_a_real_model(manager):
     assert out.screen_lengths().min() >= 2.0
     closed = out.curve_attrs["closed"]
     assert not closed.any() or delete_small_loops(out, 0.004, 1024, 768).n_curves == out.n_curves
+
+
+def test_no_line_is_drawn_there_and_back_on_the_cow():
+    """A 4 px loop of two crease pieces between the same two points: clean-up's resampling
+    and short-edge dropping brought each to one segment and the re-chaining joined them
+    into one stroke that went there and back, drawn as two reversed copies of a 2.4 px
+    segment once split at its 0-degree turn.  Every stroke segment is drawn once."""
+    import stylekit
+    from helpers import svg_paths
+    svg = stylekit.render(DATA / "cow.obj", style="inside-outside", size=(320, 240)).svg
+    seen = set()
+    for kind, pts, _ in svg_paths(svg):
+        if kind.startswith("ribbon"):
+            continue
+        for p, q in zip(np.round(pts[:-1], 2).tolist(), np.round(pts[1:], 2).tolist()):
+            key = tuple(sorted((tuple(p), tuple(q))))
+            assert key not in seen, (kind, key)
+            seen.add(key)

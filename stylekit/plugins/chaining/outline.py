@@ -398,12 +398,13 @@ def _assembled(curves: Curves, runs: list, chains: list, seg: dict, gap: float) 
     # junction is not drawn by it)
     for path, is_closed in chains:
         pts = _chain_points(screen, [runs[r][1] for r in path], is_closed, gap)
+        drawn.append(np.r_[pts, pts[:1]] if is_closed else pts)
+        pts = _without_spikes(screen, pts, is_closed)  # the spike is still its own
         idx.append(pts)
         sizes.append(len(pts))
         owner.append(runs[path[0]][0])
         closed.append(is_closed)
         outline.append(True)
-        drawn.append(np.r_[pts, pts[:1]] if is_closed else pts)
     rest = _leftovers(curves, seg, _drawn_segments(curves.n_points, drawn, seg))
     for c, pts, is_closed in rest:
         idx.append(pts)
@@ -448,6 +449,42 @@ def _chain_points(screen, parts: list, closed: bool, gap: float) -> np.ndarray:
     pts = pts[np.r_[True, ~(step < SAME)]]
     if closed and len(pts) > 2 and _same(screen[pts[-1]], screen[pts[0]]):
         pts = pts[:-1]
+    return pts
+
+
+#: an outline chain's point where it turns back sharper than this (degrees), with a
+#: segment on either side shorter than :data:`SPIKE_PX`, is a spike and goes
+SPIKE_ANGLE = 30.0
+SPIKE_PX = 1.0
+
+
+def _without_spikes(screen, pts: np.ndarray, closed: bool) -> np.ndarray:
+    """``pts`` (an outline chain's point indices) without its spikes: where the chain
+    turns back sharper than :data:`SPIKE_ANGLE` at a segment shorter than
+    :data:`SPIKE_PX` (two runs joined where one folds back 0.5 px over the other), or
+    goes there and back along one segment, whatever its length.  A sub-pixel spike is
+    invisible in a line but turns a ribbon's normal across the strip (a slit); there and
+    back draws the segment twice.  The chain's ends stay."""
+    from stylekit.geometry.polyline import interior_cosines
+    cos_max = np.cos(np.radians(SPIKE_ANGLE))
+    for _ in range(8):
+        n = len(pts)
+        if n < 4:
+            return pts
+        at = np.arange(n)
+        prv, nxt = (at - 1) % n, (at + 1) % n
+        p = screen[pts]
+        short = np.minimum(np.linalg.norm(p[prv] - p, axis=1),
+                           np.linalg.norm(p[nxt] - p, axis=1)) < SPIKE_PX
+        cos = interior_cosines(p, at, prv, nxt)
+        back = np.linalg.norm(p[prv] - p[nxt], axis=1) < SAME  # there and back, any length
+        spike = (short & (np.nan_to_num(cos, nan=-1.0) > cos_max)) | back
+        if not closed:
+            spike[[0, n - 1]] = False
+        spike &= ~np.r_[spike[-1] if closed else False, spike[:-1]]  # not two in a row
+        if not spike.any():
+            return pts
+        pts = pts[~spike]
     return pts
 
 

@@ -111,7 +111,8 @@ def remove_switchbacks(curves: Curves, angle: float, passes: int = 4) -> Curves:
             return curves
         drop = np.zeros(n, bool)
         at_start = sharp & np.r_[False, first[:-1]]  # the turn's first segment is an end
-        at_end = sharp & np.r_[last[1:], False]
+        # (a curve of one turn, both segments ends: only its first segment goes)
+        at_end = sharp & np.r_[last[1:], False] & ~at_start
         drop[np.flatnonzero(at_start) - 1] = True
         drop[np.flatnonzero(at_end) + 1] = True
         drop |= sharp & ~at_start & ~at_end
@@ -221,7 +222,11 @@ def pixar(ctx, curves: Curves, merge_distance: float, merge_depth: float,
     c = remove_switchbacks(c, switchback_angle)
     c = delete_small_loops(c, loop_area / 100.0, cam.width, cam.height)
     c = drop_short_edges(c, min_edge)
-    return join(c) if c.n_curves else c
+    if not c.n_curves:
+        return c
+    # joined again, curves can turn back where they meet (two pieces of a 4 px loop that
+    # dropping short edges brought to one segment each: there and back)
+    return remove_switchbacks(join(c), switchback_angle)
 
 
 @hookimpl
