@@ -270,12 +270,35 @@ def strokes_along_outline(elements, outline: Outline) -> dict:
 
 def stroke_stats(elements) -> dict:
     """Strokes (role ``stroke``, as in :func:`strokes_along_outline`): their number,
-    total drawn length (px, every subpath) and the share of that length in strokes
-    shorter than 20 px."""
+    total drawn length (px, every subpath), the share of that length in strokes
+    shorter than 20 px, and ``doubled_px`` (:func:`doubled_length`)."""
     lens = np.array([length(el) for el in elements if el.role == "stroke"])
     total = float(lens.sum())
     return {"strokes": int(len(lens)), "length_px": total,
-            "short_share": float(lens[lens < SHORT].sum() / total) if total else float("nan")}
+            "short_share": float(lens[lens < SHORT].sum() / total) if total else float("nan"),
+            "doubled_px": doubled_length(elements)}
+
+
+def doubled_length(elements) -> float:
+    """Length of stroke segments drawn again, px: a segment whose two ends (to 1/100 px)
+    another stroke segment already has, either way round (each repeat counts once more).
+    A line drawn there and back, or by two strokes, looks like one, so the other measures
+    do not see it; it is always a defect (a loop collapsed onto one segment)."""
+    seen, doubled = set(), 0.0
+    for el in elements:
+        if el.role != "stroke":
+            continue
+        for p in _rings(el):
+            q = np.round(np.asarray(p, float), 2)
+            for a, b, w in zip(map(tuple, q[:-1]), map(tuple, q[1:]),
+                               np.linalg.norm(np.diff(p, axis=0), axis=1).tolist()):
+                key = (a, b) if a <= b else (b, a)
+                if a == b:
+                    continue
+                if key in seen:
+                    doubled += w
+                seen.add(key)
+    return doubled
 
 
 def ribbons_along_outline(elements, outline: Outline, kind: str = "ribbon-outside") -> dict:
@@ -413,7 +436,7 @@ def measure_view(model: str, d, a, env: dict) -> dict:
     contour = ribboned_contour(rb)
     row["ribbons"] = {"along": ribbons_along_outline(rb, outline), "pieces": ribbon_pieces(rb),
                       "contour": contour, "small": small_polygons(rb),
-                      "overlap": same_side_overlap(rb)}
+                      "overlap": same_side_overlap(rb), "doubled_px": doubled_length(rb)}
     print(name, json.dumps({k: v for k, v in row.items() if k != "camera"}), file=sys.stderr)
     return name, row
 
@@ -692,11 +715,16 @@ def view_tables(views: dict, freestyle: bool) -> None:
         f = v["freestyle"] if freestyle else {"strokes": None, "short_share": nan}
         rows.append([name, s["strokes"], f["strokes"],
                      s["strokes"] / f["strokes"] if freestyle and f["strokes"] else nan,
-                     100 * s["short_share"], 100 * f["short_share"]])
-    print_table("Strokes: counts, stylekit / Freestyle, and % of drawn length in strokes "
-                "< 20 px:", ["view", "stylekit strokes", "Freestyle strokes", "ratio sk/fs",
-                             "stylekit % length < 20 px", "Freestyle % length < 20 px"],
-                rows, ["d", "d", ".2f", ".1f", ".1f"])
+                     100 * s["short_share"], 100 * f["short_share"],
+                     s.get("doubled_px", nan), v["ribbons"].get("doubled_px", nan),
+                     f.get("doubled_px", nan)])
+    print_table("Strokes: counts, stylekit / Freestyle, % of drawn length in strokes "
+                "< 20 px, and px of stroke segments drawn twice (the ribbon style's core "
+                "lines too):", ["view", "stylekit strokes", "Freestyle strokes", "ratio sk/fs",
+                                "stylekit % length < 20 px", "Freestyle % length < 20 px",
+                                "stylekit px drawn twice", "ribbon style px drawn twice",
+                                "Freestyle px drawn twice"],
+                rows, ["d", "d", ".2f", ".1f", ".1f", ".1f", ".1f", ".1f"])
     rows = []
     for name, v in views.items():
         r = v["ribbons"]
