@@ -46,6 +46,13 @@ def test_two_pieces_from_one_vertex_are_not_snapped_into_a_loop(manager):
                       for c in range(out.n_curves)
                       for k in range(out.offsets[c], out.offsets[c + 1] - 1))
         assert len(segs) == 2 and segs[0] != segs[1], segs
+    # a near-parallel copy, both its ends within the snap of the piece's: snapped at both
+    # ends it became the piece itself, drawn twice (pig: 2.5 px of silhouette)
+    copy = [((20, 20), (20.1, 22.5)), ((20.2, 20.1), (20.0, 22.3))]
+    out = _chain(manager, copy, snap=0.5)
+    s = out.attrs["screen"]
+    pts = {tuple(p) for p in s.tolist()}
+    assert len(pts) == 3 and not out.curve_attrs["closed"].any(), s.tolist()
 
 
 def test_a_junction_is_passed_straight_through(manager):

@@ -103,9 +103,17 @@ def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> 
         ((far[i] != far[j]) | (far[i] < 0) | (e["curve"][i] == e["curve"][j]))
     i, j = i[ok], j[ok]
     d = np.linalg.norm(s[e["pt"][i]] - s[e["pt"][j]], axis=1)
+    # each end's other end (in ``e``), -1 for none: two pieces snapped at both ends are
+    # one piece twice (a near-parallel copy under ``tol`` px moved onto it)
+    end_of = np.full((curves.n_curves, 2), -1, np.int64)
+    end_of[e["curve"], e["last"].astype(int)] = np.arange(len(e["pt"]))
+    opposite = end_of[e["curve"], 1 - e["last"].astype(int)].tolist()
     moved = []
     for k in np.lexsort((j, i, d)).tolist():
         a, b = int(i[k]), int(j[k])
+        oa, ob = opposite[a], opposite[b]
+        if oa >= 0 and ob >= 0 and new[oa] >= 0 and new[oa] == new[ob]:
+            continue
         if new[a] < 0 and new[b] < 0:
             new[a] = new[b] = fresh[0]
             fresh[0] += 1
