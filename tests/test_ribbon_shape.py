@@ -176,3 +176,19 @@ def test_u_and_s_run_along_the_whole_chain_not_the_selected_piece(tmp_path, sphe
     res = stylekit.render(sphere, _style(tmp_path, body), size=(400, 400))
     reds = [int(it.paint["fill"][1:3], 16) for it in _items(res, "ribbon-outside")]
     assert min(reds) >= 120 and max(reds) >= 240
+
+
+def test_a_lone_dip_in_a_ribbons_width_is_filled_but_a_pinch_stays():
+    """A short silhouette ending 1.5 px beside the man's outline limited one width edge
+    of the outline's ribbon to 1.7 px between two of 6 px: a white slit across the strip.
+    A dip one or two points wide rises to the narrower width beside it; a pinch to 0 (the
+    ribbon cut on purpose) and the widths leading to it stay."""
+    from types import SimpleNamespace
+
+    from stylekit.plugins.stylize.ribbons import _undip
+    n = 9
+    fr = SimpleNamespace(prev=np.r_[0, np.arange(n - 1)], next=np.r_[np.arange(1, n), n - 1])
+    w = np.array([6, 6, 1.7, 6, 6, 2, 2.5, 6, 6.0])
+    assert _undip(w, fr).tolist() == [6.0] * 9
+    pinch = np.array([6, 6, 3, 0, 6, 6, 6, 6, 6.0])
+    assert _undip(pinch, fr).tolist() == pinch.tolist()

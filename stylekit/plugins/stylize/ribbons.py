@@ -101,7 +101,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
         for sd in ribbon_sides(side):
             w = np.clip(np.minimum(np.where(ok, width, 0.0), curves.attrs[f"ribbon_{sd}"]),
                         0.0, 1e4)
-            w = _despike(w, fr)
+            w = _undip(_despike(w, fr), fr)
             w[fr.ma] = w[fr.mb] = np.minimum(w[fr.ma], w[fr.mb])  # one edge at a mitre
             w = _without_stubs(w, fr, runs)
             sign = 1.0 if sd == "outside" else -1.0
@@ -157,6 +157,20 @@ def _despike(w, fr) -> np.ndarray:
     e = np.minimum(np.minimum(w[fr.prev], w), w[fr.next])
     d = np.maximum(np.maximum(e[fr.prev], e), e[fr.next])
     return np.minimum(w, d)
+
+
+def _undip(w, fr) -> np.ndarray:
+    """(N,) widths (px) with their narrow dips filled: a grey closing of 3 points along
+    each curve (max over a point and its neighbours, then min of that), so a dip one or
+    two points wide rises to the narrower width beside it; only between nonzero widths (a
+    pinch to 0 cuts the ribbon on purpose, and the widths leading to it stay); it only
+    raises widths.  The end of a short curve beside the strip (a silhouette stopping
+    1.5 px from the outline) limited one width edge to 1.7 px between two of 6 px, a white
+    slit across the strip (the man's neck)."""
+    d = np.maximum(np.maximum(w[fr.prev], w), w[fr.next])
+    e = np.minimum(np.minimum(d[fr.prev], d), d[fr.next])
+    inner = (w > 0) & (w[fr.prev] > 0) & (w[fr.next] > 0)
+    return np.where(inner, np.maximum(w, e), w)
 
 
 def _without_stubs(w, fr, runs) -> np.ndarray:
