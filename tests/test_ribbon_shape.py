@@ -192,3 +192,36 @@ def test_a_lone_dip_in_a_ribbons_width_is_filled_but_a_pinch_stays():
     assert _undip(w, fr).tolist() == [6.0] * 9
     pinch = np.array([6, 6, 3, 0, 6, 6, 6, 6, 6.0])
     assert _undip(pinch, fr).tolist() == pinch.tolist()
+
+
+def test_a_trimmed_fade_is_cut_off_not_squeezed():
+    """``v`` runs across a ribbon's own width: where trimming leaves half of it, the fade
+    stops half way (its outer edge at v 0.5, opacity 0.5) instead of fading out over the
+    half that is left.  Squeezed, two glows meeting at a concave corner each faded to 0 on
+    the bisector between them: a white seam across the glow (the man's neck)."""
+    from types import SimpleNamespace
+
+    from stylekit.plugins.stylize.ribbons import _ribbon
+
+    class Fade:  # opacity 1 - v, black
+        uses_v = True
+
+        def at(self, v):
+            return np.zeros((20, 4)) + [0, 0, 0, 1], np.full(20, 1.0 - v)
+
+    x = np.linspace(0.0, 95.0, 20)
+    fr = SimpleNamespace(screen=np.c_[x, np.zeros(20)], normal=np.tile([0.0, -1.0], (20, 1)))
+    pts = np.arange(20)
+    w = np.full(20, 10.0)
+    whole = _ribbon(fr, pts, w, 1.0, "butt", (False, False), Fade())
+    half = _ribbon(fr, pts, w / 2, 1.0, "butt", (False, False), Fade(), np.full(20, 0.5))
+
+    def reach(items):  # how far from the curve the drawn bands go, and their opacities
+        import shapely
+        return (max(max(abs(shapely.Polygon(p).bounds[1]), abs(shapely.Polygon(p).bounds[3]))
+                    for (p, _), _, _ in items),
+                sorted(float(np.mean(o)) for _, _, o in items))
+    (far_whole, ops_whole), (far_half, ops_half) = reach(whole), reach(half)
+    assert far_half <= 5.0 + 1e-6
+    assert min(ops_whole) < 0.2 and min(ops_half) > 0.4  # cut off at v 0.5, not faded out
+    assert max(ops_half) == max(ops_whole)  # the same fade from the curve outwards

@@ -99,19 +99,21 @@ def ribbon_polygons(ctx, curves, layer) -> list:
             np.all(np.isfinite(fr.screen), axis=1) & np.all(np.isfinite(fr.normal), axis=1)
         runs = _runs(curves, fr, ok)
         for sd in ribbon_sides(side):
-            w = np.clip(np.minimum(np.where(ok, width, 0.0), curves.attrs[f"ribbon_{sd}"]),
-                        0.0, 1e4)
+            own = np.clip(np.where(ok, width, 0.0), 0.0, 1e4)
+            w = np.clip(np.minimum(own, curves.attrs[f"ribbon_{sd}"]), 0.0, 1e4)
             w = _undip(_despike(w, fr), fr)
             w[fr.ma] = w[fr.mb] = np.minimum(w[fr.ma], w[fr.mb])  # one edge at a mitre
             w = _without_stubs(w, fr, runs)
             sign = 1.0 if sd == "outside" else -1.0
+            kept = np.clip(np.where(own > 0, w / np.maximum(own, 1e-300), 0.0), 0.0, 1.0)
             kind = f"ribbon-{sd}"
             for pts, loop, caps in runs:
                 if not np.any(w[pts] > 0):
                     continue
                 data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
                 for (poly, holes), c, o in _ribbon(fr, pts, w, sign,
-                                                   cap if not loop else "butt", caps, paint):
+                                                   cap if not loop else "butt", caps, paint,
+                                                   kept):
                     fill = fill_paint(c, o)
                     if holes:
                         fill["fill-rule"] = "evenodd"
@@ -287,23 +289,32 @@ class _Paint:
         return self._at[key]
 
 
-def _ribbon(fr, pts, w, sign, cap, caps, paint) -> list:
+def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None) -> list:
     """(points, colour, opacity) triples of one ribbon: the run ``pts`` of curve points
     with widths ``w`` (px) on side ``sign`` (+1 outside), its ends capped by ``cap``
-    where ``caps`` says, cut into bands across when its paint reads ``v``."""
+    where ``caps`` says, cut into bands across when its paint reads ``v``.  ``kept``
+    (N,) is the share of each point's own width that trimming left (1: none cut): ``v``
+    runs across the untrimmed width, so trimming cuts a fade off where it meets another
+    ribbon instead of squeezing all of it into what is left (two fades meeting at a
+    concave corner each faded out on the bisector, a white seam between them)."""
     P, N, W = fr.screen[pts], fr.normal[pts], w[pts]
     t = np.arange(len(pts), dtype=float)  # position along the run, in points
     if cap in ("taper", "round") and any(caps):
         P, N, W, t = (_taper if cap == "taper" else _round)(P, N, W, t, caps)
-    k = _bands(P, W) if paint.uses_v else 1
+    share = np.ones(len(t)) if kept is None else np.interp(t, np.arange(len(pts)), kept[pts])
+    full = np.where(share > 0, W / np.maximum(share, 1e-300), 0.0)  # the untrimmed width
+    k = _bands(P, full) if paint.uses_v else 1
     out = []
     for j in range(k):
         v0, v1 = j / k, (j + 1) / k
+        inner, outer = (np.minimum(v * full, W) for v in (v0, v1)) if k > 1 else (0 * W, W)
+        if not np.any(outer - inner > 1e-9):
+            continue  # this band is trimmed away all along
         col, op = paint.at((v0 + v1) / 2)
         c = np.stack([np.interp(t, np.arange(len(pts)), col[pts, i]) for i in range(4)], 1)
         o = np.interp(t, np.arange(len(pts)), op[pts])
-        off = (sign * W)[:, None] * N
-        out.extend(_strip(P + v0 * off, P + v1 * off, c, o))
+        out.extend(_strip(P + (sign * inner)[:, None] * N, P + (sign * outer)[:, None] * N,
+                          c, o))
     return out
 
 
