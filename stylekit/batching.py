@@ -9,9 +9,9 @@ with its camera, lights, style and style parameters.
 The run is resumable: ``OUT/manifest.json`` records, per model, content hashes of the
 model file, the style (the file and its includes), the parameters and the stylekit
 version, and of the output written; a model whose hashes all match and whose output is
-still there unchanged is skipped.  Every file is written atomically and the manifest after each
-model, so a run killed at any point leaves no partial file, and the next run renders only
-what is missing.  ``OUT/index.html`` is a contact sheet of the results.
+still there unchanged is skipped.  Every file is written atomically, and each model's
+manifest entry just before its output, so a run killed at any point leaves no partial
+file, and the next run renders only what is missing.  ``OUT/index.html`` is a contact sheet of the results.
 
 Renders run in this process, in local worker processes or on a Dask cluster
 (:mod:`stylekit.executors`); whichever, this process writes every file.  Nothing here
@@ -472,10 +472,18 @@ class _Run:
                 # checked again: now the folder exists
                 if not target.resolve().is_relative_to(self.out_root):
                     raise UsageError(f"{output}: would be written outside {self.out}")
-                write_output(target, data)
                 raw = data.encode("utf-8") if isinstance(data, str) else data
                 r = ModelResult(task.model, "ok", None, round(seconds, 3), faces, output,
                                 {**hashes, "output": _sha(raw)}, warnings, plot)
+                # recorded before the output is written: a run killed between the two
+                # finds the output missing (not up to date) and renders it again, while
+                # one killed after both skips it; the other order re-rendered a model
+                # whose output was already there
+                self.results[task.model] = r
+                _write_manifest(self.manifest, self.results, self.previous, self.models)
+                write_output(target, data)
+                self._count(r)
+                return
             except (StylekitError, OSError) as exc:
                 r = ModelResult(task.model, "failed", _one_line(exc))
         self.results[task.model] = r

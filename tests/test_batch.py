@@ -366,3 +366,33 @@ def test_acceptance_two_workers_broken_unicode_kill_and_resume(library, tmp_path
     assert {k: v["hashes"] for k, v in manifest(out).items()} == \
         {k: v["hashes"] for k, v in manifest(ref).items()}
     assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+
+
+@pytest.mark.parametrize("after", [False, True])
+def test_a_killed_run_resumes_with_what_is_on_disk_and_nothing_more(library, tmp_path,
+                                                                    monkeypatch, after):
+    """The manifest records a model just before its output is written.  Killed between the
+    two (``after`` False), the next run finds that output missing and renders it again;
+    killed right after the output (True), it skips it.  The other order lost the record
+    of an output already written, and the resumed run rendered it again (the
+    kill-and-resume acceptance test failed so at load 3)."""
+    import stylekit.batching as B
+    out = tmp_path / "out"
+    real, writes = B.write_output, []
+
+    def killed_at_the_second(target, data):
+        writes.append(target)
+        if len(writes) == 2 and after:
+            real(target, data)
+        if len(writes) == 2:
+            raise KeyboardInterrupt  # the process dies here
+        real(target, data)
+    monkeypatch.setattr(B, "write_output", killed_at_the_second)
+    with pytest.raises(KeyboardInterrupt):
+        batch(library, "ink", out, jobs=1)
+    monkeypatch.setattr(B, "write_output", real)
+    written = svgs(out)
+    assert len(written) == (2 if after else 1)
+    report = batch(library, "ink", out, jobs=1)
+    assert report.count("skipped") == len(written)  # done work is not done again
+    assert report.count("ok") == 3 - len(written)
