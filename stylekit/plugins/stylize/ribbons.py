@@ -8,9 +8,10 @@ every point extruded along +``normal`` (outside) or -``normal`` (inside) by its 
 ``ribbon_outside`` / ``ribbon_inside``.  Width, colour and opacity follow the curve's
 attributes, ``u`` and ``s`` among them, which run along the whole curve (no restart where
 ``select`` cuts it); ``v`` runs across the ribbon, 0 at the curve and 1 at its outer
-edge, for colour and opacity only: a statement whose paint reads ``v`` is cut into up to
-:data:`MAX_BANDS` bands across (at least :data:`BAND_WIDTH` px wide), each painted at
-its middle ``v``, and one that does not keeps a single band.
+edge as its width sets it (trimming cuts a fade off, it does not squeeze it: a trimmed
+edge has ``v`` < 1), for colour and opacity only: a statement whose paint reads ``v`` is
+cut into up to :data:`MAX_BANDS` bands across (at least :data:`BAND_WIDTH` px wide), each
+painted at its middle ``v``, and one that does not keeps a single band.
 
 Shape, in order:
 
