@@ -14,9 +14,10 @@ NUM = "num"
 ATTRIBUTES = {
     "u": ((NUM, ""), "arc-length parameter along the curve, 0 at its start, 1 at its end"),
     "s": ((NUM, "px"), "arc length from the curve's start, px"),
-    "v": ((NUM, ""), "across a ribbon: 0 at the curve, 1 at the ribbon's outer edge (a "
-                     "ribbon's color and opacity only: `opacity 0.6 * (1 - v)` fades it "
-                     "out away from the curve)"),
+    "v": ((NUM, ""), "across a ribbon: 0 at the curve, 1 at the ribbon's outer edge as "
+                     "its width sets it (where trimming cuts the ribbon short, the fade is "
+                     "cut off, not squeezed; a ribbon's color and opacity only: `opacity "
+                     "0.6 * (1 - v)` fades it out away from the curve)"),
     "length": ((NUM, "px"), "the curve's projected length, px (in an animation held "
                             "through frame-to-frame jitter: `held_length`)"),
     "normal": ((NUM, "deg"), "direction of the curve's 2D normal, deg (0 = right, 90 = up "
