@@ -11,7 +11,8 @@ model file, the style (the file and its includes), the parameters and the stylek
 version, and of the output written; a model whose hashes all match and whose output is
 still there unchanged is skipped.  Every file is written atomically, and each model's
 manifest entry just before its output, so a run killed at any point leaves no partial
-file, and the next run renders only what is missing.  ``OUT/index.html`` is a contact sheet of the results.
+file, and the next run renders only what is missing.  ``OUT/index.html`` is a contact
+sheet of the results.
 
 Renders run in this process, in local worker processes or on a Dask cluster
 (:mod:`stylekit.executors`); whichever, this process writes every file.  Nothing here

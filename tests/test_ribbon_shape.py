@@ -222,6 +222,6 @@ def test_a_trimmed_fade_is_cut_off_not_squeezed():
                     for (p, _), _, _ in items),
                 sorted(float(np.mean(o)) for _, _, o in items))
     (far_whole, ops_whole), (far_half, ops_half) = reach(whole), reach(half)
-    assert far_half <= 5.0 + 1e-6
+    assert far_half <= 5.0 + 1e-6 < 9.9 < far_whole  # the untrimmed ribbon's full 10 px
     assert min(ops_whole) < 0.2 and min(ops_half) > 0.4  # cut off at v 0.5, not faded out
     assert max(ops_half) == max(ops_whole)  # the same fade from the curve outwards
