@@ -30,6 +30,7 @@ import itertools
 
 import numpy as np
 
+from stylekit.geometry.polyline import interior_cosines
 from stylekit.geometry.raycast import caster
 from stylekit.model.attributes import interpolate
 from stylekit.model.camera import pixel_targets
@@ -465,7 +466,6 @@ def _without_spikes(screen, pts: np.ndarray, closed: bool) -> np.ndarray:
     goes there and back along one segment, whatever its length.  A sub-pixel spike is
     invisible in a line but turns a ribbon's normal across the strip (a slit); there and
     back draws the segment twice.  The chain's ends stay."""
-    from stylekit.geometry.polyline import interior_cosines
     cos_max = np.cos(np.radians(SPIKE_ANGLE))
     for _ in range(8):
         n = len(pts)
