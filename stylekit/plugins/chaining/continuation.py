@@ -92,22 +92,21 @@ def _snap(curves: Curves, e: dict, new: np.ndarray, fresh: list, tol: float) -> 
         return []
     i, j = free[pairs[:, 0]], free[pairs[:, 1]]
     length = curves.screen_lengths()
-    # the group of each end's other end: two pieces that already meet there would snap
-    # into a loop of two (a visible piece and its neighbour, both from one vertex, their
-    # free ends 2 px apart): one segment drawn twice, back and forth
-    other = np.full((curves.n_curves, 2), -1, np.int64)
-    other[e["curve"], e["last"].astype(int)] = e["group"]
-    far = other[e["curve"], 1 - e["last"].astype(int)]
+    # each end's other end (in ``e``, -1 for none) and its group: two pieces that already
+    # meet there would snap into a loop of two (a visible piece and its neighbour, both
+    # from one vertex, their free ends 2 px apart), as would two snapped at both ends (a
+    # near-parallel copy under ``tol`` px moved onto the piece): one segment drawn twice,
+    # back and forth
+    end_of = np.full((curves.n_curves, 2), -1, np.int64)
+    end_of[e["curve"], e["last"].astype(int)] = np.arange(len(e["pt"]))
+    opposite = end_of[e["curve"], 1 - e["last"].astype(int)]
+    far = np.where(opposite >= 0, e["group"][opposite], -1)
     ok = (e["kind"][i] == e["kind"][j]) & \
         ((e["curve"][i] != e["curve"][j]) | (length[e["curve"][i]] > 3 * tol)) & \
         ((far[i] != far[j]) | (far[i] < 0) | (e["curve"][i] == e["curve"][j]))
     i, j = i[ok], j[ok]
     d = np.linalg.norm(s[e["pt"][i]] - s[e["pt"][j]], axis=1)
-    # each end's other end (in ``e``), -1 for none: two pieces snapped at both ends are
-    # one piece twice (a near-parallel copy under ``tol`` px moved onto it)
-    end_of = np.full((curves.n_curves, 2), -1, np.int64)
-    end_of[e["curve"], e["last"].astype(int)] = np.arange(len(e["pt"]))
-    opposite = end_of[e["curve"], 1 - e["last"].astype(int)].tolist()
+    opposite = opposite.tolist()
     moved = []
     for k in np.lexsort((j, i, d)).tolist():
         a, b = int(i[k]), int(j[k])
