@@ -384,6 +384,47 @@ def same_side_overlap(elements) -> dict:
     return out
 
 
+#: a ribbon ring's vertex turning more than this is a corner, degrees
+CORNER_TURN = 60.0
+#: ... and one farther than this from the ribbon's curves is on its outer edge, px
+OFF_LINE = 1.5
+
+
+def edge_corners(elements) -> dict:
+    """Corners on the ribbons' outer edges, per side: vertices of a ribbon piece's rings
+    that turn by more than CORNER_TURN degrees and lie more than OFF_LINE px from every
+    drawn stroke of the kinds the ribbons come from (so the inner edge, which lies on the
+    curve, and a taper's tip do not count).  A strip whose outer edge steps out and back
+    at every zig-zag of its curve (a row of blocks) has two such corners per block; a
+    smooth strip has them only at its butt ends and where trimming cuts it."""
+    sources = {el.source for el in elements if el.role == "ribbon" and el.source}
+    mids, _ = pieces([p for el in elements if el.role == "stroke" and el.kind in sources
+                      for p in _rings(el)], 0.5)
+    tree = cKDTree(mids) if len(mids) else None
+    out = {}
+    for side in ("outside", "inside"):
+        n = 0
+        for el in elements:
+            if el.kind != f"ribbon-{side}":
+                continue
+            for ring, _ in el.subpaths:
+                r = np.asarray(ring, float)
+                if len(r) < 3:
+                    continue
+                a, b = r - np.roll(r, 1, axis=0), np.roll(r, -1, axis=0) - r
+                la, lb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+                ok = (la > 1e-9) & (lb > 1e-9)
+                cos = np.einsum("ij,ij->i", a, b) / np.maximum(la * lb, 1e-300)
+                sharp = ok & (cos < np.cos(np.radians(CORNER_TURN)))
+                if not sharp.any():
+                    continue
+                far = np.ones(int(sharp.sum()), bool) if tree is None else \
+                    tree.query(r[sharp])[0] > OFF_LINE
+                n += int(far.sum())
+        out[side] = n
+    return out
+
+
 # -- views ------------------------------------------------------------------------------
 
 def _stamp_ok(folder: Path, key: str, needed: str) -> bool:
@@ -436,7 +477,8 @@ def measure_view(model: str, d, a, env: dict) -> dict:
     contour = ribboned_contour(rb)
     row["ribbons"] = {"along": ribbons_along_outline(rb, outline), "pieces": ribbon_pieces(rb),
                       "contour": contour, "small": small_polygons(rb),
-                      "overlap": same_side_overlap(rb), "doubled_px": doubled_length(rb)}
+                      "overlap": same_side_overlap(rb), "doubled_px": doubled_length(rb),
+                      "edge_corners": edge_corners(rb)}
     print(name, json.dumps({k: v for k, v in row.items() if k != "camera"}), file=sys.stderr)
     return name, row
 
@@ -744,12 +786,17 @@ def view_tables(views: dict, freestyle: bool) -> None:
     for name, v in views.items():
         r = v["ribbons"]
         L = r["contour"]["length_px"]
+        c = r.get("edge_corners", {"outside": nan, "inside": nan})
         rows.append([name, L, r["pieces"]["outside"], r["pieces"]["inside"],
-                     per1000(r["pieces"]["outside"], L), per1000(r["pieces"]["inside"], L)])
+                     per1000(r["pieces"]["outside"], L), per1000(r["pieces"]["inside"], L),
+                     per1000(c["outside"], L), per1000(c["inside"], L)])
     print_table("Ribbon pieces per 1000 px of ribboned contour (length of the drawn strokes "
-                "of the kinds the ribbons come from):",
+                "of the kinds the ribbons come from), and corners on the ribbons' outer "
+                "edges per 1000 px of it (edge_corners: a blocky strip has two per block):",
                 ["view", "ribboned contour px", "outside pieces", "inside pieces",
-                 "outside /1000 px", "inside /1000 px"], rows, [".0f", "d", "d", ".1f", ".1f"])
+                 "outside /1000 px", "inside /1000 px", "outer-edge corners outside /1000 px",
+                 "outer-edge corners inside /1000 px"], rows,
+                [".0f", "d", "d", ".1f", ".1f", ".1f", ".1f"])
     rows = []
     for name, v in views.items():
         s, o = v["ribbons"]["small"], v["ribbons"]["overlap"]

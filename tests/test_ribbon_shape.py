@@ -225,3 +225,68 @@ def test_a_trimmed_fade_is_cut_off_not_squeezed():
     assert far_half <= 5.0 + 1e-6 < 9.9 < far_whole  # the untrimmed ribbon's full 10 px
     assert min(ops_whole) < 0.2 and min(ops_half) > 0.4  # cut off at v 0.5, not faded out
     assert max(ops_half) == max(ops_whole)  # the same fade from the curve outwards
+
+
+def _turns(P):
+    """(M-2,) turning angles, degrees, at the inner points of the polyline P (M, 2)."""
+    a, b = np.diff(P, axis=0)[:-1], np.diff(P, axis=0)[1:]
+    cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+    return np.degrees(np.arccos(np.clip(cos, -1, 1)))
+
+
+def _bisector_normals(P):
+    """Unit normals (M, 2) of the polyline P: the bisector of each point's two segments
+    (the orientation stage's rule), turned to +y on the whole."""
+    t = np.gradient(P, axis=0)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    return np.c_[-t[:, 1], t[:, 0]]
+
+
+def test_a_ribbon_along_a_zig_zag_has_a_smooth_outer_edge_at_its_width():
+    """A scan's border zig-zags 1 px either side every 3 px; its normals swing by 70
+    degrees from point to point, and the outer edge of a 6 px ribbon laid off along them
+    stepped out and back by the width, a row of blocks (face000's outline).  The edge is
+    smoothed at the width's scale: no corner on it, and it keeps the width from the
+    curve's mean line; the inner edge stays on the curve."""
+    from stylekit.plugins.stylize.ribbonedge import smoothed_edge
+
+    x = np.arange(0.0, 120.0, 1.5)
+    P = np.c_[x, np.where(np.arange(len(x)) % 2, 1.0, -1.0)]
+    N = _bisector_normals(P)
+    W = np.full(len(x), 6.0)
+    raw = P + 6.0 * N
+    assert _turns(raw).max() > 90  # the blocks
+    edge = smoothed_edge(P, N, W, 1.0, False)
+    mid = slice(10, -10)  # away from the two ends, which stay where they are
+    assert _turns(edge[mid]).max() < 20
+    assert np.all(np.abs(edge[mid, 1] - 6.0) < 1.0)
+    assert np.array_equal(edge[[0, -1]], raw[[0, -1]])
+
+
+def test_a_smooth_curves_ribbon_edge_does_not_move():
+    """On a circle of radius 50 px (a curve smooth at the ribbon's scale) the smoothed
+    edge is the offset circle to within 0.1 px, the loop closed where it started."""
+    from stylekit.plugins.stylize.ribbonedge import smoothed_edge
+
+    a = np.linspace(0, 2 * np.pi, 201)
+    P = 50.0 * np.c_[np.cos(a), np.sin(a)]
+    P[-1] = P[0]
+    N = P / 50.0
+    edge = smoothed_edge(P, N, np.full(201, 6.0), 1.0, True)
+    assert np.abs(np.linalg.norm(edge, axis=1) - 56.0).max() < 0.1
+    assert np.array_equal(edge[0], edge[-1])
+
+
+def test_a_pinch_in_a_smoothed_ribbon_stays_on_the_curve_and_widths_are_not_averaged():
+    """A point of width 0 (trimming's pinch) keeps its edge on the curve, and a width that
+    varies on purpose (wave's, from ``s``) is laid off in full, not averaged away."""
+    from stylekit.plugins.stylize.ribbonedge import smoothed_edge
+
+    x = np.arange(0.0, 100.0, 1.0)
+    P = np.c_[x, np.zeros(len(x))]
+    N = np.tile([0.0, 1.0], (len(x), 1))
+    W = 3.0 + 3.0 * np.sin(2 * np.pi * x / 12.0)  # a 12 px wave, from 0 to 6 px
+    W[50] = 0.0
+    edge = smoothed_edge(P, N, W, -1.0, False)
+    assert np.array_equal(edge[50], P[50])
+    assert np.abs(edge[:, 1] + W).max() < 1e-9  # a straight curve: exactly its widths

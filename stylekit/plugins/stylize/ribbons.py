@@ -26,6 +26,10 @@ Shape, in order:
   min(:data:`TAPER_WIDTHS` x the widest width near that end, :data:`TAPER_SHARE` of the
   ribbon's length) px, ``round`` adds the ribbon's side of a round stroke cap (a quarter
   disc of the end's width beyond the end), ``butt`` ends square;
+- the outer edge: positions and normals averaged along the curve at the scale of each
+  point's width (:mod:`stylekit.plugins.stylize.ribbonedge`), so a curve that zig-zags
+  finer than the ribbon is wide (a scan's border) gets one smooth edge, not a row of
+  blocks; the inner edge stays on the curve;
 - polygons: the strip's quads are made valid (a quad whose width edges cross folds into
   two triangles) and joined; a ribbon round a closed loop keeps its hole (one strip, one
   path of two rings drawn even-odd);
@@ -53,6 +57,7 @@ from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
 from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_index, tag_chain
+from stylekit.plugins.stylize.ribbonedge import smoothed_edge
 
 #: no ribbon polygon smaller than this is drawn, px^2
 MIN_AREA = 4.0
@@ -114,7 +119,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                 data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
                 for (poly, holes), c, o in _ribbon(fr, pts, w, sign,
                                                    cap if not loop else "butt", caps, paint,
-                                                   kept):
+                                                   kept, loop):
                     fill = fill_paint(c, o)
                     if holes:
                         fill["fill-rule"] = "evenodd"
@@ -290,14 +295,16 @@ class _Paint:
         return self._at[key]
 
 
-def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None) -> list:
+def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None, loop=False) -> list:
     """(points, colour, opacity) triples of one ribbon: the run ``pts`` of curve points
     with widths ``w`` (px) on side ``sign`` (+1 outside), its ends capped by ``cap``
     where ``caps`` says, cut into bands across when its paint reads ``v``.  ``kept``
     (N,) is the share of each point's own width that trimming left (1: none cut): ``v``
     runs across the untrimmed width, so trimming cuts a fade off where it meets another
     ribbon instead of squeezing all of it into what is left (two fades meeting at a
-    concave corner each faded out on the bisector, a white seam between them)."""
+    concave corner each faded out on the bisector, a white seam between them).  The
+    outer edge is smoothed at the scale of the width (:mod:`.ribbonedge`); a band's
+    edges lie on the straight line from each curve point to its outer edge point."""
     P, N, W = fr.screen[pts], fr.normal[pts], w[pts]
     t = np.arange(len(pts), dtype=float)  # position along the run, in points
     if cap in ("taper", "round") and any(caps):
@@ -305,6 +312,8 @@ def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None) -> list:
     share = np.ones(len(t)) if kept is None else np.interp(t, np.arange(len(pts)), kept[pts])
     full = np.where(share > 0, W / np.maximum(share, 1e-300), 0.0)  # the untrimmed width
     k = _bands(P, full) if paint.uses_v else 1
+    reach = smoothed_edge(P, N, W, sign, loop) - P  # (M, 2) from each point to its edge
+    along = np.where(W > 0, 1.0 / np.maximum(W, 1e-300), 0.0)[:, None] * reach
     out = []
     for j in range(k):
         v0, v1 = j / k, (j + 1) / k
@@ -314,8 +323,7 @@ def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None) -> list:
         col, op = paint.at((v0 + v1) / 2)
         c = np.stack([np.interp(t, np.arange(len(pts)), col[pts, i]) for i in range(4)], 1)
         o = np.interp(t, np.arange(len(pts)), op[pts])
-        out.extend(_strip(P + (sign * inner)[:, None] * N, P + (sign * outer)[:, None] * N,
-                          c, o))
+        out.extend(_strip(P + inner[:, None] * along, P + outer[:, None] * along, c, o))
     return out
 
 
