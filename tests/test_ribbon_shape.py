@@ -290,3 +290,28 @@ def test_a_pinch_in_a_smoothed_ribbon_stays_on_the_curve_and_widths_are_not_aver
     edge = smoothed_edge(P, N, W, -1.0, False)
     assert np.array_equal(edge[50], P[50])
     assert np.abs(edge[:, 1] + W).max() < 1e-9  # a straight curve: exactly its widths
+
+
+def test_a_ribbon_edge_meeting_the_other_arm_of_a_tight_bend_stays_on_the_axis():
+    """Inside a tight U-bend (face000's chin) trimming puts both arms' edges on the axis
+    between them; smoothed each on its own, they left a white keyhole between them.  An
+    edge point in contact with an edge farther along the curve than its window is an
+    anchor and stays put; a lone straight curve has no contacts."""
+    from stylekit.plugins.stylize.ribbonedge import contacts, smoothed_edge
+
+    arm = np.arange(30.0, 0.0, -1.0)
+    a = np.linspace(np.pi, 2 * np.pi, 17)
+    P = np.r_[np.c_[np.zeros(30), arm], np.c_[5 + 5 * np.cos(a), 5 * np.sin(a)][1:-1],
+              np.c_[np.full(30, 10.0), arm[::-1]]]
+    N = np.r_[np.tile([1.0, 0.0], (30, 1)),
+              -np.c_[np.cos(a), np.sin(a)][1:-1], np.tile([-1.0, 0.0], (30, 1))]
+    W = np.full(len(P), 5.0)  # trimmed to the axis x = 5
+    touch = contacts(P, N, W, 1.0, np.zeros(len(P), int), np.array([False]),
+                     np.array([0, len(P)]))
+    assert touch[:30].all() and touch[-30:].all()
+    edge = smoothed_edge(P, N, W, 1.0, False, touch)
+    assert np.abs(edge[touch][:, 0] - 5.0).max() < 1e-9  # on the axis: no keyhole
+    line = np.c_[np.arange(50.0), np.zeros(50)]
+    alone = contacts(line, np.tile([0.0, 1.0], (50, 1)), np.full(50, 6.0), 1.0,
+                     np.zeros(50, int), np.array([False]), np.array([0, 50]))
+    assert not alone.any()

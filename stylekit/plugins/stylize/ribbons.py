@@ -57,7 +57,7 @@ from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
 from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_index, tag_chain
-from stylekit.plugins.stylize.ribbonedge import smoothed_edge
+from stylekit.plugins.stylize.ribbonedge import contacts, smoothed_edge
 
 #: no ribbon polygon smaller than this is drawn, px^2
 MIN_AREA = 4.0
@@ -111,6 +111,8 @@ def ribbon_polygons(ctx, curves, layer) -> list:
             w[fr.ma] = w[fr.mb] = np.minimum(w[fr.ma], w[fr.mb])  # one edge at a mitre
             w = _without_stubs(w, fr, runs)
             sign = 1.0 if sd == "outside" else -1.0
+            touch = contacts(fr.screen, fr.normal, w, sign, fr.cid, fr.closed,
+                             curves.offsets)
             kept = np.clip(np.where(own > 0, w / np.maximum(own, 1e-300), 0.0), 0.0, 1.0)
             kind = f"ribbon-{sd}"
             for pts, loop, caps in runs:
@@ -119,7 +121,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                 data = {"source-kind": KINDS[fr.kinds[fr.cid[pts[0]]]]}
                 for (poly, holes), c, o in _ribbon(fr, pts, w, sign,
                                                    cap if not loop else "butt", caps, paint,
-                                                   kept, loop):
+                                                   kept, loop, touch):
                     fill = fill_paint(c, o)
                     if holes:
                         fill["fill-rule"] = "evenodd"
@@ -295,7 +297,8 @@ class _Paint:
         return self._at[key]
 
 
-def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None, loop=False) -> list:
+def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None, loop=False,
+            touch=None) -> list:
     """(points, colour, opacity) triples of one ribbon: the run ``pts`` of curve points
     with widths ``w`` (px) on side ``sign`` (+1 outside), its ends capped by ``cap``
     where ``caps`` says, cut into bands across when its paint reads ``v``.  ``kept``
@@ -304,7 +307,8 @@ def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None, loop=False) -> list:
     ribbon instead of squeezing all of it into what is left (two fades meeting at a
     concave corner each faded out on the bisector, a white seam between them).  The
     outer edge is smoothed at the scale of the width (:mod:`.ribbonedge`); a band's
-    edges lie on the straight line from each curve point to its outer edge point."""
+    edges lie on the straight line from each curve point to its outer edge point; the
+    points ``touch`` (N,) marks (:func:`.ribbonedge.contacts`) keep theirs."""
     P, N, W = fr.screen[pts], fr.normal[pts], w[pts]
     t = np.arange(len(pts), dtype=float)  # position along the run, in points
     if cap in ("taper", "round") and any(caps):
@@ -312,7 +316,9 @@ def _ribbon(fr, pts, w, sign, cap, caps, paint, kept=None, loop=False) -> list:
     share = np.ones(len(t)) if kept is None else np.interp(t, np.arange(len(pts)), kept[pts])
     full = np.where(share > 0, W / np.maximum(share, 1e-300), 0.0)  # the untrimmed width
     k = _bands(P, full) if paint.uses_v else 1
-    reach = smoothed_edge(P, N, W, sign, loop) - P  # (M, 2) from each point to its edge
+    fixed = None if touch is None else \
+        np.interp(t, np.arange(len(pts)), touch[pts].astype(float)) > 0
+    reach = smoothed_edge(P, N, W, sign, loop, fixed) - P  # (M, 2): each point to its edge
     along = np.where(W > 0, 1.0 / np.maximum(W, 1e-300), 0.0)[:, None] * reach
     out = []
     for j in range(k):
