@@ -388,23 +388,30 @@ def same_side_overlap(elements) -> dict:
 CORNER_TURN = 60.0
 #: ... and one farther than this from the ribbon's curves is on its outer edge, px
 OFF_LINE = 1.5
+#: ... unless another ribbon piece's border is this close, px (a border two pieces share)
+SHARED = 0.5
 
 
 def edge_corners(elements) -> dict:
     """Corners on the ribbons' outer edges, per side: vertices of a ribbon piece's rings
-    that turn by more than CORNER_TURN degrees and lie more than OFF_LINE px from every
-    drawn stroke of the kinds the ribbons come from (so the inner edge, which lies on the
-    curve, and a taper's tip do not count).  A strip whose outer edge steps out and back
-    at every zig-zag of its curve (a row of blocks) has two such corners per block; a
-    smooth strip has them only at its butt ends and where trimming cuts it."""
-    sources = {el.source for el in elements if el.role == "ribbon" and el.source}
-    mids, _ = pieces([p for el in elements if el.role == "stroke" and el.kind in sources
-                      for p in _rings(el)], 0.5)
+    that turn by more than CORNER_TURN degrees, lie more than OFF_LINE px from every
+    drawn stroke (so the inner edge, which lies on the curve, a taper's tip and an edge
+    along a line drawn through the ribbon do not count) and more than SHARED px from every other
+    ribbon piece (a border two pieces share is no edge of the ribbons: it is drawn
+    nowhere).  A strip whose outer edge steps out and back at every zig-zag of its curve
+    (a row of blocks) has two such corners per block; a smooth strip has them only at its
+    butt ends and where trimming cuts it."""
+    import shapely
+    mids, _ = pieces([p for el in elements if el.role == "stroke" for p in _rings(el)], 0.5)
     tree = cKDTree(mids) if len(mids) else None
+    ribbons = [el for el in elements if el.role == "ribbon"]
+    shapes = [shapely.MultiLineString([r for r, _ in el.subpaths if len(r) >= 2])
+              for el in ribbons]
+    index = shapely.STRtree(shapes)
     out = {}
     for side in ("outside", "inside"):
         n = 0
-        for el in elements:
+        for k, el in enumerate(ribbons):
             if el.kind != f"ribbon-{side}":
                 continue
             for ring, _ in el.subpaths:
@@ -420,9 +427,55 @@ def edge_corners(elements) -> dict:
                     continue
                 far = np.ones(int(sharp.sum()), bool) if tree is None else \
                     tree.query(r[sharp])[0] > OFF_LINE
-                n += int(far.sum())
+                for p in r[sharp][far]:
+                    pt = shapely.Point(p)
+                    near = [j for j in index.query(pt.buffer(SHARED)) if j != k]
+                    n += int(all(shapes[j].distance(pt) > SHARED for j in near))
         out[side] = n
     return out
+
+
+#: px: a hole among the ribbons narrower than this across (inscribed circle) is a gap
+#: two facing ribbons should have covered (1.5 widths of inside-outside's 6 px)
+GAP_ACROSS = 9.0
+
+
+def ribbon_gaps(elements, ref: Path) -> dict:
+    """White gaps inside the ribbons: holes of the union of all ribbon pieces narrower
+    than GAP_ACROSS px across (twice the distance from the hole's pole of inaccessibility
+    to its border) where the object covers the pole (the oracle's ``coverage.npy``: not
+    the background seen between two parts), less those whose border lies mostly (90 %)
+    within 0.6 px of drawn strokes (a small closed loop's inside, which no ribbon faces).
+    Returns their number and summed area (px^2)."""
+    import shapely
+    from shapely.ops import polylabel
+    cover = np.load(Path(ref) / "coverage.npy") > 0.5
+    polys = [shapely.make_valid(shapely.Polygon(el.subpaths[0][0],
+                                                [p for p, _ in el.subpaths[1:] if len(p) >= 3]
+                                                or None))
+             for el in elements if el.role == "ribbon" and len(el.subpaths[0][0]) >= 3]
+    union = shapely.union_all(polys) if polys else shapely.Polygon()
+    mids, _ = pieces([p for el in elements if el.role == "stroke" for p in _rings(el)], 0.25)
+    tree = cKDTree(mids) if len(mids) else None
+    n, area = 0, 0.0
+    for g in getattr(union, "geoms", [union]):
+        for ring in (g.interiors if g.geom_type == "Polygon" else []):
+            hole = shapely.Polygon(ring)
+            if hole.area < SMALL_AREA / 4 or not hole.is_valid:
+                continue
+            pole = polylabel(hole, 0.1)
+            x, y = pole.coords[0]
+            r, c = int(y), int(x)
+            if 2 * hole.exterior.distance(pole) >= GAP_ACROSS or not (
+                    0 <= r < cover.shape[0] and 0 <= c < cover.shape[1] and cover[r, c]):
+                continue
+            if tree is not None:
+                m, w = pieces([np.asarray(ring.coords)], 0.25)
+                if w[tree.query(m)[0] <= 0.6].sum() >= 0.9 * w.sum():
+                    continue
+            n += 1
+            area += hole.area
+    return {"gaps": n, "area_px2": area}
 
 
 # -- views ------------------------------------------------------------------------------
@@ -478,7 +531,7 @@ def measure_view(model: str, d, a, env: dict) -> dict:
     row["ribbons"] = {"along": ribbons_along_outline(rb, outline), "pieces": ribbon_pieces(rb),
                       "contour": contour, "small": small_polygons(rb),
                       "overlap": same_side_overlap(rb), "doubled_px": doubled_length(rb),
-                      "edge_corners": edge_corners(rb)}
+                      "edge_corners": edge_corners(rb), "gaps": ribbon_gaps(rb, ref)}
     print(name, json.dumps({k: v for k, v in row.items() if k != "camera"}), file=sys.stderr)
     return name, row
 
@@ -800,14 +853,17 @@ def view_tables(views: dict, freestyle: bool) -> None:
     rows = []
     for name, v in views.items():
         s, o = v["ribbons"]["small"], v["ribbons"]["overlap"]
+        gp = v["ribbons"].get("gaps", {"gaps": nan, "area_px2": nan})
         rows.append([name, s["all"]["pieces"], s["all"]["small"], 100 * s["all"]["share"],
                      100 * s["outside"]["share"], 100 * s["inside"]["share"],
-                     100 * o["outside"]["share"], 100 * o["inside"]["share"]])
-    print_table("Ribbon polygons under 4 px^2 as % of pieces, and same-side overlap "
-                "(ribbon_overlap.overlap) as % of side area:",
+                     100 * o["outside"]["share"], 100 * o["inside"]["share"], gp["gaps"],
+                     gp["area_px2"]])
+    print_table("Ribbon polygons under 4 px^2 as % of pieces, same-side overlap "
+                "(ribbon_overlap.overlap) as % of side area, and white gaps inside the "
+                "ribbons on the object (ribbon_gaps):",
                 ["view", "pieces", "< 4 px^2", "% small", "% small outside", "% small inside",
-                 "overlap % outside", "overlap % inside"],
-                rows, ["d", "d", ".1f", ".1f", ".1f", ".2f", ".2f"])
+                 "overlap % outside", "overlap % inside", "gaps", "gap area px^2"],
+                rows, ["d", "d", ".1f", ".1f", ".1f", ".2f", ".2f", "d", ".0f"])
 
 
 def temporal_table(temporal: dict) -> None:

@@ -315,3 +315,47 @@ def test_a_ribbon_edge_meeting_the_other_arm_of_a_tight_bend_stays_on_the_axis()
     alone = contacts(line, np.tile([0.0, 1.0], (50, 1)), np.full(50, 6.0), 1.0,
                      np.zeros(50, int), np.array([False]), np.array([0, 50]))
     assert not alone.any()
+
+
+def _frame_of_four(gap: float):
+    """Four ribbon pieces round a hole of 10 x ``gap`` px: (items, hole's box)."""
+    from stylekit.model.drawing import Polygon
+
+    def box(x0, y0, x1, y1):
+        return Polygon(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float),
+                       "ribbon-outside", {"fill": "#000000"})
+    return [box(0, 0, 10, 4), box(0, 4 + gap, 10, 8 + gap), box(-2, 0, 0, 8 + gap),
+            box(10, 0, 12, 8 + gap)]
+
+
+def test_a_narrow_gap_between_ribbons_on_the_object_is_filled_a_line_through_it_shows():
+    """Between a cow's tail and its leg trimming left a white star among the ribbons.  A
+    hole narrower than 1.5 ribbon widths is filled when the object covers it; a line
+    drawn through it keeps 0.5 px either side open (it is drawn below the ribbons); a
+    hole where the background shows, or a small loop's inside (its border on the
+    curve), stays."""
+    import shapely
+
+    from stylekit.plugins.stylize.ribbongaps import filled_gaps
+
+    def union(items):
+        return shapely.union_all([shapely.Polygon(i.points, list(i.holes) or None)
+                                  for i in items])
+
+    far = np.array([[100.0, 100.0]])
+    out = filled_gaps(_frame_of_four(3.0), 6.0, far, lambda xy: np.ones(len(xy), bool))
+    assert len(union(out).interiors) == 0  # the 10 x 3 px gap is filled
+    assert union(out).area == pytest.approx(14 * 11, abs=0.2)
+    line = np.c_[np.linspace(0.0, 10.0, 41), np.full(41, 5.5)]  # along the gap's middle
+    out = filled_gaps(_frame_of_four(3.0), 6.0, line, lambda xy: np.ones(len(xy), bool))
+    u = union(out)
+    assert u.area == pytest.approx(14 * 11 - 10, abs=1.0)  # a 1 px channel left open
+    assert not u.contains(shapely.Point(5.0, 5.5))
+    out = filled_gaps(_frame_of_four(3.0), 6.0, far, lambda xy: np.zeros(len(xy), bool))
+    assert len(union(out).interiors) == 1  # the background shows there: kept
+    rim = np.array(shapely.Polygon([(0, 4), (10, 4), (10, 7), (0, 7)]).exterior
+                   .segmentize(0.25).coords)
+    out = filled_gaps(_frame_of_four(3.0), 6.0, rim, lambda xy: np.ones(len(xy), bool))
+    assert len(union(out).interiors) == 1  # a loop's inside: kept
+    out = filled_gaps(_frame_of_four(10.0), 6.0, far, lambda xy: np.ones(len(xy), bool))
+    assert len(union(out).interiors) == 1  # 10 px across: wider than 1.5 widths, kept

@@ -31,9 +31,8 @@ import itertools
 import numpy as np
 
 from stylekit.geometry.polyline import interior_cosines
-from stylekit.geometry.raycast import caster
+from stylekit.geometry.coverage import covered
 from stylekit.model.attributes import interpolate
-from stylekit.model.camera import pixel_targets
 from stylekit.model.curves import KIND_CODE, Curves
 
 #: the kinds whose curves can bound the object's image
@@ -174,18 +173,6 @@ def _inserted(ctx, curves: Curves, a: np.ndarray, b: np.ndarray, w: np.ndarray) 
                                          minlength=curves.n_curves)
     return Curves(points, np.r_[0, np.cumsum(sizes)].astype(np.int64), out,
                   dict(curves.curve_attrs))
-
-
-def covered(ctx, screen: np.ndarray) -> np.ndarray:
-    """(M,) bool: the camera ray through each screen point (M, 2) px hits the scene."""
-    cam = ctx.scene.camera
-    ok = np.all(np.isfinite(screen), axis=1)
-    out = np.zeros(len(screen), bool)
-    if ok.any():
-        face, _ = caster(ctx.scene).first_hit(cam.eye, pixel_targets(cam, screen[ok], 1.0),
-                                              tmax=np.inf)
-        out[ok] = face >= 0
-    return out
 
 
 #: where both probes miss (a part narrower than twice the probe), it looks again this much

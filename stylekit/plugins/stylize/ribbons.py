@@ -53,11 +53,13 @@ from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSA
                               prop_values, ribbon_sides)
 from stylekit.dsl.names import DEFAULT_RIBBON_CAP
 from stylekit.errors import StyleError
+from stylekit.geometry.coverage import covered
 from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
 from stylekit.plugins.stylize.paint import chain_tags, fill_paint, lowest_bit_index, tag_chain
 from stylekit.plugins.stylize.ribbonedge import contacts, smoothed_edge
+from stylekit.plugins.stylize.ribbongaps import filled_gaps
 
 #: no ribbon polygon smaller than this is drawn, px^2
 MIN_AREA = 4.0
@@ -97,6 +99,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
     chains = chain_tags(ctx, curves)
     n = curves.n_points
     items = []
+    widest = 0.0
     for side, props, _ in prog.ribbons:
         width = prop_values(env, props, "width", DEFAULT_RIBBON_WIDTH, n)
         paint = _Paint(env, props, n)
@@ -106,6 +109,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
         runs = _runs(curves, fr, ok)
         for sd in ribbon_sides(side):
             own = np.clip(np.where(ok, width, 0.0), 0.0, 1e4)
+            widest = max(widest, float(own.max(initial=0.0)))
             w = np.clip(np.minimum(own, curves.attrs[f"ribbon_{sd}"]), 0.0, 1e4)
             w = _undip(_despike(w, fr), fr)
             w[fr.ma] = w[fr.mb] = np.minimum(w[fr.ma], w[fr.mb])  # one edge at a mitre
@@ -128,7 +132,22 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                     items.append(tag_chain([Polygon(poly, kind, fill, dict(data),
                                                     holes=holes)], chains,
                                            int(fr.cid[pts[0]]))[0])
-    return items
+    return filled_gaps(items, widest, _along(fr.screen, curves.offsets, fr.closed),
+                       lambda xy: covered(ctx, xy))
+
+
+def _along(screen, offsets, closed, step: float = 0.5) -> np.ndarray:
+    """(K, 2) points every ``step`` px (at most) along every curve (px), a closed one's
+    closing segment too."""
+    nxt = np.arange(len(screen)) + 1
+    last = offsets[1:] - 1
+    nxt[last] = np.where(closed, offsets[:-1], last)
+    ok = np.all(np.isfinite(screen), axis=1) & np.all(np.isfinite(screen[nxt]), axis=1)
+    a, b = screen[ok], screen[nxt[ok]]
+    n = np.maximum(np.ceil(np.linalg.norm(b - a, axis=1) / step), 1).astype(int)
+    k = np.repeat(np.arange(len(a)), n)
+    t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / n[k]
+    return a[k] + t[:, None] * (b - a)[k]
 
 
 def _frame(curves) -> SimpleNamespace:

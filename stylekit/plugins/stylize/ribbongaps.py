@@ -1,0 +1,125 @@
+"""Gaps left inside a layer's ribbons: white slivers, lenses and star arms.
+
+Trimming cuts each ribbon where it would overlap another, and its rules (medial axis,
+depth, T-junctions) do not always meet exactly: where several ribbons close round a
+narrow region (between a cow's tail and its leg, inside an ear, where a knot's tube
+passes behind itself) they can leave a hole between them of white slivers and
+star-shaped arms that no ribbon covers.  An artist fills such a gap with the ribbon's
+colour.  Here, for the union of a layer's ribbon polygons (both sides), every hole
+narrower than :data:`REACH` ribbon widths across (its largest inscribed circle's
+diameter, px: two facing ribbons of that width would have covered it) is filled, by the
+ribbon piece it shares the most border with.  Only holes on the object
+are filled: a hole where the background shows through (a gap between two bones, between
+a leg and the body) is a gap the drawing shows, narrow or not.  The lines drawn through a
+hole stay in sight: the fill leaves :data:`LINE` px either side of every curve open (the
+lines are drawn below the ribbons; trimming stopped the ribbons short of them, which is
+where most such slivers come from).  A hole that lies mostly along the drawn curves
+(:data:`ON_CURVE` of its border within :data:`NEAR` px of one: a small closed loop's
+inside, which no ribbon faces) is left as it is.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: holes narrower across than this many ribbon widths are filled
+REACH = 1.5
+#: a hole with at least this share of its border on a drawn curve is a loop's inside
+ON_CURVE = 0.9
+#: px: a border point this close to a curve point lies on the curve
+NEAR = 0.6
+#: px^2: fill parts smaller than this are dropped (rounding specks)
+SPECK = 0.05
+#: px: the fill stays this far from every curve (half the default 1 px line)
+LINE = 0.5
+
+
+def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) -> list:
+    """``items`` (ribbon :class:`~stylekit.model.drawing.Polygon` items, px) with the
+    narrow parts of the holes between them filled (see the module docstring); ``width``
+    px: the widest ribbon the layer draws; ``curve_points`` (K, 2) px: points along the
+    drawn curves, at most 0.5 px apart; ``on_object``: (M, 2) screen px -> (M,) bool,
+    whether the object covers each point."""
+    import shapely
+    from scipy.spatial import cKDTree
+    from shapely.ops import polylabel
+
+    if len(items) < 1 or width <= 0:
+        return items
+    polys = [shapely.make_valid(shapely.Polygon(it.points, list(it.holes) or None))
+             for it in items]
+    union = shapely.union_all(polys)
+    tree = cKDTree(curve_points) if len(curve_points) else None
+    fills = []
+    for g in getattr(union, "geoms", [union]):
+        if g.geom_type != "Polygon":
+            continue
+        for ring in g.interiors:
+            hole = shapely.Polygon(ring)
+            if hole.area <= SPECK or not hole.is_valid:
+                continue
+            pole = polylabel(hole, 0.1)
+            if 2 * hole.exterior.distance(pole) >= REACH * width or \
+                    not on_object(np.array([pole.coords[0]]))[0]:
+                continue
+            if tree is not None and _on_curve(hole, tree) >= ON_CURVE:
+                continue
+            thin = hole
+            lines = _lines_in(hole, curve_points)
+            if lines is not None:
+                thin = thin.difference(lines)
+            fills.extend(p for p in getattr(thin, "geoms", [thin])
+                         if p.geom_type == "Polygon" and p.area > SPECK)
+    if not fills:
+        return items
+    index = shapely.STRtree(polys)
+    for part in fills:
+        near = index.query(part.buffer(0.01))
+        if len(near) == 0:
+            continue
+        shared = [part.buffer(0.01).intersection(polys[k].boundary).length for k in near]
+        k = int(near[int(np.argmax(shared))])
+        merged = polys[k].union(part.buffer(0.005))
+        if merged.geom_type != "Polygon" or not merged.is_valid:
+            continue
+        polys[k] = merged
+    out = []
+    for it, poly in zip(items, polys):
+        if poly.geom_type != "Polygon" or poly.equals_exact(
+                shapely.Polygon(it.points, list(it.holes) or None), 0.0):
+            out.append(it)
+            continue
+        poly = shapely.geometry.polygon.orient(poly)  # counter-clockwise, y up
+        it.points = np.asarray(poly.exterior.coords)[:-1]
+        it.holes = tuple(np.asarray(h.coords)[:-1] for h in poly.interiors)
+        if it.holes:
+            it.paint["fill-rule"] = "evenodd"
+        out.append(it)
+    return out
+
+
+def _lines_in(hole, curve_points: np.ndarray):
+    """The drawn curves' points inside ``hole``'s box, each grown by :data:`LINE` px
+    (None: there are none)."""
+    import shapely
+
+    x0, y0, x1, y1 = hole.bounds
+    m = LINE + 1.0
+    box = (curve_points[:, 0] >= x0 - m) & (curve_points[:, 0] <= x1 + m) & \
+        (curve_points[:, 1] >= y0 - m) & (curve_points[:, 1] <= y1 + m)
+    if not box.any():
+        return None
+    return shapely.union_all(shapely.buffer(shapely.points(curve_points[box]), LINE,
+                                            quad_segs=4))
+
+
+def _on_curve(hole, tree) -> float:
+    """Share of ``hole``'s border (px) within :data:`NEAR` px of a curve point."""
+    ring = np.asarray(hole.exterior.coords)
+    seg = np.linalg.norm(np.diff(ring, axis=0), axis=1)
+    n = np.maximum(np.ceil(seg / 0.25), 1).astype(int)
+    k = np.repeat(np.arange(len(seg)), n)
+    t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n) + 0.5) / n[k]
+    mid = ring[k] + t[:, None] * (ring[k + 1] - ring[k])
+    d, _ = tree.query(mid)
+    w = seg[k] / n[k]
+    return float(w[d <= NEAR].sum() / max(w.sum(), 1e-300))
