@@ -12,8 +12,7 @@ ribbon piece it shares the most border with.  Only holes on the object
 are filled: a hole where the background shows through (a gap between two bones, between
 a leg and the body) is a gap the drawing shows, narrow or not.  The lines drawn through a
 hole stay in sight: the fill leaves :data:`LINE` px either side of every curve open (the
-lines are drawn below the ribbons; trimming stopped the ribbons short of them, which is
-where most such slivers come from).  A hole that lies mostly along the drawn curves
+lines are drawn below the ribbons).  A hole that lies mostly along the drawn curves
 (:data:`ON_CURVE` of its border within :data:`NEAR` px of one: a small closed loop's
 inside, which no ribbon faces) is left as it is.
 """
