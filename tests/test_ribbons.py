@@ -220,3 +220,31 @@ def test_a_ribbon_piece_shorter_than_two_widths_between_pinches_is_not_drawn():
     assert np.all(out[20:40] == 0) and np.all(out[:19] == 6) and np.all(out[41:] == 6)
     hair = _without_stubs(np.full(8, 0.8), fr, [(np.arange(8), False, (True, True))])
     assert np.all(hair == 0)
+
+
+@pytest.mark.parametrize("style", ["inside-outside", "outside-ribbon", "camera-glow", "wave"])
+def test_builtin_ribbon_styles_give_a_dash_no_flag(style):
+    """A stray dash with a ribbon of full width read as a flag (wave's black trapezoid on
+    bunny00's paw, camera-glow's fans on the cow's face): every built-in ribbon style
+    ribbons no curve shorter than 12 px and none wider than an eighth of its length.  A
+    sphere far away (a silhouette 11 px round) gets none; nearer (45 px round), its ribbons
+    reach at most an eighth of its outline (5.6 px) from it."""
+    import trimesh
+    import shapely
+
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    def view(z):
+        return stylekit.Camera.look_at((0, 0, z), (0, 0, 0), fov=35, size=(200, 200))
+    far = stylekit.render(sphere, style, camera=view(175))
+    assert not _polygons(far.frame.drawing, "ribbon-outside") + \
+        _polygons(far.frame.drawing, "ribbon-inside")
+    near = stylekit.render(sphere, style, camera=view(40))
+    polys = _polygons(near.frame.drawing, "ribbon-outside") + \
+        _polygons(near.frame.drawing, "ribbon-inside")
+    assert polys
+    curves = near.frame.curves
+    k = int(np.argmax(curves.screen_lengths()))
+    loop = float(curves.screen_lengths()[k])
+    assert loop < 50  # a silhouette short enough for the eighth to bind
+    line = shapely.LinearRing(curves.attrs["screen"][curves.offsets[k]:curves.offsets[k + 1]])
+    assert line.buffer(0.125 * loop + 0.5).contains(shapely.union_all(polys))
