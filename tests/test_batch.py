@@ -235,11 +235,12 @@ def test_a_killed_run_resumes_to_the_same_outputs(library, tmp_path):
                              "ink", "-o", str(out), "--jobs", "1", "-q"], env=env,
                             stderr=subprocess.DEVNULL)
     try:
-        # killed once the manifest records a finished model (an SVG written but not yet
-        # in the manifest is rendered again on resume, as it should be: that race made
-        # this test fail under load when it killed at the first SVG)
+        # killed once the manifest records a finished model and an SVG is on disk (the
+        # entry is written just before its SVG, so either can be seen alone first; an SVG
+        # written but not yet recorded is rendered again on resume, as it should be)
         deadline = time.monotonic() + 60
-        while not _recorded(out) and time.monotonic() < deadline:
+        while not (_recorded(out) and any(out.rglob("*.svg"))) and \
+                time.monotonic() < deadline:
             time.sleep(0.01)
         proc.send_signal(signal.SIGKILL)
     finally:
