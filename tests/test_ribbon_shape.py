@@ -359,3 +359,23 @@ def test_a_narrow_gap_between_ribbons_on_the_object_is_filled_a_line_through_it_
     assert len(union(out).interiors) == 1  # a loop's inside: kept
     out = filled_gaps(_frame_of_four(10.0), 6.0, far, lambda xy: np.ones(len(xy), bool))
     assert len(union(out).interiors) == 1  # 10 px across: wider than 1.5 widths, kept
+
+
+def test_a_filled_gap_is_shared_by_the_ribbons_round_it_half_way():
+    """A gap between two ribbons is filled by both, each up to the line half way between
+    them (as trimming means two facing ribbons to meet), not all by one: which colour
+    fills where then follows the ribbons from frame to frame instead of flipping to
+    whichever borders the gap a little longer (the demo torus's gap)."""
+    import shapely
+
+    from stylekit.plugins.stylize.ribbongaps import filled_gaps
+
+    items = _frame_of_four(3.0)
+    before = [shapely.Polygon(i.points).area for i in items]
+    out = filled_gaps(items, 6.0, np.array([[100.0, 100.0]]),
+                      lambda xy: np.ones(len(xy), bool))
+    gain = [shapely.Polygon(i.points, list(i.holes) or None).area - b
+            for i, b in zip(out, before)]
+    assert sum(gain) == pytest.approx(30.0, abs=0.2)
+    assert gain[0] == pytest.approx(gain[1], rel=0.05) and gain[0] > 10  # top and bottom
+    assert shapely.Polygon(out[0].points).bounds[3] == pytest.approx(5.5, abs=0.1)

@@ -8,7 +8,9 @@ star-shaped arms that no ribbon covers.  An artist fills such a gap with the rib
 colour.  Here, for the union of a layer's ribbon polygons (both sides), every hole
 narrower than :data:`REACH` ribbon widths across (its largest inscribed circle's
 diameter, px: two facing ribbons of that width would have covered it) is filled, by the
-ribbon piece it shares the most border with.  Only holes on the object
+ribbon pieces round it, each taking the part of it nearer its own border than any other's
+(each ribbon goes on to meet the next half way, as trimming meant it to: which colour
+fills where changes as little from frame to frame as the ribbons do).  Only holes on the object
 are filled: a hole where the background shows through (a gap between two bones, between
 a leg and the body) is a gap the drawing shows, narrow or not.  The lines drawn through a
 hole stay in sight: the fill leaves :data:`LINE` px either side of every curve open (the
@@ -72,15 +74,10 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
         return items
     index = shapely.STRtree(polys)
     for part in fills:
-        near = index.query(part.buffer(0.01))
-        if len(near) == 0:
-            continue
-        shared = [part.buffer(0.01).intersection(polys[k].boundary).length for k in near]
-        k = int(near[int(np.argmax(shared))])
-        merged = polys[k].union(part.buffer(0.005))
-        if merged.geom_type != "Polygon" or not merged.is_valid:
-            continue
-        polys[k] = merged
+        for k, share in _shares(part, polys, index.query(part.buffer(0.01))):
+            merged = polys[k].union(share.buffer(0.005))
+            if merged.geom_type == "Polygon" and merged.is_valid:
+                polys[k] = merged
     out = []
     for it, poly in zip(items, polys):
         if poly.geom_type != "Polygon" or poly.equals_exact(
@@ -93,6 +90,42 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
         if it.holes:
             it.paint["fill-rule"] = "evenodd"
         out.append(it)
+    return out
+
+
+def _shares(part, polys: list, near) -> list:
+    """``[(piece index, polygon)]``: ``part`` (a fill) cut between the pieces ``near`` it
+    (indices into ``polys``) by nearest border: the Voronoi cells of points every 0.5 px
+    along each piece's border where it meets ``part``, joined per piece."""
+    import shapely
+
+    grown = part.buffer(0.05)
+    pts, owner = [], []
+    for k in np.asarray(near).tolist():
+        border = polys[k].boundary.intersection(grown)
+        if border.is_empty:
+            continue
+        xy = shapely.get_coordinates(shapely.segmentize(border, 0.5))
+        pts.append(xy)
+        owner.append(np.full(len(xy), k))
+    if not pts:
+        return []
+    owner = np.concatenate(owner)
+    if len(np.unique(owner)) == 1:
+        return [(int(owner[0]), part)]
+    points = shapely.points(np.concatenate(pts))
+    cells = list(shapely.voronoi_polygons(shapely.multipoints(points),
+                                          extend_to=part.buffer(1.0)).geoms)
+    inside, cell = shapely.STRtree(cells).query(points, predicate="within")
+    of_cell = np.full(len(cells), -1)
+    of_cell[cell] = owner[inside]
+    out = []
+    for k in np.unique(owner).tolist():
+        mine = [cells[c] for c in np.flatnonzero(of_cell == k)]
+        share = shapely.union_all(mine).intersection(part) if mine else None
+        for g in getattr(share, "geoms", [share]) if share is not None else []:
+            if g.geom_type == "Polygon" and g.area > SPECK:
+                out.append((k, g))
     return out
 
 
