@@ -46,8 +46,7 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
 
     if len(items) < 1 or width <= 0:
         return items
-    polys = [shapely.make_valid(shapely.Polygon(it.points, list(it.holes) or None))
-             for it in items]
+    polys = [shapely.Polygon(it.points, list(it.holes) or None) for it in items]  # valid
     union = shapely.union_all(polys)
     tree = cKDTree(curve_points) if len(curve_points) else None
     fills = []

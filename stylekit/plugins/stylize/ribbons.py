@@ -543,8 +543,11 @@ TOUCH = 0.01
 def _touching(poly) -> bool:
     """Whether a ring of ``poly`` (valid) comes within :data:`TOUCH` of another: a strip
     pinched to width 0 where its hole touches its outline."""
+    import shapely
+
     rings = [poly.exterior, *poly.interiors]
-    return any(a.distance(b) < TOUCH for i, a in enumerate(rings) for b in rings[i + 1:])
+    shapely.prepare(rings)  # a prepared ring tests distance on an index of its segments
+    return any(shapely.dwithin(a, b, TOUCH) for i, a in enumerate(rings) for b in rings[i + 1:])
 
 
 #: holes of a ribbon smaller than this are folds of the strip (where it turns tighter than
