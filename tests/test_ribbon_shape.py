@@ -374,8 +374,9 @@ def test_a_filled_gap_is_shared_by_the_ribbons_round_it_half_way():
     before = [shapely.Polygon(i.points).area for i in items]
     out = filled_gaps(items, 6.0, np.array([[100.0, 100.0]]),
                       lambda xy: np.ones(len(xy), bool))
-    gain = [shapely.Polygon(i.points, list(i.holes) or None).area - b
-            for i, b in zip(out, before)]
-    assert sum(gain) == pytest.approx(30.0, abs=0.2)
+    after = [shapely.Polygon(i.points, list(i.holes) or None) for i in out]
+    gain = [a.area - b for a, b in zip(after, before)]
+    assert shapely.union_all(after).area == pytest.approx(14 * 11, abs=0.3)  # no gap left
     assert gain[0] == pytest.approx(gain[1], rel=0.05) and gain[0] > 10  # top and bottom
-    assert shapely.Polygon(out[0].points).bounds[3] == pytest.approx(5.5, abs=0.1)
+    # each half way, and a quarter pixel over the other's share: no hairline seam
+    assert after[0].bounds[3] == pytest.approx(5.5 + 0.25, abs=0.05)

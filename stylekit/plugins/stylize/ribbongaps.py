@@ -7,12 +7,13 @@ passes behind itself) they can leave a hole between them of white slivers and
 star-shaped arms that no ribbon covers.  An artist fills such a gap with the ribbon's
 colour.  Here, for the union of a layer's ribbon polygons (both sides), every hole
 narrower than :data:`REACH` ribbon widths across (its largest inscribed circle's
-diameter, px: two facing ribbons of that width would have covered it) is filled, by the
-ribbon pieces round it, each taking the part of it nearer its own border than any other's
-(each ribbon goes on to meet the next half way, as trimming meant it to: which colour
-fills where changes as little from frame to frame as the ribbons do).  Only holes on the object
-are filled: a hole where the background shows through (a gap between two bones, between
-a leg and the body) is a gap the drawing shows, narrow or not.  The lines drawn through a
+diameter, px: two facing ribbons of that width would have covered it) is filled by the
+ribbon pieces round it, each taking the part of it nearer its own border than any
+other's and reaching :data:`SEAM` px over the borders it meets (each ribbon goes on to
+meet the next half way, as trimming meant it to: which colour fills where changes as
+little from frame to frame as the ribbons do).  Only holes on the object are filled: a
+hole where the background shows through (a gap between two bones, between a leg and the
+body) is a gap the drawing shows, narrow or not.  The lines drawn through a
 hole stay in sight: the fill leaves :data:`LINE` px either side of every curve open (the
 lines are drawn below the ribbons).  A hole that lies mostly along the drawn curves
 (:data:`ON_CURVE` of its border within :data:`NEAR` px of one: a small closed loop's
@@ -32,6 +33,9 @@ NEAR = 0.6
 SPECK = 0.05
 #: px: the fill stays this far from every curve (half the default 1 px line)
 LINE = 0.5
+#: px: each share of a fill reaches this far over the borders it meets: two polygons that
+#: only abut show a light hairline between them where the renderer anti-aliases both
+SEAM = 0.25
 
 
 def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) -> list:
@@ -53,7 +57,8 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
     for g in getattr(union, "geoms", [union]):
         if g.geom_type != "Polygon":
             continue
-        for ring in g.interiors:
+        rings = list(g.interiors)
+        for i, ring in enumerate(rings):
             hole = shapely.Polygon(ring)
             if hole.area <= SPECK or not hole.is_valid:
                 continue
@@ -67,14 +72,19 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
             lines = _lines_in(hole, curve_points)
             if lines is not None:
                 thin = thin.difference(lines)
-            fills.extend(p for p in getattr(thin, "geoms", [thin])
+            # a share reaches over the ribbons round its hole, never past them
+            reach = shapely.Polygon(g.exterior, rings[:i] + rings[i + 1:])
+            reach = reach if lines is None else reach.difference(lines)
+            fills.extend((p, reach) for p in getattr(thin, "geoms", [thin])
                          if p.geom_type == "Polygon" and p.area > SPECK)
     if not fills:
         return items
     index = shapely.STRtree(polys)
-    for part in fills:
+    for part, reach in fills:
         for k, share in _shares(part, polys, index.query(part.buffer(0.01))):
-            merged = polys[k].union(share.buffer(0.005))
+            # over its neighbours' borders (no hairline seam), within the ribbons round
+            # its hole and clear of the lines through it
+            merged = polys[k].union(share.buffer(SEAM).intersection(reach))
             if merged.geom_type == "Polygon" and merged.is_valid:
                 polys[k] = merged
     out = []

@@ -49,8 +49,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from stylekit.dsl import ast as A
-from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSAGE, layer_env,
-                              prop_values, ribbon_sides)
+from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSAGE,
+                              drawn_points, layer_env, prop_values, ribbon_sides)
 from stylekit.dsl.names import DEFAULT_RIBBON_CAP
 from stylekit.errors import StyleError
 from stylekit.geometry.coverage import covered
@@ -132,17 +132,21 @@ def ribbon_polygons(ctx, curves, layer) -> list:
                     items.append(tag_chain([Polygon(poly, kind, fill, dict(data),
                                                     holes=holes)], chains,
                                            int(fr.cid[pts[0]]))[0])
-    return filled_gaps(items, widest, _along(fr.screen, curves.offsets, fr.closed),
+    if not items:
+        return items
+    return filled_gaps(items, widest, _along(fr.screen, curves.offsets, fr.closed,
+                                             drawn_points(ctx, curves)),
                        lambda xy: covered(ctx, xy))
 
 
-def _along(screen, offsets, closed, step: float = 0.5) -> np.ndarray:
-    """(K, 2) points every ``step`` px (at most) along every curve (px), a closed one's
-    closing segment too."""
+def _along(screen, offsets, closed, keep, step: float = 0.5) -> np.ndarray:
+    """(K, 2) points every ``step`` px (at most) along the segments of the curves (px; a
+    closed one's closing segment too) both of whose ends ``keep`` (N,) marks."""
     nxt = np.arange(len(screen)) + 1
     last = offsets[1:] - 1
     nxt[last] = np.where(closed, offsets[:-1], last)
-    ok = np.all(np.isfinite(screen), axis=1) & np.all(np.isfinite(screen[nxt]), axis=1)
+    ok = np.all(np.isfinite(screen), axis=1) & np.all(np.isfinite(screen[nxt]), axis=1) & \
+        keep & keep[nxt] & (nxt != np.arange(len(screen)))
     a, b = screen[ok], screen[nxt[ok]]
     n = np.maximum(np.ceil(np.linalg.norm(b - a, axis=1) / step), 1).astype(int)
     k = np.repeat(np.arange(len(a)), n)
