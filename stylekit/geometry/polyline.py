@@ -142,3 +142,16 @@ def close_pairs(points: np.ndarray, r: float) -> np.ndarray:
             out.append(np.stack([a[near], b[near]], axis=1))
     pairs = ok[np.concatenate(out)]
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def segment_samples(a: np.ndarray, b: np.ndarray, step: float, offset: float = 0.0):
+    """Points along the segments ``a[i]`` -> ``b[i]`` ((S, 2) each, px), each segment cut
+    into ``n = ceil(length / step)`` (at least 1) equal pieces: the points at
+    ``t = (j + offset) / n``, j = 0 .. n - 1 (``offset`` 0: the pieces' starts, 0.5: their
+    middles), (K, 2) px, and the length each piece stands for, (K,) px."""
+    d = b - a
+    length = np.linalg.norm(d, axis=1)
+    n = np.maximum(np.ceil(length / step), 1).astype(int)
+    k = np.repeat(np.arange(len(a)), n)
+    t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n) + offset) / n[k]
+    return a[k] + t[:, None] * d[k], length[k] / n[k]

@@ -30,7 +30,7 @@ import itertools
 
 import numpy as np
 
-from stylekit.geometry.polyline import interior_cosines
+from stylekit.geometry.polyline import interior_cosines, segment_samples
 from stylekit.geometry.coverage import covered
 from stylekit.model.attributes import interpolate
 from stylekit.model.curves import KIND_CODE, Curves
@@ -283,11 +283,7 @@ def _without_copies(screen: np.ndarray, runs: list, gap: float) -> list:
 def _sampled(p: np.ndarray, step: float) -> np.ndarray:
     """Points every ``step`` px (at most) along the polyline ``p`` (M, 2), its vertices
     included."""
-    d = np.diff(p, axis=0)
-    n = np.maximum(np.ceil(np.linalg.norm(d, axis=1) / step), 1).astype(int)
-    k = np.repeat(n, n)  # j / k, j = 0 .. k - 1 along each segment
-    t = (np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)) / k
-    return np.r_[np.repeat(p[:-1], n, axis=0) + t[:, None] * np.repeat(d, n, axis=0), p[-1:]]
+    return np.r_[segment_samples(p[:-1], p[1:], step)[0], p[-1:]]
 
 
 def _linked(curves: Curves, runs: list, gap: float) -> list:

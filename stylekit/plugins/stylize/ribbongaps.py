@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from stylekit.geometry.polyline import segment_samples
+
 #: holes narrower across than this many ribbon widths are filled
 REACH = 1.5
 #: a hole with at least this share of its border on a drawn curve is a loop's inside
@@ -80,6 +82,7 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
     if not fills:
         return items
     index = shapely.STRtree(polys)
+    changed = set()
     for part, reach in fills:
         for k, share in _shares(part, polys, index.query(part.buffer(0.01))):
             # over its neighbours' borders (no hairline seam), within the ribbons round
@@ -87,19 +90,14 @@ def filled_gaps(items: list, width: float, curve_points: np.ndarray, on_object) 
             merged = polys[k].union(share.buffer(SEAM).intersection(reach))
             if merged.geom_type == "Polygon" and merged.is_valid:
                 polys[k] = merged
-    out = []
-    for it, poly in zip(items, polys):
-        if poly.geom_type != "Polygon" or poly.equals_exact(
-                shapely.Polygon(it.points, list(it.holes) or None), 0.0):
-            out.append(it)
-            continue
-        poly = shapely.geometry.polygon.orient(poly)  # counter-clockwise, y up
+                changed.add(k)
+    for k in sorted(changed):
+        it, poly = items[k], shapely.geometry.polygon.orient(polys[k])  # ccw, y up
         it.points = np.asarray(poly.exterior.coords)[:-1]
         it.holes = tuple(np.asarray(h.coords)[:-1] for h in poly.interiors)
         if it.holes:
             it.paint["fill-rule"] = "evenodd"
-        out.append(it)
-    return out
+    return items
 
 
 def _shares(part, polys: list, near) -> list:
@@ -156,11 +154,6 @@ def _lines_in(hole, curve_points: np.ndarray):
 def _on_curve(hole, tree) -> float:
     """Share of ``hole``'s border (px) within :data:`NEAR` px of a curve point."""
     ring = np.asarray(hole.exterior.coords)
-    seg = np.linalg.norm(np.diff(ring, axis=0), axis=1)
-    n = np.maximum(np.ceil(seg / 0.25), 1).astype(int)
-    k = np.repeat(np.arange(len(seg)), n)
-    t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n) + 0.5) / n[k]
-    mid = ring[k] + t[:, None] * (ring[k + 1] - ring[k])
+    mid, w = segment_samples(ring[:-1], ring[1:], 0.25, 0.5)
     d, _ = tree.query(mid)
-    w = seg[k] / n[k]
     return float(w[d <= NEAR].sum() / max(w.sum(), 1e-300))

@@ -54,6 +54,7 @@ from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSA
 from stylekit.dsl.names import DEFAULT_RIBBON_CAP
 from stylekit.errors import StyleError
 from stylekit.geometry.coverage import covered
+from stylekit.geometry.polyline import segment_samples
 from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
@@ -147,11 +148,7 @@ def _along(screen, offsets, closed, keep, step: float = 0.5) -> np.ndarray:
     nxt[last] = np.where(closed, offsets[:-1], last)
     ok = np.all(np.isfinite(screen), axis=1) & np.all(np.isfinite(screen[nxt]), axis=1) & \
         keep & keep[nxt] & (nxt != np.arange(len(screen)))
-    a, b = screen[ok], screen[nxt[ok]]
-    n = np.maximum(np.ceil(np.linalg.norm(b - a, axis=1) / step), 1).astype(int)
-    k = np.repeat(np.arange(len(a)), n)
-    t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / n[k]
-    return a[k] + t[:, None] * (b - a)[k]
+    return segment_samples(screen[ok], screen[nxt[ok]], step)[0]
 
 
 def _frame(curves) -> SimpleNamespace:
