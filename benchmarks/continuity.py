@@ -427,10 +427,13 @@ def edge_corners(elements) -> dict:
                     continue
                 far = np.ones(int(sharp.sum()), bool) if tree is None else \
                     tree.query(r[sharp])[0] > OFF_LINE
-                for p in r[sharp][far]:
-                    pt = shapely.Point(p)
-                    near = [j for j in index.query(pt.buffer(SHARED)) if j != k]
-                    n += int(all(shapes[j].distance(pt) > SHARED for j in near))
+                pts = shapely.points(r[sharp][far])
+                # (point, piece) pairs within SHARED px: a point near another piece is
+                # on a border two pieces share
+                i, j = index.query(pts, predicate="dwithin", distance=SHARED)
+                shared = np.zeros(len(pts), bool)
+                shared[i[j != k]] = True
+                n += int((~shared).sum())
         out[side] = n
     return out
 
