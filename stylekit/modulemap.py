@@ -22,6 +22,7 @@ LAYERS = (
                    "on the surface, ray casting, 2D polylines, curvature, Bezier fitting, "
                    "the binary MRF solver, packed sorts and exact row grouping",
      ("geometry", "geometry.topology", "geometry.surface", "geometry.raycast",
+      "geometry.embreeshared",
       "geometry.polyline", "geometry.curvature", "geometry.bezier", "geometry.binary_mrf",
       "geometry.sorting")),
     ("model", "the data model: scene, camera, curves and their attribute schema, kinds, "

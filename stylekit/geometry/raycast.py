@@ -1,6 +1,7 @@
 """First-hit ray casting against a scene's combined mesh with Embree (embreex).
 
-The BVH is built once per geometry and cached on the scene.  Embree works in float32 and
+The BVH is built once per geometry and cached on the scene; Embree reads the mesh's
+arrays in place where it can (:mod:`stylekit.geometry.embreeshared`).  Embree works in float32 and
 multiplies coordinates together: measured on a sphere, at 1e15 units wide no ray hits it,
 at 1e-12 units 5 % of the rays hit the wrong face or none; and in float32 a model offset
 by 1e12 keeps no digit of its shape.  So everything Embree sees is in a normalised frame:
@@ -17,6 +18,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from stylekit.errors import BackendUnavailable
+from stylekit.geometry import embreeshared
 from stylekit.parallel import workers
 
 try:  # trimesh-style wrapper: the original ImportError surfaces when a ray is needed
@@ -65,9 +67,14 @@ class RayCaster:
                                          if len(vertices) else 0.0)
         self.n_faces = len(faces)
         self._scene = _rtcs.EmbreeScene()
+        #: True when Embree reads the mesh in place (:mod:`embreeshared`), not a copy.
+        self.shared = False
         if len(faces):
-            _mc.TriangleMesh(self._scene, (self.local(vertices) / self.scale)
-                             .astype(np.float32), faces.astype(np.int32))
+            frame = (self.local(vertices) / self.scale).astype(np.float32)
+            self._buffers = embreeshared.attach(self._scene, frame, faces)
+            self.shared = self._buffers is not None
+            if not self.shared:
+                _mc.TriangleMesh(self._scene, frame, faces.astype(np.int32))
 
     def local(self, points) -> np.ndarray:
         """(..., 3) float64 world points relative to :attr:`origin` (world units)."""
