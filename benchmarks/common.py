@@ -36,3 +36,20 @@ def table(header, rows) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     return "\n".join(lines)
+
+
+def compile_package(python: str | None = None) -> None:
+    """Write the bytecode of the stylekit that ``python`` imports (default: this one).
+
+    A user's Python caches bytecode (pip compiles at install; an editable install on the
+    first run), but a shell with ``PYTHONDONTWRITEBYTECODE`` set never does, and then
+    every process compiles the whole package again (0.3 s of a small render on the 2-core
+    machine).  Whole-process timings are taken with the bytecode written, as a user runs;
+    imports read it even where writing is switched off."""
+    python = python or sys.executable
+    # -P: the working directory (a checkout) must not shadow the interpreter's stylekit
+    folder = subprocess.check_output(
+        [python, "-P", "-c", "import os, stylekit; print(os.path.dirname(stylekit.__file__))"],
+        text=True).strip()
+    subprocess.run([python, "-m", "compileall", "-q", "-j", "0", folder], check=True,
+                   stdout=subprocess.DEVNULL)

@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from common import MODELS, median, table  # noqa: E402
+from common import MODELS, compile_package, median, table  # noqa: E402
 
 #: Icosphere subdivision levels of each union (level L has 20 * 4**L faces).
 UNIONS = (("icospheres 0.25M", (6, 6, 6)), ("icospheres 0.5M", (7, 6, 6)),
@@ -86,6 +86,8 @@ def main():
     ap.add_argument("--before", help="the Python of a venv with an earlier stylekit: each "
                                      "scene is also run with it, right after this one")
     a = ap.parse_args()
+    for python in (None, a.before) if a.before else (None,):
+        compile_package(python)  # as a user's install runs: bytecode cached
 
     def measure(argv, python=None):
         runs = [run(argv, python) for _ in range(a.repeat)]

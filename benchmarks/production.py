@@ -18,7 +18,8 @@ per round divides: 4 for the production table with ``--before``, 2 or 4 for the 
    isophotes and shadows): stylekit's line time (``--profile`` total minus load) against
    Freestyle's own ``fs_lines_to_svg_s`` (its silhouettes, borders and creases only).
 
-Needs Blender (never in CI).  Writes SVGs and the JSON summary under ``benchmarks/out/``.
+Both stylekits' bytecode is written first (:func:`common.compile_package`).  Needs
+Blender (never in CI).  Writes SVGs and the JSON summary under ``benchmarks/out/``.
 
     python benchmarks/production.py [--repeat 3] [--skip-production] [--skip-kinds]
 """
@@ -34,7 +35,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from common import MODELS, ROOT, SHARED, autocam, median, table  # noqa: E402
+from common import MODELS, ROOT, SHARED, autocam, compile_package, median, table  # noqa: E402
 from load import subdivided_bunny  # noqa: E402
 
 HARNESS = SHARED / "peers" / "freestyle" / "run_freestyle.sh"
@@ -175,6 +176,8 @@ def main():
     OUT.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, STYLEKIT_DISABLE_PLUGIN_AUTOLOAD="1")
     before = a.before
+    for python in (None, before) if before else (None,):
+        compile_package(python)  # timed as a user's install runs: bytecode cached
     out = {}
     if not a.skip_production:
         out["production"] = production(a.repeat, env, before)
