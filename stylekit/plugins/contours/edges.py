@@ -40,11 +40,21 @@ def silhouette(ctx, _data):
     if len(et.face_count) == 0:
         return Curves.empty()
     facing = _facing(scene)
-    inc = facing[et.incidence_faces]
-    starts = et.incidence_offsets[:-1]
-    any_front = np.maximum.reduceat(inc, starts) > 0
-    any_back = np.minimum.reduceat(inc, starts) < 0
-    sel = np.flatnonzero((et.face_count >= 2) & any_front & any_back)
+    # a manifold edge is a silhouette when its two faces face opposite ways; an edge of
+    # more faces when any faces front and any back (the few such edges, through their
+    # incidence lists)
+    s0, s1 = facing[et.face0], facing[np.maximum(et.face1, 0)]
+    two = et.face_count == 2
+    hit = two & (np.maximum(s0, s1) > 0) & (np.minimum(s0, s1) < 0)
+    many = np.flatnonzero(et.face_count > 2)
+    if len(many):
+        lo, hi = et.incidence_offsets[many], et.incidence_offsets[many + 1]
+        inc = facing[et.incidence_faces[np.repeat(lo, hi - lo) + np.arange((hi - lo).sum())
+                                        - np.repeat(np.cumsum(hi - lo) - (hi - lo), hi - lo)]]
+        starts = np.cumsum(hi - lo) - (hi - lo)
+        hit[many] = (np.maximum.reduceat(inc, starts) > 0) & \
+            (np.minimum.reduceat(inc, starts) < 0)
+    sel = np.flatnonzero(hit)
     # Say the curve lies on its front face: that is the face a viewer sees it on.
     f0, f1 = et.face0[sel], et.face1[sel]
     swap = facing[f0] < 0
