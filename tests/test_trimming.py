@@ -133,6 +133,34 @@ def test_two_curves_continuing_each_other_share_a_mitred_normal(registry, tmp_pa
     assert ra.intersection(rb).length == pytest.approx(w, rel=1e-6)
 
 
+def test_a_chamfered_concave_corner_keeps_its_width_to_the_next_branch(registry):
+    """An L bent through a 3.3 px chamfer (the cow's front-leg crotch): the ribbon on the
+    concave side of each chamfer point runs along its bisector, which is the medial
+    axis's own branch there; it must end where the next branch starts (4.5 px out),
+    not where the sampled branch zig-zags across it (1.6 px: a white wedge)."""
+    arm = _line((0, 40), (0, 2.35))
+    top = _line((2.35, 0), (40, 0))
+    pts = np.vstack([arm, top])
+    n = np.zeros_like(pts)
+    n[: len(arm)] = (1, 0)
+    n[len(arm):] = (0, 1)
+    for i in (len(arm) - 1, len(arm)):  # the chamfer's points: the bisector normals
+        d_in, d_out = pts[i] - pts[i - 1], pts[i + 1] - pts[i]
+        b = -d_in / np.linalg.norm(d_in) + d_out / np.linalg.norm(d_out)
+        n[i] = b / np.linalg.norm(b)
+    c = _curves([pts], [n])
+    lim = _run(registry, c, "medial_axis").attrs["ribbon_outside"]
+    # the free width: from a chamfer end along its bisector (67.5 deg off the chamfer) to
+    # where it meets the other end's bisector, (L / 2) / cos(67.5 deg) for a chamfer L long
+    chamfer = np.linalg.norm(pts[len(arm)] - pts[len(arm) - 1])
+    free = chamfer / 2 / np.cos(np.radians(67.5))
+    for i in (len(arm) - 1, len(arm)):
+        assert lim[i] == pytest.approx(free, abs=0.25)
+    # and the arm still stops at the corner's bisector (y = x): as far out as it is down
+    i = len(arm) - 11
+    assert lim[i] == pytest.approx(pts[i, 1], abs=0.1)
+
+
 def _two_lines(z_top, z_bottom, gap=6.0):
     top = _line((0, 0), (40, 0))
     bottom = _line((0, gap), (40, gap))

@@ -98,13 +98,16 @@ def attach(scene, vertices: np.ndarray, faces: np.ndarray) -> tuple | None:
         return None
     rows = np.zeros((len(vertices), 4), np.float32)  # 16-byte rows, as embreex lays them
     rows[:, :3] = vertices
-    index = np.ascontiguousarray(faces, np.uint32)
+    # one spare element after the last triangle: Embree may read an element with a 16-byte
+    # load, 4 bytes past its 12 (the vertex rows are 16 bytes already)
+    index = np.zeros(3 * len(faces) + 1, np.uint32)
+    index[:-1] = np.asarray(faces).ravel()
     device = lib.rtcGetSceneDevice(handle)  # retained by the call
     geometry = lib.rtcNewGeometry(device, _GEOMETRY_TRIANGLE)
     lib.rtcSetSharedGeometryBuffer(geometry, _BUFFER_VERTEX, 0, _FORMAT_FLOAT3,
                                    rows.ctypes.data, 0, 16, len(rows))
     lib.rtcSetSharedGeometryBuffer(geometry, _BUFFER_INDEX, 0, _FORMAT_UINT3,
-                                   index.ctypes.data, 0, 12, len(index))
+                                   index.ctypes.data, 0, 12, len(faces))
     lib.rtcCommitGeometry(geometry)
     lib.rtcAttachGeometry(handle, geometry)
     lib.rtcReleaseGeometry(geometry)

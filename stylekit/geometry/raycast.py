@@ -1,12 +1,13 @@
 """First-hit ray casting against a scene's combined mesh with Embree (embreex).
 
 The BVH is built once per geometry and cached on the scene; Embree reads the mesh's
-arrays in place where it can (:mod:`stylekit.geometry.embreeshared`).  Embree works in float32 and
-multiplies coordinates together: measured on a sphere, at 1e15 units wide no ray hits it,
-at 1e-12 units 5 % of the rays hit the wrong face or none; and in float32 a model offset
-by 1e12 keeps no digit of its shape.  So everything Embree sees is in a normalised frame:
-world minus the scene's bounding-box centre, divided by a power of two near half the box's
-longest side (exact in binary: the frame of a model scaled by 2**k is bit-identical).
+arrays in place where it can (``stylekit.geometry.embreeshared``).  Embree works in
+float32 and multiplies coordinates together: measured on a sphere, at 1e15 units wide no
+ray hits it, at 1e-12 units 5 % of the rays hit the wrong face or none; and in float32 a
+model offset by 1e12 keeps no digit of its shape.  So everything Embree sees is in a
+normalised frame: world minus the scene's bounding-box centre, divided by a power of two
+near half the box's longest side (exact in binary: the frame of a model scaled by 2**k is
+bit-identical).
 Origins and directions of rays go through the same similarity transform, which leaves
 every ray parameter ``t`` unchanged, so callers work in world units only and see the same
 hits at any scale and offset that float64 represents.
@@ -67,7 +68,8 @@ class RayCaster:
                                          if len(vertices) else 0.0)
         self.n_faces = len(faces)
         self._scene = _rtcs.EmbreeScene()
-        #: True when Embree reads the mesh in place (:mod:`embreeshared`), not a copy.
+        #: True when Embree reads the mesh in place (``stylekit.geometry.embreeshared``),
+        #: not a copy.
         self.shared = False
         if len(faces):
             frame = (self.local(vertices) / self.scale).astype(np.float32)

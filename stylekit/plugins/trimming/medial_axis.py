@@ -83,14 +83,16 @@ def _medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: fl
     widest = _widest(spacing, coarse, prune)
     sample_xy, sample_curve, sample_s, length = _samples(curves, spacing, widest, grade,
                                                          prune)
-    a, b, rg, gap = _ridges(sample_xy, sample_curve, sample_s, length,
-                            curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool)),
-                            group, prune, reach)
+    closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
+    a, b, rg, gap, gen = _ridges(sample_xy, sample_curve, sample_s, length, closed, group,
+                                 prune, reach)
     # a ridge crossing a curve passes within half a spacing of a sample there, so its
     # two samples are at most the widest spacing apart: only those need the crossing test
     near = gap <= widest * (1 + 1e-6) + 4 * JITTER
-    ca, cb, cg = _uncrossed(curves, group, a[near], b[near], rg[near])
-    a, b, rg = np.r_[a[~near], ca], np.r_[b[~near], cb], np.r_[rg[~near], cg]
+    kept = np.flatnonzero(near)[_uncrossed(curves, group, a[near], b[near], rg[near])]
+    sel = np.r_[np.flatnonzero(~near), kept]
+    a, b, rg, gen = a[sel], b[sel], rg[sel], gen[sel]
+    own = _own_branch(curves, closed, length, sample_curve[gen], sample_s[gen], reach)
     pg = group[curves.curve_of_point()]
     normal = curves.attrs["normal"]
     parallel_cos = float(np.cos(np.radians(parallel)))
@@ -100,7 +102,9 @@ def _medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: fl
     cut = _junction_ends(curves, touch, parallel, (ma, mb))
     for name, sign in SIDES:
         ray, seg, t, _ = ray_hits(screen, sign * normal, reach, a, b, parallel_cos, tree)
-        same = pg[ray] == rg[seg]  # a group's medial axis trims that group only
+        # a group's medial axis trims that group only, and a point's width edge is not
+        # cut by the bisector of its own two segments (see _own_branch)
+        same = (pg[ray] == rg[seg]) & ~own(ray, seg)
         hit = nearest_hit(curves.n_points, ray[same], t[same], reach)
         hit[cut[sign]] = 0.0
         hit[dup] = 0.0
@@ -111,6 +115,74 @@ def _medial_axis(ctx, curves: Curves, spacing: float, prune: float, parallel: fl
         limit = np.minimum(out.attrs[name], hit)
         out.attrs[name] = remove_peaks(limit, curves.offsets)
     return out
+
+
+def _own_branch(curves: Curves, closed: np.ndarray, length: np.ndarray,
+                gen_curve: np.ndarray, gen_s: np.ndarray, reach: float):
+    """A test ``own(point, ridge)`` (arrays of indices -> bool): the ridge lies on the
+    bisector of the two straight runs that meet at the point, its two samples
+    (``gen_curve``, ``gen_s``: (R, 2) curve and arc length px) one on each run.
+
+    At a concave corner the medial axis starts at the corner point and runs along its
+    width edge (the bisector normal), so the sampled axis, zig-zagging about the exact
+    bisector, crossed that edge a pixel or two out: a short chamfer's two points got
+    1.6 px of the 4.5 px free before the next branch (a white wedge at the cow's
+    front-leg crotch), and a scan border's teeth pinched the strip to nothing at every
+    concave tooth.  The true branch meets the width edge at the point only; the edge
+    ends on the next branch instead.  A run goes on along the curve while its segments
+    stay within :data:`CORNER` of the one at the point, up to ``reach`` px."""
+    screen = curves.attrs["screen"]
+    off = curves.offsets
+    cid = curves.curve_of_point()
+    first = off[:-1][cid]
+    size = np.diff(off)[cid]
+    pos = np.arange(curves.n_points) - first
+    wrap = closed[cid]
+
+    def at(k):  # the point k steps along the curve from each point (-1: past an end)
+        q = pos + k
+        q = np.where(wrap, q % np.maximum(size, 1), q)
+        return np.where((q >= 0) & (q < size), first + q, -1)
+    nxt = at(1)
+    seg = np.where((nxt >= 0)[:, None], screen[np.maximum(nxt, 0)] - screen, np.nan)
+    seg_len = np.linalg.norm(seg, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        seg_dir = seg / seg_len[:, None]
+    s_pt = np.zeros(curves.n_points)  # arc length px of each point along its curve
+    step = np.nan_to_num(np.r_[0.0, seg_len[:-1]])
+    step[off[:-1][off[:-1] < curves.n_points]] = 0.0
+    s_pt = np.cumsum(step) - np.cumsum(step)[first]
+    cos_max = float(np.cos(np.radians(CORNER)))
+    runs = []
+    for sign in (-1, 1):  # the run before each point, then after
+        k0 = -1 if sign < 0 else 0  # the segment next to the point: from point at(k0)
+        ref = at(k0)
+        ok = ref >= 0
+        d_ref = seg_dir[np.maximum(ref, 0)]
+        total = np.where(ok, np.nan_to_num(seg_len[np.maximum(ref, 0)]), 0.0)
+        k = k0 + sign
+        while ok.any() and abs(k) <= curves.n_points:
+            q = at(k)
+            live = ok & (q >= 0) & (total < reach) & (q != np.arange(curves.n_points))
+            qq = np.maximum(q, 0)
+            with np.errstate(invalid="ignore"):
+                live &= np.einsum("ij,ij->i", seg_dir[qq], d_ref) >= cos_max
+            total = np.where(live, total + np.nan_to_num(seg_len[qq]), total)
+            ok = live
+            k += sign
+        runs.append(total)
+    back, fwd = runs
+
+    def own(ray, seg_idx):
+        c = cid[ray]
+        d = gen_s[seg_idx] - s_pt[ray][:, None]
+        L = length[c][:, None]
+        d = np.where(closed[c][:, None], (d + L / 2) % np.maximum(L, 1e-300) - L / 2, d)
+        eps = 1e-9
+        lo, hi = d.min(axis=1), d.max(axis=1)
+        return (np.all(gen_curve[seg_idx] == c[:, None], axis=1) & (lo <= eps)
+                & (hi >= -eps) & (lo >= -back[ray] - eps) & (hi <= fwd[ray] + eps))
+    return own
 
 
 def _junction_ends(curves: Curves, touch: float, parallel: float, mitred) -> dict:
@@ -332,10 +404,12 @@ def _ridges(xy, sc, ss, length, closed, group, prune: float, reach: float):
     """Medial-axis candidates: Voronoi edges of each group's samples between samples not
     in neighbouring ``prune`` cells of one curve, within ``reach`` of their samples.
     :returns: (R, 2) start and (R, 2) end px (infinite edges cut past the reach), (R,)
-        group, (R,) distance between the edge's two samples px."""
+        group, (R,) distance between the edge's two samples px, and (R, 2) the two
+        samples' indices."""
     from scipy.spatial import Delaunay, QhullError
 
-    none = np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0)
+    none = np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0), \
+        np.zeros((0, 2), np.int64)
     sg = group[sc]
     # evenly spaced samples on straight lines are Qhull's worst case (cocircular points:
     # minutes on a CAD part); a fixed, seeded jitter of 1e-4 px breaks the ties
@@ -385,7 +459,8 @@ def _ridges(xy, sc, ss, length, closed, group, prune: float, reach: float):
     keep = (_segment_distance(P[c1], start, end) <= reach) & \
         np.all(np.isfinite(start), axis=1) & np.all(np.isfinite(end), axis=1)
     start, end = _clip(start[keep], end[keep], mid[keep], P[c1[keep]], reach)
-    return start, end, sg[c1[keep]], np.linalg.norm(e[keep], axis=1)
+    return start, end, sg[c1[keep]], np.linalg.norm(e[keep], axis=1), \
+        np.stack([c1[keep], c2[keep]], axis=1)
 
 
 def _clip(start, end, mid, g, reach):
@@ -402,20 +477,22 @@ def _clip(start, end, mid, g, reach):
     return start + lo[:, None] * u, start + hi[:, None] * u
 
 
-def _uncrossed(curves, group, a, b, rg):
-    """Drop the ridges (a -> b, group rg) that cross a curve of their group."""
+def _uncrossed(curves, group, a, b, rg) -> np.ndarray:
+    """(R,) bool: the ridges (a -> b, group rg) that are longer than 1e-12 px and cross
+    no curve of their group (the others are dropped)."""
     screen = curves.attrs["screen"]
     sa, sb, scid = segments(curves)
     d = b - a
     ln = np.linalg.norm(d, axis=1)
-    ok = ln > 1e-12
-    a, b, d, ln, rg = a[ok], b[ok], d[ok], ln[ok], rg[ok]
+    ok = np.flatnonzero(ln > 1e-12)
+    a, d, ln, rg = a[ok], d[ok], ln[ok], rg[ok]
     ridge, seg, t, _ = ray_hits(a, d / np.maximum(ln, 1e-300)[:, None], ln, screen[sa],
                                 screen[sb])
     inner = (t > 1e-9) & (t < ln[ridge] - 1e-9) & (group[scid[seg]] == rg[ridge])
-    crossed = np.zeros(len(a), bool)
-    crossed[ridge[inner]] = True
-    return a[~crossed], b[~crossed], rg[~crossed]
+    keep = np.zeros(len(b), bool)
+    keep[ok] = True
+    keep[ok[ridge[inner]]] = False
+    return keep
 
 
 def _circumcentres(p, q, r):
