@@ -438,6 +438,104 @@ def edge_corners(elements) -> dict:
     return out
 
 
+#: px between the samples along a ribboned stroke at which the notch test measures
+NOTCH_STEP = 1.0
+#: px: a narrowing at most this long along the curve is a notch (longer: a gap between
+#: two parts, a trimmed stretch)
+NOTCH_LEN = 4.0
+#: px: samples this close to a stroke's end are not tested (tapers, T-junction cuts)
+NOTCH_END = 6.0
+
+
+def _ribbon_thickness(pts, normals, union, reach: float) -> np.ndarray:
+    """(N,) px: how far the ribbon union reaches from each curve point along its normal,
+    on the side it lies (the larger of the two): the length of the first stretch of the
+    normal segment inside ``union`` that starts within 0.75 px of the point."""
+    import shapely
+    out = np.zeros(len(pts))
+    if union.is_empty or len(pts) == 0:
+        return out
+    shapely.prepare(union)
+    for sign in (1.0, -1.0):
+        tips = pts + sign * reach * normals
+        lines = shapely.linestrings(np.stack([pts, tips], axis=1))
+        parts = shapely.intersection(lines, union)
+        for i, g in enumerate(parts):
+            if g.is_empty:
+                continue
+            best = 0.0
+            for piece in getattr(g, "geoms", [g]):
+                if piece.geom_type != "LineString" or piece.length <= 0:
+                    continue
+                c = np.asarray(piece.coords)
+                d0 = np.linalg.norm(c - pts[i], axis=1)
+                if d0.min() <= 0.75:
+                    best = max(best, float(d0.max()))
+            out[i] = max(out[i], best)
+    return out
+
+
+def ribbon_notches(elements) -> dict:
+    """Notches in the ribbons, per side: short narrowings of a strip along its curve.
+
+    Along every drawn stroke whose kind the ribbons come from (their data-source-kind),
+    every NOTCH_STEP px and at least NOTCH_END px from its ends, the thickness of the
+    side's ribbon union is measured along the stroke's normal (:func:`_ribbon_thickness`,
+    reaching up to twice the view's widest).  With W the median thickness of the view's
+    ribboned samples, a notch is a run of samples thinner than W / 2, at most NOTCH_LEN px
+    long, whose neighbours on both sides are at least 0.8 W: a slit across a strip, a
+    short pinch.  Where a strip pinches to nothing over longer stretches (a scan border's
+    teeth) the runs are longer: ``thin_share``, the share of all tested samples thinner
+    than W / 2, counts those (and the stretches trimmed where two parts come close, which
+    the same-side overlap keeps honest).  Returns, per side, the notches, ``thin_share``,
+    the number of samples and W."""
+    import shapely
+    sources = {el.source for el in elements if el.role == "ribbon" and el.source}
+    strokes = [np.asarray(r, float) for el in elements
+               if el.role == "stroke" and el.kind in sources for r in _rings(el)]
+    out = {}
+    for side in ("outside", "inside"):
+        polys = [shapely.make_valid(p) for p in _polygons(elements, f"ribbon-{side}")]
+        union = shapely.union_all(polys) if polys else shapely.Polygon()
+        runs = []
+        for r in strokes:
+            seg = np.linalg.norm(np.diff(r, axis=0), axis=1)
+            total = float(seg.sum())
+            if total < 2 * NOTCH_END + 3 * NOTCH_STEP:
+                continue
+            s = np.r_[0.0, np.cumsum(seg)]
+            at = np.arange(NOTCH_END, total - NOTCH_END, NOTCH_STEP)
+            xy = np.stack([np.interp(at, s, r[:, 0]), np.interp(at, s, r[:, 1])], axis=1)
+            ahead = np.stack([np.interp(at + 0.5, s, r[:, 0]),
+                              np.interp(at + 0.5, s, r[:, 1])], axis=1)
+            back = np.stack([np.interp(at - 0.5, s, r[:, 0]),
+                             np.interp(at - 0.5, s, r[:, 1])], axis=1)
+            t = ahead - back
+            t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-12)
+            runs.append((xy, np.stack([-t[:, 1], t[:, 0]], axis=1)))
+        if not runs or union.is_empty:
+            out[side] = {"notches": 0, "median_px": float("nan"), "thin_share": float("nan"),
+                         "samples": 0}
+            continue
+        reach = 2.0 * max(float(np.sqrt(shapely.area(union) / max(union.length, 1e-9)))
+                          * 4.0, 2.0)
+        thick = [_ribbon_thickness(xy, n, union, reach) for xy, n in runs]
+        every = np.concatenate(thick)
+        W = float(np.median(every[every > 0])) if np.any(every > 0) else float("nan")
+        n_notch = 0
+        for th in thick:
+            thin = th < 0.5 * W
+            edges = np.flatnonzero(np.diff(np.r_[0, thin.astype(np.int8), 0]))
+            for a, b in zip(edges[::2], edges[1::2]):  # thin samples a..b-1
+                if a == 0 or b == len(th) or (b - a) * NOTCH_STEP > NOTCH_LEN:
+                    continue
+                if th[a - 1] >= 0.8 * W and th[b] >= 0.8 * W:
+                    n_notch += 1
+        out[side] = {"notches": n_notch, "median_px": W, "samples": len(every),
+                     "thin_share": float(np.mean(every < 0.5 * W))}
+    return out
+
+
 #: px: a hole among the ribbons narrower than this across (inscribed circle) is a gap
 #: two facing ribbons should have covered (1.5 widths of inside-outside's 6 px)
 GAP_ACROSS = 9.0
@@ -534,7 +632,8 @@ def measure_view(model: str, d, a, env: dict) -> dict:
     row["ribbons"] = {"along": ribbons_along_outline(rb, outline), "pieces": ribbon_pieces(rb),
                       "contour": contour, "small": small_polygons(rb),
                       "overlap": same_side_overlap(rb), "doubled_px": doubled_length(rb),
-                      "edge_corners": edge_corners(rb), "gaps": ribbon_gaps(rb, ref)}
+                      "edge_corners": edge_corners(rb), "gaps": ribbon_gaps(rb, ref),
+                      "notches": ribbon_notches(rb)}
     print(name, json.dumps({k: v for k, v in row.items() if k != "camera"}), file=sys.stderr)
     return name, row
 
@@ -867,6 +966,21 @@ def view_tables(views: dict, freestyle: bool) -> None:
                 ["view", "pieces", "< 4 px^2", "% small", "% small outside", "% small inside",
                  "overlap % outside", "overlap % inside", "gaps", "gap area px^2"],
                 rows, ["d", "d", ".1f", ".1f", ".1f", ".2f", ".2f", "d", ".0f"])
+    rows = []
+    for name, v in views.items():
+        r = v["ribbons"]
+        nt = r.get("notches")
+        if nt is None:
+            continue
+        L = r["contour"]["length_px"]
+        rows.append([name, 100 * nt["outside"]["thin_share"], 100 * nt["inside"]["thin_share"],
+                     per1000(nt["outside"]["notches"], L), per1000(nt["inside"]["notches"], L)])
+    if rows:
+        print_table("Ribbons thinner than half their usual width along the ribboned strokes "
+                    "(ribbon_notches: % of samples every 1 px), and notches (runs of at most "
+                    "4 px thinner than half, full width either side) per 1000 px:",
+                    ["view", "thin % outside", "thin % inside", "notches outside /1000 px",
+                     "notches inside /1000 px"], rows, [".1f", ".1f", ".1f", ".1f"])
 
 
 def temporal_table(temporal: dict) -> None:

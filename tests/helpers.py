@@ -84,6 +84,15 @@ def run_cli(*args, cwd=None, env=None):
                           env=e, capture_output=True, text=True, timeout=300)
 
 
+def interruptible(module, *args) -> list:
+    """The command ``python -m MODULE ARGS`` with SIGINT at Python's own handler: started
+    from a background job, a test inherits SIGINT ignored (a shell's asynchronous
+    commands ignore it), and so would the child it sends Ctrl-C to."""
+    code = ("import runpy, signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            f"runpy.run_module({module!r}, run_name='__main__', alter_sys=True)")
+    return [sys.executable, "-c", code, *map(str, args)]
+
+
 def seg_dist(p, a, b):
     """Distance from points p (n, 2) to segment a-b (2,)."""
     ab = b - a

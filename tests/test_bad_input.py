@@ -12,13 +12,12 @@ import errno
 import os
 import signal
 import subprocess
-import sys
 import threading
 import time
 
 import numpy as np
 import pytest
-from helpers import DATA, densify, run_cli, svg_paths
+from helpers import DATA, densify, interruptible, run_cli, svg_paths
 
 from stylekit.cli import main
 from stylekit.errors import ExitCode
@@ -531,10 +530,9 @@ def test_ctrl_c_exits_130_and_writes_nothing(tmp_path, mesh, old):
                      'layer ink { stroke width 1px }\n')
     dump = tmp_path / "d.json"
     env = dict(os.environ, STYLEKIT_TEST_MARK=str(mark))
-    p = subprocess.Popen([sys.executable, "-m", "stylekit.cli", "render", str(mesh), "-o",
-                          str(old), "--dump", str(dump), "--plugin", str(plug), "--style",
-                          str(style)], env=env, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(interruptible("stylekit.cli", "render", mesh, "-o", old, "--dump",
+                                       dump, "--plugin", plug, "--style", style), env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 30
         while not mark.exists() and p.poll() is None and time.monotonic() < deadline:

@@ -12,14 +12,13 @@ import shutil
 import signal
 import statistics
 import subprocess
-import sys
 import time
 import urllib.error
 import urllib.request
 
 import numpy as np
 import pytest
-from helpers import DATA
+from helpers import DATA, interruptible
 
 import stylekit
 from stylekit.live import orbit_camera
@@ -198,8 +197,8 @@ def test_the_server_is_loopback_only_and_refuses_other_hosts(live):
 
 def test_the_command_prints_the_url_and_stops_on_ctrl_c(tmp_path):
     (tmp_path / "mine.style").write_text(style_text())
-    p = subprocess.Popen([sys.executable, "-m", "stylekit", "watch", str(DATA / "cow.obj"),
-                          "--style", str(tmp_path / "mine.style"), "--eye", "-3,1,2"],
+    p = subprocess.Popen(interruptible("stylekit", "watch", DATA / "cow.obj", "--style",
+                                       tmp_path / "mine.style", "--eye", "-3,1,2"),
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = p.stdout.readline()
