@@ -32,6 +32,7 @@ the ribbons page (``docs/images/ribbons/``) are the pairs listed in ``DOC_PAIRS`
 
     python docs/ribbon_look.py [--out benchmarks/out/ribbon_look] [--before 0750de4]
         [--styles inside-outside,...] [--models cow.obj,...] [--no-demo] [--doc-images]
+        [--pairs doc|seventh]
 """
 from __future__ import annotations
 
@@ -98,6 +99,18 @@ DOC_PAIRS = [
     ("inside-outside", "demo05", (417, 345), "io-demo-knot",
      "demo, frame 5: the torus hole fills with a black knot of inner ribbons"),
 ]
+
+#: The seventh round's crops (``--doc-images --pairs seventh --before 06ae412``): width
+#: edges at concave corners no longer cut by the medial axis's own branch.
+SEVENTH_PAIRS = [
+    ("inside-outside", "cow.obj", (552, 466), "io-cow-crotch",
+     "the cow's front-leg crotch: the white wedges at both corners are filled"),
+    ("inside-outside", "face000.ply", (477, 285), "io-face-teeth",
+     "face000's scan border: the strip no longer pinches to nothing at each tooth"),
+    ("inside-outside", "pig.stl", (488, 258), "io-pig-loop",
+     "the pig's ear: the white keyhole inside its ribbon is gone"),
+]
+PAIRS = {"doc": DOC_PAIRS, "seventh": SEVENTH_PAIRS}
 
 
 # -- rendering ----------------------------------------------------------------------------
@@ -430,11 +443,11 @@ def review(codes: dict, styles, models, demo, out: Path, per_kind: int) -> dict:
     return points
 
 
-def doc_images(codes: dict, out: Path):
-    """docs/images/ribbons/<file>.png: before | after, side by side, for DOC_PAIRS."""
+def doc_images(codes: dict, out: Path, pairs=DOC_PAIRS):
+    """docs/images/ribbons/<file>.png: before | after, side by side, for ``pairs``."""
     after, before = codes
     dest = HERE / "images" / "ribbons"
-    for style, model, (x, y), fname, _ in DOC_PAIRS:
+    for style, model, (x, y), fname, _ in pairs:
         name = Path(model).stem if "." in model else model
         pair = []
         for tag in (before, after):
@@ -460,6 +473,8 @@ def main(argv=None):
     ap.add_argument("--no-demo", action="store_true", help="leave out the demo animation")
     ap.add_argument("--doc-images", action="store_true",
                     help="write docs/images/ribbons/ from DOC_PAIRS (needs --before)")
+    ap.add_argument("--pairs", choices=sorted(PAIRS), default="doc",
+                    help="which crops --doc-images writes (seventh: SEVENTH_PAIRS)")
     a = ap.parse_args(argv)
     out = Path(a.out)
     styles = a.styles.split(",") if a.styles else ribbon_styles(ROOT)
@@ -471,7 +486,7 @@ def main(argv=None):
         if a.doc_images:
             if not a.before:
                 ap.error("--doc-images needs --before")
-            doc_images(codes, out)
+            doc_images(codes, out, PAIRS[a.pairs])
 
 
 if __name__ == "__main__":
