@@ -148,10 +148,9 @@ def _own_branch(curves: Curves, closed: np.ndarray, length: np.ndarray,
     seg_len = np.linalg.norm(seg, axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         seg_dir = seg / seg_len[:, None]
-    s_pt = np.zeros(curves.n_points)  # arc length px of each point along its curve
     step = np.nan_to_num(np.r_[0.0, seg_len[:-1]])
     step[off[:-1][off[:-1] < curves.n_points]] = 0.0
-    s_pt = np.cumsum(step) - np.cumsum(step)[first]
+    s_pt = np.cumsum(step) - np.cumsum(step)[first]  # arc length px along its curve
     cos_max = float(np.cos(np.radians(CORNER)))
     runs = []
     for sign in (-1, 1):  # the run before each point, then after
