@@ -27,8 +27,10 @@ inside the pruned cells, so an end whose width edge points past the bisector wit
 curve there is cut to 0 (two ends that merely continue each other are drawn with one
 mitred normal instead, :func:`~stylekit.geometry.segments.mitred_pairs`, and take their
 arms' limit); a stretch doubling an earlier curve has no axis between the copies, so the
-later copy gets no width there; a lone point left sticking out past both neighbours (a
-concave corner's bisector normal running along the axis) is clipped to its neighbours.
+later copy gets no width there; at a concave corner the axis's own branch runs along the
+corner point's width edge, so that edge is not cut by it (:func:`_own_branch`) and ends on
+the next branch; a lone point left sticking out past both neighbours (a bisector normal
+that slipped along the axis) is clipped to its neighbours.
 """
 from __future__ import annotations
 
