@@ -81,3 +81,18 @@ def test_the_bvh_builds_while_other_threads_run():
     assert caster.shared and during > 0
     face, t = caster.first_hit(np.array([0.0, 0.0, 5.0]), np.zeros((1, 3)))
     assert face[0] >= 0 and t[0] == pytest.approx(0.8, abs=0.01)
+
+
+def test_an_unknown_embreex_layout_falls_back_to_the_copy(monkeypatch):
+    # a later embreex whose scene type the layout check does not recognise: the caster
+    # copies the mesh as embreex does, and casts the same rays to the same faces
+    vertices, faces = _cow()
+    origins, directions = _rays(5_000, seed=5)
+    shared = RayCaster(vertices, faces)
+    monkeypatch.setattr(embreeshared, "_scene_handle", lambda scene: None)
+    copied = RayCaster(vertices, faces)
+    assert shared.shared and not copied.shared
+    o = origins.astype(np.float64) * shared.scale + shared.origin
+    targets = o + directions.astype(np.float64) * shared.scale
+    for a, b in zip(shared.first_hit_from(o, targets), copied.first_hit_from(o, targets)):
+        assert np.array_equal(a, b)
