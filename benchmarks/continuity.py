@@ -459,19 +459,19 @@ def _ribbon_thickness(pts, normals, union, reach: float) -> np.ndarray:
     for sign in (1.0, -1.0):
         tips = pts + sign * reach * normals
         lines = shapely.linestrings(np.stack([pts, tips], axis=1))
-        parts = shapely.intersection(lines, union)
-        for i, g in enumerate(parts):
-            if g.is_empty:
-                continue
-            best = 0.0
-            for piece in getattr(g, "geoms", [g]):
-                if piece.geom_type != "LineString" or piece.length <= 0:
-                    continue
-                c = np.asarray(piece.coords)
-                d0 = np.linalg.norm(c - pts[i], axis=1)
-                if d0.min() <= 0.75:
-                    best = max(best, float(d0.max()))
-            out[i] = max(out[i], best)
+        parts, of = shapely.get_parts(shapely.intersection(lines, union), return_index=True)
+        line = (shapely.get_type_id(parts) == 1) & (shapely.length(parts) > 0)
+        parts, of = parts[line], of[line]
+        if len(parts) == 0:
+            continue
+        xy, part = shapely.get_coordinates(parts, return_index=True)
+        d = np.linalg.norm(xy - pts[of[part]], axis=1)  # each vertex to its curve point
+        near = np.full(len(parts), np.inf)
+        far = np.zeros(len(parts))
+        np.minimum.at(near, part, d)
+        np.maximum.at(far, part, d)
+        starts = near <= 0.75  # the stretch that leaves the curve point
+        np.maximum.at(out, of[starts], far[starts])
     return out
 
 
@@ -519,8 +519,9 @@ def ribbon_notches(elements) -> dict:
             continue
         reach = 2.0 * max(float(np.sqrt(shapely.area(union) / max(union.length, 1e-9)))
                           * 4.0, 2.0)
-        thick = [_ribbon_thickness(xy, n, union, reach) for xy, n in runs]
-        every = np.concatenate(thick)
+        every = _ribbon_thickness(np.concatenate([xy for xy, _ in runs]),
+                                  np.concatenate([n for _, n in runs]), union, reach)
+        thick = np.split(every, np.cumsum([len(xy) for xy, _ in runs])[:-1])
         W = float(np.median(every[every > 0])) if np.any(every > 0) else float("nan")
         n_notch = 0
         for th in thick:

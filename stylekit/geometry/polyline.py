@@ -155,3 +155,17 @@ def segment_samples(a: np.ndarray, b: np.ndarray, step: float, offset: float = 0
     k = np.repeat(np.arange(len(a)), n)
     t = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n) + offset) / n[k]
     return a[k] + t[:, None] * d[k], length[k] / n[k]
+
+
+def arc_lengths(points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """(N,) px along each polyline of a set (``points`` (N, 2) px, polyline ``c`` being
+    ``points[offsets[c]:offsets[c + 1]]``) from its first point; a step to or from a
+    non-finite point counts 0."""
+    n = len(points)
+    step = np.zeros(n)
+    if n > 1:
+        step[1:] = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    step[offsets[:-1][offsets[:-1] < n]] = 0.0  # no length across polylines
+    step[~np.isfinite(step)] = 0.0
+    arc = np.cumsum(step)
+    return arc - arc[np.repeat(offsets[:-1], np.diff(offsets))]

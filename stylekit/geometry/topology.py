@@ -394,3 +394,15 @@ def component_roots(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
             if np.array_equal(up, parent):
                 break
             parent = up
+
+
+def ranges(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Concatenation of ``arange(s, s + n)`` for each start s and size n, vectorised: the
+    entries of CSR rows (e.g. an edge table's incidence lists) in one index array."""
+    sizes = np.asarray(sizes, dtype=np.int64)
+    total = int(sizes.sum())
+    if total == 0:
+        return np.zeros(0, np.int64)
+    ends = np.cumsum(sizes)
+    shift = np.repeat(np.asarray(starts, np.int64) - (ends - sizes), sizes)
+    return np.arange(total, dtype=np.int64) + shift

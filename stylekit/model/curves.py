@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from stylekit.geometry.topology import ranges
 from stylekit.model.attributes import interpolate, lookup
 from stylekit.model.kinds import (  # noqa: F401
     BUILTIN_KINDS, BUILTIN_TABLE, KIND_CODE, KIND_NAME, KINDS, MAX_KINDS, RESERVED_KINDS, Kind,
@@ -150,7 +151,7 @@ class Curves:
         idx = np.flatnonzero(keep) if np.asarray(keep).dtype == bool else np.asarray(keep)
         sizes = self.sizes()[idx]
         starts = self.offsets[idx]
-        point_idx = _ranges(starts, sizes)
+        point_idx = ranges(starts, sizes)
         return Curves(self.points[point_idx], np.r_[0, np.cumsum(sizes)].astype(np.int64),
                       {k: v[point_idx] for k, v in self.attrs.items()},
                       {k: v[idx] for k, v in self.curve_attrs.items()})
@@ -203,17 +204,6 @@ class Curves:
         cid = self.curve_of_point()
         inside = cid[1:] == cid[:-1]
         return np.bincount(cid[1:][inside], weights=seg[inside], minlength=self.n_curves)
-
-
-def _ranges(starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
-    """Concatenation of ``arange(s, s + n)`` for each start s and size n, vectorised."""
-    sizes = np.asarray(sizes, dtype=np.int64)
-    total = int(sizes.sum())
-    if total == 0:
-        return np.zeros(0, np.int64)
-    ends = np.cumsum(sizes)
-    shift = np.repeat(np.asarray(starts, np.int64) - (ends - sizes), sizes)
-    return np.arange(total, dtype=np.int64) + shift
 
 
 def fill_along_curves(curves, values: np.ndarray, ok: np.ndarray) -> np.ndarray:

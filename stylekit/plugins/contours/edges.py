@@ -17,7 +17,7 @@ from stylekit import hookimpl
 from stylekit.registry import Algorithm, Param
 from stylekit.geometry.edgecurves import EDGE_ATTRS, edge_curves
 from stylekit.model.curves import Curves
-from stylekit.geometry.topology import edge_chains, edges, face_normals, take_rows
+from stylekit.geometry.topology import edge_chains, edges, face_normals, ranges, take_rows
 
 
 #: ``crease``'s default ``min_length``: fraction of the bounding-box diagonal.
@@ -48,10 +48,9 @@ def silhouette(ctx, _data):
     hit = two & (np.maximum(s0, s1) > 0) & (np.minimum(s0, s1) < 0)
     many = np.flatnonzero(et.face_count > 2)
     if len(many):
-        lo, hi = et.incidence_offsets[many], et.incidence_offsets[many + 1]
-        inc = facing[et.incidence_faces[np.repeat(lo, hi - lo) + np.arange((hi - lo).sum())
-                                        - np.repeat(np.cumsum(hi - lo) - (hi - lo), hi - lo)]]
-        starts = np.cumsum(hi - lo) - (hi - lo)
+        lo, cnt = et.incidence_offsets[many], np.diff(et.incidence_offsets)[many]
+        inc = facing[et.incidence_faces[ranges(lo, cnt)]]
+        starts = np.cumsum(cnt) - cnt
         hit[many] = (np.maximum.reduceat(inc, starts) > 0) & \
             (np.minimum.reduceat(inc, starts) < 0)
     sel = np.flatnonzero(hit)

@@ -19,7 +19,7 @@ from stylekit.geometry.edgecurves import EDGE_ATTRS
 from stylekit.registry import Algorithm
 from stylekit.geometry.raycast import caster
 from stylekit.geometry.topology import (edges, face_edges, face_normals, face_normals_raw,
-                               point_barycentric)
+                                        point_barycentric, ranges)
 
 #: Pairs are tested in chunks of this many, to bound memory on large candidate sets.
 CHUNK = 200_000
@@ -76,8 +76,7 @@ def _pierced_pairs(scene) -> tuple[np.ndarray, np.ndarray]:
     e, h = e[h >= 0], h[h >= 0]
     # every face that owns the edge pairs with the face it pierces
     cnt = np.diff(et.incidence_offsets)[e]
-    own = et.incidence_faces[np.repeat(et.incidence_offsets[e], cnt) +
-                             np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)]
+    own = et.incidence_faces[ranges(et.incidence_offsets[e], cnt)]
     other = np.repeat(h, cnt)
     a, b = np.minimum(own, other), np.maximum(own, other)
     F = scene.faces

@@ -26,6 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from stylekit.geometry.polyline import arc_lengths
+
 #: the smoothing's standard deviation along the curve, in widths of the point
 SMOOTH_WIDTHS = 0.5
 #: the Gaussian is cut off this many standard deviations out
@@ -97,13 +99,15 @@ def _to_nearest(s: np.ndarray, anchor: np.ndarray, loop_length) -> np.ndarray:
 
 
 def contacts(screen: np.ndarray, normal: np.ndarray, w: np.ndarray, sign: float,
-             cid: np.ndarray, closed: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+             cid: np.ndarray, closed: np.ndarray, offsets: np.ndarray,
+             arc: np.ndarray | None = None) -> np.ndarray:
     """(N,) True where a point's unsmoothed edge (``screen + sign w normal``, px; points
     of width > 0) lies within :data:`CONTACT` px of a curve point or of another edge
     point that is not its own neighbour: on another curve, or on its own curve farther
     along it (px, round a closed curve the shorter way) than its smoothing window plus
     :data:`MARGIN`.  ``cid`` (N,) each point's curve, ``closed`` (C,), ``offsets``
-    (C + 1,) the curves' point ranges."""
+    (C + 1,) the curves' point ranges, ``arc`` (N,) px along each point's own curve
+    (:func:`stylekit.geometry.polyline.arc_lengths` of ``screen``, made when None)."""
     from scipy.spatial import cKDTree
 
     n = len(screen)
@@ -112,10 +116,8 @@ def contacts(screen: np.ndarray, normal: np.ndarray, w: np.ndarray, sign: float,
                           np.all(np.isfinite(normal), axis=1))
     if len(live) == 0:
         return out
-    step = np.r_[0.0, np.linalg.norm(np.diff(screen, axis=0), axis=1)]
-    step[offsets[:-1]] = 0.0
-    arc = np.cumsum(np.nan_to_num(step, nan=0.0, posinf=0.0))
-    arc -= arc[offsets[:-1]][cid]  # px along each point's own curve
+    if arc is None:
+        arc = arc_lengths(screen, offsets)
     first, last = offsets[:-1], offsets[1:] - 1
     total = arc[last] + np.where(closed, np.linalg.norm(screen[last] - screen[first], axis=1),
                                  0.0)  # a loop's length, its closing segment too

@@ -54,7 +54,7 @@ from stylekit.dsl.env import (DEFAULT_RIBBON_WIDTH, NORMAL_MESSAGE, RIBBON_MESSA
 from stylekit.dsl.names import DEFAULT_RIBBON_CAP
 from stylekit.errors import StyleError
 from stylekit.geometry.coverage import covered
-from stylekit.geometry.polyline import segment_samples
+from stylekit.geometry.polyline import arc_lengths, segment_samples
 from stylekit.geometry.segments import mitred_pairs
 from stylekit.model.curves import KINDS
 from stylekit.model.drawing import Polygon
@@ -117,7 +117,7 @@ def ribbon_polygons(ctx, curves, layer) -> list:
             w = _without_stubs(w, fr, runs)
             sign = 1.0 if sd == "outside" else -1.0
             touch = contacts(fr.screen, fr.normal, w, sign, fr.cid, fr.closed,
-                             curves.offsets)
+                             curves.offsets, fr.arc)
             kept = np.clip(np.where(own > 0, w / np.maximum(own, 1e-300), 0.0), 0.0, 1.0)
             kind = f"ribbon-{sd}"
             for pts, loop, caps in runs:
@@ -156,8 +156,9 @@ def _frame(curves) -> SimpleNamespace:
     mitred ends merged (``ma``/``mb``, each pair at their mean position and normal: ends
     a fraction of a pixel apart would overlap, or gap, by that much), the points next to
     them that the strip skips (:func:`_next_to`), each point's neighbours along its curve
-    (``prev``/``next``; a closed curve wraps, an open one's ends are their own) and each
-    curve's kind and closedness."""
+    (``prev``/``next``; a closed curve wraps, an open one's ends are their own), each
+    point's arc length px along its curve (``arc``) and each curve's kind and
+    closedness."""
     cid = curves.curve_of_point()
     nature = curves.curve_attrs.get("nature", np.zeros(curves.n_curves, np.int32))
     closed = curves.curve_attrs.get("closed", np.zeros(curves.n_curves, bool))
@@ -176,7 +177,8 @@ def _frame(curves) -> SimpleNamespace:
     return SimpleNamespace(cid=cid, kinds=lowest_bit_index(nature), closed=closed,
                            screen=screen, normal=normal, ma=ma, mb=mb, mitred=mitred,
                            skip=_next_to(curves, np.r_[ma, mb]), prev=prev, next=nxt,
-                           first=first, last=last, sizes=curves.sizes())
+                           first=first, last=last, sizes=curves.sizes(),
+                           arc=arc_lengths(screen, curves.offsets))
 
 
 def _despike(w, fr) -> np.ndarray:

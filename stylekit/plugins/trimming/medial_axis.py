@@ -41,6 +41,7 @@ from stylekit.model.curves import Curves
 from stylekit.registry import Algorithm, Param
 
 from stylekit.plugins.trimming import OBSTACLES_PARAM, SIDES, on_obstacles, with_limits
+from stylekit.geometry.polyline import arc_lengths
 from stylekit.geometry.segments import (JOIN, groups, mitred_pairs, nearest_hit, ray_hits,
                                         remove_peaks, segment_tree, segments)
 
@@ -150,9 +151,7 @@ def _own_branch(curves: Curves, closed: np.ndarray, length: np.ndarray,
     seg_len = np.linalg.norm(seg, axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         seg_dir = seg / seg_len[:, None]
-    step = np.nan_to_num(np.r_[0.0, seg_len[:-1]])
-    step[off[:-1][off[:-1] < curves.n_points]] = 0.0
-    s_pt = np.cumsum(step) - np.cumsum(step)[first]  # arc length px along its curve
+    s_pt = arc_lengths(screen, off)  # px along each point's curve
     cos_max = float(np.cos(np.radians(CORNER)))
     runs = []
     for sign in (-1, 1):  # the run before each point, then after
