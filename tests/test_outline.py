@@ -215,3 +215,42 @@ def test_a_short_duplicate_beside_a_run_does_not_take_its_continuation():
     chains = _linked_runs(*_runs_of(run, copy, on))
     (path,) = [p for p, _ in chains if 0 in p]
     assert path == [0, 2]
+
+
+def _chained_doubles(*polylines, tol=1.5, gap=8.0):
+    """The chains (point arrays, screen px) that outline chaining makes of these open
+    runs, with the stretches doubling a longer run cut first (chain's ``duplicate``)."""
+    from stylekit.plugins.chaining.outline import _chain_points, _linked, _without_doubled
+    curves, runs = _runs_of(*polylines)
+    s = curves.attrs["screen"]
+    kept = _without_doubled(s, runs, tol, 2 * tol, gap)
+    return [s[_chain_points(s, [kept[r][1] for r in path], closed, gap)]
+            for path, closed in _linked(curves, kept, gap)]
+
+
+def test_an_outline_found_twice_for_a_stretch_is_one_chain():
+    """face000's rim: the scan's border runs along its silhouette 0.5 px apart for 30 px,
+    both with background beside them, so each was an outline chain.  The medial axis
+    between the two copies cut both ribbons to nothing there (bare outline), and the
+    border ended where the silhouette went on: two chains, a pinch at the fork.  Now the
+    shorter copy's stretch is cut and the outline is one chain, drawn once."""
+    border = np.c_[np.linspace(0.0, 100.0, 101), np.zeros(101)]
+    rim = np.r_[np.c_[np.linspace(70.0, 100.0, 31), np.full(31, 0.5)],
+                np.c_[np.linspace(101.0, 140.0, 40), np.linspace(1.0, 40.0, 40)]]
+    (chain,) = _chained_doubles(border, rim)
+    length = np.linalg.norm(np.diff(chain, axis=0), axis=1).sum()
+    assert abs(length - (100.0 + 40.0 * np.sqrt(2.0))) < 2.0  # no stretch drawn twice
+    step = np.diff(chain, axis=0)
+    assert np.all(step[:, 0] >= 0)  # it never turns back,
+    assert np.all((step[:, 0] > 0) | (np.abs(step[:, 1]) <= 0.5 + 1e-9))  # crosses once
+
+
+def test_the_two_sides_of_a_narrow_gap_are_both_outline():
+    """Two parts 1 px apart: the outline runs along each side of the gap, the two runs
+    1 px apart but running opposite ways (the background between them); neither is cut."""
+    from stylekit.plugins.chaining.outline import _without_doubled
+    upper = np.c_[np.linspace(0.0, 60.0, 61), np.zeros(61)]
+    lower = np.c_[np.linspace(70.0, -10.0, 81), np.ones(81)]
+    curves, runs = _runs_of(upper, lower)
+    kept = _without_doubled(curves.attrs["screen"], runs, 1.5, 3.0, 8.0)
+    assert [(c, list(p)) for c, p, _ in kept] == [(c, list(p)) for c, p, _ in runs]

@@ -89,7 +89,7 @@ def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
         return with_chain_ids(ctx, curves)
     out = join(continued(curves, snap, junction_angle))
     if outline:  # the outline, and nothing drawn twice along it
-        out = outline_chains(ctx, out, probe, gap)
+        out = outline_chains(ctx, out, probe, gap, duplicate)
         if duplicate > 0:
             out = without_doubles(out, 2.0 * duplicate)
             out = without_duplicates(out, duplicate, 2.0 * duplicate)
@@ -116,7 +116,8 @@ def stylekit_register_algorithms():
             Param("duplicate", "float", 1.5, "px", 0.0, 10.0,
                   "a curve within this of the outline for twice this length is a second line "
                   "along it and is left out, as is an outline chain within twice this of a "
-                  "longer one all along (0: kept)"),
+                  "longer one all along, or the stretch of one running beside a longer one "
+                  "within this for twice this length (0: kept)"),
             Param("snap", "float", 2.0, "px", 0.0, 20.0,
                   "free ends of one kind this close are joined (the gaps visibility noise "
                   "leaves; 0: never)"),

@@ -14,7 +14,10 @@ so the outline came out as one stroke every 15–45 px.  Here, on the visible cu
    other side hits it.  Runs of consecutive outline segments of one curve with the
    background on one side are oriented so that the background lies along
    ``(-dy, dx)`` of their direction (screen px, y down), the same side for every run.
-3. **Linking.** A run's end continues into the run whose start is nearest, within
+3. **Copies.** A short run lying on a longer one all along is dropped, and a run's
+   stretch running beside a longer run the same way (within ``duplicate`` px for twice
+   that) is cut out of it: the outline found twice on one image line.
+4. **Linking.** A run's end continues into the run whose start is nearest, within
    ``gap`` px (nearest pairs first, each end and start used once): across T-junctions,
    across kinds, across the small gaps visibility noise leaves.  Linked runs are one
    chain; a chain whose last run continues into its first is closed.
@@ -39,12 +42,15 @@ from stylekit.model.curves import KIND_CODE, Curves
 OUTLINE_KINDS = ("silhouette", "border", "intersection")
 
 
-def outline_chains(ctx, curves: Curves, probe: float, gap: float) -> Curves:
+def outline_chains(ctx, curves: Curves, probe: float, gap: float,
+                   double: float = 0.0) -> Curves:
     """``curves`` with the outline's pieces chained into outline chains (see the module
     docstring); the other curves unchanged.
 
     :param probe: px beside a segment's midpoint where the background is looked for.
     :param gap: px: the farthest a run's end and the next run's start may be apart.
+    :param double: px: a run's stretch beside a longer run, this close for twice this
+        length, is cut out of it before linking (:func:`_without_doubled`; 0: never).
     """
     curves = _with_point_kinds(curves)
     cand = _candidates(curves)
@@ -53,6 +59,7 @@ def outline_chains(ctx, curves: Curves, probe: float, gap: float) -> Curves:
     curves = _split_at_tees(ctx, curves, cand, gap)
     side = _segment_sides(ctx, curves, _candidates(curves), probe)
     runs = _without_copies(curves.attrs["screen"], _runs(curves, side), gap)
+    runs = _without_doubled(curves.attrs["screen"], runs, double, 2.0 * double, gap)
     if not runs:
         return _marked(curves, np.zeros(curves.n_curves, bool))
     chains = _linked(curves, runs, gap)
@@ -278,6 +285,87 @@ def _without_copies(screen: np.ndarray, runs: list, gap: float) -> list:
         if cover:
             gone.add(k)
     return [r for k, r in enumerate(runs) if k not in gone]
+
+
+#: a run's sample is beside another run when their directions are within this (deg): two
+#: copies of one outline line run the same way (the background on one side); the two
+#: sides of a gap narrower than the tolerance run opposite ways and are both kept
+DOUBLED_ANGLE = 45.0
+#: nearest samples looked at per sample by :func:`_without_doubled` (its own run's
+#: among them: 2 tol / (tol / 4) + 1 at most, so room for two other runs)
+DOUBLED_NEAREST = 24
+
+
+def _without_doubled(screen: np.ndarray, runs: list, tol: float, min_run: float,
+                     overlap: float) -> list:
+    """``runs`` without the stretches of a run that lie beside a longer run, within
+    ``tol`` px and running the same way, for at least ``min_run`` px: the outline found
+    twice on one image line for a stretch (a scan's border and the silhouette on its rim
+    beside it), each copy with background beside it.  Left in, the copies were two
+    chains, and the medial axis between them cut both ribbons to nothing there (bare
+    outline); cut out of the shorter run, its other pieces link to the longer run's ends
+    like any run (what is cut is a leftover, a duplicate of the outline).  A segment
+    counts as beside when every point of it (every ``tol / 4`` px) is."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
+    if len(runs) < 2 or tol <= 0:
+        return runs
+    step = tol / 4
+    length = np.array([_length(screen, pts) for _, pts, _ in runs])
+    rank = np.empty(len(runs), np.int64)
+    rank[np.lexsort((np.arange(len(runs)), -length))] = np.arange(len(runs))
+    segs = [_run_segments(pts, closed) for _, pts, closed in runs]
+    a = np.concatenate([g[0] for g in segs])
+    b = np.concatenate([g[1] for g in segs])
+    owner = np.repeat(np.arange(len(runs)), [len(g[0]) for g in segs])
+    sid, p = _segment_points(screen, a, b, step)
+    d = screen[b] - screen[a]
+    d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+    _, nb = cKDTree(p).query(p, k=min(DOUBLED_NEAREST, len(p)), distance_upper_bound=tol)
+    nb = np.atleast_2d(nb.T).T
+    found = nb < len(p)
+    other = sid[np.minimum(nb, len(p) - 1)]  # the segment of each neighbour
+    host = found & (rank[owner[other]] < rank[owner[sid]][:, None]) & \
+        (np.einsum("kmj,kj->km", d[other], d[sid]) > np.cos(np.radians(DOUBLED_ANGLE)))
+    beside = np.bincount(sid, weights=~host.any(axis=1), minlength=len(a)) == 0
+    if not beside.any():
+        return runs
+    brk = np.r_[True, (owner[1:] != owner[:-1]) | (beside[1:] != beside[:-1])]
+    stretch = np.cumsum(brk) - 1
+    seg_len = np.linalg.norm(screen[b] - screen[a], axis=1)
+    cut = beside & (np.bincount(stretch, weights=seg_len)[stretch] >= min_run)
+    # a stretch at an end of an open run keeps its ``overlap`` px next to the rest of the
+    # run: the longer run's end then overlaps this run's, and linking joins the two where
+    # they come nearest (:func:`_overlapping`, :func:`_junction`), with no step across
+    closed_run = np.array([r[2] for r in runs])[owner]
+    edge = np.r_[True, owner[1:] != owner[:-1]], np.r_[owner[1:] != owner[:-1], True]
+    for st in np.unique(stretch[cut & ~closed_run & (edge[0] ^ edge[1])]).tolist():
+        k = np.flatnonzero(stretch == st)
+        at_head, at_tail = edge[0][k].any(), edge[1][k].any()
+        if at_head == at_tail:  # the whole run, or neither end
+            continue
+        # px from each segment's nearer end to the stretch's inner end (the rest of the run)
+        inner = np.cumsum(seg_len[k][::-1])[::-1] - seg_len[k] if at_head else \
+            np.r_[0.0, np.cumsum(seg_len[k])[:-1]]
+        cut[k[inner < overlap]] = False
+    out = []
+    first = np.r_[0, np.cumsum([len(g[0]) for g in segs])]
+    for k, (c, pts, closed) in enumerate(runs):
+        lo, hi = first[k], first[k + 1]
+        if not cut[lo:hi].any():
+            out.append((c, pts, closed))
+            continue
+        # what a cut leaves shorter than min_run is a leftover too: kept, a scrap of a
+        # run links to whatever end lies near and can close a loop of scraps
+        out += [(c, piece, False) for piece in
+                _kept_pieces(a[lo:hi], b[lo:hi], ~cut[lo:hi], closed)
+                if _length(screen, piece) >= min_run]
+    return out
+
+
+def _run_segments(pts: np.ndarray, closed: bool) -> tuple:
+    """A run's segments in order, start and end point indices (a closed run's closing
+    segment last)."""
+    return (pts, np.roll(pts, -1)) if closed else (pts[:-1], pts[1:])
 
 
 def _sampled(p: np.ndarray, step: float) -> np.ndarray:
@@ -570,7 +658,6 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     if outline is None or not outline.any() or outline.all():
         return curves
     s = curves.attrs["screen"]
-    closed = curves.curve_attrs["closed"]
     a, b, owner = _other_segments(curves, ~outline)
     tree = cKDTree(_dense(curves, outline))
     dup = _near_segments(s, a, b, tree, tol)
@@ -586,8 +673,18 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     on = np.zeros(len(a), bool)
     on[dup] = _near_segments(s, a[dup], b[dup], tree, ON_OUTLINE)
     drop = dup & ((run_len[run] >= min_run) | (run_n[run] == per_curve[owner]) | on)
+    return _without_segments(curves, a, b, owner, drop)
+
+
+def _without_segments(curves: Curves, a, b, owner, drop) -> Curves:
+    """``curves`` without the segments ``a -> b`` of curve ``owner`` (S,) where ``drop``
+    (S,): each curve that loses some is cut into the runs of its other segments (open);
+    the others are kept whole.  ``a, b, owner`` list every segment of each curve they
+    name, in order (:func:`_other_segments`)."""
     if not drop.any():
         return curves
+    closed = curves.curve_attrs["closed"]
+    per_curve = np.bincount(owner, minlength=curves.n_curves)
     idx, sizes, own, shut = [], [], [], []
     first = np.r_[0, np.cumsum(per_curve)[:-1]]
     dropped = np.bincount(owner[drop], minlength=curves.n_curves)
@@ -633,14 +730,20 @@ def _near_segments(s: np.ndarray, a: np.ndarray, b: np.ndarray, tree, tol: float
     included) lies within ``tol`` px of ``tree``'s points."""
     if len(a) == 0:
         return np.zeros(0, bool)
+    sid, p = _segment_points(s, a, b, step)
+    far = ~(tree.query(p, distance_upper_bound=tol)[0] <= tol)
+    return np.bincount(sid, weights=far, minlength=len(a)) == 0
+
+
+def _segment_points(s: np.ndarray, a: np.ndarray, b: np.ndarray, step: float = 0.5):
+    """Points every ``step`` px (at most) along each segment ``a -> b`` of screen points
+    ``s``, both ends included: ``(sid, p)``, the segment (K,) and the point (K, 2)."""
     d = s[b] - s[a]
     n = np.maximum(np.ceil(np.nan_to_num(np.linalg.norm(d, axis=1), nan=0.0) / step),
                    1).astype(np.int64)
     sid = np.repeat(np.arange(len(a)), n + 1)
     t = np.arange(len(sid)) - np.repeat(np.r_[0, np.cumsum(n + 1)[:-1]], n + 1)
-    p = s[a][sid] + (t / n[sid])[:, None] * d[sid]
-    far = ~(tree.query(p, distance_upper_bound=tol)[0] <= tol)
-    return np.bincount(sid, weights=far, minlength=len(a)) == 0
+    return sid, s[a][sid] + (t / n[sid])[:, None] * d[sid]
 
 
 def _kept_pieces(a: np.ndarray, b: np.ndarray, keep: np.ndarray, closed: bool) -> list:
