@@ -333,9 +333,10 @@ def _without_doubled(screen: np.ndarray, runs: list, tol: float, min_run: float,
     stretch = np.cumsum(brk) - 1
     seg_len = np.linalg.norm(screen[b] - screen[a], axis=1)
     cut = beside & (np.bincount(stretch, weights=seg_len)[stretch] >= min_run)
-    # a stretch at an end of an open run keeps its ``overlap`` px next to the rest of the
-    # run: the longer run's end then overlaps this run's, and linking joins the two where
-    # they come nearest (:func:`_overlapping`, :func:`_junction`), with no step across
+    # a stretch at an end of an open run is an overlap at a junction: up to 2 ``overlap``
+    # px, linking joins the two runs where they come nearest (:func:`_overlapping`,
+    # :func:`_junction`) and it stays; a longer one keeps its ``overlap`` px next to the
+    # rest of the run, for that link (cut, the two runs met end to end with a step across)
     closed_run = np.array([r[2] for r in runs])[owner]
     edge = np.r_[True, owner[1:] != owner[:-1]], np.r_[owner[1:] != owner[:-1], True]
     for st in np.unique(stretch[cut & ~closed_run & (edge[0] ^ edge[1])]).tolist():
@@ -346,7 +347,7 @@ def _without_doubled(screen: np.ndarray, runs: list, tol: float, min_run: float,
         # px from each segment's nearer end to the stretch's inner end (the rest of the run)
         inner = np.cumsum(seg_len[k][::-1])[::-1] - seg_len[k] if at_head else \
             np.r_[0.0, np.cumsum(seg_len[k])[:-1]]
-        cut[k[inner < overlap]] = False
+        cut[k[(inner < overlap) | (seg_len[k].sum() <= 2 * overlap)]] = False
     out = []
     first = np.r_[0, np.cumsum([len(g[0]) for g in segs])]
     for k, (c, pts, closed) in enumerate(runs):
