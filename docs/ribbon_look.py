@@ -32,7 +32,7 @@ the ribbons page (``docs/images/ribbons/``) are the pairs listed in ``DOC_PAIRS`
 
     python docs/ribbon_look.py [--out benchmarks/out/ribbon_look] [--before 0750de4]
         [--styles inside-outside,...] [--models cow.obj,...] [--no-demo] [--doc-images]
-        [--pairs doc|seventh]
+        [--pairs doc|seventh|eighth]
 """
 from __future__ import annotations
 
@@ -110,7 +110,16 @@ SEVENTH_PAIRS = [
     ("inside-outside", "pig.stl", (488, 258), "io-pig-loop",
      "the pig's ear: the white keyhole inside its ribbon is gone"),
 ]
-PAIRS = {"doc": DOC_PAIRS, "seventh": SEVENTH_PAIRS}
+#: The eighth round's crops (``--doc-images --pairs eighth --before 138cdcb``): the outline
+#: found twice on one image line cut out of the shorter copy before linking.
+EIGHTH_PAIRS = [
+    ("inside-outside", "face000.ply", (664, 352), "io-face-rim",
+     "face000's rim: bare outline where the scan border ran beside the silhouette, now one "
+     "strip through the fork"),
+    ("inside-outside", "man.off", (462, 162), "io-man-chin",
+     "the man's chin: the notch where two copies of the outline met is gone"),
+]
+PAIRS = {"doc": DOC_PAIRS, "seventh": SEVENTH_PAIRS, "eighth": EIGHTH_PAIRS}
 
 
 # -- rendering ----------------------------------------------------------------------------
@@ -474,7 +483,8 @@ def main(argv=None):
     ap.add_argument("--doc-images", action="store_true",
                     help="write docs/images/ribbons/ from DOC_PAIRS (needs --before)")
     ap.add_argument("--pairs", choices=sorted(PAIRS), default="doc",
-                    help="which crops --doc-images writes (seventh: SEVENTH_PAIRS)")
+                    help="which crops --doc-images writes (seventh: SEVENTH_PAIRS, eighth: "
+                    "EIGHTH_PAIRS)")
     a = ap.parse_args(argv)
     out = Path(a.out)
     styles = a.styles.split(",") if a.styles else ribbon_styles(ROOT)
