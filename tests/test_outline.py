@@ -254,3 +254,44 @@ def test_the_two_sides_of_a_narrow_gap_are_both_outline():
     curves, runs = _runs_of(upper, lower)
     kept = _without_doubled(curves.attrs["screen"], runs, 1.5, 3.0, 8.0)
     assert [(c, list(p)) for c, p, _ in kept] == [(c, list(p)) for c, p, _ in runs]
+
+
+def _inner_curves(*polylines, kinds):
+    """Curves off the outline, one per polyline (screen px), of the given kinds."""
+    from stylekit.model.curves import KIND_CODE, Curves
+    pts = np.concatenate(polylines)
+    offsets = np.r_[0, np.cumsum([len(p) for p in polylines])]
+    n = len(polylines)
+    return Curves(np.c_[pts, np.zeros(len(pts))], offsets, {"screen": pts.copy()},
+                  {"closed": np.zeros(n, bool), "outline": np.zeros(n, bool),
+                   "kind": np.array([KIND_CODE[k] for k in kinds], np.int8)})
+
+
+def test_a_second_silhouette_a_pixel_beside_another_is_cut_where_it_doubles_it():
+    """bunny00's paw: two silhouettes of one fold 1 px apart for 13 px, each with a
+    ribbon the medial axis between them squeezed to a bare line and a wedge.  The
+    shorter one loses the stretch beside the longer (its ends, off it, stay)."""
+    from stylekit.plugins.chaining.outline import without_inner_doubles
+    long = np.c_[np.linspace(0.0, 60.0, 61), np.zeros(61)]
+    fold = np.r_[np.c_[np.linspace(10.0, 20.0, 11), np.linspace(-10.0, -1.0, 11)],
+                 np.c_[np.linspace(21.0, 40.0, 20), np.full(20, -1.0)],
+                 np.c_[np.linspace(41.0, 50.0, 10), np.linspace(-2.0, -11.0, 10)]]
+    out = without_inner_doubles(_inner_curves(long, fold, kinds=("silhouette",) * 2),
+                                1.5, 3.0)
+    s = out.attrs["screen"]
+    pieces = [s[out.offsets[k]:out.offsets[k + 1]] for k in range(out.n_curves)]
+    assert np.array_equal(pieces[0], long)  # the longer one whole
+    rest = np.concatenate(pieces[1:])
+    assert not np.any((rest[:, 0] > 22) & (rest[:, 0] < 39))  # the doubled stretch gone
+    assert rest[:, 1].min() < -9  # both arms off the long one kept
+
+
+def test_a_crease_beside_a_silhouette_is_not_a_copy_of_it():
+    """A crease a pixel beside a silhouette is another line, not a second copy: the
+    ribbon styles ribbon the silhouette and draw the crease; both are kept whole."""
+    from stylekit.plugins.chaining.outline import without_inner_doubles
+    crease = np.c_[np.linspace(0.0, 60.0, 61), np.zeros(61)]
+    sil = np.c_[np.linspace(10.0, 40.0, 31), np.ones(31)]
+    curves = _inner_curves(crease, sil, kinds=("crease", "silhouette"))
+    out = without_inner_doubles(curves, 1.5, 3.0)
+    assert out.n_curves == 2 and np.array_equal(out.attrs["screen"], curves.attrs["screen"])

@@ -19,7 +19,7 @@ from stylekit.geometry.chains import join
 from stylekit.geometry.polyline import interior_cosines
 from stylekit.plugins.chaining.continuation import continued
 from stylekit.plugins.chaining.outline import (no_outline, outline_chains, without_doubles,
-                                               without_duplicates)
+                                               without_duplicates, without_inner_doubles)
 from stylekit.plugins.chaining.tracking import with_chain_ids
 from stylekit.registry import Algorithm, Param
 
@@ -93,6 +93,7 @@ def chain(ctx, curves: Curves, split_angle: float, outline: bool = True,
         if duplicate > 0:
             out = without_doubles(out, 2.0 * duplicate)
             out = without_duplicates(out, duplicate, 2.0 * duplicate)
+            out = without_inner_doubles(out, duplicate, 2.0 * duplicate)
     else:
         out = no_outline(out)
     if split_angle > 0:

@@ -677,6 +677,54 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     return _without_segments(curves, a, b, owner, drop)
 
 
+def without_inner_doubles(curves: Curves, tol: float, min_run: float) -> Curves:
+    """``curves`` without the stretches of curves off the outline that run beside a longer
+    curve of their kind within ``tol`` px for at least ``min_run`` px (either way: off the
+    outline a curve has no side yet): two silhouettes of one fold a pixel apart, drawn as
+    one line anyway, whose ribbons the medial axis between them cut to a bare line and a
+    wedge (bunny00's paw).  The longer curve keeps the stretch.  Curves of two kinds are
+    both kept (a crease beside a silhouette: letting the longer take the stretch split
+    knot2's inner ribbons where a crease ran beside them, and letting the silhouette take
+    it changed the demo turntable's shapes from frame to frame).  A segment counts as
+    beside when every point of it (every ``tol / 4`` px) is."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
+    outline = curves.curve_attrs.get("outline", np.zeros(curves.n_curves, bool))
+    inner = ~outline
+    if inner.sum() < 2 or tol <= 0:
+        return curves
+    s = curves.attrs["screen"]
+    length = curves.screen_lengths()
+    rank = np.full(curves.n_curves, curves.n_curves, np.int64)
+    which = np.flatnonzero(inner)
+    rank[which[np.lexsort((which, -length[which]))]] = np.arange(len(which))
+    a, b, owner = _other_segments(curves, inner)
+    if len(a) == 0:
+        return curves
+    sid, p = _segment_points(s, a, b, tol / 4)
+    ok = np.all(np.isfinite(p), axis=1)
+    if not ok.any():
+        return curves
+    tree = cKDTree(p[ok])
+    pid = np.flatnonzero(ok)
+    _, nb = tree.query(p[ok], k=min(DOUBLED_NEAREST, int(ok.sum())),
+                       distance_upper_bound=tol)
+    nb = np.atleast_2d(nb.T).T
+    found = nb < len(pid)
+    other = owner[sid[pid[np.minimum(nb, len(pid) - 1)]]]
+    host = np.zeros(len(p), bool)
+    kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8))
+    mine = owner[sid[pid]][:, None]
+    host[pid] = (found & (rank[other] < rank[mine]) & (kind[other] == kind[mine])).any(axis=1)
+    beside = np.bincount(sid, weights=~host, minlength=len(a)) == 0
+    if not beside.any():
+        return curves
+    seg = np.linalg.norm(s[b] - s[a], axis=1)
+    brk = np.r_[True, (owner[1:] != owner[:-1]) | (beside[1:] != beside[:-1])]
+    run = np.cumsum(brk) - 1
+    drop = beside & (np.bincount(run, weights=seg)[run] >= min_run)
+    return _without_segments(curves, a, b, owner, drop)
+
+
 def _without_segments(curves: Curves, a, b, owner, drop) -> Curves:
     """``curves`` without the segments ``a -> b`` of curve ``owner`` (S,) where ``drop``
     (S,): each curve that loses some is cut into the runs of its other segments (open);
