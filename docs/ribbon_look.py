@@ -111,13 +111,17 @@ SEVENTH_PAIRS = [
      "the pig's ear: the white keyhole inside its ribbon is gone"),
 ]
 #: The eighth round's crops (``--doc-images --pairs eighth --before 138cdcb``): the outline
-#: found twice on one image line cut out of the shorter copy before linking.
+#: found twice on one image line cut out of the shorter copy before linking, and a
+#: second curve of a kind beside a longer one dropped where it doubles it.
 EIGHTH_PAIRS = [
     ("inside-outside", "face000.ply", (664, 352), "io-face-rim",
      "face000's rim: bare outline where the scan border ran beside the silhouette, now one "
      "strip through the fork"),
     ("inside-outside", "man.off", (462, 162), "io-man-chin",
      "the man's chin: the notch where two copies of the outline met is gone"),
+    ("inside-outside", "bunny00.off", (440, 556), "io-bunny-paw",
+     "bunny00's paw: two silhouettes of one fold 1 px apart, a bare line and a wedge, now "
+     "one strip"),
 ]
 PAIRS = {"doc": DOC_PAIRS, "seventh": SEVENTH_PAIRS, "eighth": EIGHTH_PAIRS}
 
