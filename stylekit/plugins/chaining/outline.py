@@ -291,8 +291,8 @@ def _without_copies(screen: np.ndarray, runs: list, gap: float) -> list:
 #: copies of one outline line run the same way (the background on one side); the two
 #: sides of a gap narrower than the tolerance run opposite ways and are both kept
 DOUBLED_ANGLE = 45.0
-#: nearest samples looked at per sample by :func:`_without_doubled` (its own run's
-#: among them: 2 tol / (tol / 4) + 1 at most, so room for two other runs)
+#: nearest samples looked at per sample by :func:`_beside` (its own curve's among them:
+#: 2 tol / (tol / 4) + 1 at most, so room for two others)
 DOUBLED_NEAREST = 24
 
 
@@ -306,10 +306,8 @@ def _without_doubled(screen: np.ndarray, runs: list, tol: float, min_run: float,
     outline); cut out of the shorter run, its other pieces link to the longer run's ends
     like any run (what is cut is a leftover, a duplicate of the outline).  A segment
     counts as beside when every point of it (every ``tol / 4`` px) is."""
-    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     if len(runs) < 2 or tol <= 0:
         return runs
-    step = tol / 4
     length = np.array([_length(screen, pts) for _, pts, _ in runs])
     rank = np.empty(len(runs), np.int64)
     rank[np.lexsort((np.arange(len(runs)), -length))] = np.arange(len(runs))
@@ -317,20 +315,15 @@ def _without_doubled(screen: np.ndarray, runs: list, tol: float, min_run: float,
     a = np.concatenate([g[0] for g in segs])
     b = np.concatenate([g[1] for g in segs])
     owner = np.repeat(np.arange(len(runs)), [len(g[0]) for g in segs])
-    sid, p = _segment_points(screen, a, b, step)
     d = screen[b] - screen[a]
     d = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
-    _, nb = cKDTree(p).query(p, k=min(DOUBLED_NEAREST, len(p)), distance_upper_bound=tol)
-    nb = np.atleast_2d(nb.T).T
-    found = nb < len(p)
-    other = sid[np.minimum(nb, len(p) - 1)]  # the segment of each neighbour
-    host = found & (rank[owner[other]] < rank[owner[sid]][:, None]) & \
-        (np.einsum("kmj,kj->km", d[other], d[sid]) > np.cos(np.radians(DOUBLED_ANGLE)))
-    beside = np.bincount(sid, weights=~host.any(axis=1), minlength=len(a)) == 0
+    same_way = np.cos(np.radians(DOUBLED_ANGLE))
+    beside = _beside(screen, a, b, tol, lambda mine, theirs: (
+        rank[owner[theirs]] < rank[owner[mine]][:, None]) &
+        (np.einsum("kmj,kj->km", d[theirs], d[mine]) > same_way))
     if not beside.any():
         return runs
-    brk = np.r_[True, (owner[1:] != owner[:-1]) | (beside[1:] != beside[:-1])]
-    stretch = np.cumsum(brk) - 1
+    stretch = _stretches(owner, beside)
     seg_len = np.linalg.norm(screen[b] - screen[a], axis=1)
     cut = beside & (np.bincount(stretch, weights=seg_len)[stretch] >= min_run)
     # a stretch at an end of an open run is an overlap at a junction: up to 2 ``overlap``
@@ -367,6 +360,32 @@ def _run_segments(pts: np.ndarray, closed: bool) -> tuple:
     """A run's segments in order, start and end point indices (a closed run's closing
     segment last)."""
     return (pts, np.roll(pts, -1)) if closed else (pts[:-1], pts[1:])
+
+
+def _beside(screen: np.ndarray, a: np.ndarray, b: np.ndarray, tol: float, host) -> np.ndarray:
+    """(S,) bool: every point of segment ``a -> b`` (every ``tol / 4`` px, ends included)
+    lies within ``tol`` px of a point of another segment that ``host(mine, theirs)``
+    accepts: ``mine`` (K,) the segment of each point, ``theirs`` (K, M) the segments of
+    its nearest points; returns (K, M) bool.  Points that are not finite are beside
+    nothing."""
+    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
+    sid, p = _segment_points(screen, a, b, tol / 4)
+    pid = np.flatnonzero(np.all(np.isfinite(p), axis=1))
+    if len(pid) == 0:
+        return np.zeros(len(a), bool)
+    _, nb = cKDTree(p[pid]).query(p[pid], k=min(DOUBLED_NEAREST, len(pid)),
+                                  distance_upper_bound=tol)
+    nb = np.atleast_2d(nb.T).T
+    theirs = sid[pid[np.minimum(nb, len(pid) - 1)]]
+    near = np.zeros(len(p), bool)
+    near[pid] = ((nb < len(pid)) & host(sid[pid], theirs)).any(axis=1)
+    return np.bincount(sid, weights=~near, minlength=len(a)) == 0
+
+
+def _stretches(owner: np.ndarray, flag: np.ndarray) -> np.ndarray:
+    """(S,) stretch id of each segment: runs of consecutive segments of one owner with
+    one ``flag``."""
+    return np.cumsum(np.r_[True, (owner[1:] != owner[:-1]) | (flag[1:] != flag[:-1])]) - 1
 
 
 def _sampled(p: np.ndarray, step: float) -> np.ndarray:
@@ -665,8 +684,7 @@ def without_duplicates(curves: Curves, tol: float, min_run: float) -> Curves:
     if not dup.any():
         return curves
     seg = np.linalg.norm(s[b] - s[a], axis=1)
-    brk = np.r_[True, (owner[1:] != owner[:-1]) | (dup[1:] != dup[:-1])]
-    run = np.cumsum(brk) - 1
+    run = _stretches(owner, dup)
     run_len = np.bincount(run, weights=seg)
     run_n = np.bincount(run)
     per_curve = np.bincount(owner, minlength=curves.n_curves)
@@ -687,7 +705,6 @@ def without_inner_doubles(curves: Curves, tol: float, min_run: float) -> Curves:
     knot2's inner ribbons where a crease ran beside them, and letting the silhouette take
     it changed the demo turntable's shapes from frame to frame).  A segment counts as
     beside when every point of it (every ``tol / 4`` px) is."""
-    from scipy.spatial import cKDTree  # imported when used: scipy.spatial costs 0.2 s
     outline = curves.curve_attrs.get("outline", np.zeros(curves.n_curves, bool))
     inner = ~outline
     if inner.sum() < 2 or tol <= 0:
@@ -700,27 +717,14 @@ def without_inner_doubles(curves: Curves, tol: float, min_run: float) -> Curves:
     a, b, owner = _other_segments(curves, inner)
     if len(a) == 0:
         return curves
-    sid, p = _segment_points(s, a, b, tol / 4)
-    ok = np.all(np.isfinite(p), axis=1)
-    if not ok.any():
-        return curves
-    tree = cKDTree(p[ok])
-    pid = np.flatnonzero(ok)
-    _, nb = tree.query(p[ok], k=min(DOUBLED_NEAREST, int(ok.sum())),
-                       distance_upper_bound=tol)
-    nb = np.atleast_2d(nb.T).T
-    found = nb < len(pid)
-    other = owner[sid[pid[np.minimum(nb, len(pid) - 1)]]]
-    host = np.zeros(len(p), bool)
     kind = curves.curve_attrs.get("kind", np.zeros(curves.n_curves, np.int8))
-    mine = owner[sid[pid]][:, None]
-    host[pid] = (found & (rank[other] < rank[mine]) & (kind[other] == kind[mine])).any(axis=1)
-    beside = np.bincount(sid, weights=~host, minlength=len(a)) == 0
+    beside = _beside(s, a, b, tol, lambda mine, theirs: (
+        rank[owner[theirs]] < rank[owner[mine]][:, None]) &
+        (kind[owner[theirs]] == kind[owner[mine]][:, None]))
     if not beside.any():
         return curves
+    run = _stretches(owner, beside)
     seg = np.linalg.norm(s[b] - s[a], axis=1)
-    brk = np.r_[True, (owner[1:] != owner[:-1]) | (beside[1:] != beside[:-1])]
-    run = np.cumsum(brk) - 1
     drop = beside & (np.bincount(run, weights=seg)[run] >= min_run)
     return _without_segments(curves, a, b, owner, drop)
 
