@@ -117,8 +117,9 @@ def stylekit_register_algorithms():
             Param("duplicate", "float", 1.5, "px", 0.0, 10.0,
                   "a curve within this of the outline for twice this length is a second line "
                   "along it and is left out, as is an outline chain within twice this of a "
-                  "longer one all along, or the stretch of one running beside a longer one "
-                  "within this for twice this length (0: kept)"),
+                  "longer one all along, or the stretch of an outline run (or of a curve off "
+                  "the outline) running beside a longer one (of its kind) within this for "
+                  "twice this length (0: kept)"),
             Param("snap", "float", 2.0, "px", 0.0, 20.0,
                   "free ends of one kind this close are joined (the gaps visibility noise "
                   "leaves; 0: never)"),
